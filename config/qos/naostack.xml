@@ -1,0 +1,256 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  naostack QoS and participant profiles (DESIGN.md §5, §7). Code chooses profiles by name;
+  values live only here.
+  Participants:  loopback (tests, tools, sim: never leaves 127.0.0.1)
+                 robot    (on the NAO: SHM between services, UDP to the peers named in config)
+  Endpoints:     realtime, image, control, logging, health, latched (each a writer and a reader)
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <!-- UDP on loopback only, big socket buffers so a 600 KiB image does not stall. -->
+      <transport_descriptor>
+        <transport_id>udp_loopback</transport_id>
+        <type>UDPv4</type>
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
+        <maxInitialPeersRange>64</maxInitialPeersRange>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
+      <!-- UDP on every interface, for the robot talking to the team laptop (peers from config). -->
+      <transport_descriptor>
+        <transport_id>udp_team</transport_id>
+        <type>UDPv4</type>
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
+        <maxInitialPeersRange>16</maxInitialPeersRange>
+      </transport_descriptor>
+      <!-- Shared memory with a segment larger than the largest sample (a 614400-byte image). -->
+      <transport_descriptor>
+        <transport_id>shm_big</transport_id>
+        <type>SHM</type>
+        <segment_size>16777216</segment_size>
+        <port_queue_capacity>512</port_queue_capacity>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <participant profile_name="loopback">
+      <rtps>
+        <name>naostack</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>shm_big</transport_id>
+          <transport_id>udp_loopback</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>10</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <initialAnnouncements>
+              <count>5</count>
+              <period><nanosec>100000000</nanosec></period>
+            </initialAnnouncements>
+          </discovery_config>
+          <!-- Unicast only: no multicast locator is announced or used. -->
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+        <flow_controller_descriptor_list>
+          <!-- logging to the laptop: 2 MB/s -->
+          <flow_controller_descriptor>
+            <name>logging_fc</name>
+            <scheduler>FIFO</scheduler>
+            <max_bytes_per_period>20000</max_bytes_per_period>
+            <period_ms>10</period_ms>
+          </flow_controller_descriptor>
+          <!-- team health over Wi-Fi: 50 kB/s per participant -->
+          <flow_controller_descriptor>
+            <name>health_fc</name>
+            <scheduler>FIFO</scheduler>
+            <max_bytes_per_period>5000</max_bytes_per_period>
+            <period_ms>100</period_ms>
+          </flow_controller_descriptor>
+        </flow_controller_descriptor_list>
+      </rtps>
+    </participant>
+
+    <participant profile_name="robot">
+      <rtps>
+        <name>naostack</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>shm_big</transport_id>
+          <transport_id>udp_team</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>10</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+          </discovery_config>
+          <!-- No multicast (unreliable on competition Wi-Fi); the runtime adds the peers of
+               config/robots.yaml (or NAOSTACK_PEERS) to the initial peers. -->
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>0.0.0.0</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+        <flow_controller_descriptor_list>
+          <flow_controller_descriptor>
+            <name>logging_fc</name>
+            <scheduler>FIFO</scheduler>
+            <max_bytes_per_period>20000</max_bytes_per_period>
+            <period_ms>10</period_ms>
+          </flow_controller_descriptor>
+          <flow_controller_descriptor>
+            <name>health_fc</name>
+            <scheduler>FIFO</scheduler>
+            <max_bytes_per_period>5000</max_bytes_per_period>
+            <period_ms>100</period_ms>
+          </flow_controller_descriptor>
+        </flow_controller_descriptor_list>
+      </rtps>
+    </participant>
+
+    <!-- realtime: perception and sensors. Only the newest sample matters; a late one is useless. -->
+    <data_writer profile_name="realtime">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><nanosec>100000000</nanosec></period></deadline>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="realtime">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><nanosec>100000000</nanosec></period></deadline>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- image: camera frames, shared zero-copy between processes on the robot. -->
+    <data_writer profile_name="image">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="image">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- control: joint and LED commands. Must arrive; a command older than a cycle is stale. -->
+    <data_writer profile_name="control">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="control">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- logging: best effort keep-last-N reader matches every writer and never slows one down;
+         writers (thumbnails, logger status) are asynchronous and flow-controlled. -->
+    <data_writer profile_name="logging">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode>
+          <kind>ASYNCHRONOUS</kind>
+          <flow_controller_name>logging_fc</flow_controller_name>
+        </publishMode>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="logging">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- health: team health over Wi-Fi. Liveliness tells the laptop a robot is gone within 3 s;
+         a sample older than 2 s is dropped rather than shown as current. -->
+    <data_writer profile_name="health">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>3</sec></lease_duration>
+          <announcement_period><nanosec>500000000</nanosec></announcement_period>
+        </liveliness>
+        <lifespan><duration><sec>2</sec></duration></lifespan>
+        <publishMode>
+          <kind>ASYNCHRONOUS</kind>
+          <flow_controller_name>health_fc</flow_controller_name>
+        </publishMode>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="health">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>3</sec></lease_duration>
+        </liveliness>
+        <lifespan><duration><sec>2</sec></duration></lifespan>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- latched: game state; a late joiner gets the last value. -->
+    <data_writer profile_name="latched">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="latched">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+  </profiles>
+</dds>

@@ -1,0 +1,16 @@
+#pragma once
+
+#include <cstdint>
+#include <ctime>
+
+namespace naostack::runtime {
+
+// The robot clock: CLOCK_MONOTONIC in ns, the time domain of LoLA frames and every header stamp.
+inline uint64_t now_ns()
+{
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<uint64_t>(ts.tv_nsec);
+}
+
+}  // namespace naostack::runtime

@@ -1,0 +1,96 @@
+// naostack-node: runs one node, or several composed on one participant.
+//   naostack-node [options] NODE[,NODE...]
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "services/runtime/host.hpp"
+
+namespace {
+
+void usage(std::ostream& o)
+{
+  o << "usage: naostack-node [options] NODE[,NODE...]\n"
+       "Runs naostack nodes; several names (comma-separated or as separate arguments) are\n"
+       "composed in one process on one DDS participant.\n\n"
+       "options:\n"
+       "  --list               list the nodes this build has\n"
+       "  --robot NAME         robot name (DDS partition); default $NAOSTACK_ROBOT or host name\n"
+       "  --domain N           DDS domain id; default $NAOSTACK_DOMAIN or 0\n"
+       "  --profile NAME       participant profile of config/qos/naostack.xml: loopback | robot\n"
+       "  --config-dir DIR     config folder; default $NAOSTACK_CONFIG_DIR\n"
+       "  --overlay DIR        parameter overlays DIR/<node>.yaml (repeatable, applied in order)\n"
+       "  --peer ADDR          extra discovery peer (repeatable)\n"
+       "  --help               this text\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  using namespace naostack::runtime;
+  NodeRegistry registry;
+  register_all_nodes(registry);
+  HostOptions opt;
+  opt.participant.name = "naostack-node";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* what) -> std::string {
+      if (i + 1 >= argc) {
+        std::cerr << "naostack-node: " << a << " needs " << what << "\n";
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      usage(std::cout);
+      return 0;
+    } else if (a == "--list") {
+      for (const auto& kv : registry.all()) std::cout << kv.first << "\n";
+      return 0;
+    } else if (a == "--robot") {
+      opt.participant.robot = value("a name");
+    } else if (a == "--domain") {
+      opt.participant.domain = std::atoi(value("a number").c_str());
+    } else if (a == "--profile") {
+      opt.participant.profile = value("a profile name");
+    } else if (a == "--config-dir") {
+      opt.participant.config_dir = value("a folder");
+    } else if (a == "--overlay") {
+      opt.overlay_dirs.emplace_back(value("a folder"));
+    } else if (a == "--peer") {
+      opt.participant.peers.push_back(value("an address"));
+    } else if (!a.empty() && a[0] == '-') {
+      std::cerr << "naostack-node: unknown option " << a << "\n";
+      usage(std::cerr);
+      return 2;
+    } else {
+      size_t pos = 0;
+      while (pos <= a.size()) {
+        const size_t c = a.find(',', pos);
+        const std::string n = a.substr(pos, c == std::string::npos ? std::string::npos : c - pos);
+        if (!n.empty()) opt.nodes.push_back(n);
+        if (c == std::string::npos) break;
+        pos = c + 1;
+      }
+    }
+  }
+  if (opt.nodes.empty()) {
+    usage(std::cerr);
+    return 2;
+  }
+  if (opt.nodes.size() == 1) opt.participant.name = opt.nodes.front();
+  Host::block_signals();
+  try {
+    Host host(registry, opt);
+    std::cerr << "naostack-node: running";
+    for (const auto& n : opt.nodes) std::cerr << " " << n;
+    std::cerr << " (robot " << host.participant().robot() << ", domain " << host.participant().domain() << ")\n";
+    host.run();
+    host.shutdown();
+  } catch (const std::exception& e) {
+    std::cerr << "naostack-node: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
