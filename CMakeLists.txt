@@ -52,7 +52,9 @@ add_subdirectory(idl)
 add_subdirectory(services/runtime)
 
 # Every other area adds itself by having a CMakeLists.txt: no central list to edit.
-foreach(area hal_nao sim)
+# services/common first: the libraries services share.
+add_subdirectory(services/common)
+foreach(area sim hal_nao)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
@@ -61,7 +63,7 @@ file(GLOB naostack_service_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR
 list(SORT naostack_service_dirs)
 foreach(dir ${naostack_service_dirs})
   get_filename_component(name ${dir} NAME)
-  if(NOT name STREQUAL "runtime" AND EXISTS ${dir}/CMakeLists.txt)
+  if(NOT name STREQUAL "runtime" AND NOT name STREQUAL "common" AND EXISTS ${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()
