@@ -62,22 +62,6 @@
             <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
           </initialPeersList>
         </builtin>
-        <flow_controller_descriptor_list>
-          <!-- logging to the laptop: 2 MB/s -->
-          <flow_controller_descriptor>
-            <name>logging_fc</name>
-            <scheduler>FIFO</scheduler>
-            <max_bytes_per_period>20000</max_bytes_per_period>
-            <period_ms>10</period_ms>
-          </flow_controller_descriptor>
-          <!-- team health over Wi-Fi: 50 kB/s per participant -->
-          <flow_controller_descriptor>
-            <name>health_fc</name>
-            <scheduler>FIFO</scheduler>
-            <max_bytes_per_period>5000</max_bytes_per_period>
-            <period_ms>100</period_ms>
-          </flow_controller_descriptor>
-        </flow_controller_descriptor_list>
       </rtps>
     </participant>
 
@@ -103,20 +87,6 @@
             <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
           </initialPeersList>
         </builtin>
-        <flow_controller_descriptor_list>
-          <flow_controller_descriptor>
-            <name>logging_fc</name>
-            <scheduler>FIFO</scheduler>
-            <max_bytes_per_period>20000</max_bytes_per_period>
-            <period_ms>10</period_ms>
-          </flow_controller_descriptor>
-          <flow_controller_descriptor>
-            <name>health_fc</name>
-            <scheduler>FIFO</scheduler>
-            <max_bytes_per_period>5000</max_bytes_per_period>
-            <period_ms>100</period_ms>
-          </flow_controller_descriptor>
-        </flow_controller_descriptor_list>
       </rtps>
     </participant>
 
@@ -179,14 +149,14 @@
     </data_reader>
 
     <!-- logging: best effort keep-last-N reader matches every writer and never slows one down;
-         writers (thumbnails, logger status) are asynchronous and flow-controlled. -->
+         writers (thumbnails, logger status) are asynchronous and flow-controlled (the controller
+         is in flow_controllers.yaml: Fast DDS 2.9 cannot describe flow controllers in XML). -->
     <data_writer profile_name="logging">
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode>
           <kind>ASYNCHRONOUS</kind>
-          <flow_controller_name>logging_fc</flow_controller_name>
         </publishMode>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
@@ -215,7 +185,6 @@
         <lifespan><duration><sec>2</sec></duration></lifespan>
         <publishMode>
           <kind>ASYNCHRONOUS</kind>
-          <flow_controller_name>health_fc</flow_controller_name>
         </publishMode>
       </qos>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>

@@ -11,6 +11,9 @@
 #include <fastrtps/utils/IPLocator.h>
 
 #include "nao_reflect.hpp"
+#include "services/runtime/params.hpp"
+
+#include <fastdds/rtps/flowcontrol/FlowControllerDescriptor.hpp>
 
 #ifndef NAOSTACK_SOURCE_CONFIG_DIR
 #define NAOSTACK_SOURCE_CONFIG_DIR ""
@@ -156,6 +159,28 @@ Participant::Participant(const ParticipantOptions& options)
     eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, peer);
     qos.wire_protocol().builtin.initialPeersList.push_back(loc);
   }
+  // Flow controllers (values in config/qos/flow_controllers.yaml, see the comment there).
+  const auto fc_file = dir / "qos" / "flow_controllers.yaml";
+  if (std::filesystem::exists(fc_file)) {
+    const auto fc = Params::load(fc_file);
+    for (const auto& key : fc.keys()) {
+      if (key.rfind("profiles.", 0) == 0) {
+        profile_controllers_[key.substr(9)] = fc.get<std::string>(key);
+      }
+    }
+    for (const auto& [profile, controller] : profile_controllers_) {
+      (void)profile;
+      bool have = false;
+      for (const auto& d : qos.flow_controllers()) have = have || controller == d->name;
+      if (have) continue;
+      auto d = std::make_shared<eprosima::fastdds::rtps::FlowControllerDescriptor>();
+      d->name = controller.c_str();
+      d->scheduler = eprosima::fastdds::rtps::FlowControllerSchedulerPolicy::FIFO;
+      d->max_bytes_per_period = fc.get<int>("controllers." + controller + ".max_bytes_per_period");
+      d->period_ms = static_cast<uint64_t>(fc.get<int>("controllers." + controller + ".period_ms"));
+      qos.flow_controllers().push_back(d);
+    }
+  }
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_), qos);
   if (!participant_) {
     throw std::runtime_error("could not create the DDS participant (profile '" + options.profile + "', domain " +
@@ -232,6 +257,10 @@ fdds::DataWriter* Participant::create_writer(const std::string& topic_name, cons
   fdds::DataWriterQos qos;
   if (pub->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error("no data_writer profile '" + profile + "' in naostack.xml (topic " + topic_name + ")");
+  }
+  if (auto it = profile_controllers_.find(profile); it != profile_controllers_.end()) {
+    qos.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
+    qos.publish_mode().flow_controller_name = it->second.c_str();
   }
   auto* w = pub->create_datawriter(t, qos, listener, fdds::StatusMask::all());
   if (!w) throw std::runtime_error("could not create a writer for " + topic_name + " with profile " + profile);

@@ -85,6 +85,9 @@ private:
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::map<std::string, eprosima::fastdds::dds::Publisher*> publishers_;
   std::map<std::string, eprosima::fastdds::dds::Subscriber*> subscribers_;
+  // Writer profile -> flow controller name (config/qos/flow_controllers.yaml); the names must
+  // outlive the participant, Fast DDS keeps the pointers.
+  std::map<std::string, std::string> profile_controllers_;
   EndpointEvents events_;
 };
 
