@@ -1,5 +1,6 @@
 # Tests mirror the source tree: unit/<area>, integration/<area>, interop/<area>, bench/<area>,
-# fuzz/<area>. Each folder with a CMakeLists.txt adds itself.
+# fuzz/<area>. Each folder with a CMakeLists.txt adds itself. support/ is shared by all.
+add_subdirectory(support)
 foreach(kind unit integration interop bench fuzz)
   file(GLOB dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*)
   list(SORT dirs)
