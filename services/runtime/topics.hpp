@@ -23,6 +23,7 @@ inline constexpr const char* service_status = "nao/service_status";
 inline constexpr const char* health = "team/health";
 inline constexpr const char* game_state = "game/state";
 inline constexpr const char* ground_truth = "sim/ground_truth";
+inline constexpr const char* launcher_status = "nao/launcher_status";
 
 struct TopicSpec {
   const char* name;
@@ -49,6 +50,7 @@ inline constexpr TopicSpec table[] = {
     {health, "nao::RobotHealth", "health", "robot health for the team laptop, 1 Hz"},
     {game_state, "nao::GameState", "latched", "GameController state"},
     {ground_truth, "nao::GroundTruth", "realtime", "simulator ground truth"},
+    {launcher_status, "nao::LauncherStatus", "logging", "launcher: supervised processes, restarts, 1 Hz"},
 };
 
 inline const TopicSpec* find(std::string_view name)
