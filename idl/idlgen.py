@@ -170,6 +170,10 @@ def gen_cpp(p, out_dir):
     for n in names:
         h.append(f"void to_json(const nao::{n}& v, std::string& out, size_t max_elems = 64);")
         h.append(f"void fill_pattern(nao::{n}& v, uint32_t seed);")
+    h += ["", "// The DDS type name of a generated type: type_name_of<nao::SensorFrame>() == \"nao::SensorFrame\".",
+          "template <class T> const char* type_name_of();"]
+    for n in names:
+        h.append(f"template <> inline const char* type_name_of<nao::{n}>() {{ return \"nao::{n}\"; }}")
     h += ["", "// Short JSON of a sample (arrays longer than max_elems summarised).",
           "template <class T> std::string json(const T& v, size_t max_elems = 64)",
           "{", "  std::string s;", "  to_json(v, s, max_elems);", "  return s;", "}", "",

@@ -59,26 +59,7 @@ struct NodeContext {
   bool publish_status = true;
 };
 
-template <class T> const char* type_name_of();
-#define NAOSTACK_TYPE_NAME(T) \
-  template <> inline const char* type_name_of<nao::T>() { return "nao::" #T; }
-NAOSTACK_TYPE_NAME(SensorFrame)
-NAOSTACK_TYPE_NAME(JointCommand)
-NAOSTACK_TYPE_NAME(LedCommand)
-NAOSTACK_TYPE_NAME(Odometry)
-NAOSTACK_TYPE_NAME(CameraImage)
-NAOSTACK_TYPE_NAME(FieldBoundary)
-NAOSTACK_TYPE_NAME(VisualObstacles)
-NAOSTACK_TYPE_NAME(UsObstacles)
-NAOSTACK_TYPE_NAME(ObstacleModel)
-NAOSTACK_TYPE_NAME(Thumbnail)
-NAOSTACK_TYPE_NAME(LoggerStatus)
-NAOSTACK_TYPE_NAME(ServiceStatus)
-NAOSTACK_TYPE_NAME(HalStatus)
-NAOSTACK_TYPE_NAME(RobotHealth)
-NAOSTACK_TYPE_NAME(GameState)
-NAOSTACK_TYPE_NAME(GroundTruth)
-#undef NAOSTACK_TYPE_NAME
+using nao::reflect::type_name_of;
 
 // A typed output. publish() never blocks on best-effort profiles and does not allocate for
 // bounded types.
