@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Sets everything up, builds, and runs every test: unit, integration (real processes over Fast
+# DDS on loopback), interop (Cyclone DDS), fuzzers for a bounded time. Exits non-zero on any
+# failure. CI runs this through .ci/run.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+export PATH="/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin"
+
+# Fast DDS leaves these behind after a crash; ours only (the tests run as this user).
+cleanup_shm() { find /dev/shm -maxdepth 1 \( -name 'fast_datasharing_*' -o -name 'fastrtps_*' -o -name 'sem.fastrtps_*' \) -user "$(id -u)" -mmin +60 -delete 2>/dev/null || true; }
+cleanup_shm
+
+status=0
+(cd build && ctest --output-on-failure -j 2 --timeout 600) || status=1
+
+# Fuzz targets, bounded: each area's run.sh builds its target with clang and runs it.
+for f in test/fuzz/*/run.sh; do
+  [ -f "$f" ] || continue
+  echo "== fuzz: $f"
+  FUZZ_SECONDS="${FUZZ_SECONDS:-30}" bash "$f" || status=1
+done
+
+cleanup_shm
+if [ "$status" -ne 0 ]; then
+  echo "naostack tests: FAILED"
+else
+  echo "naostack tests: all passed"
+fi
+exit "$status"

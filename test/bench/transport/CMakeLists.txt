@@ -1,0 +1,1 @@
+naostack_benchmark(bench_transport SOURCES bench_transport.cpp LIBS naostack_runtime)
