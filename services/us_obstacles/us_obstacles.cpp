@@ -1,0 +1,437 @@
+#include "services/us_obstacles/us_obstacles.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace naostack::us_obstacles {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double deg(double d) { return d * kPi / 180.0; }
+
+double normalize(double a)
+{
+  while (a > kPi) a -= 2 * kPi;
+  while (a < -kPi) a += 2 * kPi;
+  return a;
+}
+
+// Floor modulo: the storage index of world cell w on a torus of n cells.
+inline int wrap(long w, int n)
+{
+  const long m = w % n;
+  return static_cast<int>(m < 0 ? m + n : m);
+}
+
+void require(bool ok, const std::string& what)
+{
+  if (!ok) throw std::invalid_argument("us_obstacles config: " + what);
+}
+
+}  // namespace
+
+const char* pair_name(Pair p)
+{
+  switch (p) {
+    case Pair::LeftToLeft: return "left_to_left";
+    case Pair::RightToRight: return "right_to_right";
+    case Pair::LeftToRight: return "left_to_right";
+    case Pair::RightToLeft: return "right_to_left";
+  }
+  return "unknown";
+}
+
+std::array<Cone, kPairs> bhuman2013_cones()
+{
+  std::array<Cone, kPairs> c{};
+  c[static_cast<size_t>(Pair::LeftToLeft)] = {0.0507, 0.03785, deg(22.5), deg(90)};
+  c[static_cast<size_t>(Pair::RightToRight)] = {0.0507, -0.03785, deg(-22.5), deg(90)};
+  c[static_cast<size_t>(Pair::LeftToRight)] = {0.0507, -0.00375, deg(-2.5), deg(90)};
+  c[static_cast<size_t>(Pair::RightToLeft)] = {0.0507, 0.00375, deg(2.5), deg(90)};
+  return c;
+}
+
+void Config::validate() const
+{
+  require(cells >= 4 && cells <= 1024, "grid.cells must be in 4..1024, is " + std::to_string(cells));
+  require(size_m > 0 && std::isfinite(size_m), "grid.size_m must be > 0");
+  require(history >= 1 && history <= static_cast<int>(kMaxHistory),
+          "history must be in 1..16, is " + std::to_string(history));
+  require(occupied_threshold >= 1 && occupied_threshold <= history,
+          "occupied_threshold must be in 1..history, is " + std::to_string(occupied_threshold));
+  require(max_distance_m > 0 && std::isfinite(max_distance_m), "max_distance_m must be > 0");
+  require(min_distance_m >= 0 && min_distance_m < max_distance_m, "min_distance_m must be in [0, max_distance_m)");
+  require(arc_thickness_m > 0 && std::isfinite(arc_thickness_m), "arc_thickness_m must be > 0");
+  require(forget_period_s > 0 && std::isfinite(forget_period_s), "forget_period_s must be > 0");
+  require(min_cluster_cells >= 1, "min_cluster_cells must be >= 1");
+  for (size_t i = 0; i < kPairs; ++i) {
+    const Cone& c = cones[i];
+    require(c.opening_rad > 0 && c.opening_rad <= kPi,
+            std::string("cones.") + pair_name(static_cast<Pair>(i)) + ".opening_deg must be in (0, 180]");
+    require(std::isfinite(c.x_m) && std::isfinite(c.y_m) && std::isfinite(c.angle_rad),
+            std::string("cones.") + pair_name(static_cast<Pair>(i)) + ": pose must be finite");
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+UsGrid::UsGrid(const Config& config) : config_(config)
+{
+  config_.validate();
+  n_ = config_.cells;
+  cell_m_ = config_.size_m / n_;
+  mask_ = static_cast<uint16_t>(config_.history == 16 ? 0xFFFFu : ((1u << config_.history) - 1u));
+  cells_.assign(static_cast<size_t>(n_) * n_, Cell{});
+  visited_.assign(cells_.size(), 0);
+  stack_.reserve(cells_.size());
+}
+
+size_t UsGrid::index(int gx, int gy) const
+{
+  return static_cast<size_t>(wrap(origin_y_ + gy, n_)) * n_ + wrap(origin_x_ + gx, n_);
+}
+
+inline void UsGrid::push(Cell& c, bool occupied) const
+{
+  // The cell is a ring buffer of the last `history` entries (§2.1); the oldest one drops out.
+  c.count = static_cast<uint8_t>(c.count - ((c.history >> (config_.history - 1)) & 1u));
+  c.history = static_cast<uint16_t>(((c.history << 1) | (occupied ? 1u : 0u)) & mask_);
+  c.count = static_cast<uint8_t>(c.count + (occupied ? 1 : 0));
+}
+
+void UsGrid::push(int gx, int gy, bool occupied) { push(cells_[index(gx, gy)], occupied); }
+
+void UsGrid::clear() { std::fill(cells_.begin(), cells_.end(), Cell{}); }
+
+void UsGrid::forget()
+{
+  // §2.1: regular updates only touch cells inside a cone, so every 2 s every cell gets an empty
+  // measurement: old obstacles fade, but stay long enough to walk around them.
+  for (auto& c : cells_) push(c, false);
+}
+
+void UsGrid::clear_column(int wx)
+{
+  const int x = wrap(wx, n_);
+  for (int y = 0; y < n_; ++y) cells_[static_cast<size_t>(y) * n_ + x] = Cell{};
+}
+
+void UsGrid::clear_row(int wy)
+{
+  const int y = wrap(wy, n_);
+  std::fill_n(cells_.begin() + static_cast<long>(y) * n_, n_, Cell{});
+}
+
+void UsGrid::move_to(const Pose2& odom)
+{
+  // §2.1: the robot stays in the centre; the grid is shifted in whole cells and never rotated.
+  const long cx = std::lround(odom.x_m / cell_m_);
+  const long cy = std::lround(odom.y_m / cell_m_);
+  if (!placed_) {
+    placed_ = true;
+  } else {
+    const long dx = cx - origin_x_;
+    const long dy = cy - origin_y_;
+    if (std::labs(dx) >= n_ || std::labs(dy) >= n_) {
+      clear();
+    } else {
+      // World cells that enter the window are empty; the storage is a torus, nothing is copied.
+      const long lo_x = origin_x_ - n_ / 2;
+      for (long k = 0; k < std::labs(dx); ++k) clear_column(dx > 0 ? lo_x + n_ + k : cx - n_ / 2 + k);
+      const long lo_y = origin_y_ - n_ / 2;
+      for (long k = 0; k < std::labs(dy); ++k) clear_row(dy > 0 ? lo_y + n_ + k : cy - n_ / 2 + k);
+    }
+  }
+  origin_x_ = cx;
+  origin_y_ = cy;
+  robot_ = {odom.x_m - static_cast<double>(cx) * cell_m_, odom.y_m - static_cast<double>(cy) * cell_m_,
+            odom.theta_rad};
+}
+
+void UsGrid::cell_of(double x, double y, int& gx, int& gy) const
+{
+  const double c = std::cos(robot_.theta_rad), s = std::sin(robot_.theta_rad);
+  gx = static_cast<int>(std::lround((robot_.x_m + c * x - s * y) / cell_m_));
+  gy = static_cast<int>(std::lround((robot_.y_m + s * x + c * y) / cell_m_));
+}
+
+void UsGrid::cell_center(int gx, int gy, double& x, double& y) const
+{
+  const double c = std::cos(robot_.theta_rad), s = std::sin(robot_.theta_rad);
+  const double dx = gx * cell_m_ - robot_.x_m, dy = gy * cell_m_ - robot_.y_m;
+  x = c * dx + s * dy;
+  y = -s * dx + c * dy;
+}
+
+const char* UsGrid::check(const Measurement& m) const
+{
+  if (static_cast<size_t>(m.pair) >= kPairs) return "unknown transmitter/receiver pair";
+  if (m.echo_count > kMaxEchoes) return "more than 10 echoes";
+  for (size_t i = 0; i < m.echo_count; ++i) {
+    const float d = m.echoes_m[i];
+    if (!std::isfinite(d)) return "echo distance is not finite";
+    if (d <= 0) return "echo distance is not positive";
+    if (i > 0 && d < m.echoes_m[i - 1]) return "echo distances are not ascending";
+  }
+  return nullptr;
+}
+
+void UsGrid::add(const Measurement& m)
+{
+  if (const char* why = check(m)) {
+    throw std::invalid_argument(std::string("us_obstacles: ") + pair_name(m.pair) + " measurement: " + why);
+  }
+  // Distance intervals along the cone and what each does to its cells (§2.1).
+  std::array<Segment, 2 * kMaxEchoes + 2> segs;
+  size_t n = 0;
+  const double max_d = config_.max_distance_m;
+  const double t = config_.arc_thickness_m;
+  auto seg = [&](double r0, double r1, Action a) {
+    if (r1 > r0) segs[n++] = {r0 * r0, r1 * r1, a};
+  };
+  double end = 0;  // where the last interval ended
+  bool first = true;
+  bool in_range_end = false;  // an echo at/after max: free up to max
+  for (size_t i = 0; i < m.echo_count; ++i) {
+    const double d = m.echoes_m[i];
+    if (d >= max_d) {
+      // Distances are capped at max (§2.1: longer ones may come from the floor): nothing (more)
+      // within range, so the rest of the cone up to max is free.
+      in_range_end = true;
+      break;
+    }
+    if (first) {
+      first = false;
+      if (d <= config_.min_distance_m) {
+        // Close measurement: below the sensor's minimum distance the echo cannot be placed, so
+        // only obstacles already in the grid closer than d are confirmed (§2.1).
+        seg(0, d, Action::Support);
+      } else {
+        seg(0, d, Action::Free);  // normal measurement: free up to the distance
+      }
+      seg(d, d + t, Action::Occupy);  // for both kinds: an occupied arc 100 mm thick (§2.1)
+      end = d + t;
+    } else {
+      // A further echo: the area up to it is free again (§2.1, narrows down an obstacle seen by
+      // an overlapping cone). Its own arc is occupied only when configured so.
+      seg(end, d, Action::Free);
+      if (config_.further_echoes_occupied) seg(std::max(d, end), d + t, Action::Occupy);
+      end = std::max(end, d + t);
+    }
+  }
+  if (first || in_range_end) seg(end, max_d, Action::Free);
+  if (n == 0) return;
+  apply_cone(config_.cones[static_cast<size_t>(m.pair)], segs.data(), n);
+}
+
+void UsGrid::apply_cone(const Cone& cone, const Segment* segs, size_t n_segs)
+{
+  const double ct = std::cos(robot_.theta_rad), st = std::sin(robot_.theta_rad);
+  const double sx = robot_.x_m + ct * cone.x_m - st * cone.y_m;
+  const double sy = robot_.y_m + st * cone.x_m + ct * cone.y_m;
+  const double phi = robot_.theta_rad + cone.angle_rad;
+  const double half = cone.opening_rad / 2;
+  const double ax = std::cos(phi), ay = std::sin(phi);
+  const double cos_half = std::cos(half);
+  const double cos2 = half >= kPi / 2 ? 0.0 : cos_half * cos_half;
+  const double r_max_sq = segs[n_segs - 1].r1_sq;
+  const double r_max = std::sqrt(r_max_sq);
+
+  // Bounding box of the sector: its apex, both edge ends, and the circle's extreme points that
+  // lie inside the opening.
+  double min_x = sx, max_x = sx, min_y = sy, max_y = sy;
+  auto include = [&](double a) {
+    const double px = sx + r_max * std::cos(a), py = sy + r_max * std::sin(a);
+    min_x = std::min(min_x, px);
+    max_x = std::max(max_x, px);
+    min_y = std::min(min_y, py);
+    max_y = std::max(max_y, py);
+  };
+  include(phi - half);
+  include(phi + half);
+  for (int k = 0; k < 4; ++k) {
+    const double a = k * kPi / 2;
+    if (std::fabs(normalize(a - phi)) <= half) include(a);
+  }
+  const int lo = -n_ / 2, hi = n_ - n_ / 2 - 1;
+  const int gx0 = std::max(lo, static_cast<int>(std::ceil(min_x / cell_m_)));
+  const int gx1 = std::min(hi, static_cast<int>(std::floor(max_x / cell_m_)));
+  const int gy0 = std::max(lo, static_cast<int>(std::ceil(min_y / cell_m_)));
+  const int gy1 = std::min(hi, static_cast<int>(std::floor(max_y / cell_m_)));
+  if (gx0 > gx1 || gy0 > gy1) return;
+
+  const int thr = config_.occupied_threshold;
+  for (int gy = gy0; gy <= gy1; ++gy) {
+    Cell* row = cells_.data() + static_cast<size_t>(wrap(origin_y_ + gy, n_)) * n_;
+    const double vy = gy * cell_m_ - sy;
+    int x = wrap(origin_x_ + gx0, n_);
+    for (int gx = gx0; gx <= gx1; ++gx, x = (x + 1 == n_ ? 0 : x + 1)) {
+      const double vx = gx * cell_m_ - sx;
+      const double d2 = vx * vx + vy * vy;
+      if (d2 >= r_max_sq) continue;
+      const double dot = vx * ax + vy * ay;
+      if (dot < 0 || dot * dot < d2 * cos2) continue;  // outside the opening
+      for (size_t s = 0; s < n_segs; ++s) {
+        if (d2 < segs[s].r1_sq) {
+          if (d2 >= segs[s].r0_sq) {
+            Cell& c = row[x];
+            switch (segs[s].action) {
+              case Action::Free: push(c, false); break;
+              case Action::Occupy: push(c, true); break;
+              case Action::Support:
+                if (c.count >= thr) push(c, true);  // counts as measured occupied again
+                break;
+            }
+          }
+          break;
+        }
+      }
+    }
+  }
+}
+
+std::span<const Obstacle> UsGrid::cluster()
+{
+  std::fill(visited_.begin(), visited_.end(), 0);
+  n_obstacles_ = 0;
+  dropped_ = 0;
+  const int half = n_ / 2;
+  const int thr = config_.occupied_threshold;
+  const double ct = std::cos(robot_.theta_rad), st = std::sin(robot_.theta_rad);
+  auto occupied_at = [&](int gx, int gy) { return cells_[index(gx, gy)].count >= thr; };
+
+  for (int sy = -half; sy < n_ - half; ++sy) {
+    for (int sx = -half; sx < n_ - half; ++sx) {
+      const int start = (sy + half) * n_ + (sx + half);
+      if (visited_[start] || !occupied_at(sx, sy)) continue;
+      visited_[start] = 1;
+      stack_.clear();
+      stack_.push_back(start);
+      // Weighted mean in polar coordinates around the robot (B-Human 2013): an arc-shaped
+      // cluster then keeps its distance instead of being pulled towards the robot.
+      double w_sum = 0, d_sum = 0, d2_sum = 0, a_sum = 0, a2_sum = 0;
+      double a_min = 0, a_max = 0;
+      int count = 0;
+      while (!stack_.empty()) {
+        const int i = stack_.back();
+        stack_.pop_back();
+        const int gx = i % n_ - half, gy = i / n_ - half;
+        const double w = cells_[index(gx, gy)].count;
+        const double dx = gx * cell_m_ - robot_.x_m, dy = gy * cell_m_ - robot_.y_m;
+        const double px = ct * dx + st * dy, py = -st * dx + ct * dy;
+        const double d = std::sqrt(px * px + py * py);
+        double a = std::atan2(py, px);
+        if (count == 0) {
+          a_min = a_max = a;
+        } else {
+          const double centre = (a_min + a_max) / 2;  // keep clusters behind the robot connected
+          a = centre + normalize(a - centre);
+          a_min = std::min(a_min, a);
+          a_max = std::max(a_max, a);
+        }
+        w_sum += w;
+        d_sum += w * d;
+        d2_sum += w * d * d;
+        a_sum += w * a;
+        a2_sum += w * a * a;
+        ++count;
+        for (int ny = std::max(gy - 1, -half); ny <= std::min(gy + 1, n_ - half - 1); ++ny) {
+          for (int nx = std::max(gx - 1, -half); nx <= std::min(gx + 1, n_ - half - 1); ++nx) {
+            const int j = (ny + half) * n_ + (nx + half);
+            if (!visited_[j] && occupied_at(nx, ny)) {
+              visited_[j] = 1;
+              stack_.push_back(j);
+            }
+          }
+        }
+      }
+      if (count < config_.min_cluster_cells) continue;
+      if (n_obstacles_ == kMaxObstacles) {
+        ++dropped_;
+        continue;
+      }
+      const double d_mean = d_sum / w_sum, a_mean = a_sum / w_sum;
+      // Spread along and across the direction, plus a cell's own extent (a single cell is not a
+      // point), rotated into the robot frame.
+      const double cell_var = cell_m_ * cell_m_ / 12.0;
+      const double var_r = std::max(0.0, d2_sum / w_sum - d_mean * d_mean) + cell_var;
+      const double var_t = std::max(0.0, a2_sum / w_sum - a_mean * a_mean) * d_mean * d_mean + cell_var;
+      const double c = std::cos(a_mean), s = std::sin(a_mean);
+      Obstacle& o = obstacles_[n_obstacles_++];
+      o.x_m = d_mean * c;
+      o.y_m = d_mean * s;
+      o.cov_xx = c * c * var_r + s * s * var_t;
+      o.cov_yy = s * s * var_r + c * c * var_t;
+      o.cov_xy = c * s * (var_r - var_t);
+      o.cells = count;
+      o.weight = static_cast<int>(w_sum);
+    }
+  }
+  return {obstacles_.data(), n_obstacles_};
+}
+
+void UsGrid::snapshot(uint8_t* out, size_t size) const
+{
+  const size_t need = static_cast<size_t>(n_) * n_;
+  if (size < need) throw std::invalid_argument("us_obstacles: snapshot buffer smaller than cells^2");
+  const int half = n_ / 2;
+  for (int gy = -half; gy < n_ - half; ++gy) {
+    for (int gx = -half; gx < n_ - half; ++gx) {
+      out[static_cast<size_t>(gy + half) * n_ + (gx + half)] = cells_[index(gx, gy)].count;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+UsObstacleModel::UsObstacleModel(const Config& config) : grid_(config) {}
+
+void UsObstacleModel::set_odometry(const Pose2& odom) { grid_.move_to(odom); }
+
+void UsObstacleModel::set_penalized(bool penalized)
+{
+  if (penalized && !penalized_) {
+    grid_.clear();
+    n_obstacles_ = 0;
+  }
+  penalized_ = penalized;
+}
+
+std::span<const Obstacle> UsObstacleModel::update(uint64_t stamp_ns, std::span<const Measurement> measurements,
+                                                   std::string* errors)
+{
+  if (penalized_) {
+    // §2.1: cleared while penalized; nothing measured then is entered (the robot is carried).
+    n_obstacles_ = 0;
+    return {};
+  }
+  const auto period_ns = static_cast<uint64_t>(grid_.config().forget_period_s * 1e9);
+  if (!started_ || stamp_ns < last_forget_ns_) {
+    started_ = true;
+    last_forget_ns_ = stamp_ns;
+  } else if (stamp_ns - last_forget_ns_ >= period_ns) {
+    grid_.forget();
+    ++forgets_;
+    last_forget_ns_ += period_ns * ((stamp_ns - last_forget_ns_) / period_ns);
+  }
+  for (const auto& m : measurements) {
+    if (const char* why = grid_.check(m)) {
+      ++invalid_;
+      if (errors) {
+        *errors += pair_name(m.pair);
+        *errors += ": ";
+        *errors += why;
+        *errors += '\n';
+      }
+      continue;
+    }
+    grid_.add(m);
+  }
+  const auto obs = grid_.cluster();
+  n_obstacles_ = obs.size();
+  std::copy(obs.begin(), obs.end(), obstacles_.begin());
+  return {obstacles_.data(), n_obstacles_};
+}
+
+}  // namespace naostack::us_obstacles

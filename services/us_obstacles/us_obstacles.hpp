@@ -1,0 +1,196 @@
+// The ultrasound obstacle grid of B-Human 2013 (paper §2.1), plain C++ without DDS.
+//
+// A robot-centred grid of N x N cells (80 x 80, about 2.7 m). The grid is aligned with the
+// odometry frame and follows the robot in whole cells; it is never rotated, the robot's rotation
+// relative to the grid is kept instead. Every cell is a ring buffer of its last 16 measurements
+// (free / occupied); a cell belongs to an obstacle when at least 10 of them say occupied.
+// Measurements are 2-D cones (90 deg) of one transmitter/receiver pair; occupied cells are
+// clustered and each cluster becomes an obstacle at the mean of its cells weighted by how often
+// each was measured as occupied.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace naostack::us_obstacles {
+
+// The four transmitter/receiver pairs of the paper's NAO (§2.1). LoLA on a NAO V6 measures
+// left-to-left and right-to-right only; the model takes whatever a source gives.
+enum class Pair : uint8_t { LeftToLeft = 0, RightToRight = 1, LeftToRight = 2, RightToLeft = 3 };
+inline constexpr size_t kPairs = 4;
+inline constexpr size_t kMaxEchoes = 10;   // the V4 sonar reports up to 10 echoes per measurement
+inline constexpr size_t kMaxHistory = 16;  // bits of a cell's ring buffer
+inline constexpr size_t kMaxObstacles = 32; // nao::MAX_OBSTACLES
+
+struct Pose2 {
+  double x_m = 0;
+  double y_m = 0;
+  double theta_rad = 0;
+};
+
+// A measuring cone in the robot frame: origin between transmitter and receiver, axis angle,
+// full opening angle.
+struct Cone {
+  double x_m = 0;
+  double y_m = 0;
+  double angle_rad = 0;
+  double opening_rad = 0;
+};
+
+struct Config {
+  int cells = 80;                     // grid cells per side (§2.1: 80 x 80)
+  double size_m = 2.7;                // grid side length (§2.1: about 2.7 m)
+  int history = 16;                   // measurements kept per cell (§2.1: 16)
+  int occupied_threshold = 10;        // occupied when at least this many say so (§2.1: 10 of 16)
+  double max_distance_m = 1.2;        // measurements capped here (§2.1: floor echoes beyond)
+  double min_distance_m = 0.27;       // at or below: a "close" measurement (§2.1)
+  double arc_thickness_m = 0.1;       // occupied arc at the measured distance (§2.1: 100 mm)
+  double forget_period_s = 2.0;       // a free pass over every cell this often (§2.1: 2 s)
+  bool further_echoes_occupied = false;  // later echoes only free up to themselves (§2.1, B-Human)
+  int min_cluster_cells = 1;          // smaller clusters are not reported
+  std::array<Cone, kPairs> cones{};   // indexed by Pair
+
+  // Throws std::invalid_argument naming the field when a value is out of range.
+  void validate() const;
+};
+
+// B-Human 2013's cones (DESIGN §6): 90 deg, left-to-left +22.5 deg at (50.7, 37.85) mm,
+// right-to-right -22.5 deg at (50.7, -37.85) mm, cross pairs -2.5 / +2.5 deg at (50.7, -/+3.75) mm.
+std::array<Cone, kPairs> bhuman2013_cones();
+
+// One measurement of one transmitter/receiver pair: echo distances in metres, nearest first.
+// A distance at or above max_distance_m means "nothing within range".
+struct Measurement {
+  Pair pair = Pair::LeftToLeft;
+  uint8_t echo_count = 0;
+  std::array<float, kMaxEchoes> echoes_m{};
+};
+
+struct Cell {
+  uint16_t history = 0;  // bit 0 newest; 1 = occupied
+  uint8_t count = 0;     // occupied entries in history
+};
+
+struct Obstacle {
+  double x_m = 0;  // robot-relative centre
+  double y_m = 0;
+  double cov_xx = 0, cov_xy = 0, cov_yy = 0;  // m^2
+  int cells = 0;
+  int weight = 0;  // sum of the cells' occupied counts
+};
+
+// The grid and its update rules. Cell coordinates (gx, gy) are relative to the centre cell,
+// gx, gy in [-cells/2, cells/2 - 1], axes along the odometry frame's x and y; the centre of cell
+// (gx, gy) is at (gx, gy) * cell_size_m from the grid origin.
+class UsGrid {
+public:
+  explicit UsGrid(const Config& config);
+
+  const Config& config() const { return config_; }
+  int cells() const { return n_; }
+  double cell_size_m() const { return cell_m_; }
+
+  // Follows the robot to odometry pose `odom`: the grid moves by whole cells (cells that enter
+  // are empty), never rotates. The first call only places the grid.
+  void move_to(const Pose2& odom);
+  // The robot's pose relative to the grid origin (|x|, |y| <= half a cell).
+  Pose2 robot_in_grid() const { return robot_; }
+
+  // Enters one measurement with the current pose (§2.1 close / normal measurements, echoes).
+  // Throws std::invalid_argument for echoes that are not finite, not positive, not ascending or
+  // more than kMaxEchoes; the grid is then unchanged.
+  void add(const Measurement& m);
+  // Why `m` would be rejected by add(), or nullptr when it is valid.
+  const char* check(const Measurement& m) const;
+  // §2.1 forgetting: one free entry in every cell.
+  void forget();
+  void clear();
+
+  const Cell& cell(int gx, int gy) const { return cells_[index(gx, gy)]; }
+  bool occupied(int gx, int gy) const { return cell(gx, gy).count >= config_.occupied_threshold; }
+  // Cell (gx, gy) of the grid that contains a robot-relative point.
+  void cell_of(double x_robot_m, double y_robot_m, int& gx, int& gy) const;
+  // Robot-relative centre of cell (gx, gy).
+  void cell_center(int gx, int gy, double& x_robot_m, double& y_robot_m) const;
+
+  // Clusters cells at or above the threshold (8-neighbourhood) into obstacles, largest first is
+  // not guaranteed; at most kMaxObstacles (the rest counted in dropped()). No allocation.
+  std::span<const Obstacle> cluster();
+  size_t dropped() const { return dropped_; }
+
+  // Occupied counts, row-major (gy then gx, both from -cells/2), for the monitor snapshot.
+  void snapshot(uint8_t* out, size_t size) const;
+
+  // Test and debugging access: pushes one entry into one cell.
+  void push(int gx, int gy, bool occupied);
+
+private:
+  enum class Action : uint8_t { Free, Occupy, Support };
+  struct Segment {
+    double r0_sq, r1_sq;
+    Action action;
+  };
+
+  size_t index(int gx, int gy) const;
+  void push(Cell& c, bool occupied) const;
+  void apply_cone(const Cone& cone, const Segment* segs, size_t n_segs);
+  void clear_column(int wx);
+  void clear_row(int wy);
+
+  Config config_;
+  int n_;
+  double cell_m_;
+  uint16_t mask_;
+  std::vector<Cell> cells_;  // torus storage, indexed by world cell mod n
+  bool placed_ = false;
+  long origin_x_ = 0, origin_y_ = 0;  // world cell index of the grid's centre cell
+  Pose2 robot_;                       // robot relative to the centre cell's centre
+
+  // Clustering scratch, preallocated.
+  std::vector<uint8_t> visited_;
+  std::vector<int> stack_;
+  std::array<Obstacle, kMaxObstacles> obstacles_{};
+  size_t n_obstacles_ = 0;
+  size_t dropped_ = 0;
+};
+
+// The grid over time: forgetting every forget_period_s, cleared and frozen while penalized.
+class UsObstacleModel {
+public:
+  explicit UsObstacleModel(const Config& config);
+
+  void set_odometry(const Pose2& odom);
+  // §2.1: the grid is cleared while the robot is penalized and takes no measurements then.
+  void set_penalized(bool penalized);
+  bool penalized() const { return penalized_; }
+
+  // Enters the measurements of one sonar update at `stamp_ns` (robot clock) and clusters.
+  // Invalid measurements are skipped and reported in `errors` (one line each, naming the pair
+  // and the value); the others are still entered.
+  std::span<const Obstacle> update(uint64_t stamp_ns, std::span<const Measurement> measurements,
+                                   std::string* errors = nullptr);
+
+  const UsGrid& grid() const { return grid_; }
+  UsGrid& grid() { return grid_; }
+  std::span<const Obstacle> obstacles() const { return {obstacles_.data(), n_obstacles_}; }
+  uint64_t forgets() const { return forgets_; }
+  uint64_t invalid() const { return invalid_; }
+
+private:
+  UsGrid grid_;
+  bool penalized_ = false;
+  bool started_ = false;
+  uint64_t last_forget_ns_ = 0;
+  uint64_t forgets_ = 0;
+  uint64_t invalid_ = 0;
+  std::array<Obstacle, kMaxObstacles> obstacles_{};
+  size_t n_obstacles_ = 0;
+};
+
+const char* pair_name(Pair p);
+
+}  // namespace naostack::us_obstacles
