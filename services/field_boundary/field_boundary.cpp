@@ -1,0 +1,346 @@
+#include "services/field_boundary/field_boundary.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace naostack::field_boundary {
+
+namespace {
+
+// Most scanlines per image: the message holds at most 160 points (nao.idl MAX_BOUNDARY_POINTS).
+constexpr int kMaxScanlines = 160;
+
+void require(bool ok, const char* name, const std::string& what)
+{
+  if (!ok) throw std::invalid_argument(std::string("field_boundary parameter ") + name + ": " + what);
+}
+
+// (b - a) x (c - a) in image coordinates (y down): < 0 when c lies above the line a->b (for a
+// left of b), > 0 below, 0 on it.
+inline float cross(const Point& a, const Point& b, const Point& c)
+{
+  return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+}
+
+}  // namespace
+
+void validate(const Params& p)
+{
+  require(p.scan_spacing_px >= 1, "scan_spacing_px", "must be >= 1");
+  require(p.green_reward >= 1, "green_reward", "must be >= 1");
+  require(p.non_green_penalty >= 0, "non_green_penalty", "must be >= 0");
+  require(p.far_non_green_penalty >= 0, "far_non_green_penalty", "must be >= 0");
+  require(p.far_distance_m > 0, "far_distance_m", "must be > 0");
+  require(p.horizon_margin_px >= 0, "horizon_margin_px", "must be >= 0");
+  require(p.max_hull_iterations >= 1 && p.max_hull_iterations <= 160, "max_hull_iterations", "must be 1..160");
+  require(p.hull_above_px >= 0, "hull_above_px", "must be >= 0");
+  require(p.hull_below_px >= 0, "hull_below_px", "must be >= 0");
+  require(p.min_spots >= 2, "min_spots", "must be >= 2");
+  require(p.lower_min_green_below >= 0, "lower_min_green_below", "must be >= 0");
+  require(p.carry_max_age_s >= 0, "carry_max_age_s", "must be >= 0");
+  require(p.naive_min_green_run >= 1, "naive_min_green_run", "must be >= 1");
+}
+
+ColumnScore score_column(const uint8_t* green, int n, int start_row, int far_row, int initial_score, const Params& p)
+{
+  int score = initial_score;
+  // A spot must score above 0 (and above a positive start): a deficit carried in from the lower
+  // camera has to be paid back first.
+  ColumnScore best{start_row + 1, std::max(0, initial_score)};
+  bool found = false;
+  for (int i = 0; i < n; ++i) {
+    const int row = start_row - i;
+    if (green[i]) {
+      score += p.green_reward;
+      // Ties go to the upper row: a field line (non-green, then green again) is skipped once the
+      // green above it pays back its penalty (§3).
+      if (score > best.score || (found && score == best.score)) {
+        best = {row, score};
+        found = true;
+      }
+    } else {
+      score -= row < far_row ? p.far_non_green_penalty : p.non_green_penalty;
+    }
+  }
+  return best;
+}
+
+void upper_hull(const std::vector<Point>& sorted, std::vector<Point>& hull)
+{
+  hull.clear();
+  for (const Point& q : sorted) {
+    if (!hull.empty() && hull.back().x() == q.x()) {
+      // Same column: keep the upper point (smaller row).
+      if (q.y() >= hull.back().y()) continue;
+      hull.pop_back();
+    }
+    // Pop while the last point lies on or below the segment from its predecessor to q.
+    while (hull.size() >= 2 && cross(hull[hull.size() - 2], q, hull.back()) >= 0) hull.pop_back();
+    hull.push_back(q);
+  }
+}
+
+int worst_hull_point(const std::vector<Point>& hull)
+{
+  const int n = static_cast<int>(hull.size());
+  if (n == 0) return -1;
+  if (n == 1) return 0;
+  const float first = std::abs(hull[1].y() - hull[0].y());
+  const float last = std::abs(hull[static_cast<size_t>(n - 1)].y() - hull[static_cast<size_t>(n - 2)].y());
+  int worst = first >= last ? 0 : n - 1;
+  float worst_d = std::max(first, last);
+  for (int i = 1; i + 1 < n; ++i) {
+    const auto k = static_cast<size_t>(i);
+    const float d = std::abs(hull[k].y() - hull[k - 1].y()) + std::abs(hull[k + 1].y() - hull[k].y());
+    if (d > worst_d) {
+      worst_d = d;
+      worst = i;
+    }
+  }
+  return worst;
+}
+
+double polyline_row(const std::vector<Point>& hull, double x)
+{
+  if (hull.empty()) return 0.0;
+  if (hull.size() == 1) return hull[0].y();
+  size_t i = 1;
+  while (i + 1 < hull.size() && hull[i].x() < x) ++i;
+  const Point& a = hull[i - 1];
+  const Point& b = hull[i];
+  const double dx = b.x() - a.x();
+  if (std::abs(dx) < 1e-9) return std::min(a.y(), b.y());
+  return a.y() + (x - a.x()) * (b.y() - a.y()) / dx;
+}
+
+int hull_score(const std::vector<Point>& hull, const std::vector<Point>& spots, int above_px, int below_px)
+{
+  int n = 0;
+  for (const Point& s : spots) {
+    const double d = s.y() - polyline_row(hull, s.x());  // > 0: spot below the hull
+    if (d <= below_px && -d <= above_px) ++n;
+  }
+  return n;
+}
+
+double Boundary::row_at(double x, int height) const
+{
+  if (!valid || hull.empty()) return height;
+  return polyline_row(hull, x);
+}
+
+void LowerCameraMemory::remember(const std::vector<Point>& hull_field_m, const geometry::Pose2& odometry,
+                                 uint64_t stamp_ns)
+{
+  points_.assign(hull_field_m.begin(), hull_field_m.end());
+  pose_ = odometry;
+  stamp_ns_ = stamp_ns;
+}
+
+const std::vector<Point>& LowerCameraMemory::carried(const geometry::Pose2& odometry, uint64_t stamp_ns,
+                                                     double max_age_s)
+{
+  moved_.clear();
+  if (points_.empty()) return moved_;
+  const double age_s = stamp_ns >= stamp_ns_ ? (stamp_ns - stamp_ns_) * 1e-9 : (stamp_ns_ - stamp_ns) * 1e-9;
+  if (age_s > max_age_s) return moved_;
+  // Robot frame then -> odometry frame -> robot frame now (B-Human: odometry offset since the
+  // lower image).
+  for (const Point& p : points_) {
+    const Eigen::Vector2d world = pose_.to_field(p.cast<double>());
+    moved_.push_back(odometry.to_robot(world).cast<float>());
+  }
+  return moved_;
+}
+
+FieldBoundaryDetector::FieldBoundaryDetector(const Params& p, const color::GreenClassifier& green)
+    : p_(p), green_(green)
+{
+  validate(p_);
+  lines_.reserve(kMaxScanlines);
+  column_.resize(4096);
+  carried_img_.reserve(256);
+  work_.reserve(kMaxScanlines);
+  out_.spots.reserve(kMaxScanlines);
+  out_.hull.reserve(kMaxScanlines);
+  out_.hull_field_m.reserve(kMaxScanlines);
+  hulls_.resize(static_cast<size_t>(p_.max_hull_iterations));
+  for (auto& h : hulls_) h.reserve(kMaxScanlines);
+}
+
+void FieldBoundaryDetector::plan_scanlines(const color::YuyvView& img, const geometry::CameraMatrix& cm,
+                                           geometry::CameraId camera, const std::vector<Point>* carried)
+{
+  lines_.clear();
+  const int spacing = std::max(p_.scan_spacing_px, (img.width + kMaxScanlines - 1) / kMaxScanlines);
+  const int bottom = img.height - 1;
+
+  // Lower-camera boundary carried into this (upper) image: projected, then its upper hull.
+  carried_img_.clear();
+  if (camera == geometry::CameraId::Upper && carried && p_.use_lower_camera) {
+    for (const Point& f : *carried) {
+      const auto px = geometry::field_to_image(cm, Eigen::Vector2d(f.cast<double>()));
+      if (px && carried_img_.size() < carried_img_.capacity()) carried_img_.emplace_back(px->cast<float>());
+    }
+    std::sort(carried_img_.begin(), carried_img_.end(), [](const Point& a, const Point& b) { return a.x() < b.x(); });
+    upper_hull(carried_img_, work_);
+    carried_img_.assign(work_.begin(), work_.end());
+    if (carried_img_.size() < 2) carried_img_.clear();
+  }
+  out_.carried_points = static_cast<int>(carried_img_.size());
+
+  for (int x = spacing / 2; x < img.width && static_cast<int>(lines_.size()) < kMaxScanlines; x += spacing) {
+    const double u = x + 0.5;
+    ScanLine l{x, bottom, 0, 0, 0};
+    // §3: only below the horizon.
+    const auto h = geometry::horizon_row(cm, u);
+    if (h) l.end_row = std::max(0, static_cast<int>(std::ceil(*h)) + p_.horizon_margin_px);
+    if (!carried_img_.empty() && x >= carried_img_.front().x() && x <= carried_img_.back().x()) {
+      const double r = polyline_row(carried_img_, u);
+      if (r < bottom) {
+        l.start_row = std::max(0, static_cast<int>(std::lround(r)));
+      } else {
+        // The own field ended below this image: the rows in between count as non-green.
+        l.initial_score = -static_cast<int>(std::min(r - bottom, 4.0 * img.height)) * p_.non_green_penalty;
+      }
+    }
+    // First row (from the top) that projects within far_distance_m; binary search, the ground
+    // distance shrinks monotonically down a column below the horizon.
+    int lo = l.end_row;
+    int hi = img.height;
+    while (lo < hi) {
+      const int mid = (lo + hi) / 2;
+      const auto g = geometry::image_to_field(cm, {u, mid + 0.5});
+      if (g && g->norm() <= p_.far_distance_m) hi = mid;
+      else lo = mid + 1;
+    }
+    l.far_row = lo;
+    lines_.push_back(l);
+  }
+}
+
+const Boundary& FieldBoundaryDetector::detect(const color::YuyvView& img, const geometry::CameraMatrix& cm,
+                                              geometry::CameraId camera, const std::vector<Point>* carried)
+{
+  out_.valid = false;
+  out_.camera = camera;
+  out_.spots.clear();
+  out_.hull.clear();
+  out_.hull_field_m.clear();
+  out_.hulls_computed = 0;
+  out_.best_hull = -1;
+  out_.best_hull_score = 0;
+  out_.carried_points = 0;
+  if (!img.valid() || !cm.valid) return out_;
+  if (static_cast<size_t>(img.height) > column_.size()) column_.resize(static_cast<size_t>(img.height));
+
+  plan_scanlines(img, cm, camera, carried);
+  const bool lower = camera == geometry::CameraId::Lower;
+  for (const ScanLine& l : lines_) {
+    const int n = l.start_row - l.end_row + 1;
+    if (n <= 0) continue;
+    // Classify the column bottom-up; the score needs every pixel once.
+    const int luma = (l.x & 1) * 2;
+    const uint8_t* m = img.row(l.start_row) + (l.x & ~1) * 2;
+    for (int i = 0; i < n; ++i, m -= img.stride) column_[static_cast<size_t>(i)] = green_.is_green(m[luma], m[1], m[3]);
+    const ColumnScore s = score_column(column_.data(), n, l.start_row, l.far_row, l.initial_score, p_);
+    int row = s.spot_row;
+    if (row > l.start_row) {
+      // No green paid off. A scan started at a carried lower-camera boundary inside the image
+      // keeps that boundary as its spot (B-Human 2013); otherwise this column has no field.
+      if (l.start_row < img.height - 1 && l.initial_score == 0) row = l.start_row;
+      else continue;
+    }
+    if (lower && p_.lower_min_green_below > 0) {
+      // Lower camera: the robot's own body and feet are non-green blobs near the bottom; a spot
+      // needs real field under it (B-Human 2013's minGreenCount over 1.5x that many pixels).
+      const int run = p_.lower_min_green_below + p_.lower_min_green_below / 2;
+      const int i0 = l.start_row - row;
+      int g = 0;
+      for (int i = i0; i > i0 - run && i >= 0; --i) g += column_[static_cast<size_t>(i)];
+      if (g < p_.lower_min_green_below) continue;
+    }
+    out_.spots.emplace_back(static_cast<float>(l.x), static_cast<float>(row));
+  }
+  fit_hull(img, cm);
+  return out_;
+}
+
+void FieldBoundaryDetector::fit_hull(const color::YuyvView& img, const geometry::CameraMatrix& cm)
+{
+  (void)img;
+  if (static_cast<int>(out_.spots.size()) < p_.min_spots) return;
+  work_.assign(out_.spots.begin(), out_.spots.end());
+  int computed = 0;
+  for (; computed < p_.max_hull_iterations && work_.size() >= 2; ++computed) {
+    auto& hull = hulls_[static_cast<size_t>(computed)];
+    upper_hull(work_, hull);
+    const int worst = worst_hull_point(hull);
+    const float wx = hull[static_cast<size_t>(worst)].x();
+    for (auto it = work_.begin(); it != work_.end(); ++it) {
+      if (it->x() == wx) {
+        work_.erase(it);
+        break;
+      }
+    }
+  }
+  out_.hulls_computed = computed;
+  // §3: "The best hull is the one with the most spots in near proximity"; ties: the earlier
+  // hull (fewer spots removed).
+  for (int i = 0; i < computed; ++i) {
+    const int score = hull_score(hulls_[static_cast<size_t>(i)], out_.spots, p_.hull_above_px, p_.hull_below_px);
+    if (score > out_.best_hull_score) {
+      out_.best_hull_score = score;
+      out_.best_hull = i;
+    }
+  }
+  if (out_.best_hull < 0) return;
+  const auto& best = hulls_[static_cast<size_t>(out_.best_hull)];
+  out_.hull.assign(best.begin(), best.end());
+  for (const Point& q : out_.hull) {
+    const auto f = geometry::image_to_field(cm, {q.x() + 0.5, q.y() + 0.5});
+    if (f) out_.hull_field_m.emplace_back(f->cast<float>());
+  }
+  out_.valid = true;
+}
+
+const Boundary& FieldBoundaryDetector::detect_naive(const color::YuyvView& img, const geometry::CameraMatrix& cm,
+                                                    geometry::CameraId camera)
+{
+  out_.valid = false;
+  out_.camera = camera;
+  out_.spots.clear();
+  out_.hull.clear();
+  out_.hull_field_m.clear();
+  out_.hulls_computed = 0;
+  out_.best_hull = -1;
+  out_.best_hull_score = 0;
+  out_.carried_points = 0;
+  if (!img.valid() || !cm.valid) return out_;
+  plan_scanlines(img, cm, camera, nullptr);
+  for (const ScanLine& l : lines_) {
+    // Top-down from the horizon: the first run of naive_min_green_run green pixels.
+    int run = 0;
+    for (int r = l.end_row; r <= l.start_row; ++r) {
+      if (green_.is_green(img, l.x, r)) {
+        if (++run >= p_.naive_min_green_run) {
+          out_.spots.emplace_back(static_cast<float>(l.x), static_cast<float>(r - run + 1));
+          break;
+        }
+      } else {
+        run = 0;
+      }
+    }
+  }
+  if (static_cast<int>(out_.spots.size()) < p_.min_spots) return out_;
+  out_.hull.assign(out_.spots.begin(), out_.spots.end());
+  for (const Point& q : out_.hull) {
+    const auto f = geometry::image_to_field(cm, {q.x() + 0.5, q.y() + 0.5});
+    if (f) out_.hull_field_m.emplace_back(f->cast<float>());
+  }
+  out_.valid = true;
+  return out_;
+}
+
+}  // namespace naostack::field_boundary

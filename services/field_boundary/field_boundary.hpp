@@ -1,0 +1,162 @@
+// Field boundary detection (paper §3, "Detecting the Field Boundary"). Plain C++ on Eigen and
+// the shared green classifier; no DDS (node.hpp wraps it).
+//
+// Per image:
+//  1. Vertical scanlines every scan_spacing_px, from the bottom of the image upwards, only below
+//     the horizon. Each green pixel adds green_reward to the scanline's score, each non-green
+//     pixel subtracts non_green_penalty, or far_non_green_penalty when the pixel projects farther
+//     than far_distance_m (3.5 m): the gap to a neighbouring field, seen from afar, is small in
+//     the image next to that field's green, so it must cost more (§3). The pixel where the score
+//     is highest is the scanline's boundary spot.
+//  2. The upper convex hull of the spots, computed again and again (up to max_hull_iterations),
+//     each time removing the hull point with the largest vertical distance to its neighbours
+//     (outliers in the upward direction, Reinhardt §3.5.4 as cited in §3).
+//  3. Each hull is scored by the spots near it (hull_above_px above ... hull_below_px below); the
+//     best hull is the field boundary.
+//  4. Lower-camera boundaries are carried into the next upper image through odometry
+//     (LowerCameraMemory): the upper scanlines start at the carried boundary, as B-Human 2013 did.
+// The naive "first green of sufficient size from the top" detector the paper replaced is here
+// too (detect_naive), for the evaluation and the benchmark baseline.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "services/common/color/green_classifier.hpp"
+#include "services/common/color/yuyv.hpp"
+#include "services/common/geometry/geometry.hpp"
+
+namespace naostack::field_boundary {
+
+// Defaults: the paper's and B-Human 2013's values (DESIGN.md §6 "Vision"; B-Human's
+// FieldBoundaryProvider: reward 1, penalty 1, penalty 2 beyond 3500 mm, hull band 2 px above /
+// 5 px below, 20 iterations, 5 green pixels under a lower-camera spot).
+struct Params {
+  int scan_spacing_px = 8;             // horizontal distance of the scanlines
+  int green_reward = 1;                // score per green pixel
+  int non_green_penalty = 1;           // score lost per non-green pixel up to far_distance_m
+  int far_non_green_penalty = 2;       // ... and beyond it
+  double far_distance_m = 3.5;         // §3: higher penalty for pixels projecting beyond 3.5 m
+  int horizon_margin_px = 0;           // scan stops this many rows below the horizon
+  int max_hull_iterations = 20;        // hulls computed, each without the previous worst point
+  int hull_above_px = 2;               // a spot this far above a hull counts as near it
+  int hull_below_px = 5;               // ... and this far below
+  int min_spots = 3;                   // fewer spots (after dropping empty edge columns): invalid
+  int lower_min_green_below = 5;       // lower camera: green pixels needed in the 1.5x run under a spot
+  bool use_lower_camera = true;        // carry lower-camera boundaries into the upper image
+  double carry_max_age_s = 0.1;        // a carried lower-camera boundary older than this is dropped
+  int naive_min_green_run = 5;         // baseline: first vertical run of this many green pixels
+};
+
+// Throws std::invalid_argument naming the parameter when a value is out of range.
+void validate(const Params& p);
+
+using Point = Eigen::Vector2f;  // image: x column, y row (pixel indices); field: x, y metres
+
+struct Boundary {
+  bool valid = false;
+  geometry::CameraId camera = geometry::CameraId::Upper;
+  std::vector<Point> spots;         // image, one per scanline that found field
+  std::vector<Point> hull;          // image, left to right: the field boundary
+  std::vector<Point> hull_field_m;  // the hull points projected to the ground, robot-relative
+  int hulls_computed = 0;
+  int best_hull = -1;               // index among the computed hulls
+  int best_hull_score = 0;          // spots near the best hull
+  int carried_points = 0;           // lower-camera points used to start the upper scanlines
+
+  // Boundary row at column x: linear between hull points, extended along the first/last
+  // segment beyond the ends. height (no field) when invalid.
+  double row_at(double x, int height) const;
+};
+
+// The scanline score of §3 on one column of classified pixels, bottom-up. Exposed for tests.
+//   green[i]: pixel at row start_row - i is green; i in [0, n).
+//   far_row: rows above it (row < far_row) project beyond far_distance_m.
+//   initial_score: score at start_row (negative when the scan starts below the image, see
+//   LowerCameraMemory).
+// Returns the row of the highest score (ties: the upper row), or start_row + 1 ("no field",
+// i.e. the spot stays below the scanned part) when no prefix scores above initial_score.
+struct ColumnScore {
+  int spot_row;
+  int score;
+};
+ColumnScore score_column(const uint8_t* green, int n, int start_row, int far_row, int initial_score, const Params& p);
+
+// Upper convex hull (image y down: the hull lies on or above every point) of points sorted by
+// x, Andrew's monotone chain. Points with equal x: the upper one is kept.
+void upper_hull(const std::vector<Point>& sorted, std::vector<Point>& hull);
+// Index of the hull point with the largest vertical distance to its neighbours (end points:
+// the one neighbour) — the point the next iteration removes (§3).
+int worst_hull_point(const std::vector<Point>& hull);
+// Row of a polyline (left to right) at column x, extended beyond the ends along the end segments.
+double polyline_row(const std::vector<Point>& hull, double x);
+// Spots within above_px above or below_px below the hull (on it counts too).
+int hull_score(const std::vector<Point>& hull, const std::vector<Point>& spots, int above_px, int below_px);
+
+// Remembers the last lower-camera boundary in robot-relative field coordinates with the
+// odometry pose at which it was seen; returns it moved into the robot frame of a later pose.
+class LowerCameraMemory {
+public:
+  void remember(const std::vector<Point>& hull_field_m, const geometry::Pose2& odometry, uint64_t stamp_ns);
+  void clear() { points_.clear(); }
+  // Points in the robot frame at `odometry`; empty when nothing is remembered or it is older
+  // than max_age_s at stamp_ns.
+  const std::vector<Point>& carried(const geometry::Pose2& odometry, uint64_t stamp_ns, double max_age_s);
+
+private:
+  std::vector<Point> points_;
+  std::vector<Point> moved_;
+  geometry::Pose2 pose_;
+  uint64_t stamp_ns_ = 0;
+};
+
+class FieldBoundaryDetector {
+public:
+  explicit FieldBoundaryDetector(const Params& p, const color::GreenClassifier& green = color::GreenClassifier());
+
+  // Detects the boundary in one image. carried: lower-camera boundary points in the robot frame
+  // now (from LowerCameraMemory), used for upper images only; may be null. The result is owned
+  // by the detector and valid until the next call; no allocation after the first few calls.
+  const Boundary& detect(const color::YuyvView& img, const geometry::CameraMatrix& cm, geometry::CameraId camera,
+                         const std::vector<Point>* carried = nullptr);
+
+  // The naive approach the paper replaced (§3: "scan the image downwards to find the first
+  // green of sufficient size"), on the same scanlines, from the horizon down; spots only,
+  // the hull is the spots themselves.
+  const Boundary& detect_naive(const color::YuyvView& img, const geometry::CameraMatrix& cm,
+                               geometry::CameraId camera);
+
+  void set_classifier(const color::GreenClassifier& g) { green_ = g; }
+  const color::GreenClassifier& classifier() const { return green_; }
+  const Params& params() const { return p_; }
+
+  // Per-column scan limits of the last detect(): first scanned row (bottom), last (top), far row.
+  struct ScanLine {
+    int x;
+    int start_row;
+    int end_row;
+    int far_row;
+    int initial_score;
+  };
+  const std::vector<ScanLine>& scanlines() const { return lines_; }
+
+private:
+  void plan_scanlines(const color::YuyvView& img, const geometry::CameraMatrix& cm, geometry::CameraId camera,
+                      const std::vector<Point>* carried);
+  void fit_hull(const color::YuyvView& img, const geometry::CameraMatrix& cm);
+
+  Params p_;
+  color::GreenClassifier green_;
+  Boundary out_;
+  std::vector<ScanLine> lines_;
+  std::vector<uint8_t> column_;
+  std::vector<Point> carried_img_;
+  std::vector<Point> work_;
+  std::vector<std::vector<Point>> hulls_;
+};
+
+}  // namespace naostack::field_boundary

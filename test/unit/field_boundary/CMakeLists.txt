@@ -1,0 +1,1 @@
+naostack_test(test_field_boundary SOURCES test_field_boundary.cpp LIBS naostack_field_boundary LABELS unit)

@@ -1,0 +1,359 @@
+// Field boundary detector (§3): the scanline score, the 3.5 m penalty switch, hull iterations
+// removing an outlier, best-hull selection, lower-camera carry-over, and whole synthetic images
+// rendered through the real camera geometry (own field, gap, neighbouring field, a robot).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+#include <vector>
+
+#include "services/field_boundary/field_boundary.hpp"
+
+namespace fb = naostack::field_boundary;
+namespace geo = naostack::geometry;
+using fb::Point;
+
+namespace {
+
+constexpr uint8_t kGreen[3] = {100, 100, 95};
+constexpr uint8_t kWhite[3] = {230, 128, 128};
+constexpr uint8_t kGrey[3] = {120, 128, 128};
+
+std::vector<uint8_t> column(std::initializer_list<std::pair<int, bool>> runs)
+{
+  std::vector<uint8_t> c;
+  for (auto [n, g] : runs)
+    for (int i = 0; i < n; ++i) c.push_back(g ? 1 : 0);
+  return c;
+}
+
+enum class Px { Green, White, Grey };
+
+struct Image {
+  int w = 640, h = 480;
+  std::vector<uint8_t> data = std::vector<uint8_t>(640 * 480 * 2);
+  void paint(const std::function<Px(int x, int r)>& f)
+  {
+    for (int r = 0; r < h; ++r) {
+      for (int x = 0; x < w; x += 2) {
+        // One class per macro-pixel, from its left pixel: chroma is shared anyway.
+        const Px c = f(x, r);
+        const uint8_t* v = c == Px::Green ? kGreen : c == Px::White ? kWhite : kGrey;
+        uint8_t* m = &data[static_cast<size_t>(r * w * 2 + x * 2)];
+        m[0] = v[0];
+        m[1] = v[1];
+        m[2] = v[0];
+        m[3] = v[2];
+      }
+    }
+  }
+  naostack::color::YuyvView view() const { return {data.data(), w, h}; }
+};
+
+// A straight own-field edge own_m ahead, a non-green gap (SPL: fields without a barrier are
+// at least 3 m apart), a neighbouring field (9 m + 2 x 0.7 m border deep), grey beyond.
+struct Scene {
+  geo::CameraMatrix cm = geo::standing_camera_matrix(geo::CameraId::Upper);
+  double own_m = 3.0;
+  double gap_m = 3.0;
+  double other_m = 10.4;
+
+  Px classify(int x, int r) const
+  {
+    const auto g = geo::image_to_field(cm, {x + 0.5, r + 0.5});
+    if (!g) return Px::Grey;
+    const double d = g->x();
+    if (d <= own_m) return Px::Green;
+    if (d <= own_m + gap_m) return Px::Grey;
+    if (d <= own_m + gap_m + other_m) return Px::Green;
+    return Px::Grey;
+  }
+  // Ground-truth boundary row at column x: the first row from the top that is own field.
+  int truth(int x) const
+  {
+    for (int r = 0; r < 480; ++r) {
+      const auto g = geo::image_to_field(cm, {x + 0.5, r + 0.5});
+      if (g && g->x() <= own_m) return r;
+    }
+    return 480;
+  }
+};
+
+}  // namespace
+
+TEST(ScoreColumn, SkipsAFieldLineAndStopsAtTheEdge)
+{
+  fb::Params p;
+  // Bottom-up: 80 green, a 4 px line, 40 green (own field ends), 100 non-green.
+  const auto c = column({{80, true}, {4, false}, {40, true}, {100, false}});
+  const int start = 400;
+  const auto s = fb::score_column(c.data(), static_cast<int>(c.size()), start, 0, 0, p);
+  EXPECT_EQ(s.spot_row, start - (80 + 4 + 40 - 1));
+  EXPECT_EQ(s.score, 80 - 4 + 40);
+}
+
+TEST(ScoreColumn, NoGreenMeansNoSpot)
+{
+  fb::Params p;
+  const auto c = column({{50, false}});
+  const auto s = fb::score_column(c.data(), 50, 300, 0, 0, p);
+  EXPECT_EQ(s.spot_row, 301);
+  // A little green after a lot of non-green does not pay off either.
+  const auto c2 = column({{50, false}, {20, true}});
+  EXPECT_EQ(fb::score_column(c2.data(), 70, 300, 0, 0, p).spot_row, 301);
+}
+
+TEST(ScoreColumn, InitialDeficitFromCarriedBoundaryHoldsTheSpotBack)
+{
+  fb::Params p;
+  const auto c = column({{100, true}});
+  EXPECT_EQ(fb::score_column(c.data(), 100, 479, 0, 0, p).spot_row, 380);
+  // 150 rows of known non-field below the image outweigh 100 green pixels.
+  EXPECT_EQ(fb::score_column(c.data(), 100, 479, 0, -150, p).spot_row, 480);
+}
+
+TEST(ScoreColumn, FarPenaltySwitchSeparatesTheNeighbouringField)
+{
+  // Own field 100 px, a 6 px gap, then 10 px of the neighbouring field, then non-green.
+  const auto c = column({{100, true}, {6, false}, {10, true}, {50, false}});
+  const int start = 400;
+  const int own_top = start - 99;
+  const int other_top = start - 115;
+  fb::Params p;
+  // Everything nearer than 3.5 m (far_row at the top): the gap costs 6, the next field pays 10,
+  // the spot jumps onto the neighbouring field.
+  EXPECT_EQ(fb::score_column(c.data(), static_cast<int>(c.size()), start, 0, 0, p).spot_row, other_top);
+  // Gap and beyond project farther than 3.5 m: penalty 2, the gap costs 12 > 10.
+  EXPECT_EQ(fb::score_column(c.data(), static_cast<int>(c.size()), start, own_top, 0, p).spot_row, own_top);
+  // The switch is the far row: one row too low and the first gap pixel still costs only 1... yet
+  // the rest cost 2: 1 + 5*2 = 11 > 10, still own field. Penalty 1 beyond: neighbour again.
+  fb::Params flat = p;
+  flat.far_non_green_penalty = 1;
+  EXPECT_EQ(fb::score_column(c.data(), static_cast<int>(c.size()), start, own_top, 0, flat).spot_row, other_top);
+}
+
+TEST(Hull, UpperHullLiesOnOrAboveEveryPoint)
+{
+  std::vector<Point> pts{{0, 200}, {10, 210}, {20, 190}, {30, 250}, {40, 195}, {50, 200}};
+  std::vector<Point> hull;
+  fb::upper_hull(pts, hull);
+  ASSERT_GE(hull.size(), 2u);
+  EXPECT_EQ(hull.front(), Point(0, 200));
+  EXPECT_EQ(hull.back(), Point(50, 200));
+  for (const auto& q : pts) EXPECT_LE(fb::polyline_row(hull, q.x()), q.y() + 1e-4) << q.transpose();
+  // (10,210) and (30,250) are below: not on the hull.
+  for (const auto& q : hull) {
+    EXPECT_NE(q, Point(10, 210));
+    EXPECT_NE(q, Point(30, 250));
+  }
+}
+
+TEST(Hull, IterationRemovesTheUpwardOutlier)
+{
+  // Spots on the true boundary row 200, one outlier (neighbouring field green) at row 120.
+  std::vector<Point> spots;
+  for (int x = 4; x < 640; x += 8) spots.emplace_back(x, x == 300 ? 120 : 200);
+  std::vector<Point> hull;
+  fb::upper_hull(spots, hull);
+  bool has_outlier = false;
+  for (const auto& q : hull) has_outlier |= q == Point(300, 120);
+  ASSERT_TRUE(has_outlier);
+  const int worst = fb::worst_hull_point(hull);
+  EXPECT_EQ(hull[static_cast<size_t>(worst)], Point(300, 120));
+  // The first hull is pulled up around x = 300: spots there are not near it.
+  const int before = fb::hull_score(hull, spots, 2, 5);
+  std::vector<Point> rest;
+  for (const auto& s : spots)
+    if (!(s == Point(300, 120))) rest.push_back(s);
+  std::vector<Point> hull2;
+  fb::upper_hull(rest, hull2);
+  const int after = fb::hull_score(hull2, spots, 2, 5);
+  EXPECT_GT(after, before);
+  EXPECT_EQ(after, static_cast<int>(spots.size()) - 1);
+}
+
+TEST(Hull, ScoreCountsSpotsInTheBand)
+{
+  std::vector<Point> hull{{0, 100}, {100, 100}};
+  std::vector<Point> spots{{10, 100}, {20, 98}, {30, 97}, {40, 105}, {50, 106}, {60, 101}};
+  // On: 100; above by 2: ok; above by 3: no; below by 5: ok; by 6: no; by 1: ok.
+  EXPECT_EQ(fb::hull_score(hull, spots, 2, 5), 4);
+  EXPECT_EQ(fb::hull_score(hull, spots, 3, 6), 6);
+}
+
+TEST(Hull, PolylineRowInterpolatesAndExtends)
+{
+  std::vector<Point> hull{{10, 100}, {20, 110}, {40, 110}};
+  EXPECT_NEAR(fb::polyline_row(hull, 15), 105, 1e-6);
+  EXPECT_NEAR(fb::polyline_row(hull, 30), 110, 1e-6);
+  EXPECT_NEAR(fb::polyline_row(hull, 0), 90, 1e-6);
+  EXPECT_NEAR(fb::polyline_row(hull, 50), 110, 1e-6);
+}
+
+TEST(Detector, BestHullIgnoresRobotBelowAndOutlierAbove)
+{
+  Scene sc;
+  Image img;
+  // A robot (grey block) below the boundary in columns 200..260, and a green blob (a green
+  // shirt / neighbouring field patch) reaching above the boundary in columns 400..407.
+  const int edge_at_center = sc.truth(320);
+  img.paint([&](int x, int r) {
+    if (x >= 200 && x < 260 && r >= edge_at_center - 40 && r < edge_at_center + 60) return Px::Grey;
+    if (x >= 400 && x < 408 && r >= edge_at_center - 50 && r < edge_at_center) return Px::Green;
+    return sc.classify(x, r);
+  });
+  fb::FieldBoundaryDetector det(fb::Params{});
+  const auto& b = det.detect(img.view(), sc.cm, geo::CameraId::Upper);
+  ASSERT_TRUE(b.valid);
+  EXPECT_GT(b.hulls_computed, 1);
+  int within = 0;
+  int total = 0;
+  for (int x = 0; x < 640; ++x, ++total) within += std::abs(b.row_at(x, 480) - sc.truth(x)) <= 4 ? 1 : 0;
+  EXPECT_GE(within, total * 95 / 100);
+  // Hull points project to the ground about own_m ahead.
+  ASSERT_FALSE(b.hull_field_m.empty());
+  for (const auto& f : b.hull_field_m) EXPECT_NEAR(f.x(), sc.own_m, 0.15) << f.transpose();
+}
+
+TEST(Detector, NeighbouringFieldBeyondGapFoolsNaiveNotScore)
+{
+  Scene sc;
+  sc.own_m = 4.0;
+  Image img;
+  img.paint([&](int x, int r) { return sc.classify(x, r); });
+  fb::FieldBoundaryDetector det(fb::Params{});
+  const auto& b = det.detect(img.view(), sc.cm, geo::CameraId::Upper);
+  ASSERT_TRUE(b.valid);
+  for (int x = 0; x < 640; x += 16) EXPECT_NEAR(b.row_at(x, 480), sc.truth(x), 2.0) << "column " << x;
+  const auto& n = det.detect_naive(img.view(), sc.cm, geo::CameraId::Upper);
+  ASSERT_TRUE(n.valid);
+  // The naive top-down scan stops on the neighbouring field, well above the own edge.
+  EXPECT_LT(n.row_at(320, 480), sc.truth(320) - 5);
+}
+
+TEST(Detector, FarPenaltyMattersOnTheImage)
+{
+  // With a gap of 1.5 m seen from 4 m, the neighbouring field has more rows than the gap but
+  // fewer than twice as many: penalty 1 everywhere lets spots jump to it, penalty 2 does not.
+  Scene sc;
+  sc.own_m = 4.0;
+  sc.gap_m = 1.5;
+  Image img;
+  img.paint([&](int x, int r) { return sc.classify(x, r); });
+  fb::Params flat;
+  flat.far_non_green_penalty = 1;
+  fb::FieldBoundaryDetector with(fb::Params{});
+  fb::FieldBoundaryDetector without(flat);
+  const double truth = sc.truth(320);
+  EXPECT_NEAR(with.detect(img.view(), sc.cm, geo::CameraId::Upper).row_at(320, 480), truth, 2.0);
+  EXPECT_LT(without.detect(img.view(), sc.cm, geo::CameraId::Upper).row_at(320, 480), truth - 5);
+}
+
+TEST(Detector, AllNonGreenIsInvalid)
+{
+  Image img;
+  img.paint([](int, int) { return Px::Grey; });
+  fb::FieldBoundaryDetector det(fb::Params{});
+  const auto& b = det.detect(img.view(), geo::standing_camera_matrix(geo::CameraId::Upper), geo::CameraId::Upper);
+  EXPECT_FALSE(b.valid);
+  EXPECT_TRUE(b.spots.empty());
+  EXPECT_EQ(b.row_at(100, 480), 480);
+}
+
+TEST(Detector, ScansOnlyBelowTheHorizon)
+{
+  // All green, even above the horizon (a green wall): spots stop at the horizon.
+  Image img;
+  img.paint([](int, int) { return Px::Green; });
+  auto cm = geo::standing_camera_matrix(geo::CameraId::Upper, 0.0, -0.3);  // head up: horizon in the image
+  const auto h = geo::horizon_row(cm);
+  ASSERT_TRUE(h);
+  ASSERT_GT(*h, 10);
+  fb::FieldBoundaryDetector det(fb::Params{});
+  const auto& b = det.detect(img.view(), cm, geo::CameraId::Upper);
+  ASSERT_TRUE(b.valid);
+  for (const auto& s : b.spots) EXPECT_GE(s.y(), *h - 1);
+  for (const auto& l : det.scanlines()) EXPECT_GE(l.end_row, *h - 1);
+}
+
+TEST(Detector, LowerCameraSpotNeedsGreenBelow)
+{
+  // Bottom-up: 20 green rows, 3 non-green, 3 green, then non-green. The score ties at the top
+  // green run, so the spot is there, with only 3 green pixels in the 7 below it.
+  Image img;
+  img.paint([](int, int r) { return r >= 460 || (r >= 454 && r < 457) ? Px::Green : Px::Grey; });
+  fb::FieldBoundaryDetector det(fb::Params{});
+  const auto upper = det.detect(img.view(), geo::standing_camera_matrix(geo::CameraId::Upper), geo::CameraId::Upper);
+  ASSERT_FALSE(upper.spots.empty());
+  EXPECT_EQ(upper.spots.front().y(), 454);
+  // The lower camera sees the robot's own feet and body there: such a spot is rejected.
+  const auto& lower = det.detect(img.view(), geo::standing_camera_matrix(geo::CameraId::Lower), geo::CameraId::Lower);
+  EXPECT_TRUE(lower.spots.empty());
+  // With a solid green run below the spot it is kept.
+  img.paint([](int, int r) { return r >= 440 ? Px::Green : Px::Grey; });
+  const auto& lower2 = det.detect(img.view(), geo::standing_camera_matrix(geo::CameraId::Lower), geo::CameraId::Lower);
+  ASSERT_FALSE(lower2.spots.empty());
+  EXPECT_EQ(lower2.spots.front().y(), 440);
+}
+
+TEST(LowerCameraMemory, MovesPointsByOdometryAndExpires)
+{
+  fb::LowerCameraMemory mem;
+  mem.remember({Point(1.0f, 0.5f), Point(1.0f, -0.5f)}, geo::Pose2{2.0, 1.0, 0.0}, 1'000'000'000);
+  // 0.2 m forward: the points are 0.2 m closer.
+  const auto& c = mem.carried(geo::Pose2{2.2, 1.0, 0.0}, 1'030'000'000, 0.1);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_NEAR(c[0].x(), 0.8, 1e-5);
+  EXPECT_NEAR(c[0].y(), 0.5, 1e-5);
+  // Turned left by 90 deg: a point ahead is now on the right.
+  const auto& t = mem.carried(geo::Pose2{2.0, 1.0, M_PI / 2}, 1'030'000'000, 0.1);
+  EXPECT_NEAR(t[0].x(), 0.5, 1e-5);
+  EXPECT_NEAR(t[0].y(), -1.0, 1e-5);
+  EXPECT_TRUE(mem.carried(geo::Pose2{2.0, 1.0, 0.0}, 1'200'000'000, 0.1).empty());
+}
+
+TEST(Detector, CarriedLowerBoundaryStopsUpperFromTakingTheNextField)
+{
+  // Robot at the edge of its field, facing out: the upper image shows only the neighbouring
+  // field (green from its bottom row up), the lower camera saw the own field end 0.4 m ahead.
+  Scene sc;
+  sc.own_m = 0.4;
+  sc.gap_m = 1.0;
+  Image img;
+  img.paint([&](int x, int r) {
+    const auto g = geo::image_to_field(sc.cm, {x + 0.5, r + 0.5});
+    return g && g->x() > 1.0 && g->x() < 7.0 ? Px::Green : Px::Grey;
+  });
+  fb::FieldBoundaryDetector det(fb::Params{});
+  EXPECT_TRUE(det.detect(img.view(), sc.cm, geo::CameraId::Upper).valid);  // fooled without memory
+  std::vector<Point> lower_hull{{0.4f, 0.6f}, {0.4f, 0.0f}, {0.4f, -0.6f}};
+  const auto& b = det.detect(img.view(), sc.cm, geo::CameraId::Upper, &lower_hull);
+  EXPECT_GE(b.carried_points, 2);  // collinear middle point is not on the hull
+  EXPECT_FALSE(b.valid);
+  // A carried boundary inside the upper image starts the scanlines there.
+  std::vector<Point> inside{{2.0f, 1.0f}, {2.0f, 0.0f}, {2.0f, -1.0f}};
+  det.detect(img.view(), sc.cm, geo::CameraId::Upper, &inside);
+  const auto px = geo::field_to_image(sc.cm, Eigen::Vector2d(2.0, 0.0));
+  ASSERT_TRUE(px);
+  for (const auto& l : det.scanlines()) {
+    if (std::abs(l.x - px->x()) < 20) {
+      EXPECT_NEAR(l.start_row, px->y(), 3.0);
+    }
+  }
+}
+
+TEST(Params, ValidationNamesTheParameter)
+{
+  fb::Params p;
+  p.scan_spacing_px = 0;
+  try {
+    fb::validate(p);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("scan_spacing_px"), std::string::npos);
+  }
+  p = fb::Params{};
+  p.min_spots = 1;
+  EXPECT_THROW(fb::FieldBoundaryDetector{p}, std::invalid_argument);
+}
