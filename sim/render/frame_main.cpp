@@ -1,0 +1,94 @@
+// naostack-sim-frame: renders one camera frame of a scenario offline (no DDS) and writes it as
+// PNG and/or raw YUYV, with the ground truth as JSON. For docs, debugging and perception tools.
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "sim/render/render.hpp"
+
+using namespace naostack;
+
+namespace {
+int usage()
+{
+  std::cerr << "usage: naostack-sim-frame --scenario FILE [--t SECONDS] [--camera upper|lower]\n"
+               "                          [--png OUT.png] [--raw OUT.yuyv] [--truth OUT.json] [--frame N]\n";
+  return 2;
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  std::string scenario, png, raw, truth, camera = "upper";
+  double t = 0;
+  uint64_t frame = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::runtime_error("missing value after " + a);
+      return argv[++i];
+    };
+    try {
+      if (a == "--scenario") scenario = next();
+      else if (a == "--t") t = std::stod(next());
+      else if (a == "--camera") camera = next();
+      else if (a == "--png") png = next();
+      else if (a == "--raw") raw = next();
+      else if (a == "--truth") truth = next();
+      else if (a == "--frame") frame = std::stoull(next());
+      else return usage();
+    } catch (const std::exception& e) {
+      std::cerr << "naostack-sim-frame: " << e.what() << "\n";
+      return usage();
+    }
+  }
+  if (scenario.empty() || (camera != "upper" && camera != "lower")) return usage();
+  try {
+    sim::World world(sim::load_scenario(scenario));
+    sim::Renderer renderer(world);
+    sim::WorldState s;
+    world.at(t, s);
+    const auto cam = camera == "upper" ? geometry::CameraId::Upper : geometry::CameraId::Lower;
+    const geometry::CameraMatrix cm = world.camera_matrix(s, cam);
+    std::vector<uint8_t> img(renderer.frame_bytes());
+    renderer.render(s, cm, frame * 2 + (cam == geometry::CameraId::Lower ? 1 : 0), img.data());
+    if (!raw.empty()) {
+      std::ofstream out(raw, std::ios::binary);
+      out.write(reinterpret_cast<const char*>(img.data()), static_cast<std::streamsize>(img.size()));
+      if (!out) throw std::runtime_error(raw + ": cannot write");
+    }
+    if (!png.empty()) {
+      cv::Mat yuyv(renderer.height(), renderer.width(), CV_8UC2, img.data()), bgr;
+      cv::cvtColor(yuyv, bgr, cv::COLOR_YUV2BGR_YUYV);
+      if (!cv::imwrite(png, bgr)) throw std::runtime_error(png + ": cannot write");
+    }
+    if (!truth.empty()) {
+      sim::GroundTruthFrame gt;
+      renderer.ground_truth(s, cm, gt);
+      std::ofstream out(truth);
+      out << "{\"scenario\":\"" << world.scenario().name << "\",\"t\":" << t << ",\"camera\":\"" << camera
+          << "\",\"robot\":[" << gt.robot.x << "," << gt.robot.y << "," << gt.robot.theta << "],\"ball\":["
+          << gt.ball.x() << "," << gt.ball.y() << "],\"obstacles\":[";
+      for (size_t i = 0; i < gt.obstacles.size(); ++i) {
+        const auto& o = gt.obstacles[i];
+        out << (i ? "," : "") << "{\"id\":" << o.id << ",\"field\":[" << o.position_field.x() << ","
+            << o.position_field.y() << "],\"robot\":[" << o.position_robot.x() << "," << o.position_robot.y()
+            << "],\"in_image\":" << (o.in_image ? "true" : "false") << ",\"foot_image\":[" << o.foot_image.x() << ","
+            << o.foot_image.y() << "],\"bbox\":[" << o.bbox_px[0] << "," << o.bbox_px[1] << "," << o.bbox_px[2] << ","
+            << o.bbox_px[3] << "],\"visible_height_px\":" << o.visible_height_px << "}";
+      }
+      out << "],\"boundary_row\":[";
+      for (size_t i = 0; i < gt.boundary_row.size(); ++i) out << (i ? "," : "") << gt.boundary_row[i];
+      out << "]}\n";
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "naostack-sim-frame: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,588 @@
+#include "sim/world/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+namespace naostack::sim {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+// ---- strict YAML reading: every error names file and key path --------------------------------
+class Node {
+public:
+  Node(YAML::Node n, std::string origin, std::string path) : n_(std::move(n)), origin_(std::move(origin)), path_(std::move(path)) {}
+  [[noreturn]] void fail(const std::string& what) const
+  {
+    throw ScenarioError(origin_ + ": " + (path_.empty() ? std::string("<top>") : path_) + ": " + what);
+  }
+  bool is_map() const { return n_.IsMap(); }
+  // Checks that every key of this map is one of `allowed`.
+  void allow(std::initializer_list<const char*> allowed) const
+  {
+    if (!n_.IsMap()) fail("expected a map");
+    for (const auto& kv : n_) {
+      const std::string k = kv.first.as<std::string>();
+      bool ok = false;
+      for (const char* a : allowed) ok = ok || k == a;
+      if (!ok) fail("unknown key '" + k + "'");
+    }
+  }
+  bool has(const char* key) const { return n_.IsMap() && n_[key]; }
+  Node child(const char* key) const
+  {
+    if (!has(key)) fail(std::string("missing key '") + key + "'");
+    return Node(n_[key], origin_, join(key));
+  }
+  template <class T> T get(const char* key) const
+  {
+    const Node c = child(key);
+    try {
+      return c.n_.as<T>();
+    } catch (const YAML::Exception&) {
+      c.fail(std::string("wrong type (expected ") + type_name<T>() + ")");
+    }
+  }
+  template <class T> T get(const char* key, T fallback) const { return has(key) ? get<T>(key) : fallback; }
+  size_t size() const
+  {
+    if (!n_.IsSequence()) fail("expected a list");
+    return n_.size();
+  }
+  Node at(size_t i) const { return Node(n_[i], origin_, path_ + "[" + std::to_string(i) + "]"); }
+  const YAML::Node& raw() const { return n_; }
+  const std::string& path() const { return path_; }
+
+private:
+  std::string join(const char* key) const { return path_.empty() ? std::string(key) : path_ + "." + key; }
+  template <class T> static const char* type_name()
+  {
+    if constexpr (std::is_same_v<T, bool>) return "true/false";
+    else if constexpr (std::is_integral_v<T>) return "an integer";
+    else if constexpr (std::is_floating_point_v<T>) return "a number";
+    else return "a string";
+  }
+  YAML::Node n_;
+  std::string origin_, path_;
+};
+
+Yuv parse_colour(const Node& parent, const char* key, Yuv fallback)
+{
+  if (!parent.has(key)) return fallback;
+  const Node c = parent.child(key);
+  if (c.raw().IsSequence()) {
+    if (c.size() != 3) c.fail("expected [r, g, b]");
+    int rgb[3];
+    for (size_t i = 0; i < 3; ++i) {
+      try {
+        rgb[i] = c.raw()[i].as<int>();
+      } catch (const YAML::Exception&) {
+        c.fail("expected [r, g, b] integers 0..255");
+      }
+      if (rgb[i] < 0 || rgb[i] > 255) c.fail("colour components must be 0..255");
+    }
+    return yuv_from_rgb(rgb[0], rgb[1], rgb[2]);
+  }
+  const std::string name = parent.get<std::string>(key);
+  static const std::pair<const char*, std::array<int, 3>> names[] = {
+      {"red", {200, 30, 30}},    {"blue", {30, 60, 200}},     {"yellow", {230, 210, 30}},
+      {"black", {25, 25, 25}},   {"white", {235, 235, 235}},  {"green", {30, 150, 40}},
+      {"orange", {250, 120, 0}}, {"purple", {130, 40, 160}},  {"gray", {128, 128, 128}},
+      {"grey", {128, 128, 128}}, {"brown", {110, 70, 30}},    {"cyan", {40, 200, 220}}};
+  for (const auto& [n, rgb] : names)
+    if (name == n) return yuv_from_rgb(rgb[0], rgb[1], rgb[2]);
+  c.fail("unknown colour '" + name + "' (red, blue, yellow, black, white, green, orange, purple, gray, brown, cyan or [r, g, b])");
+}
+
+Path parse_path(const Node& parent, const char* key, bool required)
+{
+  Path p;
+  if (!parent.has(key)) {
+    if (required) parent.child(key);  // throws "missing key"
+    p.keys.push_back({});
+    return p;
+  }
+  const Node list = parent.child(key);
+  const size_t n = list.size();
+  if (n == 0) list.fail("a path needs at least one keyframe");
+  for (size_t i = 0; i < n; ++i) {
+    const Node k = list.at(i);
+    k.allow({"t", "x", "y", "theta"});
+    Keyframe f;
+    f.t = k.get<double>("t", 0.0);
+    f.pose.x = k.get<double>("x");
+    f.pose.y = k.get<double>("y");
+    f.pose.theta = k.get<double>("theta", 0.0);
+    if (!p.keys.empty() && f.t <= p.keys.back().t) k.fail("keyframe times must increase");
+    p.keys.push_back(f);
+  }
+  return p;
+}
+
+ArmPosture parse_arms(const Node& r)
+{
+  const std::string a = r.get<std::string>("arms", std::string("down"));
+  if (a == "down") return ArmPosture::Down;
+  if (a == "forward") return ArmPosture::Forward;
+  if (a == "back") return ArmPosture::Back;
+  if (a == "wide") return ArmPosture::Wide;
+  r.child("arms").fail("unknown arm posture '" + a + "' (down, forward, back, wide)");
+}
+
+double positive(const Node& n, const char* key, double fallback)
+{
+  const double v = n.get<double>(key, fallback);
+  if (!(v > 0)) n.child(key).fail("must be > 0");
+  return v;
+}
+
+Eigen::Vector2d field_local(const FieldPlacement& f, const Eigen::Vector2d& world) { return f.pose.to_robot(world); }
+
+bool on_line(const FieldDims& d, double x, double y)
+{
+  const double hw = d.line_width / 2;
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double hl = d.length / 2, hwid = d.width / 2;
+  if (std::abs(ax - hl) <= hw && ay <= hwid + hw) return true;          // goal lines
+  if (std::abs(ay - hwid) <= hw && ax <= hl + hw) return true;          // side lines
+  if (ax <= hw && ay <= hwid) return true;                               // halfway line
+  const double r = std::hypot(x, y);
+  if (std::abs(r - d.centre_circle_diameter / 2) <= hw) return true;     // centre circle
+  if (ay <= hw && ax <= 0.05) return true;                               // centre mark
+  const double pa = hl - d.penalty_area_length, pw = d.penalty_area_width / 2;
+  if (std::abs(ax - pa) <= hw && ay <= pw + hw) return true;
+  if (std::abs(ay - pw) <= hw && ax >= pa - hw && ax <= hl) return true;
+  const double ga = hl - d.goal_area_length, gw = d.goal_area_width / 2;
+  if (std::abs(ax - ga) <= hw && ay <= gw + hw) return true;
+  if (std::abs(ay - gw) <= hw && ax >= ga - hw && ax <= hl) return true;
+  const double pm = hl - d.penalty_mark_distance;                        // penalty marks (crosses)
+  if ((std::abs(ax - pm) <= 0.05 && ay <= hw) || (std::abs(ax - pm) <= hw && ay <= 0.05)) return true;
+  return false;
+}
+
+void add_box(std::vector<Solid>& out, const Pose2& base, double lx, double ly, double lz, double hx, double hy,
+             double hz, Yuv colour, int32_t obstacle = -1)
+{
+  Solid s;
+  s.kind = Solid::Box;
+  const Eigen::Vector2d c = base.to_field({lx, ly});
+  s.centre = {c.x(), c.y(), lz};
+  s.half = {hx, hy, hz};
+  s.yaw = base.theta;
+  s.colour = colour;
+  s.obstacle = obstacle;
+  out.push_back(s);
+}
+
+// Distance along a cone (apex at origin, axis +x, half opening `half`) to a circle (centre c,
+// radius r), or -1 if the circle is outside the cone.
+double cone_distance(const Eigen::Vector2d& c, double r, double half)
+{
+  const double dc = c.norm();
+  if (dc <= r) return 0.0;
+  double best = -1;
+  if (std::abs(std::atan2(c.y(), c.x())) <= half) best = dc - r;
+  for (double sgn : {-1.0, 1.0}) {
+    const Eigen::Vector2d e(std::cos(sgn * half), std::sin(sgn * half));
+    const double s = c.dot(e);
+    if (s <= 0) continue;
+    const double perp2 = (c - s * e).squaredNorm();
+    if (perp2 > r * r) continue;
+    const double d = s - std::sqrt(r * r - perp2);
+    if (best < 0 || d < best) best = d;
+  }
+  return best;
+}
+}  // namespace
+
+Yuv yuv_from_rgb(int r, int g, int b)
+{
+  auto c = [](double x) { return static_cast<uint8_t>(std::clamp(std::lround(x), 0L, 255L)); };
+  return {c(0.299 * r + 0.587 * g + 0.114 * b), c(128 - 0.168736 * r - 0.331264 * g + 0.5 * b),
+          c(128 + 0.5 * r - 0.418688 * g - 0.081312 * b)};
+}
+
+bool FieldPlacement::inside_carpet(const Eigen::Vector2d& world) const
+{
+  const Eigen::Vector2d p = pose.to_robot(world);
+  return std::abs(p.x()) <= dims.carpet_half_length() && std::abs(p.y()) <= dims.carpet_half_width();
+}
+
+Pose2 Path::at(double t) const
+{
+  if (keys.empty()) return {};
+  if (keys.size() == 1) return keys.front().pose;
+  const double t0 = keys.front().t, t1 = keys.back().t;
+  if (loop && t1 > t0) t = t0 + std::fmod(std::max(0.0, t - t0), t1 - t0);
+  if (t <= t0) return keys.front().pose;
+  if (t >= t1) return keys.back().pose;
+  const auto it = std::upper_bound(keys.begin(), keys.end(), t, [](double v, const Keyframe& k) { return v < k.t; });
+  const Keyframe& b = *it;
+  const Keyframe& a = *(it - 1);
+  const double s = (t - a.t) / (b.t - a.t);
+  return {a.pose.x + s * (b.pose.x - a.pose.x), a.pose.y + s * (b.pose.y - a.pose.y),
+          geometry::normalize_angle(a.pose.theta + s * geometry::normalize_angle(b.pose.theta - a.pose.theta))};
+}
+
+Pose2 Path::velocity(double t) const
+{
+  constexpr double dt = 1e-3;
+  const Pose2 a = at(t - dt), b = at(t + dt);
+  const Eigen::Vector2d rel = a.to_robot({b.x, b.y});
+  return {rel.x() / (2 * dt), rel.y() / (2 * dt), geometry::normalize_angle(b.theta - a.theta) / (2 * dt)};
+}
+
+Scenario parse_scenario(const std::string& yaml, const std::string& origin)
+{
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(origin + ": YAML error: " + e.what());
+  }
+  const Node top(root, origin, "");
+  top.allow({"name", "description", "seed", "duration_s", "field", "neighbour", "venue", "lighting", "motion_blur",
+             "exposure_s", "robot", "robots", "ball", "boards"});
+  Scenario s;
+  s.file = origin;
+  s.name = top.get<std::string>("name");
+  s.seed = top.get<uint64_t>("seed");
+  s.duration_s = positive(top, "duration_s", 30.0);
+  if (top.has("field")) {
+    const Node f = top.child("field");
+    f.allow({"length", "width", "border", "line_width", "centre_circle_diameter", "penalty_area_length",
+             "penalty_area_width", "goal_area_length", "goal_area_width", "penalty_mark_distance", "goal_width",
+             "goal_height", "goal_post_diameter", "goal_depth"});
+    FieldDims& d = s.field;
+    d.length = positive(f, "length", d.length);
+    d.width = positive(f, "width", d.width);
+    d.border = positive(f, "border", d.border);
+    d.line_width = positive(f, "line_width", d.line_width);
+    d.centre_circle_diameter = positive(f, "centre_circle_diameter", d.centre_circle_diameter);
+    d.penalty_area_length = positive(f, "penalty_area_length", d.penalty_area_length);
+    d.penalty_area_width = positive(f, "penalty_area_width", d.penalty_area_width);
+    d.goal_area_length = positive(f, "goal_area_length", d.goal_area_length);
+    d.goal_area_width = positive(f, "goal_area_width", d.goal_area_width);
+    d.penalty_mark_distance = positive(f, "penalty_mark_distance", d.penalty_mark_distance);
+    d.goal_width = positive(f, "goal_width", d.goal_width);
+    d.goal_height = positive(f, "goal_height", d.goal_height);
+    d.goal_post_diameter = positive(f, "goal_post_diameter", d.goal_post_diameter);
+    d.goal_depth = positive(f, "goal_depth", d.goal_depth);
+  }
+  if (top.has("neighbour")) {
+    const Node n = top.child("neighbour");
+    n.allow({"side", "gap_m", "barrier", "barrier_height_m"});
+    s.neighbour.enabled = true;
+    const std::string side = n.get<std::string>("side");
+    if (side == "left") s.neighbour.side = 'l';
+    else if (side == "right") s.neighbour.side = 'r';
+    else if (side == "front") s.neighbour.side = 'f';
+    else if (side == "back") s.neighbour.side = 'b';
+    else n.child("side").fail("expected left, right, front or back");
+    s.neighbour.gap_m = n.get<double>("gap_m");
+    if (s.neighbour.gap_m < 0) n.child("gap_m").fail("must be >= 0");
+    s.neighbour.barrier = n.get<bool>("barrier", false);
+    s.neighbour.barrier_height_m = positive(n, "barrier_height_m", 0.3);
+  }
+  if (top.has("venue")) {
+    const Node v = top.child("venue");
+    v.allow({"margin_m", "height_m", "crowd"});
+    s.venue_margin_m = positive(v, "margin_m", s.venue_margin_m);
+    s.venue_height_m = positive(v, "height_m", s.venue_height_m);
+    s.crowd = v.get<bool>("crowd", true);
+  }
+  if (top.has("lighting")) {
+    const Node l = top.child("lighting");
+    l.allow({"brightness", "variation", "period_s", "noise_sigma", "white_balance_u", "white_balance_v"});
+    s.lighting.brightness = positive(l, "brightness", 1.0);
+    s.lighting.variation = l.get<double>("variation", 0.0);
+    if (s.lighting.variation < 0 || s.lighting.variation >= 1) l.child("variation").fail("must be in [0, 1)");
+    s.lighting.period_s = positive(l, "period_s", 10.0);
+    s.lighting.noise_sigma = l.get<double>("noise_sigma", 2.0);
+    if (s.lighting.noise_sigma < 0 || s.lighting.noise_sigma > 50) l.child("noise_sigma").fail("must be in [0, 50]");
+    s.lighting.white_balance_u = l.get<double>("white_balance_u", 0.0);
+    s.lighting.white_balance_v = l.get<double>("white_balance_v", 0.0);
+  }
+  s.motion_blur = top.get<bool>("motion_blur", false);
+  s.exposure_s = positive(top, "exposure_s", 0.01);
+  const Node r = top.child("robot");
+  r.allow({"path", "loop", "head", "sway_rad"});
+  s.robot_path = parse_path(r, "path", true);
+  s.robot_path.loop = r.get<bool>("loop", false);
+  s.sway_rad = r.get<double>("sway_rad", 0.0);
+  if (r.has("head")) {
+    const Node h = r.child("head");
+    h.allow({"yaw_offset_rad", "yaw_amplitude_rad", "yaw_period_s", "pitch_rad", "pitch_amplitude_rad", "pitch_period_s"});
+    s.head.yaw_offset_rad = h.get<double>("yaw_offset_rad", 0.0);
+    s.head.yaw_amplitude_rad = h.get<double>("yaw_amplitude_rad", 0.0);
+    s.head.yaw_period_s = positive(h, "yaw_period_s", 4.0);
+    s.head.pitch_rad = h.get<double>("pitch_rad", 0.0);
+    s.head.pitch_amplitude_rad = h.get<double>("pitch_amplitude_rad", 0.0);
+    s.head.pitch_period_s = positive(h, "pitch_period_s", 3.0);
+    // NAO V6 head limits: yaw +-2.08 rad, pitch -0.67..0.51 rad.
+    if (std::abs(s.head.yaw_offset_rad) + std::abs(s.head.yaw_amplitude_rad) > 2.0857)
+      h.fail("head yaw beyond the NAO's +-2.0857 rad");
+    if (s.head.pitch_rad - std::abs(s.head.pitch_amplitude_rad) < -0.672 ||
+        s.head.pitch_rad + std::abs(s.head.pitch_amplitude_rad) > 0.515)
+      h.fail("head pitch beyond the NAO's -0.672..0.515 rad");
+  }
+  if (top.has("robots")) {
+    const Node list = top.child("robots");
+    std::set<uint32_t> ids;
+    for (size_t i = 0; i < list.size(); ++i) {
+      const Node o = list.at(i);
+      o.allow({"id", "jersey", "arms", "path", "loop"});
+      RobotSpec spec;
+      spec.id = o.get<uint32_t>("id");
+      if (!ids.insert(spec.id).second) o.child("id").fail("duplicate robot id " + std::to_string(spec.id));
+      spec.jersey = parse_colour(o, "jersey", yuv_from_rgb(30, 60, 200));
+      spec.arms = parse_arms(o);
+      spec.path = parse_path(o, "path", true);
+      spec.path.loop = o.get<bool>("loop", false);
+      s.robots.push_back(std::move(spec));
+    }
+    if (s.robots.size() > 32) list.fail("at most 32 robots (nao::GroundTruth bound)");
+  }
+  if (top.has("ball")) {
+    const Node b = top.child("ball");
+    b.allow({"path", "loop"});
+    s.ball_path = parse_path(b, "path", true);
+    s.ball_path.loop = b.get<bool>("loop", false);
+  } else {
+    s.ball_path.keys.push_back({0, {0, 0, 0}});
+  }
+  if (top.has("boards")) {
+    const Node list = top.child("boards");
+    for (size_t i = 0; i < list.size(); ++i) {
+      const Node b = list.at(i);
+      b.allow({"x", "y", "theta", "width", "height", "elevation", "colour"});
+      Board bd;
+      bd.pose = {b.get<double>("x"), b.get<double>("y"), b.get<double>("theta", 0.0)};
+      bd.width = positive(b, "width", 2.0);
+      bd.height = positive(b, "height", 0.5);
+      bd.elevation = b.get<double>("elevation", 0.0);
+      bd.colour = parse_colour(b, "colour", yuv_from_rgb(250, 120, 0));
+      s.boards.push_back(bd);
+    }
+  }
+  return s;
+}
+
+Scenario load_scenario(const std::filesystem::path& file)
+{
+  std::ifstream in(file);
+  if (!in) throw ScenarioError(file.string() + ": cannot read the scenario file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_scenario(ss.str(), file.string());
+}
+
+World::World(Scenario scenario) : scenario_(std::move(scenario))
+{
+  own_.dims = scenario_.field;
+  own_.pose = {0, 0, 0};
+  fields_.push_back(own_);
+  Eigen::Vector2d lo(-own_.dims.carpet_half_length(), -own_.dims.carpet_half_width());
+  Eigen::Vector2d hi = -lo;
+  if (scenario_.neighbour.enabled) {
+    // The neighbouring field has the same dimensions, parallel, its carpet gap_m from ours.
+    FieldPlacement n;
+    n.dims = scenario_.field;
+    const double g = scenario_.neighbour.gap_m;
+    const double hl = n.dims.carpet_half_length(), hw = n.dims.carpet_half_width();
+    switch (scenario_.neighbour.side) {
+      case 'l': n.pose = {0, 2 * hw + g, 0}; break;
+      case 'r': n.pose = {0, -(2 * hw + g), 0}; break;
+      case 'f': n.pose = {2 * hl + g, 0, 0}; break;
+      default: n.pose = {-(2 * hl + g), 0, 0}; break;
+    }
+    fields_.push_back(n);
+    lo = lo.cwiseMin(Eigen::Vector2d(n.pose.x - hl, n.pose.y - hw));
+    hi = hi.cwiseMax(Eigen::Vector2d(n.pose.x + hl, n.pose.y + hw));
+  }
+  room_min_ = lo.array() - scenario_.venue_margin_m;
+  room_max_ = hi.array() + scenario_.venue_margin_m;
+  build_labels();
+}
+
+World::Label World::label_at(const Eigen::Vector2d& w) const
+{
+  for (size_t i = 0; i < fields_.size(); ++i) {
+    const FieldPlacement& f = fields_[i];
+    const Eigen::Vector2d p = field_local(f, w);
+    if (std::abs(p.x()) > f.dims.carpet_half_length() || std::abs(p.y()) > f.dims.carpet_half_width()) continue;
+    const bool line = on_line(f.dims, p.x(), p.y());
+    if (i == 0) return line ? Line : Carpet;
+    return line ? NeighbourLine : NeighbourCarpet;
+  }
+  return Floor;
+}
+
+void World::build_labels()
+{
+  cols_ = static_cast<int>(std::ceil((room_max_.x() - room_min_.x()) / res_));
+  rows_ = static_cast<int>(std::ceil((room_max_.y() - room_min_.y()) / res_));
+  labels_.assign(static_cast<size_t>(cols_) * static_cast<size_t>(rows_), Floor);
+  for (int r = 0; r < rows_; ++r) {
+    const double y = room_min_.y() + (r + 0.5) * res_;
+    for (int c = 0; c < cols_; ++c) {
+      const double x = room_min_.x() + (c + 0.5) * res_;
+      labels_[static_cast<size_t>(r) * static_cast<size_t>(cols_) + static_cast<size_t>(c)] = label_at({x, y});
+    }
+  }
+}
+
+void World::at(double t, WorldState& out) const
+{
+  const Scenario& s = scenario_;
+  out.t = t;
+  out.robot = s.robot_path.at(t);
+  out.robot_velocity = s.robot_path.velocity(t);
+  out.joints = geometry::standing_joint_angles();
+  const double wy = 2 * kPi / s.head.yaw_period_s, wp = 2 * kPi / s.head.pitch_period_s;
+  out.joints[geometry::HeadYaw] = static_cast<float>(s.head.yaw_offset_rad + s.head.yaw_amplitude_rad * std::sin(wy * t));
+  out.joints[geometry::HeadPitch] = static_cast<float>(s.head.pitch_rad + s.head.pitch_amplitude_rad * std::sin(wp * t));
+  out.head_yaw_rate = s.head.yaw_amplitude_rad * wy * std::cos(wy * t);
+  // Walking: the torso sways sideways at the step frequency (2 Hz, one step per 0.25 s each side).
+  const double speed = std::hypot(out.robot_velocity.x, out.robot_velocity.y);
+  out.torso_angle_x = speed > 0.01 ? s.sway_rad * std::sin(2 * kPi * 2.0 * t) : 0.0;
+  out.torso_angle_y = 0.0;
+  out.obstacles.resize(s.robots.size());
+  for (size_t i = 0; i < s.robots.size(); ++i) {
+    const RobotSpec& r = s.robots[i];
+    out.obstacles[i] = {r.id, r.path.at(t), r.arms, r.jersey};
+  }
+  const Pose2 b = s.ball_path.at(t);
+  out.ball = {b.x, b.y};
+  out.brightness = s.lighting.brightness * (1.0 + s.lighting.variation * std::sin(2 * kPi * t / s.lighting.period_s));
+}
+
+void World::solids(const WorldState& s, std::vector<Solid>& out) const
+{
+  out.clear();
+  const Yuv white = yuv_from_rgb(235, 235, 235), grey = yuv_from_rgb(120, 120, 125), net = yuv_from_rgb(170, 170, 170);
+  for (const FieldPlacement& f : fields_) {
+    const FieldDims& d = f.dims;
+    const double pr = d.goal_post_diameter / 2;
+    for (double side : {-1.0, 1.0}) {
+      const Pose2 g = f.pose * Pose2{side * (d.length / 2 + pr), 0, side > 0 ? 0 : kPi};
+      const double py = d.goal_width / 2 + pr;
+      add_box(out, g, 0, py, d.goal_height / 2, pr, pr, d.goal_height / 2, white);
+      add_box(out, g, 0, -py, d.goal_height / 2, pr, pr, d.goal_height / 2, white);
+      add_box(out, g, 0, 0, d.goal_height - pr, pr, py + pr, pr, white);  // crossbar
+      add_box(out, g, d.goal_depth, 0, d.goal_height / 2, 0.005, py, d.goal_height / 2, net);  // net
+      add_box(out, g, d.goal_depth / 2, py, d.goal_height - 0.02, d.goal_depth / 2, 0.005, 0.02, white);
+      add_box(out, g, d.goal_depth / 2, -py, d.goal_height - 0.02, d.goal_depth / 2, 0.005, 0.02, white);
+    }
+  }
+  if (scenario_.neighbour.enabled && scenario_.neighbour.barrier) {
+    const FieldPlacement& n = fields_[1];
+    const double h = scenario_.neighbour.barrier_height_m;
+    const Eigen::Vector2d mid = (Eigen::Vector2d(n.pose.x, n.pose.y)) / 2;
+    const bool along_x = scenario_.neighbour.side == 'l' || scenario_.neighbour.side == 'r';
+    const double len = along_x ? 2 * own_.dims.carpet_half_length() : 2 * own_.dims.carpet_half_width();
+    add_box(out, {mid.x(), mid.y(), along_x ? 0.0 : kPi / 2}, 0, 0, h / 2, len / 2, 0.03, h / 2,
+            yuv_from_rgb(40, 40, 45));
+  }
+  for (const Board& b : scenario_.boards)
+    add_box(out, b.pose, 0, 0, b.elevation + b.height / 2, 0.01, b.width / 2, b.height / 2, b.colour);
+  // Robots as simple solids (NAO: 0.574 m tall, white and grey shell, jersey over the torso).
+  for (size_t i = 0; i < s.obstacles.size(); ++i) {
+    const ObstacleState& o = s.obstacles[i];
+    const auto k = static_cast<int32_t>(i);
+    const Pose2& p = o.pose;
+    for (double sy : {-1.0, 1.0}) {
+      add_box(out, p, 0.02, sy * 0.055, 0.025, 0.08, 0.045, 0.025, white, k);    // foot
+      add_box(out, p, 0.0, sy * 0.055, 0.18, 0.045, 0.04, 0.13, sy > 0 ? white : white, k);  // leg
+      add_box(out, p, 0.0, sy * 0.055, 0.17, 0.047, 0.042, 0.03, grey, k);       // knee joint
+      switch (o.arms) {
+        case ArmPosture::Down: add_box(out, p, 0.0, sy * 0.125, 0.34, 0.035, 0.03, 0.11, white, k); break;
+        case ArmPosture::Forward: add_box(out, p, 0.11, sy * 0.11, 0.42, 0.11, 0.03, 0.03, white, k); break;
+        case ArmPosture::Back: add_box(out, p, -0.09, sy * 0.07, 0.36, 0.03, 0.03, 0.10, white, k); break;
+        case ArmPosture::Wide: add_box(out, p, 0.0, sy * 0.22, 0.43, 0.03, 0.11, 0.03, white, k); break;
+      }
+    }
+    add_box(out, p, 0.0, 0.0, 0.38, 0.055, 0.1, 0.085, o.jersey, k);  // torso with jersey
+    add_box(out, p, 0.0, 0.0, 0.30, 0.05, 0.09, 0.015, grey, k);      // hip
+    add_box(out, p, 0.0, 0.0, 0.515, 0.065, 0.07, 0.059, white, k);    // head
+    add_box(out, p, 0.06, 0.0, 0.52, 0.008, 0.055, 0.025, grey, k);    // face
+  }
+  Solid ball;
+  ball.kind = Solid::Sphere;
+  ball.centre = {s.ball.x(), s.ball.y(), 0.05};
+  ball.half = {0.05, 0.05, 0.05};
+  ball.colour = white;
+  ball.pattern = 1;
+  out.push_back(ball);
+}
+
+geometry::CameraMatrix World::camera_matrix(const WorldState& s, geometry::CameraId cam, const geometry::Intrinsics& intr) const
+{
+  return geometry::camera_matrix(cam, s.joints, s.torso_angle_x, s.torso_angle_y, intr);
+}
+
+Eigen::Isometry3d World::camera_to_world(const WorldState& s, const geometry::CameraMatrix& cm)
+{
+  Eigen::Isometry3d robot = Eigen::Isometry3d::Identity();
+  robot.linear() = geometry::rot_z(s.robot.theta);
+  robot.translation() = Eigen::Vector3d(s.robot.x, s.robot.y, 0);
+  return robot * cm.camera_to_ground;
+}
+
+std::array<float, 2> World::sonar(const WorldState& s, uint64_t sample, const SonarConfig& cfg) const
+{
+  std::array<float, 2> out{};
+  const SonarCone* cones[2] = {&cfg.left, &cfg.right};
+  for (int side = 0; side < 2; ++side) {
+    const SonarCone& c = *cones[side];
+    const Pose2 sensor = s.robot * Pose2{c.x_m, c.y_m, c.heading_rad};
+    double best = -1;
+    auto consider = [&](const Eigen::Vector2d& world, double r) {
+      const double d = cone_distance(sensor.to_robot(world), r, c.opening_rad / 2);
+      if (d >= 0 && (best < 0 || d < best)) best = d;
+    };
+    for (const ObstacleState& o : s.obstacles) consider({o.pose.x, o.pose.y}, kRobotRadius);
+    for (const FieldPlacement& f : fields_) {
+      const FieldDims& d = f.dims;
+      for (double sx : {-1.0, 1.0})
+        for (double sy : {-1.0, 1.0})
+          consider(f.pose.to_field({sx * (d.length / 2 + d.goal_post_diameter / 2), sy * (d.goal_width / 2 + d.goal_post_diameter / 2)}),
+                   d.goal_post_diameter / 2);
+    }
+    double v = cfg.max_m;
+    if (best >= 0 && best < cfg.max_m) {
+      v = best + cfg.noise_sigma_m * hash_gauss(scenario_.seed ^ 0x50a0a0ULL, sample * 2 + static_cast<uint64_t>(side));
+      v = std::clamp(v, cfg.min_m, cfg.max_m);
+    }
+    out[static_cast<size_t>(side)] = static_cast<float>(v);
+  }
+  return out;
+}
+
+uint64_t hash64(uint64_t x)
+{
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+double hash_uniform(uint64_t seed, uint64_t index)
+{
+  return static_cast<double>(hash64(hash64(seed) ^ index) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+double hash_gauss(uint64_t seed, uint64_t index)
+{
+  // Box-Muller from two hashed uniforms.
+  const double u1 = std::max(hash_uniform(seed, index * 2), 1e-300);
+  const double u2 = hash_uniform(seed, index * 2 + 1);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2 * kPi * u2);
+}
+
+}  // namespace naostack::sim
