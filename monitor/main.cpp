@@ -1,0 +1,322 @@
+// naostack-monitor: the team laptop's view of every robot (paper §5.1-5.2).
+//   team/health from all partitions ("*"), liveliness per writer: a robot turns offline within 3 s;
+//   perception topics (thumbnail, field boundary, visual/us obstacles, obstacle model) of the chosen
+//   robot's partition; game/state; a web page with server-sent events on 127.0.0.1 (cpp-httplib),
+//   or a terminal table with --text; the match protocol as CSV.
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include <httplib.h>
+#include <unistd.h>
+
+#include "monitor/monitor_state.hpp"
+#include "services/runtime/host.hpp"
+#include "services/runtime/node.hpp"
+#include "services/runtime/params.hpp"
+
+namespace fdds = eprosima::fastdds::dds;
+using naostack::runtime::now_ns;
+
+namespace naostack::monitor {
+extern const char* const kIndexHtml;  // monitor/web/index.html, embedded at build time
+}
+
+namespace {
+
+using naostack::monitor::MonitorState;
+
+std::string handle_text(const fdds::InstanceHandle_t& h)
+{
+  static const char* hex = "0123456789abcdef";
+  std::string s;
+  for (size_t i = 0; i < 16; ++i) {
+    const unsigned b = h.value[i];
+    s += hex[b >> 4];
+    s += hex[b & 15];
+  }
+  return s;
+}
+
+// team/health reader: samples, and writers that stop asserting liveliness or disappear.
+class HealthListener : public naostack::runtime::EventReaderListener {
+public:
+  HealthListener(naostack::runtime::Participant& p, MonitorState& state)
+      : EventReaderListener(p.events(), naostack::topics::health), state_(state)
+  {
+  }
+  void on_data_available(fdds::DataReader* reader) override
+  {
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) {
+        state_.on_health(sample_, handle_text(info.publication_handle), now_ns());
+      } else if (info.instance_state != fdds::ALIVE_INSTANCE_STATE) {
+        state_.on_writer_lost(handle_text(info.publication_handle), now_ns());
+      }
+    }
+  }
+  void on_liveliness_changed(fdds::DataReader* r, const fdds::LivelinessChangedStatus& s) override
+  {
+    EventReaderListener::on_liveliness_changed(r, s);
+    if (s.alive_count_change < 0 || s.not_alive_count_change > 0) {
+      state_.on_writer_lost(handle_text(s.last_publication_handle), now_ns());
+    }
+  }
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override
+  {
+    if (s.current_count_change < 0) state_.on_writer_lost(handle_text(s.last_publication_handle), now_ns());
+  }
+
+private:
+  MonitorState& state_;
+  nao::RobotHealth sample_;
+};
+
+// A reader of one perception topic; hands each valid sample to fn.
+template <class T> class TopicListener : public naostack::runtime::EventReaderListener {
+public:
+  TopicListener(naostack::runtime::Participant& p, const std::string& topic, std::function<void(const T&)> fn)
+      : EventReaderListener(p.events(), topic), fn_(std::move(fn)), sample_(std::make_unique<T>())
+  {
+  }
+  void on_data_available(fdds::DataReader* reader) override
+  {
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(sample_.get(), &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) fn_(*sample_);
+    }
+  }
+
+private:
+  std::function<void(const T&)> fn_;
+  std::unique_ptr<T> sample_;
+};
+
+// The perception readers of one robot's partition; rebuilt when another robot is chosen.
+class Perception {
+public:
+  Perception(naostack::runtime::Participant& p, MonitorState& s, const std::string& robot) : p_(p)
+  {
+    add<nao::Thumbnail>(naostack::topics::thumbnail, robot, [&s](const nao::Thumbnail& t) { s.on_thumbnail(t, now_ns()); });
+    add<nao::FieldBoundary>(naostack::topics::field_boundary, robot,
+                            [&s](const nao::FieldBoundary& b) { s.on_field_boundary(b, now_ns()); });
+    add<nao::VisualObstacles>(naostack::topics::visual_obstacles, robot,
+                              [&s](const nao::VisualObstacles& v) { s.on_visual_obstacles(v, now_ns()); });
+    add<nao::UsObstacles>(naostack::topics::us_obstacles, robot,
+                          [&s](const nao::UsObstacles& u) { s.on_us_obstacles(u, now_ns()); });
+    add<nao::ObstacleModel>(naostack::topics::obstacle_model, robot,
+                            [&s](const nao::ObstacleModel& m) { s.on_obstacle_model(m, now_ns()); });
+  }
+  ~Perception()
+  {
+    for (auto* r : readers_) p_.destroy(r);
+  }
+
+private:
+  template <class T> void add(const char* topic, const std::string& robot, std::function<void(const T&)> fn)
+  {
+    auto l = std::make_shared<TopicListener<T>>(p_, topic, std::move(fn));
+    readers_.push_back(p_.create_reader(topic, naostack::runtime::type_name_of<T>(),
+                                        naostack::topics::find(topic)->profile, l.get(), robot));
+    listeners_.push_back(l);
+  }
+  naostack::runtime::Participant& p_;
+  std::vector<fdds::DataReader*> readers_;
+  std::vector<std::shared_ptr<void>> listeners_;
+};
+
+void usage(std::ostream& o)
+{
+  o << "usage: naostack-monitor [options]\n"
+       "Team laptop monitor: robot health table, live view of one robot, game state, match protocol.\n\n"
+       "  --address ADDR     address the web page is served on (default from config/monitor.yaml: 127.0.0.1)\n"
+       "  --port N           HTTP port (default from config)\n"
+       "  --robot NAME       robot whose perception is shown (default: the first one seen)\n"
+       "  --text             terminal table instead of the web page\n"
+       "  --protocol FILE    match protocol CSV (events appended; default from config)\n"
+       "  --domain N         DDS domain id (default $NAOSTACK_DOMAIN or 0)\n"
+       "  --profile NAME     participant profile: loopback | robot (default loopback)\n"
+       "  --peer ADDR        discovery peer, e.g. a robot address (repeatable)\n"
+       "  --config-dir DIR   config folder (default $NAOSTACK_CONFIG_DIR)\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  using namespace naostack;
+  runtime::ParticipantOptions popt;
+  popt.robot = "monitor";
+  popt.name = "naostack-monitor";
+  std::string address, robot, protocol_path;
+  int port = -1;
+  bool text = false, have_protocol = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* what) -> std::string {
+      if (i + 1 >= argc) {
+        std::cerr << "naostack-monitor: " << a << " needs " << what << "\n";
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      usage(std::cout);
+      return 0;
+    } else if (a == "--address") {
+      address = value("an address");
+    } else if (a == "--port") {
+      port = std::atoi(value("a port").c_str());
+    } else if (a == "--robot") {
+      robot = value("a robot name");
+    } else if (a == "--text") {
+      text = true;
+    } else if (a == "--protocol") {
+      protocol_path = value("a file");
+      have_protocol = true;
+    } else if (a == "--domain") {
+      popt.domain = std::atoi(value("a number").c_str());
+    } else if (a == "--profile") {
+      popt.profile = value("a profile name");
+    } else if (a == "--peer") {
+      popt.peers.push_back(value("an address"));
+    } else if (a == "--config-dir") {
+      popt.config_dir = value("a folder");
+    } else {
+      std::cerr << "naostack-monitor: unknown argument " << a << "\n";
+      usage(std::cerr);
+      return 2;
+    }
+  }
+  runtime::Host::block_signals();
+  try {
+    const auto dir = popt.config_dir.empty() ? runtime::config_dir() : popt.config_dir;
+    auto params = runtime::Params::load(dir / "monitor.yaml");
+    monitor::MonitorConfig mc;
+    mc.offline_after_s = params.get<double>("offline_after_s");
+    mc.max_robots = params.get<uint32_t>("max_robots");
+    const std::string cfg_protocol = params.get<std::string>("protocol_csv");
+    mc.protocol_path = have_protocol ? protocol_path : cfg_protocol;
+    if (address.empty()) address = params.get<std::string>("address");
+    const int cfg_port = params.get<int>("port");
+    if (port < 0) port = cfg_port;
+    const int max_clients = params.get<int>("max_event_clients");
+    const double push_interval_s = params.get<double>("push_interval_s");
+    params.check_all_used();
+    if (port <= 0 || port > 65535) throw runtime::ParamError(params.origin(), "port", "expected 1..65535");
+    if (max_clients < 1 || max_clients > 256) throw runtime::ParamError(params.origin(), "max_event_clients", "expected 1..256");
+
+    MonitorState state(mc);
+    runtime::Participant participant(popt);
+    HealthListener health_listener(participant, state);
+    auto* health_reader = participant.create_reader(topics::health, "nao::RobotHealth", "health", &health_listener, "*");
+    TopicListener<nao::GameState> game_listener(participant, topics::game_state,
+                                                [&state](const nao::GameState& g) { state.on_game_state(g, now_ns()); });
+    auto* game_reader = participant.create_reader(topics::game_state, "nao::GameState", "latched", &game_listener, "*");
+    std::unique_ptr<Perception> perception;
+    std::string perception_robot;
+
+    std::atomic<bool> stopping{false};
+    std::atomic<int> clients{0};
+    std::unique_ptr<httplib::Server> server;
+    std::thread server_thread;
+    if (!text) {
+      server = std::make_unique<httplib::Server>();
+      const int threads = max_clients + 8;
+      server->new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<size_t>(threads)); };
+      server->set_keep_alive_timeout(2);
+      server->Get("/", [](const httplib::Request&, httplib::Response& res) {
+        res.set_content(monitor::kIndexHtml, "text/html; charset=utf-8");
+      });
+      server->Get("/api/state", [&state](const httplib::Request&, httplib::Response& res) {
+        res.set_header("Cache-Control", "no-store");
+        res.set_content(state.json(now_ns()), "application/json");
+      });
+      server->Get("/api/protocol.csv", [&state](const httplib::Request&, httplib::Response& res) {
+        res.set_header("Content-Disposition", "attachment; filename=\"match_protocol_summary.csv\"");
+        res.set_content(state.protocol_csv(), "text/csv");
+      });
+      server->Post("/api/select", [&state](const httplib::Request& req, httplib::Response& res) {
+        const std::string r = req.has_param("robot") ? req.get_param_value("robot") : req.body;
+        if (!state.select(r)) {
+          res.status = 404;
+          res.set_content("no robot of that name\n", "text/plain");
+          return;
+        }
+        res.set_content("ok\n", "text/plain");
+      });
+      const int push_ms = static_cast<int>(push_interval_s * 1000);
+      server->Get("/events", [&, push_ms](const httplib::Request&, httplib::Response& res) {
+        if (clients.fetch_add(1) >= max_clients) {
+          clients--;
+          res.status = 503;
+          res.set_content("too many event streams\n", "text/plain");
+          return;
+        }
+        res.set_header("Cache-Control", "no-store");
+        auto seen = std::make_shared<uint64_t>(0);
+        res.set_chunked_content_provider(
+            "text/event-stream",
+            [&, seen, push_ms](size_t, httplib::DataSink& sink) {
+              // Wait for a change (or 1 s, as a heartbeat that also finds a closed page), then
+              // send the whole state; at most one push per push_interval_s.
+              if (*seen != 0) std::this_thread::sleep_for(std::chrono::milliseconds(push_ms));
+              *seen = state.wait_change(*seen, 1000);
+              if (stopping) return false;
+              std::string msg = "event: state\ndata: " + state.json(now_ns()) + "\n\n";
+              return sink.write(msg.data(), msg.size());
+            },
+            [&clients](bool) { clients--; });
+      });
+      if (!server->bind_to_port(address, port)) {
+        throw std::runtime_error("cannot listen on " + address + ":" + std::to_string(port));
+      }
+      server_thread = std::thread([&] { server->listen_after_bind(); });
+      std::cerr << "naostack-monitor: http://" << address << ":" << port << "/ (domain " << participant.domain() << ")\n";
+    }
+
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    const timespec tick{0, 100 * 1000 * 1000};
+    uint64_t last_text = 0;
+    while (true) {
+      if (sigtimedwait(&set, nullptr, &tick) > 0) break;
+      const uint64_t now = now_ns();
+      state.tick(now);
+      if (!robot.empty() && state.selected() != robot) state.select(robot);  // --robot, once it is seen
+      if (state.selected() == robot) robot.clear();
+      const std::string want = state.selected();
+      if (want != perception_robot) {
+        perception.reset();
+        perception_robot = want;
+        if (!want.empty()) perception = std::make_unique<Perception>(participant, state, want);
+      }
+      if (text && now - last_text >= 1000000000ull) {
+        last_text = now;
+        std::string t = state.text(now);
+        if (isatty(STDOUT_FILENO)) t = "\033[H\033[2J" + t;
+        std::fwrite(t.data(), 1, t.size(), stdout);
+        std::fflush(stdout);
+      }
+    }
+    stopping = true;
+    if (server) {
+      server->stop();
+      if (server_thread.joinable()) server_thread.join();
+    }
+    perception.reset();
+    participant.destroy(game_reader);
+    participant.destroy(health_reader);
+  } catch (const std::exception& e) {
+    std::cerr << "naostack-monitor: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,691 @@
+#include "monitor/monitor_state.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+
+namespace naostack::monitor {
+
+namespace {
+
+// LoLA joint order (DESIGN.md §6).
+const char* const kJointNames[nao::JOINT_COUNT] = {
+    "HeadYaw",      "HeadPitch",   "LShoulderPitch", "LShoulderRoll", "LElbowYaw",      "LElbowRoll",
+    "LWristYaw",    "LHipYawPitch", "LHipRoll",      "LHipPitch",     "LKneePitch",     "LAnklePitch",
+    "LAnkleRoll",   "RHipRoll",    "RHipPitch",      "RKneePitch",    "RAnklePitch",    "RAnkleRoll",
+    "RShoulderPitch", "RShoulderRoll", "RElbowYaw",  "RElbowRoll",    "RWristYaw",      "LHand",
+    "RHand"};
+
+const char* const kGameStates[] = {"initial", "ready", "set", "playing", "finished"};
+
+double age_s(uint64_t now, uint64_t t) { return t && now >= t ? (now - t) * 1e-9 : -1.0; }
+
+std::string wall_clock()
+{
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t t = std::chrono::system_clock::to_time_t(now);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+void key(std::string& out, const char* k)
+{
+  if (!out.empty() && out.back() != '{' && out.back() != '[') out += ',';
+  out += '"';
+  out += k;
+  out += "\":";
+}
+
+void num(std::string& out, const char* k, double v)
+{
+  key(out, k);
+  json_number(out, v);
+}
+
+void str(std::string& out, const char* k, const std::string& v)
+{
+  key(out, k);
+  json_string(out, v);
+}
+
+void boolean(std::string& out, const char* k, bool v)
+{
+  key(out, k);
+  out += v ? "true" : "false";
+}
+
+void comma(std::string& out)
+{
+  if (!out.empty() && out.back() != '[' && out.back() != '{') out += ',';
+}
+
+}  // namespace
+
+std::string sanitize(const std::string& in, size_t max_bytes)
+{
+  std::string out;
+  out.reserve(std::min(in.size(), max_bytes));
+  const auto* s = reinterpret_cast<const unsigned char*>(in.data());
+  const size_t n = in.size();
+  size_t i = 0;
+  while (i < n && out.size() < max_bytes) {
+    const unsigned char c = s[i];
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+      ++i;
+      continue;
+    }
+    // A well-formed UTF-8 sequence (no overlongs, no surrogates, <= U+10FFFF) is kept whole.
+    size_t len = 0;
+    uint32_t cp = 0;
+    if (c >= 0xc2 && c <= 0xdf) {
+      len = 2;
+      cp = c & 0x1f;
+    } else if (c >= 0xe0 && c <= 0xef) {
+      len = 3;
+      cp = c & 0x0f;
+    } else if (c >= 0xf0 && c <= 0xf4) {
+      len = 4;
+      cp = c & 0x07;
+    }
+    bool ok = len > 0 && i + len <= n;
+    for (size_t k = 1; ok && k < len; ++k) {
+      if ((s[i + k] & 0xc0) != 0x80) ok = false;
+      cp = (cp << 6) | (s[i + k] & 0x3f);
+    }
+    if (ok) {
+      if ((len == 3 && (cp < 0x800 || (cp >= 0xd800 && cp <= 0xdfff))) || (len == 4 && (cp < 0x10000 || cp > 0x10ffff)))
+        ok = false;
+    }
+    if (ok && out.size() + len <= max_bytes) {
+      out.append(in, i, len);
+      i += len;
+    } else if (ok) {
+      break;  // would exceed the limit: cut before the character, never inside it
+    } else {
+      out += '?';
+      ++i;
+    }
+  }
+  return out;
+}
+
+void json_string(std::string& out, const std::string& s)
+{
+  out += '"';
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      case '<': out += "\\u003c"; break;
+      case '>': out += "\\u003e"; break;
+      case '&': out += "\\u0026"; break;
+      default:
+        if (c < 0x20 || c == 0x7f) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out += ch;
+        }
+    }
+  }
+  out += '"';
+}
+
+void json_number(std::string& out, double v)
+{
+  if (!std::isfinite(v)) {
+    out += "null";
+    return;
+  }
+  char buf[32];
+  if (v == std::floor(v) && std::fabs(v) < 1e15) {
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+  } else {
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+  }
+  out += buf;
+}
+
+std::string base64(const uint8_t* data, size_t n)
+{
+  static const char* tbl = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((n + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < n; i += 3) {
+    const uint32_t v = (data[i] << 16) | (data[i + 1] << 8) | data[i + 2];
+    out += tbl[(v >> 18) & 63];
+    out += tbl[(v >> 12) & 63];
+    out += tbl[(v >> 6) & 63];
+    out += tbl[v & 63];
+  }
+  if (i < n) {
+    uint32_t v = data[i] << 16;
+    if (i + 1 < n) v |= data[i + 1] << 8;
+    out += tbl[(v >> 18) & 63];
+    out += tbl[(v >> 12) & 63];
+    out += i + 1 < n ? tbl[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+void thumbnail_rgb(uint16_t p, uint8_t rgb[3])
+{
+  // Y>>2 in bits 15..10, Cb>>3 in 9..5, Cr>>3 in 4..0 (paper §4.2); centre of each bucket.
+  const double y = ((p >> 10) << 2) + 2;
+  const double cb = (((p >> 5) & 31) << 3) + 4 - 128.0;
+  const double cr = ((p & 31) << 3) + 4 - 128.0;
+  const double v[3] = {y + 1.402 * cr, y - 0.344136 * cb - 0.714136 * cr, y + 1.772 * cb};
+  for (int i = 0; i < 3; ++i) rgb[i] = static_cast<uint8_t>(std::clamp(std::lround(v[i]), 0l, 255l));
+}
+
+std::string csv_field(const std::string& s)
+{
+  // A leading = + - @ would be a formula in a spreadsheet: quote and prefix with '.
+  const bool formula = !s.empty() && (s[0] == '=' || s[0] == '+' || s[0] == '-' || s[0] == '@');
+  if (s.find_first_of(",\"\n\r") == std::string::npos && !formula) return s;
+  std::string out = "\"";
+  if (formula) out += '\'';
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  out += '"';
+  return out;
+}
+
+MonitorState::MonitorState(MonitorConfig cfg) : cfg_(std::move(cfg))
+{
+  if (!cfg_.protocol_path.empty()) {
+    const bool fresh = !std::ifstream(cfg_.protocol_path).good();
+    protocol_.open(cfg_.protocol_path, std::ios::app);
+    if (!protocol_) throw std::runtime_error("monitor: cannot open the match protocol " + cfg_.protocol_path);
+    if (fresh) protocol_ << "time_utc,game_state,secs_remaining,robot,team,player,event,detail\n" << std::flush;
+  }
+}
+
+void MonitorState::changed()
+{
+  ++version_;
+  cv_.notify_all();
+}
+
+void MonitorState::event(uint64_t, const Robot& r, const std::string& what, const std::string& detail)
+{
+  if (!protocol_.is_open()) return;
+  std::string gs, secs;
+  if (have_game_) {
+    gs = game_.state() < 5 ? kGameStates[game_.state()] : std::to_string(game_.state());
+    secs = std::to_string(game_.secs_remaining());
+  }
+  protocol_ << wall_clock() << ',' << gs << ',' << secs << ',' << csv_field(r.name) << ','
+            << int(r.health.team_number()) << ',' << int(r.health.player_number()) << ',' << what << ','
+            << csv_field(detail) << '\n'
+            << std::flush;  // every line on disk at once: the laptop may lose power at the field
+}
+
+void MonitorState::evict(const std::string& keep)
+{
+  while (robots_.size() > cfg_.max_robots) {
+    auto victim = robots_.end();
+    for (auto it = robots_.begin(); it != robots_.end(); ++it) {
+      if (it->second.online || it->first == selected_ || it->first == keep) continue;
+      if (victim == robots_.end() || it->second.last_seen_ns < victim->second.last_seen_ns) victim = it;
+    }
+    if (victim == robots_.end()) {  // all online: the one heard from longest ago
+      for (auto it = robots_.begin(); it != robots_.end(); ++it) {
+        if (it->first == selected_ || it->first == keep) continue;
+        if (victim == robots_.end() || it->second.last_seen_ns < victim->second.last_seen_ns) victim = it;
+      }
+    }
+    if (victim == robots_.end()) return;
+    robots_.erase(victim);
+  }
+}
+
+MonitorState::Robot* MonitorState::robot_for(const std::string& name, uint64_t now_ns)
+{
+  auto it = robots_.find(name);
+  if (it != robots_.end()) return &it->second;
+  Robot r;
+  r.name = name;
+  r.first_seen_ns = now_ns;
+  robots_[name] = std::move(r);
+  evict(name);
+  it = robots_.find(name);
+  return it == robots_.end() ? nullptr : &it->second;
+}
+
+void MonitorState::on_health(const nao::RobotHealth& h, const std::string& writer, uint64_t now_ns)
+{
+  std::lock_guard lock(mu_);
+  std::string name = sanitize(h.robot_name().to_string(), 32);
+  if (name.empty()) name = "(unnamed " + writer.substr(0, 8) + ")";
+  Robot* r = robot_for(name, now_ns);
+  if (!r) return;
+  const bool was_online = r->online;
+  r->writer = writer;
+  r->online = true;
+  r->last_seen_ns = now_ns;
+  r->health = h;
+  r->warning_names.clear();
+  for (const auto& w : h.warning_names()) r->warning_names.push_back(sanitize(w.to_string(), 32));
+  r->software_version = sanitize(h.software_version().to_string(), 48);
+  r->config_hash = sanitize(h.config_hash().to_string(), 24);
+
+  // Falls: the robot counts them since its start; the protocol counts what happened while we
+  // watched (a smaller counter means the robot restarted).
+  if (r->falls_known && h.falls() > r->falls_raw) {
+    const uint32_t n = h.falls() - r->falls_raw;
+    r->falls += n;
+    event(now_ns, *r, "fall", std::to_string(r->falls) + " this session");
+  }
+  r->falls_raw = h.falls();
+  r->falls_known = true;
+
+  if (!was_online) {
+    // A robot appearing with the player number of another robot that went offline replaces it.
+    if (h.player_number() != 0) {
+      for (auto& [other_name, o] : robots_) {
+        if (&o == r || o.online || o.health.player_number() != h.player_number() ||
+            o.health.team_number() != h.team_number() || o.last_seen_ns == 0) {
+          continue;
+        }
+        r->replacements++;
+        event(now_ns, *r, "replacement", "replaces " + other_name + " as player " + std::to_string(h.player_number()));
+        o.health.player_number(0);  // the replaced robot no longer holds the number
+        break;
+      }
+    }
+    event(now_ns, *r, "online", r->software_version);
+  }
+  if (selected_.empty()) selected_ = name;
+  changed();
+}
+
+void MonitorState::set_offline(Robot& r, uint64_t now_ns, const char* why)
+{
+  if (!r.online) return;
+  r.online = false;
+  r.offline_events++;
+  event(now_ns, r, "offline", why);
+  changed();
+}
+
+void MonitorState::on_writer_lost(const std::string& writer, uint64_t now_ns)
+{
+  std::lock_guard lock(mu_);
+  for (auto& [name, r] : robots_) {
+    if (r.writer == writer) set_offline(r, now_ns, "liveliness lost");
+  }
+}
+
+void MonitorState::tick(uint64_t now_ns)
+{
+  std::lock_guard lock(mu_);
+  for (auto& [name, r] : robots_) {
+    if (r.online && age_s(now_ns, r.last_seen_ns) > cfg_.offline_after_s) set_offline(r, now_ns, "no health samples");
+  }
+}
+
+void MonitorState::on_game_state(const nao::GameState& g, uint64_t now_ns)
+{
+  std::lock_guard lock(mu_);
+  have_game_ = true;
+  game_ns_ = now_ns;
+  game_ = g;
+  // Penalties per robot: a player's penalty going from none to some is one penalty (§5.2 protocol).
+  for (auto& [name, r] : robots_) {
+    const uint8_t p = r.health.player_number();
+    if (p == 0 || p > 20) continue;
+    for (const auto& t : g.teams()) {
+      if (t.team_number() != r.health.team_number()) continue;
+      const uint8_t pen = t.players()[p - 1].penalty();
+      if (pen != 0 && r.last_penalty == 0) {
+        r.penalties++;
+        event(now_ns, r, "penalty", "penalty " + std::to_string(pen));
+      }
+      r.last_penalty = pen;
+    }
+  }
+  changed();
+}
+
+void MonitorState::on_thumbnail(const nao::Thumbnail& t, uint64_t now_ns)
+{
+  const int cam = t.camera() ? 1 : 0;
+  const size_t n = static_cast<size_t>(t.width()) * t.height();
+  if (n == 0 || n != t.pixels().size()) return;  // inconsistent size: not drawn
+  std::lock_guard lock(mu_);
+  live_.thumbnail_ns[cam] = now_ns;
+  live_.thumb_w[cam] = t.width();
+  live_.thumb_h[cam] = t.height();
+  auto& rgb = live_.thumb_rgb[cam];
+  rgb.resize(n * 3);
+  for (size_t i = 0; i < n; ++i) thumbnail_rgb(t.pixels()[i], &rgb[i * 3]);
+  changed();
+}
+
+void MonitorState::on_field_boundary(const nao::FieldBoundary& b, uint64_t now_ns)
+{
+  const int cam = b.camera() ? 1 : 0;
+  std::lock_guard lock(mu_);
+  live_.boundary_ns[cam] = now_ns;
+  live_.boundary[cam].assign(b.hull_image().begin(), b.hull_image().end());
+  if (!b.valid()) live_.boundary[cam].clear();
+  changed();
+}
+
+void MonitorState::on_visual_obstacles(const nao::VisualObstacles& v, uint64_t now_ns)
+{
+  const int cam = v.camera() ? 1 : 0;
+  std::lock_guard lock(mu_);
+  live_.visual_ns[cam] = now_ns;
+  live_.visual[cam].assign(v.obstacles().begin(), v.obstacles().end());
+  changed();
+}
+
+void MonitorState::on_us_obstacles(const nao::UsObstacles& u, uint64_t now_ns)
+{
+  std::lock_guard lock(mu_);
+  live_.us_ns = now_ns;
+  live_.us = u;
+  changed();
+}
+
+void MonitorState::on_obstacle_model(const nao::ObstacleModel& m, uint64_t now_ns)
+{
+  std::lock_guard lock(mu_);
+  live_.model_ns = now_ns;
+  live_.model = m;
+  changed();
+}
+
+bool MonitorState::select(const std::string& robot)
+{
+  std::lock_guard lock(mu_);
+  if (!robots_.count(robot)) return false;
+  if (robot != selected_) {
+    selected_ = robot;
+    live_ = Live{};
+  }
+  changed();
+  return true;
+}
+
+std::string MonitorState::selected() const
+{
+  std::lock_guard lock(mu_);
+  return selected_;
+}
+
+uint64_t MonitorState::version() const
+{
+  std::lock_guard lock(mu_);
+  return version_;
+}
+
+uint64_t MonitorState::wait_change(uint64_t seen, int timeout_ms) const
+{
+  std::unique_lock lock(mu_);
+  cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] { return version_ > seen; });
+  return version_;
+}
+
+size_t MonitorState::robot_count() const
+{
+  std::lock_guard lock(mu_);
+  return robots_.size();
+}
+
+bool MonitorState::online(const std::string& robot) const
+{
+  std::lock_guard lock(mu_);
+  auto it = robots_.find(robot);
+  return it != robots_.end() && it->second.online;
+}
+
+std::string MonitorState::json(uint64_t now_ns) const
+{
+  std::lock_guard lock(mu_);
+  std::string o;
+  o.reserve(16384);
+  o += '{';
+  num(o, "version", static_cast<double>(version_));
+  str(o, "selected", selected_);
+  key(o, "robots");
+  o += '[';
+  for (const auto& [name, r] : robots_) {
+    const auto& h = r.health;
+    comma(o);
+    o += '{';
+    str(o, "name", name);
+    boolean(o, "online", r.online);
+    num(o, "age_s", age_s(now_ns, r.last_seen_ns));
+    num(o, "player", h.player_number());
+    num(o, "team", h.team_number());
+    num(o, "battery", h.battery_charge());
+    num(o, "battery_current_a", h.battery_current_a());
+    boolean(o, "charging", h.battery_charging());
+    num(o, "battery_temperature_c", h.battery_temperature_c());
+    const uint8_t hj = h.hottest_joint();
+    str(o, "hottest_joint", hj < nao::JOINT_COUNT ? kJointNames[hj] : "");
+    num(o, "hottest_c", hj < nao::JOINT_COUNT ? h.joint_temperature_c()[hj] : NAN);
+    num(o, "cpu_c", h.cpu_temperature_c());
+    num(o, "load", h.load_1min());
+    num(o, "mem_used_mb", h.memory_used_mb());
+    num(o, "mem_total_mb", h.memory_total_mb());
+    num(o, "lost_frames", static_cast<double>(h.lost_frames()));
+    num(o, "body_disconnects", static_cast<double>(h.body_disconnects()));
+    num(o, "logger_fill", h.logger_fill());
+    num(o, "logger_dropped", static_cast<double>(h.logger_dropped()));
+    num(o, "falls_total", h.falls());
+    num(o, "falls", r.falls);
+    num(o, "penalties", r.penalties);
+    num(o, "replacements", r.replacements);
+    num(o, "uptime_s", h.uptime_s());
+    num(o, "warnings", h.warnings());
+    key(o, "warning_names");
+    o += '[';
+    for (const auto& w : r.warning_names) {
+      comma(o);
+      json_string(o, w);
+    }
+    o += ']';
+    str(o, "version", r.software_version);
+    str(o, "config_hash", r.config_hash);
+    o += '}';
+  }
+  o += ']';
+
+  key(o, "game");
+  if (!have_game_) {
+    o += "null";
+  } else {
+    o += '{';
+    str(o, "state", game_.state() < 5 ? kGameStates[game_.state()] : std::to_string(game_.state()));
+    num(o, "secs_remaining", game_.secs_remaining());
+    num(o, "first_half", game_.first_half());
+    num(o, "age_s", age_s(now_ns, game_ns_));
+    key(o, "teams");
+    o += '[';
+    for (const auto& t : game_.teams()) {
+      comma(o);
+      o += '{';
+      num(o, "team", t.team_number());
+      num(o, "score", t.score());
+      key(o, "penalized");
+      o += '[';
+      const size_t n = std::min<size_t>(game_.players_per_team() ? game_.players_per_team() : 20, 20);
+      for (size_t i = 0; i < n; ++i) {
+        comma(o);
+        json_number(o, t.players()[i].penalty());
+      }
+      o += "]}";
+    }
+    o += "]}";
+  }
+
+  key(o, "live");
+  o += '{';
+  str(o, "robot", selected_);
+  if (auto it = robots_.find(selected_); it != robots_.end()) {
+    key(o, "topics");
+    o += '[';
+    for (const auto& t : it->second.health.topics()) {
+      comma(o);
+      o += '{';
+      str(o, "topic", sanitize(t.topic().to_string(), 64));
+      boolean(o, "output", t.output());
+      num(o, "rate_hz", t.rate_hz());
+      num(o, "mean_us", t.handler_mean_us());
+      num(o, "max_us", t.handler_max_us());
+      o += '}';
+    }
+    o += ']';
+  }
+  key(o, "cameras");
+  o += '[';
+  for (int cam = 0; cam < 2; ++cam) {
+    comma(o);
+    o += '{';
+    num(o, "camera", cam);
+    num(o, "thumb_age_s", age_s(now_ns, live_.thumbnail_ns[cam]));
+    num(o, "thumb_w", live_.thumb_w[cam]);
+    num(o, "thumb_h", live_.thumb_h[cam]);
+    str(o, "thumb_rgb", base64(live_.thumb_rgb[cam].data(), live_.thumb_rgb[cam].size()));
+    num(o, "boundary_age_s", age_s(now_ns, live_.boundary_ns[cam]));
+    key(o, "boundary");
+    o += '[';
+    for (const auto& p : live_.boundary[cam]) {
+      comma(o);
+      o += '[';
+      json_number(o, p.x());
+      o += ',';
+      json_number(o, p.y());
+      o += ']';
+    }
+    o += ']';
+    num(o, "obstacles_age_s", age_s(now_ns, live_.visual_ns[cam]));
+    key(o, "obstacles");
+    o += '[';
+    for (const auto& v : live_.visual[cam]) {
+      comma(o);
+      o += '{';
+      num(o, "u", v.foot_image().x());
+      num(o, "v", v.foot_image().y());
+      num(o, "x", v.foot_field_m().x());
+      num(o, "y", v.foot_field_m().y());
+      num(o, "width_m", v.width_m());
+      num(o, "height_m", v.height_m());
+      boolean(o, "stitched", v.stitched());
+      o += '}';
+    }
+    o += "]}";
+  }
+  o += ']';
+  num(o, "us_age_s", age_s(now_ns, live_.us_ns));
+  key(o, "us");
+  o += '[';
+  for (const auto& u : live_.us.obstacles()) {
+    comma(o);
+    o += '{';
+    num(o, "x", u.center_m().x());
+    num(o, "y", u.center_m().y());
+    num(o, "xx", u.covariance().xx());
+    num(o, "xy", u.covariance().xy());
+    num(o, "yy", u.covariance().yy());
+    num(o, "cells", u.cells());
+    o += '}';
+  }
+  o += ']';
+  const size_t cells = live_.us.grid_cells();
+  if (cells > 0 && cells * cells == live_.us.grid().size()) {
+    key(o, "grid");
+    o += '{';
+    num(o, "cells", static_cast<double>(cells));
+    num(o, "cell_m", live_.us.cell_size_m());
+    str(o, "b64", base64(live_.us.grid().data(), live_.us.grid().size()));
+    o += '}';
+  }
+  num(o, "model_age_s", age_s(now_ns, live_.model_ns));
+  key(o, "model");
+  o += '[';
+  for (const auto& t : live_.model.obstacles()) {
+    comma(o);
+    o += '{';
+    num(o, "id", t.id());
+    num(o, "x", t.position_m().x());
+    num(o, "y", t.position_m().y());
+    num(o, "xx", t.covariance().xx());
+    num(o, "yy", t.covariance().yy());
+    num(o, "sources", t.sources());
+    o += '}';
+  }
+  o += "]}}";
+  return o;
+}
+
+std::string MonitorState::text(uint64_t now_ns) const
+{
+  std::lock_guard lock(mu_);
+  auto f = [](double v, const char* fmt) {
+    if (!std::isfinite(v)) return std::string("-");
+    char b[32];
+    std::snprintf(b, sizeof b, fmt, v);
+    return std::string(b);
+  };
+  std::string out;
+  char line[512];
+  std::snprintf(line, sizeof line, "%-20s %-7s %3s %5s %6s %8s %6s %5s %6s %5s %s\n", "robot", "state", "pl", "batt",
+                "cpu", "hot_c", "load", "falls", "lost", "age", "warnings");
+  out += line;
+  for (const auto& [name, r] : robots_) {
+    const auto& h = r.health;
+    std::string warn;
+    for (const auto& w : r.warning_names) warn += (warn.empty() ? "" : ",") + w;
+    const uint8_t hj = h.hottest_joint();
+    std::snprintf(line, sizeof line, "%-20s %-7s %3d %5s %6s %8s %6s %5u %6llu %5s %s\n", name.c_str(),
+                  r.online ? "online" : "OFFLINE", int(h.player_number()),
+                  f(h.battery_charge() * 100.0, "%.0f%%").c_str(), f(h.cpu_temperature_c(), "%.1f").c_str(),
+                  f(hj < nao::JOINT_COUNT ? h.joint_temperature_c()[hj] : NAN, "%.1f").c_str(),
+                  f(h.load_1min(), "%.2f").c_str(), r.falls, static_cast<unsigned long long>(h.lost_frames()),
+                  f(age_s(now_ns, r.last_seen_ns), "%.1f").c_str(), warn.c_str());
+    out += line;
+  }
+  if (have_game_) {
+    std::snprintf(line, sizeof line, "game: %s, %d s remaining, score %d:%d\n",
+                  game_.state() < 5 ? kGameStates[game_.state()] : "?", int(game_.secs_remaining()),
+                  int(game_.teams()[0].score()), int(game_.teams()[1].score()));
+    out += line;
+  }
+  return out;
+}
+
+std::string MonitorState::protocol_csv() const
+{
+  std::lock_guard lock(mu_);
+  std::string out = "robot,team,player,falls,penalties,replacements,offline_events,online,software_version\n";
+  for (const auto& [name, r] : robots_) {
+    out += csv_field(name) + ',' + std::to_string(r.health.team_number()) + ',' +
+           std::to_string(r.health.player_number()) + ',' + std::to_string(r.falls) + ',' +
+           std::to_string(r.penalties) + ',' + std::to_string(r.replacements) + ',' +
+           std::to_string(r.offline_events) + ',' + (r.online ? "1" : "0") + ',' + csv_field(r.software_version) +
+           '\n';
+  }
+  return out;
+}
+
+}  // namespace naostack::monitor

@@ -1,0 +1,127 @@
+// What the laptop monitor knows (paper §5.1-5.2: robots stay connected to "a computer that runs a
+// monitoring tool"; "a protocol is hand-written ... which robot has fallen how many times"): the
+// robot table from team/health, the live view of one chosen robot, the game state, and the match
+// protocol. Plain C++ and thread-safe; no DDS (monitor/main.cpp feeds it) and no HTTP.
+#pragma once
+
+#include <array>
+#include <condition_variable>
+#include <cstdint>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "nao.h"
+
+namespace naostack::monitor {
+
+// Text that came over the network, made safe to show: valid UTF-8 kept, every invalid byte and
+// control character replaced by '?', at most max_bytes long.
+std::string sanitize(const std::string& in, size_t max_bytes = 64);
+// Appends s as a JSON string literal ("<" escaped too, so it can never close a script tag).
+void json_string(std::string& out, const std::string& s);
+// Appends a number; NaN and infinities become null (JSON has no NaN).
+void json_number(std::string& out, double v);
+std::string base64(const uint8_t* data, size_t n);
+// 6/5/5 packed YCbCr thumbnail pixel (DESIGN.md §6 logging) to RGB.
+void thumbnail_rgb(uint16_t packed, uint8_t rgb[3]);
+// One CSV field, quoted when it must be.
+std::string csv_field(const std::string& s);
+
+struct MonitorConfig {
+  double offline_after_s = 2.5;  // no health sample for this long: offline, even without liveliness news
+  size_t max_robots = 64;        // rows kept; the oldest offline robot goes first
+  std::string protocol_path;     // CSV event log; empty: none
+};
+
+class MonitorState {
+public:
+  explicit MonitorState(MonitorConfig cfg);
+
+  // team/health sample from the writer `writer` (a DDS publication handle as text).
+  void on_health(const nao::RobotHealth& h, const std::string& writer, uint64_t now_ns);
+  // Liveliness lost or writer gone (DDS): every robot of that writer goes offline now.
+  void on_writer_lost(const std::string& writer, uint64_t now_ns);
+  void on_game_state(const nao::GameState& g, uint64_t now_ns);
+  // Perception of the selected robot.
+  void on_thumbnail(const nao::Thumbnail& t, uint64_t now_ns);
+  void on_field_boundary(const nao::FieldBoundary& b, uint64_t now_ns);
+  void on_visual_obstacles(const nao::VisualObstacles& v, uint64_t now_ns);
+  void on_us_obstacles(const nao::UsObstacles& u, uint64_t now_ns);
+  void on_obstacle_model(const nao::ObstacleModel& m, uint64_t now_ns);
+  // Offline by timeout; call often (10 Hz).
+  void tick(uint64_t now_ns);
+
+  // The robot whose perception is shown ("" until one is chosen or seen). select() clears the
+  // live view; returns false for a name that is not in the table.
+  bool select(const std::string& robot);
+  std::string selected() const;
+
+  // Snapshot as JSON for the web page; version() grows with every change.
+  std::string json(uint64_t now_ns) const;
+  uint64_t version() const;
+  // Waits until version() > seen or timeout; returns the version.
+  uint64_t wait_change(uint64_t seen, int timeout_ms) const;
+  // Terminal table (--text).
+  std::string text(uint64_t now_ns) const;
+  // Match protocol summary: one row per robot.
+  std::string protocol_csv() const;
+  size_t robot_count() const;
+  // True if a robot of that name is in the table and online.
+  bool online(const std::string& robot) const;
+
+private:
+  struct Robot {
+    std::string name;
+    std::string writer;
+    bool online = false;
+    uint64_t last_seen_ns = 0;
+    uint64_t first_seen_ns = 0;
+    nao::RobotHealth health;
+    std::vector<std::string> warning_names;  // sanitized
+    std::string software_version, config_hash;
+    // Protocol.
+    bool falls_known = false;
+    uint32_t falls_raw = 0;  // last reported counter
+    uint32_t falls = 0;      // counted during this session
+    uint32_t penalties = 0;
+    uint8_t last_penalty = 0;
+    uint32_t replacements = 0;
+    uint32_t offline_events = 0;
+  };
+  struct Live {
+    uint64_t thumbnail_ns[2] = {0, 0};
+    uint16_t thumb_w[2] = {0, 0}, thumb_h[2] = {0, 0};
+    std::vector<uint8_t> thumb_rgb[2];
+    uint64_t boundary_ns[2] = {0, 0};
+    std::vector<nao::Point2> boundary[2];
+    uint64_t visual_ns[2] = {0, 0};
+    std::vector<nao::VisualObstacle> visual[2];
+    uint64_t us_ns = 0;
+    nao::UsObstacles us;
+    uint64_t model_ns = 0;
+    nao::ObstacleModel model;
+  };
+
+  Robot* robot_for(const std::string& name, uint64_t now_ns);
+  void set_offline(Robot& r, uint64_t now_ns, const char* why);
+  void event(uint64_t now_ns, const Robot& r, const std::string& what, const std::string& detail);
+  void changed();
+  void evict(const std::string& keep);
+
+  MonitorConfig cfg_;
+  mutable std::mutex mu_;
+  mutable std::condition_variable cv_;
+  uint64_t version_ = 0;
+  std::map<std::string, Robot> robots_;
+  std::string selected_;
+  Live live_;
+  bool have_game_ = false;
+  uint64_t game_ns_ = 0;
+  nao::GameState game_;
+  std::ofstream protocol_;
+};
+
+}  // namespace naostack::monitor

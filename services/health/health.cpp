@@ -1,0 +1,348 @@
+#include "services/health/health.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace naostack::health {
+
+// ---- falls ---------------------------------------------------------------------------------
+
+bool FallDetector::update(float angle_x_rad, float angle_y_rad, uint64_t stamp_ns)
+{
+  if (!std::isfinite(angle_x_rad) || !std::isfinite(angle_y_rad)) return false;
+  const double tilt = std::max(std::fabs(angle_x_rad), std::fabs(angle_y_rad));
+  if (fallen_) {
+    if (tilt < p_.upright_angle_rad) {
+      fallen_ = false;
+      tilted_ = false;
+    }
+    return false;
+  }
+  if (tilt < p_.fallen_angle_rad) {
+    tilted_ = false;
+    return false;
+  }
+  if (!tilted_) {
+    tilted_ = true;
+    tilt_since_ns_ = stamp_ns;
+  }
+  if (stamp_ns >= tilt_since_ns_ && (stamp_ns - tilt_since_ns_) * 1e-9 >= p_.min_fallen_s) {
+    fallen_ = true;
+    ++falls_;
+    return true;
+  }
+  return false;
+}
+
+// ---- system --------------------------------------------------------------------------------
+
+namespace {
+
+bool read_file(const std::string& path, std::string& out)
+{
+  std::ifstream f(path);
+  if (!f) return false;
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  out = ss.str();
+  return true;
+}
+
+void note(std::string& error, const std::string& what)
+{
+  if (!error.empty()) error += "; ";
+  error += what;
+}
+
+}  // namespace
+
+float parse_thermal(const std::string& text, double scale)
+{
+  const char* b = text.c_str();
+  char* end = nullptr;
+  const double v = std::strtod(b, &end);
+  if (end == b) return kNaN;
+  while (*end == ' ' || *end == '\n' || *end == '\t' || *end == '\r') ++end;
+  if (*end != '\0' || !std::isfinite(v)) return kNaN;
+  return static_cast<float>(v * scale);
+}
+
+float parse_loadavg(const std::string& text)
+{
+  const char* b = text.c_str();
+  char* end = nullptr;
+  const double v = std::strtod(b, &end);
+  if (end == b || !std::isfinite(v) || v < 0) return kNaN;
+  return static_cast<float>(v);
+}
+
+bool parse_meminfo(const std::string& text, float& used_mb, float& total_mb)
+{
+  // "MemTotal:  3891244 kB" ... "MemAvailable:  2431032 kB"; used = total - available.
+  double total_kb = -1, avail_kb = -1;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    double* dst = nullptr;
+    if (line.rfind("MemTotal:", 0) == 0) dst = &total_kb;
+    if (line.rfind("MemAvailable:", 0) == 0) dst = &avail_kb;
+    if (!dst) continue;
+    const char* b = line.c_str() + line.find(':') + 1;
+    char* end = nullptr;
+    const double v = std::strtod(b, &end);
+    if (end != b && std::isfinite(v) && v >= 0) *dst = v;
+  }
+  if (total_kb < 0 || avail_kb < 0 || avail_kb > total_kb) {
+    used_mb = total_mb = kNaN;
+    return false;
+  }
+  total_mb = static_cast<float>(total_kb / 1024.0);
+  used_mb = static_cast<float>((total_kb - avail_kb) / 1024.0);
+  return true;
+}
+
+SystemSample read_system(const SystemPaths& paths)
+{
+  SystemSample s;
+  std::string text;
+  if (paths.cpu_temperature.empty()) {
+    note(s.error, "no CPU temperature path configured");
+  } else if (!read_file(paths.cpu_temperature, text)) {
+    note(s.error, "cannot read CPU temperature " + paths.cpu_temperature);
+  } else if (s.cpu_temperature_c = parse_thermal(text, paths.cpu_temperature_scale); std::isnan(s.cpu_temperature_c)) {
+    note(s.error, paths.cpu_temperature + ": not a temperature");
+  }
+  if (!read_file(paths.loadavg, text)) {
+    note(s.error, "cannot read " + paths.loadavg);
+  } else if (s.load_1min = parse_loadavg(text); std::isnan(s.load_1min)) {
+    note(s.error, paths.loadavg + ": not a load average");
+  }
+  if (!read_file(paths.meminfo, text)) {
+    note(s.error, "cannot read " + paths.meminfo);
+  } else if (!parse_meminfo(text, s.memory_used_mb, s.memory_total_mb)) {
+    note(s.error, paths.meminfo + ": no MemTotal/MemAvailable");
+  }
+  return s;
+}
+
+// ---- configuration hash ----------------------------------------------------------------------
+
+std::string hash_config_dir(const std::string& dir)
+{
+  namespace fs = std::filesystem;
+  std::vector<std::string> files;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    if (it->is_regular_file(ec)) files.push_back(fs::relative(it->path(), dir, ec).string());
+  }
+  std::sort(files.begin(), files.end());
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const std::string& s) {
+    for (unsigned char c : s) {
+      h ^= c;
+      h *= 1099511628211ull;
+    }
+    h ^= 0xff;  // separator, so "ab"+"c" and "a"+"bc" differ
+    h *= 1099511628211ull;
+  };
+  std::string text;
+  for (const auto& f : files) {
+    mix(f);
+    text.clear();
+    read_file((fs::path(dir) / f).string(), text);
+    mix(text);
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+// ---- the aggregator ------------------------------------------------------------------------
+
+const char* warning_name(uint32_t bit)
+{
+  switch (bit) {
+    case nao::WARN_BATTERY_LOW: return "battery_low";
+    case nao::WARN_JOINT_HOT: return "joint_hot";
+    case nao::WARN_FRAME_RATE_LOW: return "frame_rate_low";
+    case nao::WARN_LOST_FRAMES: return "lost_frames";
+    case nao::WARN_CPU_HOT: return "cpu_hot";
+    case nao::WARN_LOGGER: return "logger";
+    case nao::WARN_FALLEN: return "fallen";
+    case nao::WARN_NO_SENSORS: return "no_sensors";
+    default: return "unknown";
+  }
+}
+
+HealthAggregator::HealthAggregator(HealthConfig cfg) : cfg_(std::move(cfg)), falls_(cfg_.fall)
+{
+  if (cfg_.thresholds.rate_topics.size() != cfg_.thresholds.rate_min_hz.size()) {
+    throw std::invalid_argument("health: frame rate topics and minimum rates differ in length (" +
+                                std::to_string(cfg_.thresholds.rate_topics.size()) + " vs " +
+                                std::to_string(cfg_.thresholds.rate_min_hz.size()) + ")");
+  }
+  joint_temperature_c_.fill(kNaN);
+  losses_.reserve(128);
+}
+
+void HealthAggregator::on_sensors(const nao::SensorFrame& s, uint64_t now_ns)
+{
+  have_sensors_ = true;
+  sensors_ns_ = now_ns;
+  battery_charge_ = s.battery_charge();
+  battery_current_a_ = s.battery_current_a();
+  battery_status_ = s.battery_status();
+  battery_temperature_c_ = s.battery_temperature_c();
+  std::copy(s.temperature_c().begin(), s.temperature_c().end(), joint_temperature_c_.begin());
+  // The robot clock stamp of the frame (LoLA time); receipt time if the stamp is missing.
+  falls_.update(s.angles_rad()[0], s.angles_rad()[1], s.header().stamp_ns() ? s.header().stamp_ns() : now_ns);
+}
+
+void HealthAggregator::on_hal_status(const nao::HalStatus& s, uint64_t now_ns)
+{
+  have_hal_ = true;
+  if (s.lost_frames() < lost_frames_ || s.body_disconnects() < body_disconnects_) {
+    losses_.clear();  // hal_nao restarted: its counters began again
+  }
+  lost_frames_ = s.lost_frames();
+  body_disconnects_ = s.body_disconnects();
+  if (losses_.size() >= 120) losses_.erase(losses_.begin());
+  losses_.push_back({now_ns, lost_frames_, body_disconnects_});
+}
+
+void HealthAggregator::on_service_status(const nao::ServiceStatus& s, uint64_t now_ns)
+{
+  const std::string key = s.service().to_string();
+  auto& e = services_[key];
+  e.ns = now_ns;
+  e.status = s;
+}
+
+void HealthAggregator::on_logger_status(const nao::LoggerStatus& s, uint64_t now_ns)
+{
+  if (have_logger_ && s.dropped_records() > logger_dropped_) logger_dropped_before_ = now_ns;  // dropping now
+  have_logger_ = true;
+  logger_ns_ = now_ns;
+  logger_dropped_ = s.dropped_records();
+  logger_fill_ = s.buffer_bytes() ? static_cast<float>(static_cast<double>(s.buffer_used_bytes()) / s.buffer_bytes())
+                                  : kNaN;
+  logger_error_ = s.error().size() > 0;
+}
+
+void HealthAggregator::make(nao::RobotHealth& h, uint64_t now_ns, double uptime_s)
+{
+  const auto& th = cfg_.thresholds;
+  auto age_s = [now_ns](uint64_t t) { return now_ns >= t ? (now_ns - t) * 1e-9 : 0.0; };
+  uint32_t warn = 0;
+
+  h.robot_name(cfg_.robot_name);
+  h.player_number(cfg_.player_number);
+  h.team_number(cfg_.team_number);
+  h.software_version(cfg_.software_version);
+  h.config_hash(cfg_.config_hash);
+  h.uptime_s(static_cast<float>(uptime_s));
+
+  // Battery and joints: the newest sensor frame; NaN until one arrived or once it is stale.
+  const bool sensors_fresh = have_sensors_ && age_s(sensors_ns_) <= th.sensors_timeout_s;
+  if (!sensors_fresh) warn |= nao::WARN_NO_SENSORS;
+  h.battery_charge(have_sensors_ ? battery_charge_ : kNaN);
+  h.battery_current_a(have_sensors_ ? battery_current_a_ : kNaN);
+  h.battery_temperature_c(have_sensors_ ? battery_temperature_c_ : kNaN);
+  bool charging = false;
+  if (have_sensors_) {
+    if (cfg_.battery.charging_from_status) {
+      charging = std::isfinite(battery_status_) && battery_status_ >= 0 && battery_status_ < 4294967296.0f &&
+                 (static_cast<uint32_t>(battery_status_) & cfg_.battery.charging_status_mask) != 0;
+    } else {
+      charging = std::isfinite(battery_current_a_) && battery_current_a_ > cfg_.battery.charging_current_a;
+    }
+  }
+  h.battery_charging(charging);
+  if (have_sensors_ && std::isfinite(battery_charge_) && battery_charge_ < th.battery_low && !charging) {
+    warn |= nao::WARN_BATTERY_LOW;
+  }
+  int hottest = -1;
+  for (size_t j = 0; j < nao::JOINT_COUNT; ++j) {
+    const float t = have_sensors_ ? joint_temperature_c_[j] : kNaN;
+    h.joint_temperature_c()[j] = t;
+    if (std::isfinite(t) && (hottest < 0 || t > joint_temperature_c_[hottest])) hottest = static_cast<int>(j);
+  }
+  h.hottest_joint(hottest < 0 ? 255 : static_cast<uint8_t>(hottest));
+  if (hottest >= 0 && joint_temperature_c_[hottest] >= th.joint_hot_c) warn |= nao::WARN_JOINT_HOT;
+
+  // System.
+  h.cpu_temperature_c(system_.cpu_temperature_c);
+  h.load_1min(system_.load_1min);
+  h.memory_used_mb(system_.memory_used_mb);
+  h.memory_total_mb(system_.memory_total_mb);
+  if (std::isfinite(system_.cpu_temperature_c) && system_.cpu_temperature_c >= th.cpu_hot_c) warn |= nao::WARN_CPU_HOT;
+
+  // Services: every fresh node's counters, as "service:topic"; stale nodes are dropped.
+  for (auto it = services_.begin(); it != services_.end();) {
+    if (age_s(it->second.ns) > th.status_timeout_s) {
+      it = services_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  h.topics().clear();
+  for (const auto& [name, e] : services_) {
+    for (const auto& t : e.status.topics()) {
+      if (h.topics().size() >= 64) break;
+      nao::TopicStats ts = t;
+      ts.topic(name + ":" + t.topic().to_string());
+      h.topics().push_back(ts);
+    }
+  }
+  for (size_t i = 0; i < th.rate_topics.size(); ++i) {
+    for (const auto& [name, e] : services_) {
+      for (const auto& t : e.status.topics()) {
+        if (t.output() && t.topic().to_string() == th.rate_topics[i] &&
+            !(t.rate_hz() >= th.rate_min_hz[i])) {  // NaN counts as low
+          warn |= nao::WARN_FRAME_RATE_LOW;
+        }
+      }
+    }
+  }
+
+  // LoLA frame losses within the window (§5.2: spot a problem before the robot underperforms).
+  h.lost_frames(lost_frames_);
+  h.body_disconnects(body_disconnects_);
+  if (have_hal_ && !losses_.empty()) {
+    const uint64_t window_ns = static_cast<uint64_t>(th.lost_frames_window_s * 1e9);
+    const LossSample* base = &losses_.front();
+    for (const auto& l : losses_) {
+      if (now_ns >= l.ns && now_ns - l.ns >= window_ns) base = &l;  // newest sample older than the window
+    }
+    const auto& last = losses_.back();
+    if (last.lost - base->lost > th.lost_frames_max || last.disconnects > base->disconnects) {
+      warn |= nao::WARN_LOST_FRAMES;
+    }
+  }
+
+  // Logger.
+  h.logger_fill(have_logger_ ? logger_fill_ : kNaN);
+  h.logger_dropped(logger_dropped_);
+  if (have_logger_ && age_s(logger_ns_) <= th.status_timeout_s) {
+    if (logger_error_ || (std::isfinite(logger_fill_) && logger_fill_ > th.logger_fill_max) ||
+        (logger_dropped_before_ && age_s(logger_dropped_before_) <= th.lost_frames_window_s)) {
+      warn |= nao::WARN_LOGGER;
+    }
+  }
+
+  h.falls(falls_.falls());
+  if (falls_.fallen()) warn |= nao::WARN_FALLEN;
+
+  h.warnings(warn);
+  h.warning_names().clear();
+  for (uint32_t bit = 1; bit != 0 && bit <= nao::WARN_NO_SENSORS; bit <<= 1) {
+    if (warn & bit) h.warning_names().push_back(warning_name(bit));
+  }
+}
+
+}  // namespace naostack::health

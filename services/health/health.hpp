@@ -1,0 +1,171 @@
+// Robot health (paper §5.2): everything the team needs to see on the laptop to replace a robot
+// before it fails — battery, joint and CPU temperatures, frame rates of the services, LoLA frame
+// losses, logger state, falls, software and config version — folded into one nao::RobotHealth.
+//
+// Plain C++ on the generated topic structs; no DDS here (the node in node.hpp is the wrapper).
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "nao.h"
+
+namespace naostack::health {
+
+inline constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// ---- falls ---------------------------------------------------------------------------------
+
+struct FallParams {
+  double fallen_angle_rad = 0.8;    // torso tilt (X or Y) beyond which the robot is lying
+  double upright_angle_rad = 0.35;  // tilt below which it counts as up again
+  double min_fallen_s = 0.3;        // tilt must last this long: a kick's lean is not a fall
+};
+
+// Counts falls from the torso angles of nao/sensors (paper §5.2: "statistics about which robot has
+// fallen how many times"). A fall is counted once when the tilt stays beyond fallen_angle for
+// min_fallen_s; the next one only after the robot was upright again (hysteresis).
+class FallDetector {
+public:
+  explicit FallDetector(const FallParams& p = {}) : p_(p) {}
+  // True when this frame completed a new fall. NaN angles leave the state unchanged.
+  bool update(float angle_x_rad, float angle_y_rad, uint64_t stamp_ns);
+  bool fallen() const { return fallen_; }
+  uint32_t falls() const { return falls_; }
+
+private:
+  FallParams p_;
+  bool fallen_ = false;
+  bool tilted_ = false;
+  uint64_t tilt_since_ns_ = 0;
+  uint32_t falls_ = 0;
+};
+
+// ---- system (CPU temperature, load, memory) ------------------------------------------------
+
+struct SystemPaths {
+  std::string cpu_temperature;        // /sys/class/thermal/thermal_zone0/temp or a hwmon temp*_input
+  double cpu_temperature_scale = 0.001;  // sysfs gives millidegrees Celsius
+  std::string loadavg = "/proc/loadavg";
+  std::string meminfo = "/proc/meminfo";
+};
+
+struct SystemSample {
+  float cpu_temperature_c = kNaN;
+  float load_1min = kNaN;
+  float memory_used_mb = kNaN;
+  float memory_total_mb = kNaN;
+  std::string error;  // what could not be read, and where; empty when everything was read
+};
+
+// Parsers of the kernel's text formats; NaN (and false) for text they cannot read.
+float parse_thermal(const std::string& text, double scale);
+float parse_loadavg(const std::string& text);
+bool parse_meminfo(const std::string& text, float& used_mb, float& total_mb);
+// Reads all three files; a missing or malformed file leaves its values NaN and names it in error.
+SystemSample read_system(const SystemPaths& paths);
+
+// ---- configuration hash ----------------------------------------------------------------------
+
+// FNV-1a 64 of every regular file under dir (sorted relative paths and contents), 16 hex digits:
+// the same hash on two robots means the same deployed configuration (paper §5.1).
+std::string hash_config_dir(const std::string& dir);
+
+// ---- the aggregator ------------------------------------------------------------------------
+
+struct Thresholds {
+  double battery_low = 0.2;            // charge 0..1 below which (not charging) battery_low
+  double joint_hot_c = 75.0;           // any joint at or above this: joint_hot
+  double cpu_hot_c = 85.0;             // CPU at or above this: cpu_hot
+  uint64_t lost_frames_max = 5;        // more lost frames (or any body disconnect) within ...
+  double lost_frames_window_s = 10.0;  // ... this window: lost_frames
+  double logger_fill_max = 0.9;        // logger buffer fuller than this (or dropping): logger
+  double sensors_timeout_s = 1.0;      // no nao/sensors frame for this long: no_sensors
+  double status_timeout_s = 3.0;       // a service silent this long is no longer reported
+  // frame_rate_low when the service publishing topic i reports less than min_hz[i].
+  std::vector<std::string> rate_topics;
+  std::vector<double> rate_min_hz;
+};
+
+struct BatteryParams {
+  bool charging_from_status = true;  // true: status word & mask; false: current above threshold
+  uint32_t charging_status_mask = 0x80;
+  double charging_current_a = 0.05;
+};
+
+struct HealthConfig {
+  std::string robot_name;
+  uint8_t player_number = 0;
+  uint8_t team_number = 0;
+  std::string software_version;
+  std::string config_hash;
+  Thresholds thresholds;
+  BatteryParams battery;
+  FallParams fall;
+};
+
+// Names of the warning bits, in bit order (nao::WARN_*).
+const char* warning_name(uint32_t bit);
+
+class HealthAggregator {
+public:
+  explicit HealthAggregator(HealthConfig cfg);
+
+  // 83 Hz: copies a few floats, allocates nothing.
+  void on_sensors(const nao::SensorFrame& s, uint64_t now_ns);
+  void on_hal_status(const nao::HalStatus& s, uint64_t now_ns);
+  void on_service_status(const nao::ServiceStatus& s, uint64_t now_ns);
+  void on_logger_status(const nao::LoggerStatus& s, uint64_t now_ns);
+  void set_system(const SystemSample& s) { system_ = s; }
+
+  // Fills out (every field) for the moment now_ns; called at 1 Hz.
+  void make(nao::RobotHealth& out, uint64_t now_ns, double uptime_s);
+
+  uint32_t falls() const { return falls_.falls(); }
+  bool fallen() const { return falls_.fallen(); }
+
+private:
+  HealthConfig cfg_;
+  FallDetector falls_;
+
+  bool have_sensors_ = false;
+  uint64_t sensors_ns_ = 0;
+  float battery_charge_ = kNaN;
+  float battery_current_a_ = kNaN;
+  float battery_status_ = kNaN;
+  float battery_temperature_c_ = kNaN;
+  std::array<float, nao::JOINT_COUNT> joint_temperature_c_{};
+
+  bool have_hal_ = false;
+  uint64_t lost_frames_ = 0;
+  uint64_t body_disconnects_ = 0;
+  // (time, lost frames + disconnects) of the recent hal statuses, for the lost_frames window.
+  struct LossSample {
+    uint64_t ns;
+    uint64_t lost;
+    uint64_t disconnects;
+  };
+  std::vector<LossSample> losses_;
+
+  bool have_logger_ = false;
+  uint64_t logger_ns_ = 0;
+  float logger_fill_ = kNaN;
+  uint64_t logger_dropped_ = 0;
+  uint64_t logger_dropped_before_ = 0;
+  bool logger_error_ = false;
+
+  struct ServiceEntry {
+    uint64_t ns;
+    nao::ServiceStatus status;
+  };
+  std::map<std::string, ServiceEntry> services_;
+
+  SystemSample system_;
+};
+
+}  // namespace naostack::health

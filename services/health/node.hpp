@@ -1,0 +1,34 @@
+// health node: folds nao/sensors, nao/hal_status, nao/service_status and nao/logger_status plus
+// the robot's CPU temperature, load and memory into team/health at 1 Hz (paper §5.2).
+//   inputs:  nao/sensors (realtime), nao/hal_status, nao/service_status, nao/logger_status (logging)
+//   outputs: team/health (health: liveliness 3 s, lifespan 2 s), nao/leds (control, only when
+//            leds.enabled)
+//   params:  config/health.yaml
+#pragma once
+
+#include <string>
+
+#include "services/health/health.hpp"
+#include "services/runtime/node.hpp"
+
+namespace naostack::health {
+
+class HealthNode : public runtime::Node {
+public:
+  explicit HealthNode(runtime::NodeContext& ctx);
+
+private:
+  HealthConfig read_config();
+  void tick();
+  void show_on_leds(const nao::RobotHealth& h);
+
+  HealthAggregator agg_;
+  SystemPaths paths_;
+  runtime::Publication<nao::RobotHealth>& pub_;
+  runtime::Publication<nao::LedCommand>* leds_ = nullptr;
+  nao::RobotHealth msg_;
+  std::string last_system_error_;
+  uint64_t start_ns_ = runtime::now_ns();
+};
+
+}  // namespace naostack::health
