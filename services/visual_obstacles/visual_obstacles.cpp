@@ -1,0 +1,589 @@
+#include "services/visual_obstacles/visual_obstacles.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace naostack::visual_obstacles {
+
+namespace {
+
+using geometry::CameraMatrix;
+
+void require(bool ok, const char* name, const std::string& why)
+{
+  if (!ok) throw std::invalid_argument(std::string("visual_obstacles parameter '") + name + "': " + why);
+}
+
+Eigen::Vector2d camera_ground(const CameraMatrix& cm) { return {cm.position().x(), cm.position().y()}; }
+
+// First row whose centre is below the horizon (rows above it never show the ground); 0 when
+// the horizon is above the image.
+int first_ground_row(const CameraMatrix& cm)
+{
+  const auto h = geometry::horizon_row(cm);
+  if (!h) return 0;
+  const double r = std::floor(*h - 0.5) + 1.0;
+  if (r <= 0) return 0;
+  if (r >= cm.intrinsics.height) return cm.intrinsics.height;
+  return static_cast<int>(r);
+}
+
+// Height above the ground where the ray through `px` passes the foot point's distance: the
+// vertical plane through the foot, facing the camera (§2.2 height check in metres).
+double height_at_foot(const CameraMatrix& cm, const Eigen::Vector2d& px, const Eigen::Vector2d& foot)
+{
+  const Eigen::Vector3d c = cm.position();
+  const Eigen::Vector3d r = geometry::pixel_ray(cm, px);
+  const Eigen::Vector2d v(foot.x() - c.x(), foot.y() - c.y());
+  const double along = r.x() * v.x() + r.y() * v.y();
+  if (along <= 1e-9) return 1e9;  // ray points away from the foot's plane: taller than anything
+  const double t = v.squaredNorm() / along;
+  return c.z() + t * r.z();
+}
+
+// Ground width between two image columns at an image row (pixels -> metres on the field).
+double ground_width(const CameraMatrix& cm, double u0, double u1, double v)
+{
+  const auto a = geometry::image_to_field(cm, {u0, v});
+  const auto b = geometry::image_to_field(cm, {u1, v});
+  if (!a || !b) return 0.0;
+  return (*a - *b).norm();
+}
+
+}  // namespace
+
+void validate(const Params& p)
+{
+  require(p.row_spacing_m > 0, "grid.row_spacing_m", "must be > 0");
+  require(p.column_spacing_px >= 1, "grid.column_spacing_px", "must be >= 1");
+  require(p.min_row_spacing_px >= 2, "grid.min_row_spacing_px", "must be >= 2 (n >= 1)");
+  require(p.max_distance_m > 0, "grid.max_distance_m", "must be > 0");
+  require(p.non_green_share > 0 && p.non_green_share < 1, "detection.non_green_share", "must be in (0, 1)");
+  require(p.horizontal_arm_line_widths >= 0, "detection.horizontal_arm_line_widths", "must be >= 0");
+  require(p.line_width_m > 0, "detection.line_width_m", "must be > 0");
+  require(p.min_height_m > 0, "height_check.min_height_m", "must be > 0");
+  require(p.green_patch_min_px >= 1, "height_check.green_patch_min_px", "must be >= 1");
+  require(p.green_patch_n_factor >= 0, "height_check.green_patch_n_factor", "must be >= 0");
+  require(p.robot_height_m > 0, "hand_removal.robot_height_m", "must be > 0");
+  require(p.hand_reach_m >= 0, "hand_removal.hand_reach_m", "must be >= 0");
+  require(p.hand_min_depth_m >= 0, "hand_removal.hand_min_depth_m", "must be >= 0");
+  require(p.cluster_distance_m > 0, "clustering.cluster_distance_m", "must be > 0");
+  require(p.min_cluster_spots >= 1, "clustering.min_cluster_spots", "must be >= 1");
+  require(p.stitch_max_age_s >= 0, "stitching.max_age_s", "must be >= 0");
+  require(p.stitch_merge_distance_m >= 0, "stitching.merge_distance_m", "must be >= 0");
+}
+
+void grid_rows(const CameraMatrix& cm, const Params& p, std::vector<GridRow>& out)
+{
+  out.clear();
+  const int h = cm.intrinsics.height;
+  const double cx = cm.intrinsics.center_px_x;
+  const int ground_top = first_ground_row(cm);
+  if (ground_top >= h) return;
+  const auto g0 = geometry::image_to_field(cm, {cx, h - 0.5});
+  if (!g0) return;
+  Eigen::Vector2d dir = *g0 - camera_ground(cm);
+  if (dir.norm() < 1e-9) {
+    const Eigen::Vector3d ax = cm.camera_to_ground.linear().col(0);
+    dir = Eigen::Vector2d(ax.x(), ax.y());
+  }
+  if (dir.norm() < 1e-9) return;
+  dir.normalize();
+
+  // §2.2: the vertical distance between grid rows comes from projecting ground points exactly
+  // row_spacing_m apart; far away, where that is under min_row_spacing_px, rows keep that spacing.
+  bool fixed_spacing = false;
+  for (int k = 0;; ++k) {
+    int y;
+    if (out.empty()) {
+      y = h - 1;
+    } else if (!fixed_spacing) {
+      const Eigen::Vector2d g = *g0 + dir * (k * p.row_spacing_m);
+      const auto px = geometry::field_to_image(cm, g);
+      if (!px) break;
+      y = static_cast<int>(std::floor(px->y()));
+      if (out.back().y - y < p.min_row_spacing_px) {
+        fixed_spacing = true;
+        y = out.back().y - p.min_row_spacing_px;
+      }
+    } else {
+      y = out.back().y - p.min_row_spacing_px;
+    }
+    if (y < ground_top || y < 0) break;
+    const auto f = geometry::image_to_field(cm, {cx, y + 0.5});
+    if (!f) break;
+    const double dist = f->norm();
+    if (dist > p.max_distance_m) break;
+    out.push_back({y, 1, 1, dist});
+  }
+  // n: half the vertical distance to the neighbouring (next further) row (§2.2), i.e. the field
+  // line's width there measured vertically. The horizontal arm also covers the line's width
+  // measured along the row (larger than n beyond about twice the camera height).
+  for (size_t i = 0; i < out.size(); ++i) {
+    const int s = i + 1 < out.size() ? out[i].y - out[i + 1].y : (i > 0 ? out[i - 1].y - out[i].y : 2);
+    out[i].n = std::max(1, s / 2);
+    const double wh = geometry::line_width_px(cm, out[i].y + 0.5, p.line_width_m);
+    const int need = static_cast<int>(std::ceil((p.horizontal_arm_line_widths * wh - 1.0) / 2.0));
+    out[i].nh = std::max(out[i].n, need);
+  }
+}
+
+void boundary_rows_from_hull(std::span<const Eigen::Vector2f> hull, int width, std::vector<float>& out)
+{
+  out.assign(static_cast<size_t>(std::max(0, width)), -1.0f);
+  if (hull.empty() || width <= 0) return;
+  size_t j = 0;
+  for (int x = 0; x < width; ++x) {
+    const float u = x + 0.5f;
+    while (j + 1 < hull.size() && hull[j + 1].x() < u) ++j;
+    float row;
+    if (u <= hull.front().x()) {
+      row = hull.front().y();
+    } else if (j + 1 >= hull.size()) {
+      row = hull.back().y();
+    } else {
+      const auto& a = hull[j];
+      const auto& b = hull[j + 1];
+      const float dx = b.x() - a.x();
+      row = dx > 1e-6f ? a.y() + (b.y() - a.y()) * (u - a.x()) / dx : std::min(a.y(), b.y());
+    }
+    out[static_cast<size_t>(x)] = row;
+  }
+}
+
+Detector::Detector(const Params& p, color::GreenClassifier green) : p_(p), green_(std::move(green))
+{
+  validate(p_);
+  ensure_capacity(640, 480);
+}
+
+void Detector::ensure_capacity(int width, int height)
+{
+  const size_t cols = static_cast<size_t>(width / p_.column_spacing_px + 1);
+  const size_t rows = static_cast<size_t>(height / p_.min_row_spacing_px + 2);
+  if (prefix_.size() < static_cast<size_t>(width) + 1) prefix_.resize(static_cast<size_t>(width) + 1);
+  if (col_top_.size() < cols) {
+    col_top_.resize(cols);
+    col_foot_.resize(cols);
+    col_spot_.resize(cols);
+  }
+  const size_t points = cols * rows;
+  if (r_.rows.capacity() < rows) r_.rows.reserve(rows);
+  if (r_.points.capacity() < points) r_.points.reserve(points);
+  if (r_.spots.capacity() < points) {
+    r_.spots.reserve(points);
+    order_.reserve(points);
+    parent_.reserve(points);
+    acc_.reserve(points);
+    cluster_of_root_.reserve(points);
+  }
+  r_.obstacles.reserve(max_obstacles);
+  stitch_.reserve(max_obstacles);
+  stitch_next_.reserve(max_obstacles);
+}
+
+int Detector::green_patch(int n) const
+{
+  return std::max(p_.green_patch_min_px, static_cast<int>(std::lround(p_.green_patch_n_factor * n)));
+}
+
+const Result& Detector::process(const color::YuyvView& img, const CameraMatrix& cm, int camera,
+                                std::span<const float> boundary, const geometry::Pose2& odometry, uint64_t stamp_ns)
+{
+  if (!img.valid()) throw std::invalid_argument("visual_obstacles: invalid image view");
+  if (cm.intrinsics.width != img.width || cm.intrinsics.height != img.height)
+    throw std::invalid_argument("visual_obstacles: camera matrix is for " + std::to_string(cm.intrinsics.width) + "x" +
+                                std::to_string(cm.intrinsics.height) + ", image is " + std::to_string(img.width) +
+                                "x" + std::to_string(img.height));
+  if (!boundary.empty() && boundary.size() != static_cast<size_t>(img.width))
+    throw std::invalid_argument("visual_obstacles: boundary has " + std::to_string(boundary.size()) +
+                                " columns, image has " + std::to_string(img.width));
+  ensure_capacity(img.width, img.height);
+  r_.rows.clear();
+  r_.points.clear();
+  r_.spots.clear();
+  r_.obstacles.clear();
+  r_.stats = {};
+  r_.camera = camera;
+  const bool upper = camera == 0;
+  if (!cm.valid) {
+    if (!upper) stitch_.clear();
+    return r_;
+  }
+  const auto hz = geometry::horizon_row(cm);
+  const double horizon = hz ? *hz : -1.0;
+
+  if (!boundary.empty() || !p_.boundary_required) {
+    grid_rows(cm, p_, r_.rows);
+    initial_detection(img, boundary);
+    height_check(img, cm, camera, horizon);
+    hand_removal(cm);
+    cluster(cm, camera, Spot::State::kept);
+  }
+  if (upper) {
+    stitch(img, cm, horizon, odometry, stamp_ns);
+  } else {
+    buffer_stitch_candidates(cm, odometry, stamp_ns);
+  }
+  std::sort(r_.obstacles.begin(), r_.obstacles.end(),
+            [](const Obstacle& a, const Obstacle& b) { return a.foot_field.squaredNorm() < b.foot_field.squaredNorm(); });
+  return r_;
+}
+
+// §2.2 initial detection: per grid row a one-dimensional sum image of "not green" over the
+// horizontal arms (each pixel of the row classified once, however much the arms overlap), plus
+// the vertical arms, which tile the column between neighbouring rows.
+void Detector::initial_detection(const color::YuyvView& img, std::span<const float> boundary)
+{
+  const int w = img.width, h = img.height;
+  const int step = p_.column_spacing_px;
+  const int x0 = step / 2;
+  int prev_top = h;  // the lower row's vertical arms reach up to here; ours stop below it
+  for (const GridRow& row : r_.rows) {
+    const int y = row.y, n = row.n, nh = row.nh;
+    int filled = 0;  // prefix_[0..filled] valid
+    prefix_[0] = 0;
+    for (int x = x0; x < w; x += step) {
+      if (!boundary.empty() && !(static_cast<float>(y) + 0.5f > boundary[static_cast<size_t>(x)])) continue;
+      const int lo = std::max(0, x - nh), hi = std::min(w - 1, x + nh);
+      const uint8_t* line = img.row(y);
+      while (filled <= hi) {
+        int v = 0;
+        if (filled >= lo) {
+          const uint8_t* m = line + (filled & ~1) * 2;
+          v = green_.is_green(m[(filled & 1) * 2], m[1], m[3]) ? 0 : 1;
+          ++r_.stats.classified_pixels;
+        }
+        prefix_[static_cast<size_t>(filled) + 1] = prefix_[static_cast<size_t>(filled)] + v;
+        ++filled;
+      }
+      const int h_non_green = prefix_[static_cast<size_t>(hi) + 1] - prefix_[static_cast<size_t>(lo)];
+      const int h_total = hi - lo + 1;
+      int v_non_green = 0;
+      const int up_end = std::max(0, y - n);
+      const int down_end = std::min({h - 1, y + n, prev_top - 1});
+      for (int r = y - 1; r >= up_end; --r) v_non_green += green_.is_green(img, x, r) ? 0 : 1;
+      for (int r = y + 1; r <= down_end; ++r) v_non_green += green_.is_green(img, x, r) ? 0 : 1;
+      const int v_total = (y - up_end) + std::max(0, down_end - y);
+      r_.stats.classified_pixels += v_total;
+      r_.points.push_back({static_cast<int16_t>(x), static_cast<int16_t>(y), static_cast<int16_t>(h_non_green),
+                           static_cast<int16_t>(h_total), static_cast<int16_t>(v_non_green),
+                           static_cast<int16_t>(v_total)});
+      // More than k of the cross not green; required of each arm, so that a field line of any
+      // orientation (which fills one arm) is no spot.
+      if (h_non_green > p_.non_green_share * h_total &&
+          (v_total == 0 || v_non_green > p_.non_green_share * v_total)) {
+        Spot s;
+        s.x = x;
+        s.y = y;
+        s.n = n;
+        r_.spots.push_back(s);
+      }
+    }
+    prev_top = y - n;
+  }
+  r_.stats.grid_rows = static_cast<int>(r_.rows.size());
+  r_.stats.grid_points = static_cast<int>(r_.points.size());
+  r_.stats.spots = static_cast<int>(r_.spots.size());
+}
+
+int Detector::scan_up(const color::YuyvView& img, int x, int y, int stop_row, int patch, bool& at_border) const
+{
+  // Up to the horizon or a continuous patch of green (§2.2 height check).
+  at_border = false;
+  int top = y, run = 0;
+  for (int r = y - 1; r >= stop_row; --r) {
+    if (green_.is_green(img, x, r)) {
+      if (++run >= patch) return top;
+    } else {
+      run = 0;
+      top = r;
+    }
+  }
+  if (stop_row <= 0) {
+    at_border = true;  // the image ends before the obstacle does (lower camera: stitching)
+    return top;
+  }
+  return stop_row;  // reached the horizon: at least as tall as the camera is high
+}
+
+int Detector::scan_down(const color::YuyvView& img, int x, int y, int patch, bool& at_border) const
+{
+  at_border = false;
+  int foot = y, run = 0;
+  for (int r = y + 1; r < img.height; ++r) {
+    if (green_.is_green(img, x, r)) {
+      if (++run >= patch) return foot;
+    } else {
+      run = 0;
+      foot = r;
+    }
+  }
+  at_border = true;
+  return foot;
+}
+
+void Detector::height_check(const color::YuyvView& img, const CameraMatrix& cm, int camera, double /*horizon*/)
+{
+  const int stop = first_ground_row(cm);
+  const int step = p_.column_spacing_px;
+  std::fill(col_top_.begin(), col_top_.end(), -1);
+  std::fill(col_foot_.begin(), col_foot_.end(), -1);
+  for (size_t i = 0; i < r_.spots.size(); ++i) {
+    Spot& s = r_.spots[i];
+    const size_t col = static_cast<size_t>(s.x / step);
+    if (col_top_[col] >= 0 && s.y >= col_top_[col] && s.y <= col_foot_[col]) {
+      // Same non-green run as a lower spot of this column: same scan result.
+      const Spot& o = r_.spots[static_cast<size_t>(col_spot_[col])];
+      s.top_y = o.top_y;
+      s.foot_y = o.foot_y;
+      s.top_at_border = o.top_at_border;
+      s.foot_at_border = o.foot_at_border;
+    } else {
+      const int patch = green_patch(s.n);
+      s.top_y = scan_up(img, s.x, s.y, stop, patch, s.top_at_border);
+      s.foot_y = scan_down(img, s.x, s.y, patch, s.foot_at_border);
+      col_top_[col] = s.top_y;
+      col_foot_[col] = s.foot_y;
+      col_spot_[col] = static_cast<int>(i);
+    }
+    const auto foot = geometry::image_to_field(cm, {s.x + 0.5, s.foot_y + 1.0});
+    s.foot_valid = foot.has_value();
+    if (s.foot_valid) s.foot_field = *foot;
+    if (!s.foot_valid || s.foot_at_border) {
+      s.state = Spot::State::no_foot;
+      ++r_.stats.no_foot;
+      continue;
+    }
+    s.height_m = height_at_foot(cm, {s.x + 0.5, static_cast<double>(s.top_y)}, s.foot_field);
+    if (s.height_m >= p_.min_height_m) {
+      s.state = Spot::State::kept;
+    } else if (camera == 1 && s.top_at_border) {
+      s.state = Spot::State::buffered;
+    } else {
+      s.state = Spot::State::too_low;
+      ++r_.stats.too_low;
+    }
+  }
+}
+
+// §2.2 hand removal: the lowest spot (in image coordinates) is assumed to be a robot's foot;
+// from it up, the area that should hold that robot's hands is banned. Spots in it whose foot
+// lies clearly further away (a hand's lower edge projected to the ground) are removed.
+void Detector::hand_removal(const CameraMatrix& cm)
+{
+  // Spots whose foot is cut by the bottom border belong to a robot closer than the image shows:
+  // they ban the hand area (and the spots under its torso) as well, and are not output anyway.
+  order_.clear();
+  for (size_t i = 0; i < r_.spots.size(); ++i) {
+    const Spot& s = r_.spots[i];
+    if (s.state == Spot::State::kept || s.state == Spot::State::buffered ||
+        (s.state == Spot::State::no_foot && s.foot_at_border && s.foot_valid))
+      order_.push_back(static_cast<int>(i));
+  }
+  std::sort(order_.begin(), order_.end(), [this](int a, int b) {
+    const Spot& sa = r_.spots[static_cast<size_t>(a)];
+    const Spot& sb = r_.spots[static_cast<size_t>(b)];
+    return sa.foot_y != sb.foot_y ? sa.foot_y > sb.foot_y : sa.x < sb.x;
+  });
+  const Eigen::Vector2d c = camera_ground(cm);
+  int last_foot = -1, last_x = -1;
+  double x_lo = 0, x_hi = -1, top_row = 0, dist_s = 0;
+  for (size_t a = 0; a < order_.size(); ++a) {
+    const Spot& s = r_.spots[static_cast<size_t>(order_[a])];
+    if (s.state == Spot::State::hand) continue;
+    if (s.foot_y != last_foot || s.x != last_x) {
+      const Eigen::Vector2d v = s.foot_field - c;
+      dist_s = v.norm();
+      if (dist_s < 1e-6) continue;
+      const Eigen::Vector2d lateral = Eigen::Vector2d(-v.y(), v.x()) / dist_s * p_.hand_reach_m;
+      const auto pl = geometry::field_to_image(cm, Eigen::Vector2d(s.foot_field + lateral));
+      const auto pr = geometry::field_to_image(cm, Eigen::Vector2d(s.foot_field - lateral));
+      const auto pt = geometry::field_to_image(cm, Eigen::Vector3d(s.foot_field.x(), s.foot_field.y(), p_.robot_height_m));
+      if (!pl || !pr) continue;
+      x_lo = std::min(pl->x(), pr->x());
+      x_hi = std::max(pl->x(), pr->x());
+      top_row = pt ? pt->y() : -1e9;
+      last_foot = s.foot_y;
+      last_x = s.x;
+    }
+    for (size_t b = a + 1; b < order_.size(); ++b) {
+      Spot& t = r_.spots[static_cast<size_t>(order_[b])];
+      if (t.state == Spot::State::hand || t.state == Spot::State::no_foot || t.foot_y >= s.foot_y) continue;
+      const double u = t.x + 0.5;
+      if (u < x_lo || u > x_hi || t.foot_y + 1.0 < top_row) continue;
+      if ((t.foot_field - c).norm() <= dist_s + p_.hand_min_depth_m) continue;
+      t.state = Spot::State::hand;
+      ++r_.stats.hands;
+    }
+  }
+}
+
+// §2.2 clustering: spots whose foot points are close are one obstacle; centre of mass per cluster.
+void Detector::cluster(const CameraMatrix& cm, int camera, Spot::State which)
+{
+  const size_t n = r_.spots.size();
+  parent_.assign(n, -1);
+  order_.clear();
+  for (size_t i = 0; i < n; ++i)
+    if (r_.spots[i].state == which) {
+      parent_[i] = static_cast<int>(i);
+      order_.push_back(static_cast<int>(i));
+    }
+  auto find = [this](int i) {
+    while (parent_[static_cast<size_t>(i)] != i) {
+      parent_[static_cast<size_t>(i)] = parent_[static_cast<size_t>(parent_[static_cast<size_t>(i)])];
+      i = parent_[static_cast<size_t>(i)];
+    }
+    return i;
+  };
+  const double d2 = p_.cluster_distance_m * p_.cluster_distance_m;
+  for (size_t a = 0; a < order_.size(); ++a) {
+    const Spot& sa = r_.spots[static_cast<size_t>(order_[a])];
+    for (size_t b = a + 1; b < order_.size(); ++b) {
+      const Spot& sb = r_.spots[static_cast<size_t>(order_[b])];
+      if ((sa.foot_field - sb.foot_field).squaredNorm() > d2) continue;
+      const int ra = find(order_[a]), rb = find(order_[b]);
+      if (ra != rb) parent_[static_cast<size_t>(std::max(ra, rb))] = std::min(ra, rb);
+    }
+  }
+  acc_.clear();
+  cluster_of_root_.assign(n, -1);
+  for (int i : order_) {
+    const int root = find(i);
+    int& c = cluster_of_root_[static_cast<size_t>(root)];
+    Spot& s = r_.spots[static_cast<size_t>(i)];
+    if (c < 0) {
+      c = static_cast<int>(acc_.size());
+      ClusterAcc a;
+      a.min_x = a.max_x = s.x;
+      acc_.push_back(a);
+    }
+    s.cluster = c;
+    ClusterAcc& a = acc_[static_cast<size_t>(c)];
+    a.sum_x += s.x + 0.5;
+    a.sum_y += s.y + 0.5;
+    a.min_x = std::min(a.min_x, s.x);
+    a.max_x = std::max(a.max_x, s.x);
+    a.max_foot = std::max(a.max_foot, s.foot_y);
+    a.height = std::max(a.height, s.height_m);
+    ++a.count;
+  }
+  const Eigen::Vector2d c = camera_ground(cm);
+  for (const ClusterAcc& a : acc_) {
+    if (a.count < p_.min_cluster_spots) continue;
+    Obstacle o;
+    o.center_image = {a.sum_x / a.count, a.sum_y / a.count};
+    o.foot_image = {o.center_image.x(), a.max_foot + 1.0};
+    const auto f = geometry::image_to_field(cm, o.foot_image);
+    if (!f) continue;
+    Eigen::Vector2d foot = *f;
+    const Eigen::Vector2d v = foot - c;
+    if (v.norm() > 1e-9) foot += v.normalized() * p_.foot_depth_offset_m;
+    o.foot_field = foot;
+    const double wpx = a.max_x - a.min_x + p_.column_spacing_px;
+    o.width_m = ground_width(cm, o.center_image.x() - wpx / 2, o.center_image.x() + wpx / 2, o.foot_image.y());
+    o.height_m = a.height;
+    o.camera = camera;
+    o.spots = a.count;
+    if (which == Spot::State::kept) {
+      add_obstacle(o);
+    } else if (stitch_next_.size() < stitch_next_.capacity()) {
+      StitchCandidate sc;
+      sc.foot_robot = o.foot_field;
+      sc.foot_image = o.foot_image;
+      sc.visible_height_m = o.height_m;
+      sc.width_m = o.width_m;
+      sc.spots = o.spots;
+      stitch_next_.push_back(sc);
+    }
+  }
+}
+
+bool Detector::add_obstacle(const Obstacle& o)
+{
+  if (r_.obstacles.size() < static_cast<size_t>(max_obstacles)) {
+    r_.obstacles.push_back(o);
+    return true;
+  }
+  // Full: keep the nearest.
+  auto far = std::max_element(r_.obstacles.begin(), r_.obstacles.end(), [](const Obstacle& a, const Obstacle& b) {
+    return a.foot_field.squaredNorm() < b.foot_field.squaredNorm();
+  });
+  if (far->foot_field.squaredNorm() <= o.foot_field.squaredNorm()) return false;
+  *far = o;
+  return true;
+}
+
+// §2.2 stitching, lower image: obstacles cut by the top border and too short are buffered in
+// robot-relative field coordinates with the odometry pose they were seen at.
+void Detector::buffer_stitch_candidates(const CameraMatrix& cm, const geometry::Pose2& odometry, uint64_t stamp_ns)
+{
+  stitch_next_.clear();
+  if (!r_.spots.empty()) cluster(cm, 1, Spot::State::buffered);
+  for (auto& sc : stitch_next_) {
+    sc.odometry = odometry;
+    sc.stamp_ns = stamp_ns;
+  }
+  stitch_.swap(stitch_next_);
+  stitch_next_.clear();
+  r_.stats.buffered = static_cast<int>(stitch_.size());
+}
+
+// §2.2 stitching, upper image: buffered points moved by odometry, projected back, and the height
+// check continued from where the lower image's top border cut it.
+void Detector::stitch(const color::YuyvView& img, const CameraMatrix& cm, double /*horizon*/,
+                      const geometry::Pose2& odometry, uint64_t stamp_ns)
+{
+  const int stop = first_ground_row(cm);
+  const int h = img.height, w = img.width;
+  const size_t own = r_.obstacles.size();  // the upper image's own obstacles
+  for (const StitchCandidate& sc : stitch_) {
+    const double age_s = std::abs(static_cast<double>(static_cast<int64_t>(stamp_ns - sc.stamp_ns))) * 1e-9;
+    if (age_s > p_.stitch_max_age_s) continue;
+    ++r_.stats.stitch_tried;
+    const Eigen::Vector2d foot = odometry.to_robot(sc.odometry.to_field(sc.foot_robot));
+    bool duplicate = false;
+    for (size_t i = 0; i < own; ++i)
+      if ((r_.obstacles[i].foot_field - foot).norm() <= p_.stitch_merge_distance_m) duplicate = true;
+    if (duplicate) continue;
+    const auto pc = geometry::field_to_image(cm, Eigen::Vector3d(foot.x(), foot.y(), sc.visible_height_m));
+    if (!pc) continue;
+    // Columns across the middle of the obstacle's width.
+    const Eigen::Vector2d v = foot - camera_ground(cm);
+    if (v.norm() < 1e-6) continue;
+    const Eigen::Vector2d lateral = Eigen::Vector2d(-v.y(), v.x()).normalized() * (sc.width_m * 0.3);
+    const auto pl = geometry::field_to_image(cm, Eigen::Vector3d(foot.x() + lateral.x(), foot.y() + lateral.y(), sc.visible_height_m));
+    const double half = pl ? std::abs(pl->x() - pc->x()) : 0.0;
+    const int start = std::min(h - 1, static_cast<int>(std::floor(pc->y())));
+    if (start < stop) continue;
+    double best = sc.visible_height_m;
+    const int step = p_.column_spacing_px;
+    const int patch = green_patch(1);
+    for (double du = -half; du <= half + 1e-9; du += step) {
+      const int x = static_cast<int>(std::floor(pc->x() + du));
+      if (x < 0 || x >= w) continue;
+      bool border = false;
+      const int top = scan_up(img, x, start + 1, stop, patch, border);
+      if (top > start) continue;  // green right away: the obstacle ended in between
+      best = std::max(best, height_at_foot(cm, {x + 0.5, static_cast<double>(top)}, foot));
+      if (half < 1) break;
+    }
+    if (best < p_.min_height_m) continue;
+    Obstacle o;
+    o.foot_image = sc.foot_image;
+    o.foot_field = foot;
+    o.center_image = sc.foot_image;
+    o.width_m = sc.width_m;
+    o.height_m = best;
+    o.camera = 1;
+    o.stitched = true;
+    o.spots = sc.spots;
+    if (add_obstacle(o)) ++r_.stats.stitched;
+  }
+  stitch_.clear();
+}
+
+}  // namespace naostack::visual_obstacles

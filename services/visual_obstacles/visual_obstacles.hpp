@@ -1,0 +1,209 @@
+// Visual obstacle detection after B-Human 2013 §2.2: obstacles are big non-green areas.
+//
+//   initial detection  a scan grid below the field boundary: rows 100 mm apart on the field
+//                      (projected), columns a fixed distance apart; a grid point is a possible
+//                      obstacle when more than k = 93 % of its cross-shaped neighbourhood (2n
+//                      pixels vertically and horizontally, n = field line width there) is not
+//                      green, counted from a one-dimensional sum image per grid row;
+//   height check       scan up to the horizon or a continuous green patch and down to the foot
+//                      point; lower than the minimum obstacle height at the foot -> discarded;
+//   hand removal       from the lowest spot up, the area of that robot's hands is banned;
+//   stitching          a lower-image obstacle cut by the image's top border and too short to pass
+//                      is buffered in robot-relative field coordinates, moved by odometry, and its
+//                      height check is continued in the next upper image;
+//   clustering         remaining spots clustered by their foot points, centre of mass per cluster.
+//
+// Plain C++ (Eigen + the shared geometry and colour libraries), no DDS. One Detector per
+// service: it owns every buffer, so process() allocates nothing once warmed up (§ hot paths).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "services/common/color/green_classifier.hpp"
+#include "services/common/color/yuyv.hpp"
+#include "services/common/geometry/geometry.hpp"
+
+namespace naostack::visual_obstacles {
+
+// Defaults are the paper's values (§2.2) or DESIGN.md §6 "Vision" starting values; the service
+// reads every one of them from config/visual_obstacles.yaml.
+struct Params {
+  // Initial detection.
+  double row_spacing_m = 0.1;      // grid rows 100 mm apart on the field (§2.2)
+  int column_spacing_px = 8;       // fixed horizontal distance between grid points (§2.2)
+  int min_row_spacing_px = 2;      // far away, rows stay at least this far apart (n >= 1)
+  double max_distance_m = 7.5;     // no grid rows beyond this ground distance
+  double non_green_share = 0.93;   // k: more than this share of the cross is not green (§2.2)
+  // The horizontal arm is at least this many field-line widths (measured along the row) long, so
+  // a line pointing at the robot (wider in pixels than 2n beyond ~1 m) never fills it.
+  double horizontal_arm_line_widths = 1.25;
+  double line_width_m = 0.05;      // SPL field line width
+  // Height check.
+  double min_height_m = 0.2;       // DESIGN §6 min obstacle height; lower spots are discarded
+  int green_patch_min_px = 3;      // a "continuous patch of green" is at least this long...
+  double green_patch_n_factor = 1.0;  // ...and at least this many neighbourhood sizes n
+  // Hand removal.
+  double robot_height_m = 0.6;     // DESIGN §6: top of the ban area above the lowest spot's foot
+  double hand_reach_m = 0.3;       // ban area extends this far left and right of the foot spot
+  double hand_min_depth_m = 0.2;   // banned spots' feet lie at least this much further away
+  // Clustering.
+  double cluster_distance_m = 0.25;  // spots whose foot points are this close are one obstacle
+  int min_cluster_spots = 1;
+  double foot_depth_offset_m = 0.0;  // added to the foot distance (lowest point -> obstacle centre)
+  // Stitching.
+  double stitch_max_age_s = 0.2;       // buffered lower-image obstacles older than this are dropped
+  double stitch_merge_distance_m = 0.3;  // an upper-image obstacle this close replaces a stitched one
+  // Field boundary: without a valid boundary, scan up to the horizon (false) or skip the image.
+  bool boundary_required = false;
+};
+
+// Throws std::invalid_argument naming the parameter when a value is out of range.
+void validate(const Params& p);
+
+// One row of the scan grid: image row y, neighbourhood half size n (vertical arm) and nh
+// (horizontal arm) in pixels.
+struct GridRow {
+  int y = 0;
+  int n = 1;
+  int nh = 1;
+  double distance_m = 0;  // ground distance of the row's points at the image centre column
+};
+
+// A grid point and its cross count, per arm (the centre pixel belongs to the horizontal arm).
+struct GridPoint {
+  int16_t x = 0, y = 0;
+  int16_t h_non_green = 0, h_total = 0;
+  int16_t v_non_green = 0, v_total = 0;
+};
+
+// A possible obstacle spot and what the filters made of it.
+struct Spot {
+  enum class State : uint8_t {
+    kept,       // passed every filter
+    too_low,    // height check failed
+    no_foot,    // foot point not in this image or not on the ground
+    hand,       // removed by hand removal
+    buffered,   // lower image, cut by the top border, buffered for stitching
+  };
+  int x = 0, y = 0, n = 1;
+  int top_y = 0, foot_y = 0;      // highest and lowest non-green row of the height scan
+  bool top_at_border = false;     // the scan up reached the image's top row (not green, not horizon)
+  bool foot_at_border = false;    // the scan down reached the image's bottom row
+  bool foot_valid = false;
+  Eigen::Vector2d foot_field{0, 0};  // robot-relative, m
+  double height_m = 0;
+  State state = State::too_low;
+  int cluster = -1;
+};
+
+struct Obstacle {
+  Eigen::Vector2d foot_image{0, 0};  // pixels, in the image of `camera`
+  Eigen::Vector2d foot_field{0, 0};  // robot-relative, m
+  Eigen::Vector2d center_image{0, 0};  // centre of mass of the cluster's spots
+  double width_m = 0;
+  double height_m = 0;
+  int camera = 0;                    // 0 upper, 1 lower: the image the foot point is in
+  bool stitched = false;             // height check completed in the upper image (§2.2 stitching)
+  int spots = 0;
+};
+
+struct Stats {
+  int grid_rows = 0;
+  int grid_points = 0;
+  long classified_pixels = 0;  // pixels classified for the neighbourhood counts (each at most once)
+  int spots = 0;
+  int too_low = 0;
+  int no_foot = 0;
+  int hands = 0;
+  int buffered = 0;     // lower image: stitch candidates buffered
+  int stitch_tried = 0; // upper image: buffered candidates projected into it
+  int stitched = 0;     // upper image: stitched obstacles reported
+};
+
+struct Result {
+  std::vector<GridRow> rows;
+  std::vector<GridPoint> points;
+  std::vector<Spot> spots;
+  std::vector<Obstacle> obstacles;  // nearest first, at most max_obstacles
+  Stats stats;
+  int camera = 0;
+};
+
+// A lower-image obstacle waiting for the next upper image.
+struct StitchCandidate {
+  Eigen::Vector2d foot_robot{0, 0};   // robot-relative at the lower image's time
+  Eigen::Vector2d foot_image{0, 0};   // in the lower image
+  double visible_height_m = 0;        // where the lower image's top border cut it
+  double width_m = 0;
+  geometry::Pose2 odometry;           // odometry pose at the lower image's time
+  uint64_t stamp_ns = 0;
+  int spots = 0;
+};
+
+// Rows of the scan grid from the bottom of the image up (§2.2: ground points 100 mm apart,
+// projected; n is half the vertical distance to the next row). Clears and fills `out`.
+void grid_rows(const geometry::CameraMatrix& cm, const Params& p, std::vector<GridRow>& out);
+
+// Field boundary row per image column (pixel rows, continuous) from the hull points of
+// nao/field_boundary (left to right), linearly interpolated and held flat beyond its ends.
+// An empty hull gives -1 everywhere (no restriction).
+void boundary_rows_from_hull(std::span<const Eigen::Vector2f> hull, int width, std::vector<float>& out);
+
+class Detector {
+public:
+  static constexpr int max_obstacles = 32;  // nao::VisualObstacles bound
+
+  explicit Detector(const Params& p, color::GreenClassifier green = color::GreenClassifier());
+
+  // Processes one image. camera: 0 upper, 1 lower. boundary_rows: one row per column (points
+  // at or above it are not scanned), or empty when no valid boundary is known. odometry: the
+  // accumulated odometry pose at the image's time (moves buffered obstacles, §2.2 stitching).
+  // The result stays valid until the next call.
+  const Result& process(const color::YuyvView& img, const geometry::CameraMatrix& cm, int camera,
+                        std::span<const float> boundary_rows, const geometry::Pose2& odometry, uint64_t stamp_ns);
+
+  const Params& params() const { return p_; }
+  const color::GreenClassifier& classifier() const { return green_; }
+  void set_classifier(const color::GreenClassifier& g) { green_ = g; }
+  std::span<const StitchCandidate> stitch_buffer() const { return {stitch_.data(), stitch_.size()}; }
+  void clear_stitch_buffer() { stitch_.clear(); }
+
+private:
+  void ensure_capacity(int width, int height);
+  void initial_detection(const color::YuyvView& img, std::span<const float> boundary);
+  void height_check(const color::YuyvView& img, const geometry::CameraMatrix& cm, int camera, double horizon);
+  void hand_removal(const geometry::CameraMatrix& cm);
+  void cluster(const geometry::CameraMatrix& cm, int camera, Spot::State which);
+  void buffer_stitch_candidates(const geometry::CameraMatrix& cm, const geometry::Pose2& odometry, uint64_t stamp_ns);
+  void stitch(const color::YuyvView& img, const geometry::CameraMatrix& cm, double horizon,
+              const geometry::Pose2& odometry, uint64_t stamp_ns);
+  // Scan up from row y in column x; returns the top row; sets at_border.
+  int scan_up(const color::YuyvView& img, int x, int y, int stop_row, int patch, bool& at_border) const;
+  int scan_down(const color::YuyvView& img, int x, int y, int patch, bool& at_border) const;
+  int green_patch(int n) const;
+  bool add_obstacle(const Obstacle& o);
+
+  Params p_;
+  color::GreenClassifier green_;
+  Result r_;
+  std::vector<int> prefix_;        // one-dimensional sum image of the current grid row
+  std::vector<uint8_t> in_arm_;    // pixels of the current row inside some horizontal arm
+  std::vector<int> col_top_, col_foot_, col_spot_;  // per grid column: last height scan interval
+  std::vector<int> order_;         // spot indices sorted (hand removal)
+  std::vector<int> parent_;        // union-find (clustering)
+  struct ClusterAcc {
+    double sum_x = 0, sum_y = 0;
+    int min_x = 0, max_x = 0, max_foot = -1, count = 0;
+    double height = 0;
+  };
+  std::vector<ClusterAcc> acc_;
+  std::vector<int> cluster_of_root_;
+  std::vector<StitchCandidate> stitch_;
+  std::vector<StitchCandidate> stitch_next_;
+};
+
+}  // namespace naostack::visual_obstacles
