@@ -1,0 +1,174 @@
+// The logger core: what goes in comes out of the file, drops are exact under a slow disk, a
+// failing disk stops logging with a message.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <thread>
+
+#include "services/logger/log_reader.hpp"
+#include "services/logger/logger_core.hpp"
+
+using namespace naostack::logger;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct TempDir {
+  fs::path path;
+  TempDir()
+  {
+    char tmpl[] = "/tmp/naostack-logger-core-XXXXXX";
+    path = mkdtemp(tmpl);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+FileHeader header2()
+{
+  FileHeader h;
+  h.robot = "test";
+  h.topics = {{"a", "nao::SensorFrame", "realtime"}, {"b", "nao::Thumbnail", "logging"}};
+  return h;
+}
+
+}  // namespace
+
+TEST(LoggerCore, RecordsReachTheFileInOrderWithStatsAndEvents)
+{
+  TempDir d;
+  LoggerOptions o;
+  o.file = (d.path / "x.nlog").string();
+  o.buffer_bytes = 1 << 20;
+  o.block_bytes = 4096;
+  o.stats_interval_s = 0.05;
+  LoggerCore core(o, header2());
+  ASSERT_TRUE(core.start());
+  core.log_event("hello", 1);
+  for (uint32_t i = 0; i < 1000; ++i) {
+    uint8_t p[64];
+    std::memset(p, static_cast<int>(i), sizeof p);
+    std::memcpy(p, &i, 4);
+    ASSERT_TRUE(core.log(static_cast<uint16_t>(i % 2), p, 10 + i % 50, 0, 100 + i, 7));
+    if (i % 100 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  core.stop();
+  const auto st = core.stats();
+  EXPECT_EQ(st.topics[0].logged + st.topics[1].logged, 1000u);
+  EXPECT_EQ(st.dropped, 0u);
+  EXPECT_TRUE(st.error.empty()) << st.error;
+  EXPECT_GT(st.compression_ratio, 1.0);
+
+  LogReader r(o.file);
+  uint32_t next = 0, stats = 0, events = 0;
+  std::vector<TopicCounts> last;
+  r.for_each([&](const Record& rec) {
+    if (rec.header.topic == kStatsTopic) {
+      uint64_t s;
+      ASSERT_TRUE(decode_stats(rec.cdr, rec.header.length, s, last));
+      stats++;
+      return;
+    }
+    if (rec.header.topic == kEventTopic) {
+      EXPECT_EQ(std::string(reinterpret_cast<const char*>(rec.cdr), rec.header.length), "hello");
+      events++;
+      return;
+    }
+    uint32_t id;
+    std::memcpy(&id, rec.cdr, 4);
+    EXPECT_EQ(id, next);
+    EXPECT_EQ(rec.header.length, 10 + next % 50);
+    EXPECT_EQ(rec.header.receive_ns, 100 + next);
+    EXPECT_EQ(rec.header.source_ns, 7u);
+    next++;
+  });
+  EXPECT_EQ(next, 1000u);
+  EXPECT_EQ(events, 1u);
+  EXPECT_GE(stats, 2u);
+  ASSERT_EQ(last.size(), 2u);
+  EXPECT_EQ(last[0].logged + last[1].logged, 1000u);
+}
+
+TEST(LoggerCore, ThrottledDiskDropsAreCountedExactlyAndTheProducerNeverWaits)
+{
+  TempDir d;
+  LoggerOptions o;
+  o.file = (d.path / "slow.nlog").string();
+  o.buffer_bytes = 256 * 1024;
+  o.block_bytes = 64 * 1024;
+  o.throttle_bytes_per_s = 200 * 1024;  // far slower than what is offered
+  o.flush_interval_s = 0.05;
+  LoggerCore core(o, header2());
+  ASSERT_TRUE(core.start());
+  std::vector<uint8_t> p(4000);
+  for (size_t i = 0; i < p.size(); ++i) p[i] = static_cast<uint8_t>((i * 2654435761u) >> 13);  // poorly compressible
+  uint64_t ok = 0, refused = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < 3000; ++i) {
+    std::memcpy(p.data(), &i, 4);
+    if (core.log(static_cast<uint16_t>(i % 2), p.data(), static_cast<uint32_t>(p.size()), 0, static_cast<uint64_t>(i), 0)) ok++;
+    else refused++;
+    if (i % 100 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const auto offered_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(offered_s, 2.0) << "producer was held up by the slow writer";
+  EXPECT_GT(refused, 0u);
+  auto st = core.stats();
+  EXPECT_EQ(st.dropped, refused);
+  EXPECT_EQ(st.topics[0].received + st.topics[1].received, 3000u);
+  core.stop();
+  st = core.stats();
+  EXPECT_EQ(st.topics[0].logged + st.topics[1].logged, ok);
+  // Every accepted record is in the file, none of the dropped ones.
+  LogReader r(o.file);
+  uint64_t in_file = 0;
+  std::vector<TopicCounts> last;
+  r.for_each([&](const Record& rec) {
+    if (rec.header.topic == kStatsTopic) {
+      uint64_t s;
+      decode_stats(rec.cdr, rec.header.length, s, last);
+    } else if (rec.header.topic < 2) {
+      in_file++;
+    }
+  });
+  EXPECT_EQ(in_file, ok);
+  ASSERT_EQ(last.size(), 2u);
+  EXPECT_EQ(last[0].dropped + last[1].dropped, refused);
+}
+
+TEST(LoggerCore, DiskFullStopsLoggingCleanlyAndSaysWhy)
+{
+  LoggerOptions o;
+  o.file = "/dev/full";
+  o.buffer_bytes = 1 << 16;
+  LoggerCore core(o, header2());
+  EXPECT_FALSE(core.start());
+  const uint8_t p[8] = {};
+  EXPECT_FALSE(core.log(0, p, 8, 0, 1, 0));
+  const auto st = core.stats();
+  EXPECT_FALSE(st.logging);
+  EXPECT_NE(st.error.find("ENOSPC"), std::string::npos) << st.error;
+  EXPECT_EQ(st.dropped, 0u);  // not logging is not dropping
+  core.stop();
+}
+
+TEST(LoggerCore, DisabledByGameStateLogsNothingAndCountsNoDrops)
+{
+  TempDir d;
+  LoggerOptions o;
+  o.file = (d.path / "g.nlog").string();
+  o.buffer_bytes = 1 << 16;
+  LoggerCore core(o, header2());
+  ASSERT_TRUE(core.start());
+  const uint8_t p[8] = {};
+  core.set_enabled(false);
+  EXPECT_FALSE(core.log(0, p, 8, 0, 1, 0));
+  core.set_enabled(true);
+  EXPECT_TRUE(core.log(0, p, 8, 0, 2, 0));
+  core.stop();
+  const auto st = core.stats();
+  EXPECT_EQ(st.topics[0].received, 1u);
+  EXPECT_EQ(st.topics[0].logged, 1u);
+  EXPECT_EQ(st.dropped, 0u);
+}
