@@ -47,6 +47,12 @@ Renderer::Renderer(const World& world, int width, int height)
   label_colour_[World::Line] = yuv_from_rgb(225, 225, 225);
   label_colour_[World::NeighbourCarpet] = yuv_from_rgb(45, 140, 50);
   label_colour_[World::NeighbourLine] = yuv_from_rgb(225, 225, 225);
+  // Venue colours: wall, three skin tones, eight shirts, trousers.
+  static const std::array<std::array<int, 3>, 13> rgb{{{70, 75, 90}, {225, 180, 150}, {160, 110, 80}, {95, 65, 45},
+                                                        {200, 40, 40}, {40, 40, 160}, {230, 230, 230}, {30, 30, 30},
+                                                        {240, 200, 40}, {60, 140, 60}, {120, 60, 140}, {250, 130, 30},
+                                                        {50, 50, 70}}};
+  for (size_t i = 0; i < rgb.size(); ++i) palette_[i] = yuv_from_rgb(rgb[i][0], rgb[i][1], rgb[i][2]);
   solids_.reserve(256);
 }
 
@@ -55,22 +61,17 @@ void Renderer::wall_colour(const Eigen::Vector3d& p, bool x_wall, uint8_t* out) 
   // The venue: walls with people standing in front of them (a crowd band up to 1.85 m).
   const Scenario& sc = world_.scenario();
   const double s = x_wall ? p.y() : p.x();
-  Yuv c = yuv_from_rgb(70, 75, 90);
+  Yuv c = palette_[0];
   if (sc.crowd && p.z() < 1.85) {
     const double cell = 0.55;
     const double k = std::floor(s / cell);
     const double local = s - k * cell - cell / 2;
     const uint64_t h = hash64(sc.seed ^ (static_cast<uint64_t>(static_cast<int64_t>(k)) * 2 + (x_wall ? 1 : 0)));
     if ((h & 3) != 0) {
-      static const std::array<std::array<int, 3>, 8> shirts{{{200, 40, 40}, {40, 40, 160}, {230, 230, 230}, {30, 30, 30},
-                                                              {240, 200, 40}, {60, 140, 60}, {120, 60, 140}, {250, 130, 30}}};
-      static const std::array<std::array<int, 3>, 3> skin{{{225, 180, 150}, {160, 110, 80}, {95, 65, 45}}};
       const double z = p.z() - 0.1 * static_cast<double>((h >> 8) & 3) / 3.0;  // people of different heights
-      const auto& shirt = shirts[(h >> 2) & 7];
-      const auto& sk = skin[((h >> 5) & 3) % 3];
-      if (z > 1.55 && z < 1.8 && std::abs(local) < 0.1) c = yuv_from_rgb(sk[0], sk[1], sk[2]);
-      else if (z > 0.9 && z <= 1.55 && std::abs(local) < 0.2) c = yuv_from_rgb(shirt[0], shirt[1], shirt[2]);
-      else if (z <= 0.9 && std::abs(local) < 0.13) c = yuv_from_rgb(50, 50, 70);
+      if (z > 1.55 && z < 1.8 && std::abs(local) < 0.1) c = palette_[1 + ((h >> 5) & 3) % 3];        // skin
+      else if (z > 0.9 && z <= 1.55 && std::abs(local) < 0.2) c = palette_[4 + ((h >> 2) & 7)];     // shirt
+      else if (z <= 0.9 && std::abs(local) < 0.13) c = palette_[12];                                 // trousers
     }
   }
   out[0] = c.y;
@@ -87,7 +88,7 @@ void Renderer::background(const Eigen::Vector3d& o, const Eigen::Vector3d& a, co
   const int cols = world_.label_cols(), rows = world_.label_rows();
   const uint8_t* labels = world_.labels().data();
   const double height = world_.scenario().venue_height_m;
-  const Yuv ceiling = yuv_from_rgb(200, 200, 190);
+  const Yuv ceiling = ceiling_;
   for (int r = 0; r < height_; ++r) {
     const Eigen::Vector3d row = a + bv * r;
     uint8_t* px = yuv_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_) * 3;

@@ -69,6 +69,8 @@ private:
   std::vector<int32_t> row_sum_;
   std::vector<int8_t> jitter_;   // carpet texture (luma offsets)
   std::array<Yuv, 5> label_colour_{};
+  std::array<Yuv, 13> palette_{};
+  Yuv ceiling_ = yuv_from_rgb(200, 200, 190);
 };
 
 }  // namespace naostack::sim
