@@ -1,0 +1,25 @@
+# field_boundary (paper §3). Defaults: the paper's and B-Human 2013's values (DESIGN.md §6 "Vision").
+scan_spacing_px: 8          # horizontal distance of the bottom-up scanlines (<= 160 scanlines per image)
+green_reward: 1             # §3: reward per green pixel
+non_green_penalty: 1        # §3: penalty per non-green pixel
+far_non_green_penalty: 2    # §3: higher penalty for non-green pixels projecting beyond far_distance_m
+far_distance_m: 3.5         # §3: 3.5 m
+horizon_margin_px: 0        # scanlines end this many rows below the horizon (§3: below the horizon only)
+max_hull_iterations: 20     # §3 / Reinhardt 3.5.4: hulls computed, each without the previous worst point
+hull_above_px: 2            # best hull: spots within 2 px above ...
+hull_below_px: 5            # ... or 5 px below count as near it
+min_spots: 3                # fewer boundary spots: the boundary is invalid
+lower_min_green_below: 5    # lower camera: a spot needs this many green pixels in the 7 below it (B-Human 2013)
+use_lower_camera: true      # carry lower-camera boundaries into the next upper image through odometry (§3)
+carry_max_age_s: 0.1        # a carried lower-camera boundary older than this is dropped (3 frames at 30 Hz)
+naive_min_green_run: 5      # baseline only (eval, perceive --naive): first run of this many green pixels from the top
+green:                      # the shared YCbCr green classifier (services/common/color), inclusive bounds
+  y_min: 40
+  y_max: 220
+  cb_min: 0
+  cb_max: 118
+  cr_min: 0
+  cr_max: 118
+  auto_calibrate: false     # re-derive the green table from lower-camera images on a thread of its own
+  calibrate_period_s: 2.0   # at most one calibration per period
+  calibrate_min_share: 0.25 # the dominant chroma must cover this share of the lower image below the horizon

@@ -1,0 +1,221 @@
+#include "services/field_boundary/node.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <iostream>
+
+namespace naostack::field_boundary {
+
+namespace {
+
+template <class Seq> void copy_points(const std::vector<Point>& from, Seq& to)
+{
+  to.clear();
+  const size_t n = std::min<size_t>(from.size(), nao::MAX_BOUNDARY_POINTS);
+  for (size_t i = 0; i < n; ++i) {
+    nao::Point2 p;
+    p.x(from[i].x());
+    p.y(from[i].y());
+    to.push_back(p);
+  }
+}
+
+color::GreenBox read_box(const runtime::Params& params)
+{
+  try {
+    const color::GreenBox box = color::read_green_box(params, "green");
+    color::GreenClassifier check(box);  // validates the bounds
+    return box;
+  } catch (const std::invalid_argument& e) {
+    throw runtime::ParamError(params.origin(), "green", e.what());
+  }
+}
+
+Params checked_params(const runtime::Params& c)
+{
+  Params p = read_params(c);
+  try {
+    validate(p);
+  } catch (const std::invalid_argument& e) {
+    // "field_boundary parameter <key>: ..." -> the key for the error.
+    std::string what = e.what();
+    const std::string prefix = "field_boundary parameter ";
+    std::string key = what.substr(prefix.size(), what.find(':') - prefix.size());
+    throw runtime::ParamError(c.origin(), key, what);
+  }
+  return p;
+}
+
+}  // namespace
+
+void to_msg(const Boundary& b, nao::FieldBoundary& m)
+{
+  m.camera(static_cast<uint8_t>(b.camera));
+  m.valid(b.valid);
+  copy_points(b.spots, m.spots_image());
+  copy_points(b.hull, m.hull_image());
+  copy_points(b.hull_field_m, m.hull_field_m());
+}
+
+FieldBoundaryNode::FieldBoundaryNode(runtime::NodeContext& ctx)
+    : Node(ctx),
+      detector_(checked_params(params()), color::GreenClassifier(read_box(params()))),
+      pub_(publish<nao::FieldBoundary>(topics::field_boundary))
+{
+  auto_calibrate_ = param<bool>("green.auto_calibrate");
+  const double period_s = param<double>("green.calibrate_period_s");
+  if (!(period_s > 0)) {
+    throw runtime::ParamError(params().origin(), "green.calibrate_period_s", "must be > 0");
+  }
+  calibrate_period_ns_ = static_cast<uint64_t>(period_s * 1e9);
+  calibration_.min_share = param<double>("green.calibrate_min_share");
+
+  msg_.spots_image().reserve(nao::MAX_BOUNDARY_POINTS);
+  msg_.hull_image().reserve(nao::MAX_BOUNDARY_POINTS);
+  msg_.hull_field_m().reserve(nao::MAX_BOUNDARY_POINTS);
+  if (auto_calibrate_) {
+    cal_image_.resize(nao::IMAGE_BYTES);
+    cal_thread_ = std::thread([this] { calibration_loop(); });
+  }
+
+  subscribe<nao::Odometry>(topics::odometry, [this](const nao::Odometry& o) { on_odometry(o); });
+  subscribe<nao::CameraImage>(topics::camera_upper, [this](const nao::CameraImage& i) { on_image(i); });
+  subscribe<nao::CameraImage>(topics::camera_lower, [this](const nao::CameraImage& i) { on_image(i); });
+}
+
+FieldBoundaryNode::~FieldBoundaryNode()
+{
+  shutdown();
+}
+
+void FieldBoundaryNode::on_shutdown()
+{
+  {
+    std::lock_guard lock(cal_mu_);
+    cal_stop_ = true;
+  }
+  cal_cv_.notify_all();
+  if (cal_thread_.joinable()) cal_thread_.join();
+}
+
+void FieldBoundaryNode::on_odometry(const nao::Odometry& o)
+{
+  auto& s = odo_[odo_next_];
+  s.stamp_ns = o.header().stamp_ns();
+  s.pose = geometry::Pose2{o.pose().x_m(), o.pose().y_m(), o.pose().theta_rad()};
+  odo_next_ = (odo_next_ + 1) % odo_.size();
+  odo_count_ = std::min(odo_count_ + 1, odo_.size());
+}
+
+geometry::Pose2 FieldBoundaryNode::odometry_at(uint64_t stamp_ns) const
+{
+  // Nearest sample in time; without odometry the robot is assumed still.
+  const OdoSample* best = nullptr;
+  uint64_t best_d = UINT64_MAX;
+  for (size_t i = 0; i < odo_count_; ++i) {
+    const auto& s = odo_[i];
+    const uint64_t d = s.stamp_ns > stamp_ns ? s.stamp_ns - stamp_ns : stamp_ns - s.stamp_ns;
+    if (d < best_d) {
+      best_d = d;
+      best = &s;
+    }
+  }
+  return best ? best->pose : geometry::Pose2{};
+}
+
+void FieldBoundaryNode::report_bad_image(const nao::CameraImage& img, const std::string& what)
+{
+  // Said for the first bad image and then every 100th, so a broken camera cannot flood the log;
+  // the node keeps running and publishes an invalid boundary for it.
+  ++bad_images_;
+  if (bad_images_ == 1 || bad_images_ % 100 == 0) {
+    std::cerr << "[field_boundary] camera " << int(img.camera()) << " image seq " << img.header().seq() << ": "
+              << what << " (" << bad_images_ << " bad images so far)\n";
+  }
+}
+
+void FieldBoundaryNode::on_image(const nao::CameraImage& img)
+{
+  ++images_;
+  msg_.header().stamp_ns(runtime::now_ns());
+  msg_.image_stamp_ns(img.header().stamp_ns());
+  const int w = img.width();
+  const int h = img.height();
+  const bool size_ok = w > 0 && h > 0 && (w % 2) == 0 && static_cast<size_t>(w) * h * 2 <= img.data().size();
+  const bool cam_ok = img.camera() <= 1;
+  if (!size_ok || !cam_ok || !img.camera_matrix().valid()) {
+    report_bad_image(img, !size_ok  ? "bad size " + std::to_string(w) + "x" + std::to_string(h)
+                          : !cam_ok ? "unknown camera id " + std::to_string(int(img.camera()))
+                                    : "invalid camera matrix");
+    Boundary none;
+    none.camera = cam_ok ? static_cast<geometry::CameraId>(img.camera()) : geometry::CameraId::Upper;
+    to_msg(none, msg_);
+    msg_.camera(img.camera());
+    pub_.publish(msg_);
+    return;
+  }
+
+  if (cal_ready_.exchange(false)) {
+    std::lock_guard lock(cal_mu_);
+    if (cal_result_) detector_.set_classifier(*cal_result_);
+  }
+
+  const auto camera = static_cast<geometry::CameraId>(img.camera());
+  const color::YuyvView view(img.data().data(), w, h);
+  const geometry::CameraMatrix cm = geometry::from_msg(img.camera_matrix(), w, h);
+  const uint64_t stamp = img.header().stamp_ns();
+  const geometry::Pose2 odo = odometry_at(stamp);
+  const std::vector<Point>* carried = nullptr;
+  if (camera == geometry::CameraId::Upper) carried = &lower_memory_.carried(odo, stamp, detector_.params().carry_max_age_s);
+  const Boundary& b = detector_.detect(view, cm, camera, carried);
+  if (camera == geometry::CameraId::Lower) {
+    if (b.valid) lower_memory_.remember(b.hull_field_m, odo, stamp);
+    else lower_memory_.clear();
+  }
+  to_msg(b, msg_);
+  pub_.publish(msg_);
+
+  // Hand a lower image (mostly own field) to the calibration thread, at most once per period
+  // and only when it is idle: a memcpy, never a wait.
+  if (auto_calibrate_ && camera == geometry::CameraId::Lower && stamp >= last_calibration_copy_ns_ + calibrate_period_ns_) {
+    std::unique_lock lock(cal_mu_, std::try_to_lock);
+    if (lock.owns_lock() && !cal_pending_ && view.bytes() <= cal_image_.size()) {
+      std::memcpy(cal_image_.data(), view.data, view.bytes());
+      cal_width_ = w;
+      cal_height_ = h;
+      const auto hz = geometry::horizon_row(cm);
+      cal_row_begin_ = hz ? std::clamp(static_cast<int>(*hz) + 1, 0, h) : 0;
+      cal_pending_ = true;
+      last_calibration_copy_ns_ = stamp;
+      lock.unlock();
+      cal_cv_.notify_one();
+    }
+  }
+}
+
+void FieldBoundaryNode::calibration_loop()
+{
+  std::unique_lock lock(cal_mu_);
+  while (true) {
+    cal_cv_.wait(lock, [this] { return cal_stop_ || cal_pending_; });
+    if (cal_stop_) return;
+    const color::YuyvView view(cal_image_.data(), cal_width_, cal_height_);
+    const int row_begin = cal_row_begin_;
+    lock.unlock();
+    std::string why;
+    auto g = color::GreenClassifier::calibrate(view, row_begin, calibration_, &why);
+    lock.lock();
+    cal_pending_ = false;
+    if (g) {
+      cal_result_ = std::make_shared<const color::GreenClassifier>(*g);
+      cal_ready_ = true;
+      ++calibrations_;
+    } else if (why != last_cal_error_) {
+      // Once per new reason, not every period.
+      std::cerr << "[field_boundary] green calibration kept the previous table: " << why << "\n";
+      last_cal_error_ = why;
+    }
+  }
+}
+
+}  // namespace naostack::field_boundary

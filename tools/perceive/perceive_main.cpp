@@ -1,0 +1,244 @@
+// naostack-perceive: runs the perception libraries on one image and prints JSON.
+//   naostack-perceive [options] IMAGE
+// IMAGE is a PNG/JPEG (converted to YUYV as the camera delivers it) or raw YUYV (--raw WxH).
+// The camera pose defaults to the standing robot with the head straight (geometry's default
+// standing pose); --head-yaw/--head-pitch/--torso-roll/--torso-pitch change it.
+//
+// Output: one JSON object, one member per perception section. Each section is a function
+// below taking the same Input; to add one (e.g. visual obstacles), write a function like
+// field_boundary_section() and call it in main() where marked.
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "services/common/color/green_classifier.hpp"
+#include "services/common/geometry/geometry.hpp"
+#include "services/field_boundary/field_boundary.hpp"
+#include "services/field_boundary/node.hpp"
+#include "services/runtime/params.hpp"
+#include "services/runtime/participant.hpp"
+#include "tools/perceive/image_io.hpp"
+
+namespace geo = naostack::geometry;
+namespace fb = naostack::field_boundary;
+using naostack::perceive::YuyvImage;
+
+namespace {
+
+void usage(std::ostream& o)
+{
+  o << "usage: naostack-perceive [options] IMAGE\n"
+       "Runs naostack perception on one image (PNG/JPEG, or raw YUYV with --raw) and prints JSON.\n\n"
+       "options:\n"
+       "  --raw WxH            IMAGE is raw YUYV of this size (e.g. 640x480)\n"
+       "  --camera upper|lower camera the image came from (default upper)\n"
+       "  --head-yaw RAD       head yaw (default 0)\n"
+       "  --head-pitch RAD     head pitch, positive looks down (default 0)\n"
+       "  --torso-roll RAD     torso angle X from the IMU (default 0)\n"
+       "  --torso-pitch RAD    torso angle Y from the IMU (default 0)\n"
+       "  --config-dir DIR     config folder (field_boundary.yaml); default $NAOSTACK_CONFIG_DIR\n"
+       "  --calibrate          auto-calibrate the green classifier on this image first\n"
+       "  --naive              also print the naive baseline (first green from the top)\n"
+       "  --overlay FILE.png   write the image with spots (blue) and boundary (orange) drawn on it\n"
+       "  --help               this text\n";
+}
+
+std::string num(double v)
+{
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+std::string points_json(const std::vector<fb::Point>& pts)
+{
+  std::string s = "[";
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (i) s += ",";
+    s += "[" + num(pts[i].x()) + "," + num(pts[i].y()) + "]";
+  }
+  return s + "]";
+}
+
+// Everything a section needs.
+struct Input {
+  YuyvImage image;
+  naostack::color::YuyvView view;
+  geo::CameraId camera = geo::CameraId::Upper;
+  geo::CameraMatrix cm;
+  std::filesystem::path config_dir;
+  bool calibrate = false;
+  bool naive = false;
+  std::string calibration_note;  // set by the first section that calibrates
+};
+
+std::string boundary_json(const fb::Boundary& b, int width, int height)
+{
+  std::string s = "{\"valid\":" + std::string(b.valid ? "true" : "false");
+  s += ",\"spots\":" + points_json(b.spots);
+  s += ",\"hull\":" + points_json(b.hull);
+  s += ",\"hull_field_m\":" + points_json(b.hull_field_m);
+  s += ",\"hulls_computed\":" + std::to_string(b.hulls_computed);
+  s += ",\"best_hull\":" + std::to_string(b.best_hull);
+  s += ",\"best_hull_score\":" + std::to_string(b.best_hull_score);
+  // The boundary row of every 32nd column, for a quick look.
+  s += ",\"row_every_32_px\":[";
+  for (int x = 0; x < width; x += 32) s += (x ? "," : "") + num(std::round(b.row_at(x, height) * 10) / 10);
+  return s + "]}";
+}
+
+naostack::color::GreenClassifier green_for(Input& in, const naostack::runtime::Params& params)
+{
+  naostack::color::GreenClassifier g(naostack::color::read_green_box(params, "green"));
+  if (!in.calibrate) return g;
+  const auto h = geo::horizon_row(in.cm);
+  const int row = h ? std::clamp(static_cast<int>(*h) + 1, 0, in.image.height) : 0;
+  std::string why;
+  if (auto c = naostack::color::GreenClassifier::calibrate(in.view, row, {}, &why)) {
+    const auto& b = c->bounds();
+    in.calibration_note = "calibrated: y " + std::to_string(b.y_min) + ".." + std::to_string(b.y_max) + ", cb " +
+                          std::to_string(b.cb_min) + ".." + std::to_string(b.cb_max) + ", cr " +
+                          std::to_string(b.cr_min) + ".." + std::to_string(b.cr_max);
+    return *c;
+  }
+  in.calibration_note = "calibration failed, configured box used: " + why;
+  return g;
+}
+
+// Section "field_boundary" (paper §3), plus "field_boundary_naive" with --naive.
+std::string field_boundary_section(Input& in, std::vector<fb::Point>* hull_out, std::vector<fb::Point>* spots_out)
+{
+  const auto params = naostack::runtime::Params::load(in.config_dir / "field_boundary.yaml");
+  const fb::Params p = fb::read_params(params);
+  fb::FieldBoundaryDetector det(p, green_for(in, params));
+  const fb::Boundary& b = det.detect(in.view, in.cm, in.camera);
+  if (hull_out) *hull_out = b.hull;
+  if (spots_out) *spots_out = b.spots;
+  std::string s = "\"field_boundary\":" + boundary_json(b, in.image.width, in.image.height);
+  if (in.naive) {
+    s += ",\"field_boundary_naive\":" +
+         boundary_json(det.detect_naive(in.view, in.cm, in.camera), in.image.width, in.image.height);
+  }
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  std::string path, overlay;
+  int raw_w = 0, raw_h = 0;
+  double head_yaw = 0, head_pitch = 0, torso_roll = 0, torso_pitch = 0;
+  Input in;
+  in.config_dir = naostack::runtime::config_dir();
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::cerr << "naostack-perceive: " << a << " needs a value\n";
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    auto number = [&]() {
+      const std::string v = value();
+      char* end = nullptr;
+      const double d = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end) {
+        std::cerr << "naostack-perceive: " << a << ": not a number: " << v << "\n";
+        std::exit(2);
+      }
+      return d;
+    };
+    if (a == "--help" || a == "-h") {
+      usage(std::cout);
+      return 0;
+    } else if (a == "--raw") {
+      const std::string v = value();
+      if (std::sscanf(v.c_str(), "%dx%d", &raw_w, &raw_h) != 2) {
+        std::cerr << "naostack-perceive: --raw expects WxH, got " << v << "\n";
+        return 2;
+      }
+    } else if (a == "--camera") {
+      const std::string v = value();
+      if (v == "upper") in.camera = geo::CameraId::Upper;
+      else if (v == "lower") in.camera = geo::CameraId::Lower;
+      else {
+        std::cerr << "naostack-perceive: --camera expects upper or lower, got " << v << "\n";
+        return 2;
+      }
+    } else if (a == "--head-yaw") {
+      head_yaw = number();
+    } else if (a == "--head-pitch") {
+      head_pitch = number();
+    } else if (a == "--torso-roll") {
+      torso_roll = number();
+    } else if (a == "--torso-pitch") {
+      torso_pitch = number();
+    } else if (a == "--config-dir") {
+      in.config_dir = value();
+    } else if (a == "--calibrate") {
+      in.calibrate = true;
+    } else if (a == "--naive") {
+      in.naive = true;
+    } else if (a == "--overlay") {
+      overlay = value();
+    } else if (!a.empty() && a[0] == '-') {
+      std::cerr << "naostack-perceive: unknown option " << a << "\n";
+      usage(std::cerr);
+      return 2;
+    } else if (path.empty()) {
+      path = a;
+    } else {
+      std::cerr << "naostack-perceive: one image only (got " << path << " and " << a << ")\n";
+      return 2;
+    }
+  }
+  if (path.empty()) {
+    usage(std::cerr);
+    return 2;
+  }
+
+  try {
+    in.image = naostack::perceive::load_image(path, raw_w, raw_h);
+    in.view = naostack::color::YuyvView(in.image.data.data(), in.image.width, in.image.height);
+    auto joints = geo::standing_joint_angles();
+    joints[geo::HeadYaw] = static_cast<float>(head_yaw);
+    joints[geo::HeadPitch] = static_cast<float>(head_pitch);
+    in.cm = geo::camera_matrix(in.camera, joints, torso_roll, torso_pitch,
+                               geo::Intrinsics::nao_v6(in.image.width, in.image.height));
+
+    std::vector<fb::Point> hull, spots;
+    std::string out = "{\"image\":\"" + path + "\",\"width\":" + std::to_string(in.image.width) +
+                      ",\"height\":" + std::to_string(in.image.height) + ",\"camera\":\"" +
+                      (in.camera == geo::CameraId::Upper ? "upper" : "lower") + "\"";
+    const auto horizon = geo::horizon_row(in.cm);
+    out += ",\"horizon_row\":" + (horizon ? num(*horizon) : std::string("null"));
+    out += "," + field_boundary_section(in, &hull, &spots);
+    // More sections here (visual obstacles, ...): out += "," + your_section(in);
+    if (!in.calibration_note.empty()) out += ",\"green\":\"" + in.calibration_note + "\"";
+    out += "}";
+    std::cout << out << std::endl;
+
+    if (!overlay.empty()) {
+      cv::Mat bgr = naostack::perceive::yuyv_to_bgr(in.image);
+      for (const auto& s : spots) cv::circle(bgr, {int(s.x()), int(s.y())}, 2, {255, 0, 0}, cv::FILLED);
+      for (size_t i = 1; i < hull.size(); ++i)
+        cv::line(bgr, {int(hull[i - 1].x()), int(hull[i - 1].y())}, {int(hull[i].x()), int(hull[i].y())},
+                 {0, 140, 255}, 2);
+      if (!cv::imwrite(overlay, bgr)) throw std::runtime_error(overlay + ": cannot write");
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "naostack-perceive: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
