@@ -2,3 +2,8 @@
 naostack_library(naostack_visual_obstacles
   SOURCES visual_obstacles.cpp
   LIBS naostack_geometry naostack_color Eigen3::Eigen)
+naostack_library(naostack_visual_obstacles_node
+  SOURCES node.cpp
+  LIBS naostack_visual_obstacles naostack_runtime)
+naostack_node(NAME visual_obstacles CLASS naostack::visual_obstacles::VisualObstaclesNode
+  HEADER services/visual_obstacles/node.hpp LIBRARY naostack_visual_obstacles_node)

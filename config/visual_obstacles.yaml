@@ -1,0 +1,47 @@
+# visual_obstacles (services/visual_obstacles): obstacles as big non-green areas, paper §2.2.
+# Defaults are the paper's values or DESIGN.md §6 "Vision" starting values.
+
+grid:
+  row_spacing_m: 0.1         # §2.2: grid rows are ground points exactly 100 mm apart, projected
+  column_spacing_px: 8       # §2.2: fixed horizontal distance between grid points (80 columns at 640 px)
+  min_row_spacing_px: 2      # far away rows stay this far apart (n >= 1 px)
+  max_distance_m: 7.5        # no grid rows beyond this ground distance (field 9 m + border)
+
+detection:
+  non_green_share: 0.93      # §2.2: k = 93 % of the cross-shaped neighbourhood not green
+  # The horizontal arm is at least this many field-line widths long (measured along the row):
+  # beyond about twice the camera height a line pointing at the robot is wider than the paper's
+  # 2n and would fill the cross; each arm must be more than k non-green.
+  horizontal_arm_line_widths: 1.25
+  line_width_m: 0.05         # SPL field line width (DESIGN.md §6)
+
+height_check:
+  min_height_m: 0.2          # DESIGN §6 min obstacle height: lower spots are discarded (§2.2)
+  green_patch_min_px: 3      # a "continuous patch of green" ends the scan: at least this many px...
+  green_patch_n_factor: 1.0  # ...and at least this many neighbourhood sizes n
+
+hand_removal:
+  robot_height_m: 0.6        # DESIGN §6 robot height: top of the ban area above the lowest spot
+  hand_reach_m: 0.3          # §2.2 ban area: this far left and right of the lowest spot's foot
+  hand_min_depth_m: 0.2      # banned spots' "feet" (hand undersides) lie at least this much further
+
+clustering:
+  cluster_distance_m: 0.25   # spots with foot points this close are one obstacle (§2.2 clustering)
+  min_cluster_spots: 1       # clusters with fewer spots are dropped
+  foot_depth_offset_m: 0.0   # added to the foot distance (lowest visible point -> obstacle position)
+
+stitching:
+  max_age_s: 0.2             # §2.2 stitching: buffered lower-image obstacles older than this are dropped
+  merge_distance_m: 0.3      # an upper-image obstacle this close to a stitched one replaces it
+
+boundary:
+  required: false            # without a valid nao/field_boundary: scan up to the horizon (false) or skip
+  wait_ms: 50                # wait this long for the image's field boundary before going without it
+
+green:                       # the shared YCbCr green classifier (services/common/color)
+  y_min: 40
+  y_max: 220
+  cb_min: 0
+  cb_max: 118
+  cr_min: 0
+  cr_max: 118

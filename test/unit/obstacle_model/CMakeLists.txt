@@ -1,0 +1,1 @@
+naostack_test(test_obstacle_model SOURCES test_obstacle_model.cpp LIBS naostack_obstacle_model LABELS unit TIMEOUT 60)
