@@ -28,29 +28,26 @@ namespace sim = naostack::sim;
 
 namespace {
 
-struct Errors {
-  std::vector<float> err;
-  uint64_t images = 0;
-  uint64_t valid = 0;
-  double ms = 0;
+// The ground truth ignores occlusion: a robot or goal right in front of the edge hides it. A
+// column's edge counts as seen when at least 3 of the 4 pixels just below it show carpet green
+// (carpet above the image, -1: the top 4 rows; no own carpet, height: nothing to hide).
+bool edge_seen(const naostack::color::YuyvView& img, const naostack::color::GreenClassifier& g, int x, int gt)
+{
+  if (gt >= img.height) return true;
+  gt = std::max(gt, 0);
+  int n = 0;
+  for (int r = gt; r < std::min(gt + 4, img.height); ++r) n += g.is_green(img, x, r) ? 1 : 0;
+  return n >= 3;
+}
 
-  void add(const fb::Boundary& b, const std::vector<int16_t>& truth, int width, int height)
-  {
-    ++images;
-    valid += b.valid ? 1 : 0;
-    for (int x = 0; x < width; ++x) {
-      const double pred = std::clamp(b.row_at(x, height), 0.0, static_cast<double>(height));
-      const double gt = std::clamp(static_cast<double>(truth[static_cast<size_t>(x)]), 0.0, static_cast<double>(height));
-      err.push_back(static_cast<float>(std::abs(pred - gt)));
-    }
-  }
+struct Stats {
+  std::vector<float> err;
   std::string json() const
   {
     std::vector<float> e = err;
     std::ostringstream s;
     s.precision(4);
-    s << "{\"images\":" << images << ",\"valid_share\":" << (images ? double(valid) / images : 0.0)
-      << ",\"columns\":" << e.size();
+    s << "{\"columns\":" << e.size();
     if (!e.empty()) {
       auto pct = [&](double q) {
         const size_t k = std::min(e.size() - 1, static_cast<size_t>(q * (e.size() - 1) + 0.5));
@@ -60,7 +57,38 @@ struct Errors {
       const double within = std::count_if(e.begin(), e.end(), [](float v) { return v <= 4.0f; }) / double(e.size());
       s << ",\"median_px\":" << pct(0.5) << ",\"p95_px\":" << pct(0.95) << ",\"within_4px\":" << within;
     }
-    s << ",\"ms_per_image\":" << (images ? ms / images : 0.0) << "}";
+    s << "}";
+    return s.str();
+  }
+};
+
+struct Errors {
+  Stats all, seen;
+  uint64_t images = 0;
+  uint64_t valid = 0;
+  double ms = 0;
+
+  void add(const fb::Boundary& b, const std::vector<int16_t>& truth, const naostack::color::YuyvView& img,
+           const naostack::color::GreenClassifier& g)
+  {
+    ++images;
+    valid += b.valid ? 1 : 0;
+    for (int x = 0; x < img.width; ++x) {
+      const int t = truth[static_cast<size_t>(x)];
+      const double pred = std::clamp(b.row_at(x, img.height), 0.0, static_cast<double>(img.height));
+      const double gt = std::clamp(static_cast<double>(t), 0.0, static_cast<double>(img.height));
+      const auto e = static_cast<float>(std::abs(pred - gt));
+      all.err.push_back(e);
+      if (edge_seen(img, g, x, t)) seen.err.push_back(e);
+    }
+  }
+  std::string json() const
+  {
+    std::ostringstream s;
+    s.precision(4);
+    s << "{\"images\":" << images << ",\"valid_share\":" << (images ? double(valid) / images : 0.0)
+      << ",\"all_columns\":" << all.json() << ",\"unoccluded_columns\":" << seen.json()
+      << ",\"ms_per_image\":" << (images ? ms / images : 0.0) << "}";
     return s.str();
   }
 };
@@ -147,7 +175,7 @@ int main(int argc, char** argv)
           const fb::Boundary& b = det.detect(view, cm, cam, carried);
           const auto t1 = std::chrono::steady_clock::now();
           e[ci].ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
-          e[ci].add(b, gt.boundary_row, renderer.width(), renderer.height());
+          e[ci].add(b, gt.boundary_row, view, green);
           if (cam == geo::CameraId::Lower) {
             if (b.valid) memory.remember(b.hull_field_m, s.robot, stamp);
             else memory.clear();
@@ -155,7 +183,7 @@ int main(int argc, char** argv)
           const auto t2 = std::chrono::steady_clock::now();
           const fb::Boundary& n = naive.detect_naive(view, cm, cam);
           en[ci].ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t2).count();
-          en[ci].add(n, gt.boundary_row, renderer.width(), renderer.height());
+          en[ci].add(n, gt.boundary_row, view, green);
         }
       }
       out += std::string(first ? "" : ",") + "{\"scenario\":\"" + world.scenario().name + "\",\"frames\":" +

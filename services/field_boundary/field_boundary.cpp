@@ -127,6 +127,10 @@ int hull_score(const std::vector<Point>& hull, const std::vector<Point>& spots, 
 double Boundary::row_at(double x, int height) const
 {
   if (!valid || hull.empty()) return height;
+  // Beyond the outermost spots nothing was measured: hold the end row rather than follow a
+  // possibly steep end segment out of the image.
+  if (x <= hull.front().x()) return hull.front().y();
+  if (x >= hull.back().x()) return hull.back().y();
   return polyline_row(hull, x);
 }
 
