@@ -28,15 +28,23 @@ set_target_properties(naostack_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(naostack_idl PRIVATE -w)
 
 if(NAOSTACK_INTEROP)
-  set(CYC_DIR ${CMAKE_BINARY_DIR}/generated/idl_cyclone)
+  find_program(IDLC idlc REQUIRED)
+  # In a folder of its own (include as "cyclone/nao.h"): fastddsgen's C++ header is nao.h too.
+  set(CYC_DIR ${CMAKE_BINARY_DIR}/generated/idl_cyclone/cyclone)
   file(MAKE_DIRECTORY ${CYC_DIR})
   add_custom_command(
     OUTPUT ${CYC_DIR}/nao.c ${CYC_DIR}/nao.h
-    COMMAND CycloneDDS::idlc -o ${CYC_DIR} ${IDL_FILE}
+    COMMAND ${IDLC} -o ${CYC_DIR} ${IDL_FILE}
     DEPENDS ${IDL_FILE}
     COMMENT "idlc nao.idl")
-  add_library(naostack_idl_cyclone STATIC ${CYC_DIR}/nao.c)
-  target_include_directories(naostack_idl_cyclone PUBLIC ${CYC_DIR})
+  add_custom_command(
+    OUTPUT ${CYC_DIR}/nao_reflect_c.h ${CYC_DIR}/nao_reflect_c.c
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/idlgen.py ${IDL_FILE} ${CYC_DIR} --c
+    DEPENDS ${IDL_FILE} ${CMAKE_CURRENT_SOURCE_DIR}/idlgen.py
+    COMMENT "idlgen nao.idl (C)")
+  add_library(naostack_idl_cyclone STATIC ${CYC_DIR}/nao.c ${CYC_DIR}/nao_reflect_c.c)
+  target_include_directories(naostack_idl_cyclone PUBLIC ${CMAKE_BINARY_DIR}/generated/idl_cyclone)
+  target_include_directories(naostack_idl_cyclone PRIVATE ${CYC_DIR})
   target_link_libraries(naostack_idl_cyclone PUBLIC CycloneDDS::ddsc)
   target_compile_options(naostack_idl_cyclone PRIVATE -w)
 endif()

@@ -21,6 +21,7 @@ void usage(std::ostream& o)
        "  --config-dir DIR     config folder; default $NAOSTACK_CONFIG_DIR\n"
        "  --overlay DIR        parameter overlays DIR/<node>.yaml (repeatable, applied in order)\n"
        "  --peer ADDR          extra discovery peer (repeatable)\n"
+       "  --no-status          do not publish nao/service_status (pattern tests own that topic)\n"
        "  --help               this text\n";
 }
 
@@ -58,6 +59,8 @@ int main(int argc, char** argv)
       opt.participant.config_dir = value("a folder");
     } else if (a == "--overlay") {
       opt.overlay_dirs.emplace_back(value("a folder"));
+    } else if (a == "--no-status") {
+      opt.publish_status = false;
     } else if (a == "--peer") {
       opt.participant.peers.push_back(value("an address"));
     } else if (!a.empty() && a[0] == '-') {

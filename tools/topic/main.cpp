@@ -150,7 +150,7 @@ int cmd_pub(const Options& o)
                                                  "\ncount: " + std::to_string(o.count) + "\n",
                                              "naostack-topic pub");
   runtime::Participant p(o.participant);
-  runtime::NodeContext ctx{p, params, "topic_pub", true};
+  runtime::NodeContext ctx{p, params, "topic_pub", false};  // a tool: no nao/service_status
   topic_tool::TopicPubNode node(ctx);
   const auto start = std::chrono::steady_clock::now();
   const double run_s = o.count > 0 ? o.count / o.rate_hz + 0.5 : 0;

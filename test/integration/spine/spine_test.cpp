@@ -69,8 +69,9 @@ TEST(Spine, EveryTypeArrivesIntactBetweenTwoProcesses)
   dir.write("overlay/topic_check.yaml", "seed: 42\nreport_file: " + (dir / "report.json").string() + "\n");
   const auto env = domain_env(0);
   const std::string overlay = (dir / "overlay").string();
-  Process check({test::bin("naostack-node"), "--overlay", overlay, "topic_check"}, env);
-  Process pub({test::bin("naostack-node"), "--overlay", overlay, "topic_pub"}, env);
+  // --no-status: the pattern publisher owns nao/service_status in this test.
+  Process check({test::bin("naostack-node"), "--no-status", "--overlay", overlay, "topic_check"}, env);
+  Process pub({test::bin("naostack-node"), "--no-status", "--overlay", overlay, "topic_pub"}, env);
   std::map<std::string, Counts> report;
   const bool ok = test::wait_until(
       [&] {
@@ -97,6 +98,7 @@ TEST(Spine, EveryTypeArrivesIntactWithBothNodesComposedInOneProcess)
   opt.participant.robot = "spine";
   opt.nodes = {"topic_check", "topic_pub"};
   opt.overlay_dirs = {dir / "overlay"};
+  opt.publish_status = false;  // the pattern publisher owns nao/service_status here
   runtime::Host host(registry, opt);
   auto& check = dynamic_cast<topic_tool::TopicCheckNode&>(host.node(0));
   std::map<std::string, Counts> report;
