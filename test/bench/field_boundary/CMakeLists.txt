@@ -1,0 +1,3 @@
+naostack_benchmark(bench_field_boundary SOURCES bench_field_boundary.cpp
+  LIBS naostack_field_boundary naostack_sim_render)
+target_compile_definitions(bench_field_boundary PRIVATE NAOSTACK_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/config/scenarios")
