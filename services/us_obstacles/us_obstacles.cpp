@@ -67,6 +67,7 @@ void Config::validate() const
   require(arc_thickness_m > 0 && std::isfinite(arc_thickness_m), "arc_thickness_m must be > 0");
   require(forget_period_s > 0 && std::isfinite(forget_period_s), "forget_period_s must be > 0");
   require(min_cluster_cells >= 1, "min_cluster_cells must be >= 1");
+  require(centre_depth_m >= 0 && std::isfinite(centre_depth_m), "centre_depth_m must be >= 0");
   for (size_t i = 0; i < kPairs; ++i) {
     const Cone& c = cones[i];
     require(c.opening_rad > 0 && c.opening_rad <= kPi,
@@ -86,24 +87,36 @@ UsGrid::UsGrid(const Config& config) : config_(config)
   cells_.assign(static_cast<size_t>(n_) * n_, Cell{});
   visited_.assign(cells_.size(), 0);
   stack_.reserve(cells_.size());
+  row_.assign(static_cast<size_t>(n_), 0);
+  col_.assign(static_cast<size_t>(n_), 0);
+  update_tables();
 }
 
-size_t UsGrid::index(int gx, int gy) const
+void UsGrid::update_tables()
 {
-  return static_cast<size_t>(wrap(origin_y_ + gy, n_)) * n_ + wrap(origin_x_ + gx, n_);
+  for (int i = 0; i < n_; ++i) {
+    row_[static_cast<size_t>(i)] = static_cast<size_t>(wrap(origin_y_ + i - n_ / 2, n_)) * n_;
+    col_[static_cast<size_t>(i)] = static_cast<size_t>(wrap(origin_x_ + i - n_ / 2, n_));
+  }
 }
 
-inline void UsGrid::push(Cell& c, bool occupied) const
+inline void UsGrid::push(Cell& c, bool occupied)
 {
   // The cell is a ring buffer of the last `history` entries (§2.1); the oldest one drops out.
+  const bool was = c.count >= config_.occupied_threshold;
   c.count = static_cast<uint8_t>(c.count - ((c.history >> (config_.history - 1)) & 1u));
   c.history = static_cast<uint16_t>(((c.history << 1) | (occupied ? 1u : 0u)) & mask_);
   c.count = static_cast<uint8_t>(c.count + (occupied ? 1 : 0));
+  occupied_cells_ += static_cast<int>(c.count >= config_.occupied_threshold) - static_cast<int>(was);
 }
 
 void UsGrid::push(int gx, int gy, bool occupied) { push(cells_[index(gx, gy)], occupied); }
 
-void UsGrid::clear() { std::fill(cells_.begin(), cells_.end(), Cell{}); }
+void UsGrid::clear()
+{
+  std::fill(cells_.begin(), cells_.end(), Cell{});
+  occupied_cells_ = 0;
+}
 
 void UsGrid::forget()
 {
@@ -115,13 +128,21 @@ void UsGrid::forget()
 void UsGrid::clear_column(int wx)
 {
   const int x = wrap(wx, n_);
-  for (int y = 0; y < n_; ++y) cells_[static_cast<size_t>(y) * n_ + x] = Cell{};
+  for (int y = 0; y < n_; ++y) {
+    Cell& c = cells_[static_cast<size_t>(y) * n_ + x];
+    occupied_cells_ -= c.count >= config_.occupied_threshold;
+    c = Cell{};
+  }
 }
 
 void UsGrid::clear_row(int wy)
 {
   const int y = wrap(wy, n_);
-  std::fill_n(cells_.begin() + static_cast<long>(y) * n_, n_, Cell{});
+  for (int x = 0; x < n_; ++x) {
+    Cell& c = cells_[static_cast<size_t>(y) * n_ + x];
+    occupied_cells_ -= c.count >= config_.occupied_threshold;
+    c = Cell{};
+  }
 }
 
 void UsGrid::move_to(const Pose2& odom)
@@ -144,8 +165,11 @@ void UsGrid::move_to(const Pose2& odom)
       for (long k = 0; k < std::labs(dy); ++k) clear_row(dy > 0 ? lo_y + n_ + k : cy - n_ / 2 + k);
     }
   }
-  origin_x_ = cx;
-  origin_y_ = cy;
+  if (cx != origin_x_ || cy != origin_y_) {
+    origin_x_ = cx;
+    origin_y_ = cy;
+    update_tables();
+  }
   robot_ = {odom.x_m - static_cast<double>(cx) * cell_m_, odom.y_m - static_cast<double>(cy) * cell_m_,
             odom.theta_rad};
 }
@@ -264,10 +288,15 @@ void UsGrid::apply_cone(const Cone& cone, const Segment* segs, size_t n_segs)
 
   const int thr = config_.occupied_threshold;
   for (int gy = gy0; gy <= gy1; ++gy) {
-    Cell* row = cells_.data() + static_cast<size_t>(wrap(origin_y_ + gy, n_)) * n_;
+    Cell* row = cells_.data() + row_[static_cast<size_t>(gy + n_ / 2)];
     const double vy = gy * cell_m_ - sy;
-    int x = wrap(origin_x_ + gx0, n_);
-    for (int gx = gx0; gx <= gx1; ++gx, x = (x + 1 == n_ ? 0 : x + 1)) {
+    if (vy * vy >= r_max_sq) continue;
+    // Only the row's chord of the circle can be inside the cone.
+    const double w = std::sqrt(r_max_sq - vy * vy);
+    const int x0 = std::max(gx0, static_cast<int>(std::ceil((sx - w) / cell_m_)));
+    const int x1 = std::min(gx1, static_cast<int>(std::floor((sx + w) / cell_m_)));
+    const size_t* col = col_.data() + (n_ / 2);
+    for (int gx = x0; gx <= x1; ++gx) {
       const double vx = gx * cell_m_ - sx;
       const double d2 = vx * vx + vy * vy;
       if (d2 >= r_max_sq) continue;
@@ -276,7 +305,7 @@ void UsGrid::apply_cone(const Cone& cone, const Segment* segs, size_t n_segs)
       for (size_t s = 0; s < n_segs; ++s) {
         if (d2 < segs[s].r1_sq) {
           if (d2 >= segs[s].r0_sq) {
-            Cell& c = row[x];
+            Cell& c = row[col[gx]];
             switch (segs[s].action) {
               case Action::Free: push(c, false); break;
               case Action::Occupy: push(c, true); break;
@@ -294,9 +323,10 @@ void UsGrid::apply_cone(const Cone& cone, const Segment* segs, size_t n_segs)
 
 std::span<const Obstacle> UsGrid::cluster()
 {
-  std::fill(visited_.begin(), visited_.end(), 0);
   n_obstacles_ = 0;
   dropped_ = 0;
+  if (occupied_cells_ == 0) return {};
+  std::fill(visited_.begin(), visited_.end(), 0);
   const int half = n_ / 2;
   const int thr = config_.occupied_threshold;
   const double ct = std::cos(robot_.theta_rad), st = std::sin(robot_.theta_rad);
@@ -353,6 +383,7 @@ std::span<const Obstacle> UsGrid::cluster()
         continue;
       }
       const double d_mean = d_sum / w_sum, a_mean = a_sum / w_sum;
+      const double d_centre = std::max(0.0, d_mean + config_.centre_depth_m - config_.arc_thickness_m / 2);
       // Spread along and across the direction, plus a cell's own extent (a single cell is not a
       // point), rotated into the robot frame.
       const double cell_var = cell_m_ * cell_m_ / 12.0;
@@ -360,8 +391,8 @@ std::span<const Obstacle> UsGrid::cluster()
       const double var_t = std::max(0.0, a2_sum / w_sum - a_mean * a_mean) * d_mean * d_mean + cell_var;
       const double c = std::cos(a_mean), s = std::sin(a_mean);
       Obstacle& o = obstacles_[n_obstacles_++];
-      o.x_m = d_mean * c;
-      o.y_m = d_mean * s;
+      o.x_m = d_centre * c;
+      o.y_m = d_centre * s;
       o.cov_xx = c * c * var_r + s * s * var_t;
       o.cov_yy = s * s * var_r + c * c * var_t;
       o.cov_xy = c * s * (var_r - var_t);

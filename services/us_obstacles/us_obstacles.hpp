@@ -52,6 +52,13 @@ struct Config {
   double forget_period_s = 2.0;       // a free pass over every cell this often (§2.1: 2 s)
   bool further_echoes_occupied = false;  // later echoes only free up to themselves (§2.1, B-Human)
   int min_cluster_cells = 1;          // smaller clusters are not reported
+  // The sonar hears the front of an obstacle, and the weighted centre of its cells lies half an
+  // arc behind that front; consumers want the obstacle's centre. The reported centre is moved
+  // back by centre_depth_m - arc_thickness_m / 2 along its direction (no move when the depth is
+  // half the arc: the paper's plain weighted mean; B-Human 2013 moves its centres back as well).
+  // 0.125 m: a NAO is ~0.15 m from front to centre (sim/world kRobotRadius), but readings clamped
+  // at the sonar's 0.2 m minimum already place near robots too far (naostack-eval-us figures).
+  double centre_depth_m = 0.125;
   std::array<Cone, kPairs> cones{};   // indexed by Pair
 
   // Throws std::invalid_argument naming the field when a value is out of range.
@@ -135,8 +142,9 @@ private:
     Action action;
   };
 
-  size_t index(int gx, int gy) const;
-  void push(Cell& c, bool occupied) const;
+  size_t index(int gx, int gy) const { return row_[gy + n_ / 2] + col_[gx + n_ / 2]; }
+  void update_tables();
+  void push(Cell& c, bool occupied);
   void apply_cone(const Cone& cone, const Segment* segs, size_t n_segs);
   void clear_column(int wx);
   void clear_row(int wy);
@@ -146,6 +154,8 @@ private:
   double cell_m_;
   uint16_t mask_;
   std::vector<Cell> cells_;  // torus storage, indexed by world cell mod n
+  std::vector<size_t> row_, col_;  // storage offset of relative row / column (no modulo per cell)
+  int occupied_cells_ = 0;         // cells at or above the threshold: clustering skips an empty grid
   bool placed_ = false;
   long origin_x_ = 0, origin_y_ = 0;  // world cell index of the grid's centre cell
   Pose2 robot_;                       // robot relative to the centre cell's centre

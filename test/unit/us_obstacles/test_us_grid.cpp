@@ -20,6 +20,7 @@ us::Config axis_config()
   us::Config c;
   c.cones = us::bhuman2013_cones();
   c.cones[0] = {0, 0, 0, kPi / 2};
+  c.centre_depth_m = c.arc_thickness_m / 2;  // the paper's plain weighted mean
   return c;
 }
 
@@ -292,10 +293,15 @@ TEST(UsGridShift, CellsEnteringTheGridAreEmpty)
       ASSERT_EQ(g.cell(x, y).count, entered ? 0 : 16) << x << "," << y;
     }
   }
+  EXPECT_EQ(g.cluster().size(), 1u);  // one cluster of 79 x 78 cells
+  EXPECT_EQ(g.cluster()[0].cells, 79 * 78);
   g.move_to({-100 * kCell, 0, 0});  // a jump beyond the grid: nothing is kept
   for (int y = -40; y < 40; ++y) {
     for (int x = -40; x < 40; ++x) ASSERT_EQ(g.cell(x, y).count, 0);
   }
+  EXPECT_EQ(g.cluster().size(), 0u);
+  fill(g, 1, 1, 10);  // the occupied-cell bookkeeping survived the shifts
+  EXPECT_EQ(g.cluster().size(), 1u);
 }
 
 TEST(UsGridCluster, CentreIsWeightedByOccupiedCounts)
@@ -366,6 +372,18 @@ TEST(UsGridCluster, RobotRelativeWhenTurnedAndClustersBehindStayConnected)
   ASSERT_EQ(b.size(), 1u);
   EXPECT_LT(b[0].x_m, -0.6);
   EXPECT_NEAR(b[0].y_m, 0, 1e-6);
+}
+
+TEST(UsGridCluster, CentreMovedBackToTheObstacleRadius)
+{
+  auto c = axis_config();
+  c.centre_depth_m = 0.15;  // 0.1 m behind the arc's middle
+  auto g = placed_grid(c);
+  fill(g, 20, 0, 16);
+  auto obs = g.cluster();
+  ASSERT_EQ(obs.size(), 1u);
+  EXPECT_NEAR(obs[0].x_m, 20 * kCell + 0.1, 1e-9);
+  EXPECT_NEAR(obs[0].y_m, 0, 1e-12);
 }
 
 TEST(UsGridCluster, MinimumClusterSize)

@@ -1,7 +1,7 @@
 // The model against a geometric sonar of its own (the sim world's sonar is exercised by
 // naostack-eval-us and the integration test): obstacles are discs, each cone of a NAO V6
 // (left-to-left, right-to-right) reports the distance to the nearest disc surface inside its
-// 90 deg opening, 5 m when there is none (what LoLA sends without an echo).
+// 90 deg opening, 5 m when there is none (what LoLA sends without an echo), 0.2 m at the least.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,7 +40,7 @@ double sonar(const us::Pose2& robot, const us::Cone& cone, const std::vector<Dis
       best = std::min(best, along - std::sqrt(d.r * d.r - perp2));
     }
   }
-  return best;
+  return best < 5.0 ? std::max(best, 0.2) : best;  // the NAO's sonar reports 0.2 m at the least
 }
 
 struct Scenario {
@@ -113,7 +113,7 @@ TEST(UsScenario, StaticRobotInFrontIsFoundWithinTenCentimetres)
   for (double d : {0.3, 0.5, 0.8, 1.0, 1.2}) {
     Scenario run;
     run.config = v6_config();
-    run.discs = {{d, 0.0, 0.1}};
+    run.discs = {{d, 0.0, 0.15}};
     const auto r = simulate(run, 3.0);
     ASSERT_EQ(r.obstacles.size(), 1u) << "at " << d << " m";
     EXPECT_LT(std::hypot(r.obstacles[0].x_m - d, r.obstacles[0].y_m), 0.1)
@@ -125,7 +125,7 @@ TEST(UsScenario, ObstacleToTheSideIsFoundOnItsSide)
 {
   Scenario run;
   run.config = v6_config();
-  run.discs = {{0.6, 0.45, 0.1}};  // 37 deg to the left: only the left cone sees it
+  run.discs = {{0.6, 0.45, 0.15}};  // 37 deg to the left: only the left cone sees it
   const auto r = simulate(run, 3.0);
   ASSERT_EQ(r.obstacles.size(), 1u);
   EXPECT_GT(r.obstacles[0].y_m, 0.2);
@@ -148,7 +148,7 @@ TEST(UsScenario, TwoRobotsHalfAMetreApartAreTwo)
   // cone sees first. The left cone's arc lies closer than the right one's: two clusters.
   Scenario run;
   run.config = v6_config();
-  run.discs = {{0.5, 0.45, 0.1}, {0.9, 0.15, 0.1}};
+  run.discs = {{0.5, 0.45, 0.15}, {0.9, 0.15, 0.15}};
   ASSERT_NEAR(std::hypot(0.4, 0.3), 0.5, 1e-9);
   const auto r = simulate(run, 3.0);
   ASSERT_EQ(r.obstacles.size(), 2u);
@@ -170,7 +170,7 @@ TEST(UsScenario, TwoRobotsSideBySideMergeForAStaticV6)
   // motion help, §2.1 "sometimes even three robots can be distinguished").
   Scenario run;
   run.config = v6_config();
-  run.discs = {{0.6, 0.25, 0.1}, {0.6, -0.25, 0.1}};
+  run.discs = {{0.6, 0.25, 0.15}, {0.6, -0.25, 0.15}};
   const auto r = simulate(run, 3.0);
   ASSERT_EQ(r.obstacles.size(), 1u);
   EXPECT_NEAR(r.obstacles[0].x_m, 0.6, 0.1);
@@ -183,7 +183,7 @@ TEST(UsScenario, WalkingPastKeepsTheObstacleUntilForgotten)
   Scenario run;
   run.config = v6_config();
   run.path = [](double t) { return us::Pose2{0.2 * std::min(t, 7.0), 0, 0}; };
-  const Disc disc{0.9, 0.45, 0.1};
+  const Disc disc{0.9, 0.45, 0.15};
   run.discs = {disc};
   double left_cones_at = -1;  // when the disc was last inside a cone
   bool seen = false;
@@ -217,7 +217,7 @@ TEST(UsScenario, TurningInPlaceKeepsAStaticObstacleInPlace)
   Scenario run;
   run.config = v6_config();
   run.path = [](double t) { return us::Pose2{0, 0, t < 3 ? 0.0 : std::min(0.3, (t - 3) * 0.5)}; };
-  run.discs = {{0.7, 0.0, 0.1}};
+  run.discs = {{0.7, 0.0, 0.15}};
   const auto r = simulate(run, 4.0);
   ASSERT_EQ(r.obstacles.size(), 1u);
   EXPECT_NEAR(r.pose.theta_rad, 0.3, 1e-9);

@@ -1,0 +1,1 @@
+naostack_benchmark(bench_us_obstacles SOURCES bench_us_obstacles.cpp LIBS naostack_us_obstacles)

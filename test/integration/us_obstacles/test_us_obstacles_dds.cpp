@@ -1,0 +1,238 @@
+// us_obstacles over real Fast DDS on the loopback profile: the node runs as its own process
+// (naostack-node us_obstacles); the test feeds nao/sensors and nao/odometry like hal_nao and
+// motion would, and reads nao/us_obstacles. With the LoLA simulator and hal_nao as real
+// processes, the obstacle the simulator's sonar hears shows up on nao/us_obstacles.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <thread>
+
+#include "services/runtime/participant.hpp"
+#include "test/support/process.hpp"
+
+#include "nao.h"
+
+using namespace naostack;
+using namespace std::chrono_literals;
+using test::Process;
+using test::TempDir;
+
+namespace {
+
+int domain_base()
+{
+  const char* d = std::getenv("NAOSTACK_DOMAIN");
+  return d ? std::atoi(d) : 60;
+}
+
+const char* kRobot = "usint";
+
+std::map<std::string, std::string> env(int offset)
+{
+  return {{"NAOSTACK_DOMAIN", std::to_string(domain_base() + offset)}, {"NAOSTACK_ROBOT", kRobot}};
+}
+
+runtime::ParticipantOptions participant(int offset)
+{
+  runtime::ParticipantOptions po;
+  po.domain = domain_base() + offset;
+  po.robot = kRobot;
+  po.name = "us_obstacles_test";
+  return po;
+}
+
+// Feeds nao/sensors (sonar of a disc 0.15 m in radius straight ahead, both cones) and
+// nao/odometry at the LoLA rate from a thread of its own.
+class Feeder {
+public:
+  Feeder(runtime::Participant& p, double ahead_m) : ahead_m_(ahead_m)
+  {
+    sensors_ = p.create_writer("nao/sensors", "nao::SensorFrame", "realtime");
+    odometry_ = p.create_writer("nao/odometry", "nao::Odometry", "realtime");
+    thread_ = std::thread([this] { run(); });
+  }
+  ~Feeder()
+  {
+    stop_ = true;
+    thread_.join();
+  }
+  std::atomic<double> ahead_m_;
+
+private:
+  void run()
+  {
+    nao::SensorFrame s;
+    nao::Odometry o;
+    uint32_t seq = 0;
+    const auto start = std::chrono::steady_clock::now();
+    while (!stop_) {
+      const double a = ahead_m_;
+      // Distance from the cone origin (50.7, +-37.85) mm to the disc's front; 5 m: no echo.
+      const float d = a > 0 ? static_cast<float>(std::hypot(a - 0.0507, 0.03785) - 0.15) : 5.0f;
+      s.header().seq(++seq);
+      s.header().stamp_ns(runtime::now_ns());
+      s.sonar_m({d, d});
+      o.header() = s.header();
+      sensors_->write(&s);
+      odometry_->write(&o);
+      std::this_thread::sleep_until(start + seq * 12ms);
+    }
+  }
+  eprosima::fastdds::dds::DataWriter* sensors_ = nullptr;
+  eprosima::fastdds::dds::DataWriter* odometry_ = nullptr;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+// Takes every nao/us_obstacles sample into `last` (and counts them).
+struct Reader {
+  explicit Reader(runtime::Participant& p) : p_(p)
+  {
+    reader = p.create_reader("nao/us_obstacles", "nao::UsObstacles", "realtime");
+  }
+  ~Reader() { p_.destroy(reader); }
+  int poll()
+  {
+    nao::UsObstacles s;
+    eprosima::fastdds::dds::SampleInfo info;
+    int n = 0;
+    while (reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      ++n;
+      ++count;
+      if (!s.grid().empty()) ++snapshots, last_grid_size = s.grid().size();
+      last = s;
+    }
+    return n;
+  }
+  bool has_obstacle_near(double x, double y, double tol) const
+  {
+    for (const auto& o : last.obstacles()) {
+      if (std::hypot(o.center_m().x() - x, o.center_m().y() - y) < tol) return true;
+    }
+    return false;
+  }
+  runtime::Participant& p_;
+  eprosima::fastdds::dds::DataReader* reader = nullptr;
+  nao::UsObstacles last;
+  long count = 0, snapshots = 0;
+  size_t last_grid_size = 0;
+};
+
+}  // namespace
+
+TEST(UsObstaclesDds, ObstacleAheadArrivesOnUsObstaclesAtTheSonarRateWithSnapshots)
+{
+  Process node({test::bin("naostack-node"), "us_obstacles"}, env(0));
+  runtime::Participant p(participant(0));
+  Reader reader(p);
+  Feeder feeder(p, 0.6);
+  const bool found = test::wait_until(
+      [&] {
+        reader.poll();
+        return reader.last.obstacles().size() == 1 && reader.has_obstacle_near(0.6, 0.0, 0.1);
+      },
+      20s);
+  ASSERT_TRUE(found) << "last sample: " << reader.last.obstacles().size() << " obstacles; node stderr:\n" << node.err();
+  // Rate: one sample per 8 frames of 12 ms, about 10.4 Hz.
+  reader.poll();
+  const long before = reader.count;
+  const long snaps_before = reader.snapshots;
+  std::this_thread::sleep_for(3s);
+  reader.poll();
+  const double hz = (reader.count - before) / 3.0;
+  EXPECT_GT(hz, 8.0);
+  EXPECT_LT(hz, 12.0);
+  // Snapshots at 2 Hz (snapshot_period_ms 500), 80 x 80 counts.
+  EXPECT_GE(reader.snapshots - snaps_before, 4);
+  EXPECT_LE(reader.snapshots - snaps_before, 8);
+  EXPECT_EQ(reader.last_grid_size, 6400u);
+  EXPECT_EQ(reader.last.grid_cells(), 80);
+  EXPECT_NEAR(reader.last.cell_size_m(), 2.7 / 80, 1e-6);
+  // The obstacle leaves: the cones read "no echo" and free it within a second or two.
+  feeder.ahead_m_ = -1;
+  EXPECT_TRUE(test::wait_until(
+      [&] {
+        reader.poll();
+        return reader.count > before && reader.last.obstacles().empty();
+      },
+      10s));
+  EXPECT_TRUE(node.running());
+  EXPECT_EQ(node.stop(), 0);
+}
+
+TEST(UsObstaclesDds, ClearedWhilePenalizedFromGameState)
+{
+  TempDir dir;
+  dir.write("overlay/us_obstacles.yaml", "game:\n  team_number: 5\n  player_number: 2\n");
+  Process node({test::bin("naostack-node"), "--overlay", (dir / "overlay").string(), "us_obstacles"}, env(1));
+  runtime::Participant p(participant(1));
+  Reader reader(p);
+  auto* gc = p.create_writer("game/state", "nao::GameState", "latched");
+  nao::GameState g;
+  g.teams()[1].team_number(5);
+  auto send_penalty = [&](uint8_t penalty) {
+    g.header().stamp_ns(runtime::now_ns());
+    g.teams()[1].players()[1].penalty(penalty);
+    gc->write(&g);
+  };
+  send_penalty(0);
+  Feeder feeder(p, 0.8);
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        reader.poll();
+        return reader.has_obstacle_near(0.8, 0.0, 0.1);
+      },
+      20s))
+      << node.err();
+  send_penalty(5);  // PENALTY_SPL_PLAYER_PUSHING
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        reader.poll();
+        return reader.last.obstacles().empty();
+      },
+      5s));
+  // While penalized nothing is entered: it stays empty although the sonar still hears it.
+  std::this_thread::sleep_for(1500ms);
+  reader.poll();
+  EXPECT_TRUE(reader.last.obstacles().empty());
+  long n = 0;
+  for (auto c : reader.last.grid()) n += c;
+  EXPECT_EQ(n, 0) << "grid snapshot not empty while penalized";
+  // Another team's penalty for the same number is not ours.
+  g.teams()[0].players()[1].penalty(5);
+  send_penalty(0);
+  EXPECT_TRUE(test::wait_until(
+      [&] {
+        reader.poll();
+        return reader.has_obstacle_near(0.8, 0.0, 0.1);
+      },
+      20s));
+  EXPECT_EQ(node.stop(), 0);
+}
+
+TEST(UsObstaclesDds, BadSonarValuesAreReportedAndTheServiceKeepsRunning)
+{
+  Process node({test::bin("naostack-node"), "us_obstacles"}, env(2));
+  runtime::Participant p(participant(2));
+  Reader reader(p);
+  auto* w = p.create_writer("nao/sensors", "nao::SensorFrame", "realtime");
+  nao::SensorFrame s;
+  s.sonar_m({std::nanf(""), -1.0f});
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        s.header().stamp_ns(runtime::now_ns());
+        w->write(&s);
+        std::this_thread::sleep_for(12ms);
+        reader.poll();
+        return reader.count > 0 && node.err().find("skipped") != std::string::npos;
+      },
+      20s))
+      << node.err();
+  EXPECT_NE(node.err().find("left_to_left: echo distance is not finite"), std::string::npos) << node.err();
+  EXPECT_NE(node.err().find("right_to_right: echo distance is not positive"), std::string::npos) << node.err();
+  EXPECT_TRUE(node.running());
+  EXPECT_EQ(node.stop(), 0);
+}
