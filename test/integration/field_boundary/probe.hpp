@@ -1,0 +1,60 @@
+// A test node: publishes camera images and odometry like the camera/sim would, and records
+// every nao/field_boundary (and, optionally, every camera image and ground truth it sees).
+#pragma once
+
+#include <map>
+#include <mutex>
+#include <vector>
+
+#include "services/runtime/node.hpp"
+
+namespace naostack::fbtest {
+
+struct Seen {
+  uint64_t image_stamp_ns = 0;
+  uint8_t camera = 0;
+  bool valid = false;
+  std::vector<std::pair<float, float>> hull;
+};
+
+class Probe : public runtime::Node {
+public:
+  explicit Probe(runtime::NodeContext& ctx)
+      : Node(ctx),
+        upper_(publish<nao::CameraImage>(topics::camera_upper)),
+        lower_(publish<nao::CameraImage>(topics::camera_lower)),
+        odo_(publish<nao::Odometry>(topics::odometry))
+  {
+    subscribe<nao::FieldBoundary>(topics::field_boundary, [this](const nao::FieldBoundary& b) {
+      Seen s{b.image_stamp_ns(), b.camera(), b.valid(), {}};
+      for (const auto& p : b.hull_image()) s.hull.emplace_back(p.x(), p.y());
+      std::lock_guard lock(mu);
+      boundaries.push_back(std::move(s));
+    });
+  }
+  // Also record images and ground truth arriving from elsewhere (the sim process).
+  void watch_sim()
+  {
+    auto on_img = [this](const nao::CameraImage& i) {
+      std::lock_guard lock(mu);
+      images.emplace_back(i.header().stamp_ns(), i.camera());
+    };
+    subscribe<nao::CameraImage>(topics::camera_upper, on_img);
+    subscribe<nao::CameraImage>(topics::camera_lower, on_img);
+    subscribe<nao::GroundTruth>(topics::ground_truth, [this](const nao::GroundTruth& g) {
+      if (g.camera() > 1) return;
+      std::lock_guard lock(mu);
+      truth[{g.image_stamp_ns(), g.camera()}] = std::vector<int16_t>(g.boundary_row().begin(), g.boundary_row().end());
+    });
+  }
+  runtime::Publication<nao::CameraImage>& upper_;
+  runtime::Publication<nao::CameraImage>& lower_;
+  runtime::Publication<nao::Odometry>& odo_;
+
+  std::mutex mu;
+  std::vector<Seen> boundaries;
+  std::vector<std::pair<uint64_t, uint8_t>> images;
+  std::map<std::pair<uint64_t, uint8_t>, std::vector<int16_t>> truth;
+};
+
+}  // namespace naostack::fbtest

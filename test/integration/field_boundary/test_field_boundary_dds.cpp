@@ -1,0 +1,178 @@
+// The field_boundary node over real Fast DDS (loopback profile): a probe participant publishes
+// sim-rendered camera images and odometry, the node (its own participant) answers every image
+// with nao/field_boundary, matching stamp and camera, near the renderer's ground truth; bad
+// images get an invalid boundary and the node keeps going.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <thread>
+
+#include "services/field_boundary/node.hpp"
+#include "services/runtime/host.hpp"
+#include "sim/render/render.hpp"
+#include "test/integration/field_boundary/probe.hpp"
+#include "test/support/process.hpp"
+
+using namespace naostack;
+using namespace std::chrono_literals;
+
+namespace {
+
+int domain()
+{
+  const char* d = std::getenv("NAOSTACK_DOMAIN");
+  return d ? std::atoi(d) : 80;
+}
+
+runtime::HostOptions options(const std::string& node)
+{
+  runtime::HostOptions o;
+  o.participant.domain = domain();
+  o.participant.robot = "fbtest";
+  o.participant.name = "fbtest-" + node;
+  o.nodes = {node};
+  o.publish_status = false;
+  return o;
+}
+
+runtime::NodeRegistry registry()
+{
+  runtime::NodeRegistry r;
+  r.add<field_boundary::FieldBoundaryNode>("field_boundary");
+  r.add<fbtest::Probe>("fb_probe");
+  return r;
+}
+
+const fbtest::Seen* find(fbtest::Probe& p, uint64_t stamp, uint8_t cam)
+{
+  for (const auto& s : p.boundaries)
+    if (s.image_stamp_ns == stamp && s.camera == cam) return &s;
+  return nullptr;
+}
+
+double row_on(const std::vector<std::pair<float, float>>& hull, double x)
+{
+  if (hull.empty()) return 480;
+  if (x <= hull.front().first) return hull.front().second;
+  if (x >= hull.back().first) return hull.back().second;
+  for (size_t i = 1; i < hull.size(); ++i) {
+    if (x <= hull[i].first) {
+      const auto& a = hull[i - 1];
+      const auto& b = hull[i];
+      return a.second + (x - a.first) * (b.second - a.second) / (b.first - a.first);
+    }
+  }
+  return hull.back().second;
+}
+
+}  // namespace
+
+TEST(FieldBoundaryDds, EveryImageGetsItsBoundaryNearGroundTruth)
+{
+  const auto reg = registry();
+  runtime::Host node_host(reg, options("field_boundary"));
+  runtime::Host probe_host(reg, options("fb_probe"));
+  auto& probe = dynamic_cast<fbtest::Probe&>(probe_host.node(0));
+  ASSERT_TRUE(test::wait_until([&] { return probe.upper_.matched() > 0 && probe.lower_.matched() > 0; }, 10s));
+
+  sim::World world(sim::load_scenario(std::string(NAOSTACK_CONFIG) + "/scenarios/neighbour_field.yaml"));
+  sim::Renderer renderer(world);
+  sim::WorldState s;
+  sim::GroundTruthFrame gt;
+  auto img = std::make_unique<nao::CameraImage>();
+  struct Sent {
+    uint64_t stamp;
+    uint8_t cam;
+    std::vector<int16_t> truth;
+  };
+  std::vector<Sent> sent;
+  const uint64_t t0 = runtime::now_ns();
+  for (int i = 0; i < 24; ++i) {
+    const double t = i * 0.25;
+    world.at(t, s);
+    nao::Odometry o;
+    o.header().stamp_ns(t0 + static_cast<uint64_t>(t * 1e9));
+    o.pose().x_m(static_cast<float>(s.robot.x));
+    o.pose().y_m(static_cast<float>(s.robot.y));
+    o.pose().theta_rad(static_cast<float>(s.robot.theta));
+    probe.odo_.publish(o);
+    const auto cam = i % 2 ? geometry::CameraId::Upper : geometry::CameraId::Lower;
+    const auto cm = world.camera_matrix(s, cam);
+    renderer.render(s, cm, static_cast<uint64_t>(i), img->data().data());
+    renderer.ground_truth(s, cm, gt);
+    img->header().stamp_ns(t0 + static_cast<uint64_t>(t * 1e9) + 1);
+    img->camera(static_cast<uint8_t>(cam));
+    img->width(640);
+    img->height(480);
+    geometry::to_msg(cm, img->camera_matrix());
+    (cam == geometry::CameraId::Upper ? probe.upper_ : probe.lower_).publish(*img);
+    sent.push_back({img->header().stamp_ns(), static_cast<uint8_t>(cam), gt.boundary_row});
+    std::this_thread::sleep_for(30ms);  // camera pace; the readers keep the last sample only
+  }
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        std::lock_guard lock(probe.mu);
+        return std::all_of(sent.begin(), sent.end(), [&](const Sent& x) { return find(probe, x.stamp, x.cam); });
+      },
+      10s))
+      << "boundaries received: " << probe.boundaries.size() << " of " << sent.size();
+
+  std::lock_guard lock(probe.mu);
+  std::vector<double> err;
+  for (const auto& x : sent) {
+    const auto* b = find(probe, x.stamp, x.cam);
+    ASSERT_NE(b, nullptr);
+    if (x.cam != 0) continue;
+    EXPECT_TRUE(b->valid) << "upper image " << x.stamp;
+    for (int c = 0; c < 640; c += 4) {
+      const double g = std::clamp<double>(x.truth[static_cast<size_t>(c)], 0, 480);
+      err.push_back(std::abs(std::clamp(row_on(b->hull, c), 0.0, 480.0) - g));
+    }
+  }
+  std::sort(err.begin(), err.end());
+  ASSERT_FALSE(err.empty());
+  EXPECT_LE(err[err.size() / 2], 2.0);
+  const double within = std::count_if(err.begin(), err.end(), [](double e) { return e <= 4; }) / double(err.size());
+  EXPECT_GE(within, 0.95);
+}
+
+TEST(FieldBoundaryDds, BadImageGetsInvalidBoundaryAndNodeKeepsRunning)
+{
+  const auto reg = registry();
+  runtime::Host node_host(reg, options("field_boundary"));
+  runtime::Host probe_host(reg, options("fb_probe"));
+  auto& probe = dynamic_cast<fbtest::Probe&>(probe_host.node(0));
+  auto& fbnode = dynamic_cast<field_boundary::FieldBoundaryNode&>(node_host.node(0));
+  ASSERT_TRUE(test::wait_until([&] { return probe.upper_.matched() > 0; }, 10s));
+
+  auto img = std::make_unique<nao::CameraImage>();
+  // An all-green upper image from the standing pose: a valid boundary.
+  for (size_t i = 0; i < img->data().size(); i += 4) {
+    img->data()[i] = 100;
+    img->data()[i + 1] = 100;
+    img->data()[i + 2] = 100;
+    img->data()[i + 3] = 95;
+  }
+  geometry::to_msg(geometry::standing_camera_matrix(geometry::CameraId::Upper), img->camera_matrix());
+  img->camera(0);
+  img->width(641);  // odd width: not YUYV
+  img->height(480);
+  img->header().stamp_ns(1000);
+  probe.upper_.publish(*img);
+  std::this_thread::sleep_for(40ms);
+  img->width(640);
+  img->header().stamp_ns(2000);
+  probe.upper_.publish(*img);
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        std::lock_guard lock(probe.mu);
+        return find(probe, 1000, 0) && find(probe, 2000, 0);
+      },
+      10s));
+  std::lock_guard lock(probe.mu);
+  EXPECT_FALSE(find(probe, 1000, 0)->valid);
+  EXPECT_TRUE(find(probe, 2000, 0)->valid);
+  EXPECT_EQ(fbnode.bad_images(), 1u);
+}
