@@ -1,0 +1,225 @@
+#include "sim/app/sim_node.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+namespace naostack::sim {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kGravity = 9.81;
+
+std::filesystem::path scenario_file(const std::string& name, const std::string& config_origin)
+{
+  // A bare name is config/scenarios/<name>.yaml next to the config file; a path is used as is.
+  if (name.find('/') != std::string::npos || (name.size() > 5 && name.substr(name.size() - 5) == ".yaml")) return name;
+  const std::filesystem::path cfg = config_origin;
+  return cfg.parent_path() / "scenarios" / (name + ".yaml");
+}
+}  // namespace
+
+const Pose2& DriftingOdometry::update(const Pose2& truth)
+{
+  if (!started_) {
+    reset(truth);
+    return odom_;
+  }
+  // True motion since the last update in the robot frame, distorted by the drift model.
+  const Pose2 delta = last_.inverse() * truth;
+  last_ = truth;
+  const double dist = std::hypot(delta.x, delta.y);
+  const Pose2 measured{delta.x * (1 + drift_.scale_x), delta.y * (1 + drift_.scale_y),
+                       delta.theta * (1 + drift_.scale_theta) + drift_.theta_per_m * dist};
+  odom_ = odom_ * measured;
+  return odom_;
+}
+
+double scenario_time(const Scenario& s, uint64_t start_ns, uint64_t now, bool loop)
+{
+  const double t = now > start_ns ? static_cast<double>(now - start_ns) * 1e-9 : 0.0;
+  return loop ? std::fmod(t, s.duration_s) : t;
+}
+
+WorldLola::WorldLola(const World& world, uint64_t start_ns, bool loop, SonarConfig sonar)
+    : world_(world), start_ns_(start_ns), loop_(loop), sonar_(sonar)
+{
+  state_.obstacles.reserve(world.scenario().robots.size());
+}
+
+void WorldLola::update(uint64_t t_ns, const lola_sim::JointState&, lola_sim::SensorValues& out)
+{
+  world_.at(scenario_time(world_.scenario(), start_ns_, t_ns, loop_), state_);
+  // Head joints follow the scenario (the images are rendered with these angles).
+  out.position_rad[geometry::HeadYaw] = state_.joints[geometry::HeadYaw];
+  out.position_rad[geometry::HeadPitch] = state_.joints[geometry::HeadPitch];
+  // IMU: torso angles, gravity in the torso frame (LoLA: -g on z when upright), their rates.
+  out.angles_rad = {static_cast<float>(state_.torso_angle_x), static_cast<float>(state_.torso_angle_y)};
+  const Eigen::Vector3d g = geometry::torso_rotation(state_.torso_angle_x, state_.torso_angle_y).transpose() *
+                            Eigen::Vector3d(0, 0, -kGravity);
+  out.accelerometer_mps2 = {static_cast<float>(g.x()), static_cast<float>(g.y()), static_cast<float>(g.z())};
+  if (last_t_ns_ != 0 && t_ns > last_t_ns_) {
+    const double dt = static_cast<double>(t_ns - last_t_ns_) * 1e-9;
+    out.gyroscope_radps = {static_cast<float>((state_.torso_angle_x - last_angle_x_) / dt),
+                           static_cast<float>((state_.torso_angle_y - last_angle_y_) / dt),
+                           static_cast<float>(state_.robot_velocity.theta)};
+  }
+  last_t_ns_ = t_ns;
+  last_angle_x_ = state_.torso_angle_x;
+  last_angle_y_ = state_.torso_angle_y;
+  // Sonar from the same world as the images.
+  const auto d = world_.sonar(state_, frames_++, sonar_);
+  out.sonar_m = {d[0], d[1]};
+}
+
+SimNode::SimNode(runtime::NodeContext& ctx) : Node(ctx)
+{
+  const std::string scenario = param<std::string>("scenario");
+  loop_ = param<bool>("loop");
+  camera_rate_hz_ = param<double>("camera.rate_hz");
+  cameras_[0] = param<bool>("camera.upper");
+  cameras_[1] = param<bool>("camera.lower");
+  publish_truth_ = param<bool>("ground_truth");
+  const double odom_rate = param<double>("odometry.rate_hz");
+  OdometryDrift drift;
+  drift.scale_x = param<double>("odometry.drift_scale_x");
+  drift.scale_y = param<double>("odometry.drift_scale_y");
+  drift.scale_theta = param<double>("odometry.drift_scale_theta");
+  drift.theta_per_m = param<double>("odometry.drift_theta_per_m");
+  SonarConfig sonar;
+  auto cone = [&](const std::string& side, SonarCone& c) {
+    c.x_m = param<double>("sonar." + side + ".x_m");
+    c.y_m = param<double>("sonar." + side + ".y_m");
+    c.heading_rad = param<double>("sonar." + side + ".heading_deg") * kPi / 180;
+    c.opening_rad = param<double>("sonar." + side + ".opening_deg") * kPi / 180;
+  };
+  cone("left", sonar.left);
+  cone("right", sonar.right);
+  sonar.min_m = param<double>("sonar.min_m");
+  sonar.max_m = param<double>("sonar.max_m");
+  sonar.noise_sigma_m = param<double>("sonar.noise_sigma_m");
+  const bool lola_enabled = param<bool>("lola.enabled");
+  const std::string lola_socket = param<std::string>("lola.socket");
+  if (camera_rate_hz_ <= 0 || camera_rate_hz_ > 120)
+    throw runtime::ParamError(params().origin(), "camera.rate_hz", "must be in (0, 120]");
+  if (odom_rate <= 0 || odom_rate > 1000)
+    throw runtime::ParamError(params().origin(), "odometry.rate_hz", "must be in (0, 1000]");
+
+  try {
+    world_ = std::make_unique<World>(load_scenario(scenario_file(scenario, params().origin())));
+  } catch (const ScenarioError& e) {
+    throw runtime::ParamError(params().origin(), "scenario", e.what());
+  }
+  renderer_ = std::make_unique<Renderer>(*world_);
+  image_ = std::make_unique<nao::CameraImage>();
+  truth_msg_ = std::make_unique<nao::GroundTruth>();
+  truth_msg_->obstacles().reserve(32);
+  truth_msg_->boundary_row().reserve(640);
+  cam_state_.obstacles.reserve(world_->scenario().robots.size());
+  odom_state_.obstacles.reserve(world_->scenario().robots.size());
+  odometry_ = std::make_unique<DriftingOdometry>(drift);
+
+  if (cameras_[0]) pub_image_[0] = &publish<nao::CameraImage>(topics::camera_upper);
+  if (cameras_[1]) pub_image_[1] = &publish<nao::CameraImage>(topics::camera_lower);
+  if (publish_truth_) pub_truth_ = &publish<nao::GroundTruth>(topics::ground_truth);
+  pub_odom_ = &publish<nao::Odometry>(topics::odometry);
+
+  start_ns_ = runtime::now_ns();
+  if (lola_enabled) {
+    lola_world_ = std::make_unique<WorldLola>(*world_, start_ns_, loop_, sonar);
+    lola_sim::LolaSimOptions opt;
+    opt.socket_path = lola_socket;
+    opt.seed = static_cast<uint32_t>(world_->scenario().seed);
+    lola_ = std::make_unique<lola_sim::LolaSimulator>(opt, lola_world_.get());
+    lola_->start();
+  }
+  every(std::chrono::nanoseconds(static_cast<int64_t>(1e9 / odom_rate)), [this] { publish_odometry(); });
+  camera_thread_ = std::thread([this] { camera_loop(); });
+}
+
+SimNode::~SimNode() { on_shutdown(); }
+
+void SimNode::on_shutdown()
+{
+  stop_ = true;
+  if (camera_thread_.joinable()) camera_thread_.join();
+  if (lola_) lola_->stop();
+}
+
+void SimNode::publish_odometry()
+{
+  const uint64_t now = runtime::now_ns();
+  world_->at(scenario_time(world_->scenario(), start_ns_, now, loop_), odom_state_);
+  const Pose2& p = odometry_->update(odom_state_.robot);
+  odom_msg_.header().stamp_ns(now);
+  odom_msg_.pose().x_m(static_cast<float>(p.x));
+  odom_msg_.pose().y_m(static_cast<float>(p.y));
+  odom_msg_.pose().theta_rad(static_cast<float>(p.theta));
+  odom_msg_.velocity().x_m(static_cast<float>(odom_state_.robot_velocity.x));
+  odom_msg_.velocity().y_m(static_cast<float>(odom_state_.robot_velocity.y));
+  odom_msg_.velocity().theta_rad(static_cast<float>(odom_state_.robot_velocity.theta));
+  pub_odom_->publish(odom_msg_);
+}
+
+void SimNode::camera_loop()
+{
+  // The two cameras alternate at twice the camera rate, so each runs at camera.rate_hz and the
+  // rendering load is spread evenly. Absolute deadlines: no drift, no catch-up bursts.
+  const auto half = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / camera_rate_hz_ / 2));
+  auto next = std::chrono::steady_clock::now();
+  uint64_t tick = 0;
+  uint64_t frame[2] = {0, 0};
+  while (!stop_) {
+    const int cam = static_cast<int>(tick++ % 2);
+    if (pub_image_[cam]) {
+      const uint64_t stamp = runtime::now_ns();
+      world_->at(scenario_time(world_->scenario(), start_ns_, stamp, loop_), cam_state_);
+      const auto id = cam == 0 ? geometry::CameraId::Upper : geometry::CameraId::Lower;
+      const geometry::CameraMatrix cm = world_->camera_matrix(cam_state_, id);
+      nao::CameraImage& img = *image_;
+      img.header().stamp_ns(stamp);
+      img.camera(static_cast<uint8_t>(cam));
+      img.width(static_cast<uint16_t>(renderer_->width()));
+      img.height(static_cast<uint16_t>(renderer_->height()));
+      geometry::to_msg(cm, img.camera_matrix());
+      renderer_->render(cam_state_, cm, frame[cam]++ * 2 + static_cast<uint64_t>(cam), img.data().data());
+      pub_image_[cam]->publish(img);
+      if (pub_truth_) {
+        renderer_->ground_truth(cam_state_, cm, truth_);
+        nao::GroundTruth& g = *truth_msg_;
+        g.header().stamp_ns(stamp);
+        g.image_stamp_ns(stamp);
+        g.camera(static_cast<uint8_t>(cam));
+        g.robot_pose_field().x_m(static_cast<float>(truth_.robot.x));
+        g.robot_pose_field().y_m(static_cast<float>(truth_.robot.y));
+        g.robot_pose_field().theta_rad(static_cast<float>(truth_.robot.theta));
+        g.ball_field_m().x(static_cast<float>(truth_.ball.x()));
+        g.ball_field_m().y(static_cast<float>(truth_.ball.y()));
+        g.obstacles().resize(std::min<size_t>(truth_.obstacles.size(), 32));
+        for (size_t i = 0; i < g.obstacles().size(); ++i) {
+          const ObstacleTruth& o = truth_.obstacles[i];
+          nao::GroundTruthObstacle& m = g.obstacles()[i];
+          m.id(o.id);
+          m.position_field_m().x(static_cast<float>(o.position_field.x()));
+          m.position_field_m().y(static_cast<float>(o.position_field.y()));
+          m.position_robot_m().x(static_cast<float>(o.position_robot.x()));
+          m.position_robot_m().y(static_cast<float>(o.position_robot.y()));
+          m.in_image(o.in_image);
+          m.foot_image().x(static_cast<float>(o.foot_image.x()));
+          m.foot_image().y(static_cast<float>(o.foot_image.y()));
+          for (size_t k = 0; k < 4; ++k) m.bbox_px()[k] = o.bbox_px[k];
+          m.visible_height_px(o.visible_height_px);
+        }
+        g.boundary_row().assign(truth_.boundary_row.begin(), truth_.boundary_row.end());
+        pub_truth_->publish(g);
+      }
+    }
+    next += half;
+    const auto now = std::chrono::steady_clock::now();
+    if (next < now) next = now;  // overloaded: skip, never burst
+    while (!stop_ && std::chrono::steady_clock::now() < next)
+      std::this_thread::sleep_until(std::min(next, std::chrono::steady_clock::now() + std::chrono::milliseconds(50)));
+  }
+}
+
+}  // namespace naostack::sim

@@ -1,0 +1,99 @@
+// The sim node: the simulated NAO on the simulated field. Renders both cameras from the world
+// (nao/camera/upper, nao/camera/lower, 30 Hz each, each image with its camera matrix), publishes
+// nao/odometry (true motion with configurable drift) and sim/ground_truth (per image), and serves
+// the LoLA socket through the embedded LoLA simulator (sim/lola), whose sonar, IMU and head joint
+// angles come from the same world as the images.
+//
+// Inputs: config/sim.yaml and the scenario it names (config/scenarios/<name>.yaml).
+// Outputs: the topics above; the LoLA socket (lola.socket).
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <thread>
+
+#include "services/runtime/node.hpp"
+#include "sim/lola/lola_simulator.hpp"
+#include "sim/render/render.hpp"
+
+namespace naostack::sim {
+
+// Odometry drift (systematic errors of a walking robot's odometry).
+struct OdometryDrift {
+  double scale_x = 0, scale_y = 0, scale_theta = 0;  // relative errors of the measured motion
+  double theta_per_m = 0;                             // heading drift per metre walked, rad
+};
+
+// Integrates true robot motion into drifting odometry (robot frame at start = origin). Plain C++.
+class DriftingOdometry {
+public:
+  explicit DriftingOdometry(OdometryDrift d) : drift_(d) {}
+  void reset(const Pose2& truth) { last_ = truth, odom_ = {}, started_ = true; }
+  // Feeds the true world pose; returns the odometry pose.
+  const Pose2& update(const Pose2& truth);
+  const Pose2& pose() const { return odom_; }
+
+private:
+  OdometryDrift drift_;
+  Pose2 last_, odom_;
+  bool started_ = false;
+};
+
+// Feeds the LoLA simulator from the world (its hook, on the simulator thread).
+class WorldLola : public lola_sim::LolaWorld {
+public:
+  WorldLola(const World& world, uint64_t start_ns, bool loop, SonarConfig sonar);
+  void update(uint64_t t_ns, const lola_sim::JointState& joints, lola_sim::SensorValues& out) override;
+
+private:
+  const World& world_;
+  uint64_t start_ns_;
+  bool loop_;
+  SonarConfig sonar_;
+  WorldState state_;
+  uint64_t frames_ = 0;
+  double last_angle_x_ = 0, last_angle_y_ = 0;
+  uint64_t last_t_ns_ = 0;
+};
+
+// Scenario time from the robot clock (looping after duration_s when loop).
+double scenario_time(const Scenario& s, uint64_t start_ns, uint64_t now_ns, bool loop);
+
+class SimNode : public runtime::Node {
+public:
+  explicit SimNode(runtime::NodeContext& ctx);
+  ~SimNode() override;
+  const World& world() const { return *world_; }
+
+protected:
+  void on_shutdown() override;
+
+private:
+  void camera_loop();
+  void publish_odometry();
+
+  std::unique_ptr<World> world_;
+  std::unique_ptr<Renderer> renderer_;
+  bool loop_ = true;
+  double camera_rate_hz_ = 30;
+  bool cameras_[2] = {true, true};
+  bool publish_truth_ = true;
+  uint64_t start_ns_ = 0;
+
+  runtime::Publication<nao::CameraImage>* pub_image_[2] = {nullptr, nullptr};
+  runtime::Publication<nao::GroundTruth>* pub_truth_ = nullptr;
+  runtime::Publication<nao::Odometry>* pub_odom_ = nullptr;
+  std::unique_ptr<nao::CameraImage> image_;
+  std::unique_ptr<nao::GroundTruth> truth_msg_;
+  GroundTruthFrame truth_;
+  WorldState cam_state_, odom_state_;
+  std::unique_ptr<DriftingOdometry> odometry_;
+  nao::Odometry odom_msg_;
+
+  std::unique_ptr<WorldLola> lola_world_;
+  std::unique_ptr<lola_sim::LolaSimulator> lola_;
+  std::atomic<bool> stop_{false};
+  std::thread camera_thread_;
+};
+
+}  // namespace naostack::sim
