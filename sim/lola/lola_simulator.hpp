@@ -163,6 +163,7 @@ public:
   void send_truncated(int frames);                 // next frames: cut after half their bytes
 
 private:
+  void run();
   struct Impl;
   LolaSimOptions options_;
   LolaWorld* world_;
@@ -173,8 +174,9 @@ private:
 // Parses "x,y[,radius]" (metres); throws std::invalid_argument naming the text.
 Obstacle parse_obstacle(const std::string& text);
 
-// The built-in sonar model: distance seen by the left/right sonar (cones of 60 degrees about
-// +-25 degrees off the x axis, as on a NAO V6) to the nearest obstacle surface, else max_m.
+// The built-in sonar model: distance seen by the left/right sonar to the nearest obstacle
+// surface inside its cone, else max_m. Cones after DESIGN.md §6 (B-Human 2013): 90 degree
+// opening, axes rotated +-22.5 degrees, transducers at (50.7, +-37.85) mm.
 std::array<float, 2> sonar_from_obstacles(const std::vector<Obstacle>& obstacles, double max_m);
 
 // A plausible standing pose (radians, LoLA joint order).

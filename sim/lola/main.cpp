@@ -1,0 +1,226 @@
+// naostack-lola-sim: a standalone LoLA simulator (see lola_simulator.hpp, README.md).
+//   naostack-lola-sim [--socket PATH] [--obstacle x,y[,r]]... [--fault KIND@SECONDS[:ARG]]...
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "services/runtime/params.hpp"
+#include "services/runtime/participant.hpp"
+#include "sim/lola/lola_simulator.hpp"
+
+using namespace naostack;
+using namespace std::chrono_literals;
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+void usage(std::ostream& o)
+{
+  o << "usage: naostack-lola-sim [options]\n"
+       "Serves a LoLA socket: one 896-byte sensor frame every 12 ms, one actuator reply per frame.\n\n"
+       "options:\n"
+       "  --socket PATH         socket path (default: socket_path of config/lola_sim.yaml)\n"
+       "  --config-dir DIR      config folder (default $NAOSTACK_CONFIG_DIR)\n"
+       "  --obstacle X,Y[,R]    obstacle for the sonar model, robot-relative metres (repeatable)\n"
+       "  --battery-order O     charge,status,current,temperature | charge,current,status,temperature\n"
+       "  --fault KIND@T[:ARG]  at T seconds after the first client: drop (close the client),\n"
+       "                        stall:MS (no frames for MS ms), malformed:N, truncated:N (N frames)\n"
+       "  --duration S          exit after S seconds\n"
+       "  --state-file PATH     write joints, LEDs and counters as JSON every 100 ms (tests)\n"
+       "  --help                this text\n";
+}
+
+struct Fault {
+  std::string kind;
+  double at_s = 0;
+  double arg = 0;
+  bool done = false;
+};
+
+Fault parse_fault(const std::string& text)
+{
+  Fault f;
+  const auto at = text.find('@');
+  if (at == std::string::npos) throw std::invalid_argument("--fault '" + text + "': expected KIND@SECONDS[:ARG]");
+  f.kind = text.substr(0, at);
+  std::string rest = text.substr(at + 1);
+  const auto colon = rest.find(':');
+  try {
+    f.at_s = std::stod(rest.substr(0, colon));
+    if (colon != std::string::npos) f.arg = std::stod(rest.substr(colon + 1));
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--fault '" + text + "': expected KIND@SECONDS[:ARG] with numbers");
+  }
+  if (f.kind != "drop" && f.kind != "stall" && f.kind != "malformed" && f.kind != "truncated") {
+    throw std::invalid_argument("--fault '" + text + "': unknown kind '" + f.kind +
+                                "' (drop, stall, malformed, truncated)");
+  }
+  if (f.kind != "drop" && f.arg <= 0) throw std::invalid_argument("--fault '" + text + "': needs :ARG > 0");
+  return f;
+}
+
+lola::BatteryOrder parse_order(const std::string& s, const std::string& where)
+{
+  if (s == "charge,status,current,temperature") return lola::BatteryOrder::ChargeStatusCurrentTemp;
+  if (s == "charge,current,status,temperature") return lola::BatteryOrder::ChargeCurrentStatusTemp;
+  throw std::invalid_argument(where + ": battery order '" + s +
+                              "': expected charge,status,current,temperature or charge,current,status,temperature");
+}
+
+template <size_t N> void json_array(std::ostream& o, const char* name, const std::array<float, N>& a)
+{
+  o << "\"" << name << "\":[";
+  for (size_t i = 0; i < N; ++i) o << (i ? "," : "") << a[i];
+  o << "]";
+}
+
+void write_state(const std::string& path, const lola_sim::LolaSimulator& sim)
+{
+  const auto j = sim.joints();
+  const auto a = sim.actuators();
+  const auto s = sim.stats();
+  const auto l = sim.reply_latency();
+  std::ostringstream o;
+  o << "{";
+  json_array(o, "position_rad", j.position_rad);
+  o << ",";
+  json_array(o, "commanded_position_rad", j.commanded_position_rad);
+  o << ",";
+  json_array(o, "stiffness", j.stiffness);
+  o << ",";
+  json_array(o, "l_eye", a.l_eye);
+  o << ",";
+  json_array(o, "r_eye", a.r_eye);
+  o << ",\"sonar_enable\":[" << a.sonar_enable[0] << "," << a.sonar_enable[1] << "]";
+  o << ",\"client_connected\":" << (s.client_connected ? "true" : "false") << ",\"clients_accepted\":"
+    << s.clients_accepted << ",\"frames_sent\":" << s.frames_sent << ",\"faulty_frames_sent\":" << s.faulty_frames_sent
+    << ",\"replies\":" << s.replies << ",\"missed_replies\":" << s.missed_replies << ",\"late_frames\":"
+    << s.late_frames << ",\"reply_errors\":" << s.reply_errors << ",\"reply_p50_us\":" << l.p50_us
+    << ",\"reply_p99_us\":" << l.p99_us << "}\n";
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    f << o.str();
+  }
+  std::rename(tmp.c_str(), path.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  std::string socket_override, config_dir, state_file, order_override;
+  std::vector<lola_sim::Obstacle> obstacles;
+  std::vector<Fault> faults;
+  double duration_s = 0;
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      auto value = [&]() -> std::string {
+        if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
+        return argv[++i];
+      };
+      if (a == "--help" || a == "-h") {
+        usage(std::cout);
+        return 0;
+      } else if (a == "--socket") {
+        socket_override = value();
+      } else if (a == "--config-dir") {
+        config_dir = value();
+      } else if (a == "--obstacle") {
+        obstacles.push_back(lola_sim::parse_obstacle(value()));
+      } else if (a == "--battery-order") {
+        order_override = value();
+      } else if (a == "--fault") {
+        faults.push_back(parse_fault(value()));
+      } else if (a == "--duration") {
+        duration_s = std::stod(value());
+      } else if (a == "--state-file") {
+        state_file = value();
+      } else {
+        throw std::invalid_argument("unknown option " + a);
+      }
+    }
+
+    const std::filesystem::path dir = config_dir.empty() ? runtime::config_dir() : std::filesystem::path(config_dir);
+    const auto params = runtime::Params::load(dir / "lola_sim.yaml");
+    lola_sim::LolaSimOptions opt;
+    const std::string config_socket = params.get<std::string>("socket_path");
+    opt.socket_path = socket_override.empty() ? config_socket : socket_override;
+    opt.period = std::chrono::nanoseconds(static_cast<int64_t>(params.get<double>("period_ms") * 1e6));
+    const std::string order = params.get<std::string>("battery_order");
+    opt.battery_order = parse_order(order_override.empty() ? order : order_override,
+                                    order_override.empty() ? params.origin() : "--battery-order");
+    opt.sonar_max_m = params.get<double>("sonar_max_m");
+    opt.battery_start = params.get<double>("battery_start");
+    opt.battery_drain_per_s = params.get<double>("battery_drain_per_s");
+    opt.ambient_c = params.get<double>("ambient_c");
+    opt.joint_response = params.get<double>("joint_response");
+    opt.heat_c_per_a2s = params.get<double>("heat_c_per_a2s");
+    opt.cool_per_s = params.get<double>("cool_per_s");
+    opt.noise = params.get<double>("noise");
+    opt.seed = static_cast<uint32_t>(params.get<int>("seed"));
+    params.check_all_used();
+    opt.obstacles = obstacles;
+
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    std::signal(SIGPIPE, SIG_IGN);
+    lola_sim::LolaSimulator sim(opt);
+    sim.start();
+    std::cerr << "naostack-lola-sim: serving " << opt.socket_path << " every "
+              << static_cast<double>(opt.period.count()) * 1e-6 << " ms, " << obstacles.size() << " obstacle(s)\n";
+
+    const auto t0 = std::chrono::steady_clock::now();
+    std::chrono::steady_clock::time_point first_client{};
+    bool have_client = false;
+    while (!g_stop) {
+      std::this_thread::sleep_for(10ms);
+      const auto now = std::chrono::steady_clock::now();
+      if (duration_s > 0 && now - t0 >= std::chrono::duration<double>(duration_s)) break;
+      if (!have_client && sim.stats().clients_accepted > 0) {
+        have_client = true;
+        first_client = now;
+      }
+      if (have_client) {
+        const double t = std::chrono::duration<double>(now - first_client).count();
+        for (auto& f : faults) {
+          if (f.done || t < f.at_s) continue;
+          f.done = true;
+          std::cerr << "naostack-lola-sim: fault " << f.kind << " at " << t << " s\n";
+          if (f.kind == "drop") sim.drop_client();
+          else if (f.kind == "stall") sim.stall(std::chrono::nanoseconds(static_cast<int64_t>(f.arg * 1e6)));
+          else if (f.kind == "malformed") sim.send_malformed(static_cast<int>(f.arg));
+          else if (f.kind == "truncated") sim.send_truncated(static_cast<int>(f.arg));
+        }
+      }
+      static auto last_state = now;
+      if (!state_file.empty() && now - last_state >= 100ms) {
+        last_state = now;
+        write_state(state_file, sim);
+      }
+    }
+    if (!state_file.empty()) write_state(state_file, sim);
+    const auto s = sim.stats();
+    const auto l = sim.reply_latency();
+    sim.stop();
+    std::fprintf(stderr,
+                 "naostack-lola-sim: %llu frames, %llu faulty, %llu replies, %llu missed, %llu late, "
+                 "reply p50 %.0f us p99 %.0f us\n",
+                 static_cast<unsigned long long>(s.frames_sent), static_cast<unsigned long long>(s.faulty_frames_sent),
+                 static_cast<unsigned long long>(s.replies), static_cast<unsigned long long>(s.missed_replies),
+                 static_cast<unsigned long long>(s.late_frames), l.p50_us, l.p99_us);
+  } catch (const std::exception& e) {
+    std::cerr << "naostack-lola-sim: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
