@@ -1,0 +1,222 @@
+// LolaBridge against the LoLA simulator over a real Unix socket (same process, no DDS).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+#include "hal_nao/lola_bridge.hpp"
+#include "sim/lola/lola_simulator.hpp"
+
+using namespace naostack;
+using namespace std::chrono_literals;
+
+namespace {
+
+struct CountingSink : lola::FrameSink {
+  std::atomic<uint64_t> frames{0};
+  std::atomic<float> head_yaw{0};
+  std::atomic<float> stiffness{-1};
+  std::atomic<float> sonar_left{0};
+  void on_frame(const lola::SensorFrame& f, uint64_t, uint64_t) override
+  {
+    head_yaw = f.position_rad[lola::HeadYaw];
+    stiffness = f.stiffness[lola::HeadYaw];
+    sonar_left = f.sonar_m[lola::Left];
+    ++frames;
+  }
+};
+
+struct TempDir {
+  std::filesystem::path path;
+  TempDir()
+  {
+    char tmpl[] = "/tmp/hal_bridge_XXXXXX";
+    path = mkdtemp(tmpl);
+  }
+  ~TempDir() { std::filesystem::remove_all(path); }
+};
+
+lola::BridgeConfig bridge_config(const std::string& socket)
+{
+  lola::BridgeConfig c;
+  c.socket_path = socket;
+  c.realtime_priority = 0;
+  c.lock_memory = false;
+  c.silence_reconnect_ns = 400'000'000;
+  c.backoff_initial_ns = 20'000'000;
+  c.backoff_max_ns = 200'000'000;
+  c.safety.sit_pose = lola::default_sit_pose();
+  return c;
+}
+
+template <class F> bool wait_for(F f, std::chrono::milliseconds timeout = 3000ms)
+{
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (f()) return true;
+    std::this_thread::sleep_for(5ms);
+  }
+  return f();
+}
+
+lola::JointTargets targets(float head_yaw, float stiffness)
+{
+  lola::JointTargets t;
+  t.position_rad = lola_sim::standing_pose();
+  t.position_rad[lola::HeadYaw] = head_yaw;
+  t.stiffness.fill(stiffness);
+  return t;
+}
+
+}  // namespace
+
+TEST(LolaBridge, CommandReachesTheSimulatedJointsAndEveryFrameIsAnswered)
+{
+  TempDir dir;
+  lola_sim::LolaSimOptions so;
+  so.socket_path = (dir.path / "robocup").string();
+  so.obstacles = {lola_sim::Obstacle{0.6, 0.2, 0.1}};
+  lola_sim::LolaSimulator sim(so);
+  sim.start();
+  CountingSink sink;
+  lola::LolaBridge bridge(bridge_config(so.socket_path), &sink);
+  bridge.start();
+  ASSERT_TRUE(wait_for([&] { return sink.frames > 5; }));
+  EXPECT_EQ(bridge.stats().safety_state, lola::SafetyState::Holding) << "no command yet: safe state";
+  // Commands arrive at the motion rate; the sim's joint follows.
+  std::atomic<bool> stop{false};
+  std::thread motion([&] {
+    while (!stop) {
+      bridge.set_joint_targets(targets(0.5f, 0.9f));
+      std::this_thread::sleep_for(10ms);
+    }
+  });
+  EXPECT_TRUE(wait_for([&] { return std::fabs(sim.joints().position_rad[lola::HeadYaw] - 0.5f) < 0.01f; }));
+  EXPECT_FLOAT_EQ(sim.joints().commanded_position_rad[lola::HeadYaw], 0.5f);
+  EXPECT_FLOAT_EQ(sim.joints().stiffness[lola::LKneePitch], 0.9f);
+  EXPECT_TRUE(wait_for([&] { return std::fabs(sink.head_yaw - 0.5f) < 0.01f; })) << "measured position comes back";
+  EXPECT_EQ(bridge.stats().safety_state, lola::SafetyState::Commanded);
+  EXPECT_NEAR(sink.sonar_left.load(), 0.6 - 0.0507 - 0.1, 0.05) << "sonar from the obstacle option";
+  stop = true;
+  motion.join();
+  const auto s = bridge.stats();
+  const auto ss = sim.stats();
+  EXPECT_EQ(ss.missed_replies, 0u);
+  EXPECT_EQ(ss.reply_errors, 0u) << ss.last_reply_error;
+  EXPECT_EQ(s.decode_errors, 0u) << s.last_error;
+  EXPECT_GE(ss.replies + 1, ss.frames_sent);
+  EXPECT_GT(s.commands, 0u);
+  bridge.stop();
+}
+
+TEST(LolaBridge, MalformedAndTruncatedFramesAreCountedAndAnswered)
+{
+  TempDir dir;
+  lola_sim::LolaSimOptions so;
+  so.socket_path = (dir.path / "robocup").string();
+  lola_sim::LolaSimulator sim(so);
+  sim.start();
+  CountingSink sink;
+  lola::LolaBridge bridge(bridge_config(so.socket_path), &sink);
+  bridge.start();
+  ASSERT_TRUE(wait_for([&] { return sink.frames > 3; }));
+  sim.send_malformed(4);  // two garbage frames, two with a 24-element Position
+  ASSERT_TRUE(wait_for([&] { return bridge.stats().decode_errors >= 4; }));
+  sim.send_truncated(2);
+  ASSERT_TRUE(wait_for([&] { return bridge.stats().truncated_frames >= 2; }));
+  const uint64_t before = sink.frames;
+  ASSERT_TRUE(wait_for([&] { return sink.frames > before + 5; })) << "good frames keep coming after bad ones";
+  const auto s = bridge.stats();
+  EXPECT_EQ(s.decode_errors, 6u) << s.last_error;
+  EXPECT_EQ(s.decode_errors_by_kind[static_cast<size_t>(lola::DecodeError::Malformed)], 2u);
+  EXPECT_EQ(s.decode_errors_by_kind[static_cast<size_t>(lola::DecodeError::WrongSize)], 2u);
+  EXPECT_EQ(s.truncated_frames, 2u);
+  EXPECT_EQ(s.reconnects, 0u) << "bad frames do not cost the connection";
+  EXPECT_EQ(sim.stats().missed_replies, 0u) << "bad frames are answered too";
+  EXPECT_EQ(sim.stats().reply_errors, 0u);
+}
+
+TEST(LolaBridge, StallCountsLostFramesAndBodyDisconnect)
+{
+  TempDir dir;
+  lola_sim::LolaSimOptions so;
+  so.socket_path = (dir.path / "robocup").string();
+  lola_sim::LolaSimulator sim(so);
+  sim.start();
+  CountingSink sink;
+  lola::LolaBridge bridge(bridge_config(so.socket_path), &sink);
+  bridge.start();
+  ASSERT_TRUE(wait_for([&] { return sink.frames > 3; }));
+  sim.stall(200ms);  // over 100 ms: body disconnect; under silence_reconnect (400 ms)
+  ASSERT_TRUE(wait_for([&] { return bridge.stats().body_disconnects == 1; }));
+  const uint64_t before = sink.frames;
+  ASSERT_TRUE(wait_for([&] { return sink.frames > before + 3; }));
+  const auto s = bridge.stats();
+  EXPECT_EQ(s.body_disconnects, 1u);
+  EXPECT_GE(s.lost_frames, 14u);  // about 200 / 12 - 1
+  EXPECT_LE(s.lost_frames, 20u);
+  EXPECT_EQ(s.reconnects, 0u);
+}
+
+TEST(LolaBridge, ReconnectsAfterTheSimulatorRestartsAndStartsInTheSafeState)
+{
+  TempDir dir;
+  lola_sim::LolaSimOptions so;
+  so.socket_path = (dir.path / "robocup").string();
+  CountingSink sink;
+  lola::LolaBridge bridge(bridge_config(so.socket_path), &sink);
+  bridge.start();  // before LoLA exists: retries with backoff
+  ASSERT_TRUE(wait_for([&] { return bridge.stats().connect_failures >= 2; }));
+  EXPECT_FALSE(bridge.stats().connected);
+  EXPECT_NE(bridge.stats().last_error.find("cannot connect"), std::string::npos) << bridge.stats().last_error;
+
+  auto sim = std::make_unique<lola_sim::LolaSimulator>(so);
+  sim->start();
+  ASSERT_TRUE(wait_for([&] { return sink.frames > 3; }));
+  bridge.set_joint_targets(targets(0.7f, 1.0f));
+  ASSERT_TRUE(wait_for([&] { return sim->joints().stiffness[0] == 1.0f; }));
+  // LoLA goes away while a command is live; a new LoLA comes up.
+  sim.reset();
+  ASSERT_TRUE(wait_for([&] { return !bridge.stats().connected; }));
+  sim = std::make_unique<lola_sim::LolaSimulator>(so);
+  sim->start();
+  ASSERT_TRUE(wait_for([&] { return bridge.stats().connected && sim->stats().replies > 3; }));
+  const auto s = bridge.stats();
+  EXPECT_EQ(s.reconnects, 1u);
+  EXPECT_EQ(s.safety_state, lola::SafetyState::Holding);
+  EXPECT_FLOAT_EQ(sim->joints().stiffness[0], 0.3f) << "holding stiffness, not the stale command's 1.0";
+  EXPECT_NE(sim->joints().commanded_position_rad[lola::HeadYaw], 0.7f) << "stale command never replayed";
+}
+
+TEST(LolaBridge, DroppedClientReconnects)
+{
+  TempDir dir;
+  lola_sim::LolaSimOptions so;
+  so.socket_path = (dir.path / "robocup").string();
+  lola_sim::LolaSimulator sim(so);
+  sim.start();
+  CountingSink sink;
+  lola::LolaBridge bridge(bridge_config(so.socket_path), &sink);
+  bridge.start();
+  ASSERT_TRUE(wait_for([&] { return sink.frames > 3; }));
+  sim.drop_client();
+  ASSERT_TRUE(wait_for([&] { return bridge.stats().reconnects == 1 && sim.stats().clients_accepted == 2; }));
+  const uint64_t before = sink.frames;
+  EXPECT_TRUE(wait_for([&] { return sink.frames > before + 3; }));
+}
+
+TEST(LolaBridge, RejectsCommandsWithNaN)
+{
+  lola::LolaBridge bridge(bridge_config("/nonexistent/robocup"), nullptr);
+  auto t = targets(0.0f, 0.5f);
+  t.position_rad[2] = std::numeric_limits<float>::infinity();
+  bridge.set_joint_targets(t);
+  EXPECT_EQ(bridge.stats().rejected_commands, 1u);
+}
+
+TEST(LolaBridge, SocketPathTooLongIsAClearError)
+{
+  EXPECT_THROW(lola::LolaBridge(bridge_config(std::string(200, 'x')), nullptr), std::invalid_argument);
+}
