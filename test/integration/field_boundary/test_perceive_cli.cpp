@@ -1,0 +1,118 @@
+// naostack-perceive as a process: a PNG and the same picture as raw YUYV give the boundary
+// where the picture's green ends; --naive adds the baseline; bad input fails naming the file.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "test/support/process.hpp"
+#include "tools/perceive/image_io.hpp"
+
+using namespace naostack;
+using namespace std::chrono_literals;
+
+namespace {
+
+// Grey above row `edge`, carpet green (the sim's rgb 40,135,45) below, a white line lower down.
+cv::Mat picture(int edge)
+{
+  cv::Mat bgr(480, 640, CV_8UC3, cv::Scalar(95, 100, 105));
+  cv::rectangle(bgr, {0, edge}, {639, 479}, cv::Scalar(45, 135, 40), cv::FILLED);
+  cv::line(bgr, {0, 400}, {639, 380}, cv::Scalar(225, 225, 225), 3);
+  return bgr;
+}
+
+std::vector<double> rows_every_32(const std::string& json, const std::string& member)
+{
+  const std::regex re("\"" + member + "\":\\{[^}]*\"row_every_32_px\":\\[([^\\]]*)\\]");
+  std::smatch m;
+  std::vector<double> out;
+  if (!std::regex_search(json, m, re)) return out;
+  std::stringstream ss(m[1].str());
+  std::string v;
+  while (std::getline(ss, v, ',')) out.push_back(std::stod(v));
+  return out;
+}
+
+int run(const std::vector<std::string>& args, std::string* out, std::string* err = nullptr)
+{
+  std::vector<std::string> argv{test::bin("naostack-perceive")};
+  argv.insert(argv.end(), args.begin(), args.end());
+  test::Process p(argv);
+  const int rc = p.wait(30s);
+  if (out) *out = p.out();
+  if (err) *err = p.err();
+  return rc;
+}
+
+}  // namespace
+
+TEST(ImageIo, BgrToYuyvKeepsCarpetColours)
+{
+  const auto y = perceive::bgr_to_yuyv(picture(300));
+  ASSERT_EQ(y.width, 640);
+  ASSERT_EQ(y.height, 480);
+  // Row 350, column 10: carpet green, BT.601 full range: Y 96, Cb 99, Cr 88 (+-2).
+  const uint8_t* m = &y.data[(350 * 640 + 10) * 2];
+  EXPECT_NEAR(m[0], 96, 2);
+  EXPECT_NEAR(m[1], 99, 2);
+  EXPECT_NEAR(m[3], 88, 2);
+  const uint8_t* g = &y.data[(100 * 640 + 10) * 2];
+  EXPECT_NEAR(g[1], 126, 3);  // grey floor: neutral chroma
+  EXPECT_NEAR(g[3], 131, 3);
+}
+
+TEST(PerceiveCli, BoundaryFromPngAndRawAgree)
+{
+  test::TempDir dir;
+  const int edge = 300;
+  ASSERT_TRUE(cv::imwrite((dir / "f.png").string(), picture(edge)));
+  const auto yuyv = perceive::bgr_to_yuyv(picture(edge));
+  {
+    std::ofstream f(dir / "f.yuyv", std::ios::binary);
+    f.write(reinterpret_cast<const char*>(yuyv.data.data()), static_cast<std::streamsize>(yuyv.data.size()));
+  }
+  std::string png_out, raw_out;
+  ASSERT_EQ(run({"--naive", "--overlay", (dir / "o.png").string(), (dir / "f.png").string()}, &png_out), 0);
+  ASSERT_EQ(run({"--raw", "640x480", (dir / "f.yuyv").string()}, &raw_out), 0);
+  EXPECT_NE(png_out.find("\"valid\":true"), std::string::npos) << png_out;
+  const auto rows = rows_every_32(png_out, "field_boundary");
+  ASSERT_EQ(rows.size(), 20u) << png_out;
+  for (double r : rows) EXPECT_NEAR(r, edge, 1.0);
+  EXPECT_EQ(rows, rows_every_32(raw_out, "field_boundary"));
+  const auto naive = rows_every_32(png_out, "field_boundary_naive");
+  ASSERT_EQ(naive.size(), 20u);
+  for (double r : naive) EXPECT_NEAR(r, edge, 1.0);
+  EXPECT_TRUE(std::filesystem::exists(dir / "o.png"));
+}
+
+TEST(PerceiveCli, CameraPoseOptionsMoveTheHorizon)
+{
+  test::TempDir dir;
+  ASSERT_TRUE(cv::imwrite((dir / "f.png").string(), picture(300)));
+  std::string straight, up;
+  ASSERT_EQ(run({(dir / "f.png").string()}, &straight), 0);
+  ASSERT_EQ(run({"--head-pitch", "-0.2", (dir / "f.png").string()}, &up), 0);
+  const std::regex re("\"horizon_row\":([-0-9.e]+)");
+  std::smatch a, b;
+  ASSERT_TRUE(std::regex_search(straight, a, re));
+  ASSERT_TRUE(std::regex_search(up, b, re));
+  // Head up (negative pitch) moves the horizon down the image.
+  EXPECT_GT(std::stod(b[1]), std::stod(a[1]) + 50);
+}
+
+TEST(PerceiveCli, BadInputFailsNamingIt)
+{
+  test::TempDir dir;
+  std::string out, err;
+  EXPECT_EQ(run({(dir / "missing.png").string()}, &out, &err), 1);
+  EXPECT_NE(err.find("missing.png"), std::string::npos) << err;
+  dir.write("short.yuyv", "abc");
+  EXPECT_EQ(run({"--raw", "640x480", (dir / "short.yuyv").string()}, &out, &err), 1);
+  EXPECT_NE(err.find("needs 614400 bytes"), std::string::npos) << err;
+  EXPECT_EQ(run({"--camera", "middle", "x.png"}, &out, &err), 2);
+  EXPECT_NE(err.find("middle"), std::string::npos) << err;
+}
