@@ -28,7 +28,7 @@ hand_removal:
 clustering:
   cluster_distance_m: 0.25   # spots with foot points this close are one obstacle (§2.2 clustering)
   min_cluster_spots: 1       # clusters with fewer spots are dropped
-  foot_depth_offset_m: 0.0   # added to the foot distance (lowest visible point -> obstacle position)
+  foot_depth_offset_m: 0.08  # lowest visible point (toes) -> obstacle position: half a NAO foot (0.16 m)
 
 stitching:
   max_age_s: 0.2             # §2.2 stitching: buffered lower-image obstacles older than this are dropped
@@ -37,6 +37,9 @@ stitching:
 boundary:
   required: false            # without a valid nao/field_boundary: scan up to the horizon (false) or skip
   wait_ms: 50                # wait this long for the image's field boundary before going without it
+  foot_margin_px: 4          # foot points must lie this far below the boundary: spots on the background
+                             # just above the carpet's edge have their "foot" on it (the paper accepts
+                             # such false positives, §2.2; robots do not stand on the carpet's edge)
 
 green:                       # the shared YCbCr green classifier (services/common/color)
   y_min: 40

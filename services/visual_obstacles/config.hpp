@@ -31,6 +31,7 @@ template <class ParamsT> Params read_params(const ParamsT& c)
   p.stitch_max_age_s = c.template get<double>("stitching.max_age_s");
   p.stitch_merge_distance_m = c.template get<double>("stitching.merge_distance_m");
   p.boundary_required = c.template get<bool>("boundary.required");
+  p.boundary_foot_margin_px = c.template get<int>("boundary.foot_margin_px");
   return p;
 }
 

@@ -73,6 +73,7 @@ void validate(const Params& p)
   require(p.min_cluster_spots >= 1, "clustering.min_cluster_spots", "must be >= 1");
   require(p.stitch_max_age_s >= 0, "stitching.max_age_s", "must be >= 0");
   require(p.stitch_merge_distance_m >= 0, "stitching.merge_distance_m", "must be >= 0");
+  require(p.boundary_foot_margin_px >= 0, "boundary.foot_margin_px", "must be >= 0");
 }
 
 void grid_rows(const CameraMatrix& cm, const Params& p, std::vector<GridRow>& out)
@@ -218,8 +219,8 @@ const Result& Detector::process(const color::YuyvView& img, const CameraMatrix& 
   if (!boundary.empty() || !p_.boundary_required) {
     grid_rows(cm, p_, r_.rows);
     initial_detection(img, boundary);
-    height_check(img, cm, camera, horizon);
-    hand_removal(cm);
+    height_check(img, cm, camera, boundary);
+    hand_removal(img, cm);
     cluster(cm, camera, Spot::State::kept);
   }
   if (upper) {
@@ -325,7 +326,8 @@ int Detector::scan_down(const color::YuyvView& img, int x, int y, int patch, boo
   return foot;
 }
 
-void Detector::height_check(const color::YuyvView& img, const CameraMatrix& cm, int camera, double /*horizon*/)
+void Detector::height_check(const color::YuyvView& img, const CameraMatrix& cm, int camera,
+                            std::span<const float> boundary)
 {
   const int stop = first_ground_row(cm);
   const int step = p_.column_spacing_px;
@@ -352,7 +354,9 @@ void Detector::height_check(const color::YuyvView& img, const CameraMatrix& cm, 
     const auto foot = geometry::image_to_field(cm, {s.x + 0.5, s.foot_y + 1.0});
     s.foot_valid = foot.has_value();
     if (s.foot_valid) s.foot_field = *foot;
-    if (!s.foot_valid || s.foot_at_border) {
+    const bool off_field =
+        !boundary.empty() && s.foot_y + 1.0f < boundary[static_cast<size_t>(s.x)] + p_.boundary_foot_margin_px;
+    if (!s.foot_valid || s.foot_at_border || off_field) {
       s.state = Spot::State::no_foot;
       ++r_.stats.no_foot;
       continue;
@@ -372,8 +376,50 @@ void Detector::height_check(const color::YuyvView& img, const CameraMatrix& cm, 
 // §2.2 hand removal: the lowest spot (in image coordinates) is assumed to be a robot's foot;
 // from it up, the area that should hold that robot's hands is banned. Spots in it whose foot
 // lies clearly further away (a hand's lower edge projected to the ground) are removed.
-void Detector::hand_removal(const CameraMatrix& cm)
+// The non-green run along each candidate spot's row, bridging green gaps shorter than a green
+// patch; spots of one row inside one run share it (each pixel of a run is looked at once).
+void Detector::row_runs(const color::YuyvView& img)
 {
+  int row = -1, left = 0, right = -1;
+  for (Spot& s : r_.spots) {
+    if (s.state != Spot::State::kept && s.state != Spot::State::buffered) continue;
+    if (s.y != row || s.x > right) {
+      const int patch = green_patch(s.n);
+      const uint8_t* line = img.row(s.y);
+      auto green = [&](int x) {
+        const uint8_t* m = line + (x & ~1) * 2;
+        return green_.is_green(m[(x & 1) * 2], m[1], m[3]);
+      };
+      int run = 0;
+      left = s.x;
+      for (int x = s.x - 1; x >= 0; --x) {
+        if (!green(x)) {
+          run = 0;
+          left = x;
+        } else if (++run >= patch) {
+          break;
+        }
+      }
+      run = 0;
+      right = s.x;
+      for (int x = s.x + 1; x < img.width; ++x) {
+        if (!green(x)) {
+          run = 0;
+          right = x;
+        } else if (++run >= patch) {
+          break;
+        }
+      }
+      row = s.y;
+    }
+    s.run_left = left;
+    s.run_right = right;
+  }
+}
+
+void Detector::hand_removal(const color::YuyvView& img, const CameraMatrix& cm)
+{
+  row_runs(img);
   // Spots whose foot is cut by the bottom border belong to a robot closer than the image shows:
   // they ban the hand area (and the spots under its torso) as well, and are not output anyway.
   order_.clear();
@@ -412,6 +458,9 @@ void Detector::hand_removal(const CameraMatrix& cm)
     for (size_t b = a + 1; b < order_.size(); ++b) {
       Spot& t = r_.spots[static_cast<size_t>(order_[b])];
       if (t.state == Spot::State::hand || t.state == Spot::State::no_foot || t.foot_y >= s.foot_y) continue;
+      // A hand (or the torso between the legs) is joined to its robot's body along its row; a
+      // robot further away beside this one is separated from it by green.
+      if (s.x < t.run_left || s.x > t.run_right) continue;
       const double u = t.x + 0.5;
       if (u < x_lo || u > x_hi || t.foot_y + 1.0 < top_row) continue;
       if ((t.foot_field - c).norm() <= dist_s + p_.hand_min_depth_m) continue;

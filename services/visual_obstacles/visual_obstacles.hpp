@@ -59,6 +59,9 @@ struct Params {
   double stitch_merge_distance_m = 0.3;  // an upper-image obstacle this close replaces a stitched one
   // Field boundary: without a valid boundary, scan up to the horizon (false) or skip the image.
   bool boundary_required = false;
+  // A foot point must lie this many rows below the field boundary: spots on the background just
+  // under it have their "foot" on the carpet's edge (robots do not stand there, §2.2).
+  int boundary_foot_margin_px = 4;
 };
 
 // Throws std::invalid_argument naming the parameter when a value is out of range.
@@ -92,6 +95,7 @@ struct Spot {
   int x = 0, y = 0, n = 1;
   int top_y = 0, foot_y = 0;      // highest and lowest non-green row of the height scan
   bool top_at_border = false;     // the scan up reached the image's top row (not green, not horizon)
+  int run_left = 0, run_right = 0;  // non-green run along the spot's row (short green gaps bridged)
   bool foot_at_border = false;    // the scan down reached the image's bottom row
   bool foot_valid = false;
   Eigen::Vector2d foot_field{0, 0};  // robot-relative, m
@@ -175,8 +179,10 @@ public:
 private:
   void ensure_capacity(int width, int height);
   void initial_detection(const color::YuyvView& img, std::span<const float> boundary);
-  void height_check(const color::YuyvView& img, const geometry::CameraMatrix& cm, int camera, double horizon);
-  void hand_removal(const geometry::CameraMatrix& cm);
+  void height_check(const color::YuyvView& img, const geometry::CameraMatrix& cm, int camera,
+                    std::span<const float> boundary);
+  void hand_removal(const color::YuyvView& img, const geometry::CameraMatrix& cm);
+  void row_runs(const color::YuyvView& img);
   void cluster(const geometry::CameraMatrix& cm, int camera, Spot::State which);
   void buffer_stitch_candidates(const geometry::CameraMatrix& cm, const geometry::Pose2& odometry, uint64_t stamp_ns);
   void stitch(const color::YuyvView& img, const geometry::CameraMatrix& cm, double horizon,

@@ -241,8 +241,9 @@ TEST(HandRemoval, HandSpotsAboveTheGroundAreBannedFromTheLowestSpot)
   const auto cm = upper();
   Scene s;
   add_robot(s, 1.6, 0.0);
-  // An arm stretched sideways: a hand blob at 0.18..0.36 m height, 0.2 m left of the body.
-  s.boxes.push_back({{1.55, 0.14, 0.18}, {1.65, 0.26, 0.36}});
+  // An arm hanging beside the body, away from it at the bottom: a hand blob at 0.18..0.36 m
+  // height, joined to the leg's side, reaching 0.24 m left of the body's centre.
+  s.boxes.push_back({{1.55, 0.12, 0.18}, {1.65, 0.24, 0.36}});
   std::vector<uint8_t> img;
   render(cm, s, img);
 
@@ -267,6 +268,25 @@ TEST(HandRemoval, HandSpotsAboveTheGroundAreBannedFromTheLowestSpot)
       EXPECT_GT(sp.foot_field.x(), 2.0);
     }
   }
+}
+
+TEST(HandRemoval, AFartherRobotInsideTheBanAreaButSeparatedByGreenIsKept)
+{
+  const auto cm = upper();
+  Scene s;
+  add_robot(s, 1.6, 0.0);
+  add_robot(s, 4.0, 0.55);  // in the image just beside the near robot, within its hand area
+  std::vector<uint8_t> img;
+  render(cm, s, img);
+  vo::Detector d(vo::Params{});
+  const auto& r = run(d, cm, 0, img);
+  ASSERT_EQ(r.obstacles.size(), 2u);
+  EXPECT_NEAR(r.obstacles[1].foot_field.x(), 3.94, 0.15);
+  EXPECT_NEAR(r.obstacles[1].foot_field.y(), 0.55, 0.1);
+  // It is inside the near robot's ban area: without the green between them it would be banned.
+  const auto near_px = *geo::field_to_image(cm, Eigen::Vector2d(1.54, 0.0));
+  const auto far_px = *geo::field_to_image(cm, Eigen::Vector2d(3.94, 0.55));
+  EXPECT_LT(std::abs(far_px.x() - near_px.x()), 0.3 * cm.intrinsics.focal_px_x / 1.54 + 0.14 * cm.intrinsics.focal_px_x / 1.54);
 }
 
 TEST(HandRemoval, ARobotBesideTheBanAreaIsKept)
