@@ -222,7 +222,7 @@ int main(int argc, char** argv)
     std::string perception_robot;
 
     std::atomic<bool> stopping{false};
-    std::atomic<int> clients{0};
+    std::atomic<uint64_t> next_stream{0};
     std::unique_ptr<httplib::Server> server;
     std::thread server_thread;
     if (!text) {
@@ -252,26 +252,26 @@ int main(int argc, char** argv)
       });
       const int push_ms = static_cast<int>(push_interval_s * 1000);
       server->Get("/events", [&, push_ms](const httplib::Request&, httplib::Response& res) {
-        if (clients.fetch_add(1) >= max_clients) {
-          clients--;
-          res.status = 503;
-          res.set_content("too many event streams\n", "text/plain");
-          return;
-        }
+        // At most max_event_clients streams: a new page (a reload) never gets refused (an
+        // EventSource does not retry after an error status); the oldest stream is ended instead.
+        const uint64_t id = next_stream++;
         res.set_header("Cache-Control", "no-store");
         auto seen = std::make_shared<uint64_t>(0);
         res.set_chunked_content_provider(
             "text/event-stream",
-            [&, seen, push_ms](size_t, httplib::DataSink& sink) {
-              // Wait for a change (or 1 s, as a heartbeat that also finds a closed page), then
-              // send the whole state; at most one push per push_interval_s.
+            [&, id, seen, push_ms](size_t, httplib::DataSink& sink) {
+              // Send the whole state when it changed, at most once per push_interval_s; else a
+              // comment line every 250 ms, whose failing write tells us the page was closed or
+              // reloaded, so its thread is free again at once.
+              if (stopping || id + static_cast<uint64_t>(max_clients) < next_stream) return false;
               if (*seen != 0) std::this_thread::sleep_for(std::chrono::milliseconds(push_ms));
-              *seen = state.wait_change(*seen, 1000);
+              const uint64_t v = state.wait_change(*seen, 250);
               if (stopping) return false;
+              if (v == *seen) return sink.write(": hb\n\n", 6);
+              *seen = v;
               std::string msg = "event: state\ndata: " + state.json(now_ns()) + "\n\n";
               return sink.write(msg.data(), msg.size());
-            },
-            [&clients](bool) { clients--; });
+            });
       });
       if (!server->bind_to_port(address, port)) {
         throw std::runtime_error("cannot listen on " + address + ":" + std::to_string(port));
