@@ -1,0 +1,136 @@
+#include "services/camera/node.hpp"
+
+#include <cstring>
+#include <iostream>
+
+#include "services/camera/fake_device.hpp"
+#include "services/camera/v4l2_device.hpp"
+
+namespace naostack::camera {
+
+CameraNode::CameraNode(runtime::NodeContext& ctx) : Node(ctx)
+{
+  const std::string driver = param<std::string>("driver");
+  capture_cfg_.width = static_cast<uint32_t>(param<int>("width"));
+  capture_cfg_.height = static_cast<uint32_t>(param<int>("height"));
+  capture_cfg_.fps = param<double>("fps");
+  capture_cfg_.buffers = static_cast<size_t>(param<int>("buffers"));
+  capture_cfg_.timestamp_offset_ns = static_cast<int64_t>(param<double>("timestamp_offset_ms") * 1e6);
+  max_gap_ns_ = static_cast<uint64_t>(param<double>("sensor_max_gap_ms") * 1e6);
+  retry_s_ = param<double>("retry_s");
+  // Manual exposure and white balance need the automatic modes off first (V4L2 order).
+  capture_cfg_.controls = {{Control::AutoExposure, param<int>("controls.auto_exposure")},
+                           {Control::Exposure, param<int>("controls.exposure")},
+                           {Control::Gain, param<int>("controls.gain")},
+                           {Control::AutoWhiteBalance, param<int>("controls.auto_white_balance")},
+                           {Control::WhiteBalanceTemperature, param<int>("controls.white_balance_temperature")}};
+  const std::string origin = params().origin();
+  if (static_cast<size_t>(capture_cfg_.width) * capture_cfg_.height * 2 != nao::IMAGE_BYTES)
+    throw runtime::ParamError(origin, "width", "width x height x 2 must be nao::IMAGE_BYTES (640x480 YUYV)");
+  if (capture_cfg_.fps <= 0 || capture_cfg_.fps > 60) throw runtime::ParamError(origin, "fps", "must be in (0, 60]");
+  if (capture_cfg_.buffers < 2 || capture_cfg_.buffers > 32) throw runtime::ParamError(origin, "buffers", "must be 2..32");
+  if (retry_s_ <= 0) throw runtime::ParamError(origin, "retry_s", "must be > 0");
+  if (driver != "v4l2" && driver != "fake") throw runtime::ParamError(origin, "driver", "must be v4l2 or fake");
+  intrinsics_ = geometry::Intrinsics::nao_v6(static_cast<int>(capture_cfg_.width), static_cast<int>(capture_cfg_.height));
+
+  subscribe<nao::SensorFrame>(topics::sensors, [this](const nao::SensorFrame& s) {
+    PoseSample p;
+    p.stamp_ns = s.header().stamp_ns();
+    for (size_t i = 0; i < p.joints.size(); ++i) p.joints[i] = s.position_rad()[i];
+    p.torso_angle_x = s.angles_rad()[0];
+    p.torso_angle_y = s.angles_rad()[1];
+    std::lock_guard lock(pose_mu_);
+    poses_.add(p);
+  });
+
+  for (const char* which : {"upper", "lower"}) {
+    const std::string base = std::string(which);
+    const bool enabled = param<bool>(base + ".enabled");
+    const std::string path = param<std::string>(base + ".device");
+    if (!enabled) continue;
+    auto c = std::make_unique<Cam>();
+    c->id = base == "upper" ? geometry::CameraId::Upper : geometry::CameraId::Lower;
+    c->topic = base == "upper" ? topics::camera_upper : topics::camera_lower;
+    if (driver == "v4l2") {
+      c->device = std::make_unique<V4l2Device>(path);
+    } else {
+      FakeDeviceOptions fo;
+      fo.paced = true;
+      c->device = std::make_unique<FakeDevice>(path, fo);
+    }
+    c->capture = std::make_unique<Capture>(*c->device, capture_cfg_);
+    c->pub = &publish<nao::CameraImage>(c->topic);
+    c->image = std::make_unique<nao::CameraImage>();
+    cams_.push_back(std::move(c));
+  }
+  for (auto& c : cams_) c->thread = std::thread([this, cp = c.get()] { run(*cp); });
+}
+
+CameraNode::~CameraNode() { on_shutdown(); }
+
+void CameraNode::on_shutdown()
+{
+  stop_ = true;
+  for (auto& c : cams_)
+    if (c->thread.joinable()) c->thread.join();
+}
+
+void CameraNode::sleep_interruptible(double seconds)
+{
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!stop_ && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+}
+
+void CameraNode::run(Cam& c)
+{
+  std::string last_error;
+  auto report = [&](const std::string& e) {
+    if (e != last_error) std::cerr << "camera " << c.topic << ": " << e << " (retrying every " << retry_s_ << " s)\n";
+    last_error = e;
+  };
+  nao::CameraImage& img = *c.image;
+  img.camera(static_cast<uint8_t>(c.id));
+  img.width(static_cast<uint16_t>(capture_cfg_.width));
+  img.height(static_cast<uint16_t>(capture_cfg_.height));
+  const size_t row_bytes = static_cast<size_t>(capture_cfg_.width) * 2;
+  while (!stop_) {
+    try {
+      if (!c.capture->running()) {
+        c.capture->start();
+        std::cerr << "camera " << c.topic << ": streaming " << c.device->name() << " YUYV " << capture_cfg_.width << "x"
+                  << capture_cfg_.height << " at " << c.capture->frame_rate() << " Hz, " << c.capture->buffers()
+                  << " buffers\n";
+        last_error.clear();
+      }
+      Frame f;
+      if (!c.capture->grab(f, 200)) continue;
+      // Copy out and give the buffer back at once so the driver always has buffers to fill.
+      const size_t stride = c.capture->format().bytes_per_line;
+      for (uint32_t y = 0; y < capture_cfg_.height; ++y)
+        std::memcpy(img.data().data() + y * row_bytes, f.data + y * stride, row_bytes);
+      c.capture->release(f);
+      img.header().stamp_ns(f.stamp_ns);
+      geometry::CameraMatrix cm;
+      {
+        std::lock_guard lock(pose_mu_);
+        cm = image_camera_matrix(poses_, f.stamp_ns, max_gap_ns_, c.id, intrinsics_);
+      }
+      geometry::to_msg(cm, img.camera_matrix());
+      c.pub->publish(img);
+    } catch (const DeviceError& e) {
+      report(e.what());
+      try {
+        c.capture->stop();
+      } catch (const DeviceError&) {
+      }
+      sleep_interruptible(retry_s_);
+    }
+  }
+  try {
+    c.capture->stop();
+  } catch (const DeviceError& e) {
+    std::cerr << "camera " << c.topic << ": " << e.what() << "\n";
+  }
+}
+
+}  // namespace naostack::camera
