@@ -1,0 +1,87 @@
+// Browser test (issue 8 acceptance): headless Debian Chromium, driven over the DevTools protocol
+// by browser_check.mjs, loads naostack-monitor's page with two simulated robots, sees both rows,
+// sees one go offline when its stack is stopped, survives many reloads, and saves a screenshot of
+// the live view. Skips (saying why) only when chromium or node is not installed.
+#include <gtest/gtest.h>
+
+#include <httplib.h>
+
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "test/integration/monitor/process.hpp"
+
+using naostack::testing::bin_dir;
+using naostack::testing::Process;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string find_program(const char* env, std::initializer_list<const char*> paths)
+{
+  if (const char* e = std::getenv(env); e && *e && fs::exists(e)) return e;
+  for (const char* p : paths) {
+    if (fs::exists(p)) return p;
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(MonitorBrowser, ShowsTwoRobotsSeesOneGoOfflineSurvivesReloadsAndSavesTheLiveView)
+{
+  const std::string chromium = find_program("CHROMIUM", {"/usr/bin/chromium", "/usr/bin/chromium-browser"});
+  if (chromium.empty()) GTEST_SKIP() << "chromium is not installed (apt-get install chromium): browser test skipped";
+  const std::string node = find_program("NODE", {"/usr/bin/node", "/usr/local/bin/node"});
+  if (node.empty()) GTEST_SKIP() << "node is not installed: browser test skipped";
+
+  const int port = naostack::testing::free_port();
+  const fs::path dir = fs::temp_directory_path() / ("naostack_browser_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const fs::path shots = NAOSTACK_SCREENSHOT_DIR;
+  fs::create_directories(shots);
+
+  Process monitor({bin_dir() + "/naostack-monitor", "--port", std::to_string(port), "--protocol",
+                   (dir / "protocol.csv").string()},
+                  false);
+  Process alpha({bin_dir() + "/naostack-sim-robots", "--robot", "alpha", "--player", "1", "--perception", "--game"});
+  Process bravo({bin_dir() + "/naostack-sim-robots", "--robot", "bravo", "--player", "2", "--battery", "0.12",
+                 "--falls-every", "3"});
+  ASSERT_EQ(alpha.wait_for("ready", 20000), "ready");
+  ASSERT_EQ(bravo.wait_for("ready", 20000), "ready");
+
+  Process check({node, "--experimental-websocket", "--no-warnings", NAOSTACK_BROWSER_CHECK, chromium,
+                 "http://127.0.0.1:" + std::to_string(port) + "/", shots.string(), "alpha", "bravo"},
+                true, true);
+  const std::string rows = check.wait_for("ROWS ", 60000);
+  ASSERT_FALSE(rows.empty()) << "the page never showed both robots";
+  EXPECT_NE(rows.find("[\"alpha\",\"online\"]"), std::string::npos) << rows;
+  EXPECT_NE(rows.find("[\"bravo\",\"online\"]"), std::string::npos) << rows;
+  ASSERT_EQ(check.wait_for("READY", 10000), "READY");
+
+  bravo.stop(SIGTERM);  // bravo's stack is stopped
+  check.write_line("stopped");
+  const std::string off = check.wait_for("OFFLINE ", 15000);
+  ASSERT_FALSE(off.empty()) << "bravo's row never turned offline";
+  const double seconds = std::stod(off.substr(8));
+  EXPECT_LE(seconds, 3.0) << "offline after " << seconds << " s";
+
+  EXPECT_EQ(check.wait_for("RELOADS ", 60000), "RELOADS 25");
+  const std::string shot = check.wait_for("SCREENSHOT ", 30000);
+  ASSERT_FALSE(shot.empty()) << "no live view screenshot";
+  EXPECT_EQ(check.wait_for("ERRORS ", 5000), "ERRORS 0");
+  EXPECT_EQ(check.wait_for("DONE", 10000), "DONE");
+  const int st = check.stop(0, 20000);
+  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << st;
+
+  for (const char* f : {"monitor.png", "monitor_live.png"}) {
+    std::ifstream png(shots / f, std::ios::binary);
+    char magic[8] = {};
+    png.read(magic, 8);
+    EXPECT_EQ(std::string(magic + 1, 3), "PNG") << f;
+    EXPECT_GT(fs::file_size(shots / f), 10000u) << f;
+  }
+  EXPECT_TRUE(monitor.running()) << "the monitor died";
+  fs::remove_all(dir);
+}
