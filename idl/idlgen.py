@@ -388,6 +388,9 @@ def gen_c(p, out_dir):
          "  void (*fill)(void* sample, uint32_t seed);   /* allocates sequences with dds_alloc */",
          "  bool (*equal)(const void* a, const void* b);",
          "  struct nao_MessageHeader* (*header)(void* sample);",
+         "  /* JSON text of a sample into out (at most cap bytes, always terminated); arrays longer",
+         "     than max_elems are summarised as {\"len\":n}. Returns the length written. */",
+         "  size_t (*to_json)(const void* sample, char* out, size_t cap, size_t max_elems);",
          "} nao_c_type_info;", "",
          "const nao_c_type_info* nao_c_find_type(const char* name);",
          "const nao_c_type_info* nao_c_types(uint32_t* count);", ""]
@@ -498,6 +501,93 @@ def gen_c(p, out_dir):
         c.append("  return true;")
         c.append("}")
         c.append("")
+
+    # JSON printers
+    c.append("typedef struct jbuf { char* p; size_t cap; size_t n; } jbuf;")
+    c.append("static void jput(jbuf* b, const char* s)")
+    c.append("{")
+    c.append("  size_t l = strlen(s);")
+    c.append("  if (b->n + l + 1 > b->cap) l = b->cap > b->n + 1 ? b->cap - b->n - 1 : 0;")
+    c.append("  memcpy(b->p + b->n, s, l);")
+    c.append("  b->n += l;")
+    c.append("  b->p[b->n] = 0;")
+    c.append("}")
+    c.append("static void jf(jbuf* b, double v)")
+    c.append("{")
+    c.append("  char t[40];")
+    c.append("  if (v != v || v > 1e300 || v < -1e300) { jput(b, \"null\"); return; }")
+    c.append("  snprintf(t, sizeof t, \"%.7g\", v);")
+    c.append("  jput(b, t);")
+    c.append("}")
+    c.append("static void ji(jbuf* b, long long v) { char t[32]; snprintf(t, sizeof t, \"%lld\", v); jput(b, t); }")
+    c.append("static void ju(jbuf* b, unsigned long long v) { char t[32]; snprintf(t, sizeof t, \"%llu\", v); jput(b, t); }")
+    c.append("static void js(jbuf* b, const char* s)")
+    c.append("{")
+    c.append("  jput(b, \"\\\"\");")
+    c.append("  for (; *s; ++s) {")
+    c.append("    char t[8];")
+    c.append("    unsigned char ch = (unsigned char)*s;")
+    c.append("    if (ch == '\"' || ch == '\\\\') { t[0] = '\\\\'; t[1] = (char)ch; t[2] = 0; }")
+    c.append("    else if (ch < 0x20 || ch >= 0x7f) snprintf(t, sizeof t, \"\\\\u%04x\", ch);")
+    c.append("    else { t[0] = (char)ch; t[1] = 0; }")
+    c.append("    jput(b, t);")
+    c.append("  }")
+    c.append("  jput(b, \"\\\"\");")
+    c.append("}")
+    for n in names:
+        c.append(f"static void json_{n}(jbuf* b, const nao_{n}* v, size_t max_elems);")
+
+    def jscalar(ref, t):
+        if isinstance(t, tuple) and t[0] == "string":
+            return f"js(b, {ref});"
+        if t in ("float", "double"):
+            return f"jf(b, {ref});"
+        if t == "boolean":
+            return f"jput(b, {ref} ? \"true\" : \"false\");"
+        if t in ("unsigned short", "unsigned long", "unsigned long long", "octet"):
+            return f"ju(b, {ref});"
+        if t in BASE_C:
+            return f"ji(b, {ref});"
+        return f"json_{t}(b, &{ref}, max_elems);"
+
+    for name, members in p.structs:
+        c.append(f"static void json_{name}(jbuf* b, const nao_{name}* v, size_t max_elems)")
+        c.append("{")
+        c.append("  (void)max_elems;")
+        c.append("  jput(b, \"{\");")
+        for idx, (mtype, mname, dims) in enumerate(members):
+            sep = "," if idx else ""
+            c.append(f"  jput(b, \"{sep}\\\"{mname}\\\":\");")
+            if dims or (isinstance(mtype, tuple) and mtype[0] == "sequence"):
+                if dims:
+                    length = f"{dims[0]}u"
+                    elem = f"v->{mname}[i]"
+                    et = mtype
+                else:
+                    length = f"v->{mname}._length"
+                    elem = f"v->{mname}._buffer[i]"
+                    et = mtype[1]
+                c.append(f"  if ({length} > max_elems) {{ jput(b, \"{{\\\"len\\\":\"); ju(b, {length}); jput(b, \"}}\"); }}")
+                c.append("  else {")
+                c.append("    jput(b, \"[\");")
+                c.append(f"    for (uint32_t i = 0; i < {length}; ++i) {{")
+                c.append("      if (i) jput(b, \",\");")
+                c.append(f"      {jscalar(elem, et)}")
+                c.append("    }")
+                c.append("    jput(b, \"]\");")
+                c.append("  }")
+            else:
+                c.append(f"  {jscalar('v->' + mname, mtype)}")
+        c.append("  jput(b, \"}\");")
+        c.append("}")
+        c.append(f"static size_t to_json_{name}(const void* p, char* out, size_t cap, size_t m)")
+        c.append("{")
+        c.append("  jbuf b = {out, cap, 0};")
+        c.append("  if (cap) out[0] = 0;")
+        c.append(f"  json_{name}(&b, (const nao_{name}*)p, m);")
+        c.append("  return b.n;")
+        c.append("}")
+    c.append("")
     for n in names:
         c.append(f"static void fill_{n}(void* p, uint32_t s) {{ nao_fill_pattern_{n}((nao_{n}*)p, s); }}")
         c.append(f"static bool equal_{n}(const void* a, const void* b) {{ return nao_equal_{n}((const nao_{n}*)a, (const nao_{n}*)b); }}")
@@ -507,7 +597,7 @@ def gen_c(p, out_dir):
     c.append("static const nao_c_type_info table[] = {")
     for n in names:
         hd = f"header_{n}" if has_header[n] else "NULL"
-        c.append(f"  {{\"nao::{n}\", &nao_{n}_desc, sizeof(nao_{n}), {str(has_header[n]).lower()}, fill_{n}, equal_{n}, {hd}}},")
+        c.append(f"  {{\"nao::{n}\", &nao_{n}_desc, sizeof(nao_{n}), {str(has_header[n]).lower()}, fill_{n}, equal_{n}, {hd}, to_json_{n}}},")
     c.append("};")
     c.append("")
     c.append("const nao_c_type_info* nao_c_types(uint32_t* count)")

@@ -159,6 +159,24 @@ Participant::Participant(const ParticipantOptions& options)
     eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, peer);
     qos.wire_protocol().builtin.initialPeersList.push_back(loc);
   }
+  std::string server = options.discovery_server;
+  if (const char* env = std::getenv("NAOSTACK_DISCOVERY_SERVER"); server.empty() && env && *env) server = env;
+  if (!server.empty()) {
+    const auto colon = server.rfind(':');
+    if (colon == std::string::npos) {
+      throw std::runtime_error("discovery server must be ip:port, got '" + server + "'");
+    }
+    eprosima::fastrtps::rtps::RemoteServerAttributes remote;
+    // The GUID prefix `fastdds discovery -i 0` uses.
+    remote.ReadguidPrefix("44.53.00.5f.45.50.52.4f.53.49.4d.41");
+    eprosima::fastrtps::rtps::Locator_t loc;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, server.substr(0, colon));
+    loc.port = static_cast<uint32_t>(std::stoul(server.substr(colon + 1)));
+    remote.metatrafficUnicastLocatorList.push_back(loc);
+    auto& disc = qos.wire_protocol().builtin.discovery_config;
+    disc.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+    disc.m_DiscoveryServers.push_back(remote);
+  }
   // Flow controllers (values in config/qos/flow_controllers.yaml, see the comment there).
   const auto fc_file = dir / "qos" / "flow_controllers.yaml";
   if (std::filesystem::exists(fc_file)) {

@@ -28,6 +28,9 @@ struct ParticipantOptions {
   std::string name = "naostack";      // participant name, shown in discovery
   std::filesystem::path config_dir;   // empty: config_dir()
   std::vector<std::string> peers;     // extra unicast discovery peers (robot profile)
+  // "ip:port" of a Fast DDS discovery server (`fastdds discovery -i 0`): this participant becomes
+  // its client instead of using initial peers. Empty: NAOSTACK_DISCOVERY_SERVER, else none.
+  std::string discovery_server;
 };
 
 // The config folder: NAOSTACK_CONFIG_DIR, else ../share/naostack/config next to the binary

@@ -5,7 +5,7 @@
 //   write --topics T[,T..]|all [--seed N] [--rate HZ] [--duration S]
 //         publish pattern samples
 //   dump  --topic T [--count N] [--timeout S]
-//         print received samples' headers and, for known topics, key fields (JSON lines)
+//         print received samples as JSON lines {"topic":..,"sample":{..}}
 // Common: --robot NAME (partition; default $NAOSTACK_ROBOT), --domain N ($NAOSTACK_DOMAIN),
 // --qos FILE (default $NAOSTACK_CONFIG_DIR/qos/naostack.xml). Cyclone's own configuration comes
 // from CYCLONEDDS_URI (config/qos/cyclone-loopback.xml in tests).
@@ -142,9 +142,9 @@ int run(const Options& o)
           if (!infos[i].valid_data) continue;
           e.received++;
           if (o.mode == "dump") {
-            auto* h = e.type->header ? e.type->header(samples[i]) : nullptr;
-            std::cout << "{\"topic\":\"" << e.spec->name << "\",\"seq\":" << (h ? h->seq : 0)
-                      << ",\"stamp_ns\":" << (h ? h->stamp_ns : 0) << "}" << std::endl;
+            static std::vector<char> buf(1 << 20);
+            e.type->to_json(samples[i], buf.data(), buf.size(), 64);
+            std::cout << "{\"topic\":\"" << e.spec->name << "\",\"sample\":" << buf.data() << "}" << std::endl;
             continue;
           }
           if (e.type->header) *e.type->header(e.sample) = *e.type->header(samples[i]);
