@@ -176,3 +176,71 @@ TEST(FieldBoundaryDds, BadImageGetsInvalidBoundaryAndNodeKeepsRunning)
   EXPECT_TRUE(find(probe, 2000, 0)->valid);
   EXPECT_EQ(fbnode.bad_images(), 1u);
 }
+
+TEST(FieldBoundaryDds, AutoCalibrationRecoversAShiftedGreen)
+{
+  // A warm white balance shifts the carpet's Cb to ~129, outside the configured box (cb_max 118):
+  // with the box alone the upper boundary is invalid; green.auto_calibrate re-derives the table
+  // from lower images on the node's calibration thread and the boundary comes back.
+  test::TempDir dir;
+  dir.write("overlay/field_boundary.yaml", "green:\n  auto_calibrate: true\n  calibrate_period_s: 0.05\n");
+  const auto reg = registry();
+  auto o = options("field_boundary");
+  o.overlay_dirs = {dir / "overlay"};
+  runtime::Host node_host(reg, o);
+  runtime::Host probe_host(reg, options("fb_probe"));
+  auto& probe = dynamic_cast<fbtest::Probe&>(probe_host.node(0));
+  auto& fbnode = dynamic_cast<field_boundary::FieldBoundaryNode&>(node_host.node(0));
+  ASSERT_TRUE(test::wait_until([&] { return probe.upper_.matched() > 0 && probe.lower_.matched() > 0; }, 10s));
+
+  auto sc = sim::load_scenario(std::string(NAOSTACK_CONFIG) + "/scenarios/empty_field.yaml");
+  sc.lighting.white_balance_u = 30;
+  sim::World world(sc);
+  sim::Renderer renderer(world);
+  sim::WorldState s;
+  world.at(1.0, s);
+  auto upper = std::make_unique<nao::CameraImage>();
+  auto lower = std::make_unique<nao::CameraImage>();
+  auto fill = [&](nao::CameraImage& img, geometry::CameraId cam) {
+    const auto cm = world.camera_matrix(s, cam);
+    renderer.render(s, cm, static_cast<uint64_t>(cam), img.data().data());
+    img.camera(static_cast<uint8_t>(cam));
+    img.width(640);
+    img.height(480);
+    geometry::to_msg(cm, img.camera_matrix());
+  };
+  fill(*upper, geometry::CameraId::Upper);
+  fill(*lower, geometry::CameraId::Lower);
+  // The configured box does not see this carpet as green.
+  {
+    const naostack::color::GreenClassifier box;
+    EXPECT_FALSE(box.is_green(upper->data()[(400 * 640 + 320) * 2], upper->data()[(400 * 640 + 320) * 2 + 1],
+                              upper->data()[(400 * 640 + 320) * 2 + 3]));
+  }
+  uint64_t stamp = 1'000'000;
+  auto send_upper = [&] {
+    upper->header().stamp_ns(++stamp);
+    probe.upper_.publish(*upper);
+    return stamp;
+  };
+  const uint64_t first = send_upper();
+  ASSERT_TRUE(test::wait_until([&] { std::lock_guard l(probe.mu); return find(probe, first, 0) != nullptr; }, 10s));
+  {
+    std::lock_guard l(probe.mu);
+    EXPECT_FALSE(find(probe, first, 0)->valid);
+  }
+  // Lower images until a calibration has been taken.
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        lower->header().stamp_ns(stamp += 100'000'000);
+        probe.lower_.publish(*lower);
+        std::this_thread::sleep_for(30ms);
+        return fbnode.calibrations() > 0;
+      },
+      20s));
+  std::this_thread::sleep_for(50ms);
+  const uint64_t after = send_upper();
+  ASSERT_TRUE(test::wait_until([&] { std::lock_guard l(probe.mu); return find(probe, after, 0) != nullptr; }, 10s));
+  std::lock_guard l(probe.mu);
+  EXPECT_TRUE(find(probe, after, 0)->valid);
+}
