@@ -1,0 +1,152 @@
+// The camera node over real Fast DDS with the fake (test-pattern) driver: images arrive on both
+// topics at the camera rate with the camera matrix of the nao/sensors frame nearest in time; a
+// camera that cannot be opened does not stop the other.
+#include <mutex>
+
+#include <gtest/gtest.h>
+
+#include "services/camera/node.hpp"
+#include "services/runtime/host.hpp"
+#include "test/support/process.hpp"
+
+using namespace naostack;
+using namespace std::chrono_literals;
+
+namespace {
+class Probe : public runtime::Node {
+public:
+  explicit Probe(runtime::NodeContext& ctx) : Node(ctx), sensors(publish<nao::SensorFrame>(topics::sensors))
+  {
+    auto on = [this](const nao::CameraImage& i) {
+      std::lock_guard lock(mu);
+      seen.push_back({i.camera(), i.header().stamp_ns(), geometry::from_msg(i.camera_matrix()), i.data()[0]});
+    };
+    subscribe<nao::CameraImage>(topics::camera_upper, on);
+    subscribe<nao::CameraImage>(topics::camera_lower, on);
+  }
+  struct Seen {
+    uint8_t camera;
+    uint64_t stamp;
+    geometry::CameraMatrix cm;
+    uint8_t first;
+  };
+  runtime::Publication<nao::SensorFrame>& sensors;
+  std::mutex mu;
+  std::vector<Seen> seen;
+};
+
+runtime::HostOptions options(const std::vector<std::string>& nodes, const std::filesystem::path& overlay)
+{
+  runtime::HostOptions o;
+  o.nodes = nodes;
+  o.publish_status = false;
+  o.overlay_dirs = {overlay};
+  return o;
+}
+}  // namespace
+
+TEST(CameraNode, PublishesBothCamerasWithTheNearestCameraMatrix)
+{
+  test::TempDir dir("naostack-camtest");
+  dir.write("camera.yaml", "driver: fake\nupper:\n  device: fake-upper\nlower:\n  device: fake-lower\n");
+  runtime::NodeRegistry reg;
+  reg.add<camera::CameraNode>("camera");
+  reg.add<Probe>("probe");
+  runtime::Host probe_host(reg, options({"probe"}, dir.path()));
+  runtime::Host cam_host(reg, options({"camera"}, dir.path()));
+  auto& probe = static_cast<Probe&>(probe_host.node(0));
+
+  // Sensor frames at 83 Hz with the head turned 0.4 rad left and pitched 0.2 down.
+  std::atomic<bool> stop{false};
+  std::thread sensors([&] {
+    nao::SensorFrame s;
+    const auto stand = geometry::standing_joint_angles();
+    for (size_t i = 0; i < stand.size(); ++i) s.position_rad()[i] = stand[i];
+    s.position_rad()[geometry::HeadYaw] = 0.4f;
+    s.position_rad()[geometry::HeadPitch] = 0.2f;
+    while (!stop) {
+      s.header().stamp_ns(runtime::now_ns());
+      probe.sensors.publish(s);
+      std::this_thread::sleep_for(12ms);
+    }
+  });
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        std::lock_guard lock(probe.mu);
+        size_t valid[2] = {0, 0};
+        for (const auto& s : probe.seen) valid[s.camera] += s.cm.valid ? 1 : 0;
+        return valid[0] >= 3 && valid[1] >= 3;
+      },
+      15s));
+  size_t before = 0;
+  {
+    std::lock_guard lock(probe.mu);
+    before = probe.seen.size();
+  }
+  std::this_thread::sleep_for(2s);
+  stop = true;
+  sensors.join();
+  std::vector<Probe::Seen> seen;
+  {
+    std::lock_guard lock(probe.mu);
+    seen = probe.seen;
+  }
+  // Paced at 30 Hz per camera: about 120 images in 2 s; allow for a loaded machine.
+  EXPECT_GE(seen.size() - before, 60u);
+  const auto up = geometry::standing_camera_matrix(geometry::CameraId::Upper, 0.4, 0.2);
+  const auto lo = geometry::standing_camera_matrix(geometry::CameraId::Lower, 0.4, 0.2);
+  uint64_t last_stamp[2] = {0, 0};
+  for (size_t i = before; i < seen.size(); ++i) {
+    const auto& s = seen[i];
+    ASSERT_TRUE(s.cm.valid);
+    const auto& expect = s.camera == 0 ? up : lo;
+    EXPECT_TRUE(s.cm.camera_to_ground.matrix().isApprox(expect.camera_to_ground.matrix(), 1e-5));
+    EXPECT_GT(s.stamp, last_stamp[s.camera]);  // robot-clock stamps increase
+    last_stamp[s.camera] = s.stamp;
+  }
+  cam_host.shutdown();
+  probe_host.shutdown();
+}
+
+TEST(CameraNode, BadParametersAreErrorsNamingTheKey)
+{
+  test::TempDir dir("naostack-camtest");
+  dir.write("camera.yaml", "driver: fake\nwidth: 1280\nheight: 960\n");
+  runtime::NodeRegistry reg;
+  reg.add<camera::CameraNode>("camera");
+  try {
+    runtime::Host host(reg, options({"camera"}, dir.path()));
+    FAIL() << "1280x960 accepted";
+  } catch (const runtime::ParamError& e) {
+    EXPECT_EQ(e.key(), "width");
+  }
+  dir.write("camera.yaml", "driver: webcam\n");
+  try {
+    runtime::Host host(reg, options({"camera"}, dir.path()));
+    FAIL() << "unknown driver accepted";
+  } catch (const runtime::ParamError& e) {
+    EXPECT_EQ(e.key(), "driver");
+  }
+}
+
+TEST(CameraNode, MissingDeviceKeepsTheNodeRunningAndRetrying)
+{
+  test::TempDir dir("naostack-camtest");
+  dir.write("camera.yaml", "retry_s: 0.1\nupper:\n  device: " + (dir / "no-video0").string() +
+                               "\nlower:\n  enabled: false\n");
+  runtime::NodeRegistry reg;
+  reg.add<camera::CameraNode>("camera");
+  reg.add<Probe>("probe");
+  runtime::Host probe_host(reg, options({"probe"}, dir.path()));
+  auto start = std::chrono::steady_clock::now();
+  {
+    runtime::Host cam_host(reg, options({"camera"}, dir.path()));  // v4l2 on a missing device
+    std::this_thread::sleep_for(500ms);
+    auto& probe = static_cast<Probe&>(probe_host.node(0));
+    std::lock_guard lock(probe.mu);
+    EXPECT_TRUE(probe.seen.empty());
+    cam_host.shutdown();  // the retry loop stops promptly
+  }
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 10s);
+  probe_host.shutdown();
+}
