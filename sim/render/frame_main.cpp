@@ -17,15 +17,16 @@ namespace {
 int usage()
 {
   std::cerr << "usage: naostack-sim-frame --scenario FILE [--t SECONDS] [--camera upper|lower]\n"
-               "                          [--png OUT.png] [--raw OUT.yuyv] [--truth OUT.json] [--frame N]\n";
+               "                          [--png OUT.png] [--raw OUT.yuyv] [--truth OUT.json] [--frame N]\n"
+               "                          [--both-png OUT.png [--scale S]]  (upper above lower)\n";
   return 2;
 }
 }  // namespace
 
 int main(int argc, char** argv)
 {
-  std::string scenario, png, raw, truth, camera = "upper";
-  double t = 0;
+  std::string scenario, png, raw, truth, both, camera = "upper";
+  double t = 0, scale = 1.0;
   uint64_t frame = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -41,6 +42,8 @@ int main(int argc, char** argv)
       else if (a == "--raw") raw = next();
       else if (a == "--truth") truth = next();
       else if (a == "--frame") frame = std::stoull(next());
+      else if (a == "--both-png") both = next();
+      else if (a == "--scale") scale = std::stod(next());
       else return usage();
     } catch (const std::exception& e) {
       std::cerr << "naostack-sim-frame: " << e.what() << "\n";
@@ -65,7 +68,22 @@ int main(int argc, char** argv)
     if (!png.empty()) {
       cv::Mat yuyv(renderer.height(), renderer.width(), CV_8UC2, img.data()), bgr;
       cv::cvtColor(yuyv, bgr, cv::COLOR_YUV2BGR_YUYV);
-      if (!cv::imwrite(png, bgr)) throw std::runtime_error(png + ": cannot write");
+      if (!cv::imwrite(png, bgr, {cv::IMWRITE_PNG_COMPRESSION, 9})) throw std::runtime_error(png + ": cannot write");
+    }
+    if (!both.empty()) {
+      if (!(scale > 0 && scale <= 1)) throw std::runtime_error("--scale must be in (0, 1]");
+      std::vector<cv::Mat> parts;
+      for (auto c : {geometry::CameraId::Upper, geometry::CameraId::Lower}) {
+        std::vector<uint8_t> buf(renderer.frame_bytes());
+        renderer.render(s, world.camera_matrix(s, c), frame * 2 + (c == geometry::CameraId::Lower ? 1 : 0), buf.data());
+        cv::Mat yuyv(renderer.height(), renderer.width(), CV_8UC2, buf.data()), bgr, small;
+        cv::cvtColor(yuyv, bgr, cv::COLOR_YUV2BGR_YUYV);
+        cv::resize(bgr, small, cv::Size(), scale, scale, cv::INTER_AREA);
+        parts.push_back(small);
+      }
+      cv::Mat out;
+      cv::vconcat(parts, out);
+      if (!cv::imwrite(both, out, {cv::IMWRITE_PNG_COMPRESSION, 9})) throw std::runtime_error(both + ": cannot write");
     }
     if (!truth.empty()) {
       sim::GroundTruthFrame gt;
