@@ -570,6 +570,9 @@ void LolaSimulator::run()
       size /= 2;
     }
 
+    // The reply clock starts before the write: a SCHED_FIFO client may answer before send()
+    // returns here.
+    m.sent_ns = mono_ns();
     size_t sent = 0;
     while (sent < size) {
       const ssize_t n = ::send(m.client_fd, data + sent, size - sent, MSG_NOSIGNAL);
@@ -587,7 +590,6 @@ void LolaSimulator::run()
       close_client("");
       continue;
     }
-    m.sent_ns = mono_ns();
     m.awaiting_reply = true;
     {
       std::lock_guard lock(m.mu);

@@ -1,0 +1,1 @@
+naostack_benchmark(bench_hal SOURCES bench_hal.cpp LIBS naostack_hal_node naostack_lola_sim)

@@ -1,0 +1,231 @@
+// bench_hal (issue 3): decode time per frame; against the LoLA simulator over a real Unix
+// socket with real Fast DDS: frame-in -> nao/sensors-published latency, reply latency (as
+// hal_nao and as LoLA see it), missed replies.
+//   bench_hal [--hal_seconds=N] [google benchmark flags]     (N: cycle run length, default 60)
+#include <benchmark/benchmark.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include <msgpack.hpp>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include "hal_nao/lola_codec.hpp"
+#include "hal_nao/node.hpp"
+#include "services/runtime/params.hpp"
+#include "sim/lola/lola_simulator.hpp"
+
+using namespace naostack;
+
+namespace {
+
+double g_seconds = 60.0;
+
+// A real frame: what the simulator sends, taken off its socket once.
+std::vector<uint8_t> simulator_frame()
+{
+  static std::vector<uint8_t> frame = [] {
+    char tmpl[] = "/tmp/bench_hal_XXXXXX";
+    const std::filesystem::path dir = mkdtemp(tmpl);
+    lola_sim::LolaSimOptions o;
+    o.socket_path = (dir / "robocup").string();
+    o.noise = 1.0;
+    lola_sim::LolaSimulator sim(o);
+    sim.start();
+    // Capture with a raw socket client.
+    const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::strncpy(a.sun_path, o.socket_path.c_str(), sizeof(a.sun_path) - 1);
+    ::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a));
+    std::vector<uint8_t> b(lola::kSensorFrameBytes);
+    ::recv(fd, b.data(), b.size(), MSG_WAITALL);
+    ::close(fd);
+    sim.stop();
+    std::filesystem::remove_all(dir);
+    return b;
+  }();
+  return frame;
+}
+
+void BM_Decode(benchmark::State& state)
+{
+  const auto frame = simulator_frame();
+  lola::SensorDecoder d;
+  lola::SensorFrame f;
+  for (auto _ : state) {
+    const auto r = d.decode(frame.data(), frame.size(), f);
+    benchmark::DoNotOptimize(r);
+    benchmark::DoNotOptimize(f);
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * frame.size()));
+  if (d.counters().total_errors() != 0) state.SkipWithError("decode failed");
+}
+BENCHMARK(BM_Decode);
+
+// Baseline: plain msgpack::unpack into an object_handle (a fresh zone and parser per frame),
+// the way most clients read LoLA; no field extraction.
+void BM_Decode_MsgpackUnpackBaseline(benchmark::State& state)
+{
+  const auto frame = simulator_frame();
+  for (auto _ : state) {
+    auto oh = msgpack::unpack(reinterpret_cast<const char*>(frame.data()), frame.size());
+    benchmark::DoNotOptimize(oh.get());
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * frame.size()));
+}
+BENCHMARK(BM_Decode_MsgpackUnpackBaseline);
+
+void BM_EncodeActuators(benchmark::State& state)
+{
+  lola::ActuatorCommand c;
+  c.stiffness.fill(0.5f);
+  std::array<uint8_t, lola::kMaxActuatorBytes> buf{};
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(lola::encode_actuators(c, lola::kAllActuators, buf.data(), buf.size()));
+  }
+}
+BENCHMARK(BM_EncodeActuators);
+
+// nao/sensors publish alone (realtime profile, one reader on another participant): the DDS
+// share of frame-in -> published, with warm caches (back-to-back writes).
+void BM_PublishSensorFrame(benchmark::State& state)
+{
+  runtime::ParticipantOptions po;
+  po.name = "bench_hal_pub";
+  runtime::Participant writer_p(po);
+  runtime::Participant reader_p(po);
+  std::atomic<uint64_t> received{0};
+  struct Listener : eprosima::fastdds::dds::DataReaderListener {
+    std::atomic<uint64_t>* n;
+    nao::SensorFrame s;
+    void on_data_available(eprosima::fastdds::dds::DataReader* r) override
+    {
+      eprosima::fastdds::dds::SampleInfo info;
+      while (r->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) ++*n;
+    }
+  } listener;
+  listener.n = &received;
+  auto* reader = reader_p.create_reader(topics::sensors, "nao::SensorFrame", "realtime", &listener);
+  auto* writer = writer_p.create_writer(topics::sensors, "nao::SensorFrame", "realtime");
+  for (int i = 0; i < 300; ++i) {
+    eprosima::fastdds::dds::PublicationMatchedStatus m;
+    writer->get_publication_matched_status(m);
+    if (m.current_count > 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  nao::SensorFrame f;
+  uint32_t seq = 0;
+  for (auto _ : state) {
+    f.header().seq(++seq);
+    writer->write(&f);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  state.counters["received"] = static_cast<double>(received.load());
+  writer_p.destroy(writer);
+  reader_p.destroy(reader);
+}
+BENCHMARK(BM_PublishSensorFrame)->UseRealTime();
+
+// The whole cycle for g_seconds: LoLA simulator thread <-> hal_nao node (its cycle thread at
+// the configured SCHED_FIFO priority) -> Fast DDS -> a reader on a second participant.
+void BM_CycleAgainstSimulator(benchmark::State& state)
+{
+  char tmpl[] = "/tmp/bench_hal_XXXXXX";
+  const std::filesystem::path dir = mkdtemp(tmpl);
+  const std::string socket = (dir / "robocup").string();
+  std::ofstream(dir / "hal_nao.yaml") << "socket_path: " << socket << "\n";
+
+  lola_sim::LolaSimOptions so;
+  so.socket_path = socket;
+  so.obstacles = {{0.8, 0.1, 0.1}};
+  so.noise = 1.0;
+  lola_sim::LolaSimulator sim(so);
+  sim.start();
+
+  runtime::ParticipantOptions po;
+  po.name = "bench_hal";
+  runtime::Participant hal_participant(po);
+  runtime::Participant reader_participant(po);
+  auto params = runtime::Params::load(runtime::config_dir() / "hal_nao.yaml", {dir / "hal_nao.yaml"});
+  runtime::NodeContext hal_ctx{hal_participant, params, "hal_nao", false};
+
+  struct Reader : runtime::Node {
+    std::atomic<uint64_t> received{0};
+    explicit Reader(runtime::NodeContext& c) : Node(c)
+    {
+      subscribe<nao::SensorFrame>(topics::sensors, [this](const nao::SensorFrame&) { ++received; });
+    }
+  };
+  runtime::Params empty;
+  runtime::NodeContext reader_ctx{reader_participant, empty, "bench_reader", false};
+  Reader reader(reader_ctx);
+
+  for (auto _ : state) {
+    hal_nao::HalNode hal(hal_ctx);
+    // Warm up (discovery, first frames), then measure from zero.
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+    hal.bridge().reply_latency().reset();
+    hal.bridge().publish_latency().reset();
+    sim.reset_latency();
+    const auto s0 = sim.stats();
+    const auto h0 = hal.bridge().stats();
+    const uint64_t r0 = reader.received;
+    const auto t0 = std::chrono::steady_clock::now();
+    std::this_thread::sleep_for(std::chrono::duration<double>(g_seconds));
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto s1 = sim.stats();
+    const auto h1 = hal.bridge().stats();
+    const auto lola_reply = sim.reply_latency();
+    const uint64_t r1 = reader.received;
+    hal.shutdown();
+
+    state.counters["seconds"] = elapsed;
+    state.counters["frames"] = static_cast<double>(s1.frames_sent - s0.frames_sent);
+    state.counters["missed"] = static_cast<double>(s1.missed_replies - s0.missed_replies);
+    state.counters["hal_missed"] = static_cast<double>(h1.missed_replies - h0.missed_replies);
+    state.counters["lost_frames"] = static_cast<double>(h1.lost_frames - h0.lost_frames);
+    state.counters["decode_errors"] = static_cast<double>(h1.decode_errors - h0.decode_errors);
+    state.counters["late_frames"] = static_cast<double>(s1.late_frames - s0.late_frames);
+    state.counters["published_p50_us"] = h1.publish_latency_p50_us;
+    state.counters["published_p99_us"] = h1.publish_latency_p99_us;
+    state.counters["published_max_us"] = h1.publish_latency_max_us;
+    state.counters["reply_p50_us"] = h1.reply_latency_p50_us;
+    state.counters["reply_p99_us"] = h1.reply_latency_p99_us;
+    state.counters["lola_reply_p50_us"] = lola_reply.p50_us;
+    state.counters["lola_reply_p99_us"] = lola_reply.p99_us;
+    state.counters["lola_reply_max_us"] = lola_reply.max_us;
+    state.counters["received_hz"] = static_cast<double>(r1 - r0) / elapsed;
+    state.counters["realtime"] = h1.realtime ? 1 : 0;
+    state.counters["mlocked"] = h1.memory_locked ? 1 : 0;
+  }
+  reader.shutdown();
+  sim.stop();
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_CycleAgainstSimulator)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i) {
+    if (std::strncmp(argv[i], "--hal_seconds=", 14) == 0) {
+      g_seconds = std::atof(argv[i] + 14);
+    } else {
+      args.push_back(argv[i]);
+    }
+  }
+  int n = static_cast<int>(args.size());
+  benchmark::Initialize(&n, args.data());
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
