@@ -271,36 +271,45 @@ const Boundary& FieldBoundaryDetector::detect(const color::YuyvView& img, const 
   return out_;
 }
 
-void FieldBoundaryDetector::fit_hull(const color::YuyvView& img, const geometry::CameraMatrix& cm)
+HullChoice choose_hull(const std::vector<Point>& spots, const Params& p, std::vector<Point>& work,
+                       std::vector<std::vector<Point>>& hulls)
 {
-  (void)img;
-  if (static_cast<int>(out_.spots.size()) < p_.min_spots) return;
-  work_.assign(out_.spots.begin(), out_.spots.end());
-  int computed = 0;
-  for (; computed < p_.max_hull_iterations && work_.size() >= 2; ++computed) {
-    auto& hull = hulls_[static_cast<size_t>(computed)];
-    upper_hull(work_, hull);
-    const int worst = worst_hull_point(hull);
-    const float wx = hull[static_cast<size_t>(worst)].x();
-    for (auto it = work_.begin(); it != work_.end(); ++it) {
+  HullChoice c;
+  if (hulls.size() < static_cast<size_t>(p.max_hull_iterations)) hulls.resize(static_cast<size_t>(p.max_hull_iterations));
+  work.assign(spots.begin(), spots.end());
+  for (; c.computed < p.max_hull_iterations && work.size() >= 2; ++c.computed) {
+    auto& hull = hulls[static_cast<size_t>(c.computed)];
+    upper_hull(work, hull);
+    const float wx = hull[static_cast<size_t>(worst_hull_point(hull))].x();
+    for (auto it = work.begin(); it != work.end(); ++it) {
       if (it->x() == wx) {
-        work_.erase(it);
+        work.erase(it);
         break;
       }
     }
   }
-  out_.hulls_computed = computed;
   // §3: "The best hull is the one with the most spots in near proximity"; ties: the earlier
   // hull (fewer spots removed).
-  for (int i = 0; i < computed; ++i) {
-    const int score = hull_score(hulls_[static_cast<size_t>(i)], out_.spots, p_.hull_above_px, p_.hull_below_px);
-    if (score > out_.best_hull_score) {
-      out_.best_hull_score = score;
-      out_.best_hull = i;
+  for (int i = 0; i < c.computed; ++i) {
+    const int score = hull_score(hulls[static_cast<size_t>(i)], spots, p.hull_above_px, p.hull_below_px);
+    if (score > c.score) {
+      c.score = score;
+      c.best = i;
     }
   }
-  if (out_.best_hull < 0) return;
-  const auto& best = hulls_[static_cast<size_t>(out_.best_hull)];
+  return c;
+}
+
+void FieldBoundaryDetector::fit_hull(const color::YuyvView& img, const geometry::CameraMatrix& cm)
+{
+  (void)img;
+  if (static_cast<int>(out_.spots.size()) < p_.min_spots) return;
+  const HullChoice c = choose_hull(out_.spots, p_, work_, hulls_);
+  out_.hulls_computed = c.computed;
+  out_.best_hull = c.best;
+  out_.best_hull_score = c.score;
+  if (c.best < 0) return;
+  const auto& best = hulls_[static_cast<size_t>(c.best)];
   out_.hull.assign(best.begin(), best.end());
   for (const Point& q : out_.hull) {
     const auto f = geometry::image_to_field(cm, {q.x() + 0.5, q.y() + 0.5});

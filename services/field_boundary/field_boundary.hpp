@@ -97,6 +97,18 @@ double polyline_row(const std::vector<Point>& hull, double x);
 // Spots within above_px above or below_px below the hull (on it counts too).
 int hull_score(const std::vector<Point>& hull, const std::vector<Point>& spots, int above_px, int below_px);
 
+// Steps 2 and 3 on a list of spots sorted by x: hulls[0..computed) are the successive upper
+// hulls (each without the previous hull's worst point), best the index of the one with the most
+// spots near it (ties: the earlier), score its count. work and hulls are caller-owned buffers
+// (hulls needs max_hull_iterations entries), so the detector reuses them without allocating.
+struct HullChoice {
+  int computed = 0;
+  int best = -1;
+  int score = 0;
+};
+HullChoice choose_hull(const std::vector<Point>& spots, const Params& p, std::vector<Point>& work,
+                       std::vector<std::vector<Point>>& hulls);
+
 // Remembers the last lower-camera boundary in robot-relative field coordinates with the
 // odometry pose at which it was seen; returns it moved into the robot frame of a later pose.
 class LowerCameraMemory {

@@ -3,6 +3,7 @@
 // rendered through the real camera geometry (own field, gap, neighbouring field, a robot).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <stdexcept>
@@ -171,6 +172,46 @@ TEST(Hull, IterationRemovesTheUpwardOutlier)
   const int after = fb::hull_score(hull2, spots, 2, 5);
   EXPECT_GT(after, before);
   EXPECT_EQ(after, static_cast<int>(spots.size()) - 1);
+}
+
+TEST(Hull, IterationsDropBothOutliersAndBestHullIgnoresRobotSpots)
+{
+  // True boundary: a field corner, highest at the centre (convex, as a convex field projects).
+  // Two upward outliers (green beyond the edge) at x = 100 and 500, and a robot's spots 60 px
+  // below the edge at 250..330.
+  auto edge = [](double x) { return 180.0 + 0.08 * std::abs(x - 320.0); };
+  std::vector<Point> spots;
+  int robot = 0;
+  for (int x = 4; x < 640; x += 8) {
+    float y = static_cast<float>(std::round(edge(x)));
+    if (x == 100) y = 120;
+    if (x == 500) y = 110;
+    if (x >= 250 && x <= 330) {
+      y = static_cast<float>(std::round(edge(x) + 60));
+      ++robot;
+    }
+    spots.emplace_back(static_cast<float>(x), y);
+  }
+  fb::Params p;
+  std::vector<Point> work;
+  std::vector<std::vector<Point>> hulls;
+  const auto c = fb::choose_hull(spots, p, work, hulls);
+  EXPECT_EQ(c.computed, p.max_hull_iterations);
+  auto has = [](const std::vector<Point>& h, float x) {
+    return std::any_of(h.begin(), h.end(), [&](const Point& q) { return q.x() == x; });
+  };
+  // Hull 0 has both outliers, hull 1 one of them, hull 2 none: the first without outliers wins.
+  EXPECT_TRUE(has(hulls[0], 100) && has(hulls[0], 500));
+  EXPECT_EQ(c.best, 2);
+  const auto& best = hulls[static_cast<size_t>(c.best)];
+  EXPECT_FALSE(has(best, 100));
+  EXPECT_FALSE(has(best, 500));
+  // Everything but the two outliers and the robot's spots is near the best hull.
+  EXPECT_EQ(c.score, static_cast<int>(spots.size()) - 2 - robot);
+  for (int x = 8; x < 640; x += 40) EXPECT_NEAR(fb::polyline_row(best, x), edge(x), 1.5) << x;
+  // The hulls with outliers are pulled up around them and score worse.
+  EXPECT_LT(fb::hull_score(hulls[0], spots, 2, 5), c.score);
+  EXPECT_LT(fb::hull_score(hulls[1], spots, 2, 5), c.score);
 }
 
 TEST(Hull, ScoreCountsSpotsInTheBand)
