@@ -40,6 +40,8 @@ boundary:
   foot_margin_px: 4          # foot points must lie this far below the boundary: spots on the background
                              # just above the carpet's edge have their "foot" on it (the paper accepts
                              # such false positives, §2.2; robots do not stand on the carpet's edge)
+  in_lower: false            # lower camera (ground 0.3-1.5 m): the field's edge is rarely in view, and a
+                             # close robot at the image's side pulls the boundary hull down to its feet
 
 green:                       # the shared YCbCr green classifier (services/common/color)
   y_min: 40

@@ -32,6 +32,7 @@ template <class ParamsT> Params read_params(const ParamsT& c)
   p.stitch_merge_distance_m = c.template get<double>("stitching.merge_distance_m");
   p.boundary_required = c.template get<bool>("boundary.required");
   p.boundary_foot_margin_px = c.template get<int>("boundary.foot_margin_px");
+  p.boundary_in_lower = c.template get<bool>("boundary.in_lower");
   return p;
 }
 

@@ -333,6 +333,10 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp, co
             t.spanning_stitched += stitched;
           } else if (hits == 0) {
             ++t.spanning_missed;
+            if (opt.verbose)
+              std::cerr << "MISSED spanning " << file << " pair " << k << " robot " << o.id << " at ("
+                        << o.position_robot.x() << ", " << o.position_robot.y() << ") lower foot ("
+                        << low->foot_image.x() << ", " << low->foot_image.y() << ")\n";
           } else {
             ++t.spanning_twice;
           }

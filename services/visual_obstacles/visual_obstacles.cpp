@@ -183,6 +183,7 @@ void Detector::ensure_capacity(int width, int height)
   r_.obstacles.reserve(max_obstacles);
   stitch_.reserve(max_obstacles);
   stitch_next_.reserve(max_obstacles);
+  lower_seen_.reserve(2 * max_obstacles);
 }
 
 int Detector::green_patch(int n) const
@@ -210,17 +211,21 @@ const Result& Detector::process(const color::YuyvView& img, const CameraMatrix& 
   r_.camera = camera;
   const bool upper = camera == 0;
   if (!cm.valid) {
-    if (!upper) stitch_.clear();
+    if (!upper) {
+      stitch_.clear();
+      lower_seen_.clear();
+    }
     return r_;
   }
   const auto hz = geometry::horizon_row(cm);
   const double horizon = hz ? *hz : -1.0;
+  if (!upper && !p_.boundary_in_lower) boundary = {};
 
-  if (!boundary.empty() || !p_.boundary_required) {
+  if (!boundary.empty() || !p_.boundary_required || (!upper && !p_.boundary_in_lower)) {
     grid_rows(cm, p_, r_.rows);
     initial_detection(img, boundary);
     height_check(img, cm, camera, boundary);
-    hand_removal(img, cm);
+    hand_removal(img, cm, camera, odometry, stamp_ns);
     cluster(cm, camera, Spot::State::kept);
   }
   if (upper) {
@@ -417,9 +422,38 @@ void Detector::row_runs(const color::YuyvView& img)
   }
 }
 
-void Detector::hand_removal(const color::YuyvView& img, const CameraMatrix& cm)
+void Detector::hand_removal(const color::YuyvView& img, const CameraMatrix& cm, int camera,
+                            const geometry::Pose2& odometry, uint64_t stamp_ns)
 {
   row_runs(img);
+  const Eigen::Vector2d c = camera_ground(cm);
+  // Bans the hand area of a robot whose foot is at `foot` (robot-relative), seen at image column
+  // x_ref, half as wide as half_width_m: spots t inside it whose own foot lies clearly further
+  // away and whose row joins them to that robot (x_ref inside their non-green run).
+  auto ban = [&](const Eigen::Vector2d& foot, double half_width_m, double x_ref, int below_row, size_t from) {
+    const Eigen::Vector2d v = foot - c;
+    const double dist = v.norm();
+    if (dist < 1e-6) return;
+    const Eigen::Vector2d lateral = Eigen::Vector2d(-v.y(), v.x()) / dist * (p_.hand_reach_m + half_width_m);
+    const auto pl = geometry::field_to_image(cm, Eigen::Vector2d(foot + lateral));
+    const auto pr = geometry::field_to_image(cm, Eigen::Vector2d(foot - lateral));
+    const auto pt = geometry::field_to_image(cm, Eigen::Vector3d(foot.x(), foot.y(), p_.robot_height_m));
+    if (!pl || !pr) return;
+    const double x_lo = std::min(pl->x(), pr->x()), x_hi = std::max(pl->x(), pr->x());
+    const double top_row = pt ? pt->y() : -1e9;
+    for (size_t b = from; b < order_.size(); ++b) {
+      Spot& t = r_.spots[static_cast<size_t>(order_[b])];
+      if (t.state == Spot::State::hand || t.state == Spot::State::no_foot || t.foot_y >= below_row) continue;
+      // A hand (or the torso between the legs) is joined to its robot's body along its row; a
+      // robot further away beside this one is separated from it by green.
+      if (x_ref < t.run_left || x_ref > t.run_right + 1) continue;
+      const double u = t.x + 0.5;
+      if (u < x_lo || u > x_hi || t.foot_y + 1.0 < top_row) continue;
+      if ((t.foot_field - c).norm() <= dist + p_.hand_min_depth_m) continue;
+      t.state = Spot::State::hand;
+      ++r_.stats.hands;
+    }
+  };
   // Spots whose foot is cut by the bottom border belong to a robot closer than the image shows:
   // they ban the hand area (and the spots under its torso) as well, and are not output anyway.
   order_.clear();
@@ -434,39 +468,27 @@ void Detector::hand_removal(const color::YuyvView& img, const CameraMatrix& cm)
     const Spot& sb = r_.spots[static_cast<size_t>(b)];
     return sa.foot_y != sb.foot_y ? sa.foot_y > sb.foot_y : sa.x < sb.x;
   });
-  const Eigen::Vector2d c = camera_ground(cm);
+  // Upper image: the lowest spots of close robots were in the last lower image. Their obstacles,
+  // moved by odometry like stitch candidates, ban first (§2.2 hand removal across the cameras).
+  if (camera == 0) {
+    for (const StitchCandidate& sc : lower_seen_) {
+      const double age_s = std::abs(static_cast<double>(static_cast<int64_t>(stamp_ns - sc.stamp_ns))) * 1e-9;
+      if (age_s > p_.stitch_max_age_s) continue;
+      const Eigen::Vector2d foot = odometry.to_robot(sc.odometry.to_field(sc.foot_robot));
+      const auto px = geometry::field_to_image(cm, foot);
+      if (!px) continue;
+      const double x_ref = std::clamp(px->x(), 0.0, img.width - 1.0);
+      ban(foot, sc.width_m / 2, x_ref, img.height + 1, 0);
+    }
+  }
   int last_foot = -1, last_x = -1;
-  double x_lo = 0, x_hi = -1, top_row = 0, dist_s = 0;
   for (size_t a = 0; a < order_.size(); ++a) {
     const Spot& s = r_.spots[static_cast<size_t>(order_[a])];
     if (s.state == Spot::State::hand) continue;
-    if (s.foot_y != last_foot || s.x != last_x) {
-      const Eigen::Vector2d v = s.foot_field - c;
-      dist_s = v.norm();
-      if (dist_s < 1e-6) continue;
-      const Eigen::Vector2d lateral = Eigen::Vector2d(-v.y(), v.x()) / dist_s * p_.hand_reach_m;
-      const auto pl = geometry::field_to_image(cm, Eigen::Vector2d(s.foot_field + lateral));
-      const auto pr = geometry::field_to_image(cm, Eigen::Vector2d(s.foot_field - lateral));
-      const auto pt = geometry::field_to_image(cm, Eigen::Vector3d(s.foot_field.x(), s.foot_field.y(), p_.robot_height_m));
-      if (!pl || !pr) continue;
-      x_lo = std::min(pl->x(), pr->x());
-      x_hi = std::max(pl->x(), pr->x());
-      top_row = pt ? pt->y() : -1e9;
-      last_foot = s.foot_y;
-      last_x = s.x;
-    }
-    for (size_t b = a + 1; b < order_.size(); ++b) {
-      Spot& t = r_.spots[static_cast<size_t>(order_[b])];
-      if (t.state == Spot::State::hand || t.state == Spot::State::no_foot || t.foot_y >= s.foot_y) continue;
-      // A hand (or the torso between the legs) is joined to its robot's body along its row; a
-      // robot further away beside this one is separated from it by green.
-      if (s.x < t.run_left || s.x > t.run_right) continue;
-      const double u = t.x + 0.5;
-      if (u < x_lo || u > x_hi || t.foot_y + 1.0 < top_row) continue;
-      if ((t.foot_field - c).norm() <= dist_s + p_.hand_min_depth_m) continue;
-      t.state = Spot::State::hand;
-      ++r_.stats.hands;
-    }
+    if (s.foot_y == last_foot && s.x == last_x) continue;  // same ban area as the previous spot
+    last_foot = s.foot_y;
+    last_x = s.x;
+    ban(s.foot_field, 0.0, s.x, s.foot_y, a + 1);
   }
 }
 
@@ -579,6 +601,22 @@ void Detector::buffer_stitch_candidates(const CameraMatrix& cm, const geometry::
   stitch_.swap(stitch_next_);
   stitch_next_.clear();
   r_.stats.buffered = static_cast<int>(stitch_.size());
+  // Everything the lower image found (obstacles and stitch candidates) bans hand areas in the
+  // next upper image.
+  lower_seen_.clear();
+  for (const Obstacle& o : r_.obstacles) {
+    if (lower_seen_.size() >= lower_seen_.capacity()) break;
+    StitchCandidate sc;
+    sc.foot_robot = o.foot_field;
+    sc.foot_image = o.foot_image;
+    sc.visible_height_m = o.height_m;
+    sc.width_m = o.width_m;
+    sc.odometry = odometry;
+    sc.stamp_ns = stamp_ns;
+    lower_seen_.push_back(sc);
+  }
+  for (const StitchCandidate& sc : stitch_)
+    if (lower_seen_.size() < lower_seen_.capacity()) lower_seen_.push_back(sc);
 }
 
 // §2.2 stitching, upper image: buffered points moved by odometry, projected back, and the height

@@ -62,6 +62,10 @@ struct Params {
   // A foot point must lie this many rows below the field boundary: spots on the background just
   // under it have their "foot" on the carpet's edge (robots do not stand there, §2.2).
   int boundary_foot_margin_px = 4;
+  // Use the field boundary in lower images too. The lower camera sees the ground 0.3-1.5 m away,
+  // where the field's edge rarely is, and a close robot at the image's side pulls the boundary's
+  // hull down to its feet there (no field beside it to pass over it).
+  bool boundary_in_lower = false;
 };
 
 // Throws std::invalid_argument naming the parameter when a value is out of range.
@@ -174,14 +178,19 @@ public:
   const color::GreenClassifier& classifier() const { return green_; }
   void set_classifier(const color::GreenClassifier& g) { green_ = g; }
   std::span<const StitchCandidate> stitch_buffer() const { return {stitch_.data(), stitch_.size()}; }
-  void clear_stitch_buffer() { stitch_.clear(); }
+  void clear_stitch_buffer()
+  {
+    stitch_.clear();
+    lower_seen_.clear();
+  }
 
 private:
   void ensure_capacity(int width, int height);
   void initial_detection(const color::YuyvView& img, std::span<const float> boundary);
   void height_check(const color::YuyvView& img, const geometry::CameraMatrix& cm, int camera,
                     std::span<const float> boundary);
-  void hand_removal(const color::YuyvView& img, const geometry::CameraMatrix& cm);
+  void hand_removal(const color::YuyvView& img, const geometry::CameraMatrix& cm, int camera,
+                    const geometry::Pose2& odometry, uint64_t stamp_ns);
   void row_runs(const color::YuyvView& img);
   void cluster(const geometry::CameraMatrix& cm, int camera, Spot::State which);
   void buffer_stitch_candidates(const geometry::CameraMatrix& cm, const geometry::Pose2& odometry, uint64_t stamp_ns);
@@ -210,6 +219,7 @@ private:
   std::vector<int> cluster_of_root_;
   std::vector<StitchCandidate> stitch_;
   std::vector<StitchCandidate> stitch_next_;
+  std::vector<StitchCandidate> lower_seen_;  // the last lower image's obstacles (hand removal)
 };
 
 }  // namespace naostack::visual_obstacles
