@@ -89,28 +89,35 @@ void Renderer::background(const Eigen::Vector3d& o, const Eigen::Vector3d& a, co
   const uint8_t* labels = world_.labels().data();
   const double height = world_.scenario().venue_height_m;
   const Yuv ceiling = ceiling_;
+  const float lox = static_cast<float>(lo.x()), loy = static_cast<float>(lo.y());
+  const float hix = static_cast<float>(hi.x()), hiy = static_cast<float>(hi.y());
+  const float ox = static_cast<float>(o.x()), oy = static_cast<float>(o.y()), oz = static_cast<float>(o.z());
+  const float fres = static_cast<float>(inv_res);
+  const float bux = static_cast<float>(bu.x()), buy = static_cast<float>(bu.y()), buz = static_cast<float>(bu.z());
   for (int r = 0; r < height_; ++r) {
     const Eigen::Vector3d row = a + bv * r;
     uint8_t* px = yuv_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_) * 3;
     float* dp = depth_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_);
-    for (int c = 0; c < width_; ++c, px += 3) {
-      const Eigen::Vector3d d = row + bu * c;
-      if (d.z() < 0) {
-        const double t = -o.z() / d.z();
-        const double x = o.x() + t * d.x(), y = o.y() + t * d.y();
-        if (x > lo.x() && x < hi.x() && y > lo.y() && y < hi.y()) {
-          const int ci = std::min(cols - 1, static_cast<int>((x - lo.x()) * inv_res));
-          const int ri = std::min(rows - 1, static_cast<int>((y - lo.y()) * inv_res));
+    float dx = static_cast<float>(row.x()), dy = static_cast<float>(row.y()), dz = static_cast<float>(row.z());
+    for (int c = 0; c < width_; ++c, px += 3, dx += bux, dy += buy, dz += buz) {
+      if (dz < 0) {
+        // Ground: the floor of the venue, carpets and lines from the 1 cm label map.
+        const float t = -oz / dz;
+        const float x = ox + t * dx, y = oy + t * dy;
+        if (x > lox && x < hix && y > loy && y < hiy) {
+          const int ci = std::min(cols - 1, static_cast<int>((x - lox) * fres));
+          const int ri = std::min(rows - 1, static_cast<int>((y - loy) * fres));
           const size_t idx = static_cast<size_t>(ri) * static_cast<size_t>(cols) + static_cast<size_t>(ci);
           const Yuv& col = label_colour_[labels[idx]];
           px[0] = clamp8(col.y + jitter[idx % kJitter]);
           px[1] = col.u;
           px[2] = col.v;
-          dp[c] = static_cast<float>(t);
+          dp[c] = t;
           continue;
         }
       }
       // Walls (or the ceiling) of the venue box.
+      const Eigen::Vector3d d = row + bu * c;
       const double tx = std::abs(d.x()) > 1e-12 ? ((d.x() > 0 ? hi.x() : lo.x()) - o.x()) / d.x() : 1e30;
       const double ty = std::abs(d.y()) > 1e-12 ? ((d.y() > 0 ? hi.y() : lo.y()) - o.y()) / d.y() : 1e30;
       const double tw = std::min(tx, ty);
@@ -164,48 +171,58 @@ void Renderer::draw_solid(const Solid& sd, const Eigen::Isometry3d& cam_to_world
   const Eigen::Vector3d ol = inv * (o - sd.centre);
   const Eigen::Vector3d al = inv * a, bul = inv * bu, bvl = inv * bv;
   const double radius = sd.half.x();
+  if (sd.kind == Solid::Box) {
+    // Slab test in float, branch-free: 1/d may be inf for rays parallel to a face, which the
+    // min/max handle (IEEE). Faces: top lit, front and sides darker (§ lighting from above).
+    const float lo[3] = {static_cast<float>(-sd.half.x() - ol.x()), static_cast<float>(-sd.half.y() - ol.y()),
+                         static_cast<float>(-sd.half.z() - ol.z())};
+    const float hi[3] = {static_cast<float>(sd.half.x() - ol.x()), static_cast<float>(sd.half.y() - ol.y()),
+                         static_cast<float>(sd.half.z() - ol.z())};
+    const float bux = static_cast<float>(bul.x()), buy = static_cast<float>(bul.y()), buz = static_cast<float>(bul.z());
+    const uint8_t y_face[3] = {static_cast<uint8_t>(sd.colour.y * 0.88), static_cast<uint8_t>(sd.colour.y * 0.74), sd.colour.y};
+    for (int r = r0; r <= r1; ++r) {
+      uint8_t* row_px = yuv_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_) * 3;
+      float* row_d = depth_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_);
+      const Eigen::Vector3d rowd = al + bvl * r;
+      float dx = static_cast<float>(rowd.x() + bul.x() * c0), dy = static_cast<float>(rowd.y() + bul.y() * c0),
+            dz = static_cast<float>(rowd.z() + bul.z() * c0);
+      for (int c = c0; c <= c1; ++c, dx += bux, dy += buy, dz += buz) {
+        const float ix = 1.0f / dx, iy = 1.0f / dy, iz = 1.0f / dz;
+        const float ax = lo[0] * ix, bx = hi[0] * ix, ay = lo[1] * iy, by = hi[1] * iy, az = lo[2] * iz, bz = hi[2] * iz;
+        const float nx = std::min(ax, bx), ny = std::min(ay, by), nz = std::min(az, bz);
+        const float tnear = std::max(nx, std::max(ny, nz));
+        const float tfar = std::min(std::max(ax, bx), std::min(std::max(ay, by), std::max(az, bz)));
+        if (!(tnear <= tfar) || !(tnear > 0) || tnear >= row_d[c]) continue;
+        row_d[c] = tnear;
+        const int axis = tnear == nz ? 2 : (tnear == nx ? 0 : 1);
+        uint8_t* px = row_px + static_cast<size_t>(c) * 3;
+        px[0] = y_face[axis];
+        px[1] = sd.colour.u;
+        px[2] = sd.colour.v;
+      }
+    }
+    return;
+  }
   for (int r = r0; r <= r1; ++r) {
     uint8_t* row_px = yuv_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_) * 3;
     float* row_d = depth_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_);
     const Eigen::Vector3d rowd = al + bvl * r;
     for (int c = c0; c <= c1; ++c) {
       const Eigen::Vector3d d = rowd + bul * c;
-      double t = 0, shade = 1.0;
-      if (sd.kind == Solid::Box) {
-        double tmin = 0, tmax = 1e30;
-        int axis = -1;
-        bool hit = true;
-        for (int k = 0; k < 3 && hit; ++k) {
-          if (std::abs(d(k)) < 1e-12) {
-            hit = std::abs(ol(k)) <= sd.half(k);
-            continue;
+      const double aa = d.squaredNorm(), b = ol.dot(d), cc = ol.squaredNorm() - radius * radius;
+      const double disc = b * b - aa * cc;
+      if (disc < 0) continue;
+      const double t = (-b - std::sqrt(disc)) / aa;
+      if (t <= 0 || t >= row_d[c]) continue;
+      const Eigen::Vector3d n = (ol + t * d) / radius;
+      double shade = 0.55 + 0.45 * std::max(0.0, n.z() * 0.7 + 0.3);
+      if (sd.pattern == 1) {
+        for (const auto& pd : patch_dirs())
+          if (n.dot(pd) > 0.9) {
+            shade = 0.1;
+            break;
           }
-          double ta = (-sd.half(k) - ol(k)) / d(k), tb = (sd.half(k) - ol(k)) / d(k);
-          if (ta > tb) std::swap(ta, tb);
-          if (ta > tmin) tmin = ta, axis = k;
-          tmax = std::min(tmax, tb);
-          hit = tmin <= tmax;
-        }
-        if (!hit || axis < 0) continue;
-        t = tmin;
-        shade = axis == 2 ? 1.0 : (axis == 0 ? 0.88 : 0.74);  // faces lit from above
-      } else {
-        const double aa = d.squaredNorm(), b = ol.dot(d), cc = ol.squaredNorm() - radius * radius;
-        const double disc = b * b - aa * cc;
-        if (disc < 0) continue;
-        t = (-b - std::sqrt(disc)) / aa;
-        if (t <= 0) continue;
-        const Eigen::Vector3d n = (ol + t * d) / radius;
-        shade = 0.55 + 0.45 * std::max(0.0, n.z() * 0.7 + 0.3);
-        if (sd.pattern == 1) {
-          for (const auto& pd : patch_dirs())
-            if (n.dot(pd) > 0.9) {
-              shade = 0.1;
-              break;
-            }
-        }
       }
-      if (t >= row_d[c]) continue;
       row_d[c] = static_cast<float>(t);
       uint8_t* px = row_px + static_cast<size_t>(c) * 3;
       px[0] = static_cast<uint8_t>(sd.colour.y * shade);
