@@ -159,6 +159,30 @@ Participant::Participant(const ParticipantOptions& options)
     eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, peer);
     qos.wire_protocol().builtin.initialPeersList.push_back(loc);
   }
+  std::filesystem::path sec_dir = options.security_dir;
+  if (const char* env = std::getenv("NAOSTACK_SECURITY_DIR"); sec_dir.empty() && env && *env) sec_dir = env;
+  if (!sec_dir.empty()) {
+    std::string id = options.security_identity;
+    if (const char* env = std::getenv("NAOSTACK_SECURITY_IDENTITY"); id.empty() && env && *env) id = env;
+    if (id.empty()) id = robot_;
+    const auto file = [&](const std::string& name) {
+      const auto f = sec_dir / name;
+      if (!std::filesystem::exists(f)) {
+        throw std::runtime_error("DDS Security: " + f.string() + " is missing (scripts/make-team-certs.sh makes it)");
+      }
+      return "file://" + std::filesystem::absolute(f).string();
+    };
+    auto& props = qos.properties().properties();
+    props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file("ca.pem"));
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file(id + ".pem"));
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file(id + "_key.pem"));
+    props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", file("ca.pem"));
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file("governance.p7s"));
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file(id + "_permissions.p7s"));
+    props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  }
   std::string server = options.discovery_server;
   if (const char* env = std::getenv("NAOSTACK_DISCOVERY_SERVER"); server.empty() && env && *env) server = env;
   if (!server.empty()) {

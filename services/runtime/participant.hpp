@@ -31,6 +31,12 @@ struct ParticipantOptions {
   // "ip:port" of a Fast DDS discovery server (`fastdds discovery -i 0`): this participant becomes
   // its client instead of using initial peers. Empty: NAOSTACK_DISCOVERY_SERVER, else none.
   std::string discovery_server;
+  // DDS Security (builtin PKI-DH, Access-Permissions, AES-GCM-GMAC) with the material of
+  // scripts/make-team-certs.sh in this folder, as identity `security_identity` (files
+  // <identity>.pem, <identity>_key.pem, <identity>_permissions.p7s). Empty:
+  // NAOSTACK_SECURITY_DIR / NAOSTACK_SECURITY_IDENTITY (identity defaults to the robot name).
+  std::filesystem::path security_dir;
+  std::string security_identity;
 };
 
 // The config folder: NAOSTACK_CONFIG_DIR, else ../share/naostack/config next to the binary
