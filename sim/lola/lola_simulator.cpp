@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <mutex>
 #include <random>
@@ -10,6 +11,8 @@
 #include <thread>
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <sched.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -305,6 +308,16 @@ bool read_array(const msgpack::object& v, std::array<float, N>& out, std::string
 void LolaSimulator::run()
 {
   Impl& m = *impl_;
+  pthread_setname_np(pthread_self(), "lola_sim");
+  if (options_.realtime_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = options_.realtime_priority;
+    const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    if (rc != 0) {
+      std::fprintf(stderr, "lola_sim: warning: SCHED_FIFO priority %d not permitted (%s): normal scheduling\n",
+                   options_.realtime_priority, std::strerror(rc));
+    }
+  }
   const uint64_t period = static_cast<uint64_t>(options_.period.count());
   const double dt = static_cast<double>(period) * 1e-9;
   uint64_t next = 0;
@@ -442,6 +455,9 @@ void LolaSimulator::run()
       close_client("");
       continue;
     }
+    // A reply already in the socket is not missed, even if this thread woke up late.
+    if (m.awaiting_reply) read_replies();
+    if (m.client_fd < 0) continue;
     if (m.awaiting_reply) {
       std::lock_guard lock(m.mu);
       ++m.stats.missed_replies;

@@ -109,6 +109,9 @@ struct LolaSimOptions {
   uint32_t seed = 1;
   std::array<float, kJointCount> initial_position_rad{};  // zero: the standing pose below
   bool use_standing_pose = true;
+  // SCHED_FIFO priority of the serving thread (LoLA runs real-time on the robot); 0: normal
+  // scheduling. Where not permitted, a warning on stderr.
+  int realtime_priority = 0;
 };
 
 // What the simulator counted, for tests and bench_hal.

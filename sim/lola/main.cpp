@@ -168,6 +168,7 @@ int main(int argc, char** argv)
     opt.cool_per_s = params.get<double>("cool_per_s");
     opt.noise = params.get<double>("noise");
     opt.seed = static_cast<uint32_t>(params.get<int>("seed"));
+    opt.realtime_priority = params.get<int>("realtime_priority");
     params.check_all_used();
     opt.obstacles = obstacles;
 

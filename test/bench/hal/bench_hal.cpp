@@ -146,6 +146,7 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
   so.socket_path = socket;
   so.obstacles = {{0.8, 0.1, 0.1}};
   so.noise = 1.0;
+  so.realtime_priority = 60;  // LoLA is real-time on the robot, above hal_nao's 50
   lola_sim::LolaSimulator sim(so);
   sim.start();
 

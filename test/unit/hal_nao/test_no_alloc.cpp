@@ -1,0 +1,149 @@
+// "The cycle path allocates nothing" (issue 3), checked: malloc (wrapped at link time, for
+// msgpack's zone) and operator new are counted, per thread.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <new>
+#include <thread>
+
+#include <pthread.h>
+#include <sys/prctl.h>
+
+#include "hal_nao/lola_bridge.hpp"
+#include "lola_bytes.hpp"
+#include "sim/lola/lola_simulator.hpp"
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<uint64_t> g_allocs_here{0};    // in the thread that enabled counting
+std::atomic<uint64_t> g_allocs_cycle{0};   // in the hal_lola_cycle thread
+thread_local bool t_is_test_thread = false;
+
+void count()
+{
+  if (!g_counting.load(std::memory_order_relaxed)) return;
+  if (t_is_test_thread) {
+    ++g_allocs_here;
+    return;
+  }
+  char name[16] = {};
+  prctl(PR_GET_NAME, name, 0, 0, 0);
+  if (std::strcmp(name, "hal_lola_cycle") == 0) ++g_allocs_cycle;
+}
+}  // namespace
+
+extern "C" void* __real_malloc(size_t);
+extern "C" void* __wrap_malloc(size_t n)
+{
+  count();
+  return __real_malloc(n);
+}
+void* operator new(size_t n)
+{
+  count();
+  if (void* p = __real_malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, size_t) noexcept { std::free(p); }
+void operator delete[](void* p, size_t) noexcept { std::free(p); }
+
+using namespace naostack;
+using namespace std::chrono_literals;
+
+TEST(NoAlloc, CounterSeesMallocAndNew)
+{
+  t_is_test_thread = true;
+  g_allocs_here = 0;
+  g_counting = true;
+  {
+    auto v = std::make_unique<std::array<int, 10>>();  // operator new
+    msgpack::zone z(1024);                              // ::malloc inside msgpack's header code
+    const char bytes[] = {static_cast<char>(0x91), 0x01};
+    auto oh = msgpack::unpack(bytes, sizeof(bytes));    // what the decoder avoids
+    (void)v;
+    (void)oh;
+  }
+  g_counting = false;
+  t_is_test_thread = false;
+  EXPECT_GE(g_allocs_here.load(), 3u);
+}
+
+TEST(NoAlloc, DecodeEncodeAndSafetyStepAllocateNothing)
+{
+  const auto frame = lola_bytes::sensor_frame();
+  lola::SensorDecoder d;
+  lola::SensorFrame f;
+  lola::SafetyConfig sc;
+  sc.sit_pose = lola::default_sit_pose();
+  lola::Safety safety(sc);
+  lola::ActuatorCommand out;
+  std::array<uint8_t, lola::kMaxActuatorBytes> buf{};
+  lola::TripleBuffer<lola::JointTargets> in;
+  lola::JointTargets t;
+  t.stiffness.fill(0.5f);
+  ASSERT_TRUE(d.decode(frame.data(), frame.size(), f).ok());  // warm-up
+  t_is_test_thread = true;
+  g_allocs_here = 0;
+  g_counting = true;
+  uint64_t now = 0;
+  for (int i = 0; i < 200; ++i) {
+    now += 12'000'000;
+    ASSERT_TRUE(d.decode(frame.data(), frame.size(), f).ok());
+    if (i % 50 == 0) in.write(t);
+    lola::JointTargets fresh;
+    const bool got = in.read(fresh);
+    safety.step(now, f.position_rad, got ? &fresh : nullptr, out);
+    ASSERT_GT(lola::encode_actuators(out, lola::kAllActuators, buf.data(), buf.size()), 0u);
+  }
+  g_counting = false;
+  t_is_test_thread = false;
+  EXPECT_EQ(g_allocs_here.load(), 0u);
+}
+
+TEST(NoAlloc, TheCycleThreadAllocatesNothingInSteadyState)
+{
+  char tmpl[] = "/tmp/hal_noalloc_XXXXXX";
+  const std::filesystem::path dir = mkdtemp(tmpl);
+  lola_sim::LolaSimOptions so;
+  so.socket_path = (dir / "robocup").string();
+  lola_sim::LolaSimulator sim(so);
+  sim.start();
+  struct Sink : lola::FrameSink {
+    std::atomic<uint64_t> frames{0};
+    void on_frame(const lola::SensorFrame&, uint64_t, uint64_t) override { ++frames; }
+  } sink;
+  lola::BridgeConfig bc;
+  bc.socket_path = so.socket_path;
+  bc.realtime_priority = 0;
+  bc.lock_memory = false;
+  bc.safety.sit_after_s = 0.3;  // go through holding, sitting and limp while counting
+  bc.safety.sit_duration_s = 0.3;
+  bc.safety.sit_pose = lola::default_sit_pose();
+  lola::LolaBridge bridge(bc, &sink);
+  bridge.start();
+  for (int i = 0; i < 300 && sink.frames < 5; ++i) std::this_thread::sleep_for(10ms);
+  ASSERT_GE(sink.frames.load(), 5u);
+  g_allocs_cycle = 0;
+  g_counting = true;
+  lola::JointTargets t;
+  t.stiffness.fill(0.5f);
+  for (int i = 0; i < 20; ++i) {
+    bridge.set_joint_targets(t);
+    std::this_thread::sleep_for(12ms);
+  }
+  std::this_thread::sleep_for(800ms);
+  g_counting = false;
+  EXPECT_GT(sink.frames.load(), 60u);
+  EXPECT_EQ(bridge.stats().safety_state, lola::SafetyState::Limp);
+  EXPECT_EQ(g_allocs_cycle.load(), 0u);
+  bridge.stop();
+  sim.stop();
+  std::filesystem::remove_all(dir);
+}
