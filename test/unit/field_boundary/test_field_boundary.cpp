@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -397,4 +398,37 @@ TEST(Params, ValidationNamesTheParameter)
   p = fb::Params{};
   p.min_spots = 1;
   EXPECT_THROW(fb::FieldBoundaryDetector{p}, std::invalid_argument);
+}
+
+TEST(Detector, DetectorMatchesScoreColumn)
+{
+  // The detector scores all scanlines row by row; on random blobby images its spots must be
+  // exactly score_column() on each scanline's pixels (bottom-up from start_row to end_row).
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 6; ++trial) {
+    Image img;
+    std::uniform_int_distribution<int> blob(0, 9);
+    std::vector<int> cells(40 * 30);
+    for (auto& c : cells) c = blob(rng);
+    img.paint([&](int x, int r) {
+      const int c = cells[static_cast<size_t>((r / 16) * 40 + x / 16)];
+      return r > 300 - 20 * trial ? (c < 8 ? Px::Green : Px::White) : (c < 3 ? Px::Green : Px::Grey);
+    });
+    const auto cm = geo::standing_camera_matrix(geo::CameraId::Upper, 0.0, -0.1 + 0.05 * trial);
+    fb::FieldBoundaryDetector det(fb::Params{});
+    const auto& b = det.detect(img.view(), cm, geo::CameraId::Upper);
+    const naostack::color::GreenClassifier g;
+    size_t k = 0;
+    for (const auto& l : det.scanlines()) {
+      std::vector<uint8_t> col;
+      for (int r = l.start_row; r >= l.end_row; --r) col.push_back(g.is_green(img.view(), l.x, r) ? 1 : 0);
+      const auto s = fb::score_column(col.data(), static_cast<int>(col.size()), l.start_row, l.far_row, 0, fb::Params{});
+      if (s.spot_row > l.start_row) continue;  // no spot on this scanline
+      ASSERT_LT(k, b.spots.size());
+      EXPECT_EQ(b.spots[k].x(), l.x);
+      EXPECT_EQ(b.spots[k].y(), s.spot_row) << "trial " << trial << " x " << l.x;
+      ++k;
+    }
+    EXPECT_EQ(k, b.spots.size());
+  }
 }
