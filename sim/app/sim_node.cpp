@@ -110,12 +110,18 @@ SimNode::SimNode(runtime::NodeContext& ctx) : Node(ctx)
   } catch (const ScenarioError& e) {
     throw runtime::ParamError(params().origin(), "scenario", e.what());
   }
-  renderer_ = std::make_unique<Renderer>(*world_);
-  image_ = std::make_unique<nao::CameraImage>();
-  truth_msg_ = std::make_unique<nao::GroundTruth>();
-  truth_msg_->obstacles().reserve(32);
-  truth_msg_->boundary_row().reserve(640);
-  cam_state_.obstacles.reserve(world_->scenario().robots.size());
+  for (int cam = 0; cam < 2; ++cam) {
+    if (!cameras_[cam]) continue;
+    auto p = std::make_unique<CameraPipe>();
+    p->cam = cam;
+    p->renderer = std::make_unique<Renderer>(*world_);
+    p->image = std::make_unique<nao::CameraImage>();
+    p->truth_msg = std::make_unique<nao::GroundTruth>();
+    p->truth_msg->obstacles().reserve(32);
+    p->truth_msg->boundary_row().reserve(640);
+    p->state.obstacles.reserve(world_->scenario().robots.size());
+    pipes_.push_back(std::move(p));
+  }
   odom_state_.obstacles.reserve(world_->scenario().robots.size());
   odometry_ = std::make_unique<DriftingOdometry>(drift);
 
@@ -134,7 +140,7 @@ SimNode::SimNode(runtime::NodeContext& ctx) : Node(ctx)
     lola_->start();
   }
   every(std::chrono::nanoseconds(static_cast<int64_t>(1e9 / odom_rate)), [this] { publish_odometry(); });
-  camera_thread_ = std::thread([this] { camera_loop(); });
+  for (auto& p : pipes_) p->thread = std::thread([this, raw = p.get()] { camera_loop(*raw); });
 }
 
 SimNode::~SimNode() { on_shutdown(); }
@@ -142,7 +148,8 @@ SimNode::~SimNode() { on_shutdown(); }
 void SimNode::on_shutdown()
 {
   stop_ = true;
-  if (camera_thread_.joinable()) camera_thread_.join();
+  for (auto& p : pipes_)
+    if (p->thread.joinable()) p->thread.join();
   if (lola_) lola_->stop();
 }
 
@@ -161,64 +168,63 @@ void SimNode::publish_odometry()
   pub_odom_->publish(odom_msg_);
 }
 
-void SimNode::camera_loop()
+void SimNode::camera_loop(CameraPipe& p)
 {
-  // The two cameras alternate at twice the camera rate, so each runs at camera.rate_hz and the
-  // rendering load is spread evenly. Absolute deadlines: no drift, no catch-up bursts.
-  const auto half = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / camera_rate_hz_ / 2));
-  auto next = std::chrono::steady_clock::now();
-  uint64_t tick = 0;
-  uint64_t frame[2] = {0, 0};
+  // Absolute deadlines at the camera rate; the lower camera half a period after the upper, so
+  // the load is spread when both share a core. Overloaded: skip, never burst.
+  const auto period = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / camera_rate_hz_));
+  auto next = std::chrono::steady_clock::now() + (p.cam == 1 ? period / 2 : std::chrono::nanoseconds(0));
+  const auto id = p.cam == 0 ? geometry::CameraId::Upper : geometry::CameraId::Lower;
+  uint64_t frame = 0;
   while (!stop_) {
-    const int cam = static_cast<int>(tick++ % 2);
-    if (pub_image_[cam]) {
-      const uint64_t stamp = runtime::now_ns();
-      world_->at(scenario_time(world_->scenario(), start_ns_, stamp, loop_), cam_state_);
-      const auto id = cam == 0 ? geometry::CameraId::Upper : geometry::CameraId::Lower;
-      const geometry::CameraMatrix cm = world_->camera_matrix(cam_state_, id);
-      nao::CameraImage& img = *image_;
-      img.header().stamp_ns(stamp);
-      img.camera(static_cast<uint8_t>(cam));
-      img.width(static_cast<uint16_t>(renderer_->width()));
-      img.height(static_cast<uint16_t>(renderer_->height()));
-      geometry::to_msg(cm, img.camera_matrix());
-      renderer_->render(cam_state_, cm, frame[cam]++ * 2 + static_cast<uint64_t>(cam), img.data().data());
-      pub_image_[cam]->publish(img);
-      if (pub_truth_) {
-        renderer_->ground_truth(cam_state_, cm, truth_);
-        nao::GroundTruth& g = *truth_msg_;
-        g.header().stamp_ns(stamp);
-        g.image_stamp_ns(stamp);
-        g.camera(static_cast<uint8_t>(cam));
-        g.robot_pose_field().x_m(static_cast<float>(truth_.robot.x));
-        g.robot_pose_field().y_m(static_cast<float>(truth_.robot.y));
-        g.robot_pose_field().theta_rad(static_cast<float>(truth_.robot.theta));
-        g.ball_field_m().x(static_cast<float>(truth_.ball.x()));
-        g.ball_field_m().y(static_cast<float>(truth_.ball.y()));
-        g.obstacles().resize(std::min<size_t>(truth_.obstacles.size(), 32));
-        for (size_t i = 0; i < g.obstacles().size(); ++i) {
-          const ObstacleTruth& o = truth_.obstacles[i];
-          nao::GroundTruthObstacle& m = g.obstacles()[i];
-          m.id(o.id);
-          m.position_field_m().x(static_cast<float>(o.position_field.x()));
-          m.position_field_m().y(static_cast<float>(o.position_field.y()));
-          m.position_robot_m().x(static_cast<float>(o.position_robot.x()));
-          m.position_robot_m().y(static_cast<float>(o.position_robot.y()));
-          m.in_image(o.in_image);
-          m.foot_image().x(static_cast<float>(o.foot_image.x()));
-          m.foot_image().y(static_cast<float>(o.foot_image.y()));
-          for (size_t k = 0; k < 4; ++k) m.bbox_px()[k] = o.bbox_px[k];
-          m.visible_height_px(o.visible_height_px);
-        }
-        g.boundary_row().assign(truth_.boundary_row.begin(), truth_.boundary_row.end());
-        pub_truth_->publish(g);
-      }
-    }
-    next += half;
-    const auto now = std::chrono::steady_clock::now();
-    if (next < now) next = now;  // overloaded: skip, never burst
     while (!stop_ && std::chrono::steady_clock::now() < next)
       std::this_thread::sleep_until(std::min(next, std::chrono::steady_clock::now() + std::chrono::milliseconds(50)));
+    if (stop_) break;
+    const uint64_t stamp = runtime::now_ns();
+    world_->at(scenario_time(world_->scenario(), start_ns_, stamp, loop_), p.state);
+    const geometry::CameraMatrix cm = world_->camera_matrix(p.state, id);
+    nao::CameraImage& img = *p.image;
+    img.header().stamp_ns(stamp);
+    img.camera(static_cast<uint8_t>(p.cam));
+    img.width(static_cast<uint16_t>(p.renderer->width()));
+    img.height(static_cast<uint16_t>(p.renderer->height()));
+    geometry::to_msg(cm, img.camera_matrix());
+    p.renderer->render(p.state, cm, frame++ * 2 + static_cast<uint64_t>(p.cam), img.data().data());
+    pub_image_[p.cam]->publish(img);
+    if (pub_truth_) {
+      p.renderer->ground_truth(p.state, cm, p.truth);
+      nao::GroundTruth& g = *p.truth_msg;
+      const GroundTruthFrame& t = p.truth;
+      g.header().stamp_ns(stamp);
+      g.image_stamp_ns(stamp);
+      g.camera(static_cast<uint8_t>(p.cam));
+      g.robot_pose_field().x_m(static_cast<float>(t.robot.x));
+      g.robot_pose_field().y_m(static_cast<float>(t.robot.y));
+      g.robot_pose_field().theta_rad(static_cast<float>(t.robot.theta));
+      g.ball_field_m().x(static_cast<float>(t.ball.x()));
+      g.ball_field_m().y(static_cast<float>(t.ball.y()));
+      g.obstacles().resize(std::min<size_t>(t.obstacles.size(), 32));
+      for (size_t i = 0; i < g.obstacles().size(); ++i) {
+        const ObstacleTruth& o = t.obstacles[i];
+        nao::GroundTruthObstacle& m = g.obstacles()[i];
+        m.id(o.id);
+        m.position_field_m().x(static_cast<float>(o.position_field.x()));
+        m.position_field_m().y(static_cast<float>(o.position_field.y()));
+        m.position_robot_m().x(static_cast<float>(o.position_robot.x()));
+        m.position_robot_m().y(static_cast<float>(o.position_robot.y()));
+        m.in_image(o.in_image);
+        m.foot_image().x(static_cast<float>(o.foot_image.x()));
+        m.foot_image().y(static_cast<float>(o.foot_image.y()));
+        for (size_t k = 0; k < 4; ++k) m.bbox_px()[k] = o.bbox_px[k];
+        m.visible_height_px(o.visible_height_px);
+      }
+      g.boundary_row().assign(t.boundary_row.begin(), t.boundary_row.end());
+      std::lock_guard lock(truth_mu_);
+      pub_truth_->publish(g);
+    }
+    next += period;
+    const auto now = std::chrono::steady_clock::now();
+    if (next < now) next = now;
   }
 }
 

@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <memory>
+#include <mutex>
 #include <thread>
 
 #include "services/runtime/node.hpp"
@@ -69,11 +70,11 @@ protected:
   void on_shutdown() override;
 
 private:
-  void camera_loop();
+  struct CameraPipe;
+  void camera_loop(CameraPipe& p);
   void publish_odometry();
 
   std::unique_ptr<World> world_;
-  std::unique_ptr<Renderer> renderer_;
   bool loop_ = true;
   double camera_rate_hz_ = 30;
   bool cameras_[2] = {true, true};
@@ -83,17 +84,26 @@ private:
   runtime::Publication<nao::CameraImage>* pub_image_[2] = {nullptr, nullptr};
   runtime::Publication<nao::GroundTruth>* pub_truth_ = nullptr;
   runtime::Publication<nao::Odometry>* pub_odom_ = nullptr;
-  std::unique_ptr<nao::CameraImage> image_;
-  std::unique_ptr<nao::GroundTruth> truth_msg_;
-  GroundTruthFrame truth_;
-  WorldState cam_state_, odom_state_;
+  // One rendering thread per camera (each its own renderer and buffers): two cores when there
+  // are two, and a fair share of a busy machine for each camera.
+  struct CameraPipe {
+    int cam = 0;
+    std::unique_ptr<Renderer> renderer;
+    std::unique_ptr<nao::CameraImage> image;
+    std::unique_ptr<nao::GroundTruth> truth_msg;
+    GroundTruthFrame truth;
+    WorldState state;
+    std::thread thread;
+  };
+  std::vector<std::unique_ptr<CameraPipe>> pipes_;
+  std::mutex truth_mu_;  // both camera threads publish ground truth
+  WorldState odom_state_;
   std::unique_ptr<DriftingOdometry> odometry_;
   nao::Odometry odom_msg_;
 
   std::unique_ptr<WorldLola> lola_world_;
   std::unique_ptr<lola_sim::LolaSimulator> lola_;
   std::atomic<bool> stop_{false};
-  std::thread camera_thread_;
 };
 
 }  // namespace naostack::sim
