@@ -244,3 +244,25 @@ TEST(FieldBoundaryDds, AutoCalibrationRecoversAShiftedGreen)
   std::lock_guard l(probe.mu);
   EXPECT_TRUE(find(probe, after, 0)->valid);
 }
+
+TEST(FieldBoundaryDds, BadParametersFailAtStartNamingFileAndKey)
+{
+  const auto reg = registry();
+  auto expect_error = [&](const std::string& yaml, const std::string& key) {
+    test::TempDir dir;
+    dir.write("overlay/field_boundary.yaml", yaml);
+    auto o = options("field_boundary");
+    o.overlay_dirs = {dir / "overlay"};
+    try {
+      runtime::Host h(reg, o);
+      ADD_FAILURE() << "no error for " << yaml;
+    } catch (const runtime::ParamError& e) {
+      EXPECT_EQ(e.key(), key) << e.what();
+      EXPECT_NE(std::string(e.what()).find("field_boundary.yaml"), std::string::npos) << e.what();
+    }
+  };
+  expect_error("scan_spacing_px: 0\n", "scan_spacing_px");
+  expect_error("min_spots: 1\n", "min_spots");
+  expect_error("green:\n  cb_min: 200\n", "green");
+  expect_error("green:\n  calibrate_period_s: 0\n", "green.calibrate_period_s");
+}
