@@ -1,7 +1,8 @@
 // bench_hal (issue 3): decode time per frame; against the LoLA simulator over a real Unix
 // socket with real Fast DDS: frame-in -> nao/sensors-published latency, reply latency (as
 // hal_nao and as LoLA see it), missed replies.
-//   bench_hal [--hal_seconds=N] [google benchmark flags]     (N: cycle run length, default 60)
+//   bench_hal [--hal_seconds=N] [--sim_priority=P] [google benchmark flags]
+//   N: cycle run length (default 60 s); P: simulator thread SCHED_FIFO priority (default 40)
 #include <benchmark/benchmark.h>
 
 #include <atomic>
@@ -26,6 +27,7 @@ using namespace naostack;
 namespace {
 
 double g_seconds = 60.0;
+int g_sim_priority = 40;
 
 // A real frame: what the simulator sends, taken off its socket once.
 std::vector<uint8_t> simulator_frame()
@@ -146,7 +148,10 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
   so.socket_path = socket;
   so.obstacles = {{0.8, 0.1, 0.1}};
   so.noise = 1.0;
-  so.realtime_priority = 60;  // LoLA is real-time on the robot, above hal_nao's 50
+  // Real-time like LoLA, but below hal_nao's cycle (50): on 2 shared cores a higher-priority
+  // simulator thread would preempt the cycle as soon as the reply wakes it, and the cycle's
+  // latencies would include the simulator's work.
+  so.realtime_priority = g_sim_priority;
   lola_sim::LolaSimulator sim(so);
   sim.start();
 
@@ -220,6 +225,8 @@ int main(int argc, char** argv)
   for (int i = 0; i < argc; ++i) {
     if (std::strncmp(argv[i], "--hal_seconds=", 14) == 0) {
       g_seconds = std::atof(argv[i] + 14);
+    } else if (std::strncmp(argv[i], "--sim_priority=", 15) == 0) {
+      g_sim_priority = std::atoi(argv[i] + 15);
     } else {
       args.push_back(argv[i]);
     }

@@ -8,10 +8,11 @@ ROOT=$(cd "$(dirname "$0")/../../.." && pwd)
 BUILD=${NAOSTACK_FUZZ_BUILD:-$ROOT/build-fuzz-hal}
 CC=${CC:-clang-14}
 CXX=${CXX:-clang++-14}
+mkdir -p "$BUILD"
 cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER="$CC" -DCMAKE_CXX_COMPILER="$CXX" \
-  -DNAOSTACK_FUZZ=ON -DNAOSTACK_BENCHMARKS=OFF -DNAOSTACK_INTEROP=OFF >"$BUILD.cmake.log" 2>&1 ||
-  { cat "$BUILD.cmake.log"; exit 1; }
+  -DNAOSTACK_FUZZ=ON -DNAOSTACK_BENCHMARKS=OFF -DNAOSTACK_INTEROP=OFF >"$BUILD/configure.log" 2>&1 ||
+  { cat "$BUILD/configure.log"; exit 1; }
 ninja -C "$BUILD" fuzz_lola_decode
 CORPUS="$BUILD/fuzz_corpus_lola"
 mkdir -p "$CORPUS"

@@ -36,16 +36,29 @@ class Process {
 public:
   explicit Process(std::vector<std::string> argv)
   {
+    // Everything the child needs is built before fork(): this process has DDS threads.
+    std::vector<char*> a;
+    for (auto& s : argv) a.push_back(s.data());
+    a.push_back(nullptr);
     pid_ = fork();
     if (pid_ == 0) {
-      std::vector<char*> a;
-      for (auto& s : argv) a.push_back(s.data());
-      a.push_back(nullptr);
       execv(a[0], a.data());
       _exit(127);
     }
   }
-  ~Process() { kill(SIGKILL); }
+  // Stops the child cleanly (SIGTERM: hal_nao shuts DDS down and removes its shared memory),
+  // SIGKILL if it does not exit within 5 s.
+  ~Process()
+  {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGTERM);
+    int st = 0;
+    for (int i = 0; i < 500; ++i) {
+      if (waitpid(pid_, &st, WNOHANG) == pid_) return;
+      usleep(10000);
+    }
+    kill(SIGKILL);
+  }
   bool alive()
   {
     if (pid_ <= 0) return false;
