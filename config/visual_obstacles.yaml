@@ -24,6 +24,8 @@ hand_removal:
   robot_height_m: 0.6        # DESIGN §6 robot height: top of the ban area above the lowest spot
   hand_reach_m: 0.3          # §2.2 ban area: this far left and right of the lowest spot's foot
   hand_min_depth_m: 0.2      # banned spots' "feet" (hand undersides) lie at least this much further
+  bridge_m: 0.15             # banned spots are joined to the robot along their row across green gaps up
+                             # to this wide (a green jersey); a robot further away beside is not
 
 clustering:
   cluster_distance_m: 0.25   # spots with foot points this close are one obstacle (§2.2 clustering)

@@ -25,6 +25,7 @@ template <class ParamsT> Params read_params(const ParamsT& c)
   p.robot_height_m = c.template get<double>("hand_removal.robot_height_m");
   p.hand_reach_m = c.template get<double>("hand_removal.hand_reach_m");
   p.hand_min_depth_m = c.template get<double>("hand_removal.hand_min_depth_m");
+  p.hand_bridge_m = c.template get<double>("hand_removal.bridge_m");
   p.cluster_distance_m = c.template get<double>("clustering.cluster_distance_m");
   p.min_cluster_spots = c.template get<int>("clustering.min_cluster_spots");
   p.foot_depth_offset_m = c.template get<double>("clustering.foot_depth_offset_m");

@@ -69,6 +69,7 @@ void validate(const Params& p)
   require(p.robot_height_m > 0, "hand_removal.robot_height_m", "must be > 0");
   require(p.hand_reach_m >= 0, "hand_removal.hand_reach_m", "must be >= 0");
   require(p.hand_min_depth_m >= 0, "hand_removal.hand_min_depth_m", "must be >= 0");
+  require(p.hand_bridge_m >= 0, "hand_removal.bridge_m", "must be >= 0");
   require(p.cluster_distance_m > 0, "clustering.cluster_distance_m", "must be > 0");
   require(p.min_cluster_spots >= 1, "clustering.min_cluster_spots", "must be >= 1");
   require(p.stitch_max_age_s >= 0, "stitching.max_age_s", "must be >= 0");
@@ -383,13 +384,16 @@ void Detector::height_check(const color::YuyvView& img, const CameraMatrix& cm, 
 // lies clearly further away (a hand's lower edge projected to the ground) are removed.
 // The non-green run along each candidate spot's row, bridging green gaps shorter than a green
 // patch; spots of one row inside one run share it (each pixel of a run is looked at once).
-void Detector::row_runs(const color::YuyvView& img)
+void Detector::row_runs(const color::YuyvView& img, const CameraMatrix& cm)
 {
-  int row = -1, left = 0, right = -1;
+  const Eigen::Vector2d c = camera_ground(cm);
+  int row = -1, left = 0, right = -1, foot = -1;
   for (Spot& s : r_.spots) {
     if (s.state != Spot::State::kept && s.state != Spot::State::buffered) continue;
-    if (s.y != row || s.x > right) {
-      const int patch = green_patch(s.n);
+    if (s.y != row || s.x > right || s.foot_y != foot) {
+      const double d = std::max(0.1, (s.foot_field - c).norm());
+      const int bridge = static_cast<int>(p_.hand_bridge_m * cm.intrinsics.focal_px_x / d);
+      const int patch = std::max(green_patch(s.n), bridge + 1);
       const uint8_t* line = img.row(s.y);
       auto green = [&](int x) {
         const uint8_t* m = line + (x & ~1) * 2;
@@ -415,7 +419,11 @@ void Detector::row_runs(const color::YuyvView& img)
           break;
         }
       }
+      // Joined to whatever lies within a bridge of the run's ends, too.
+      left -= bridge;
+      right += bridge;
       row = s.y;
+      foot = s.foot_y;
     }
     s.run_left = left;
     s.run_right = right;
@@ -425,7 +433,7 @@ void Detector::row_runs(const color::YuyvView& img)
 void Detector::hand_removal(const color::YuyvView& img, const CameraMatrix& cm, int camera,
                             const geometry::Pose2& odometry, uint64_t stamp_ns)
 {
-  row_runs(img);
+  row_runs(img, cm);
   const Eigen::Vector2d c = camera_ground(cm);
   // Bans the hand area of a robot whose foot is at `foot` (robot-relative), seen at image column
   // x_ref, half as wide as half_width_m: spots t inside it whose own foot lies clearly further

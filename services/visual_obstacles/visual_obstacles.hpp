@@ -50,6 +50,9 @@ struct Params {
   double robot_height_m = 0.6;     // DESIGN §6: top of the ban area above the lowest spot's foot
   double hand_reach_m = 0.3;       // ban area extends this far left and right of the foot spot
   double hand_min_depth_m = 0.2;   // banned spots' feet lie at least this much further away
+  // A banned spot must be joined to the robot along its row; green gaps up to this wide (at the
+  // spot's own foot distance) are bridged: a green jersey between arm and leg.
+  double hand_bridge_m = 0.15;
   // Clustering.
   double cluster_distance_m = 0.25;  // spots whose foot points are this close are one obstacle
   int min_cluster_spots = 1;
@@ -191,7 +194,7 @@ private:
                     std::span<const float> boundary);
   void hand_removal(const color::YuyvView& img, const geometry::CameraMatrix& cm, int camera,
                     const geometry::Pose2& odometry, uint64_t stamp_ns);
-  void row_runs(const color::YuyvView& img);
+  void row_runs(const color::YuyvView& img, const geometry::CameraMatrix& cm);
   void cluster(const geometry::CameraMatrix& cm, int camera, Spot::State which);
   void buffer_stitch_candidates(const geometry::CameraMatrix& cm, const geometry::Pose2& odometry, uint64_t stamp_ns);
   void stitch(const color::YuyvView& img, const geometry::CameraMatrix& cm, double horizon,

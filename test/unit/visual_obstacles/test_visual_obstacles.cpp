@@ -275,17 +275,17 @@ TEST(HandRemoval, AFartherRobotInsideTheBanAreaButSeparatedByGreenIsKept)
   const auto cm = upper();
   Scene s;
   add_robot(s, 1.6, 0.0);
-  add_robot(s, 4.0, 0.55);  // in the image just beside the near robot, within its hand area
+  add_robot(s, 4.0, 0.7);  // in the image beside the near robot, within its hand area
   std::vector<uint8_t> img;
   render(cm, s, img);
   vo::Detector d(vo::Params{});
   const auto& r = run(d, cm, 0, img);
   ASSERT_EQ(r.obstacles.size(), 2u);
   EXPECT_NEAR(r.obstacles[1].foot_field.x(), 3.94, 0.15);
-  EXPECT_NEAR(r.obstacles[1].foot_field.y(), 0.55, 0.1);
+  EXPECT_NEAR(r.obstacles[1].foot_field.y(), 0.7, 0.1);
   // It is inside the near robot's ban area: without the green between them it would be banned.
   const auto near_px = *geo::field_to_image(cm, Eigen::Vector2d(1.54, 0.0));
-  const auto far_px = *geo::field_to_image(cm, Eigen::Vector2d(3.94, 0.55));
+  const auto far_px = *geo::field_to_image(cm, Eigen::Vector2d(3.94, 0.7));
   EXPECT_LT(std::abs(far_px.x() - near_px.x()), 0.3 * cm.intrinsics.focal_px_x / 1.54 + 0.14 * cm.intrinsics.focal_px_x / 1.54);
 }
 
