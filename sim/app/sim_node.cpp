@@ -139,6 +139,8 @@ SimNode::SimNode(runtime::NodeContext& ctx) : Node(ctx)
     lola_ = std::make_unique<lola_sim::LolaSimulator>(opt, lola_world_.get());
     lola_->start();
   }
+  cycle_truth_ = std::make_unique<nao::GroundTruth>();
+  cycle_truth_->obstacles().reserve(32);
   every(std::chrono::nanoseconds(static_cast<int64_t>(1e9 / odom_rate)), [this] { publish_odometry(); });
   for (auto& p : pipes_) p->thread = std::thread([this, raw = p.get()] { camera_loop(*raw); });
 }
@@ -166,6 +168,33 @@ void SimNode::publish_odometry()
   odom_msg_.velocity().y_m(static_cast<float>(odom_state_.robot_velocity.y));
   odom_msg_.velocity().theta_rad(static_cast<float>(odom_state_.robot_velocity.theta));
   pub_odom_->publish(odom_msg_);
+  if (!pub_truth_) return;
+  // Ground truth of the odometry cycle (camera 255, no image fields): where the robot and the
+  // obstacles really are, for evaluating odometry and sonar-based obstacles.
+  nao::GroundTruth& g = *cycle_truth_;
+  g.header().stamp_ns(now);
+  g.image_stamp_ns(0);
+  g.camera(255);
+  g.robot_pose_field().x_m(static_cast<float>(odom_state_.robot.x));
+  g.robot_pose_field().y_m(static_cast<float>(odom_state_.robot.y));
+  g.robot_pose_field().theta_rad(static_cast<float>(odom_state_.robot.theta));
+  g.ball_field_m().x(static_cast<float>(odom_state_.ball.x()));
+  g.ball_field_m().y(static_cast<float>(odom_state_.ball.y()));
+  g.obstacles().resize(std::min<size_t>(odom_state_.obstacles.size(), 32));
+  for (size_t k = 0; k < g.obstacles().size(); ++k) {
+    const ObstacleState& o = odom_state_.obstacles[k];
+    const Eigen::Vector2d rel = odom_state_.robot.to_robot({o.pose.x, o.pose.y});
+    nao::GroundTruthObstacle& m = g.obstacles()[k];
+    m.id(o.id);
+    m.position_field_m().x(static_cast<float>(o.pose.x));
+    m.position_field_m().y(static_cast<float>(o.pose.y));
+    m.position_robot_m().x(static_cast<float>(rel.x()));
+    m.position_robot_m().y(static_cast<float>(rel.y()));
+    m.in_image(false);
+  }
+  g.boundary_row().clear();
+  std::lock_guard lock(truth_mu_);
+  pub_truth_->publish(g);
 }
 
 void SimNode::camera_loop(CameraPipe& p)

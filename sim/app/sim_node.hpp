@@ -1,6 +1,7 @@
 // The sim node: the simulated NAO on the simulated field. Renders both cameras from the world
 // (nao/camera/upper, nao/camera/lower, 30 Hz each, each image with its camera matrix), publishes
-// nao/odometry (true motion with configurable drift) and sim/ground_truth (per image), and serves
+// nao/odometry (true motion with configurable drift) and sim/ground_truth (per image, and per
+// odometry cycle with camera 255), and serves
 // the LoLA socket through the embedded LoLA simulator (sim/lola), whose sonar, IMU and head joint
 // angles come from the same world as the images.
 //
@@ -100,6 +101,7 @@ private:
   WorldState odom_state_;
   std::unique_ptr<DriftingOdometry> odometry_;
   nao::Odometry odom_msg_;
+  std::unique_ptr<nao::GroundTruth> cycle_truth_;  // camera 255: the world at each odometry cycle
 
   std::unique_ptr<WorldLola> lola_world_;
   std::unique_ptr<lola_sim::LolaSimulator> lola_;

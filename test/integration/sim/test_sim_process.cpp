@@ -169,6 +169,12 @@ TEST(SimProcess, StreamsCamerasTruthOdometryAndLola)
     }
   }
   EXPECT_GT(with_truth, images.size() / 2);
+  // Ground truth of the odometry cycles (camera 255): the obstacles relative to our robot.
+  const auto cycle = truth.find({0, 255});
+  ASSERT_NE(cycle, truth.end());
+  ASSERT_EQ(cycle->second.obstacles().size(), 3u);
+  EXPECT_NEAR(cycle->second.obstacles()[0].position_robot_m().x(), 0.45, 1e-5);
+  EXPECT_TRUE(cycle->second.boundary_row().empty());
 
   // LoLA: the socket serves frames whose sonar hears the robot 0.45 m ahead (front 0.30 m, the
   // transducers 0.05 m forward of the torso).
