@@ -193,6 +193,11 @@ bool LogReader::try_block(uint64_t off, std::string& why)
     why = "Snappy length does not match the block header";
     return false;
   }
+  // Validate before allocating: a few corrupt bytes must not make the reader ask for 64 MiB.
+  if (!snappy::IsValidCompressedBuffer(cp, compressed_.size())) {
+    why = "Snappy data corrupt";
+    return false;
+  }
   raw_.resize(ulen);
   if (!snappy::RawUncompress(cp, compressed_.size(), reinterpret_cast<char*>(raw_.data()))) {
     why = "Snappy data corrupt";

@@ -57,7 +57,7 @@ ThumbnailImpl best_thumbnail_impl()
 namespace {
 
 // Vertical accumulation of one line into 16-bit lanes (a lane per byte of the line).
-void accumulate_portable(uint16_t* acc, const uint8_t* row, size_t n, bool first)
+void accumulate_portable(uint16_t* __restrict acc, const uint8_t* __restrict row, size_t n, bool first)
 {
   if (first) {
     for (size_t i = 0; i < n; ++i) acc[i] = row[i];
