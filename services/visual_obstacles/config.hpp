@@ -29,6 +29,8 @@ template <class ParamsT> Params read_params(const ParamsT& c)
   p.cluster_distance_m = c.template get<double>("clustering.cluster_distance_m");
   p.min_cluster_spots = c.template get<int>("clustering.min_cluster_spots");
   p.foot_depth_offset_m = c.template get<double>("clustering.foot_depth_offset_m");
+  p.foot_green_share = c.template get<double>("clustering.foot_green_share");
+  p.foot_side_m = c.template get<double>("clustering.foot_side_m");
   p.stitch_max_age_s = c.template get<double>("stitching.max_age_s");
   p.stitch_merge_distance_m = c.template get<double>("stitching.merge_distance_m");
   p.boundary_required = c.template get<bool>("boundary.required");

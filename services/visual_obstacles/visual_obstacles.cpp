@@ -72,6 +72,8 @@ void validate(const Params& p)
   require(p.hand_bridge_m >= 0, "hand_removal.bridge_m", "must be >= 0");
   require(p.cluster_distance_m > 0, "clustering.cluster_distance_m", "must be > 0");
   require(p.min_cluster_spots >= 1, "clustering.min_cluster_spots", "must be >= 1");
+  require(p.foot_green_share >= 0 && p.foot_green_share <= 1, "clustering.foot_green_share", "must be in [0, 1]");
+  require(p.foot_side_m > 0, "clustering.foot_side_m", "must be > 0");
   require(p.stitch_max_age_s >= 0, "stitching.max_age_s", "must be >= 0");
   require(p.stitch_merge_distance_m >= 0, "stitching.merge_distance_m", "must be >= 0");
   require(p.boundary_foot_margin_px >= 0, "boundary.foot_margin_px", "must be >= 0");
@@ -227,12 +229,12 @@ const Result& Detector::process(const color::YuyvView& img, const CameraMatrix& 
     initial_detection(img, boundary);
     height_check(img, cm, camera, boundary);
     hand_removal(img, cm, camera, odometry, stamp_ns);
-    cluster(cm, camera, Spot::State::kept);
+    cluster(img, cm, camera, Spot::State::kept);
   }
   if (upper) {
     stitch(img, cm, horizon, odometry, stamp_ns);
   } else {
-    buffer_stitch_candidates(cm, odometry, stamp_ns);
+    buffer_stitch_candidates(img, cm, odometry, stamp_ns);
   }
   std::sort(r_.obstacles.begin(), r_.obstacles.end(),
             [](const Obstacle& a, const Obstacle& b) { return a.foot_field.squaredNorm() < b.foot_field.squaredNorm(); });
@@ -501,7 +503,27 @@ void Detector::hand_removal(const color::YuyvView& img, const CameraMatrix& cm, 
 }
 
 // §2.2 clustering: spots whose foot points are close are one obstacle; centre of mass per cluster.
-void Detector::cluster(const CameraMatrix& cm, int camera, Spot::State which)
+bool Detector::green_beside_foot(const color::YuyvView& img, int x_lo, int x_hi, int row, int window) const
+{
+  // The last rows of the obstacle, just left and right of it: green on at least one side.
+  bool any_side = false;
+  for (int side = 0; side < 2; ++side) {
+    const int a = side == 0 ? x_lo - 2 - window : x_hi + 3;
+    const int b = a + window;
+    if (a < 0 || b > img.width) continue;
+    any_side = true;
+    int green = 0, total = 0;
+    for (int r = std::max(0, row - 2); r <= row; ++r)
+      for (int x = a; x < b; ++x) {
+        green += green_.is_green(img, x, r) ? 1 : 0;
+        ++total;
+      }
+    if (green >= p_.foot_green_share * total) return true;
+  }
+  return !any_side;  // both sides outside the image: nothing to say
+}
+
+void Detector::cluster(const color::YuyvView& img, const CameraMatrix& cm, int camera, Spot::State which)
 {
   const size_t n = r_.spots.size();
   parent_.assign(n, -1);
@@ -563,6 +585,12 @@ void Detector::cluster(const CameraMatrix& cm, int camera, Spot::State which)
     if (v.norm() > 1e-9) foot += v.normalized() * p_.foot_depth_offset_m;
     o.foot_field = foot;
     const double wpx = a.max_x - a.min_x + p_.column_spacing_px;
+    const int window = std::max(4, static_cast<int>(p_.foot_side_m * cm.intrinsics.focal_px_x / std::max(0.1, v.norm())));
+    if (camera == 0 && !green_beside_foot(img, static_cast<int>(o.center_image.x() - wpx / 2), static_cast<int>(o.center_image.x() + wpx / 2),
+                           a.max_foot, window)) {
+      ++r_.stats.off_field;
+      continue;
+    }
     o.width_m = ground_width(cm, o.center_image.x() - wpx / 2, o.center_image.x() + wpx / 2, o.foot_image.y());
     o.height_m = a.height;
     o.camera = camera;
@@ -598,10 +626,11 @@ bool Detector::add_obstacle(const Obstacle& o)
 
 // §2.2 stitching, lower image: obstacles cut by the top border and too short are buffered in
 // robot-relative field coordinates with the odometry pose they were seen at.
-void Detector::buffer_stitch_candidates(const CameraMatrix& cm, const geometry::Pose2& odometry, uint64_t stamp_ns)
+void Detector::buffer_stitch_candidates(const color::YuyvView& img, const CameraMatrix& cm,
+                                        const geometry::Pose2& odometry, uint64_t stamp_ns)
 {
   stitch_next_.clear();
-  if (!r_.spots.empty()) cluster(cm, 1, Spot::State::buffered);
+  if (!r_.spots.empty()) cluster(img, cm, 1, Spot::State::buffered);
   for (auto& sc : stitch_next_) {
     sc.odometry = odometry;
     sc.stamp_ns = stamp_ns;

@@ -57,6 +57,10 @@ struct Params {
   double cluster_distance_m = 0.25;  // spots whose foot points are this close are one obstacle
   int min_cluster_spots = 1;
   double foot_depth_offset_m = 0.0;  // added to the foot distance (lowest point -> obstacle centre)
+  // A robot stands on the carpet: beside its foot row, on at least one side, this share of a
+  // window foot_side_m wide is green. A strip of floor above the carpet's edge has none.
+  double foot_green_share = 0.5;
+  double foot_side_m = 0.1;
   // Stitching.
   double stitch_max_age_s = 0.2;       // buffered lower-image obstacles older than this are dropped
   double stitch_merge_distance_m = 0.3;  // an upper-image obstacle this close replaces a stitched one
@@ -130,6 +134,7 @@ struct Stats {
   int too_low = 0;
   int no_foot = 0;
   int hands = 0;
+  int off_field = 0;    // clusters without field green beside their foot
   int buffered = 0;     // lower image: stitch candidates buffered
   int stitch_tried = 0; // upper image: buffered candidates projected into it
   int stitched = 0;     // upper image: stitched obstacles reported
@@ -195,8 +200,10 @@ private:
   void hand_removal(const color::YuyvView& img, const geometry::CameraMatrix& cm, int camera,
                     const geometry::Pose2& odometry, uint64_t stamp_ns);
   void row_runs(const color::YuyvView& img, const geometry::CameraMatrix& cm);
-  void cluster(const geometry::CameraMatrix& cm, int camera, Spot::State which);
-  void buffer_stitch_candidates(const geometry::CameraMatrix& cm, const geometry::Pose2& odometry, uint64_t stamp_ns);
+  void cluster(const color::YuyvView& img, const geometry::CameraMatrix& cm, int camera, Spot::State which);
+  bool green_beside_foot(const color::YuyvView& img, int x_lo, int x_hi, int row, int window) const;
+  void buffer_stitch_candidates(const color::YuyvView& img, const geometry::CameraMatrix& cm,
+                                const geometry::Pose2& odometry, uint64_t stamp_ns);
   void stitch(const color::YuyvView& img, const geometry::CameraMatrix& cm, double horizon,
               const geometry::Pose2& odometry, uint64_t stamp_ns);
   // Scan up from row y in column x; returns the top row; sets at_border.
