@@ -9,6 +9,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
+#include <memory>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
@@ -235,8 +237,45 @@ void BM_ThrottledRobotRun(benchmark::State& state)
   cleanup();
 }
 
+// What the raw type saves per received sample: the logger's deserialize() is one memcpy of the
+// payload into the ring; a typed logger would deserialize into the generated type and serialize
+// it again into the ring.
+template <class T, class PS> void BM_RawCopy(benchmark::State& state)
+{
+  auto bytes = sample_cdr<T, PS>(21);
+  std::vector<uint8_t> dst(bytes.size());
+  for (auto _ : state) {
+    std::memcpy(dst.data(), bytes.data(), bytes.size());
+    benchmark::DoNotOptimize(dst.data());
+  }
+  state.counters["MBps"] = benchmark::Counter(static_cast<double>(bytes.size()) * state.iterations() / 1e6,
+                                              benchmark::Counter::kIsRate);
+}
+template <class T, class PS> void BM_DeserializeReserialize(benchmark::State& state)
+{
+  auto bytes = sample_cdr<T, PS>(21);
+  PS ps;
+  eprosima::fastrtps::rtps::SerializedPayload_t in(ps.m_typeSize), out(ps.m_typeSize);
+  std::memcpy(in.data, bytes.data(), bytes.size());
+  in.length = static_cast<uint32_t>(bytes.size());
+  auto v = std::make_unique<T>();
+  for (auto _ : state) {
+    ps.deserialize(&in, v.get());
+    ps.serialize(v.get(), &out);
+    benchmark::DoNotOptimize(out.data);
+  }
+  state.counters["MBps"] = benchmark::Counter(static_cast<double>(bytes.size()) * state.iterations() / 1e6,
+                                              benchmark::Counter::kIsRate);
+}
+
 }  // namespace
 
+BENCHMARK_TEMPLATE(BM_RawCopy, nao::SensorFrame, nao::SensorFramePubSubType);
+BENCHMARK_TEMPLATE(BM_DeserializeReserialize, nao::SensorFrame, nao::SensorFramePubSubType);
+BENCHMARK_TEMPLATE(BM_RawCopy, nao::FieldBoundary, nao::FieldBoundaryPubSubType);
+BENCHMARK_TEMPLATE(BM_DeserializeReserialize, nao::FieldBoundary, nao::FieldBoundaryPubSubType);
+BENCHMARK_TEMPLATE(BM_RawCopy, nao::CameraImage, nao::CameraImagePubSubType)->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_DeserializeReserialize, nao::CameraImage, nao::CameraImagePubSubType)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Enqueue)->Arg(64)->Arg(900)->Arg(4840)->Unit(benchmark::kMicrosecond)->Iterations(100000);
 BENCHMARK(BM_SustainedSnappyWrite)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ThrottledRobotRun)->Unit(benchmark::kSecond)->Iterations(1);

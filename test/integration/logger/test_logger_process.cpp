@@ -259,3 +259,33 @@ TEST(LoggerProcess, ThrottledWriterDropsWithExactCountersAndTheDdsSideKeepsUp)
   EXPECT_GE(last[thumb].received, kFrames * 9 / 10);
   EXPECT_GT(dropped, 0u);
 }
+
+TEST(LoggerProcess, BadConfigIsAClearErrorNamingFileAndKey)
+{
+  test::TempDir dir("naostack-logger-cfg");
+  dir.write("overlay/logger.yaml", "topics: [nao/sensors, nao/nope]\n");
+  test::Process p({test::bin("naostack-node"), "--overlay", (dir / "overlay").string(), "logger"});
+  EXPECT_EQ(p.wait(20s), 1);
+  EXPECT_NE(p.err().find("logger.yaml"), std::string::npos) << p.err();
+  EXPECT_NE(p.err().find("'topics'"), std::string::npos) << p.err();
+  EXPECT_NE(p.err().find("nao/nope"), std::string::npos) << p.err();
+}
+
+TEST(LoggerProcess, UnwritableLogDirectorySaysSoAndKeepsRunning)
+{
+  test::TempDir dir("naostack-logger-cfg");
+  dir.write("overlay/logger.yaml", "file: /dev/full\nbuffer_mb: 1\n");
+  test::Process p({test::bin("naostack-node"), "--overlay", (dir / "overlay").string(), "logger"});
+  runtime::Participant part;
+  runtime::TopicCounter tc;
+  std::mutex mu;
+  std::atomic<bool> saw{false};
+  std::string error;
+  runtime::Subscription<nao::LoggerStatus> sub(part, topics::logger_status, "logging", tc, mu,
+      [&](const nao::LoggerStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
+        if (!s.logging() && std::string(s.error().c_str()).find("ENOSPC") != std::string::npos) saw = true;
+      }, "");
+  EXPECT_TRUE(test::wait_until([&] { return saw.load(); }, 20s)) << p.err();
+  EXPECT_TRUE(p.running()) << "the logger must keep running without a disk";
+  EXPECT_EQ(p.stop(5s), 0) << p.err();
+}
