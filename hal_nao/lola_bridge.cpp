@@ -59,6 +59,36 @@ double LatencyHistogram::percentile_us(double q) const
   return max_us();
 }
 
+void LatencyHistogram::window_percentiles(Window& w, double& p50_us, double& p99_us) const
+{
+  std::array<uint32_t, kBins + 1> diff;
+  uint64_t total = 0;
+  for (size_t i = 0; i <= kBins; ++i) {
+    const uint32_t now = bins_[i].load(std::memory_order_relaxed);
+    diff[i] = now >= w.last[i] ? now - w.last[i] : now;  // a reset in between: start over
+    w.last[i] = now;
+    total += diff[i];
+  }
+  p50_us = p99_us = 0.0;
+  if (total == 0) return;
+  const uint64_t r50 = static_cast<uint64_t>(std::ceil(0.5 * static_cast<double>(total)));
+  const uint64_t r99 = static_cast<uint64_t>(std::ceil(0.99 * static_cast<double>(total)));
+  uint64_t seen = 0;
+  bool have50 = false;
+  for (size_t i = 0; i <= kBins; ++i) {
+    seen += diff[i];
+    const double edge = i < kBins ? static_cast<double>(i + 1) : max_us();
+    if (!have50 && seen >= r50) {
+      p50_us = edge;
+      have50 = true;
+    }
+    if (seen >= r99) {
+      p99_us = edge;
+      return;
+    }
+  }
+}
+
 void LatencyHistogram::reset()
 {
   for (auto& b : bins_) b.store(0, std::memory_order_relaxed);

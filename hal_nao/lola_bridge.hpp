@@ -54,6 +54,12 @@ public:
   // Percentile in microseconds over everything added (q in 0..1); 0 if empty.
   double percentile_us(double q) const;
   uint64_t count() const { return count_.load(std::memory_order_relaxed); }
+  // Percentiles (us) of what was added since the last call with this window (the node's 1 Hz
+  // status: the last second, not since start). 0 when nothing was added.
+  struct Window {
+    std::array<uint32_t, kBins + 1> last{};
+  };
+  void window_percentiles(Window& w, double& p50_us, double& p99_us) const;
   double max_us() const { return static_cast<double>(max_ns_.load(std::memory_order_relaxed)) * 1e-3; }
   void reset();
 

@@ -141,8 +141,10 @@ void HalNode::publish_status()
   s.decode_errors(st.decode_errors);
   s.reconnects(st.reconnects);
   s.missed_replies(st.missed_replies);
-  s.reply_latency_p50_us(static_cast<float>(st.reply_latency_p50_us));
-  s.reply_latency_p99_us(static_cast<float>(st.reply_latency_p99_us));
+  double p50 = 0, p99 = 0;
+  bridge_->reply_latency().window_percentiles(reply_window_, p50, p99);
+  s.reply_latency_p50_us(static_cast<float>(p50));
+  s.reply_latency_p99_us(static_cast<float>(p99));
   s.safety_state(static_cast<uint8_t>(st.safety_state));
   s.last_error(st.last_error.substr(0, 128).c_str());
   status_pub_->publish(s);

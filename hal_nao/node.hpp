@@ -35,6 +35,7 @@ private:
   std::unique_ptr<lola::LolaBridge> bridge_;
   nao::SensorFrame sample_;   // reused every frame: the cycle path allocates nothing
   nao::HalStatus status_;
+  lola::LatencyHistogram::Window reply_window_;  // HalStatus latency: the last status period
 };
 
 }  // namespace naostack::hal_nao

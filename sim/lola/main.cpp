@@ -31,6 +31,7 @@ void usage(std::ostream& o)
        "  --config-dir DIR      config folder (default $NAOSTACK_CONFIG_DIR)\n"
        "  --obstacle X,Y[,R]    obstacle for the sonar model, robot-relative metres (repeatable)\n"
        "  --battery-order O     charge,status,current,temperature | charge,current,status,temperature\n"
+       "  --realtime-priority P SCHED_FIFO priority of the serving thread (default: config)\n"
        "  --fault KIND@T[:ARG]  at T seconds after the first client: drop (close the client),\n"
        "                        stall:MS (no frames for MS ms), malformed:N, truncated:N (N frames)\n"
        "  --duration S          exit after S seconds\n"
@@ -121,6 +122,7 @@ int main(int argc, char** argv)
   std::vector<lola_sim::Obstacle> obstacles;
   std::vector<Fault> faults;
   double duration_s = 0;
+  int priority_override = -1;
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -139,6 +141,8 @@ int main(int argc, char** argv)
         obstacles.push_back(lola_sim::parse_obstacle(value()));
       } else if (a == "--battery-order") {
         order_override = value();
+      } else if (a == "--realtime-priority") {
+        priority_override = std::stoi(value());
       } else if (a == "--fault") {
         faults.push_back(parse_fault(value()));
       } else if (a == "--duration") {
@@ -168,7 +172,8 @@ int main(int argc, char** argv)
     opt.cool_per_s = params.get<double>("cool_per_s");
     opt.noise = params.get<double>("noise");
     opt.seed = static_cast<uint32_t>(params.get<int>("seed"));
-    opt.realtime_priority = params.get<int>("realtime_priority");
+    const int config_priority = params.get<int>("realtime_priority");
+    opt.realtime_priority = priority_override >= 0 ? priority_override : config_priority;
     params.check_all_used();
     opt.obstacles = obstacles;
 

@@ -2,7 +2,7 @@
 // socket with real Fast DDS: frame-in -> nao/sensors-published latency, reply latency (as
 // hal_nao and as LoLA see it), missed replies.
 //   bench_hal [--hal_seconds=N] [--sim_priority=P] [google benchmark flags]
-//   N: cycle run length (default 60 s); P: simulator thread SCHED_FIFO priority (default 40)
+//   N: cycle run length (default 60 s); P: simulator thread SCHED_FIFO priority (default 60)
 #include <benchmark/benchmark.h>
 
 #include <atomic>
@@ -27,7 +27,7 @@ using namespace naostack;
 namespace {
 
 double g_seconds = 60.0;
-int g_sim_priority = 40;
+int g_sim_priority = 60;
 
 // A real frame: what the simulator sends, taken off its socket once.
 std::vector<uint8_t> simulator_frame()
@@ -148,9 +148,8 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
   so.socket_path = socket;
   so.obstacles = {{0.8, 0.1, 0.1}};
   so.noise = 1.0;
-  // Real-time like LoLA, but below hal_nao's cycle (50): on 2 shared cores a higher-priority
-  // simulator thread would preempt the cycle as soon as the reply wakes it, and the cycle's
-  // latencies would include the simulator's work.
+  // Real-time like LoLA, and above hal_nao's cycle (50) as LoLA is on the robot. (Below it, at
+  // 40, the figures were worse, not better: 08:41 run, docs/benchmarks.md.)
   so.realtime_priority = g_sim_priority;
   lola_sim::LolaSimulator sim(so);
   sim.start();

@@ -2,6 +2,7 @@
 
 #include <thread>
 
+#include "hal_nao/lola_bridge.hpp"
 #include "hal_nao/safety.hpp"
 #include "hal_nao/triple_buffer.hpp"
 
@@ -184,4 +185,27 @@ TEST(TripleBuffer, ConcurrentWriterNeverTearsAValue)
   EXPECT_EQ(last, 200000u) << "the last value written is read";
   writer.join();
   EXPECT_GT(reads, 0u);
+}
+
+TEST(LatencyHistogram, PercentilesOverallAndPerWindow)
+{
+  LatencyHistogram h;
+  for (int i = 0; i < 99; ++i) h.add(10'500);   // 10.5 us -> bin 10 (upper edge 11 us)
+  h.add(2'000'000);                              // one 2 ms outlier
+  EXPECT_DOUBLE_EQ(h.percentile_us(0.5), 11.0);
+  EXPECT_DOUBLE_EQ(h.percentile_us(0.99), 11.0);
+  EXPECT_DOUBLE_EQ(h.percentile_us(1.0), 2001.0);
+  EXPECT_DOUBLE_EQ(h.max_us(), 2000.0);
+  LatencyHistogram::Window w;
+  double p50 = 0, p99 = 0;
+  h.window_percentiles(w, p50, p99);
+  EXPECT_DOUBLE_EQ(p50, 11.0);
+  for (int i = 0; i < 10; ++i) h.add(50'000);   // the next window: only 50 us samples
+  h.window_percentiles(w, p50, p99);
+  EXPECT_DOUBLE_EQ(p50, 51.0);
+  EXPECT_DOUBLE_EQ(p99, 51.0);
+  h.window_percentiles(w, p50, p99);
+  EXPECT_DOUBLE_EQ(p50, 0.0) << "empty window";
+  h.add(20'000'000);                             // beyond 10 ms: the overflow bin reports the max
+  EXPECT_DOUBLE_EQ(h.percentile_us(1.0), 20000.0);
 }
