@@ -153,7 +153,11 @@ std::vector<RobotPlan> plan_deploy(const RobotsFile& rf, const DeployOptions& o)
       p.steps.push_back(s);
     } else {
       const std::string ssh = "ssh -o ConnectTimeout=5 -o BatchMode=yes";
-      p.steps.push_back({"copy", {"rsync", "-az", "--delete", "-e", ssh, stage_src, p.destination}, {}});
+      // The prefix may not exist yet on a fresh robot.
+      p.steps.push_back({"copy",
+                         {"rsync", "-az", "--delete", "-e", ssh, "--rsync-path", "mkdir -p " + rf.prefix + " && rsync",
+                          stage_src, p.destination},
+                         {}});
       std::vector<std::string> remote_cmd = {"sh", install, p.prefix};
       std::string cmd = shell_quote(remote_cmd);
       if (!o.restart) cmd = "NAOSTACK_NO_RESTART=1 " + cmd;
@@ -218,7 +222,10 @@ int run_deploy(const RobotsFile& rf, const DeployOptions& o, std::ostream& log)
     log << "deploy: " << p.robot.name << " (player " << p.robot.player << ", " << p.robot.address << ") -> "
         << p.destination << "\n";
     try {
-      if (!o.dry_run) stage(p, rf, o);
+      if (!o.dry_run) {
+        stage(p, rf, o);
+        if (!o.target_dir.empty()) fs::create_directories(p.prefix);
+      }
     } catch (const std::exception& e) {
       log << "deploy: " << p.robot.name << ": " << e.what() << "\n";
       ++failed;

@@ -40,7 +40,8 @@ TEST(DeployPlan, SshRobotGetsRsyncAndRemoteInstallWithItsIdentity)
   EXPECT_EQ(p.destination, "nao@10.0.7.12:/home/nao/ns/");
   ASSERT_EQ(p.steps.size(), 2u);
   EXPECT_EQ(shell_quote(p.steps[0].argv),
-            "rsync -az --delete -e 'ssh -o ConnectTimeout=5 -o BatchMode=yes' /b/deploy-stage/r2/ "
+            "rsync -az --delete -e 'ssh -o ConnectTimeout=5 -o BatchMode=yes' --rsync-path 'mkdir -p /home/nao/ns && "
+            "rsync' /b/deploy-stage/r2/ "
             "nao@10.0.7.12:/home/nao/ns/");
   EXPECT_EQ(shell_quote(p.steps[1].argv),
             "ssh -o ConnectTimeout=5 -o BatchMode=yes nao@10.0.7.12 "

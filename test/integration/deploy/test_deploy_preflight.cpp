@@ -1,0 +1,170 @@
+// `naostack deploy` into a local target directory (the robot side run for real: rsync, the
+// install script, unit files with the prefix, identity overlay, manifest; systemctl replaced by a
+// recorder), then `naostack preflight` against simulated robots publishing team/health in their
+// own partitions: the robot with an old build and the one with a low battery are no-go.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "nao.h"
+#include "services/runtime/node.hpp"
+#include "test/integration/deploy/subprocess.hpp"
+
+namespace fs = std::filesystem;
+namespace rt = naostack::runtime;
+using naostack::test::Subprocess;
+
+namespace {
+
+std::string env(const char* k)
+{
+  const char* v = std::getenv(k);
+  return v ? v : "";
+}
+
+std::string slurp(const fs::path& p)
+{
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A simulated robot: its own participant (partition = robot name) publishing RobotHealth.
+class FakeRobot {
+public:
+  FakeRobot(const std::string& name, int player, const std::string& version, float battery)
+  {
+    rt::ParticipantOptions po;
+    po.robot = name;
+    po.name = "fake-" + name;
+    participant_ = std::make_unique<rt::Participant>(po);
+    pub_ = std::make_unique<rt::Publication<nao::RobotHealth>>(*participant_, naostack::topics::health, "health",
+                                                               counter_);
+    msg_.robot_name(name);
+    msg_.player_number(static_cast<uint8_t>(player));
+    msg_.team_number(5);
+    msg_.battery_charge(battery);
+    for (auto& t : msg_.joint_temperature_c()) t = 38.f;
+    msg_.software_version(version);
+    msg_.config_hash("cfg");
+    thread_ = std::thread([this] {
+      while (!stop_) {
+        msg_.header().stamp_ns(0);
+        pub_->publish(msg_);
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      }
+    });
+  }
+  ~FakeRobot()
+  {
+    stop_ = true;
+    thread_.join();
+    pub_.reset();
+  }
+
+private:
+  std::unique_ptr<rt::Participant> participant_;
+  rt::TopicCounter counter_;
+  std::unique_ptr<rt::Publication<nao::RobotHealth>> pub_;
+  nao::RobotHealth msg_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+}  // namespace
+
+TEST(DeployAndPreflight, DeploysToATargetDirAndPreflightNamesOldBuildAndLowBattery)
+{
+  char t[] = "/tmp/naostack-deploy-XXXXXX";
+  const fs::path tmp = ::mkdtemp(t);
+  const fs::path bin = env("NAOSTACK_BIN_DIR");
+  const std::string domain = env("NAOSTACK_DOMAIN");
+
+  Subprocess ver({(bin / "naostack").string(), "version"});
+  ASSERT_NE(ver.wait_exit(5), -1);
+  ver.wait_for("never", 0.2);
+  std::string version = ver.output();
+  version.erase(version.find_last_not_of("\n") + 1);
+  ASSERT_FALSE(version.empty());
+
+  // The team: three robots, this build played a test game.
+  std::ofstream(tmp / "robots.yaml") << "team_number: 5\ndomain: " << domain
+                                     << "\nnetwork: {subnet: 10.0.5.0/24, install: systemd}\n"
+                                        "played_builds: played.yaml\n"
+                                        "preflight: {health_wait_s: 2.5, min_battery_charge: 0.5}\n"
+                                        "robots:\n"
+                                        "  - {name: pf1, address: 10.0.5.11, player: 1}\n"
+                                        "  - {name: pf2, address: 10.0.5.12, player: 2}\n"
+                                        "  - {name: pf3, address: 10.0.5.13, player: 3}\n";
+  {
+    Subprocess played({(bin / "naostack").string(), "played", version, "--robots", (tmp / "robots.yaml").string(),
+                       "--note", "test kickoff"});
+    ASSERT_EQ(WEXITSTATUS(played.wait_exit(5)), 0) << played.output();
+  }
+
+  // Deploy: real rsync and install script into tmp/target/<robot>; systemctl records its calls.
+  std::ofstream(tmp / "systemctl") << "#!/bin/sh\necho \"$@\" >> " << (tmp / "systemctl.log").string() << "\n";
+  fs::permissions(tmp / "systemctl", fs::perms::owner_all);
+  Subprocess deploy({(bin / "naostack").string(), "deploy", "--no-build", "--build-dir", bin.parent_path().string(),
+                     "--robots", (tmp / "robots.yaml").string(), "--target-dir", (tmp / "target").string()},
+                    {{"NAOSTACK_SYSTEMCTL", (tmp / "systemctl").string()},
+                     {"HOME", tmp.string()}});
+  const int st = deploy.wait_exit(120);
+  ASSERT_NE(st, -1);
+  ASSERT_EQ(WEXITSTATUS(st), 0) << deploy.output();
+  for (const char* r : {"pf1", "pf2", "pf3"}) {
+    const fs::path root = tmp / "target" / r;
+    EXPECT_TRUE(fs::exists(root / "bin" / "naostack-node")) << r;
+    EXPECT_TRUE(fs::exists(root / "share/naostack/config/qos/naostack.xml")) << r;
+    const auto manifest = slurp(root / "manifest.yaml");
+    EXPECT_NE(manifest.find("robot: " + std::string(r)), std::string::npos) << manifest;
+    EXPECT_NE(manifest.find("version: \"" + version + "\""), std::string::npos) << manifest;
+    const auto gc = slurp(root / "share/naostack/identity/gamecontroller.yaml");
+    EXPECT_NE(gc.find("team_number: 5"), std::string::npos);
+    EXPECT_NE(gc.find(std::string("player_number: ") + r[2]), std::string::npos) << gc;
+    const auto renv = slurp(root / "share/naostack/identity/robot.env");
+    EXPECT_NE(renv.find(std::string("NAOSTACK_ROBOT=") + r), std::string::npos);
+    EXPECT_NE(renv.find("NAOSTACK_DOMAIN=" + domain), std::string::npos);
+  }
+  // Units went to the user unit folder with the robot's prefix; the service was restarted.
+  const auto unit = slurp(tmp / ".config/systemd/user/naostack.service");
+  EXPECT_NE(unit.find("ExecStart=" + (tmp / "target" / "pf3").string() + "/bin/naostack run --profile robot"),
+            std::string::npos)
+      << unit;
+  const auto calls = slurp(tmp / "systemctl.log");
+  size_t restarts = 0;
+  for (size_t p = calls.find("--user restart naostack.service"); p != std::string::npos;
+       p = calls.find("--user restart naostack.service", p + 1))
+    ++restarts;
+  EXPECT_EQ(restarts, 3u) << calls;
+
+  // Preflight against three simulated robots: pf2 runs an old build, pf3 has a low battery.
+  FakeRobot r1("pf1", 1, version, 0.9f);
+  FakeRobot r2("pf2", 2, "0ldbuild0000", 0.9f);
+  FakeRobot r3("pf3", 3, version, 0.2f);
+  Subprocess pre({(bin / "naostack").string(), "preflight", "--robots", (tmp / "robots.yaml").string(),
+                  "--target-dir", (tmp / "target").string()});
+  const int ps = pre.wait_exit(30);
+  ASSERT_NE(ps, -1);
+  pre.wait_for("never", 0.2);
+  const auto out = pre.output();
+  EXPECT_EQ(WEXITSTATUS(ps), 1) << out;
+  std::cout << out;
+  auto verdict_line = [&out](const std::string& robot) {
+    const auto p = out.find("\n" + robot + " ");
+    return p == std::string::npos ? std::string() : out.substr(p + 1, out.find('\n', p + 1) - p - 1);
+  };
+  EXPECT_NE(verdict_line("pf1").find("GO"), std::string::npos) << out;
+  EXPECT_EQ(verdict_line("pf1").find("NO-GO"), std::string::npos) << out;
+  EXPECT_NE(verdict_line("pf2").find("NO-GO"), std::string::npos) << out;
+  EXPECT_NE(verdict_line("pf3").find("NO-GO"), std::string::npos) << out;
+  EXPECT_NE(out.find("no-go: build 0ldbuild0000 never played"), std::string::npos) << out;
+  EXPECT_NE(out.find("no-go: runs build 0ldbuild0000 but " + version + " was deployed"), std::string::npos) << out;
+  EXPECT_NE(out.find("no-go: battery 20 % < 50 %"), std::string::npos) << out;
+  EXPECT_NE(out.find("1 of 3 robots go"), std::string::npos) << out;
+  fs::remove_all(tmp);
+}
