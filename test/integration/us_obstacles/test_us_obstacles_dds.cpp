@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "services/runtime/clock.hpp"
 #include "services/runtime/participant.hpp"
 #include "test/support/process.hpp"
 
@@ -140,8 +141,12 @@ TEST(UsObstaclesDds, ObstacleAheadArrivesOnUsObstaclesAtTheSonarRateWithSnapshot
   reader.poll();
   const long before = reader.count;
   const long snaps_before = reader.snapshots;
-  std::this_thread::sleep_for(3s);
-  reader.poll();
+  // The reader keeps only the newest sample (realtime profile): poll faster than it comes.
+  const auto until = std::chrono::steady_clock::now() + 3s;
+  while (std::chrono::steady_clock::now() < until) {
+    reader.poll();
+    std::this_thread::sleep_for(5ms);
+  }
   const double hz = (reader.count - before) / 3.0;
   EXPECT_GT(hz, 8.0);
   EXPECT_LT(hz, 12.0);

@@ -1,0 +1,11 @@
+# Sonar acceptance (issue 5): one robot straight ahead, centre 1.2 m in front of our standing
+# robot (the sonar hears its front, 0.15 m closer). Format: sim/README.md.
+name: us_front_120
+description: one robot 1.20 m straight ahead, both standing
+seed: 11
+duration_s: 10
+robot:
+  path:
+    - {t: 0, x: -2.0, y: 0.0, theta: 0.0}
+robots:
+  - {id: 1, jersey: red, arms: down, path: [{t: 0, x: -0.8, y: 0.0, theta: 3.14}]}

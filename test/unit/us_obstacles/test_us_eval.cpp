@@ -1,0 +1,94 @@
+// The acceptance on sim scenarios, offline: the sim world's sonar (sim/world) through
+// the shipped config/us_obstacles.yaml, scored by the evaluation naostack-eval-us prints.
+#include <gtest/gtest.h>
+
+#include "services/runtime/params.hpp"
+#include "services/us_obstacles/eval.hpp"
+#include "services/us_obstacles/node.hpp"
+
+namespace us = naostack::us_obstacles;
+using naostack::runtime::Params;
+
+namespace {
+
+us::Config shipped_config()
+{
+  return us::config_from_params(Params::load(std::string(NAOSTACK_SOURCE_CONFIG) + "/us_obstacles.yaml"));
+}
+
+us::EvalResult run(const std::string& name, us::EvalOptions opt = {})
+{
+  const std::string dir = name.rfind("us_", 0) == 0 ? NAOSTACK_US_SCENARIOS : NAOSTACK_SOURCE_CONFIG "/scenarios";
+  return us::evaluate(naostack::sim::load_scenario(dir + "/" + name + ".yaml"), shipped_config(), opt);
+}
+
+const us::ObstacleEval* find(const us::EvalResult& r, uint32_t id)
+{
+  for (const auto& o : r.obstacles) {
+    if (o.id == id) return &o;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+TEST(UsEval, StaticRobotAheadFoundWithinTenCentimetresMedian)
+{
+  for (const char* name : {"us_front_030", "us_front_050", "us_front_080", "us_front_100", "us_front_120"}) {
+    const auto r = run(name);
+    SCOPED_TRACE(r.to_json());
+    const auto* o = find(r, 1);
+    ASSERT_NE(o, nullptr);
+    EXPECT_TRUE(o->detected);
+    EXPECT_LT(o->detection_delay_s, 1.0);
+    EXPECT_GE(o->median_error_m, 0);
+    EXPECT_LT(o->median_error_m, 0.1);
+    EXPECT_EQ(r.median_reported, 1);
+    EXPECT_EQ(r.false_per_min, 0);
+  }
+}
+
+TEST(UsEval, TwoRobotsHalfAMetreApartAreReportedAsTwo)
+{
+  // The farther robot is placed by its range; its bearing is only known to the right cone's
+  // width, so it matches within 0.6 m, not 0.3 m (README.md).
+  us::EvalOptions opt;
+  opt.match_m = 0.6;
+  const auto r = run("us_two_robots", opt);
+  SCOPED_TRACE(r.to_json());
+  EXPECT_EQ(r.median_reported, 2);
+  ASSERT_NE(find(r, 1), nullptr);
+  ASSERT_NE(find(r, 2), nullptr);
+  EXPECT_TRUE(find(r, 1)->detected);
+  EXPECT_TRUE(find(r, 2)->detected);
+  EXPECT_LT(find(r, 1)->median_error_m, 0.1);
+  EXPECT_GT(find(r, 2)->matched_fraction, 0.9);
+  EXPECT_EQ(r.mean_false, 0);
+}
+
+TEST(UsEval, EmptyFieldGivesNoObstacle)
+{
+  for (const char* name : {"us_empty_walk", "empty_field"}) {
+    const auto r = run(name);
+    SCOPED_TRACE(r.to_json());
+    EXPECT_GT(r.updates, 300);
+    EXPECT_EQ(r.median_reported, 0);
+    EXPECT_EQ(r.mean_false, 0);
+    EXPECT_TRUE(r.obstacles.empty());
+  }
+}
+
+TEST(UsEval, WalkingPastKeepsTheObstacleAfterItLeavesTheConesUntilForgotten)
+{
+  const auto r = run("us_walk_past");
+  SCOPED_TRACE(r.to_json());
+  const auto* o = find(r, 1);
+  ASSERT_NE(o, nullptr);
+  EXPECT_TRUE(o->detected);
+  EXPECT_LT(o->median_error_m, 0.2);
+  // Kept several seconds after the cones lost it (forgetting: one free entry per 2 s) ...
+  EXPECT_GT(o->kept_after_leaving_s, 5.0);
+  EXPECT_LT(o->kept_after_leaving_s, 16.5);
+  // ... and forgotten before the end (20 s standing after passing it).
+  EXPECT_FALSE(o->kept_at_end);
+}
