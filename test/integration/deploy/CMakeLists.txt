@@ -6,3 +6,8 @@ naostack_test(test_gamecontroller_node SOURCES test_gamecontroller_node.cpp LIBS
 naostack_test(test_deploy_preflight SOURCES test_deploy_preflight.cpp LIBS naostack_runtime
               LABELS integration DOMAIN 163 TIMEOUT 120)
 add_dependencies(test_deploy_preflight naostack naostack-node)
+# Container files validated offline (docker-compose config, dockerfilelint, systemd-analyze);
+# skipped (77) with the install command when a tool is missing.
+add_test(NAME deploy_validate COMMAND sh ${CMAKE_SOURCE_DIR}/deploy/validate.sh)
+set_tests_properties(deploy_validate PROPERTIES LABELS integration TIMEOUT 60 SKIP_RETURN_CODE 77
+                     ENVIRONMENT "NAOSTACK_VALIDATE_SKIP_MISSING=1")
