@@ -203,6 +203,7 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
     state.counters["published_max_us"] = h1.publish_latency_max_us;
     state.counters["reply_p50_us"] = h1.reply_latency_p50_us;
     state.counters["reply_p99_us"] = h1.reply_latency_p99_us;
+    state.counters["reply_max_us"] = h1.reply_latency_max_us;
     state.counters["lola_reply_p50_us"] = lola_reply.p50_us;
     state.counters["lola_reply_p99_us"] = lola_reply.p99_us;
     state.counters["lola_reply_max_us"] = lola_reply.max_us;
