@@ -146,6 +146,9 @@ TEST(LogTool, ExportWritesOneFramePerThumbnailWithOverlaysAndAVideo)
   ASSERT_GT(b.size(), 24u);
   EXPECT_EQ((b[16] << 24 | b[17] << 16 | b[18] << 8 | b[19]), 640);
   EXPECT_EQ((b[20] << 24 | b[21] << 16 | b[22] << 8 | b[23]), 480);
+  if (const char* keep = std::getenv("NAOSTACK_KEEP_EXPORT")) {  // to look at the frames by eye
+    fs::copy(dir / "png" / "upper_000000.png", fs::path(keep) / "upper_000000.png", fs::copy_options::overwrite_existing);
+  }
 }
 
 TEST(LogTool, McapHasEveryMessageInZstdChunksWithIndexesAndSummary)

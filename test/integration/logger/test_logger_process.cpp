@@ -289,3 +289,57 @@ TEST(LoggerProcess, UnwritableLogDirectorySaysSoAndKeepsRunning)
   EXPECT_TRUE(p.running()) << "the logger must keep running without a disk";
   EXPECT_EQ(p.stop(5s), 0) << p.err();
 }
+
+TEST(LoggerProcess, GameStateSwitchesLoggingOffAndOn)
+{
+  LoggerRun run;
+  runtime::Participant p;
+  Writer<nao::SensorFrame> sensors(p, topics::sensors, "realtime");
+  Writer<nao::GameState> game(p, topics::game_state, "latched");
+  // Two readers of game/state in the logger: the raw one that logs it, the typed one that gates.
+  ASSERT_TRUE(test::wait_until([&] { return sensors.pub.matched() && game.pub.matched() >= 2; }, 20s))
+      << run.proc->err();
+  std::this_thread::sleep_for(1s);
+  auto send_state = [&](uint8_t state) {
+    nao::GameState g;
+    g.state(state);
+    game.pub.publish(g);
+    std::this_thread::sleep_for(300ms);  // reliable, latched: it arrives; give the handler time
+  };
+  auto send_sensors = [&](uint32_t first, uint32_t n) {
+    for (uint32_t i = first; i < first + n; ++i) {
+      nao::SensorFrame s;
+      s.battery_charge(static_cast<float>(i));
+      sensors.pub.publish(s);
+      std::this_thread::sleep_for(5ms);
+    }
+  };
+  send_state(0);  // initial: not logged
+  send_sensors(1000, 30);
+  send_state(3);  // playing: logged
+  send_sensors(2000, 30);
+  send_state(4);  // finished: not logged
+  send_sensors(3000, 30);
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(run.proc->stop(10s), 0) << run.proc->err();
+  LogReader r(run.file);
+  uint32_t logged = 0, outside = 0;
+  std::vector<std::string> events;
+  r.for_each([&](const Record& rec) {
+    if (rec.header.topic == logger::kEventTopic) {
+      events.emplace_back(reinterpret_cast<const char*>(rec.cdr), rec.header.length);
+    } else if (r.topic_name(rec.header.topic) == topics::sensors) {
+      auto v = decode("nao::SensorFrame", rec);
+      const float c = static_cast<nao::SensorFrame*>(v.get())->battery_charge();
+      if (c >= 2000 && c < 2030) logged++;
+      else outside++;
+    }
+  });
+  EXPECT_EQ(logged, 30u);
+  EXPECT_EQ(outside, 0u) << "samples logged outside ready/set/playing";
+  std::string all;
+  for (const auto& e : events) all += e + "\n";
+  EXPECT_NE(all.find("game state initial: paused"), std::string::npos) << all;
+  EXPECT_NE(all.find("game state playing: logging"), std::string::npos) << all;
+  EXPECT_NE(all.find("game state finished: paused"), std::string::npos) << all;
+}
