@@ -22,8 +22,8 @@ private:
   void tick();
   void show_on_leds(const nao::RobotHealth& h);
 
+  SystemPaths paths_;  // before agg_: read_config() fills it while agg_ is constructed
   HealthAggregator agg_;
-  SystemPaths paths_;
   runtime::Publication<nao::RobotHealth>& pub_;
   runtime::Publication<nao::LedCommand>* leds_ = nullptr;
   nao::RobotHealth msg_;

@@ -26,9 +26,9 @@ inline std::string bin_dir()
 
 class Process {
 public:
-  // Runs argv[0] (a path) with the rest as arguments; stdout is piped to us when capture, stdin
-  // when feed; stderr stays the test's.
-  explicit Process(std::vector<std::string> argv, bool capture = true, bool feed = false)
+  // Runs argv[0] (a path) with the rest as arguments; stdout is piped to us when capture (stderr
+  // too with merge_stderr, else it stays the test's), stdin when feed.
+  explicit Process(std::vector<std::string> argv, bool capture = true, bool feed = false, bool merge_stderr = false)
   {
     int out[2] = {-1, -1}, in[2] = {-1, -1};
     if (capture && pipe(out) != 0) throw std::runtime_error("pipe");
@@ -43,6 +43,7 @@ public:
       sigprocmask(SIG_SETMASK, &none, nullptr);
       if (capture) {
         dup2(out[1], 1);
+        if (merge_stderr) dup2(out[1], 2);
         close(out[0]);
         close(out[1]);
       }
