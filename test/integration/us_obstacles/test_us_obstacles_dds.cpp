@@ -241,3 +241,28 @@ TEST(UsObstaclesDds, BadSonarValuesAreReportedAndTheServiceKeepsRunning)
   EXPECT_TRUE(node.running());
   EXPECT_EQ(node.stop(), 0);
 }
+
+TEST(UsObstaclesDds, ObstacleOfTheLolaSimulatorReachesUsObstaclesThroughHalNao)
+{
+  // The whole chain as on the robot: LoLA (simulated, its sonar model hears a NAO-sized
+  // cylinder 0.7 m ahead) -> hal_nao -> nao/sensors -> us_obstacles, composed in one process.
+  TempDir dir;
+  const std::string socket = (dir / "lola.sock").string();
+  dir.write("overlay/hal_nao.yaml", "socket_path: " + socket + "\nrealtime_priority: 0\nlock_memory: false\n");
+  Process lola({test::bin("naostack-lola-sim"), "--socket", socket, "--obstacle", "0.7,0.0,0.15"}, env(3));
+  ASSERT_TRUE(test::wait_until([&] { return std::filesystem::exists(socket); }, 10s)) << lola.err();
+  Process node({test::bin("naostack-node"), "--overlay", (dir / "overlay").string(), "hal_nao,us_obstacles"}, env(3));
+  runtime::Participant p(participant(3));
+  Reader reader(p);
+  const bool found = test::wait_until(
+      [&] {
+        reader.poll();
+        return reader.last.obstacles().size() == 1 && reader.has_obstacle_near(0.7, 0.0, 0.1);
+      },
+      30s);
+  EXPECT_TRUE(found) << reader.last.obstacles().size() << " obstacles in the last sample; node stderr:\n"
+                     << node.err() << "\nsimulator stderr:\n" << lola.err();
+  EXPECT_TRUE(node.running());
+  EXPECT_EQ(node.stop(), 0);
+  lola.stop();
+}
