@@ -209,17 +209,31 @@ void FieldBoundaryDetector::plan_scanlines(const color::YuyvView& img, const geo
         l.initial_score = -static_cast<int>(std::min(r - bottom, 4.0 * img.height)) * p_.non_green_penalty;
       }
     }
-    // First row (from the top) that projects within far_distance_m; binary search, the ground
-    // distance shrinks monotonically down a column below the horizon.
-    int lo = l.end_row;
-    int hi = img.height;
-    while (lo < hi) {
-      const int mid = (lo + hi) / 2;
-      const auto g = geometry::image_to_field(cm, {u, mid + 0.5});
-      if (g && g->norm() <= p_.far_distance_m) hi = mid;
-      else lo = mid + 1;
+    // First row (from the top) that projects within far_distance_m. The ground distance shrinks
+    // monotonically down a column below the horizon, and the row changes little from one
+    // scanline to the next: walk from the previous scanline's row (a binary search for the first).
+    auto near = [&](int row) {
+      if (row >= img.height) return true;
+      const auto g = geometry::image_to_field(cm, {u, row + 0.5});
+      return g && g->norm() <= p_.far_distance_m;
+    };
+    int far = l.end_row;
+    if (lines_.empty()) {
+      int hi = img.height;
+      while (far < hi) {
+        const int mid = (far + hi) / 2;
+        if (near(mid)) hi = mid;
+        else far = mid + 1;
+      }
+    } else {
+      far = std::clamp(lines_.back().far_row, l.end_row, img.height);
+      if (near(far)) {
+        while (far > l.end_row && near(far - 1)) --far;
+      } else {
+        while (far < img.height && !near(far)) ++far;
+      }
     }
-    l.far_row = lo;
+    l.far_row = far;
     lines_.push_back(l);
   }
 }

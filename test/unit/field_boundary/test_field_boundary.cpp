@@ -432,3 +432,36 @@ TEST(Detector, DetectorMatchesScoreColumn)
     EXPECT_EQ(k, b.spots.size());
   }
 }
+
+TEST(Detector, FarRowIsTheFirstRowWithin3_5mOnEveryScanline)
+{
+  // A rolled, yawed camera: the 3.5 m row differs from scanline to scanline.
+  auto joints = geo::standing_joint_angles();
+  joints[geo::HeadYaw] = 0.3f;
+  joints[geo::HeadPitch] = 0.1f;
+  for (double roll : {0.0, 0.08, -0.12}) {
+    const auto cm = geo::camera_matrix(geo::CameraId::Upper, joints, roll, 0.0);
+    Image img;
+    img.paint([](int, int) { return Px::Green; });
+    fb::FieldBoundaryDetector det(fb::Params{});
+    det.detect(img.view(), cm, geo::CameraId::Upper);
+    ASSERT_FALSE(det.scanlines().empty());
+    int first = -1, last = -1;
+    for (const auto& l : det.scanlines()) {
+      int expect = 480;
+      for (int r = l.end_row; r < 480; ++r) {
+        const auto g = geo::image_to_field(cm, {l.x + 0.5, r + 0.5});
+        if (g && g->norm() <= 3.5) {
+          expect = r;
+          break;
+        }
+      }
+      EXPECT_EQ(l.far_row, expect) << "roll " << roll << " x " << l.x;
+      if (first < 0) first = l.far_row;
+      last = l.far_row;
+    }
+    if (roll != 0.0) {
+      EXPECT_GT(std::abs(first - last), 10) << roll;
+    }
+  }
+}
