@@ -4,6 +4,9 @@
 //         receive; exit 0 once every topic has M samples equal to the pattern of seed N
 //   write --topics T[,T..]|all [--seed N] [--rate HZ] [--duration S]
 //         publish pattern samples
+//   joint --joint I --position RAD [--stiffness S] [--rate HZ] [--duration S]
+//         publish nao/joint_command (control profile): joint I at RAD, every other joint at 0,
+//         all at stiffness S; drives a naostack hal_nao from Cyclone
 //   dump  --topic T [--count N] [--timeout S]
 //         print received samples as JSON lines {"topic":..,"sample":{..}}
 // Common: --robot NAME (partition; default $NAOSTACK_ROBOT), --domain N ($NAOSTACK_DOMAIN),
@@ -40,6 +43,9 @@ struct Options {
   double rate_hz = 10;
   double duration_s = 10;
   long count = 1;
+  int joint = 0;
+  float position = 0;
+  float stiffness = 0.8f;
 };
 
 std::vector<std::string> split(const std::string& s)
@@ -95,8 +101,36 @@ dds_entity_t make_topic(dds_entity_t participant, const Endpoint& e)
   return t;
 }
 
+int run_joint(const Options& o)
+{
+  if (o.joint < 0 || o.joint >= 25) throw std::runtime_error("--joint must be 0..24 (LoLA joint order)");
+  const dds_entity_t participant = dds_create_participant(static_cast<dds_domainid_t>(o.domain), nullptr, nullptr);
+  if (participant < 0) throw std::runtime_error(std::string("dds_create_participant: ") + dds_strretcode(participant));
+  const auto* spec = naostack::topics::find(naostack::topics::joint_command);
+  const dds_entity_t topic = dds_create_topic(participant, &nao_JointCommand_desc, spec->name, nullptr, nullptr);
+  dds_qos_t* qos = qos_from_profile(o.qos_file, spec->profile, true, o.robot);
+  const dds_entity_t writer = dds_create_writer(participant, topic, qos, nullptr);
+  dds_delete_qos(qos);
+  if (writer < 0) throw std::runtime_error(std::string("joint command writer: ") + dds_strretcode(writer));
+  nao_JointCommand cmd;
+  std::memset(&cmd, 0, sizeof cmd);
+  for (int i = 0; i < 25; ++i) cmd.stiffness[i] = o.stiffness;
+  cmd.position_rad[o.joint] = o.position;
+  const auto start = std::chrono::steady_clock::now();
+  uint32_t seq = 0;
+  while (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < o.duration_s) {
+    cmd.header.seq = ++seq;
+    cmd.header.stamp_ns = naostack::runtime::now_ns();
+    dds_write(writer, &cmd);
+    std::this_thread::sleep_for(std::chrono::duration<double>(1.0 / o.rate_hz));
+  }
+  dds_delete(participant);
+  return 0;
+}
+
 int run(const Options& o)
 {
+  if (o.mode == "joint") return run_joint(o);
   const dds_entity_t participant = dds_create_participant(static_cast<dds_domainid_t>(o.domain), nullptr, nullptr);
   if (participant < 0) throw std::runtime_error(std::string("dds_create_participant: ") + dds_strretcode(participant));
   std::vector<Endpoint> eps;
@@ -177,7 +211,7 @@ int main(int argc, char** argv)
   if (const char* d = std::getenv("NAOSTACK_DOMAIN")) o.domain = std::atoi(d);
   if (const char* c = std::getenv("NAOSTACK_CONFIG_DIR")) o.qos_file = std::string(c) + "/qos/naostack.xml";
   if (argc < 2) {
-    std::cerr << "usage: naostack-cyclone-peer read|write|dump [options] (see the source header)\n";
+    std::cerr << "usage: naostack-cyclone-peer read|write|joint|dump [options] (see the source header)\n";
     return 2;
   }
   o.mode = argv[1];
@@ -198,10 +232,15 @@ int main(int argc, char** argv)
       else if (a == "--rate") o.rate_hz = std::stod(v());
       else if (a == "--duration") o.duration_s = std::stod(v());
       else if (a == "--count") o.count = std::stol(v());
+      else if (a == "--joint") o.joint = std::stoi(v());
+      else if (a == "--position") o.position = std::stof(v());
+      else if (a == "--stiffness") o.stiffness = std::stof(v());
       else throw std::runtime_error("unknown option " + a);
     }
-    if (o.mode != "read" && o.mode != "write" && o.mode != "dump") throw std::runtime_error("unknown mode " + o.mode);
-    if (o.topics.empty()) throw std::runtime_error("--topics is required");
+    if (o.mode != "read" && o.mode != "write" && o.mode != "dump" && o.mode != "joint") {
+      throw std::runtime_error("unknown mode " + o.mode);
+    }
+    if (o.topics.empty() && o.mode != "joint") throw std::runtime_error("--topics is required");
     if (o.robot.empty()) o.robot = "nao";
     return run(o);
   } catch (const std::exception& e) {
