@@ -360,9 +360,10 @@ const char* qos_policy_name(uint32_t id)
 
 void EventWriterListener::on_offered_incompatible_qos(fdds::DataWriter*, const fdds::OfferedIncompatibleQosStatus& s)
 {
-  events_.incompatible_qos++;
+  // Message first, then the count: whoever sees the count can read the message.
   events_.report("incompatible QoS on " + topic_ + ": a reader requests more than this writer offers (" +
                  qos_policy_name(s.last_policy_id) + ")");
+  events_.incompatible_qos++;
 }
 
 void EventWriterListener::on_offered_deadline_missed(fdds::DataWriter*, const fdds::OfferedDeadlineMissedStatus&)
@@ -372,9 +373,9 @@ void EventWriterListener::on_offered_deadline_missed(fdds::DataWriter*, const fd
 
 void EventReaderListener::on_requested_incompatible_qos(fdds::DataReader*, const fdds::RequestedIncompatibleQosStatus& s)
 {
-  events_.incompatible_qos++;
   events_.report("incompatible QoS on " + topic_ + ": a writer offers less than this reader requests (" +
                  qos_policy_name(s.last_policy_id) + ")");
+  events_.incompatible_qos++;
 }
 
 void EventReaderListener::on_requested_deadline_missed(fdds::DataReader*, const fdds::RequestedDeadlineMissedStatus&)
