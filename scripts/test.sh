@@ -18,7 +18,7 @@ status=0
 for f in test/fuzz/*/run.sh; do
   [ -f "$f" ] || continue
   echo "== fuzz: $f"
-  FUZZ_SECONDS="${FUZZ_SECONDS:-30}" bash "$f" || status=1
+  MAX_TIME="${FUZZ_SECONDS:-30}" bash "$f" "${FUZZ_SECONDS:-30}" || status=1
 done
 
 cleanup_shm
