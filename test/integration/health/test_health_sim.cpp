@@ -1,0 +1,104 @@
+// End to end with the simulator: naostack-lola-sim (LoLA socket) -> naostack-hal (hal_nao) ->
+// naostack-node health, three processes over a real Unix socket and Fast DDS on loopback. What
+// the simulator sends (as hal_nao publishes it on nao/sensors) must be what team/health reports:
+// battery, temperatures, and hal_nao's frame rate.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <thread>
+
+#include "services/runtime/node.hpp"
+#include "test/integration/monitor/process.hpp"
+
+using namespace naostack;
+using naostack::testing::bin_dir;
+using naostack::testing::Process;
+namespace fs = std::filesystem;
+
+namespace {
+
+class Probe : public runtime::Node {
+public:
+  explicit Probe(runtime::NodeContext& ctx) : Node(ctx)
+  {
+    subscribe<nao::SensorFrame>(topics::sensors, [this](const nao::SensorFrame& s) {
+      std::lock_guard l(mu);
+      sensors = s;
+    });
+    subscribe<nao::RobotHealth>(topics::health, [this](const nao::RobotHealth& h) {
+      std::lock_guard l(mu);
+      health = h;
+      sensors_at_health = sensors;  // the newest frame health could have seen
+    });
+  }
+  std::mutex mu;
+  std::optional<nao::SensorFrame> sensors, sensors_at_health;
+  std::optional<nao::RobotHealth> health;
+};
+
+const nao::TopicStats* topic(const nao::RobotHealth& h, const std::string& name)
+{
+  for (const auto& t : h.topics()) {
+    if (t.topic().to_string() == name) return &t;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+TEST(HealthWithSimulator, ReportsTheSimulatedBatteryTemperaturesAndFrameRate)
+{
+  const fs::path dir = fs::temp_directory_path() / ("naostack_health_sim_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string socket = (dir / "robocup").string();
+  std::ofstream(dir / "hal_nao.yaml") << "socket_path: " << socket << "\nlock_memory: false\n";
+  const std::string robot = "simbot" + std::to_string(getpid());
+
+  runtime::ParticipantOptions po;
+  po.robot = robot;
+  runtime::Participant participant(po);
+  auto empty = runtime::Params::from_string("", "test");
+  runtime::NodeContext ctx{participant, empty, "probe", false};
+  Probe probe(ctx);
+
+  // The simulator gets a real-time priority like LoLA (hal_nao's own tests do the same): on a
+  // machine loaded with builds, normal threads see gaps of hundreds of milliseconds.
+  Process sim({bin_dir() + "/naostack-lola-sim", "--socket", socket, "--realtime-priority", "60"});
+  Process hal({bin_dir() + "/naostack-hal", "--overlay", dir.string(), "--robot", robot, "hal_nao"}, false);
+  Process health({bin_dir() + "/naostack-node", "health", "--robot", robot}, false);
+
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  bool ok = false;
+  while (!ok && std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::lock_guard l(probe.mu);
+    ok = probe.health && probe.sensors_at_health && topic(*probe.health, "hal_nao:nao/sensors") &&
+         topic(*probe.health, "hal_nao:nao/sensors")->rate_hz() > 0 && std::isfinite(probe.health->battery_charge());
+  }
+  ASSERT_TRUE(ok) << "no team/health with hal_nao's counters (sim " << sim.running() << ", hal " << hal.running()
+                  << ", health " << health.running() << ")";
+  std::lock_guard l(probe.mu);
+  const auto& h = *probe.health;
+  const auto& s = *probe.sensors_at_health;
+  // The battery drains and warms slowly: health's frame is at most a second older than ours.
+  EXPECT_NEAR(h.battery_charge(), s.battery_charge(), 0.01);
+  EXPECT_GT(h.battery_charge(), 0.f);
+  EXPECT_NEAR(h.battery_current_a(), s.battery_current_a(), 0.5);
+  EXPECT_NEAR(h.battery_temperature_c(), s.battery_temperature_c(), 0.5);
+  for (size_t j = 0; j < nao::JOINT_COUNT; ++j) {
+    EXPECT_NEAR(h.joint_temperature_c()[j], s.temperature_c()[j], 0.5) << "joint " << j;
+  }
+  const float rate = topic(h, "hal_nao:nao/sensors")->rate_hz();
+  EXPECT_GT(rate, 60.f) << "LoLA runs at 83 Hz";
+  EXPECT_LT(rate, 90.f);
+  EXPECT_EQ(h.robot_name().to_string(), robot);
+  EXPECT_FALSE(h.warnings() & nao::WARN_NO_SENSORS);
+
+  EXPECT_EQ(health.stop(SIGTERM), 0);
+  hal.stop(SIGTERM);
+  sim.stop(SIGTERM);
+  fs::remove_all(dir);
+}
