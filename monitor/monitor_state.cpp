@@ -183,10 +183,11 @@ std::string base64(const uint8_t* data, size_t n)
 
 void thumbnail_rgb(uint16_t p, uint8_t rgb[3])
 {
-  // Y>>2 in bits 15..10, Cb>>3 in 9..5, Cr>>3 in 4..0 (paper §4.2); centre of each bucket.
-  const double y = ((p >> 10) << 2) + 2;
-  const double cb = (((p >> 5) & 31) << 3) + 4 - 128.0;
-  const double cr = ((p & 31) << 3) + 4 - 128.0;
+  // Y>>2 in bits 15..10, Cb>>3 in 9..5, Cr>>3 in 4..0 (paper §4.2); shifted back, so neutral
+  // chroma (128) stays neutral grey.
+  const double y = (p >> 10) << 2;
+  const double cb = (((p >> 5) & 31) << 3) - 128.0;
+  const double cr = ((p & 31) << 3) - 128.0;
   const double v[3] = {y + 1.402 * cr, y - 0.344136 * cb - 0.714136 * cr, y + 1.772 * cb};
   for (int i = 0; i < 3; ++i) rgb[i] = static_cast<uint8_t>(std::clamp(std::lround(v[i]), 0l, 255l));
 }
