@@ -50,9 +50,13 @@ WorldLola::WorldLola(const World& world, uint64_t start_ns, bool loop, SonarConf
 void WorldLola::update(uint64_t t_ns, const lola_sim::JointState&, lola_sim::SensorValues& out)
 {
   world_.at(scenario_time(world_.scenario(), start_ns_, t_ns, loop_), state_);
-  // Head joints follow the scenario (the images are rendered with these angles).
-  out.position_rad[geometry::HeadYaw] = state_.joints[geometry::HeadYaw];
-  out.position_rad[geometry::HeadPitch] = state_.joints[geometry::HeadPitch];
+  // Head and leg joints follow the world: the images are rendered with these angles, so a camera
+  // matrix computed from nao/sensors matches the one in the images. Arms stay with the
+  // simulator's joint model (they follow the client's commands).
+  using namespace geometry;
+  for (Joint j : {HeadYaw, HeadPitch, LHipYawPitch, LHipRoll, LHipPitch, LKneePitch, LAnklePitch, LAnkleRoll, RHipRoll,
+                  RHipPitch, RKneePitch, RAnklePitch, RAnkleRoll})
+    out.position_rad[static_cast<size_t>(j)] = state_.joints[static_cast<size_t>(j)];
   // IMU: torso angles, gravity in the torso frame (LoLA: -g on z when upright), their rates.
   out.angles_rad = {static_cast<float>(state_.torso_angle_x), static_cast<float>(state_.torso_angle_y)};
   const Eigen::Vector3d g = geometry::torso_rotation(state_.torso_angle_x, state_.torso_angle_y).transpose() *
