@@ -266,3 +266,32 @@ TEST(UsObstaclesDds, ObstacleOfTheLolaSimulatorReachesUsObstaclesThroughHalNao)
   EXPECT_EQ(node.stop(), 0);
   lola.stop();
 }
+
+TEST(UsObstaclesDds, ScenarioObstaclesOfTheSimShowOnUsObstacles)
+{
+  // naostack-sim serves LoLA with the world's sonar (and publishes odometry); hal_nao and
+  // us_obstacles run composed as on the robot. Scenario: two robots 0.5 m apart.
+  TempDir dir;
+  const std::string socket = (dir / "lola.sock").string();
+  dir.write("overlay/hal_nao.yaml", "socket_path: " + socket + "\nrealtime_priority: 0\nlock_memory: false\n");
+  dir.write("overlay/sim.yaml", "camera:\n  upper: false\n  lower: false\n");  // sonar only: spare the CPU
+  const std::string scenario = std::string(NAOSTACK_US_SCENARIOS) + "/us_two_robots.yaml";
+  Process sim({test::bin("naostack-sim"), "--scenario", scenario, "--lola-socket", socket, "--overlay",
+               (dir / "overlay").string()},
+              env(4));
+  ASSERT_TRUE(test::wait_until([&] { return std::filesystem::exists(socket); }, 15s)) << sim.err();
+  Process node({test::bin("naostack-node"), "--overlay", (dir / "overlay").string(), "hal_nao,us_obstacles"}, env(4));
+  runtime::Participant p(participant(4));
+  Reader reader(p);
+  // Robot 1 of the scenario: 0.5 m ahead, 0.45 m left (heard by the left cone only).
+  const bool found = test::wait_until(
+      [&] {
+        reader.poll();
+        return reader.last.obstacles().size() == 2 && reader.has_obstacle_near(0.5, 0.45, 0.1);
+      },
+      30s);
+  EXPECT_TRUE(found) << reader.last.obstacles().size() << " obstacles in the last sample; node stderr:\n"
+                     << node.err() << "\nsim stderr:\n" << sim.err();
+  EXPECT_EQ(node.stop(), 0);
+  sim.stop();
+}
