@@ -7,6 +7,7 @@
 // Output: one JSON object, one member per perception section. Each section is a function
 // below taking the same Input; to add one (e.g. visual obstacles), write a function like
 // field_boundary_section() and call it in main() where marked.
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -24,6 +25,7 @@
 #include "services/field_boundary/node.hpp"
 #include "services/runtime/params.hpp"
 #include "services/runtime/participant.hpp"
+#include "services/visual_obstacles/config.hpp"
 #include "tools/perceive/image_io.hpp"
 
 namespace geo = naostack::geometry;
@@ -56,6 +58,25 @@ std::string num(double v)
   s.precision(6);
   s << v;
   return s.str();
+}
+
+// JSON string literal of s (paths and messages may hold quotes, backslashes, control bytes).
+std::string json_string(const std::string& s)
+{
+  std::string o = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o += buf;
+    } else {
+      o += c;
+    }
+  }
+  return o + "\"";
 }
 
 std::string points_json(const std::vector<fb::Point>& pts)
@@ -127,6 +148,37 @@ std::string field_boundary_section(Input& in, std::vector<fb::Point>* hull_out, 
     s += ",\"field_boundary_naive\":" +
          boundary_json(det.detect_naive(in.view, in.cm, in.camera), in.image.width, in.image.height);
   }
+  return s;
+}
+
+// Section "visual_obstacles" (paper §2.2; visual_obstacles engineer): obstacles below the
+// boundary found above. One image: nothing to stitch with; a lower image's cut obstacles are
+// listed as stitch candidates.
+std::string visual_obstacles_section(const Input& in, const std::vector<fb::Point>& hull)
+{
+  namespace vo = naostack::visual_obstacles;
+  const auto params = naostack::runtime::Params::load(in.config_dir / "visual_obstacles.yaml");
+  vo::Detector det(vo::read_params(params), naostack::color::GreenClassifier(naostack::color::read_green_box(params, "green")));
+  std::vector<float> rows;
+  if (!hull.empty()) vo::boundary_rows_from_hull(hull, in.image.width, rows);
+  const int cam = in.camera == geo::CameraId::Upper ? 0 : 1;
+  const vo::Result& r = det.process(in.view, in.cm, cam, rows, {}, 1);
+  std::string s = "\"visual_obstacles\":{\"obstacles\":[";
+  for (size_t i = 0; i < r.obstacles.size(); ++i) {
+    const auto& o = r.obstacles[i];
+    s += std::string(i ? "," : "") + "{\"foot_image\":[" + num(o.foot_image.x()) + "," + num(o.foot_image.y()) +
+         "],\"foot_field_m\":[" + num(o.foot_field.x()) + "," + num(o.foot_field.y()) + "],\"width_m\":" +
+         num(o.width_m) + ",\"height_m\":" + num(o.height_m) + ",\"spots\":" + std::to_string(o.spots) + "}";
+  }
+  s += "],\"stitch_candidates\":[";
+  const auto sc = det.stitch_buffer();
+  for (size_t i = 0; i < sc.size(); ++i)
+    s += std::string(i ? "," : "") + "{\"foot_field_m\":[" + num(sc[i].foot_robot.x()) + "," + num(sc[i].foot_robot.y()) +
+         "],\"visible_height_m\":" + num(sc[i].visible_height_m) + "}";
+  const auto& st = r.stats;
+  s += "],\"grid_rows\":" + std::to_string(st.grid_rows) + ",\"grid_points\":" + std::to_string(st.grid_points) +
+       ",\"spots\":" + std::to_string(st.spots) + ",\"too_low\":" + std::to_string(st.too_low) +
+       ",\"no_foot\":" + std::to_string(st.no_foot) + ",\"hands\":" + std::to_string(st.hands) + "}";
   return s;
 }
 
@@ -217,14 +269,15 @@ int main(int argc, char** argv)
                                geo::Intrinsics::nao_v6(in.image.width, in.image.height));
 
     std::vector<fb::Point> hull, spots;
-    std::string out = "{\"image\":\"" + path + "\",\"width\":" + std::to_string(in.image.width) +
+    std::string out = "{\"image\":" + json_string(path) + ",\"width\":" + std::to_string(in.image.width) +
                       ",\"height\":" + std::to_string(in.image.height) + ",\"camera\":\"" +
                       (in.camera == geo::CameraId::Upper ? "upper" : "lower") + "\"";
     const auto horizon = geo::horizon_row(in.cm);
     out += ",\"horizon_row\":" + (horizon ? num(*horizon) : std::string("null"));
     out += "," + field_boundary_section(in, &hull, &spots);
-    // More sections here (visual obstacles, ...): out += "," + your_section(in);
-    if (!in.calibration_note.empty()) out += ",\"green\":\"" + in.calibration_note + "\"";
+    out += "," + visual_obstacles_section(in, hull);
+    // More sections here: out += "," + your_section(in);
+    if (!in.calibration_note.empty()) out += ",\"green\":" + json_string(in.calibration_note);
     out += "}";
     std::cout << out << std::endl;
 

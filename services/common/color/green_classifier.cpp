@@ -104,17 +104,21 @@ std::optional<GreenClassifier> GreenClassifier::calibrate(const YuyvView& img, i
 
   // 2. The largest bin whose chroma is not neutral: white lines, robots and grey surroundings
   // sit at (128, 128) and are never green (§3 counts them as non-green).
+  // "neutral" here: never green, either too close to grey or outside green's hue sector.
   auto neutral = [&](int bcb, int bcr) {
     const double ccb = (bcb + 0.5) * params.chroma_bin - 128.0;
     const double ccr = (bcr + 0.5) * params.chroma_bin - 128.0;
-    return std::hypot(ccb, ccr) < params.neutral_distance;
+    if (std::hypot(ccb, ccr) < params.neutral_distance) return true;
+    double hue = std::atan2(ccr, ccb) * 180.0 / M_PI;
+    if (hue < 0) hue += 360.0;
+    return hue < params.hue_min_deg || hue > params.hue_max_deg;
   };
   int peak = -1;
   for (int b = 0; b < bins * bins; ++b) {
     if (neutral(b / bins, b % bins)) continue;
     if (peak < 0 || hist[static_cast<size_t>(b)] > hist[static_cast<size_t>(peak)]) peak = b;
   }
-  if (peak < 0 || hist[static_cast<size_t>(peak)] == 0) return fail("no non-neutral chroma in the image");
+  if (peak < 0 || hist[static_cast<size_t>(peak)] == 0) return fail("no chroma of green hue in the image");
 
   // A flat chroma distribution has no green to find: the peak bin itself must stand out.
   const double peak_share = static_cast<double>(hist[static_cast<size_t>(peak)]) / samples;
@@ -185,8 +189,8 @@ std::optional<GreenClassifier> GreenClassifier::calibrate(const YuyvView& img, i
       for (int bcb = lo_cb; bcb <= hi_cb && !green; ++bcb) {
         for (int bcr = lo_cr; bcr <= hi_cr && !green; ++bcr) green = in[static_cast<size_t>(bcb * bins + bcr)] != 0;
       }
-      // The margin never reaches into neutral chroma.
-      if (!green || std::hypot(cb - 128.0, cr - 128.0) < params.neutral_distance) continue;
+      // The margin never reaches into neutral chroma or out of green's hue sector.
+      if (!green || neutral(cb / params.chroma_bin, cr / params.chroma_bin)) continue;
       auto& r = (*t)[(cb << 8) | cr];
       r.lo = static_cast<uint8_t>(y_lo);
       r.hi = static_cast<uint8_t>(y_hi);

@@ -39,6 +39,12 @@ struct CalibrationParams {
   int chroma_margin = 6;        // widen the found chroma region by this much
   int luma_margin = 20;         // widen the found luma range (2nd..98th percentile) by this much
   int neutral_distance = 10;    // bins this close to neutral (128,128) are never green (white, grey)
+  // Hue sector of green in the (Cb-128, Cr-128) plane, degrees (atan2(Cr, Cb), 0..360): pure
+  // green is at 232, yellow at 171, cyan at 289; red (~100) and blue (~340) jerseys are outside,
+  // so a robot filling the image is never taken for the carpet. A warm white balance moves the
+  // carpet towards 270.
+  double hue_min_deg = 180.0;
+  double hue_max_deg = 300.0;
 };
 
 class GreenClassifier {

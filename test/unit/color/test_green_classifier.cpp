@@ -161,3 +161,28 @@ TEST(GreenClassifier, CalibrationRefusesImageWithoutDominantGreen)
   // No rows below the horizon.
   EXPECT_FALSE(GreenClassifier::calibrate(grey.view(), 64, CalibrationParams{}, &why).has_value());
 }
+
+TEST(GreenClassifier, CalibrationNeverTakesARedRobotForTheCarpet)
+{
+  // A red jersey fills 60 % of the rows below the horizon, the carpet 40 %: red is the largest
+  // chroma peak but outside green's hue sector; the carpet is found.
+  Image img(320, 240);
+  for (int r = 0; r < img.h; ++r)
+    for (int x = 0; x < img.w; x += 2) {
+      if (x < 192) img.set(x, r, 80, 100, 220);  // red
+      else img.set(x, r, 96, 99, 88);            // carpet
+    }
+  CalibrationParams p;
+  p.min_share = 0.3;
+  std::string why;
+  auto g = GreenClassifier::calibrate(img.view(), 0, p, &why);
+  ASSERT_TRUE(g.has_value()) << why;
+  EXPECT_TRUE(g->is_green(96, 99, 88));
+  EXPECT_FALSE(g->is_green(80, 100, 220));
+  EXPECT_LT(g->bounds().cr_max, 128);
+  // Only a blue robot and grey: no green hue at all.
+  Image blue(64, 64);
+  blue.fill_rows(0, 64, 70, 200, 100);
+  EXPECT_FALSE(GreenClassifier::calibrate(blue.view(), 0, p, &why).has_value());
+  EXPECT_NE(why.find("green hue"), std::string::npos) << why;
+}
