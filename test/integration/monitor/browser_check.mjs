@@ -74,9 +74,15 @@ const cdp = (method, params = {}) => new Promise((resolve, reject) => {
   pending.set(id, { resolve, reject });
   ws.send(JSON.stringify({ id, method, params }));
 });
+// During a reload there is no page to evaluate in ("Not attached to an active page", context
+// destroyed): that is "not yet", not a failure.
 const evaluate = async (expr) => {
-  const r = await cdp("Runtime.evaluate", { expression: expr, returnByValue: true, awaitPromise: true });
-  return r.result.value;
+  try {
+    const r = await cdp("Runtime.evaluate", { expression: expr, returnByValue: true, awaitPromise: true });
+    return r.result ? r.result.value : undefined;
+  } catch (e) {
+    return undefined;
+  }
 };
 const rows = () => evaluate(
   "JSON.stringify([...document.querySelectorAll('tr.robot')].map(t => [t.dataset.robot, t.dataset.status]))")
@@ -115,7 +121,19 @@ if (status(await rows(), robotA) !== "online") fail("robot A went offline too");
 // 3. Reload the page many times; the rows come back every time.
 const reloads = 25;
 for (let i = 0; i < reloads; i++) {
-  await cdp("Page.reload", { ignoreCache: i % 2 === 0 });
+  // A reload asked for while the previous one still commits is refused ("Not attached to an
+  // active page"): ask again once the page is there.
+  let reloaded = false;
+  for (let attempt = 0; attempt < 20 && !reloaded; attempt++) {
+    try {
+      await cdp("Page.reload", { ignoreCache: i % 2 === 0 });
+      reloaded = true;
+    } catch (e) {
+      await sleep(100);
+    }
+  }
+  if (!reloaded) fail("reload " + i + " refused");
+  await waitFor(async () => (await evaluate("document.readyState")) === "complete", 5000);
   if (i % 5 === 4 && await waitFor(async () => status(await rows(), robotA) === "online", 10000) < 0) {
     fail("rows missing after reload " + i);
   }
