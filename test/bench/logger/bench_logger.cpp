@@ -56,13 +56,14 @@ template <class T, class PS> std::vector<uint8_t> sample_cdr(uint32_t seed)
   return std::vector<uint8_t>(p.data, p.data + p.length);
 }
 
-void set_percentiles(benchmark::State& state, std::vector<double>& us, const char* p50, const char* p99)
+void set_percentiles(benchmark::State& state, std::vector<double>& us, const char* p50, const char* p99,
+                     const char* max = "max_us")
 {
   if (us.empty()) return;
   std::sort(us.begin(), us.end());
   state.counters[p50] = us[us.size() / 2];
   state.counters[p99] = us[std::min(us.size() - 1, us.size() * 99 / 100)];
-  state.counters["max_us"] = us.back();
+  state.counters[max] = us.back();
 }
 
 FileHeader header(size_t topics)
@@ -86,14 +87,14 @@ void BM_Enqueue(benchmark::State& state)
   for (size_t i = 0; i < data.size(); ++i) data[i] = payload[i % payload.size()];
   std::vector<double> us;
   us.reserve(1 << 21);
-  uint64_t dropped = 0;
+  uint64_t dropped = 0, n = 0;
   for (auto _ : state) {
     const uint64_t t0 = mono_ns();
     if (!core.log(0, data.data(), static_cast<uint32_t>(data.size()), 0, t0, 0)) dropped++;
     const uint64_t t1 = mono_ns();
     if (us.size() < us.capacity()) us.push_back((t1 - t0) * 1e-3);
     // Pace at about 20 kHz so the writer keeps up and the ring never fills.
-    if ((state.iterations() & 63) == 0) std::this_thread::sleep_for(std::chrono::milliseconds(3));
+    if ((++n & 63) == 0) std::this_thread::sleep_for(std::chrono::milliseconds(3));
   }
   core.stop();
   set_percentiles(state, us, "p50_us", "p99_us");
@@ -105,8 +106,14 @@ void BM_Enqueue(benchmark::State& state)
 // The writer: Snappy blocks of realistic records written to a file, as fast as it goes.
 void BM_SustainedSnappyWrite(benchmark::State& state)
 {
-  const auto sensors = sample_cdr<nao::SensorFrame, nao::SensorFramePubSubType>(3);
-  const auto boundary = sample_cdr<nao::FieldBoundary, nao::FieldBoundaryPubSubType>(4);
+  // 64 different frames of each (pattern values from different seeds): repeating one sample
+  // would let Snappy find whole-record matches and overstate both speed and ratio.
+  std::vector<std::vector<uint8_t>> sensor_set, boundary_set;
+  for (uint32_t k = 0; k < 64; ++k) {
+    sensor_set.push_back(sample_cdr<nao::SensorFrame, nao::SensorFramePubSubType>(100 + k));
+    boundary_set.push_back(sample_cdr<nao::FieldBoundary, nao::FieldBoundaryPubSubType>(200 + k));
+  }
+  uint32_t pick = 0;
   // A thumbnail of a field-like frame (smooth: compresses like real ones).
   std::vector<uint16_t> px(2400);
   for (size_t i = 0; i < px.size(); ++i) px[i] = pack655(90 + (i % 40) / 4, 100, 95 + (i / 40) % 3);
@@ -118,6 +125,9 @@ void BM_SustainedSnappyWrite(benchmark::State& state)
   uint64_t raw = 0;
   for (auto _ : state) {
     for (int k = 0; k < 83; ++k) {  // one second of a robot, roughly: 83 sensor frames, 60 thumbnails
+      const auto& sensors = sensor_set[pick % 64];
+      const auto& boundary = boundary_set[(pick * 7) % 64];
+      pick++;
       RecordHeader h;
       h.length = static_cast<uint32_t>(sensors.size());
       h.receive_ns = mono_ns();
@@ -224,8 +234,8 @@ void BM_ThrottledRobotRun(benchmark::State& state)
     }
     core.stop();
     const auto st = core.stats();
-    set_percentiles(state, enqueue_us, "enqueue_p50_us", "enqueue_p99_us");
-    set_percentiles(state, thumb_us, "camera_path_p50_us", "camera_path_p99_us");
+    set_percentiles(state, enqueue_us, "enqueue_p50_us", "enqueue_p99_us", "enqueue_max_us");
+    set_percentiles(state, thumb_us, "camera_path_p50_us", "camera_path_p99_us", "camera_path_max_us");
     state.counters["missed"] = static_cast<double>(st.dropped);
     state.counters["offered"] = static_cast<double>(offered);
     state.counters["written_MB"] = static_cast<double>(st.bytes_written) / 1e6;
@@ -276,7 +286,7 @@ BENCHMARK_TEMPLATE(BM_RawCopy, nao::FieldBoundary, nao::FieldBoundaryPubSubType)
 BENCHMARK_TEMPLATE(BM_DeserializeReserialize, nao::FieldBoundary, nao::FieldBoundaryPubSubType);
 BENCHMARK_TEMPLATE(BM_RawCopy, nao::CameraImage, nao::CameraImagePubSubType)->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_DeserializeReserialize, nao::CameraImage, nao::CameraImagePubSubType)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Enqueue)->Arg(64)->Arg(900)->Arg(4840)->Unit(benchmark::kMicrosecond)->Iterations(100000);
+BENCHMARK(BM_Enqueue)->Arg(64)->Arg(900)->Arg(4840)->Unit(benchmark::kMicrosecond)->Iterations(20000);
 BENCHMARK(BM_SustainedSnappyWrite)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ThrottledRobotRun)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK_MAIN();
