@@ -1,0 +1,3 @@
+naostack_benchmark(bench_visual_obstacles SOURCES bench_visual_obstacles.cpp
+  LIBS naostack_visual_obstacles naostack_sim_render)
+target_compile_definitions(bench_visual_obstacles PRIVATE NAOSTACK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,0 +1,3 @@
+naostack_test(test_obstacle_model_dds SOURCES test_obstacle_model_dds.cpp
+  LIBS naostack_runtime naostack_test_support LABELS integration DOMAIN 105 TIMEOUT 120)
+add_dependencies(test_obstacle_model_dds naostack-node)

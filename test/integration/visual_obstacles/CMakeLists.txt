@@ -1,0 +1,3 @@
+naostack_test(test_visual_obstacles_dds SOURCES test_visual_obstacles_dds.cpp
+  LIBS naostack_runtime naostack_sim_render naostack_test_support LABELS integration DOMAIN 100 TIMEOUT 120)
+add_dependencies(test_visual_obstacles_dds naostack-node)
