@@ -153,7 +153,8 @@ processes:
   {
     std::lock_guard l(mu);
     EXPECT_EQ(status_pids[static_cast<uint32_t>(new_pid)], "gamecontroller");
-    // The publisher kept publishing at 50 Hz through the kill and restart: no gap over 200 ms.
+    // The publisher kept publishing at 50 Hz through the kill and restart: no gap over 500 ms
+    // (a restart of it would leave a gap of over a second; the margin is for a loaded machine).
     uint64_t max_gap = 0;
     size_t during = 0;
     for (size_t i = 1; i < odometry_ns.size(); ++i) {
@@ -162,7 +163,7 @@ processes:
       max_gap = std::max(max_gap, odometry_ns[i] - odometry_ns[i - 1]);
     }
     EXPECT_GT(during, 20u);
-    EXPECT_LT(max_gap, 200'000'000ull) << "odometry gap " << max_gap * 1e-6 << " ms";
+    EXPECT_LT(max_gap, 500'000'000ull) << "odometry gap " << max_gap * 1e-6 << " ms";
   }
   // The launcher's status topic reports the restart.
   std::this_thread::sleep_for(std::chrono::milliseconds(1200));

@@ -285,3 +285,29 @@ TEST(Supervisor, ChildGetsRobotDomainAndEntryEnvironment)
   s.stop_all();
   std::filesystem::remove_all(tmpl);
 }
+
+TEST(Supervisor, AppliesCpuAffinityAndNiceToTheChild)
+{
+  char tmpl[] = "/tmp/naostack-sup-XXXXXX";
+  ASSERT_NE(::mkdtemp(tmpl), nullptr);
+  const std::string out = std::string(tmpl) + "/sched";
+  // The child reports what the kernel says about itself.
+  auto p = sh("pinned", "grep Cpus_allowed_list /proc/self/status | tr -d ' \\t' > " + out +
+                            "; cut -d' ' -f19 /proc/self/stat >> " + out + "; exec sleep 30");
+  p.cpus = {0};
+  p.nice = 7;
+  std::ostringstream log;
+  Supervisor s(stack_of({p}), opts(), log);
+  s.resolve({});
+  s.start(now());
+  ASSERT_TRUE(run_until(s, [&] { return s.all_ready(); }, 3.0));
+  run_until(s, [&] { return std::filesystem::exists(out) && std::filesystem::file_size(out) > 20; }, 1.0);
+  std::ifstream in(out);
+  std::string cpus, nice;
+  std::getline(in, cpus);
+  std::getline(in, nice);
+  EXPECT_EQ(cpus, "Cpus_allowed_list:0");
+  EXPECT_EQ(nice, "7");
+  s.stop_all();
+  std::filesystem::remove_all(tmpl);
+}
