@@ -86,6 +86,43 @@ void accumulate_sse2(uint16_t* acc, const uint8_t* row, size_t n, bool first)
   accumulate_portable(acc + i, row + i, n - i, first);
 }
 
+// Two lines at once (still line after line): half the accumulator loads and stores.
+void accumulate2_sse2(uint16_t* acc, const uint8_t* r0, const uint8_t* r1, size_t n, bool first)
+{
+  const __m128i zero = _mm_setzero_si128();
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const __m128i v0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(r0 + i));
+    const __m128i v1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(r1 + i));
+    __m128i lo = _mm_add_epi16(_mm_unpacklo_epi8(v0, zero), _mm_unpacklo_epi8(v1, zero));
+    __m128i hi = _mm_add_epi16(_mm_unpackhi_epi8(v0, zero), _mm_unpackhi_epi8(v1, zero));
+    auto* a = reinterpret_cast<__m128i*>(acc + i);
+    if (!first) {
+      lo = _mm_add_epi16(lo, _mm_loadu_si128(a));
+      hi = _mm_add_epi16(hi, _mm_loadu_si128(a + 1));
+    }
+    _mm_storeu_si128(a, lo);
+    _mm_storeu_si128(a + 1, hi);
+  }
+  accumulate_portable(acc + i, r0 + i, n - i, first);
+  accumulate_portable(acc + i, r1 + i, n - i, false);
+}
+
+__attribute__((target("avx2"))) void accumulate2_avx2(uint16_t* acc, const uint8_t* r0, const uint8_t* r1, size_t n,
+                                                      bool first)
+{
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    __m256i a0 = _mm256_add_epi16(_mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(r0 + i))),
+                                  _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(r1 + i))));
+    auto* a = reinterpret_cast<__m256i*>(acc + i);
+    if (!first) a0 = _mm256_add_epi16(a0, _mm256_loadu_si256(a));
+    _mm256_storeu_si256(a, a0);
+  }
+  accumulate_portable(acc + i, r0 + i, n - i, first);
+  accumulate_portable(acc + i, r1 + i, n - i, false);
+}
+
 __attribute__((target("avx2"))) void accumulate_avx2(uint16_t* acc, const uint8_t* row, size_t n, bool first)
 {
   size_t i = 0;
@@ -182,6 +219,19 @@ void Thumbnailer::make(const uint8_t* yuyv, size_t stride, uint16_t* out)
                                 std::to_string(row_bytes_) + " bytes");
   }
   uint16_t* acc = acc_.get();
+#ifdef NAOSTACK_THUMB_X86
+  if (by_ % 2 == 0 && impl_ != ThumbnailImpl::portable) {
+    // Pairs of lines never straddle a block row when block_y is even.
+    for (int y = 0; y < h_px_; y += 2) {
+      const uint8_t* r0 = yuyv + static_cast<size_t>(y) * stride;
+      const bool first = y % by_ == 0;
+      if (impl_ == ThumbnailImpl::avx2) accumulate2_avx2(acc, r0, r0 + stride, row_bytes_, first);
+      else accumulate2_sse2(acc, r0, r0 + stride, row_bytes_, first);
+      if (y % by_ == by_ - 2) reduce_and_pack(out + static_cast<size_t>(y / by_) * static_cast<size_t>(out_w_));
+    }
+    return;
+  }
+#endif
   for (int y = 0; y < h_px_; ++y) {
     const uint8_t* row = yuyv + static_cast<size_t>(y) * stride;
     const bool first = y % by_ == 0;
