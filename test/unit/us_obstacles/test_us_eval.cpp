@@ -92,3 +92,36 @@ TEST(UsEval, WalkingPastKeepsTheObstacleAfterItLeavesTheConesUntilForgotten)
   // ... and forgotten before the end (20 s standing after passing it).
   EXPECT_FALSE(o->kept_at_end);
 }
+
+TEST(UsParams, ShippedConfigIsThePapersAndBadValuesNameTheKey)
+{
+  const auto c = shipped_config();
+  EXPECT_EQ(c.cells, 80);
+  EXPECT_DOUBLE_EQ(c.size_m, 2.7);
+  EXPECT_EQ(c.history, 16);
+  EXPECT_EQ(c.occupied_threshold, 10);
+  EXPECT_DOUBLE_EQ(c.max_distance_m, 1.2);
+  EXPECT_DOUBLE_EQ(c.arc_thickness_m, 0.1);
+  EXPECT_DOUBLE_EQ(c.forget_period_s, 2.0);
+  EXPECT_NEAR(c.cones[0].angle_rad, 22.5 * 3.14159265358979 / 180, 1e-9);
+  EXPECT_NEAR(c.cones[1].y_m, -0.03785, 1e-12);
+
+  auto bad = [](const std::string& key, const std::string& yaml) {
+    try {
+      us::config_from_params(Params::from_string(yaml, "bad.yaml"));
+      ADD_FAILURE() << "no error for " << key;
+    } catch (const naostack::runtime::ParamError& e) {
+      EXPECT_EQ(e.key(), key) << e.what();
+      EXPECT_EQ(e.file(), "bad.yaml");
+    }
+  };
+  std::string base = "grid: {cells: 80, size_m: 2.7}\nhistory: 16\noccupied_threshold: 10\nmax_distance_m: 1.2\n"
+                     "min_distance_m: 0.27\narc_thickness_m: 0.1\nforget_period_s: 2.0\nfurther_echoes_occupied: false\n"
+                     "min_cluster_cells: 1\ncentre_depth_m: 0.125\ncones:\n";
+  for (const char* p : {"left_to_left", "right_to_right", "left_to_right", "right_to_left"}) {
+    base += std::string("  ") + p + ": {x_m: 0.05, y_m: 0.0, angle_deg: 0.0, opening_deg: " +
+            (std::string(p) == "left_to_right" ? "200.0" : "90.0") + "}\n";
+  }
+  bad("cones.left_to_right.opening_deg", base);
+  bad("max_distance_m", "grid: {cells: 80, size_m: 2.7}\nhistory: 16\noccupied_threshold: 10\n");  // missing
+}
