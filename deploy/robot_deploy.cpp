@@ -244,7 +244,8 @@ int run_deploy(const RobotsFile& rf, const DeployOptions& o, std::ostream& log)
         break;
       }
     }
-    if (ok) log << "deploy: " << p.robot.name << " done (build " << o.version << ")\n";
+    if (ok && o.dry_run) log << "deploy: " << p.robot.name << ": dry run, nothing done\n";
+    else if (ok) log << "deploy: " << p.robot.name << " done (build " << o.version << ")\n";
     failed += ok ? 0 : 1;
   }
   return failed == 0 ? 0 : 1;
