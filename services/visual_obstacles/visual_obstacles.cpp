@@ -172,6 +172,7 @@ void Detector::ensure_capacity(int width, int height)
     col_top_.resize(cols);
     col_foot_.resize(cols);
     col_spot_.resize(cols);
+    col_rep_.resize(cols);
   }
   const size_t points = cols * rows;
   if (r_.rows.capacity() < rows) r_.rows.reserve(rows);
@@ -180,6 +181,7 @@ void Detector::ensure_capacity(int width, int height)
     r_.spots.reserve(points);
     order_.reserve(points);
     parent_.reserve(points);
+    reps_.reserve(points);
     acc_.reserve(points);
     cluster_of_root_.reserve(points);
   }
@@ -540,13 +542,27 @@ void Detector::cluster(const color::YuyvView& img, const CameraMatrix& cm, int c
     }
     return i;
   };
+  // Spots of one column with the same foot row share their foot point (one height scan): they
+  // join that column's representative at once, and only representatives are compared.
+  reps_.clear();
+  std::fill(col_rep_.begin(), col_rep_.end(), -1);
+  for (int i : order_) {
+    const Spot& si = r_.spots[static_cast<size_t>(i)];
+    int& rep = col_rep_[static_cast<size_t>(si.x / p_.column_spacing_px)];
+    if (rep >= 0 && r_.spots[static_cast<size_t>(rep)].foot_y == si.foot_y) {
+      parent_[static_cast<size_t>(i)] = rep;
+    } else {
+      rep = i;
+      reps_.push_back(i);
+    }
+  }
   const double d2 = p_.cluster_distance_m * p_.cluster_distance_m;
-  for (size_t a = 0; a < order_.size(); ++a) {
-    const Spot& sa = r_.spots[static_cast<size_t>(order_[a])];
-    for (size_t b = a + 1; b < order_.size(); ++b) {
-      const Spot& sb = r_.spots[static_cast<size_t>(order_[b])];
+  for (size_t a = 0; a < reps_.size(); ++a) {
+    const Spot& sa = r_.spots[static_cast<size_t>(reps_[a])];
+    for (size_t b = a + 1; b < reps_.size(); ++b) {
+      const Spot& sb = r_.spots[static_cast<size_t>(reps_[b])];
       if ((sa.foot_field - sb.foot_field).squaredNorm() > d2) continue;
-      const int ra = find(order_[a]), rb = find(order_[b]);
+      const int ra = find(reps_[a]), rb = find(reps_[b]);
       if (ra != rb) parent_[static_cast<size_t>(std::max(ra, rb))] = std::min(ra, rb);
     }
   }

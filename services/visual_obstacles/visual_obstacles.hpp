@@ -220,6 +220,7 @@ private:
   std::vector<int> col_top_, col_foot_, col_spot_;  // per grid column: last height scan interval
   std::vector<int> order_;         // spot indices sorted (hand removal)
   std::vector<int> parent_;        // union-find (clustering)
+  std::vector<int> reps_, col_rep_;  // clustering: one representative per column and foot row
   struct ClusterAcc {
     double sum_x = 0, sum_y = 0;
     int min_x = 0, max_x = 0, max_foot = -1, count = 0;

@@ -80,6 +80,7 @@ void BM_Detector(benchmark::State& state, const std::string& name, int camera)
   size_t i = 0;
   uint64_t stamp = 1'000'000'000;
   int obstacles = 0;
+  double classified = 0;
   for (auto _ : state) {
     const Frames::F* f;
     do {
@@ -91,10 +92,12 @@ void BM_Detector(benchmark::State& state, const std::string& name, int camera)
     const auto t1 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(r.obstacles.data());
     obstacles += static_cast<int>(r.obstacles.size());
+    classified += static_cast<double>(r.stats.classified_pixels);
     us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
   }
   report(state, us);
   state.counters["obstacles_per_frame"] = benchmark::Counter(obstacles, benchmark::Counter::kAvgIterations);
+  state.counters["classified_px_per_frame"] = benchmark::Counter(classified, benchmark::Counter::kAvgIterations);
 }
 
 // Baseline: the same grid and crosses, each pixel of each cross classified on its own.
@@ -109,6 +112,7 @@ void BM_NaiveCrossCounts(benchmark::State& state, const std::string& name, int c
   us.reserve(100000);
   size_t i = 0;
   long spots = 0;
+  double classified = 0;
   for (auto _ : state) {
     const Frames::F* f;
     do {
@@ -123,6 +127,7 @@ void BM_NaiveCrossCounts(benchmark::State& state, const std::string& name, int c
         for (int u = std::max(0, x - row.nh); u <= std::min(639, x + row.nh); ++u, ++ht) hn += !g.is_green(img, u, row.y);
         for (int v = std::max(0, row.y - row.n); v <= std::min(479, row.y + row.n); ++v)
           if (v != row.y) vn += !g.is_green(img, x, v), ++vt;
+        classified += ht + vt;
         spots += hn > p.non_green_share * ht && vn > p.non_green_share * vt;
       }
     const auto t1 = std::chrono::steady_clock::now();
