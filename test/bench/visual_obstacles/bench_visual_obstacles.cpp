@@ -135,9 +135,8 @@ void BM_NaiveCrossCounts(benchmark::State& state, const std::string& name, int c
     us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
   }
   report(state, us);
+  state.counters["classified_px_per_frame"] = benchmark::Counter(classified, benchmark::Counter::kAvgIterations);
 }
-
-
 
 BENCHMARK_CAPTURE(BM_Detector, empty_field_upper, std::string("empty_field"), 0)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Detector, empty_field_lower, std::string("empty_field"), 1)->Unit(benchmark::kMicrosecond);
