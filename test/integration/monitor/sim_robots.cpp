@@ -128,6 +128,9 @@ private:
       h.player_number(255);
       h.warnings(0xffffffffu);
       for (int i = 0; i < 16; ++i) h.warning_names().push_back(garbage_text(rng_, 32));
+      // The largest sample there is: 64 topics with 64-byte names (about 6 KB, more than the
+      // health flow controller's 5000 bytes per period, so it must be sent in fragments).
+      while (h.topics().size() < 64) h.topics().push_back(h.topics().front());
       for (auto& tt : h.topics()) tt.topic(garbage_text(rng_, 64));
     }
     health_.publish(h);
