@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <thread>
 
@@ -152,12 +153,14 @@ TEST(Monitor, ShowsRobotsWithTheirValuesAndAKilledRobotGoesOfflineWithin3s)
   const double t_off = m.wait([&](const Json& s) { return !online(m, s, "bravo"); }, 6);
   ASSERT_GE(t_off, 0) << "bravo never went offline";
   EXPECT_LE(t_off, 3.0);
+  std::cout << "SIGKILLed robot offline after " << t_off << " s\n";
   EXPECT_TRUE(online(m, m.state(), "alpha"));
   // alpha stops cleanly: its writer goes away, offline at once.
   alpha->stop(SIGTERM);
   const double t_off2 = m.wait([&](const Json& s) { return !online(m, s, "alpha"); }, 6);
   ASSERT_GE(t_off2, 0);
   EXPECT_LE(t_off2, 3.0);
+  std::cout << "SIGTERMed robot offline after " << t_off2 << " s\n";
 
   const std::string csv = read_file(m.dir / "protocol.csv");
   EXPECT_EQ(csv.rfind("time_utc,game_state,secs_remaining,robot,team,player,event,detail\n", 0), 0u) << csv;
