@@ -17,7 +17,6 @@
 //   positives per image pair, and the robots spanning both cameras (foot in the lower image,
 //   body in the next upper image): found exactly once in the pair, and how often by stitching.
 #include <algorithm>
-#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -264,8 +263,6 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp, co
         ++t.detections;
         if (det_match[a] >= 0) {
           ++b.tp;
-          if (std::getenv("NAOSTACK_EVAL_TP"))
-            std::cerr << "TP " << o.foot_field.norm() << " w " << o.width_m << " h " << o.height_m << " spots " << o.spots << "\n";
           const double dt = truth[static_cast<size_t>(det_match[a])].position_robot.norm();
           b.rel_err.push_back(std::abs(o.foot_field.norm() - dt) / dt);
           continue;
