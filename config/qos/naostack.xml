@@ -80,8 +80,12 @@
           </discovery_config>
           <!-- No multicast (unreliable on competition Wi-Fi); the runtime adds the peers of
                config/robots.yaml (or NAOSTACK_PEERS) to the initial peers. -->
+          <!-- Every interface, and loopback named as well: Fast DDS leaves 127.0.0.1 out of "any"
+               when the host has another interface, and the robot's local services (loopback
+               profile) can only reach 127.0.0.1. -->
           <metatrafficUnicastLocatorList>
             <locator><udpv4><address>0.0.0.0</address></udpv4></locator>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
           </metatrafficUnicastLocatorList>
           <initialPeersList>
             <locator><udpv4><address>127.0.0.1</address></udpv4></locator>

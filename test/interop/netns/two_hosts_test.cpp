@@ -124,6 +124,41 @@ TEST_F(TwoHosts, LaptopSeesTeamTopicsButNeverTheRobotsRealtimeTopics)
   EXPECT_TRUE(s.out().empty());
 }
 
+TEST_F(TwoHosts, MonitorOnTheLaptopSeesTheRobotsHealthAndThumbnails)
+{
+  const auto robot_env = env("nao4", laptop_ip_, 3);
+  const auto laptop_env = env("laptop", robot_ip_, 3);
+  // The robot: the simulated cameras on the robot-local profile; the real health node and the
+  // logger (whose thumbnails go to the laptop) on the team-facing profile.
+  test::TempDir dir;
+  dir.write("overlay/logger.yaml", "directory: " + (dir / "logs").string() + "\nbuffer_mb: 32\n");
+  std::filesystem::create_directories(dir / "logs");
+  Process sim(in(robot_ns_, {test::bin("naostack-sim"), "--no-lola", "--robot", "nao4"}), robot_env);
+  Process logger(in(robot_ns_, {test::bin("naostack-node"), "--profile", "robot", "--overlay", (dir / "overlay").string(),
+                                "logger"}),
+                 robot_env);
+  Process health(in(robot_ns_, {test::bin("naostack-node"), "--profile", "robot", "health"}), robot_env);
+  // The laptop: the monitor, its page on the laptop's own 127.0.0.1.
+  Process monitor(in(laptop_ns_, {test::bin("naostack-monitor"), "--profile", "robot", "--peer", robot_ip_, "--robot",
+                                  "nao4", "--port", "18088"}),
+                  laptop_env);
+  std::string state;
+  const bool seen = test::wait_until(
+      [&] {
+        Process get(in(laptop_ns_, {"/usr/bin/python3", "-c",
+                                    "import urllib.request;print(urllib.request.urlopen("
+                                    "'http://127.0.0.1:18088/api/state',timeout=2).read().decode())"}),
+                    {});
+        get.wait(5s);
+        state = get.out();
+        static const std::regex thumb("\"thumb_age_s\":[0-9]");
+        return state.find("\"nao4\"") != std::string::npos && std::regex_search(state, thumb);
+      },
+      40s);
+  EXPECT_TRUE(seen) << "monitor state: " << state.substr(0, 1500) << "\nmonitor: " << monitor.err().substr(0, 1000)
+                    << "\nhealth: " << health.err().substr(0, 1000) << "\nlogger: " << logger.err().substr(0, 1000);
+}
+
 TEST_F(TwoHosts, HealthProfileFlowControllerCapsTheBandwidth)
 {
   const auto robot_env = env("nao2", laptop_ip_, 1);
