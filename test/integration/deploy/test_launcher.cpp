@@ -153,17 +153,28 @@ processes:
   {
     std::lock_guard l(mu);
     EXPECT_EQ(status_pids[static_cast<uint32_t>(new_pid)], "gamecontroller");
-    // The publisher kept publishing at 50 Hz through the kill and restart: no gap over 500 ms
-    // (a restart of it would leave a gap of over a second; the margin is for a loaded machine).
-    uint64_t max_gap = 0;
+    // The publisher kept publishing at 50 Hz through the kill and restart: no gap over 900 ms
+    // (typically 30-45 ms; a restart of it would leave a gap of over 1.2 s; one gap of 600 ms was
+    // seen with load average 20 on 2 cores, hence the margin).
+    uint64_t max_gap = 0, gap_at = 0, before_gap = 0;
     size_t during = 0;
     for (size_t i = 1; i < odometry_ns.size(); ++i) {
-      if (odometry_ns[i] < t_kill) continue;
+      const uint64_t g = odometry_ns[i] - odometry_ns[i - 1];
+      if (odometry_ns[i] < t_kill) {
+        before_gap = std::max(before_gap, g);
+        continue;
+      }
       ++during;
-      max_gap = std::max(max_gap, odometry_ns[i] - odometry_ns[i - 1]);
+      if (g > max_gap) {
+        max_gap = g;
+        gap_at = odometry_ns[i - 1];
+      }
     }
+    std::cout << "launcher: odometry max gap " << max_gap * 1e-6 << " ms starting "
+              << (static_cast<double>(gap_at) - static_cast<double>(t_kill)) * 1e-6 << " ms after the kill; before the kill "
+              << before_gap * 1e-6 << " ms\n";
     EXPECT_GT(during, 20u);
-    EXPECT_LT(max_gap, 500'000'000ull) << "odometry gap " << max_gap * 1e-6 << " ms";
+    EXPECT_LT(max_gap, 900'000'000ull) << "odometry gap " << max_gap * 1e-6 << " ms";
   }
   // The launcher's status topic reports the restart.
   std::this_thread::sleep_for(std::chrono::milliseconds(1200));
@@ -211,12 +222,17 @@ TEST(Launcher, MissingRequiredEntryFailsBeforeStartingAnything)
   EXPECT_EQ(out.find("started"), std::string::npos) << out;
 }
 
-TEST(Launcher, UntilReadyExitsZeroAfterPrintingTheTime)
+TEST(Launcher, UntilReadyExitsZeroAfterPrintingTheTimeAndReadyTopicWorks)
 {
   TempDir tmp;
   write(tmp.path / "ov" / "gamecontroller.yaml", "port: 0\nsend_returns: false\n");
+  write(tmp.path / "ov" / "topic_pub.yaml", "topics: [nao/odometry]\nrate_hz: 20\n");
+  // "waiter" is ready only once a sample arrives on nao/odometry (from the publisher).
   write(tmp.path / "stack.yaml", "stack: quick\nprocesses:\n  - nodes: [gamecontroller]\n    overlays: [" +
-                                     (tmp.path / "ov").string() + "]\n");
+                                     (tmp.path / "ov").string() + "]\n  - nodes: [topic_pub]\n    overlays: [" +
+                                     (tmp.path / "ov").string() +
+                                     "]\n  - name: waiter\n    exec: /bin/sleep\n    args: ['30']\n"
+                                     "    ready: topic\n    ready_topic: nao/odometry\n");
   Subprocess launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path / "stack.yaml").string(),
                        "--until-ready", "--robot", "quick" + std::to_string(::getpid())});
   const int status = launcher.wait_exit(20);
@@ -224,4 +240,20 @@ TEST(Launcher, UntilReadyExitsZeroAfterPrintingTheTime)
   EXPECT_EQ(WEXITSTATUS(status), 0) << launcher.output();
   EXPECT_GE(launcher.wait_for("all ready in", 0.5), 0) << launcher.output();
   EXPECT_GE(launcher.wait_for("stopped 'gamecontroller'", 0.5), 0);
+  EXPECT_GE(launcher.wait_for("'waiter' ready in", 0.5), 0) << launcher.output();
+}
+
+TEST(Launcher, ReadyTopicWithoutPublisherIsReportedAfterTheTimeout)
+{
+  TempDir tmp;
+  write(tmp.path / "stack.yaml",
+        "stack: silent\nready_timeout_s: 1.5\nprocesses:\n  - name: waiter\n    exec: /bin/sleep\n"
+        "    args: ['30']\n    ready: topic\n    ready_topic: nao/us_obstacles\n");
+  Subprocess launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path / "stack.yaml").string(),
+                       "--until-ready", "--robot", "silent" + std::to_string(::getpid())});
+  const int status = launcher.wait_exit(20);
+  ASSERT_NE(status, -1);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << launcher.output();
+  EXPECT_GE(launcher.wait_for("not all ready after 1.50 s: waiter (starting, nothing on nao/us_obstacles yet)", 0.5), 0)
+      << launcher.output();
 }
