@@ -300,11 +300,25 @@ TEST(LoggerProcess, GameStateSwitchesLoggingOffAndOn)
   ASSERT_TRUE(test::wait_until([&] { return sensors.pub.matched() && game.pub.matched() >= 2; }, 20s))
       << run.proc->err();
   std::this_thread::sleep_for(1s);
+  // The logger says on nao/logger_status (1 Hz) when the game state has paused it: wait for
+  // that instead of guessing how long delivery takes on a loaded machine.
+  runtime::TopicCounter tc;
+  std::mutex mu;
+  std::atomic<int> paused{-1};
+  std::atomic<uint64_t> statuses{0};
+  runtime::Subscription<nao::LoggerStatus> sub(p, topics::logger_status, "logging", tc, mu,
+      [&](const nao::LoggerStatus& st, const eprosima::fastdds::dds::SampleInfo&) {
+        paused = std::string(st.error().c_str()) == "paused by game state" ? 1 : 0;
+        statuses++;
+      }, "");
   auto send_state = [&](uint8_t state) {
     nao::GameState g;
     g.state(state);
     game.pub.publish(g);
-    std::this_thread::sleep_for(300ms);  // reliable, latched: it arrives; give the handler time
+    const int want = state == 3 ? 0 : 1;
+    const uint64_t seen = statuses.load();
+    ASSERT_TRUE(test::wait_until([&] { return statuses.load() > seen + 1 && paused.load() == want; }, 10s))
+        << "logger never reported the game state " << int(state);
   };
   auto send_sensors = [&](uint32_t first, uint32_t n) {
     for (uint32_t i = first; i < first + n; ++i) {
