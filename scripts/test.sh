@@ -11,8 +11,16 @@ export PATH="/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin"
 cleanup_shm() { find /dev/shm -maxdepth 1 \( -name 'fast_datasharing_*' -o -name 'fastrtps_*' -o -name 'sem.fastrtps_*' \) -user "$(id -u)" -mmin +60 -delete 2>/dev/null || true; }
 cleanup_shm
 
+# The Containerfile linter (dockerfilelint, npm registry) for deploy/validate.sh; without npm the
+# validation test reports itself skipped.
+if command -v npm >/dev/null 2>&1; then
+  (cd deploy/lint && npm ci --no-audit --no-fund --loglevel=error) || echo "test.sh: npm ci in deploy/lint failed: the Containerfile lint will be skipped"
+fi
+
 status=0
-(cd build && ctest --output-on-failure -j 2 --timeout 600) || status=1
+# One test at a time: several tests measure rates and restart times of real processes, and two
+# at once on two cores make them measure each other.
+(cd build && ctest --output-on-failure --timeout 600) || status=1
 
 # Fuzz targets, bounded: each area's run.sh builds its target with clang and runs it.
 for f in test/fuzz/*/run.sh; do
