@@ -20,7 +20,10 @@ Node::Node(NodeContext& ctx) : participant_(ctx.participant), params_(ctx.params
     status_counter_->output = true;
     status_pub_ = std::make_unique<Publication<nao::ServiceStatus>>(
         participant_, topics::service_status, topics::find(topics::service_status)->profile, *status_counter_);
-    every(std::chrono::seconds(1), [this] { publish_status(); });
+    // 1 Hz, but the first one after 250 ms: the launcher counts a node ready at its first status.
+    every(std::chrono::milliseconds(250), [this, tick = 0]() mutable {
+      if (tick++ % 4 == 0) publish_status();
+    });
   }
 }
 
