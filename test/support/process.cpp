@@ -20,6 +20,18 @@ std::string bin(const std::string& name)
   return std::string(dir) + "/" + name;
 }
 
+int domain(int offset)
+{
+  const char* d = std::getenv("NAOSTACK_DOMAIN");
+  if (!d || !*d) throw std::runtime_error("NAOSTACK_DOMAIN is not set (run the test through ctest)");
+  return std::atoi(d) + offset;
+}
+
+std::map<std::string, std::string> dds_env(int offset, const std::string& robot)
+{
+  return {{"NAOSTACK_DOMAIN", std::to_string(domain(offset))}, {"NAOSTACK_ROBOT", robot}};
+}
+
 TempDir::TempDir(const std::string& prefix)
 {
   std::string templ = (std::filesystem::temp_directory_path() / (prefix + "-XXXXXX")).string();

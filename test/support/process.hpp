@@ -17,6 +17,12 @@ namespace naostack::test {
 // A binary of this build: $NAOSTACK_BIN_DIR/<name>.
 std::string bin(const std::string& name);
 
+// This test's DDS domain id plus `offset`: $NAOSTACK_DOMAIN, which naostack_test(... DOMAIN n)
+// sets, so tests never see each other. Throws when it is not set (run through ctest).
+int domain(int offset = 0);
+// The environment of a child process on domain(offset), in the DDS partition of `robot`.
+std::map<std::string, std::string> dds_env(int offset, const std::string& robot);
+
 class TempDir {
 public:
   explicit TempDir(const std::string& prefix = "naostack-test");

@@ -17,16 +17,7 @@ using test::TempDir;
 
 namespace {
 
-int domain_base()
-{
-  const char* d = std::getenv("NAOSTACK_DOMAIN");
-  return d ? std::atoi(d) : 1;
-}
-
-std::map<std::string, std::string> domain_env(int offset)
-{
-  return {{"NAOSTACK_DOMAIN", std::to_string(domain_base() + offset)}, {"NAOSTACK_ROBOT", "spine"}};
-}
+std::map<std::string, std::string> domain_env(int offset) { return test::dds_env(offset, "spine"); }
 
 // {"nao/sensors":{"received":3,"matched":3,"mismatch":0},...}
 struct Counts {
@@ -94,7 +85,7 @@ TEST(Spine, EveryTypeArrivesIntactWithBothNodesComposedInOneProcess)
   registry.add<topic_tool::TopicCheckNode>("topic_check");
   registry.add<topic_tool::TopicPubNode>("topic_pub");
   runtime::HostOptions opt;
-  opt.participant.domain = domain_base() + 1;
+  opt.participant.domain = test::domain(1);
   opt.participant.robot = "spine";
   opt.nodes = {"topic_check", "topic_pub"};
   opt.overlay_dirs = {dir / "overlay"};
@@ -114,7 +105,7 @@ TEST(Spine, EveryTypeArrivesIntactWithBothNodesComposedInOneProcess)
 TEST(Spine, ReliableReaderAgainstBestEffortWriterIsReportedAsQosMismatch)
 {
   runtime::ParticipantOptions po;
-  po.domain = domain_base() + 2;
+  po.domain = test::domain(2);
   po.robot = "spine";
   runtime::Participant a(po), b(po);
   runtime::EventWriterListener wl(a.events(), "test/mismatch");
@@ -132,7 +123,7 @@ TEST(Spine, ReliableReaderAgainstBestEffortWriterIsReportedAsQosMismatch)
 TEST(Spine, LoggingReaderMatchesWritersOfEveryOtherProfile)
 {
   runtime::ParticipantOptions po;
-  po.domain = domain_base() + 3;
+  po.domain = test::domain(3);
   po.robot = "spine";
   runtime::Participant writer_side(po), logger_side(po);
   for (const std::string profile : {"realtime", "image", "control", "logging", "health", "latched"}) {

@@ -21,23 +21,14 @@ using test::Process;
 
 namespace {
 
-int domain_base()
-{
-  const char* d = std::getenv("NAOSTACK_DOMAIN");
-  return d ? std::atoi(d) : 100;
-}
-
 const char* kRobot = "voint";
 
-std::map<std::string, std::string> env(int offset)
-{
-  return {{"NAOSTACK_DOMAIN", std::to_string(domain_base() + offset)}, {"NAOSTACK_ROBOT", kRobot}};
-}
+std::map<std::string, std::string> env(int offset) { return test::dds_env(offset, kRobot); }
 
 runtime::ParticipantOptions participant(int offset)
 {
   runtime::ParticipantOptions po;
-  po.domain = domain_base() + offset;
+  po.domain = test::domain(offset);
   po.robot = kRobot;
   po.name = "visual_obstacles_test";
   return po;

@@ -14,11 +14,7 @@ using test::TempDir;
 
 namespace {
 
-std::map<std::string, std::string> env(int offset)
-{
-  const char* d = std::getenv("NAOSTACK_DOMAIN");
-  return {{"NAOSTACK_DOMAIN", std::to_string((d ? std::atoi(d) : 184) + offset)}, {"NAOSTACK_ROBOT", "interop"}};
-}
+std::map<std::string, std::string> env(int offset) { return test::dds_env(offset, "interop"); }
 
 std::vector<double> numbers(const std::string& list)
 {

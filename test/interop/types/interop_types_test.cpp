@@ -14,11 +14,7 @@ using test::Process;
 
 namespace {
 
-std::map<std::string, std::string> env(int offset)
-{
-  const char* d = std::getenv("NAOSTACK_DOMAIN");
-  return {{"NAOSTACK_DOMAIN", std::to_string((d ? std::atoi(d) : 180) + offset)}, {"NAOSTACK_ROBOT", "interop"}};
-}
+std::map<std::string, std::string> env(int offset) { return test::dds_env(offset, "interop"); }
 
 // {"nao/sensors":{"received":3,"matched":3},...} from the Cyclone peer,
 // {"nao/sensors":{"received":3,"matched":3,"mismatch":0},...} from topic_check.
