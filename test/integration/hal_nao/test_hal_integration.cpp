@@ -20,76 +20,16 @@
 
 #include "hal_nao/lola_layout.hpp"
 #include "services/runtime/node.hpp"
+#include "test/support/process.hpp"
 
 using namespace naostack;
 using namespace std::chrono_literals;
 
 namespace {
 
-std::string bin(const std::string& name)
-{
-  const char* d = std::getenv("NAOSTACK_BIN_DIR");
-  return std::string(d ? d : ".") + "/" + name;
-}
-
-// A child process, killed (SIGKILL unless stopped) when this goes out of scope.
-class Process {
-public:
-  explicit Process(std::vector<std::string> argv)
-  {
-    // Everything the child needs is built before fork(): this process has DDS threads.
-    std::vector<char*> a;
-    for (auto& s : argv) a.push_back(s.data());
-    a.push_back(nullptr);
-    pid_ = fork();
-    if (pid_ == 0) {
-      execv(a[0], a.data());
-      _exit(127);
-    }
-  }
-  // Stops the child cleanly (SIGTERM: hal_nao shuts DDS down and removes its shared memory),
-  // SIGKILL if it does not exit within 5 s.
-  ~Process()
-  {
-    if (pid_ <= 0) return;
-    ::kill(pid_, SIGTERM);
-    int st = 0;
-    for (int i = 0; i < 500; ++i) {
-      if (waitpid(pid_, &st, WNOHANG) == pid_) return;
-      usleep(10000);
-    }
-    kill(SIGKILL);
-  }
-  bool alive()
-  {
-    if (pid_ <= 0) return false;
-    int st = 0;
-    return waitpid(pid_, &st, WNOHANG) == 0;
-  }
-  // Returns the exit status (or 128 + signal).
-  int kill(int sig)
-  {
-    if (pid_ <= 0) return -1;
-    ::kill(pid_, sig);
-    int st = 0;
-    waitpid(pid_, &st, 0);
-    pid_ = -1;
-    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  }
-
-private:
-  pid_t pid_ = -1;
-};
-
-struct TempDir {
-  std::filesystem::path path;
-  TempDir()
-  {
-    char tmpl[] = "/tmp/hal_it_XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-};
+using test::bin;
+using test::Process;
+using test::TempDir;
 
 // The test's side of DDS: publishes joint commands, records sensors and hal status.
 class Probe : public runtime::Node {
@@ -195,12 +135,12 @@ class HalIntegration : public ::testing::Test {
 protected:
   void SetUp() override
   {
-    socket_ = (dir_.path / "robocup").string();
-    state_ = dir_.path / "state.json";
+    socket_ = (dir_.path() / "robocup").string();
+    state_ = dir_.path() / "state.json";
     // Overlay: this test's socket. The cycle keeps its SCHED_FIFO priority (and the simulator
     // gets one, like LoLA): on a machine loaded with builds, normal-priority threads see gaps of
     // hundreds of milliseconds, which the reconnect logic would rightly act on. No mlockall.
-    std::ofstream(dir_.path / "hal_nao.yaml") << "socket_path: " << socket_ << "\nlock_memory: false\n";
+    std::ofstream(dir_.path() / "hal_nao.yaml") << "socket_path: " << socket_ << "\nlock_memory: false\n";
     participant_ = std::make_unique<runtime::Participant>(runtime::ParticipantOptions{});
     ctx_ = std::make_unique<runtime::NodeContext>(runtime::NodeContext{*participant_, params_, "hal_it_probe", false});
     probe_ = std::make_unique<Probe>(*ctx_);
@@ -220,7 +160,7 @@ protected:
   std::unique_ptr<Process> start_hal()
   {
     return std::make_unique<Process>(
-        std::vector<std::string>{bin("naostack-hal"), "--overlay", dir_.path.string(), "--robot", robot(), "hal_nao"});
+        std::vector<std::string>{bin("naostack-hal"), "--overlay", dir_.path().string(), "--robot", robot(), "hal_nao"});
   }
   std::string robot() const { return participant_->robot(); }
   float sensed(int joint, bool stiffness)
@@ -295,7 +235,7 @@ TEST_F(HalIntegration, CommandReachesTheSimulatedJointsAndSensorsArriveAt83Hz)
   EXPECT_EQ(status().lost_frames() > 0 || status().body_disconnects() == 0, true);
   EXPECT_GT(status().reply_latency_p99_us(), 0.0f) << "last second's reply latency reported";
   EXPECT_GE(status().reply_latency_p99_us(), status().reply_latency_p50_us());
-  EXPECT_TRUE(hal->alive());
+  EXPECT_TRUE(hal->running());
 }
 
 TEST_F(HalIntegration, SafetySequenceWhenCommandsStop)
@@ -341,7 +281,8 @@ TEST_F(HalIntegration, SimulatorKilledAndRestartedReconnectsIntoTheSafeState)
       const auto s = state_array(state_, "stiffness");
       return s.size() == 25 && s[0] == 1.0;
     }, 5s));
-    sim->kill(SIGKILL);  // LoLA dies while the command is live
+    sim->signal(SIGKILL);
+    sim->wait(5s);  // LoLA dies while the command is live
   }
   std::filesystem::remove(state_);
   ASSERT_TRUE(wait_for([&] { return !status().connected(); }, 4s)) << "hal_nao reports the loss";
@@ -355,7 +296,7 @@ TEST_F(HalIntegration, SimulatorKilledAndRestartedReconnectsIntoTheSafeState)
   ASSERT_EQ(stiff.size(), 25u);
   EXPECT_LT(stiff[0], 0.99) << "stale stiffness replayed";
   EXPECT_NE(cmd[lola::HeadYaw], 0.6) << "stale position replayed";
-  EXPECT_TRUE(hal->alive());
+  EXPECT_TRUE(hal->running());
 }
 
 TEST_F(HalIntegration, MalformedAndTruncatedFramesAreCountedAndNothingCrashes)
@@ -368,7 +309,7 @@ TEST_F(HalIntegration, MalformedAndTruncatedFramesAreCountedAndNothingCrashes)
   EXPECT_EQ(status().reconnects(), 0u);
   const uint64_t before = sensor_count();
   EXPECT_TRUE(wait_for([&] { return sensor_count() > before + 50; }, 3s)) << "still publishing";
-  EXPECT_TRUE(hal->alive());
-  EXPECT_TRUE(sim->alive());
+  EXPECT_TRUE(hal->running());
+  EXPECT_TRUE(sim->running());
   EXPECT_EQ(state_array(state_, "missed_replies").at(0), 0.0) << "bad frames were answered too";
 }
