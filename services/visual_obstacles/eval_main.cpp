@@ -147,6 +147,7 @@ struct Options {
   std::string png_dir;
   int png_every = 30;
   bool verbose = false;
+  int trace_pair = -1;  // --trace K: every spot, candidate and obstacle of pair K to stderr
   std::vector<std::string> scenarios;
 };
 
@@ -186,6 +187,32 @@ void draw(const std::string& file, const std::vector<uint8_t>& yuyv, const vo::R
   for (const auto& o : r.obstacles)
     if (o.camera == r.camera) cv::drawMarker(bgr, {int(o.foot_image.x()), int(o.foot_image.y())}, {0, 0, 255}, cv::MARKER_CROSS, 12, 2);
   cv::imwrite(file, bgr);
+}
+
+void trace(const std::string& file, int k, const vo::Result& r, const vo::Detector& det, const sim::GroundTruthFrame& gt)
+{
+  static const char* states[] = {"kept", "too_low", "no_foot", "hand", "buffered"};
+  std::cerr << "TRACE " << file << " pair " << k << (r.camera == 0 ? " upper" : " lower") << "\n";
+  for (const auto& o : gt.obstacles)
+    std::cerr << "  truth " << o.id << " at (" << o.position_robot.x() << ", " << o.position_robot.y() << ") in_image "
+              << o.in_image << " foot_image (" << o.foot_image.x() << ", " << o.foot_image.y() << ") bbox " << o.bbox_px[0]
+              << " " << o.bbox_px[1] << " " << o.bbox_px[2] << " " << o.bbox_px[3] << "\n";
+  for (const auto& sp : r.spots)
+    std::cerr << "  spot " << sp.x << "," << sp.y << " n " << sp.n << " " << states[static_cast<int>(sp.state)] << " top "
+              << sp.top_y << (sp.top_at_border ? "B" : "") << " foot " << sp.foot_y << (sp.foot_at_border ? "B" : "")
+              << " field (" << sp.foot_field.x() << ", " << sp.foot_field.y() << ") h " << sp.height_m << " run "
+              << sp.run_left << ".." << sp.run_right << " cluster " << sp.cluster << "\n";
+  for (const auto& o : r.obstacles)
+    std::cerr << "  obstacle cam " << o.camera << " foot_image (" << o.foot_image.x() << ", " << o.foot_image.y()
+              << ") field (" << o.foot_field.x() << ", " << o.foot_field.y() << ") w " << o.width_m << " h " << o.height_m
+              << " spots " << o.spots << (o.stitched ? " stitched" : "") << "\n";
+  for (const auto& c : det.stitch_buffer())
+    std::cerr << "  buffered (" << c.foot_robot.x() << ", " << c.foot_robot.y() << ") image (" << c.foot_image.x() << ", "
+              << c.foot_image.y() << ") visible h " << c.visible_height_m << " w " << c.width_m << "\n";
+  const auto& st = r.stats;
+  std::cerr << "  stats spots " << st.spots << " too_low " << st.too_low << " no_foot " << st.no_foot << " hands " << st.hands
+            << " off_field " << st.off_field << " buffered " << st.buffered << " stitch_tried " << st.stitch_tried
+            << " stitched " << st.stitched << "\n";
 }
 
 Totals run(const std::string& file, const Options& opt, const vo::Params& vp, const naostack::color::GreenClassifier& green,
@@ -234,6 +261,25 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp, co
       const vo::Result& r = det.process(view, cm, cam, rows, s.robot, stamp);
       ++t.images;
       per_image[cam] = r.obstacles;
+      if (k == opt.trace_pair) {
+        trace(file, k, r, det, gt[cam]);
+        std::cerr << "  boundary (x: used/truth):";
+        for (int x = 0; x < 640; x += 20)
+          std::cerr << " " << x << ":" << (rows.empty() ? -1 : static_cast<int>(rows[static_cast<size_t>(x)])) << "/"
+                    << gt[cam].boundary_row[static_cast<size_t>(x)];
+        std::cerr << "\n";
+        if (!opt.png_dir.empty()) {
+          // The classifier's view: green black, not green white.
+          cv::Mat mask(480, 640, CV_8UC1);
+          for (int y = 0; y < 480; ++y)
+            for (int x = 0; x < 640; ++x) mask.at<uint8_t>(y, x) = det.classifier().is_green(view, x, y) ? 0 : 255;
+          std::filesystem::create_directories(opt.png_dir);
+          cv::imwrite((std::filesystem::path(opt.png_dir) / (std::filesystem::path(file).stem().string() + "_" +
+                                                            std::to_string(k) + (upper ? "_upper" : "_lower") + "_mask.png"))
+                          .string(),
+                      mask);
+        }
+      }
       if (!opt.png_dir.empty() && k % opt.png_every == 0) {
         std::filesystem::create_directories(opt.png_dir);
         const std::string name = std::filesystem::path(file).stem().string() + "_" + std::to_string(k) +
@@ -265,6 +311,14 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp, co
           ++b.tp;
           const double dt = truth[static_cast<size_t>(det_match[a])].position_robot.norm();
           b.rel_err.push_back(std::abs(o.foot_field.norm() - dt) / dt);
+          if (opt.verbose && std::abs(o.foot_field.norm() - dt) / dt > 0.08)
+            std::cerr << "ERR " << file << " pair " << k << (upper ? " upper" : " lower") << " robot "
+                      << truth[static_cast<size_t>(det_match[a])].id << " at ("
+                      << truth[static_cast<size_t>(det_match[a])].position_robot.x() << ", "
+                      << truth[static_cast<size_t>(det_match[a])].position_robot.y() << ") det ("
+                      << o.foot_field.x() << ", " << o.foot_field.y() << ") image (" << o.foot_image.x() << ", "
+                      << o.foot_image.y() << ") rel " << std::abs(o.foot_field.norm() - dt) / dt << " spots " << o.spots
+                      << (o.stitched ? " stitched" : "") << "\n";
           continue;
         }
         bool post = false;
@@ -367,6 +421,7 @@ int main(int argc, char** argv)
       else if (a == "--png-dir") opt.png_dir = next();
       else if (a == "--png-every") opt.png_every = std::max(1, std::stoi(next()));
       else if (a == "--verbose") opt.verbose = true;
+      else if (a == "--trace") opt.trace_pair = std::stoi(next());
       else if (!a.empty() && a[0] == '-') return usage();
       else opt.scenarios.push_back(a);
     } catch (const std::exception& e) {

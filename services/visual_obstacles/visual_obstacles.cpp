@@ -182,6 +182,9 @@ void Detector::ensure_capacity(int width, int height)
     order_.reserve(points);
     parent_.reserve(points);
     reps_.reserve(points);
+    contour_.reserve(points);
+    hull_.reserve(cols);
+    outline_.reserve(cols);
     acc_.reserve(points);
     cluster_of_root_.reserve(points);
   }
@@ -231,12 +234,13 @@ const Result& Detector::process(const color::YuyvView& img, const CameraMatrix& 
     initial_detection(img, boundary);
     height_check(img, cm, camera, boundary);
     hand_removal(img, cm, camera, odometry, stamp_ns);
-    cluster(img, cm, camera, Spot::State::kept);
+    stitch_next_.clear();
+    cluster(img, cm, camera);
   }
   if (upper) {
     stitch(img, cm, horizon, odometry, stamp_ns);
   } else {
-    buffer_stitch_candidates(img, cm, odometry, stamp_ns);
+    buffer_stitch_candidates(odometry, stamp_ns);
   }
   std::sort(r_.obstacles.begin(), r_.obstacles.end(),
             [](const Obstacle& a, const Obstacle& b) { return a.foot_field.squaredNorm() < b.foot_field.squaredNorm(); });
@@ -322,17 +326,19 @@ int Detector::scan_up(const color::YuyvView& img, int x, int y, int stop_row, in
 
 int Detector::scan_down(const color::YuyvView& img, int x, int y, int patch, bool& at_border) const
 {
-  at_border = false;
   int foot = y, run = 0;
   for (int r = y + 1; r < img.height; ++r) {
     if (green_.is_green(img, x, r)) {
-      if (++run >= patch) return foot;
+      if (++run >= patch) break;
     } else {
       run = 0;
       foot = r;
     }
   }
-  at_border = true;
+  // Cut by the bottom border only if the obstacle reaches it: green all the way from the foot to
+  // the border ends it as well as a full patch does (close to the border, the rows left are
+  // fewer than a patch of the spot's n).
+  at_border = run < std::min(patch, p_.green_patch_min_px);
   return foot;
 }
 
@@ -525,13 +531,16 @@ bool Detector::green_beside_foot(const color::YuyvView& img, int x_lo, int x_hi,
   return !any_side;  // both sides outside the image: nothing to say
 }
 
-void Detector::cluster(const color::YuyvView& img, const CameraMatrix& cm, int camera, Spot::State which)
+// Kept spots and (lower image) buffered spots are clustered together: the spots of one robot
+// whose near foot passes the height check and whose far foot or crotch is cut by the top border
+// are one obstacle, not an obstacle plus a stitch candidate for the same robot.
+void Detector::cluster(const color::YuyvView& img, const CameraMatrix& cm, int camera)
 {
   const size_t n = r_.spots.size();
   parent_.assign(n, -1);
   order_.clear();
   for (size_t i = 0; i < n; ++i)
-    if (r_.spots[i].state == which) {
+    if (r_.spots[i].state == Spot::State::kept || r_.spots[i].state == Spot::State::buffered) {
       parent_[i] = static_cast<int>(i);
       order_.push_back(static_cast<int>(i));
     }
@@ -586,17 +595,81 @@ void Detector::cluster(const color::YuyvView& img, const CameraMatrix& cm, int c
     a.max_x = std::max(a.max_x, s.x);
     a.max_foot = std::max(a.max_foot, s.foot_y);
     a.height = std::max(a.height, s.height_m);
+    a.kept += s.state == Spot::State::kept;
     ++a.count;
   }
   const Eigen::Vector2d c = camera_ground(cm);
+  // The obstacle's outline on the ground: per column of a cluster its lowest foot point. The
+  // nearest of them is the robot's nearest toe or heel (at the image's lowest spot, §2.2); the
+  // mean of the outline not much further away is the front of its feet whatever way it faces,
+  // from which the robot's position is foot_depth_offset_m further back. Columns between the
+  // legs see green further back (a notch in the outline): the outline is the lower convex hull
+  // of the columns' feet in the image, which bridges such notches.
+  contour_.clear();
+  for (int i : reps_) {
+    const Spot& s = r_.spots[static_cast<size_t>(i)];
+    contour_.push_back({s.cluster, s.x, s.foot_y});
+  }
+  std::sort(contour_.begin(), contour_.end(), [](const ContourPoint& a, const ContourPoint& b) {
+    if (a.cluster != b.cluster) return a.cluster < b.cluster;
+    if (a.x != b.x) return a.x < b.x;
+    return a.foot_y > b.foot_y;
+  });
+  for (size_t k = 0; k < contour_.size();) {
+    const int cl = contour_[k].cluster;
+    // Lower hull (image y down: on or below every column's foot), Andrew's monotone chain over
+    // the columns' lowest feet, left to right.
+    hull_.clear();
+    size_t e = k;
+    for (; e < contour_.size() && contour_[e].cluster == cl; ++e) {
+      if (e > k && contour_[e].x == contour_[e - 1].x) continue;
+      const ContourPoint& q = contour_[e];
+      while (hull_.size() >= 2) {
+        const ContourPoint& a = hull_[hull_.size() - 2];
+        const ContourPoint& b = hull_.back();
+        // b is above the line a-q (or on it): drop it.
+        const long cross = static_cast<long>(b.x - a.x) * (q.foot_y - a.foot_y) -
+                           static_cast<long>(b.foot_y - a.foot_y) * (q.x - a.x);
+        if (cross < 0) break;
+        hull_.pop_back();
+      }
+      hull_.push_back(q);
+    }
+    // The hull's row at every column of the cluster, on the ground.
+    outline_.clear();
+    double d_min = 1e9;
+    size_t h = 0;
+    for (int x = hull_.front().x; x <= hull_.back().x; x += p_.column_spacing_px) {
+      while (h + 1 < hull_.size() && hull_[h + 1].x < x) ++h;
+      double row = hull_[h].foot_y;
+      if (h + 1 < hull_.size() && hull_[h + 1].x > hull_[h].x)
+        row += (hull_[h + 1].foot_y - hull_[h].foot_y) * double(x - hull_[h].x) / (hull_[h + 1].x - hull_[h].x);
+      const auto g = geometry::image_to_field(cm, {x + 0.5, row + 1.0});
+      if (!g) continue;
+      outline_.push_back(*g);
+      d_min = std::min(d_min, (*g - c).norm());
+    }
+    Eigen::Vector2d sum(0, 0);
+    int m = 0;
+    for (const Eigen::Vector2d& g : outline_)
+      if ((g - c).norm() <= d_min + p_.foot_outline_depth_m) {
+        sum += g;
+        ++m;
+      }
+    ClusterAcc& a = acc_[static_cast<size_t>(cl)];
+    a.outline_valid = m > 0;
+    a.outline = sum / std::max(1, m);
+    k = e;
+  }
   for (const ClusterAcc& a : acc_) {
     if (a.count < p_.min_cluster_spots) continue;
     Obstacle o;
+    if (!a.outline_valid) continue;
     o.center_image = {a.sum_x / a.count, a.sum_y / a.count};
-    o.foot_image = {o.center_image.x(), a.max_foot + 1.0};
-    const auto f = geometry::image_to_field(cm, o.foot_image);
-    if (!f) continue;
-    Eigen::Vector2d foot = *f;
+    const auto fi = geometry::field_to_image(cm, a.outline);
+    if (!fi) continue;
+    o.foot_image = *fi;
+    Eigen::Vector2d foot = a.outline;
     const Eigen::Vector2d v = foot - c;
     if (v.norm() > 1e-9) foot += v.normalized() * p_.foot_depth_offset_m;
     o.foot_field = foot;
@@ -611,7 +684,7 @@ void Detector::cluster(const color::YuyvView& img, const CameraMatrix& cm, int c
     o.height_m = a.height;
     o.camera = camera;
     o.spots = a.count;
-    if (which == Spot::State::kept) {
+    if (a.kept > 0) {
       add_obstacle(o);
     } else if (stitch_next_.size() < stitch_next_.capacity()) {
       StitchCandidate sc;
@@ -642,11 +715,8 @@ bool Detector::add_obstacle(const Obstacle& o)
 
 // §2.2 stitching, lower image: obstacles cut by the top border and too short are buffered in
 // robot-relative field coordinates with the odometry pose they were seen at.
-void Detector::buffer_stitch_candidates(const color::YuyvView& img, const CameraMatrix& cm,
-                                        const geometry::Pose2& odometry, uint64_t stamp_ns)
+void Detector::buffer_stitch_candidates(const geometry::Pose2& odometry, uint64_t stamp_ns)
 {
-  stitch_next_.clear();
-  if (!r_.spots.empty()) cluster(img, cm, 1, Spot::State::buffered);
   for (auto& sc : stitch_next_) {
     sc.odometry = odometry;
     sc.stamp_ns = stamp_ns;

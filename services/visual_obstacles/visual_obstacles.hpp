@@ -56,7 +56,10 @@ struct Params {
   // Clustering.
   double cluster_distance_m = 0.25;  // spots whose foot points are this close are one obstacle
   int min_cluster_spots = 1;
-  double foot_depth_offset_m = 0.0;  // added to the foot distance (lowest point -> obstacle centre)
+  double foot_depth_offset_m = 0.0;  // added to the foot distance (front of the feet -> obstacle centre)
+  // The foot point is the mean of the cluster's per-column lowest foot points that lie at most
+  // this much further away than the nearest one (the near outline of the feet on the ground).
+  double foot_outline_depth_m = 0.1;
   // A robot stands on the carpet: beside its foot row, on at least one side, this share of a
   // window foot_side_m wide is green. A strip of floor above the carpet's edge has none.
   double foot_green_share = 0.5;
@@ -200,10 +203,9 @@ private:
   void hand_removal(const color::YuyvView& img, const geometry::CameraMatrix& cm, int camera,
                     const geometry::Pose2& odometry, uint64_t stamp_ns);
   void row_runs(const color::YuyvView& img, const geometry::CameraMatrix& cm);
-  void cluster(const color::YuyvView& img, const geometry::CameraMatrix& cm, int camera, Spot::State which);
+  void cluster(const color::YuyvView& img, const geometry::CameraMatrix& cm, int camera);
   bool green_beside_foot(const color::YuyvView& img, int x_lo, int x_hi, int row, int window) const;
-  void buffer_stitch_candidates(const color::YuyvView& img, const geometry::CameraMatrix& cm,
-                                const geometry::Pose2& odometry, uint64_t stamp_ns);
+  void buffer_stitch_candidates(const geometry::Pose2& odometry, uint64_t stamp_ns);
   void stitch(const color::YuyvView& img, const geometry::CameraMatrix& cm, double horizon,
               const geometry::Pose2& odometry, uint64_t stamp_ns);
   // Scan up from row y in column x; returns the top row; sets at_border.
@@ -223,10 +225,17 @@ private:
   std::vector<int> reps_, col_rep_;  // clustering: one representative per column and foot row
   struct ClusterAcc {
     double sum_x = 0, sum_y = 0;
-    int min_x = 0, max_x = 0, max_foot = -1, count = 0;
+    int min_x = 0, max_x = 0, max_foot = -1, count = 0, kept = 0;
     double height = 0;
+    Eigen::Vector2d outline{0, 0};  // mean of the near outline of its feet on the ground
+    bool outline_valid = false;
+  };
+  struct ContourPoint {
+    int cluster, x, foot_y;
   };
   std::vector<ClusterAcc> acc_;
+  std::vector<ContourPoint> contour_, hull_;  // clustering: the columns' lowest feet, their lower hull
+  std::vector<Eigen::Vector2d> outline_;
   std::vector<int> cluster_of_root_;
   std::vector<StitchCandidate> stitch_;
   std::vector<StitchCandidate> stitch_next_;
