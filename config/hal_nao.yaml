@@ -10,6 +10,7 @@ partial_frame_timeout_ms: 3.0          # rest of a started frame missing this lo
 backoff_initial_ms: 50.0               # first reconnect delay, doubled after each failure
 backoff_max_ms: 2000.0                 # longest reconnect delay
 realtime_priority: 50                  # SCHED_FIFO priority of the cycle thread (0: normal scheduling)
+cycle_cpu: -1                          # pin the cycle thread to this CPU (-1: any CPU)
 lock_memory: true                      # mlockall so the cycle never page-faults
 status_period_s: 1.0                   # nao/hal_status period
 safety:

@@ -11,4 +11,5 @@ heat_c_per_a2s: 0.05             # joint heating per A^2 per second (I^2 R)
 cool_per_s: 0.002                # Newton cooling towards ambient, per second
 noise: 0.0                       # sensor noise scale, 0: deterministic frames
 seed: 1                          # noise seed
+cpu: -1                          # pin the serving thread to this CPU (-1: any CPU)
 realtime_priority: 0             # SCHED_FIFO priority of the serving thread (LoLA is real-time on the robot); 0: normal

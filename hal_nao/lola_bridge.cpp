@@ -1,5 +1,7 @@
 #include "hal_nao/lola_bridge.hpp"
 
+#include "services/common/realtime/realtime.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -194,17 +196,15 @@ void LolaBridge::setup_thread()
 {
   pthread_setname_np(pthread_self(), "hal_lola_cycle");
   if (config_.realtime_priority > 0) {
-    sched_param p{};
-    p.sched_priority = config_.realtime_priority;
-    const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
-    if (rc == 0) {
-      realtime_ = true;
-    } else {
-      std::fprintf(stderr,
-                   "hal_nao: warning: SCHED_FIFO priority %d not permitted (%s): the LoLA cycle runs at "
-                   "normal priority; grant CAP_SYS_NICE or an rtprio limit\n",
-                   config_.realtime_priority, std::strerror(rc));
+    const std::string refused = realtime::set_fifo(config_.realtime_priority);
+    realtime_ = refused.empty();
+    if (!realtime_) {
+      std::fprintf(stderr, "hal_nao: warning: %s; the LoLA cycle runs at normal priority\n", refused.c_str());
     }
+  }
+  const std::string not_pinned = realtime::pin_to_cpu(config_.cpu);
+  if (!not_pinned.empty()) {
+    std::fprintf(stderr, "hal_nao: warning: cycle_cpu: %s; the LoLA cycle runs on any CPU\n", not_pinned.c_str());
   }
 }
 

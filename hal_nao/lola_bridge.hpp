@@ -36,6 +36,7 @@ struct BridgeConfig {
   int64_t backoff_initial_ns = 50'000'000;
   int64_t backoff_max_ns = 2'000'000'000;
   int realtime_priority = 50;             // SCHED_FIFO priority of the cycle thread, 0: none
+  int cpu = -1;                           // CPU the cycle thread is pinned to, -1: none
   bool lock_memory = true;                // mlockall(MCL_CURRENT | MCL_FUTURE)
 };
 

@@ -45,6 +45,7 @@ lola::BridgeConfig bridge_config_from(const runtime::Params& p)
   c.backoff_initial_ns = ms_to_ns(p.get<double>("backoff_initial_ms"));
   c.backoff_max_ns = ms_to_ns(p.get<double>("backoff_max_ms"));
   c.realtime_priority = p.get<int>("realtime_priority");
+  c.cpu = p.get<int>("cycle_cpu");
   c.lock_memory = p.get<bool>("lock_memory");
   const int hold = p.get<int>("safety.hold_after_cycles");
   if (hold < 1) throw ParamError(p.origin(), "safety.hold_after_cycles", "must be at least 1");

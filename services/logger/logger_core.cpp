@@ -1,10 +1,6 @@
 #include "services/logger/logger_core.hpp"
 
-#include <pthread.h>
-#include <sched.h>
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
+#include "services/common/realtime/realtime.hpp"
 
 #include <chrono>
 #include <cstring>
@@ -21,16 +17,7 @@ uint64_t mono_ns()
 }
 
 // §4.1: "a new non-real time process ... data is only written when there is some spare time".
-std::string lower_priority(bool idle)
-{
-  if (!idle) return "normal";
-  sched_param sp{};
-  sp.sched_priority = 0;
-  if (pthread_setschedparam(pthread_self(), SCHED_IDLE, &sp) == 0) return "SCHED_IDLE";
-  const auto tid = static_cast<id_t>(syscall(SYS_gettid));
-  if (setpriority(PRIO_PROCESS, tid, 19) == 0) return "nice 19";
-  return std::string("normal (could not lower: ") + std::strerror(errno) + ")";
-}
+std::string lower_priority(bool idle) { return idle ? realtime::lower_to_idle() : "normal"; }
 
 }  // namespace
 

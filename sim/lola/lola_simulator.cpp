@@ -1,5 +1,7 @@
 #include "sim/lola/lola_simulator.hpp"
 
+#include "services/common/realtime/realtime.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -309,14 +311,11 @@ void LolaSimulator::run()
 {
   Impl& m = *impl_;
   pthread_setname_np(pthread_self(), "lola_sim");
-  if (options_.realtime_priority > 0) {
-    sched_param sp{};
-    sp.sched_priority = options_.realtime_priority;
-    const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
-    if (rc != 0) {
-      std::fprintf(stderr, "lola_sim: warning: SCHED_FIFO priority %d not permitted (%s): normal scheduling\n",
-                   options_.realtime_priority, std::strerror(rc));
-    }
+  if (const std::string refused = realtime::set_fifo(options_.realtime_priority); !refused.empty()) {
+    std::fprintf(stderr, "lola_sim: warning: %s; normal scheduling\n", refused.c_str());
+  }
+  if (const std::string not_pinned = realtime::pin_to_cpu(options_.cpu); !not_pinned.empty()) {
+    std::fprintf(stderr, "lola_sim: warning: %s; running on any CPU\n", not_pinned.c_str());
   }
   const uint64_t period = static_cast<uint64_t>(options_.period.count());
   const double dt = static_cast<double>(period) * 1e-9;

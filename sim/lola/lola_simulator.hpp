@@ -112,6 +112,7 @@ struct LolaSimOptions {
   // SCHED_FIFO priority of the serving thread (LoLA runs real-time on the robot); 0: normal
   // scheduling. Where not permitted, a warning on stderr.
   int realtime_priority = 0;
+  int cpu = -1;  // CPU the serving thread is pinned to, -1: any
 };
 
 // What the simulator counted, for tests and bench_hal.

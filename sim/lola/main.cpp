@@ -32,6 +32,7 @@ void usage(std::ostream& o)
        "  --obstacle X,Y[,R]    obstacle for the sonar model, robot-relative metres (repeatable)\n"
        "  --battery-order O     charge,status,current,temperature | charge,current,status,temperature\n"
        "  --realtime-priority P SCHED_FIFO priority of the serving thread (default: config)\n"
+       "  --cpu N               pin the serving thread to CPU N, -1: any (default: config)\n"
        "  --fault KIND@T[:ARG]  at T seconds after the first client: drop (close the client),\n"
        "                        stall:MS (no frames for MS ms), malformed:N, truncated:N (N frames)\n"
        "  --duration S          exit after S seconds\n"
@@ -123,6 +124,7 @@ int main(int argc, char** argv)
   std::vector<Fault> faults;
   double duration_s = 0;
   int priority_override = -1;
+  int cpu_override = -2;  // -2: from config
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -141,6 +143,9 @@ int main(int argc, char** argv)
         obstacles.push_back(lola_sim::parse_obstacle(value()));
       } else if (a == "--battery-order") {
         order_override = value();
+      } else if (a == "--cpu") {
+        cpu_override = std::stoi(value());
+        if (cpu_override < -1) throw std::invalid_argument("--cpu " + std::to_string(cpu_override) + ": expected a CPU number or -1");
       } else if (a == "--realtime-priority") {
         priority_override = std::stoi(value());
       } else if (a == "--fault") {
@@ -174,6 +179,7 @@ int main(int argc, char** argv)
     opt.seed = static_cast<uint32_t>(params.get<int>("seed"));
     const int config_priority = params.get<int>("realtime_priority");
     opt.realtime_priority = priority_override >= 0 ? priority_override : config_priority;
+    opt.cpu = cpu_override >= -1 ? cpu_override : params.get<int>("cpu");
     params.check_all_used();
     opt.obstacles = obstacles;
 

@@ -1,10 +1,14 @@
 // bench_hal (issue 3): decode time per frame; against the LoLA simulator over a real Unix
 // socket with real Fast DDS: frame-in -> nao/sensors-published latency, reply latency (as
 // hal_nao and as LoLA see it), missed replies.
-//   bench_hal [--hal_seconds=N] [--sim_priority=P] [google benchmark flags]
-//   N: cycle run length (default 60 s); P: simulator thread SCHED_FIFO priority (default 60)
+//   bench_hal [--hal_seconds=N] [--machine_seconds=M] [--sim_priority=P] [--hal_cpu=C]
+//             [--sim_cpu=C] [google benchmark flags]
+//   N: cycle run length (default 60 s); M: length of the machine's own scheduling baseline
+//   (default 20 s); P: simulator thread SCHED_FIFO priority (default 60); C: CPU to pin hal's
+//   cycle thread / the simulator thread to (default -1: any).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstring>
@@ -12,6 +16,7 @@
 #include <fstream>
 #include <thread>
 
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <msgpack.hpp>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -20,6 +25,7 @@
 #include "hal_nao/lola_codec.hpp"
 #include "hal_nao/node.hpp"
 #include "services/runtime/params.hpp"
+#include "services/common/realtime/realtime.hpp"
 #include "sim/lola/lola_simulator.hpp"
 
 using namespace naostack;
@@ -27,7 +33,10 @@ using namespace naostack;
 namespace {
 
 double g_seconds = 60.0;
+double g_machine_seconds = 20.0;
 int g_sim_priority = 60;
+int g_hal_cpu = -1;
+int g_sim_cpu = -1;
 
 // A real frame: what the simulator sends, taken off its socket once.
 std::vector<uint8_t> simulator_frame()
@@ -142,7 +151,7 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
   char tmpl[] = "/tmp/bench_hal_XXXXXX";
   const std::filesystem::path dir = mkdtemp(tmpl);
   const std::string socket = (dir / "robocup").string();
-  std::ofstream(dir / "hal_nao.yaml") << "socket_path: " << socket << "\n";
+  std::ofstream(dir / "hal_nao.yaml") << "socket_path: " << socket << "\ncycle_cpu: " << g_hal_cpu << "\n";
 
   lola_sim::LolaSimOptions so;
   so.socket_path = socket;
@@ -151,6 +160,7 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
   // Real-time like LoLA, and above hal_nao's cycle (50) as LoLA is on the robot. (Below it, at
   // 40, the figures were worse, not better: 08:41 run, docs/benchmarks.md.)
   so.realtime_priority = g_sim_priority;
+  so.cpu = g_sim_cpu;
   lola_sim::LolaSimulator sim(so);
   sim.start();
 
@@ -217,6 +227,55 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
 }
 BENCHMARK(BM_CycleAgainstSimulator)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
+// The machine's own baseline (what cyclictest measures): a thread at hal's cycle priority,
+// mlocked, sleeps to the next 12 ms deadline and then works for 100 us, for g_machine_seconds.
+// Wake-up latency (deadline -> running) and stalls inside the work (a gap of > 20 us between two
+// clock reads of a busy loop) are what any cycle on this machine is subject to; hal's own
+// latencies can be read against them from the same run.
+void BM_MachineSchedulingBaseline(benchmark::State& state)
+{
+  for (auto _ : state) {
+    lola::LatencyHistogram wake;
+    uint64_t stalls_over_100us = 0;
+    uint64_t wakes_over_1ms = 0;
+    uint64_t worst_stall_ns = 0;
+    uint64_t cycles = 0;
+    bool realtime = false;
+    std::thread t([&] {
+      realtime = naostack::realtime::set_fifo(50).empty();
+      auto now = [] { return static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()); };
+      const uint64_t end = now() + static_cast<uint64_t>(g_machine_seconds * 1e9);
+      uint64_t next = now();
+      while (next < end) {
+        next += lola::kCyclePeriodNs;
+        const timespec ts{static_cast<time_t>(next / 1000000000ull), static_cast<long>(next % 1000000000ull)};
+        clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+        const uint64_t woke = now();
+        wake.add(woke - next);
+        if (woke - next > 1'000'000) ++wakes_over_1ms;
+        uint64_t prev = woke;
+        while (prev - woke < 100'000) {
+          const uint64_t n = now();
+          if (n - prev > 100'000) ++stalls_over_100us;
+          worst_stall_ns = std::max(worst_stall_ns, n - prev);
+          prev = n;
+        }
+        ++cycles;
+      }
+    });
+    t.join();
+    state.counters["cycles"] = static_cast<double>(cycles);
+    state.counters["wake_p50_us"] = wake.percentile_us(0.5);
+    state.counters["wake_p99_us"] = wake.percentile_us(0.99);
+    state.counters["wake_max_us"] = wake.max_us();
+    state.counters["wake_over_1ms"] = static_cast<double>(wakes_over_1ms);
+    state.counters["stalls_over_100us"] = static_cast<double>(stalls_over_100us);
+    state.counters["worst_stall_us"] = static_cast<double>(worst_stall_ns) / 1000.0;
+    state.counters["realtime"] = realtime ? 1 : 0;
+  }
+}
+BENCHMARK(BM_MachineSchedulingBaseline)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+
 }  // namespace
 
 int main(int argc, char** argv)
@@ -225,12 +284,24 @@ int main(int argc, char** argv)
   for (int i = 0; i < argc; ++i) {
     if (std::strncmp(argv[i], "--hal_seconds=", 14) == 0) {
       g_seconds = std::atof(argv[i] + 14);
+    } else if (std::strncmp(argv[i], "--machine_seconds=", 18) == 0) {
+      g_machine_seconds = std::atof(argv[i] + 18);
+    } else if (std::strncmp(argv[i], "--hal_cpu=", 10) == 0) {
+      g_hal_cpu = std::atoi(argv[i] + 10);
+    } else if (std::strncmp(argv[i], "--sim_cpu=", 10) == 0) {
+      g_sim_cpu = std::atoi(argv[i] + 10);
     } else if (std::strncmp(argv[i], "--sim_priority=", 15) == 0) {
       g_sim_priority = std::atoi(argv[i] + 15);
     } else {
       args.push_back(argv[i]);
     }
   }
+  // hal_nao runs in a process of its own (config/stacks), so its readers are in other processes.
+  // With Fast DDS's intra-process delivery the bench's reader callback would run inside hal's
+  // write() on the cycle thread, which never happens on the robot: the transports carry it here.
+  eprosima::fastrtps::LibrarySettingsAttributes lib;
+  lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
   benchmark::RunSpecifiedBenchmarks();
