@@ -75,10 +75,12 @@ TEST(HealthWithSimulator, ReportsTheSimulatedBatteryTemperaturesAndFrameRate)
   while (!ok && std::chrono::steady_clock::now() < end) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     std::lock_guard l(probe.mu);
+    // hal_nao's first status comes 250 ms after it started, before or just after it connected:
+    // that window's rate is honestly low. Wait for a window in which it streamed throughout.
     ok = probe.health && probe.sensors_at_health && topic(*probe.health, "hal_nao:nao/sensors") &&
-         topic(*probe.health, "hal_nao:nao/sensors")->rate_hz() > 0 && std::isfinite(probe.health->battery_charge());
+         topic(*probe.health, "hal_nao:nao/sensors")->rate_hz() > 60.f && std::isfinite(probe.health->battery_charge());
   }
-  ASSERT_TRUE(ok) << "no team/health with hal_nao's counters (sim " << sim.running() << ", hal " << hal.running()
+  ASSERT_TRUE(ok) << "no team/health with hal_nao's counters at over 60 Hz (sim " << sim.running() << ", hal " << hal.running()
                   << ", health " << health.running() << ")";
   std::lock_guard l(probe.mu);
   const auto& h = *probe.health;
