@@ -41,5 +41,12 @@ fall:
   upright_angle_rad: 0.35        # below about 20 deg: up again (hysteresis, one count per fall)
   min_fallen_s: 0.3              # tilt held this long, so a lean while kicking is not a fall
 
+launcher:
+  # nao/launcher_status (deploy/, 1 Hz): restarts and the processes that are not ready. Without a
+  # launcher (services started by hand) there is no status and none of these warn.
+  restarts_max: 1                # more than 1 restart (all processes) within the window: restarts
+  restarts_window_s: 60.0        # 1..3600 s; the launcher itself gives up after 5 restarts in 60 s
+  timeout_s: 3.0                 # 1.5..60 s; a launcher silent this long: launcher_lost
+
 leds:
   enabled: false                 # true: ears show battery, eyes the warnings (sets every LED)

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 namespace naostack::health {
 
@@ -36,6 +37,92 @@ bool FallDetector::update(float angle_x_rad, float angle_y_rad, uint64_t stamp_n
     return true;
   }
   return false;
+}
+
+// ---- the launcher's processes -----------------------------------------------------------------
+
+LauncherWatch::LauncherWatch(const LauncherParams& p) : p_(p)
+{
+  if (!(p_.restarts_window_s > 0) || !(p_.timeout_s > 0)) {
+    throw std::invalid_argument("health: launcher restarts_window_s and timeout_s must be positive");
+  }
+  restarts_.reserve(kMaxRestartSamples);
+  not_ready_.reserve(32);
+}
+
+void LauncherWatch::update(const nao::LauncherStatus& s, uint64_t now_ns)
+{
+  const bool first = !seen_;
+  seen_ = true;
+  seen_ns_ = now_ns;
+  uint32_t total = 0, added = 0;
+  failed_ = false;
+  not_ready_.clear();
+  std::map<std::string, uint32_t> counters;
+  for (const auto& p : s.processes()) {
+    const std::string name = p.name().to_string();
+    const uint32_t n = p.restarts();
+    total += n;
+    if (!first) {
+      const auto it = counters_.find(name);
+      // A smaller counter (or a process health never saw): a launcher that started since we last
+      // looked, counting from 0 — all it counts happened since. Never a negative count.
+      const uint32_t before = it == counters_.end() || n < it->second ? 0 : it->second;
+      added += n - before;
+    }
+    counters[name] = n;
+    if (p.state() == nao::PROCESS_FAILED) failed_ = true;
+    if (p.state() != nao::PROCESS_READY) not_ready_.push_back({name, p.state()});
+  }
+  counters_.swap(counters);
+  total_ = total;
+  if (added > 0) {
+    if (restarts_.size() >= kMaxRestartSamples) {
+      restarts_.back().count += added;  // bounded: the newest sample takes them (and ages out later)
+      restarts_.back().ns = now_ns;
+    } else {
+      restarts_.push_back({now_ns, added});
+    }
+  }
+}
+
+uint32_t LauncherWatch::restarts_in_window(uint64_t now_ns)
+{
+  const uint64_t window_ns = static_cast<uint64_t>(p_.restarts_window_s * 1e9);
+  size_t old = 0;
+  while (old < restarts_.size() && now_ns >= restarts_[old].ns && now_ns - restarts_[old].ns > window_ns) ++old;
+  restarts_.erase(restarts_.begin(), restarts_.begin() + static_cast<std::ptrdiff_t>(old));
+  uint32_t n = 0;
+  for (const auto& r : restarts_) n += r.count;
+  return n;
+}
+
+uint32_t LauncherWatch::fill(nao::RobotHealth& h, uint64_t now_ns)
+{
+  uint32_t warn = 0;
+  const double age_s = seen_ && now_ns >= seen_ns_ ? (now_ns - seen_ns_) * 1e-9 : 0.0;
+  const bool fresh = seen_ && age_s <= p_.timeout_s;
+  const uint32_t in_window = restarts_in_window(now_ns);
+  h.launcher_age_s(seen_ ? static_cast<float>(age_s) : kNaN);
+  h.restarts(total_);
+  h.restarts_window(in_window);
+  h.restarts_window_s(static_cast<float>(p_.restarts_window_s));
+  h.not_ready().clear();
+  h.not_ready_states().clear();
+  // The restarts happened, whether or not the launcher still talks; the process states are only
+  // known while it does.
+  if (in_window > p_.restarts_max) warn |= nao::WARN_RESTARTS;
+  if (fresh) {
+    for (const auto& p : not_ready_) {
+      if (h.not_ready().size() >= 32) break;
+      h.not_ready().push_back(p.name);
+      h.not_ready_states().push_back(p.state);
+    }
+    if (failed_) warn |= nao::WARN_PROCESS_FAILED;
+  } else if (seen_) {
+    warn |= nao::WARN_LAUNCHER_LOST;
+  }
+  return warn;
 }
 
 // ---- system --------------------------------------------------------------------------------
@@ -175,11 +262,15 @@ const char* warning_name(uint32_t bit)
     case nao::WARN_LOGGER: return "logger";
     case nao::WARN_FALLEN: return "fallen";
     case nao::WARN_NO_SENSORS: return "no_sensors";
+    case nao::WARN_RESTARTS: return "restarts";
+    case nao::WARN_PROCESS_FAILED: return "process_failed";
+    case nao::WARN_LAUNCHER_LOST: return "launcher_lost";
     default: return "unknown";
   }
 }
 
-HealthAggregator::HealthAggregator(HealthConfig cfg) : cfg_(std::move(cfg)), falls_(cfg_.fall)
+HealthAggregator::HealthAggregator(HealthConfig cfg)
+    : cfg_(std::move(cfg)), falls_(cfg_.fall), launcher_(cfg_.launcher)
 {
   if (cfg_.thresholds.rate_topics.size() != cfg_.thresholds.rate_min_hz.size()) {
     throw std::invalid_argument("health: frame rate topics and minimum rates differ in length (" +
@@ -338,9 +429,12 @@ void HealthAggregator::make(nao::RobotHealth& h, uint64_t now_ns, double uptime_
   h.falls(falls_.falls());
   if (falls_.fallen()) warn |= nao::WARN_FALLEN;
 
+  // Launcher: restarts and processes not ready (nothing, and no warning, without a launcher).
+  warn |= launcher_.fill(h, now_ns);
+
   h.warnings(warn);
   h.warning_names().clear();
-  for (uint32_t bit = 1; bit != 0 && bit <= nao::WARN_NO_SENSORS; bit <<= 1) {
+  for (uint32_t bit = 1; bit != 0 && bit <= kLastWarning; bit <<= 1) {
     if (warn & bit) h.warning_names().push_back(warning_name(bit));
   }
 }

@@ -1,6 +1,7 @@
 // Robot health (paper §5.2): everything the team needs to see on the laptop to replace a robot
 // before it fails — battery, joint and CPU temperatures, frame rates of the services, LoLA frame
-// losses, logger state, falls, software and config version — folded into one nao::RobotHealth.
+// losses, logger state, falls, process restarts, software and config version — folded into one
+// nao::RobotHealth.
 //
 // Plain C++ on the generated topic structs; no DDS here (the node in node.hpp is the wrapper).
 #pragma once
@@ -44,6 +45,53 @@ private:
   bool tilted_ = false;
   uint64_t tilt_since_ns_ = 0;
   uint32_t falls_ = 0;
+};
+
+// ---- the launcher's processes -----------------------------------------------------------------
+
+struct LauncherParams {
+  uint32_t restarts_max = 1;       // more restarts (all processes together) within the window: restarts
+  double restarts_window_s = 60.0;  // the window; the launcher's own restart limit is 5 in 60 s
+  double timeout_s = 3.0;           // a launcher silent this long: launcher_lost, process states unknown
+};
+
+// Folds nao/launcher_status (deploy/, 1 Hz) into the health of the robot: a process that crash-loops
+// or reached the restart limit must not look healthy on the laptop (paper §5.2: see a problem
+// before the robot underperforms). Restarts are counted from the launcher's per-process counters
+// as health sees them grow: the first status is the baseline (when its restarts happened is not
+// known), a counter that became smaller means the launcher started again and counts from 0 (what
+// it counts now happened since, never a negative count). Without any status nothing warns.
+class LauncherWatch {
+public:
+  explicit LauncherWatch(const LauncherParams& p = {});
+  void update(const nao::LauncherStatus& s, uint64_t now_ns);
+  // Fills the launcher fields of out for the moment now_ns and returns its warning bits
+  // (WARN_RESTARTS, WARN_PROCESS_FAILED, WARN_LAUNCHER_LOST).
+  uint32_t fill(nao::RobotHealth& out, uint64_t now_ns);
+
+  bool seen() const { return seen_; }
+  uint32_t restarts() const { return total_; }
+  // Restarts health saw happen within the window that ends at now_ns.
+  uint32_t restarts_in_window(uint64_t now_ns);
+
+private:
+  struct Restart {
+    uint64_t ns;
+    uint32_t count;
+  };
+  static constexpr size_t kMaxRestartSamples = 256;
+  LauncherParams p_;
+  bool seen_ = false;
+  uint64_t seen_ns_ = 0;
+  uint32_t total_ = 0;
+  bool failed_ = false;
+  std::map<std::string, uint32_t> counters_;  // process name -> its restart counter last seen
+  std::vector<Restart> restarts_;             // oldest first, at most one per status
+  struct NotReady {
+    std::string name;
+    uint8_t state;
+  };
+  std::vector<NotReady> not_ready_;
 };
 
 // ---- system (CPU temperature, load, memory) ------------------------------------------------
@@ -107,10 +155,12 @@ struct HealthConfig {
   Thresholds thresholds;
   BatteryParams battery;
   FallParams fall;
+  LauncherParams launcher;
 };
 
-// Names of the warning bits, in bit order (nao::WARN_*).
+// Names of the warning bits, in bit order (nao::WARN_*); kLastWarning is the highest bit.
 const char* warning_name(uint32_t bit);
+inline constexpr uint32_t kLastWarning = nao::WARN_LAUNCHER_LOST;
 
 class HealthAggregator {
 public:
@@ -121,6 +171,7 @@ public:
   void on_hal_status(const nao::HalStatus& s, uint64_t now_ns);
   void on_service_status(const nao::ServiceStatus& s, uint64_t now_ns);
   void on_logger_status(const nao::LoggerStatus& s, uint64_t now_ns);
+  void on_launcher_status(const nao::LauncherStatus& s, uint64_t now_ns) { launcher_.update(s, now_ns); }
   void set_system(const SystemSample& s) { system_ = s; }
 
   // Fills out (every field) for the moment now_ns; called at 1 Hz.
@@ -166,6 +217,7 @@ private:
   std::map<std::string, ServiceEntry> services_;
 
   SystemSample system_;
+  LauncherWatch launcher_;
 };
 
 }  // namespace naostack::health

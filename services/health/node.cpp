@@ -58,6 +58,19 @@ HealthConfig HealthNode::read_config()
     throw runtime::ParamError(params().origin(), "fall.upright_angle_rad", "must be below fall.fallen_angle_rad");
   }
 
+  c.launcher.restarts_max = param<uint32_t>("launcher.restarts_max");
+  c.launcher.restarts_window_s = param<double>("launcher.restarts_window_s");
+  c.launcher.timeout_s = param<double>("launcher.timeout_s");
+  if (!(c.launcher.restarts_window_s >= 1 && c.launcher.restarts_window_s <= 3600)) {
+    throw runtime::ParamError(params().origin(), "launcher.restarts_window_s",
+                              "expected 1..3600 s, got " + std::to_string(c.launcher.restarts_window_s));
+  }
+  if (!(c.launcher.timeout_s >= 1.5 && c.launcher.timeout_s <= 60)) {
+    // The launcher publishes at 1 Hz: a timeout below 1.5 s would call it lost between two statuses.
+    throw runtime::ParamError(params().origin(), "launcher.timeout_s",
+                              "expected 1.5..60 s, got " + std::to_string(c.launcher.timeout_s));
+  }
+
   paths_.cpu_temperature = param<std::string>("system.cpu_temperature_path");
   paths_.cpu_temperature_scale = param<double>("system.cpu_temperature_scale");
   paths_.loadavg = param<std::string>("system.loadavg_path");
@@ -79,6 +92,8 @@ HealthNode::HealthNode(runtime::NodeContext& ctx)
                                 [this](const nao::ServiceStatus& s) { agg_.on_service_status(s, runtime::now_ns()); });
   subscribe<nao::LoggerStatus>(topics::logger_status,
                                [this](const nao::LoggerStatus& s) { agg_.on_logger_status(s, runtime::now_ns()); });
+  subscribe<nao::LauncherStatus>(topics::launcher_status,
+                                 [this](const nao::LauncherStatus& s) { agg_.on_launcher_status(s, runtime::now_ns()); });
   every(std::chrono::nanoseconds(static_cast<int64_t>(period_s * 1e9)), [this] { tick(); });
 }
 
@@ -101,7 +116,8 @@ void HealthNode::tick()
 void HealthNode::show_on_leds(const nao::RobotHealth& h)
 {
   // Ears: battery charge as lit segments (as NAOqi does); eyes: green fine, yellow warning, red
-  // fallen/battery low/no sensors. Only with leds.enabled: a LedCommand sets every LED.
+  // fallen/battery low/no sensors/a failed process. Only with leds.enabled: a LedCommand sets
+  // every LED.
   nao::LedCommand c;
   const float charge = std::isfinite(h.battery_charge()) ? std::clamp(h.battery_charge(), 0.f, 1.f) : 0.f;
   const int lit = static_cast<int>(std::lround(charge * 10));
@@ -109,7 +125,7 @@ void HealthNode::show_on_leds(const nao::RobotHealth& h)
     c.l_ear()[i] = i < lit ? 1.f : 0.f;
     c.r_ear()[i] = i < lit ? 1.f : 0.f;
   }
-  const uint32_t critical = nao::WARN_FALLEN | nao::WARN_BATTERY_LOW | nao::WARN_NO_SENSORS;
+  const uint32_t critical = nao::WARN_FALLEN | nao::WARN_BATTERY_LOW | nao::WARN_NO_SENSORS | nao::WARN_PROCESS_FAILED;
   float r = 0, g = 1;
   if (h.warnings() & critical) {
     r = 1;
