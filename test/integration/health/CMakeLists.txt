@@ -2,6 +2,10 @@ naostack_test(test_health_node SOURCES test_health_node.cpp LIBS naostack_runtim
   LABELS integration DOMAIN 140 TIMEOUT 90)
 target_compile_definitions(test_health_node PRIVATE NAOSTACK_GIT_HASH="${NAOSTACK_GIT_HASH}")
 add_dependencies(test_health_node naostack-node)
+# nao/launcher_status (a fake launcher in the test) folded into team/health.
+naostack_test(test_health_launcher SOURCES test_health_launcher.cpp LIBS naostack_runtime naostack_test_support
+  LABELS integration DOMAIN 144 TIMEOUT 90)
+add_dependencies(test_health_launcher naostack-node)
 
 # With the simulator and hal_nao (their binaries, when the build has them).
 if(TARGET naostack-lola-sim AND TARGET naostack-hal)
