@@ -74,6 +74,8 @@ void validate(const Params& p)
   require(p.min_cluster_spots >= 1, "clustering.min_cluster_spots", "must be >= 1");
   require(p.foot_green_share >= 0 && p.foot_green_share <= 1, "clustering.foot_green_share", "must be in [0, 1]");
   require(p.foot_side_m > 0, "clustering.foot_side_m", "must be > 0");
+  require(p.foot_outline_depth_m >= 0, "clustering.foot_outline_depth_m", "must be >= 0");
+  require(p.min_width_m >= 0, "clustering.min_width_m", "must be >= 0");
   require(p.stitch_max_age_s >= 0, "stitching.max_age_s", "must be >= 0");
   require(p.stitch_merge_distance_m >= 0, "stitching.merge_distance_m", "must be >= 0");
   require(p.boundary_foot_margin_px >= 0, "boundary.foot_margin_px", "must be >= 0");
@@ -681,6 +683,12 @@ void Detector::cluster(const color::YuyvView& img, const CameraMatrix& cm, int c
       continue;
     }
     o.width_m = ground_width(cm, o.center_image.x() - wpx / 2, o.center_image.x() + wpx / 2, o.foot_image.y());
+    // Upper images: a robot's leg alone is wider than this at its foot. Narrower clusters are the
+    // edge of a close robot whose feet are below the image, seen down to a gap between its legs.
+    if (camera == 0 && o.width_m < p_.min_width_m) {
+      ++r_.stats.narrow;
+      continue;
+    }
     o.height_m = a.height;
     o.camera = camera;
     o.spots = a.count;
@@ -755,10 +763,29 @@ void Detector::stitch(const color::YuyvView& img, const CameraMatrix& cm, double
     if (age_s > p_.stitch_max_age_s) continue;
     ++r_.stats.stitch_tried;
     const Eigen::Vector2d foot = odometry.to_robot(sc.odometry.to_field(sc.foot_robot));
-    bool duplicate = false;
-    for (size_t i = 0; i < own; ++i)
-      if ((r_.obstacles[i].foot_field - foot).norm() <= p_.stitch_merge_distance_m) duplicate = true;
-    if (duplicate) continue;
+    // The upper image found this robot itself (its feet at the bottom border, partly cut): the
+    // foot point is in the lower image (§2.2), so the stitched obstacle replaces the upper's.
+    int same = -1;
+    double same_d = p_.stitch_merge_distance_m;
+    for (size_t i = 0; i < own; ++i) {
+      const double d = (r_.obstacles[i].foot_field - foot).norm();
+      if (d <= same_d && !r_.obstacles[i].stitched) {
+        same = static_cast<int>(i);
+        same_d = d;
+      }
+    }
+    if (same >= 0) {
+      Obstacle& o = r_.obstacles[static_cast<size_t>(same)];
+      o.foot_image = sc.foot_image;
+      o.foot_field = foot;
+      o.width_m = std::max(o.width_m, sc.width_m);
+      o.height_m = std::max(o.height_m, sc.visible_height_m);
+      o.camera = 1;
+      o.stitched = true;
+      o.spots += sc.spots;
+      ++r_.stats.stitched;
+      continue;
+    }
     const auto pc = geometry::field_to_image(cm, Eigen::Vector3d(foot.x(), foot.y(), sc.visible_height_m));
     if (!pc) continue;
     // Columns across the middle of the obstacle's width.

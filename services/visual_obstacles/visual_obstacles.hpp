@@ -64,6 +64,8 @@ struct Params {
   // window foot_side_m wide is green. A strip of floor above the carpet's edge has none.
   double foot_green_share = 0.5;
   double foot_side_m = 0.1;
+  // Upper images: clusters narrower than this at their foot are dropped (a leg is 0.08 m wide).
+  double min_width_m = 0.05;
   // Stitching.
   double stitch_max_age_s = 0.2;       // buffered lower-image obstacles older than this are dropped
   double stitch_merge_distance_m = 0.3;  // an upper-image obstacle this close replaces a stitched one
@@ -138,6 +140,7 @@ struct Stats {
   int no_foot = 0;
   int hands = 0;
   int off_field = 0;    // clusters without field green beside their foot
+  int narrow = 0;       // upper image: clusters narrower than min_width_m
   int buffered = 0;     // lower image: stitch candidates buffered
   int stitch_tried = 0; // upper image: buffered candidates projected into it
   int stitched = 0;     // upper image: stitched obstacles reported
