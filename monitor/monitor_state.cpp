@@ -207,6 +207,19 @@ std::string csv_field(const std::string& s)
   return out;
 }
 
+std::string process_state_name(uint8_t state)
+{
+  switch (state) {
+    case nao::PROCESS_STOPPED: return "stopped";
+    case nao::PROCESS_STARTING: return "starting";
+    case nao::PROCESS_READY: return "ready";
+    case nao::PROCESS_BACKOFF: return "backoff";
+    case nao::PROCESS_FAILED: return "failed";
+    case nao::PROCESS_MISSING: return "missing";
+    default: return std::to_string(state);
+  }
+}
+
 MonitorState::MonitorState(MonitorConfig cfg) : cfg_(std::move(cfg))
 {
   if (!cfg_.protocol_path.empty()) {
@@ -283,6 +296,12 @@ void MonitorState::on_health(const nao::RobotHealth& h, const std::string& write
   r->health = h;
   r->warning_names.clear();
   for (const auto& w : h.warning_names()) r->warning_names.push_back(sanitize(w.to_string(), 32));
+  r->not_ready.clear();
+  for (size_t i = 0; i < h.not_ready().size(); ++i) {
+    // A robot sending fewer states than names (garbage): "?" rather than a guess.
+    r->not_ready.emplace_back(sanitize(h.not_ready()[i].to_string(), 32),
+                              i < h.not_ready_states().size() ? process_state_name(h.not_ready_states()[i]) : "?");
+  }
   r->software_version = sanitize(h.software_version().to_string(), 48);
   r->config_hash = sanitize(h.config_hash().to_string(), 24);
 
@@ -505,6 +524,21 @@ std::string MonitorState::json(uint64_t now_ns) const
       json_string(o, w);
     }
     o += ']';
+    // The launcher's view (health folds nao/launcher_status): launcher_age_s null = no launcher.
+    num(o, "launcher_age_s", h.launcher_age_s());
+    num(o, "restarts", h.restarts());
+    num(o, "restarts_window", h.restarts_window());
+    num(o, "restarts_window_s", h.restarts_window_s());
+    key(o, "not_ready");
+    o += '[';
+    for (const auto& [proc, state] : r.not_ready) {
+      comma(o);
+      o += '{';
+      str(o, "name", proc);
+      str(o, "state", state);
+      o += '}';
+    }
+    o += ']';
     str(o, "version", r.software_version);
     str(o, "config_hash", r.config_hash);
     o += '}';
@@ -650,21 +684,29 @@ std::string MonitorState::text(uint64_t now_ns) const
   };
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof line, "%-20s %-7s %3s %5s %6s %8s %6s %5s %6s %5s %s\n", "robot", "state", "pl", "batt",
-                "cpu", "hot_c", "load", "falls", "lost", "age", "warnings");
+  std::snprintf(line, sizeof line, "%-20s %-7s %3s %5s %6s %8s %6s %5s %6s %9s %5s %s\n", "robot", "state", "pl",
+                "batt", "cpu", "hot_c", "load", "falls", "lost", "restarts", "age", "warnings");
   out += line;
   for (const auto& [name, r] : robots_) {
     const auto& h = r.health;
     std::string warn;
     for (const auto& w : r.warning_names) warn += (warn.empty() ? "" : ",") + w;
     const uint8_t hj = h.hottest_joint();
-    std::snprintf(line, sizeof line, "%-20s %-7s %3d %5s %6s %8s %6s %5u %6llu %5s %s\n", name.c_str(),
+    // Restarts: total/within the window; "-" without a launcher.
+    const std::string restarts =
+        std::isnan(h.launcher_age_s()) ? "-" : std::to_string(h.restarts()) + "/" + std::to_string(h.restarts_window());
+    std::snprintf(line, sizeof line, "%-20s %-7s %3d %5s %6s %8s %6s %5u %6llu %9s %5s %s", name.c_str(),
                   r.online ? "online" : "OFFLINE", int(h.player_number()),
                   f(h.battery_charge() * 100.0, "%.0f%%").c_str(), f(h.cpu_temperature_c(), "%.1f").c_str(),
                   f(hj < nao::JOINT_COUNT ? h.joint_temperature_c()[hj] : NAN, "%.1f").c_str(),
                   f(h.load_1min(), "%.2f").c_str(), r.falls, static_cast<unsigned long long>(h.lost_frames()),
-                  f(age_s(now_ns, r.last_seen_ns), "%.1f").c_str(), warn.c_str());
+                  restarts.c_str(), f(age_s(now_ns, r.last_seen_ns), "%.1f").c_str(), warn.c_str());
     out += line;
+    if (!r.not_ready.empty()) {
+      out += " not ready:";
+      for (const auto& [proc, state] : r.not_ready) out += " " + proc + "(" + state + ")";
+    }
+    out += '\n';
   }
   if (have_game_) {
     std::snprintf(line, sizeof line, "game: %s, %d s remaining, score %d:%d\n",

@@ -11,6 +11,7 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "nao.h"
@@ -29,6 +30,8 @@ std::string base64(const uint8_t* data, size_t n);
 void thumbnail_rgb(uint16_t packed, uint8_t rgb[3]);
 // One CSV field, quoted when it must be.
 std::string csv_field(const std::string& s);
+// Name of a launcher process state (nao::PROCESS_*), or its number for one we do not know.
+std::string process_state_name(uint8_t state);
 
 struct MonitorConfig {
   double offline_after_s = 2.5;  // no health sample for this long: offline, even without liveliness news
@@ -81,6 +84,8 @@ private:
     uint64_t first_seen_ns = 0;
     nao::RobotHealth health;
     std::vector<std::string> warning_names;  // sanitized
+    // Processes the launcher reports not ready (sanitized name, state name), from RobotHealth.
+    std::vector<std::pair<std::string, std::string>> not_ready;
     std::string software_version, config_hash;
     // Protocol.
     bool falls_known = false;

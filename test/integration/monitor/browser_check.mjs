@@ -6,6 +6,7 @@
 //   out "READY"            then waits for "stopped" on stdin (the test stopped ROBOT_B's stack)
 //   out "OFFLINE <s>"      seconds until ROBOT_B's row said offline
 //   out "RELOADS <n>"      page reloaded n times, rows back each time
+//   out "PROCESSES <json>" live view of ROBOT_A: [restarts text, [[process, state], ...]]
 //   out "SCREENSHOT <f>"   live view of ROBOT_A saved (PNG), also the whole page
 //   out "ERRORS <n>"       uncaught page exceptions
 //   out "DONE"
@@ -150,6 +151,13 @@ if (await waitFor(() => evaluate(`(() => {
     const p = g.getImageData(160, 200, 1, 1).data;  // lower middle: the field, green
     return p[1] > p[0] + 20 && p[1] > p[2] + 20 && document.querySelectorAll('#rates tbody tr').length > 0;
   })()`), 15000) < 0) fail("live view never drawn");
+const procs = () => evaluate(`JSON.stringify([document.getElementById('restarts').textContent,
+  [...document.querySelectorAll('#notready tbody tr.proc')].map(t => [...t.cells].map(c => c.textContent))])`)
+  .then((s) => JSON.parse(s || "null"));
+if (await waitFor(async () => { const p = await procs(); return p && p[1].length > 0; }, 10000) < 0) {
+  fail("no not-ready processes in the live view: " + JSON.stringify(await procs()));
+}
+say("PROCESSES " + JSON.stringify(await procs()));
 await sleep(300);
 const full = await cdp("Page.captureScreenshot", { format: "png" });
 writeFileSync(join(shotDir, "monitor.png"), Buffer.from(full.data, "base64"));

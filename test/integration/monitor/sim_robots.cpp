@@ -3,14 +3,18 @@
 // with --perception, thumbnails, field boundary, obstacles and a us grid at 10 Hz.
 //   naostack-sim-robots --robot NAME [--robot NAME2 ...] | --count N --prefix P
 //     [--player N] [--team N] [--battery X] [--falls-every S] [--garbage] [--nan] [--perception] [--game]
+//     [--restarts N] [--restarts-window N] [--not-ready NAME:STATE ...]  (the launcher's view, as
+//     health folds it; STATE a ProcessStatus state name; without these: no launcher)
 // Prints "ready" on stdout once every writer exists; runs until SIGTERM/SIGINT.
 #include <cmath>
 #include <csignal>
 #include <cstring>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <fastrtps/xmlparser/XMLProfileManager.h>
@@ -32,7 +36,21 @@ struct Options {
   bool nan = false;
   bool perception = false;
   bool game = false;
+  bool launcher = false;
+  uint32_t restarts = 0;
+  uint32_t restarts_window = 0;
+  std::vector<std::pair<std::string, uint8_t>> not_ready;
 };
+
+uint8_t process_state(const std::string& name)
+{
+  static const char* names[] = {"stopped", "starting", "ready", "backoff", "failed", "missing"};
+  for (uint8_t i = 0; i < std::size(names); ++i) {
+    if (name == names[i]) return i;
+  }
+  std::cerr << "naostack-sim-robots: unknown process state " << name << "\n";
+  std::exit(2);
+}
 
 std::string garbage_text(std::mt19937& rng, size_t n)
 {
@@ -106,6 +124,25 @@ private:
       h.warnings(nao::WARN_BATTERY_LOW);
       h.warning_names().push_back("battery_low");
     }
+    // The launcher's view as health reports it (thresholds as config/health.yaml's defaults).
+    h.launcher_age_s(o_.launcher ? 0.5f : std::nanf(""));
+    h.restarts(o_.restarts);
+    h.restarts_window(o_.restarts_window);
+    h.restarts_window_s(60.f);
+    for (const auto& [name, state] : o_.not_ready) {
+      h.not_ready().push_back(name);
+      h.not_ready_states().push_back(state);
+    }
+    if (o_.restarts_window > 1) {
+      h.warnings(h.warnings() | nao::WARN_RESTARTS);
+      h.warning_names().push_back("restarts");
+    }
+    for (const auto& p : o_.not_ready) {
+      if (p.second != nao::PROCESS_FAILED) continue;
+      h.warnings(h.warnings() | nao::WARN_PROCESS_FAILED);
+      h.warning_names().push_back("process_failed");
+      break;
+    }
     if (o_.nan) {
       const float n = std::nanf("");
       h.battery_charge(n);
@@ -127,7 +164,15 @@ private:
       h.hottest_joint(200);
       h.player_number(255);
       h.warnings(0xffffffffu);
+      h.warning_names().clear();
       for (int i = 0; i < 16; ++i) h.warning_names().push_back(garbage_text(rng_, 32));
+      // Every not-ready slot full of garbage, with fewer (and unknown) states than names.
+      h.launcher_age_s(-std::numeric_limits<float>::infinity());
+      h.restarts(0xffffffffu);
+      h.not_ready().clear();
+      h.not_ready_states().clear();
+      for (int i = 0; i < 32; ++i) h.not_ready().push_back(garbage_text(rng_, 32));
+      for (int i = 0; i < 20; ++i) h.not_ready_states().push_back(static_cast<uint8_t>(rng_()));
       // The largest sample there is: 64 topics with 64-byte names (about 6 KB, more than the
       // health flow controller's 5000 bytes per period, so it must be sent in fragments).
       while (h.topics().size() < 64) h.topics().push_back(h.topics().front());
@@ -282,6 +327,18 @@ int main(int argc, char** argv)
     else if (a == "--nan") o.nan = true;
     else if (a == "--perception") o.perception = true;
     else if (a == "--game") o.game = true;
+    else if (a == "--restarts") o.launcher = true, o.restarts = static_cast<uint32_t>(std::atoi(v().c_str()));
+    else if (a == "--restarts-window") o.launcher = true, o.restarts_window = static_cast<uint32_t>(std::atoi(v().c_str()));
+    else if (a == "--not-ready") {
+      const std::string nr = v();
+      const auto colon = nr.find(':');
+      if (colon == std::string::npos) {
+        std::cerr << "naostack-sim-robots: --not-ready NAME:STATE, got " << nr << "\n";
+        return 2;
+      }
+      o.launcher = true;
+      o.not_ready.emplace_back(nr.substr(0, colon), process_state(nr.substr(colon + 1)));
+    }
     else {
       std::cerr << "naostack-sim-robots: unknown argument " << a << "\n";
       return 2;

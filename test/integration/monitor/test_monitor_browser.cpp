@@ -1,7 +1,7 @@
 // Browser test (issue 8 acceptance): headless Debian Chromium, driven over the DevTools protocol
 // by browser_check.mjs, loads naostack-monitor's page with two simulated robots, sees both rows,
-// sees one go offline when its stack is stopped, survives many reloads, and saves a screenshot of
-// the live view. Skips (saying why) only when chromium or node is not installed.
+// sees one go offline when its stack is stopped, survives many reloads, shows a robot's restarts
+// and not-ready processes in the live view, and saves a screenshot of the live view. Skips (saying why) only when chromium or node is not installed.
 #include <gtest/gtest.h>
 
 #include <httplib.h>
@@ -45,7 +45,9 @@ TEST(MonitorBrowser, ShowsTwoRobotsSeesOneGoOfflineSurvivesReloadsAndSavesTheLiv
   Process monitor({bin_dir() + "/naostack-monitor", "--port", std::to_string(port), "--protocol",
                    (dir / "protocol.csv").string()},
                   false);
-  Process alpha({bin_dir() + "/naostack-sim-robots", "--robot", "alpha", "--player", "1", "--perception", "--game"});
+  // alpha's perception reached the launcher's restart limit: the live view must say so.
+  Process alpha({bin_dir() + "/naostack-sim-robots", "--robot", "alpha", "--player", "1", "--perception", "--game",
+                 "--restarts", "4", "--restarts-window", "2", "--not-ready", "perception:failed"});
   Process bravo({bin_dir() + "/naostack-sim-robots", "--robot", "bravo", "--player", "2", "--battery", "0.12",
                  "--falls-every", "3"});
   ASSERT_EQ(alpha.wait_for("ready", 20000), "ready");
@@ -68,6 +70,8 @@ TEST(MonitorBrowser, ShowsTwoRobotsSeesOneGoOfflineSurvivesReloadsAndSavesTheLiv
   EXPECT_LE(seconds, 3.0) << "offline after " << seconds << " s";
 
   EXPECT_EQ(check.wait_for("RELOADS ", 60000), "RELOADS 25");
+  const std::string procs = check.wait_for("PROCESSES ", 30000);
+  EXPECT_EQ(procs, "PROCESSES [\"restarts: 4 since launch, 2 in the last 60 s\",[[\"perception\",\"failed\"]]]");
   const std::string shot = check.wait_for("SCREENSHOT ", 30000);
   ASSERT_FALSE(shot.empty()) << "no live view screenshot";
   EXPECT_EQ(check.wait_for("ERRORS ", 5000), "ERRORS 0");

@@ -105,7 +105,10 @@ std::string read_file(const fs::path& p)
 TEST(Monitor, ShowsRobotsWithTheirValuesAndAKilledRobotGoesOfflineWithin3s)
 {
   Monitor m;
-  auto alpha = robots({"--robot", "alpha", "--player", "1", "--perception", "--game"});
+  // alpha's perception crash-looped into the restart limit (the launcher's view, as health folds it).
+  auto alpha = robots({"--robot", "alpha", "--player", "1", "--perception", "--game", "--restarts", "4",
+                       "--restarts-window", "2", "--not-ready", "perception:failed", "--not-ready",
+                       "gamecontroller:missing"});
   auto bravo = robots({"--robot", "bravo", "--player", "2", "--falls-every", "2", "--battery", "0.1"});
   ASSERT_GE(m.wait([&](const Json& s) { return online(m, s, "alpha") && online(m, s, "bravo"); }, 15), 0)
       << "both robots online";
@@ -120,9 +123,25 @@ TEST(Monitor, ShowsRobotsWithTheirValuesAndAKilledRobotGoesOfflineWithin3s)
   EXPECT_EQ(a["team"].num, 5);
   EXPECT_EQ(a["version"].str, "sim0123456789");
   EXPECT_EQ(a["lost_frames"].num, 3);
+  EXPECT_EQ(a["restarts"].num, 4);
+  EXPECT_EQ(a["restarts_window"].num, 2);
+  EXPECT_EQ(a["restarts_window_s"].num, 60);
+  EXPECT_DOUBLE_EQ(a["launcher_age_s"].num, 0.5);
+  ASSERT_EQ(a["not_ready"].arr.size(), 2u);
+  EXPECT_EQ(a["not_ready"][0]["name"].str, "perception");
+  EXPECT_EQ(a["not_ready"][0]["state"].str, "failed");
+  EXPECT_EQ(a["not_ready"][1]["name"].str, "gamecontroller");
+  EXPECT_EQ(a["not_ready"][1]["state"].str, "missing");
+  ASSERT_EQ(a["warning_names"].arr.size(), 2u);
+  EXPECT_EQ(a["warning_names"][0].str, "restarts");
+  EXPECT_EQ(a["warning_names"][1].str, "process_failed");
   const Json& b = *m.robot(s, "bravo");
   ASSERT_EQ(b["warning_names"].arr.size(), 1u);
   EXPECT_EQ(b["warning_names"][0].str, "battery_low");
+  // bravo has no launcher: nothing claimed about its processes.
+  EXPECT_TRUE(b["launcher_age_s"].is_null());
+  EXPECT_EQ(b["restarts"].num, 0);
+  EXPECT_TRUE(b["not_ready"].arr.empty());
 
   // Live view of alpha: thumbnail, boundary, obstacles, us grid, fused model, frame rates.
   ASSERT_EQ(m.client().Post("/api/select?robot=alpha", "", "text/plain")->status, 200);
@@ -212,6 +231,15 @@ TEST(Monitor, SurvivesGarbageNaNTwentyRobotsAndManyPageLoads)
   EXPECT_TRUE(n["cpu_c"].is_null());
   EXPECT_TRUE(n["load"].is_null());
   EXPECT_TRUE(n["battery_temperature_c"].is_null());
+  // The garbage robot (a new garbage name each second): all 32 not-ready names shown, made safe;
+  // more names than states shows "?"; its -inf launcher age is no number.
+  const Json* junk_row = nullptr;
+  for (const auto& r : s["robots"].arr) {
+    if (r["not_ready"].arr.size() == 32) junk_row = &r;
+  }
+  ASSERT_NE(junk_row, nullptr) << "no row with the garbage robot's 32 not-ready processes";
+  EXPECT_EQ((*junk_row)["not_ready"][31]["state"].str, "?");
+  EXPECT_TRUE((*junk_row)["launcher_age_s"].is_null());
   // Garbage names are shown as safe text: valid UTF-8, no control characters, no raw markup.
   for (const auto& r : s["robots"].arr) {
     for (const std::string* text : {&r["name"].str, &r["version"].str}) {
@@ -219,6 +247,11 @@ TEST(Monitor, SurvivesGarbageNaNTwentyRobotsAndManyPageLoads)
     }
     for (const auto& w : r["warning_names"].arr) {
       for (unsigned char c : w.str) EXPECT_GE(c, 0x20);
+    }
+    for (const auto& p : r["not_ready"].arr) {
+      for (const std::string* text : {&p["name"].str, &p["state"].str}) {
+        for (unsigned char c : *text) EXPECT_GE(c, 0x20) << *text;
+      }
     }
   }
   // The raw body never carries a '<' (a name cannot close a tag).
@@ -246,13 +279,16 @@ TEST(Monitor, SurvivesGarbageNaNTwentyRobotsAndManyPageLoads)
 
 TEST(Monitor, TextModePrintsTheRobotTable)
 {
-  auto r = robots({"--robot", "textbot", "--player", "4"});
+  auto r = robots({"--robot", "textbot", "--player", "4", "--restarts", "3", "--restarts-window", "1", "--not-ready",
+                   "perception:backoff"});
   Process mon({bin_dir() + "/naostack-monitor", "--text", "--protocol", "/dev/null"});
   const std::string l = mon.wait_for("textbot", 15000);
   ASSERT_FALSE(l.empty()) << "no table row for textbot";
   EXPECT_NE(l.find("online"), std::string::npos) << l;
   EXPECT_NE(l.find("75%"), std::string::npos) << l;
   EXPECT_NE(l.find("58.5"), std::string::npos) << l;
+  EXPECT_NE(l.find(" 3/1 "), std::string::npos) << "restarts since launch / in the window: " << l;
+  EXPECT_NE(l.find("not ready: perception(backoff)"), std::string::npos) << l;
 }
 
 TEST(Monitor, RejectsABadPortWithAClearMessage)

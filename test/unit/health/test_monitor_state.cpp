@@ -199,3 +199,60 @@ TEST(MonitorState, LiveViewOfTheSelectedRobot)
   s.on_health(health("alpha", 1), "w1", 3 * kS);
   EXPECT_GT(s.wait_change(v, 10), v);
 }
+
+TEST(MonitorState, ShowsRestartsAndTheProcessesNotReadyAsHealthReportsThem)
+{
+  MonitorState s({2.5, 64, ""});
+  auto h = health("alpha", 1);
+  h.launcher_age_s(0.4f);
+  h.restarts(4);
+  h.restarts_window(2);
+  h.restarts_window_s(60.f);
+  h.not_ready().push_back("perception");
+  h.not_ready_states().push_back(nao::PROCESS_FAILED);
+  h.not_ready().push_back("gamecontroller");
+  h.not_ready_states().push_back(nao::PROCESS_MISSING);
+  h.not_ready().push_back("<x>\x01");  // garbage name, and no state for it
+  h.warnings(nao::WARN_RESTARTS | nao::WARN_PROCESS_FAILED);
+  h.warning_names().push_back("restarts");
+  h.warning_names().push_back("process_failed");
+  s.on_health(h, "w1", 1 * kS);
+  auto b = health("bravo", 2);
+  b.launcher_age_s(NAN);  // no launcher: as health sends it
+  s.on_health(b, "w2", 1 * kS);
+
+  const std::string j = s.json(1 * kS);
+  EXPECT_NE(j.find("\"launcher_age_s\":0.4,\"restarts\":4,\"restarts_window\":2,\"restarts_window_s\":60,"
+                   "\"not_ready\":[{\"name\":\"perception\",\"state\":\"failed\"},"
+                   "{\"name\":\"gamecontroller\",\"state\":\"missing\"},"
+                   "{\"name\":\"\\u003cx\\u003e?\",\"state\":\"?\"}]"),
+            std::string::npos)
+      << j;
+  EXPECT_NE(j.find("\"warning_names\":[\"restarts\",\"process_failed\"]"), std::string::npos) << j;
+  const auto bravo = j.find("\"name\":\"bravo\"");
+  ASSERT_NE(bravo, std::string::npos);
+  EXPECT_NE(j.find("\"launcher_age_s\":null,\"restarts\":0,\"restarts_window\":0,\"restarts_window_s\":0,\"not_ready\":[]",
+                   bravo),
+            std::string::npos)
+      << j;
+
+  const std::string t = s.text(1 * kS);
+  EXPECT_NE(t.find("restarts"), std::string::npos) << t;
+  const auto alpha_line = t.substr(t.find("alpha"), t.find('\n', t.find("alpha")) - t.find("alpha"));
+  EXPECT_NE(alpha_line.find(" 4/2 "), std::string::npos) << alpha_line;
+  EXPECT_NE(alpha_line.find("not ready: perception(failed) gamecontroller(missing) <x>?(?)"), std::string::npos)
+      << alpha_line;
+  const auto bravo_line = t.substr(t.find("bravo"), t.find('\n', t.find("bravo")) - t.find("bravo"));
+  EXPECT_EQ(bravo_line.find("not ready"), std::string::npos) << bravo_line;
+
+  // Health's next sample: everything up again. The list follows it.
+  h.not_ready().clear();
+  h.not_ready_states().clear();
+  h.warnings(0);
+  h.warning_names().clear();
+  s.on_health(h, "w1", 2 * kS);
+  EXPECT_NE(s.json(2 * kS).find("\"restarts\":4,\"restarts_window\":2,\"restarts_window_s\":60,\"not_ready\":[]"),
+            std::string::npos);
+  EXPECT_EQ(process_state_name(nao::PROCESS_BACKOFF), "backoff");
+  EXPECT_EQ(process_state_name(77), "77");
+}
