@@ -327,13 +327,15 @@ void LolaBridge::handle_frame(const SensorFrame& frame, uint64_t receive_ns)
   const SafetyState s = safety_.step(receive_ns, frame.position_rad, fresh ? &fresh_ : nullptr, out_);
   safety_state_.store(static_cast<uint8_t>(s), std::memory_order_relaxed);
 
+  // Publish first: the consumers of nao/sensors (motion, perception) wait for it, LoLA's reply
+  // has the rest of the 12 ms cycle, and the command it carries is the same either way. Replying
+  // first put LoLA's own thread (woken by the reply, above this one) between frame and publish.
+  if (sink_) sink_->on_frame(frame, receive_ns, seq_);
+  publish_latency_.add(mono_ns() - receive_ns);
+
   const size_t n = encode_actuators(out_, kAllActuators, tx_.data(), tx_.size());
   send_reply(tx_.data(), n);
   reply_latency_.add(mono_ns() - receive_ns);
-  if (fd_ < 0) return;  // the reply failed and the socket is gone
-
-  if (sink_) sink_->on_frame(frame, receive_ns, seq_);
-  publish_latency_.add(mono_ns() - receive_ns);
 }
 
 void LolaBridge::run()

@@ -40,7 +40,7 @@ struct BridgeConfig {
   bool lock_memory = true;                // mlockall(MCL_CURRENT | MCL_FUTURE)
 };
 
-// Receives every decoded frame on the cycle thread, after the reply was sent. Must not block.
+// Receives every decoded frame on the cycle thread, before the reply is sent. Must not block.
 class FrameSink {
 public:
   virtual ~FrameSink() = default;

@@ -5,7 +5,10 @@
 //             [--sim_cpu=C] [google benchmark flags]
 //   N: cycle run length (default 60 s); M: length of the machine's own scheduling baseline
 //   (default 20 s); P: simulator thread SCHED_FIFO priority (default 60); C: CPU to pin hal's
-//   cycle thread / the simulator thread to (default -1: any).
+//   cycle thread / the simulator thread to, -1: any. Default: both on the last CPU this process
+//   may use. LoLA and hal_nao strictly alternate (a frame, then its reply), so on one CPU each
+//   wakes the other without a cross-CPU wake-up; on this VM those took up to 14 ms (the machine
+//   baseline below shows them), on one CPU LoLA's view of the reply stays under 150 us.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -18,6 +21,7 @@
 
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <msgpack.hpp>
+#include <sched.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -35,8 +39,16 @@ namespace {
 double g_seconds = 60.0;
 double g_machine_seconds = 20.0;
 int g_sim_priority = 60;
-int g_hal_cpu = -1;
-int g_sim_cpu = -1;
+int g_hal_cpu = -2;  // -2: the default above
+int g_sim_cpu = -2;
+
+// Fast DDS's intra-process delivery for the participants created after the call.
+void intraprocess(bool on)
+{
+  eprosima::fastrtps::LibrarySettingsAttributes lib;
+  lib.intraprocess_delivery = on ? eprosima::fastrtps::INTRAPROCESS_FULL : eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+}
 
 // A real frame: what the simulator sends, taken off its socket once.
 std::vector<uint8_t> simulator_frame()
@@ -108,6 +120,11 @@ BENCHMARK(BM_EncodeActuators);
 // share of frame-in -> published, with warm caches (back-to-back writes).
 void BM_PublishSensorFrame(benchmark::State& state)
 {
+  // Back to back, a second participant of this process would be lapped by the writer; with
+  // data-sharing between participants of one process Fast DDS 2.9 then crashes in the reader's
+  // DataSharingListener (seen here; not across processes, which naostack-topic pub/echo at
+  // 10 kHz showed). Intra-process delivery keeps that out of this figure.
+  intraprocess(true);
   runtime::ParticipantOptions po;
   po.name = "bench_hal_pub";
   runtime::Participant writer_p(po);
@@ -139,8 +156,10 @@ void BM_PublishSensorFrame(benchmark::State& state)
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   state.counters["received"] = static_cast<double>(received.load());
-  writer_p.destroy(writer);
+  // The reader goes first: with data-sharing in one process, deleting the writer unmaps the pool
+  // the reader's listener thread may still be reading (Fast DDS 2.9 crashed here that way).
   reader_p.destroy(reader);
+  writer_p.destroy(writer);
 }
 BENCHMARK(BM_PublishSensorFrame)->UseRealTime();
 
@@ -152,6 +171,11 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
   const std::filesystem::path dir = mkdtemp(tmpl);
   const std::string socket = (dir / "robocup").string();
   std::ofstream(dir / "hal_nao.yaml") << "socket_path: " << socket << "\ncycle_cpu: " << g_hal_cpu << "\n";
+
+  // hal_nao runs in a process of its own (config/stacks), so its readers are in other processes.
+  // With Fast DDS's intra-process delivery the bench's reader callback would run inside hal's
+  // write() on the cycle thread, which never happens on the robot: the transports carry it here.
+  intraprocess(false);
 
   lola_sim::LolaSimOptions so;
   so.socket_path = socket;
@@ -220,6 +244,8 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
     state.counters["received_hz"] = static_cast<double>(r1 - r0) / elapsed;
     state.counters["realtime"] = h1.realtime ? 1 : 0;
     state.counters["mlocked"] = h1.memory_locked ? 1 : 0;
+    state.counters["hal_cpu"] = g_hal_cpu;
+    state.counters["sim_cpu"] = g_sim_cpu;
   }
   reader.shutdown();
   sim.stop();
@@ -296,12 +322,18 @@ int main(int argc, char** argv)
       args.push_back(argv[i]);
     }
   }
-  // hal_nao runs in a process of its own (config/stacks), so its readers are in other processes.
-  // With Fast DDS's intra-process delivery the bench's reader callback would run inside hal's
-  // write() on the cycle thread, which never happens on the robot: the transports carry it here.
-  eprosima::fastrtps::LibrarySettingsAttributes lib;
-  lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
-  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+  if (g_hal_cpu == -2 || g_sim_cpu == -2) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    int last = -1;
+    if (sched_getaffinity(0, sizeof(set), &set) == 0) {
+      for (int c = 0; c < CPU_SETSIZE; ++c) {
+        if (CPU_ISSET(c, &set)) last = c;
+      }
+    }
+    if (g_hal_cpu == -2) g_hal_cpu = last;
+    if (g_sim_cpu == -2) g_sim_cpu = last;
+  }
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
   benchmark::RunSpecifiedBenchmarks();
