@@ -33,13 +33,18 @@ public:
     int out[2] = {-1, -1}, in[2] = {-1, -1};
     if (capture && pipe(out) != 0) throw std::runtime_error("pipe");
     if (feed && pipe(in) != 0) throw std::runtime_error("pipe");
+    // Built before fork(): the test has DDS threads, so the child may only call
+    // async-signal-safe functions until execv (an allocation there can deadlock).
+    std::vector<char*> args;
+    for (auto& a : argv) args.push_back(a.data());
+    args.push_back(nullptr);
+    sigset_t none;
+    sigemptyset(&none);
     pid_ = fork();
     if (pid_ < 0) throw std::runtime_error("fork");
     if (pid_ == 0) {
       // Our own process group, so a kill reaches everything the child starts (chromium).
       setpgid(0, 0);
-      sigset_t none;
-      sigemptyset(&none);
       sigprocmask(SIG_SETMASK, &none, nullptr);
       if (capture) {
         dup2(out[1], 1);
@@ -52,9 +57,6 @@ public:
         close(in[0]);
         close(in[1]);
       }
-      std::vector<char*> args;
-      for (auto& a : argv) args.push_back(a.data());
-      args.push_back(nullptr);
       execv(args[0], args.data());
       _exit(127);
     }
