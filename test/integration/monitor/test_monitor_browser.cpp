@@ -1,8 +1,12 @@
 // Browser test (issue 8 acceptance): headless Debian Chromium, driven over the DevTools protocol
 // by browser_check.mjs, loads naostack-monitor's page with two simulated robots, sees both rows,
 // sees one go offline when its stack is stopped, survives many reloads, shows a robot's restarts
-// and not-ready processes in the live view, and saves a screenshot of the live view. Skips (saying why) only when chromium or node is not installed.
+// and not-ready processes in the live view, and saves a screenshot of the live view. Skips (saying
+// why) only when chromium or node >= 20.10 is not installed.
 #include <gtest/gtest.h>
+
+#include <cstdio>
+#include <utility>
 
 #include <httplib.h>
 
@@ -27,6 +31,17 @@ std::string find_program(const char* env, std::initializer_list<const char*> pat
   return "";
 }
 
+// node's version as (major, minor); (0, 0) when it cannot be run.
+std::pair<int, int> node_version(const std::string& node)
+{
+  FILE* p = popen((node + " --version 2>/dev/null").c_str(), "r");
+  if (!p) return {0, 0};
+  int major = 0, minor = 0;
+  if (std::fscanf(p, "v%d.%d", &major, &minor) != 2) major = minor = 0;
+  pclose(p);
+  return {major, minor};
+}
+
 }  // namespace
 
 TEST(MonitorBrowser, ShowsTwoRobotsSeesOneGoOfflineSurvivesReloadsAndSavesTheLiveView)
@@ -35,6 +50,12 @@ TEST(MonitorBrowser, ShowsTwoRobotsSeesOneGoOfflineSurvivesReloadsAndSavesTheLiv
   if (chromium.empty()) GTEST_SKIP() << "chromium is not installed (apt-get install chromium): browser test skipped";
   const std::string node = find_program("NODE", {"/usr/bin/node", "/usr/local/bin/node"});
   if (node.empty()) GTEST_SKIP() << "node is not installed: browser test skipped";
+  // The check script speaks Chromium's DevTools protocol over node's WebSocket, which needs
+  // --experimental-websocket (node >= 20.10; Debian 12's own nodejs is 18).
+  if (const auto [major, minor] = node_version(node); major < 20 || (major == 20 && minor < 10)) {
+    GTEST_SKIP() << node << " is version " << major << "." << minor
+                 << ", the browser check needs node >= 20.10 (WebSocket): browser test skipped";
+  }
 
   const int port = naostack::testing::free_port();
   const fs::path dir = fs::temp_directory_path() / ("naostack_browser_" + std::to_string(getpid()));
