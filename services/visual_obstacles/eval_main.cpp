@@ -158,14 +158,33 @@ int usage()
   return 2;
 }
 
-// Goal posts of every field in the world: obstacles too, but not robots.
-std::vector<Eigen::Vector2d> goal_posts(const sim::World& w)
+// The goals of every field in the world, as segments on the ground: each post (a point) and the
+// net, a panel from the ground to the crossbar's height at goal_depth behind the goal line.
+// Obstacles too (the robot must not walk into a goal), but not robots.
+struct Segment {
+  Eigen::Vector2d a, b;
+  Eigen::Vector2d nearest(const Eigen::Vector2d& p) const
+  {
+    const Eigen::Vector2d d = b - a;
+    const double t = d.squaredNorm() > 1e-12 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+    return a + t * d;
+  }
+};
+
+std::vector<Segment> goal_parts(const sim::World& w)
 {
-  std::vector<Eigen::Vector2d> out;
+  std::vector<Segment> out;
   for (const auto& f : w.fields()) {
     const double hx = f.dims.length / 2, hy = f.dims.goal_width / 2 + f.dims.goal_post_diameter / 2;
-    for (double sx : {-1.0, 1.0})
-      for (double sy : {-1.0, 1.0}) out.push_back(f.pose.to_field({sx * hx, sy * hy}));
+    const double pr = f.dims.goal_post_diameter / 2;
+    for (double sx : {-1.0, 1.0}) {
+      for (double sy : {-1.0, 1.0}) {
+        const Eigen::Vector2d post = f.pose.to_field({sx * hx, sy * hy});
+        out.push_back({post, post});
+      }
+      const double nx = sx * (hx + pr + f.dims.goal_depth);
+      out.push_back({f.pose.to_field({nx, -hy}), f.pose.to_field({nx, hy})});
+    }
   }
   return out;
 }
@@ -222,7 +241,7 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp, co
   sim::Renderer renderer(world);
   vo::Detector det(vp, green);
   fb::FieldBoundaryDetector boundary(fp, green);
-  const auto posts = goal_posts(world);
+  const auto goals = goal_parts(world);
   std::vector<uint8_t> img(renderer.frame_bytes());
   std::vector<float> rows;
   sim::WorldState s;
@@ -322,9 +341,10 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp, co
           continue;
         }
         bool post = false;
-        for (const auto& p : posts) {
-          const Eigen::Vector2d pr = s.robot.to_robot(p);
-          post = post || (pr - o.foot_field).norm() <= gate(pr.norm());
+        for (const auto& g : goals) {
+          const Eigen::Vector2d q = g.nearest(s.robot.to_field(o.foot_field));
+          const Eigen::Vector2d qr = s.robot.to_robot(q);
+          post = post || (qr - o.foot_field).norm() <= gate(qr.norm());
         }
         if (post) {
           ++b.posts;
@@ -355,6 +375,10 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp, co
           Band& b = t.bands[static_cast<size_t>(band_of(o.position_robot.norm()))];
           ++b.visible;
           b.found += gt_match[g] >= 0;
+          if (opt.verbose && gt_match[g] < 0)
+            std::cerr << "NOT FOUND " << file << " pair " << k << " robot " << o.id << " at (" << o.position_robot.x()
+                      << ", " << o.position_robot.y() << ") foot image (" << o.foot_image.x() << ", " << o.foot_image.y()
+                      << ")\n";
         }
         // Spanning both cameras: foot in the lower image, body in this upper image; one
         // detection in the pair (lower's own or the upper's, stitched or not).

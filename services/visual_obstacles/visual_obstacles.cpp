@@ -16,6 +16,10 @@ void require(bool ok, const char* name, const std::string& why)
   if (!ok) throw std::invalid_argument(std::string("visual_obstacles parameter '") + name + "': " + why);
 }
 
+// Depth on the ground of the band beside an obstacle's feet that must be green (four field-line
+// widths: a line under the feet cannot fill it).
+constexpr double kFootBandDepthM = 0.2;
+
 Eigen::Vector2d camera_ground(const CameraMatrix& cm) { return {cm.position().x(), cm.position().y()}; }
 
 // First row whose centre is below the horizon (rows above it never show the ground); 0 when
@@ -513,29 +517,34 @@ void Detector::hand_removal(const color::YuyvView& img, const CameraMatrix& cm, 
 }
 
 // §2.2 clustering: spots whose foot points are close are one obstacle; centre of mass per cluster.
-bool Detector::green_beside_foot(const color::YuyvView& img, int x_lo, int x_hi, int row, int window) const
+bool Detector::green_beside_foot(const color::YuyvView& img, const FootEnd ends[2], int window, int band) const
 {
-  // The last rows of the obstacle, just left and right of it: green on at least one side.
+  // The obstacle's last rows, just left and right of it, following its foot outline on from
+  // either end: green on at least one side. A strip of venue floor above a straight carpet edge
+  // continues along the edge; a robot's feet end beside green carpet.
   bool any_side = false;
   for (int side = 0; side < 2; ++side) {
-    const int a = side == 0 ? x_lo - 2 - window : x_hi + 3;
+    const FootEnd& e = ends[side];
+    // The next grid column beyond the outline's end was no spot, but the obstacle (or its
+    // blurred edge) may reach almost to it: the window starts past that column.
+    const int gap = p_.column_spacing_px / 2 + 2;
+    const int a = side == 0 ? e.x - gap - window : e.x + gap + 1;
     const int b = a + window;
     if (a < 0 || b > img.width) continue;
     any_side = true;
     int green = 0, total = 0;
-    for (int r = std::max(0, row - 2); r <= row; ++r)
-      for (int x = a; x < b; ++x) {
+    for (int x = a; x < b; ++x) {
+      const int row = static_cast<int>(std::lround(e.row + e.slope * (x - e.x)));
+      for (int r = std::max(0, row - band + 1); r <= std::min(img.height - 1, row); ++r) {
         green += green_.is_green(img, x, r) ? 1 : 0;
         ++total;
       }
-    if (green >= p_.foot_green_share * total) return true;
+    }
+    if (total > 0 && green >= p_.foot_green_share * total) return true;
   }
   return !any_side;  // both sides outside the image: nothing to say
 }
 
-// Kept spots and (lower image) buffered spots are clustered together: the spots of one robot
-// whose near foot passes the height check and whose far foot or crotch is cut by the top border
-// are one obstacle, not an obstacle plus a stitch candidate for the same robot.
 void Detector::cluster(const color::YuyvView& img, const CameraMatrix& cm, int camera)
 {
   const size_t n = r_.spots.size();
@@ -659,6 +668,16 @@ void Detector::cluster(const color::YuyvView& img, const CameraMatrix& cm, int c
         ++m;
       }
     ClusterAcc& a = acc_[static_cast<size_t>(cl)];
+    // The outline's ends and the slopes of its end segments (rows per column, at most 0.5).
+    const int half = p_.column_spacing_px / 2;
+    const size_t last = hull_.size() - 1;
+    auto slope = [&](const ContourPoint& u, const ContourPoint& v) {
+      return v.x == u.x ? 0.0 : std::clamp(double(v.foot_y - u.foot_y) / (v.x - u.x), -0.5, 0.5);
+    };
+    a.ends[0] = {hull_[0].x - half, hull_[0].foot_y + 0.0, last > 0 ? slope(hull_[0], hull_[1]) : 0.0};
+    a.ends[1] = {hull_[last].x + half, hull_[last].foot_y + 0.0, last > 0 ? slope(hull_[last - 1], hull_[last]) : 0.0};
+    a.ends[0].row -= a.ends[0].slope * half;
+    a.ends[1].row += a.ends[1].slope * half;
     a.outline_valid = m > 0;
     a.outline = sum / std::max(1, m);
     k = e;
@@ -677,8 +696,14 @@ void Detector::cluster(const color::YuyvView& img, const CameraMatrix& cm, int c
     o.foot_field = foot;
     const double wpx = a.max_x - a.min_x + p_.column_spacing_px;
     const int window = std::max(4, static_cast<int>(p_.foot_side_m * cm.intrinsics.focal_px_x / std::max(0.1, v.norm())));
-    if (camera == 0 && !green_beside_foot(img, static_cast<int>(o.center_image.x() - wpx / 2), static_cast<int>(o.center_image.x() + wpx / 2),
-                           a.max_foot, window)) {
+    // The band beside the feet reaches kFootBandDepthM further back on the ground: a field line
+    // under the feet fills at most a quarter of it.
+    int band = 3;
+    if (v.norm() > 1e-9) {
+      const auto far = geometry::field_to_image(cm, Eigen::Vector2d(a.outline + v.normalized() * kFootBandDepthM));
+      if (far) band = std::max(band, static_cast<int>(std::lround(fi->y() - far->y())));
+    }
+    if (camera == 0 && !green_beside_foot(img, a.ends, window, band)) {
       ++r_.stats.off_field;
       continue;
     }

@@ -207,7 +207,12 @@ private:
                     const geometry::Pose2& odometry, uint64_t stamp_ns);
   void row_runs(const color::YuyvView& img, const geometry::CameraMatrix& cm);
   void cluster(const color::YuyvView& img, const geometry::CameraMatrix& cm, int camera);
-  bool green_beside_foot(const color::YuyvView& img, int x_lo, int x_hi, int row, int window) const;
+  struct FootEnd {
+    int x = 0;         // first column beside the obstacle's foot outline (left end) / last of it (right end)
+    double row = 0;    // the outline's row there
+    double slope = 0;  // rows per column of the outline's end segment
+  };
+  bool green_beside_foot(const color::YuyvView& img, const FootEnd ends[2], int window, int band) const;
   void buffer_stitch_candidates(const geometry::Pose2& odometry, uint64_t stamp_ns);
   void stitch(const color::YuyvView& img, const geometry::CameraMatrix& cm, double horizon,
               const geometry::Pose2& odometry, uint64_t stamp_ns);
@@ -231,6 +236,7 @@ private:
     int min_x = 0, max_x = 0, max_foot = -1, count = 0, kept = 0;
     double height = 0;
     Eigen::Vector2d outline{0, 0};  // mean of the near outline of its feet on the ground
+    FootEnd ends[2];                // the outline's left and right ends in the image
     bool outline_valid = false;
   };
   struct ContourPoint {
