@@ -64,7 +64,10 @@ struct Params {
   // window foot_side_m wide is green. A strip of floor above the carpet's edge has none.
   double foot_green_share = 0.5;
   double foot_side_m = 0.1;
-  // Upper images: clusters narrower than this at their foot are dropped (a leg is 0.08 m wide).
+  // Upper images: clusters whose spot columns span less than this at their foot are dropped.
+  // A robot within about 3.7 m spans more than one grid column (8 px = 0.05 m there); a single
+  // column closer by is the edge of a close robot whose feet are below the image, scanned down
+  // to a gap between its legs.
   double min_width_m = 0.05;
   // Stitching.
   double stitch_max_age_s = 0.2;       // buffered lower-image obstacles older than this are dropped

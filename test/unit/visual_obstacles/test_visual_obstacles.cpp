@@ -455,3 +455,89 @@ TEST(Boundary, HullIsInterpolatedPerColumn)
   vo::boundary_rows_from_hull({}, 640, rows);
   EXPECT_FLOAT_EQ(rows[5], -1.f);
 }
+
+TEST(Stitching, RobotWhoseNearLegPassesInTheLowerImageIsOneObstacleAndNoCandidate)
+{
+  const auto lo = lower();
+  std::vector<uint8_t> img;
+  Scene s;
+  // Legs 0.2 m apart in depth: the near one is seen tall enough below the lower image's top
+  // border, the far one is cut below the minimum height. One robot: one obstacle at the near
+  // leg, nothing buffered for the upper image.
+  s.boxes.push_back({{0.72, -0.10, 0.0}, {0.80, -0.02, 0.5}});
+  s.boxes.push_back({{0.90, 0.02, 0.0}, {0.98, 0.10, 0.5}});
+  render(lo, s, img);
+  vo::Detector d(vo::Params{});
+  const auto& r = run(d, lo, 1, img);
+  EXPECT_GT(count_state(r, vo::Spot::State::kept), 0);
+  EXPECT_GT(count_state(r, vo::Spot::State::buffered), 0);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  EXPECT_NEAR(r.obstacles[0].foot_field.x(), 0.72, 0.03);
+  EXPECT_TRUE(d.stitch_buffer().empty());
+}
+
+TEST(Stitching, UpperImageObstacleOfABufferedRobotIsReplacedByTheStitchedOne)
+{
+  const auto lo = lower();
+  const auto up = upper();
+  std::vector<uint8_t> img;
+  vo::Detector d(vo::Params{});
+  // Feet 1.3 m ahead: at the lower image's top border (buffered) and just inside the upper image,
+  // which finds the robot itself. Found once, through stitching, at the lower image's foot point.
+  Scene s;
+  add_robot(s, 1.36, 0.0);
+  render(lo, s, img);
+  run(d, lo, 1, img, {}, 1'000'000'000);
+  ASSERT_EQ(d.stitch_buffer().size(), 1u);
+  render(up, s, img);
+  vo::Detector alone(vo::Params{});
+  ASSERT_EQ(run(alone, up, 0, img).obstacles.size(), 1u);  // the upper image alone finds it
+  const auto& r = run(d, up, 0, img, {}, 1'016'000'000);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  EXPECT_TRUE(r.obstacles[0].stitched);
+  EXPECT_EQ(r.obstacles[0].camera, 1);
+  EXPECT_NEAR(r.obstacles[0].foot_field.x(), 1.3, 0.04);
+  EXPECT_EQ(r.stats.stitched, 1);
+}
+
+TEST(Clustering, VenueFloorAboveASlantedCarpetEdgeIsNoObstacleButARobotOnAFieldLineIs)
+{
+  const auto cm = upper();
+  std::vector<uint8_t> img;
+  Scene s;
+  // The carpet ends at y = -1 m (to the right, seen slanted in the image); beyond it grey venue
+  // floor up to a wall. No field boundary given: the floor is scanned, passes the height check
+  // (floor, then wall, up to the horizon) and has a carpet-green row below its foot — but no green
+  // beside its foot along the carpet's edge.
+  s.boxes.push_back({{1.5, -4.0, 0.0}, {8.0, -1.0, 0.002}, vo::test::kGrey});
+  s.boxes.push_back({{1.5, -4.1, 0.0}, {8.0, -4.0, 1.5}, vo::test::kGrey});
+  // A robot standing on a field line, 2.5 m ahead.
+  add_robot(s, 2.5, 0.4);
+  s.lines.push_back({{2.44, -0.5}, {2.44, 1.5}});
+  render(cm, s, img);
+  vo::Detector d(vo::Params{});
+  const auto& r = run(d, cm, 0, img);
+  EXPECT_GT(r.stats.off_field, 0);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  EXPECT_NEAR(r.obstacles[0].foot_field.x(), 2.5 - 0.06, 0.08);
+  EXPECT_NEAR(r.obstacles[0].foot_field.y(), 0.4, 0.06);
+}
+
+TEST(Clustering, UpperImageClusterOfOneGridColumnCloseByIsDropped)
+{
+  const auto cm = upper();
+  std::vector<uint8_t> img;
+  Scene s;
+  // 65 mm wide at 1.6 m: only one grid column's cross fits inside it, and one column (8 px)
+  // spans less than min_width_m there.
+  s.boxes.push_back({{1.6, 0.2, 0.0}, {1.63, 0.265, 0.6}});
+  render(cm, s, img);
+  vo::Params p;
+  vo::Detector d(p);
+  const auto& r = run(d, cm, 0, img);
+  EXPECT_TRUE(r.obstacles.empty());
+  EXPECT_GT(r.stats.narrow, 0);
+  p.min_width_m = 0.0;
+  vo::Detector all(p);
+  EXPECT_EQ(run(all, cm, 0, img).obstacles.size(), 1u);
+}
