@@ -31,6 +31,10 @@ clustering:
   cluster_distance_m: 0.25   # spots with foot points this close are one obstacle (§2.2 clustering)
   min_cluster_spots: 1       # clusters with fewer spots are dropped
   foot_depth_offset_m: 0.08  # lowest visible point (toes) -> obstacle position: half a NAO foot (0.16 m)
+  foot_outline_depth_m: 0.1  # foot point: mean of the columns' foot points at most this far behind the nearest
+                             # (the near outline of both feet, the gap between the legs bridged)
+  min_width_m: 0.05          # (not in the paper) upper images: clusters narrower than this at their foot are
+                             # dropped (a single grid column is the edge of a close robot cut off by the image)
   foot_green_share: 0.5      # (not in the paper) upper images: a robot stands on the carpet: beside its foot row, on
   foot_side_m: 0.1           # one side at least, half of a 0.1 m window is green; a strip of venue floor
                              # above the carpet's edge (a boundary detected too high) has none

@@ -32,10 +32,8 @@ template <class ParamsT> Params read_params(const ParamsT& c)
   p.foot_depth_offset_m = c.template get<double>("clustering.foot_depth_offset_m");
   p.foot_green_share = c.template get<double>("clustering.foot_green_share");
   p.foot_side_m = c.template get<double>("clustering.foot_side_m");
-  // Keys added after config/visual_obstacles.yaml was written: the library default when absent.
-  if (c.has("clustering.foot_outline_depth_m"))
-    p.foot_outline_depth_m = c.template get<double>("clustering.foot_outline_depth_m");
-  if (c.has("clustering.min_width_m")) p.min_width_m = c.template get<double>("clustering.min_width_m");
+  p.foot_outline_depth_m = c.template get<double>("clustering.foot_outline_depth_m");
+  p.min_width_m = c.template get<double>("clustering.min_width_m");
   p.stitch_max_age_s = c.template get<double>("stitching.max_age_s");
   p.stitch_merge_distance_m = c.template get<double>("stitching.merge_distance_m");
   p.boundary_required = c.template get<bool>("boundary.required");
