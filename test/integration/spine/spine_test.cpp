@@ -3,6 +3,8 @@
 // config errors at start-up, and the naostack-topic tool.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <regex>
 
 #include "services/runtime/any_endpoint.hpp"
@@ -193,10 +195,18 @@ TEST(Spine, TopicToolEchoesSamplesAndMeasuresRate)
 
   Process hz({test::bin("naostack-topic"), "hz", "nao/sensors", "--timeout", "4"}, env);
   EXPECT_EQ(hz.wait(10s), 0);
-  std::smatch m;
+  // One JSON line per 1 s window. The first windows may pass before the new reader has matched
+  // the publisher (discovery on a loaded machine): the best window must show the 20 Hz.
   const std::string hz_out = hz.out();
-  ASSERT_TRUE(std::regex_search(hz_out, m, std::regex("\"rate_hz\":([0-9.]+)"))) << hz_out;
-  EXPECT_GT(std::stod(m[1]), 0.0);
+  const std::regex rate_re("\"rate_hz\":([0-9.]+)");
+  double best = -1;
+  int windows = 0;
+  for (auto it = std::sregex_iterator(hz_out.begin(), hz_out.end(), rate_re); it != std::sregex_iterator(); ++it) {
+    best = std::max(best, std::stod((*it)[1]));
+    ++windows;
+  }
+  ASSERT_GE(windows, 2) << hz_out;
+  EXPECT_NEAR(best, 20.0, 5.0) << hz_out;
 
   Process bad({test::bin("naostack-topic"), "echo", "nao/nope"}, env);
   EXPECT_EQ(bad.wait(10s), 2);
