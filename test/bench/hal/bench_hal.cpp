@@ -22,6 +22,7 @@
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <msgpack.hpp>
 #include <sched.h>
+#include <sys/mman.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -223,6 +224,9 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
     const auto h1 = hal.bridge().stats();
     const auto lola_reply = sim.reply_latency();
     const uint64_t r1 = reader.received;
+    // The reader goes before the writer: with data-sharing between participants of one process,
+    // deleting the writer frees the pool the reader's listener may still read (see above).
+    reader.shutdown();
     hal.shutdown();
 
     state.counters["seconds"] = elapsed;
@@ -244,20 +248,19 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
     state.counters["received_hz"] = static_cast<double>(r1 - r0) / elapsed;
     state.counters["realtime"] = h1.realtime ? 1 : 0;
     state.counters["mlocked"] = h1.memory_locked ? 1 : 0;
-    state.counters["hal_cpu"] = g_hal_cpu;
+    state.counters["hal_cpu"] = g_hal_cpu;  // requested; a refused pin is a warning on stderr
     state.counters["sim_cpu"] = g_sim_cpu;
   }
-  reader.shutdown();
   sim.stop();
   std::filesystem::remove_all(dir);
 }
 BENCHMARK(BM_CycleAgainstSimulator)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
-// The machine's own baseline (what cyclictest measures): a thread at hal's cycle priority,
-// mlocked, sleeps to the next 12 ms deadline and then works for 100 us, for g_machine_seconds.
-// Wake-up latency (deadline -> running) and stalls inside the work (a gap of > 20 us between two
-// clock reads of a busy loop) are what any cycle on this machine is subject to; hal's own
-// latencies can be read against them from the same run.
+// The machine's own baseline (what cyclictest measures): a thread at hal's cycle priority, on
+// hal's CPU, mlocked, sleeps to the next 12 ms deadline and then works for 100 us, for
+// g_machine_seconds. Wake-up latency (deadline -> running) and stalls inside the work (a gap of
+// over 100 us between two clock reads of a busy loop) are what any cycle on this machine is
+// subject to; hal's own latencies can be read against them from the same run.
 void BM_MachineSchedulingBaseline(benchmark::State& state)
 {
   for (auto _ : state) {
@@ -266,9 +269,11 @@ void BM_MachineSchedulingBaseline(benchmark::State& state)
     uint64_t wakes_over_1ms = 0;
     uint64_t worst_stall_ns = 0;
     uint64_t cycles = 0;
-    bool realtime = false;
+    bool realtime = false, pinned = false;
+    const bool mlocked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
     std::thread t([&] {
       realtime = naostack::realtime::set_fifo(50).empty();
+      pinned = g_hal_cpu >= 0 && naostack::realtime::pin_to_cpu(g_hal_cpu).empty();
       auto now = [] { return static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()); };
       const uint64_t end = now() + static_cast<uint64_t>(g_machine_seconds * 1e9);
       uint64_t next = now();
@@ -298,6 +303,8 @@ void BM_MachineSchedulingBaseline(benchmark::State& state)
     state.counters["stalls_over_100us"] = static_cast<double>(stalls_over_100us);
     state.counters["worst_stall_us"] = static_cast<double>(worst_stall_ns) / 1000.0;
     state.counters["realtime"] = realtime ? 1 : 0;
+    state.counters["mlocked"] = mlocked ? 1 : 0;
+    state.counters["cpu"] = pinned ? g_hal_cpu : -1;
   }
 }
 BENCHMARK(BM_MachineSchedulingBaseline)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
