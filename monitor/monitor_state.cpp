@@ -694,7 +694,7 @@ std::string MonitorState::text(uint64_t now_ns) const
     const uint8_t hj = h.hottest_joint();
     // Restarts: total/within the window; "-" without a launcher.
     const std::string restarts =
-        std::isnan(h.launcher_age_s()) ? "-" : std::to_string(h.restarts()) + "/" + std::to_string(h.restarts_window());
+        !std::isfinite(h.launcher_age_s()) || h.launcher_age_s() < 0 ? "-" : std::to_string(h.restarts()) + "/" + std::to_string(h.restarts_window());
     std::snprintf(line, sizeof line, "%-20s %-7s %3d %5s %6s %8s %6s %5u %6llu %9s %5s %s", name.c_str(),
                   r.online ? "online" : "OFFLINE", int(h.player_number()),
                   f(h.battery_charge() * 100.0, "%.0f%%").c_str(), f(h.cpu_temperature_c(), "%.1f").c_str(),

@@ -53,6 +53,10 @@ LauncherWatch::LauncherWatch(const LauncherParams& p) : p_(p)
 void LauncherWatch::update(const nao::LauncherStatus& s, uint64_t now_ns)
 {
   const bool first = !seen_;
+  // The launcher numbers its statuses from 1: a number that went down is a launcher that started
+  // again, whose counters all begin at 0, even where one has already grown past its old value.
+  const bool new_launcher = !first && s.header().seq() < last_seq_;
+  last_seq_ = s.header().seq();
   seen_ = true;
   seen_ns_ = now_ns;
   uint32_t total = 0, added = 0;
@@ -67,7 +71,7 @@ void LauncherWatch::update(const nao::LauncherStatus& s, uint64_t now_ns)
       const auto it = counters_.find(name);
       // A smaller counter (or a process health never saw): a launcher that started since we last
       // looked, counting from 0 — all it counts happened since. Never a negative count.
-      const uint32_t before = it == counters_.end() || n < it->second ? 0 : it->second;
+      const uint32_t before = new_launcher || it == counters_.end() || n < it->second ? 0 : it->second;
       added += n - before;
     }
     counters[name] = n;

@@ -59,8 +59,9 @@ struct LauncherParams {
 // or reached the restart limit must not look healthy on the laptop (paper §5.2: see a problem
 // before the robot underperforms). Restarts are counted from the launcher's per-process counters
 // as health sees them grow: the first status is the baseline (when its restarts happened is not
-// known), a counter that became smaller means the launcher started again and counts from 0 (what
-// it counts now happened since, never a negative count). Without any status nothing warns.
+// known), a counter that became smaller or a status number (header.seq) that went down means the
+// launcher started again and counts from 0 (what it counts now happened since, never a negative
+// count). Without any status nothing warns.
 class LauncherWatch {
 public:
   explicit LauncherWatch(const LauncherParams& p = {});
@@ -83,6 +84,7 @@ private:
   LauncherParams p_;
   bool seen_ = false;
   uint64_t seen_ns_ = 0;
+  uint32_t last_seq_ = 0;  // header.seq of the last status
   uint32_t total_ = 0;
   bool failed_ = false;
   std::map<std::string, uint32_t> counters_;  // process name -> its restart counter last seen

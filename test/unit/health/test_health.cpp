@@ -564,6 +564,28 @@ TEST(LauncherWatch, ALauncherStartingAgainWithCountersAtZeroCountsNoNegativeRest
   EXPECT_EQ(h.warnings(), nao::WARN_RESTARTS);
 }
 
+TEST(LauncherWatch, ALauncherStartingAgainIsToldByItsStatusNumberEvenWhenACounterGrewPastTheOld)
+{
+  HealthAggregator a(launcher_config(10, 60));
+  const uint64_t t0 = 10 * kS;
+  auto numbered = [](nao::LauncherStatus s, uint32_t seq) {
+    s.header().seq(seq);
+    return s;
+  };
+  a.on_launcher_status(numbered(launcher({{"perception", nao::PROCESS_READY, 1}}), 40), t0);
+  a.on_launcher_status(numbered(launcher({{"perception", nao::PROCESS_READY, 1}}), 41), t0 + kS);
+  // A new launcher run (numbering from 1 again) whose perception has already restarted twice:
+  // 2 is above the old counter 1, yet both restarts are new.
+  a.on_launcher_status(numbered(launcher({{"perception", nao::PROCESS_READY, 2}}), 3), t0 + 2 * kS);
+  auto h = make_at(a, t0 + 2 * kS);
+  EXPECT_EQ(h.restarts(), 2u);
+  EXPECT_EQ(h.restarts_window(), 2u);
+  // The same run goes on: only growth counts.
+  a.on_launcher_status(numbered(launcher({{"perception", nao::PROCESS_READY, 3}}), 4), t0 + 3 * kS);
+  h = make_at(a, t0 + 3 * kS);
+  EXPECT_EQ(h.restarts_window(), 3u);
+}
+
 TEST(LauncherWatch, AStaleLauncherIsLostItsProcessStatesUnknownItsRestartsKept)
 {
   HealthAggregator a(launcher_config(1, 60));
