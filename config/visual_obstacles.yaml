@@ -41,7 +41,8 @@ clustering:
 
 stitching:
   max_age_s: 0.2             # §2.2 stitching: buffered lower-image obstacles older than this are dropped
-  merge_distance_m: 0.3      # an upper-image obstacle this close to a stitched one replaces it
+  merge_distance_m: 0.3      # a stitched candidate this close to an upper-image obstacle takes it over (lower
+                             # image's foot point); further candidates this close join it
 
 boundary:
   required: false            # without a valid nao/field_boundary: scan up to the horizon (false) or skip

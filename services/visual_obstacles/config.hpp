@@ -1,6 +1,5 @@
 // Reads visual_obstacles::Params from config/visual_obstacles.yaml (every key; a missing or
-// wrongly typed key is a ParamError naming the file and key, except the keys marked optional
-// below, which keep the library default when absent). Templated on the params type so
+// wrongly typed key is a ParamError naming the file and key). Templated on the params type so
 // the library stays free of the DDS runtime; the node and naostack-eval-obstacles share it.
 #pragma once
 

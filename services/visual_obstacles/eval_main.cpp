@@ -11,8 +11,9 @@
 // Prints one JSON object, per scenario and in total:
 //   recall of fully visible robots by distance band (fully inside the upper image, not hidden
 //   behind a nearer robot), precision of all detections by band (a detection matches a robot of
-//   that image's ground truth within max(0.3 m, 20 % of the distance); detections at goal posts
-//   are obstacles too and are counted apart), foot-point distance error relative to distance
+//   that image's ground truth within max(0.3 m, 20 % of the distance); a detection at a goal post
+//   or the goal's net is an obstacle too and counted apart, one per post or net and image, the
+//   rest are false positives), foot-point distance error relative to distance
 //   (| |det| - |truth| | / |truth|, truth = the robot's position on the ground), false
 //   positives per image pair, and the robots spanning both cameras (foot in the lower image,
 //   body in the next upper image): found exactly once in the pair, and how often by stitching.
@@ -321,6 +322,7 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp, co
         det_match[a] = static_cast<int>(g);
         gt_match[g] = static_cast<int>(a);
       }
+      std::vector<bool> goal_used(goals.size(), false);
       for (size_t a = 0; a < r.obstacles.size(); ++a) {
         const auto& o = r.obstacles[a];
         Band& b = t.bands[static_cast<size_t>(band_of(o.foot_field.norm()))];
@@ -340,13 +342,21 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp, co
                       << (o.stitched ? " stitched" : "") << "\n";
           continue;
         }
-        bool post = false;
-        for (const auto& g : goals) {
-          const Eigen::Vector2d q = g.nearest(s.robot.to_field(o.foot_field));
-          const Eigen::Vector2d qr = s.robot.to_robot(q);
-          post = post || (qr - o.foot_field).norm() <= gate(qr.norm());
+        // A goal part (a post, the net) takes at most one detection per image, the nearest
+        // within the gate: more detections around a goal are false positives.
+        int part = -1;
+        double part_d = 0;
+        for (size_t gi = 0; gi < goals.size(); ++gi) {
+          if (goal_used[gi]) continue;
+          const Eigen::Vector2d qr = s.robot.to_robot(goals[gi].nearest(s.robot.to_field(o.foot_field)));
+          const double d = (qr - o.foot_field).norm();
+          if (d <= gate(qr.norm()) && (part < 0 || d < part_d)) {
+            part = static_cast<int>(gi);
+            part_d = d;
+          }
         }
-        if (post) {
+        if (part >= 0) {
+          goal_used[static_cast<size_t>(part)] = true;
           ++b.posts;
         } else {
           ++b.fp;

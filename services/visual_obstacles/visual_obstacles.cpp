@@ -790,25 +790,30 @@ void Detector::stitch(const color::YuyvView& img, const CameraMatrix& cm, double
     const Eigen::Vector2d foot = odometry.to_robot(sc.odometry.to_field(sc.foot_robot));
     // The upper image found this robot itself (its feet at the bottom border, partly cut): the
     // foot point is in the lower image (§2.2), so the stitched obstacle replaces the upper's.
+    // When an earlier candidate already replaced it (two candidates of one robot, e.g. its legs
+    // more than cluster_distance_m apart), this one joins it instead of becoming a second.
     int same = -1;
     double same_d = p_.stitch_merge_distance_m;
     for (size_t i = 0; i < own; ++i) {
       const double d = (r_.obstacles[i].foot_field - foot).norm();
-      if (d <= same_d && !r_.obstacles[i].stitched) {
+      if (d <= same_d) {
         same = static_cast<int>(i);
         same_d = d;
       }
     }
     if (same >= 0) {
       Obstacle& o = r_.obstacles[static_cast<size_t>(same)];
-      o.foot_image = sc.foot_image;
-      o.foot_field = foot;
       o.width_m = std::max(o.width_m, sc.width_m);
       o.height_m = std::max(o.height_m, sc.visible_height_m);
-      o.camera = 1;
-      o.stitched = true;
       o.spots += sc.spots;
-      ++r_.stats.stitched;
+      if (!o.stitched) {
+        o.foot_image = sc.foot_image;
+        o.center_image = sc.foot_image;
+        o.foot_field = foot;
+        o.camera = 1;
+        o.stitched = true;
+        ++r_.stats.stitched;
+      }
       continue;
     }
     const auto pc = geometry::field_to_image(cm, Eigen::Vector3d(foot.x(), foot.y(), sc.visible_height_m));

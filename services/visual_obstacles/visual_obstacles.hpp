@@ -71,7 +71,9 @@ struct Params {
   double min_width_m = 0.05;
   // Stitching.
   double stitch_max_age_s = 0.2;       // buffered lower-image obstacles older than this are dropped
-  double stitch_merge_distance_m = 0.3;  // an upper-image obstacle this close replaces a stitched one
+  // A stitched candidate this close to one of the upper image's own obstacles takes it over (its
+  // foot point is the lower image's); further candidates this close join it.
+  double stitch_merge_distance_m = 0.3;
   // Field boundary: without a valid boundary, scan up to the horizon (false) or skip the image.
   bool boundary_required = false;
   // A foot point must lie this many rows below the field boundary: spots on the background just

@@ -541,3 +541,31 @@ TEST(Clustering, UpperImageClusterOfOneGridColumnCloseByIsDropped)
   vo::Detector all(p);
   EXPECT_EQ(run(all, cm, 0, img).obstacles.size(), 1u);
 }
+
+TEST(Stitching, TwoCandidatesOfOneRobotTakeOverItsUpperImageObstacleOnce)
+{
+  const auto lo = lower();
+  const auto up = upper();
+  std::vector<uint8_t> img;
+  // Clusters this small split one robot's lower-image spots into several candidates (its legs),
+  // while the upper image still sees one obstacle.
+  vo::Params p;
+  p.cluster_distance_m = 0.08;
+  vo::Detector d(p);
+  Scene s;
+  add_robot(s, 1.36, 0.0);
+  render(lo, s, img);
+  run(d, lo, 1, img, {}, 1'000'000'000);
+  ASSERT_GE(d.stitch_buffer().size(), 2u);
+  render(up, s, img);
+  vo::Detector alone(p);
+  const size_t own = run(alone, up, 0, img).obstacles.size();
+  ASSERT_GE(own, 1u);
+  const auto& r = run(d, up, 0, img, {}, 1'016'000'000);
+  // Every candidate lands on one of the upper image's own obstacles: none is added beside them.
+  EXPECT_EQ(r.obstacles.size(), own);
+  int stitched = 0;
+  for (const auto& o : r.obstacles) stitched += o.stitched;
+  EXPECT_GE(stitched, 1);
+  EXPECT_EQ(r.stats.stitched, stitched);
+}
