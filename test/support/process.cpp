@@ -1,13 +1,20 @@
 #include "test/support/process.hpp"
 
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <netinet/in.h>
+#include <poll.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 extern char** environ;
 
+#include <algorithm>
+#include <cerrno>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -54,9 +61,8 @@ void TempDir::write(const std::string& name, const std::string& content) const
   out << content;
 }
 
-Process::Process(std::vector<std::string> argv, std::map<std::string, std::string> env)
+Process::Process(std::vector<std::string> argv, std::map<std::string, std::string> env, Stdio io)
 {
-  const std::string out = (dir_ / "stdout").string();
   const std::string err = (dir_ / "stderr").string();
   // Everything the child needs is built before fork(): the test has DDS threads, so between
   // fork() and exec() the child may only call async-signal-safe functions (no malloc, no setenv).
@@ -72,28 +78,79 @@ Process::Process(std::vector<std::string> argv, std::map<std::string, std::strin
   std::vector<char*> envp;
   for (auto& e : env_strings) envp.push_back(e.data());
   envp.push_back(nullptr);
+  // Close-on-exec, so no other child started meanwhile holds our ends open.
+  int out[2] = {-1, -1}, in[2] = {-1, -1};
+  if (pipe2(out, O_CLOEXEC) != 0) throw std::runtime_error("pipe2 failed");
+  if (io.feed_stdin && pipe2(in, O_CLOEXEC) != 0) throw std::runtime_error("pipe2 failed");
   sigset_t none;
   sigemptyset(&none);
   pid_ = fork();
   if (pid_ < 0) throw std::runtime_error("fork failed");
   if (pid_ == 0) {
+    // Its own process group, so the destructor reaches what it starts (a browser, services).
     setpgid(0, 0);
-    const int o = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int e = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int devnull = open("/dev/null", O_RDONLY);
-    dup2(o, 1);
+    const int e = io.merge_stderr ? out[1] : open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int stdin_fd = io.feed_stdin ? in[0] : open("/dev/null", O_RDONLY);
+    dup2(out[1], 1);
     dup2(e, 2);
-    dup2(devnull, 0);
+    dup2(stdin_fd, 0);
     // Unblock what the test may have blocked, so the child gets SIGTERM.
     sigprocmask(SIG_SETMASK, &none, nullptr);
     execve(args[0], args.data(), envp.data());
     _exit(127);
   }
+  setpgid(pid_, pid_);
+  close(out[1]);
+  out_fd_ = out[0];
+  fcntl(out_fd_, F_SETFL, O_NONBLOCK);
+  if (io.feed_stdin) {
+    close(in[0]);
+    in_fd_ = in[1];
+  }
+  if (io.merge_stderr) dir_.write("stderr", "");
+  reader_ = std::thread([this] { read_loop(); });
 }
 
 Process::~Process()
 {
   if (!exited_) stop();
+  ::kill(-pid_, SIGKILL);  // what it started and left behind, if anything
+  closing_ = true;
+  reader_.join();
+  close(out_fd_);
+  if (in_fd_ >= 0) close(in_fd_);
+}
+
+void Process::read_loop()
+{
+  std::string buf;
+  char chunk[4096];
+  for (;;) {
+    pollfd p{out_fd_, POLLIN, 0};
+    // A grandchild may hold stdout open after the child is gone: the destructor's closing_
+    // ends the loop then, after what is already in the pipe has been read.
+    const bool closing = closing_;
+    if (!closing && poll(&p, 1, 50) == 0) continue;
+    const ssize_t n = read(out_fd_, chunk, sizeof chunk);
+    if (n < 0 && errno == EINTR) continue;
+    if (n > 0) {
+      buf.append(chunk, static_cast<size_t>(n));
+      std::lock_guard lock(mu_);
+      size_t pos;
+      while ((pos = buf.find('\n')) != std::string::npos) {
+        lines_.push_back({buf.substr(0, pos), mono_ns()});
+        buf.erase(0, pos + 1);
+      }
+      cv_.notify_all();
+      continue;
+    }
+    if (n < 0 && errno == EAGAIN && !closing) continue;
+    break;  // end of output, or closing with nothing left to read
+  }
+  std::lock_guard lock(mu_);
+  if (!buf.empty()) lines_.push_back({buf, mono_ns()});
+  eof_ = true;
+  cv_.notify_all();
 }
 
 bool Process::running()
@@ -116,6 +173,13 @@ int Process::wait(std::chrono::milliseconds timeout)
     if (std::chrono::steady_clock::now() > end) return -1;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
+  if (!output_awaited_) {
+    // What it wrote before it exited is in the pipe: out() has all of it once wait() returns
+    // (bounded, once, in case something it started still holds stdout open).
+    std::unique_lock lock(mu_);
+    cv_.wait_for(lock, std::chrono::seconds(2), [&] { return eof_; });
+    output_awaited_ = true;
+  }
   if (WIFEXITED(status_)) return WEXITSTATUS(status_);
   if (WIFSIGNALED(status_)) return 128 + WTERMSIG(status_);
   return -1;
@@ -132,8 +196,90 @@ int Process::stop(std::chrono::milliseconds grace)
   return rc;
 }
 
-std::string Process::out() const { return read_file(dir_ / "stdout"); }
+std::string Process::out()
+{
+  std::lock_guard lock(mu_);
+  std::string text;
+  for (const auto& l : lines_) text += l.text + "\n";
+  return text;
+}
+
 std::string Process::err() const { return read_file(dir_ / "stderr"); }
+
+size_t Process::line_count()
+{
+  std::lock_guard lock(mu_);
+  return lines_.size();
+}
+
+Process::Line Process::line(size_t i)
+{
+  std::lock_guard lock(mu_);
+  return lines_.at(i);
+}
+
+int Process::wait_for(const std::string& text, std::chrono::milliseconds timeout, size_t from)
+{
+  std::unique_lock lock(mu_);
+  int found = -1;
+  cv_.wait_for(lock, timeout, [&] {
+    for (size_t i = from; i < lines_.size(); ++i) {
+      if (lines_[i].text.find(text) != std::string::npos) {
+        found = static_cast<int>(i);
+        return true;
+      }
+    }
+    from = std::max(from, lines_.size());
+    return eof_;
+  });
+  return found;
+}
+
+std::string Process::next_line_starting(const std::string& prefix, std::chrono::milliseconds timeout)
+{
+  std::unique_lock lock(mu_);
+  std::string found;
+  const bool ok = cv_.wait_for(lock, timeout, [&] {
+    for (; cursor_ < lines_.size(); ++cursor_) {
+      if (lines_[cursor_].text.rfind(prefix, 0) == 0) {
+        found = lines_[cursor_++].text;
+        return true;
+      }
+    }
+    return eof_;
+  });
+  return ok ? found : std::string();
+}
+
+void Process::write_line(const std::string& text)
+{
+  if (in_fd_ < 0) throw std::logic_error("write_line: the process was started without feed_stdin");
+  const std::string l = text + "\n";
+  if (::write(in_fd_, l.data(), l.size()) != static_cast<ssize_t>(l.size()))
+    throw std::runtime_error("write_line: the child's stdin is closed");
+}
+
+uint64_t mono_ns()
+{
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<uint64_t>(ts.tv_nsec);
+}
+
+int free_port()
+{
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  socklen_t len = sizeof a;
+  const bool ok = fd >= 0 && bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+                  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0;
+  if (fd >= 0) close(fd);
+  if (!ok) throw std::runtime_error("free_port: no free TCP port on 127.0.0.1");
+  return ntohs(a.sin_port);
+}
 
 bool wait_until(const std::function<bool()>& cond, std::chrono::milliseconds timeout)
 {

@@ -5,11 +5,16 @@
 
 #include <sys/types.h>
 
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace naostack::test {
@@ -35,30 +40,75 @@ private:
   std::filesystem::path path_;
 };
 
+// What a Process does with the child's stdin and stderr (stdout is always read line by line).
+struct Stdio {
+  bool merge_stderr = false;  // stderr into the same lines as stdout (else into err())
+  bool feed_stdin = false;    // stdin is a pipe for write_line (else /dev/null)
+};
+
+// A real child process in its own process group. Its stdout is read by a thread into lines, each
+// with the CLOCK_MONOTONIC time it arrived, so a test can wait for a line and time it.
 class Process {
 public:
-  // Starts argv[0] (a path) with the test's environment plus `env`; stdout and stderr go to files.
-  explicit Process(std::vector<std::string> argv, std::map<std::string, std::string> env = {});
-  ~Process();  // SIGTERM, then SIGKILL after 3 s
+  struct Line {
+    std::string text;
+    uint64_t t_ns;  // mono_ns() when the line arrived
+  };
+
+  // Starts argv[0] (a path) with the test's environment plus `env`.
+  explicit Process(std::vector<std::string> argv, std::map<std::string, std::string> env = {}, Stdio io = {});
+  ~Process();  // stop(), then SIGKILL to what is left of its process group
   Process(const Process&) = delete;
   Process& operator=(const Process&) = delete;
 
   pid_t pid() const { return pid_; }
   bool running();
   void signal(int sig);
-  // Exit code (128 + signal when killed), or -1 if still running after `timeout`.
+  // Exit code (128 + signal when killed), or -1 if still running after `timeout`. Once it has
+  // exited, out() holds all it wrote.
   int wait(std::chrono::milliseconds timeout);
   // SIGTERM and wait; SIGKILL if it does not stop in `grace`.
   int stop(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
-  std::string out() const;
+
+  // All stdout so far (with merge_stderr, stderr too), one "\n" after each line.
+  std::string out();
   std::string err() const;
 
+  size_t line_count();
+  Line line(size_t i);
+  // Index of the first line at or after `from` that contains `text`, waiting up to `timeout`
+  // for it; -1 when it did not come (or stdout ended without it).
+  int wait_for(const std::string& text, std::chrono::milliseconds timeout, size_t from = 0);
+  // Reads stdout in order: the next line that starts with `prefix` after the one this returned
+  // last, waiting up to `timeout`; "" when none came.
+  std::string next_line_starting(const std::string& prefix, std::chrono::milliseconds timeout);
+  // A line to the child's stdin (feed_stdin).
+  void write_line(const std::string& text);
+
 private:
+  void read_loop();
+
   pid_t pid_ = -1;
   int status_ = -1;
   bool exited_ = false;
+  int out_fd_ = -1;
+  int in_fd_ = -1;
   TempDir dir_{"naostack-proc"};
+  std::thread reader_;
+  std::atomic<bool> closing_{false};
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::vector<Line> lines_;
+  bool eof_ = false;
+  bool output_awaited_ = false;
+  size_t cursor_ = 0;  // next_line_starting's position
 };
+
+// CLOCK_MONOTONIC in nanoseconds (what Process::Line::t_ns counts).
+uint64_t mono_ns();
+
+// A TCP port on 127.0.0.1 that nobody listens on right now.
+int free_port();
 
 // Polls `cond` every 10 ms until it holds or `timeout` passes.
 bool wait_until(const std::function<bool()>& cond, std::chrono::milliseconds timeout);

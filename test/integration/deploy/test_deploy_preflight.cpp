@@ -11,11 +11,12 @@
 
 #include "nao.h"
 #include "services/runtime/node.hpp"
-#include "test/integration/deploy/subprocess.hpp"
+#include "test/support/process.hpp"
 
 namespace fs = std::filesystem;
 namespace rt = naostack::runtime;
-using naostack::test::Subprocess;
+using naostack::test::Process;
+using namespace std::chrono_literals;
 
 namespace {
 
@@ -84,10 +85,9 @@ TEST(DeployAndPreflight, DeploysToATargetDirAndPreflightNamesOldBuildAndLowBatte
   const fs::path bin = env("NAOSTACK_BIN_DIR");
   const std::string domain = env("NAOSTACK_DOMAIN");
 
-  Subprocess ver({(bin / "naostack").string(), "version"});
-  ASSERT_NE(ver.wait_exit(5), -1);
-  ver.wait_for("never", 0.2);
-  std::string version = ver.output();
+  Process ver({(bin / "naostack").string(), "version"});
+  ASSERT_EQ(ver.wait(5s), 0) << ver.err();
+  std::string version = ver.out();
   version.erase(version.find_last_not_of("\n") + 1);
   ASSERT_FALSE(version.empty());
 
@@ -101,21 +101,20 @@ TEST(DeployAndPreflight, DeploysToATargetDirAndPreflightNamesOldBuildAndLowBatte
                                         "  - {name: pf2, address: 10.0.5.12, player: 2}\n"
                                         "  - {name: pf3, address: 10.0.5.13, player: 3}\n";
   {
-    Subprocess played({(bin / "naostack").string(), "played", version, "--robots", (tmp / "robots.yaml").string(),
-                       "--note", "test kickoff"});
-    ASSERT_EQ(WEXITSTATUS(played.wait_exit(5)), 0) << played.output();
+    Process played({(bin / "naostack").string(), "played", version, "--robots", (tmp / "robots.yaml").string(),
+                    "--note", "test kickoff"},
+                   {}, {.merge_stderr = true});
+    ASSERT_EQ(played.wait(5s), 0) << played.out();
   }
 
   // Deploy: real rsync and install script into tmp/target/<robot>; systemctl records its calls.
   std::ofstream(tmp / "systemctl") << "#!/bin/sh\necho \"$@\" >> " << (tmp / "systemctl.log").string() << "\n";
   fs::permissions(tmp / "systemctl", fs::perms::owner_all);
-  Subprocess deploy({(bin / "naostack").string(), "deploy", "--no-build", "--build-dir", bin.parent_path().string(),
-                     "--robots", (tmp / "robots.yaml").string(), "--target-dir", (tmp / "target").string()},
-                    {{"NAOSTACK_SYSTEMCTL", (tmp / "systemctl").string()},
-                     {"HOME", tmp.string()}});
-  const int st = deploy.wait_exit(120);
-  ASSERT_NE(st, -1);
-  ASSERT_EQ(WEXITSTATUS(st), 0) << deploy.output();
+  Process deploy({(bin / "naostack").string(), "deploy", "--no-build", "--build-dir", bin.parent_path().string(),
+                  "--robots", (tmp / "robots.yaml").string(), "--target-dir", (tmp / "target").string()},
+                 {{"NAOSTACK_SYSTEMCTL", (tmp / "systemctl").string()}, {"HOME", tmp.string()}},
+                 {.merge_stderr = true});
+  ASSERT_EQ(deploy.wait(120s), 0) << deploy.out();
   for (const char* r : {"pf1", "pf2", "pf3"}) {
     const fs::path root = tmp / "target" / r;
     EXPECT_TRUE(fs::exists(root / "bin" / "naostack-node")) << r;
@@ -146,13 +145,12 @@ TEST(DeployAndPreflight, DeploysToATargetDirAndPreflightNamesOldBuildAndLowBatte
   FakeRobot r1("pf1", 1, version, 0.9f);
   FakeRobot r2("pf2", 2, "0ldbuild0000", 0.9f);
   FakeRobot r3("pf3", 3, version, 0.2f);
-  Subprocess pre({(bin / "naostack").string(), "preflight", "--robots", (tmp / "robots.yaml").string(),
-                  "--target-dir", (tmp / "target").string()});
-  const int ps = pre.wait_exit(30);
-  ASSERT_NE(ps, -1);
-  pre.wait_for("never", 0.2);
-  const auto out = pre.output();
-  EXPECT_EQ(WEXITSTATUS(ps), 1) << out;
+  Process pre({(bin / "naostack").string(), "preflight", "--robots", (tmp / "robots.yaml").string(),
+               "--target-dir", (tmp / "target").string()},
+              {}, {.merge_stderr = true});
+  const int ps = pre.wait(30s);
+  const auto out = pre.out();
+  EXPECT_EQ(ps, 1) << out;
   std::cout << out;
   auto verdict_line = [&out](const std::string& robot) {
     const auto p = out.find("\n" + robot + " ");

@@ -11,14 +11,18 @@
 
 #include "nao.h"
 #include "services/runtime/node.hpp"
-#include "test/integration/deploy/subprocess.hpp"
+#include "test/support/process.hpp"
 
 namespace fs = std::filesystem;
 using naostack::test::mono_ns;
-using naostack::test::Subprocess;
+using naostack::test::Process;
+using namespace std::chrono_literals;
 namespace rt = naostack::runtime;
 
 namespace {
+
+// The launcher logs to stdout and stderr; the tests read both in order.
+const naostack::test::Stdio kMerged{.merge_stderr = true};
 
 struct TempDir {
   fs::path path;
@@ -105,17 +109,17 @@ processes:
                                            "");
 
   const std::string bin = env("NAOSTACK_BIN_DIR");
-  Subprocess launcher({bin + "/naostack", "run", (tmp.path / "stack.yaml").string(), "--robot", robot});
-  ASSERT_GE(launcher.wait_for("optional process 'monitor' skipped", 10), 0)
-      << launcher.output() << " (NAOSTACK_BIN_DIR=" << bin << ")";
-  const int ready_line = launcher.wait_for("all ready in", 15);
-  ASSERT_GE(ready_line, 0) << launcher.output();
+  Process launcher({bin + "/naostack", "run", (tmp.path / "stack.yaml").string(), "--robot", robot}, {}, kMerged);
+  ASSERT_GE(launcher.wait_for("optional process 'monitor' skipped", 10s), 0)
+      << launcher.out() << " (NAOSTACK_BIN_DIR=" << bin << ")";
+  const int ready_line = launcher.wait_for("all ready in", 15s);
+  ASSERT_GE(ready_line, 0) << launcher.out();
   std::cout << "launcher: " << launcher.line(ready_line).text << "\n";
 
-  const int gc_line = launcher.wait_for("started 'gc' pid", 1);
+  const int gc_line = launcher.wait_for("started 'gc' pid", 1s);
   ASSERT_GE(gc_line, 0);
   const pid_t gc_pid = pid_in(launcher.line(gc_line).text);
-  const pid_t pub_pid = pid_in(launcher.line(launcher.wait_for("started 'publisher' pid", 1)).text);
+  const pid_t pub_pid = pid_in(launcher.line(launcher.wait_for("started 'publisher' pid", 1s)).text);
   ASSERT_GT(gc_pid, 0);
   ASSERT_GT(pub_pid, 0);
   {
@@ -128,19 +132,19 @@ processes:
   const size_t before_kill = launcher.line_count();
   const uint64_t t_kill = mono_ns();
   ASSERT_EQ(::kill(gc_pid, SIGKILL), 0);
-  const int restarted = launcher.wait_for("restarted 'gc' as pid", 2, before_kill);
-  ASSERT_GE(restarted, 0) << launcher.output();
+  const int restarted = launcher.wait_for("restarted 'gc' as pid", 2s, before_kill);
+  ASSERT_GE(restarted, 0) << launcher.out();
   const double back_s = (launcher.line(restarted).t_ns - t_kill) * 1e-9;
   std::cout << "launcher: SIGKILL to restarted in " << back_s << " s\n";
   EXPECT_LT(back_s, 1.0);
   const pid_t new_pid = pid_in(launcher.line(restarted).text);
   EXPECT_NE(new_pid, gc_pid);
   EXPECT_EQ(::kill(new_pid, 0), 0);
-  EXPECT_GE(launcher.wait_for("killed by signal 9", 1, before_kill), 0);
+  EXPECT_GE(launcher.wait_for("killed by signal 9", 1s, before_kill), 0);
 
   // Back means publishing again: status from the new pid, and the launcher calls it ready.
-  const int again = launcher.wait_for("'gc' ready again", 5, before_kill);
-  ASSERT_GE(again, 0) << launcher.output();
+  const int again = launcher.wait_for("'gc' ready again", 5s, before_kill);
+  ASSERT_GE(again, 0) << launcher.out();
   std::cout << "launcher: SIGKILL to ready again in " << (launcher.line(again).t_ns - t_kill) * 1e-9 << " s\n";
   // Our reader may get the new pid's status a moment after the launcher's reader did.
   for (int i = 0; i < 200; ++i) {
@@ -195,12 +199,10 @@ processes:
   // SIGTERM: reverse order, every child gone, exit 0.
   const size_t before_stop = launcher.line_count();
   launcher.signal(SIGTERM);
-  const int status = launcher.wait_exit(15);
-  ASSERT_NE(status, -1) << launcher.output();
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << launcher.output();
-  const int stop_pub = launcher.wait_for("stopped 'publisher'", 1, before_stop);
-  const int stop_gc = launcher.wait_for("stopped 'gc'", 1, before_stop);
-  ASSERT_GE(stop_pub, 0) << launcher.output();
+  EXPECT_EQ(launcher.wait(15s), 0) << launcher.out();
+  const int stop_pub = launcher.wait_for("stopped 'publisher'", 1s, before_stop);
+  const int stop_gc = launcher.wait_for("stopped 'gc'", 1s, before_stop);
+  ASSERT_GE(stop_pub, 0) << launcher.out();
   ASSERT_GE(stop_gc, 0);
   EXPECT_LT(stop_pub, stop_gc);
   EXPECT_NE(launcher.line(stop_gc).text.find("exit 0"), std::string::npos) << launcher.line(stop_gc).text;
@@ -212,12 +214,9 @@ TEST(Launcher, MissingRequiredEntryFailsBeforeStartingAnything)
 {
   TempDir tmp;
   write(tmp.path / "stack.yaml", "stack: bad\nprocesses:\n  - nodes: [no_such_node]\n");
-  Subprocess launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path / "stack.yaml").string()});
-  const int status = launcher.wait_exit(10);
-  ASSERT_NE(status, -1);
-  EXPECT_EQ(WEXITSTATUS(status), 1);
-  launcher.wait_for("never", 0.2);
-  const auto out = launcher.output();
+  Process launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path / "stack.yaml").string()}, {}, kMerged);
+  EXPECT_EQ(launcher.wait(10s), 1);
+  const auto out = launcher.out();
   EXPECT_NE(out.find("process 'no_such_node': node(s) no_such_node not in this build"), std::string::npos) << out;
   EXPECT_EQ(out.find("started"), std::string::npos) << out;
 }
@@ -233,14 +232,12 @@ TEST(Launcher, UntilReadyExitsZeroAfterPrintingTheTimeAndReadyTopicWorks)
                                      (tmp.path / "ov").string() +
                                      "]\n  - name: waiter\n    exec: /bin/sleep\n    args: ['30']\n"
                                      "    ready: topic\n    ready_topic: nao/odometry\n");
-  Subprocess launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path / "stack.yaml").string(),
-                       "--until-ready", "--robot", "quick" + std::to_string(::getpid())});
-  const int status = launcher.wait_exit(20);
-  ASSERT_NE(status, -1);
-  EXPECT_EQ(WEXITSTATUS(status), 0) << launcher.output();
-  EXPECT_GE(launcher.wait_for("all ready in", 0.5), 0) << launcher.output();
-  EXPECT_GE(launcher.wait_for("stopped 'gamecontroller'", 0.5), 0);
-  EXPECT_GE(launcher.wait_for("'waiter' ready in", 0.5), 0) << launcher.output();
+  Process launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path / "stack.yaml").string(),
+                       "--until-ready", "--robot", "quick" + std::to_string(::getpid())}, {}, kMerged);
+  EXPECT_EQ(launcher.wait(20s), 0) << launcher.out();
+  EXPECT_GE(launcher.wait_for("all ready in", 500ms), 0) << launcher.out();
+  EXPECT_GE(launcher.wait_for("stopped 'gamecontroller'", 500ms), 0);
+  EXPECT_GE(launcher.wait_for("'waiter' ready in", 500ms), 0) << launcher.out();
 }
 
 TEST(Launcher, ReadyTopicWithoutPublisherIsReportedAfterTheTimeout)
@@ -249,11 +246,9 @@ TEST(Launcher, ReadyTopicWithoutPublisherIsReportedAfterTheTimeout)
   write(tmp.path / "stack.yaml",
         "stack: silent\nready_timeout_s: 1.5\nprocesses:\n  - name: waiter\n    exec: /bin/sleep\n"
         "    args: ['30']\n    ready: topic\n    ready_topic: nao/us_obstacles\n");
-  Subprocess launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path / "stack.yaml").string(),
-                       "--until-ready", "--robot", "silent" + std::to_string(::getpid())});
-  const int status = launcher.wait_exit(20);
-  ASSERT_NE(status, -1);
-  EXPECT_EQ(WEXITSTATUS(status), 1) << launcher.output();
-  EXPECT_GE(launcher.wait_for("not all ready after 1.50 s: waiter (starting, nothing on nao/us_obstacles yet)", 0.5), 0)
-      << launcher.output();
+  Process launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path / "stack.yaml").string(),
+                       "--until-ready", "--robot", "silent" + std::to_string(::getpid())}, {}, kMerged);
+  EXPECT_EQ(launcher.wait(20s), 1) << launcher.out();
+  EXPECT_GE(launcher.wait_for("not all ready after 1.50 s: waiter (starting, nothing on nao/us_obstacles yet)", 500ms), 0)
+      << launcher.out();
 }

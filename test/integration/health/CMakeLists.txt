@@ -1,4 +1,4 @@
-naostack_test(test_health_node SOURCES test_health_node.cpp LIBS naostack_runtime naostack_health_core
+naostack_test(test_health_node SOURCES test_health_node.cpp LIBS naostack_runtime naostack_health_core naostack_test_support
   LABELS integration DOMAIN 140 TIMEOUT 90)
 target_compile_definitions(test_health_node PRIVATE NAOSTACK_GIT_HASH="${NAOSTACK_GIT_HASH}")
 add_dependencies(test_health_node naostack-node)
@@ -9,7 +9,7 @@ add_dependencies(test_health_launcher naostack-node)
 
 # With the simulator and hal_nao (their binaries, when the build has them).
 if(TARGET naostack-lola-sim AND TARGET naostack-hal)
-  naostack_test(test_health_sim SOURCES test_health_sim.cpp LIBS naostack_runtime
+  naostack_test(test_health_sim SOURCES test_health_sim.cpp LIBS naostack_runtime naostack_test_support
     LABELS integration DOMAIN 143 TIMEOUT 90)
   add_dependencies(test_health_sim naostack-node naostack-lola-sim naostack-hal)
 endif()

@@ -12,11 +12,11 @@
 
 #include "services/health/health.hpp"
 #include "services/runtime/node.hpp"
-#include "test/integration/monitor/process.hpp"
+#include "test/support/process.hpp"
 
 using namespace naostack;
-using naostack::testing::bin_dir;
-using naostack::testing::Process;
+using naostack::test::Process;
+using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
 namespace {
@@ -158,8 +158,7 @@ TEST(HealthNode, ReportsWhatTheRobotSendsOnTeamHealth)
   FakeHal hal(hal_ctx);
   Listener listener(listen_ctx);
 
-  Process health({bin_dir() + "/naostack-node", "health", "--robot", kRobot, "--overlay", (tmp.path / "overlay").string()},
-                 false);
+  Process health({naostack::test::bin("naostack-node"), "health", "--robot", kRobot, "--overlay", (tmp.path / "overlay").string()});
   ASSERT_TRUE(wait_until(listener, [](const nao::RobotHealth& h) {
     const auto* t = topic(h, "fake_hal:nao/sensors");
     return t && t->rate_hz() > 0 && h.battery_charge() > 0 && h.logger_fill() > 0 && h.lost_frames() == 2;
@@ -247,7 +246,7 @@ TEST(HealthNode, ReportsWhatTheRobotSendsOnTeamHealth)
     return (h.warnings() & nao::WARN_NO_SENSORS) && has_warning(h, "no_sensors");
   }, 5));
 
-  EXPECT_EQ(health.stop(SIGTERM), 0) << "naostack-node health did not stop cleanly";
+  EXPECT_EQ(health.stop(), 0) << "naostack-node health did not stop cleanly";
 }
 
 TEST(HealthNode, ABadParameterStopsItWithTheFileAndKeyNamed)
@@ -255,12 +254,10 @@ TEST(HealthNode, ABadParameterStopsItWithTheFileAndKeyNamed)
   TempDir tmp;
   fs::create_directories(tmp.path / "overlay");
   std::ofstream(tmp.path / "overlay" / "health.yaml") << "thresholds:\n  battery_low: lots\n";
-  Process health({bin_dir() + "/naostack-node", "health", "--robot", kRobot, "--overlay", (tmp.path / "overlay").string()},
-                 true, false, true);
-  std::string out, l;
-  while (!(l = health.line(10000)).empty()) out += l + "\n";
-  const int st = health.stop(0, 5000);
-  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 1) << st;
+  Process health({naostack::test::bin("naostack-node"), "health", "--robot", kRobot, "--overlay", (tmp.path / "overlay").string()},
+                 {}, {.merge_stderr = true});
+  EXPECT_EQ(health.wait(15s), 1);
+  const std::string out = health.out();
   EXPECT_NE(out.find("thresholds.battery_low"), std::string::npos) << out;
   EXPECT_NE(out.find("health.yaml"), std::string::npos) << out;
 }

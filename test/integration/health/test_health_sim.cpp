@@ -11,11 +11,11 @@
 #include <thread>
 
 #include "services/runtime/node.hpp"
-#include "test/integration/monitor/process.hpp"
+#include "test/support/process.hpp"
 
 using namespace naostack;
-using naostack::testing::bin_dir;
-using naostack::testing::Process;
+using naostack::test::Process;
+using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
 namespace {
@@ -66,9 +66,9 @@ TEST(HealthWithSimulator, ReportsTheSimulatedBatteryTemperaturesAndFrameRate)
 
   // The simulator gets a real-time priority like LoLA (hal_nao's own tests do the same): on a
   // machine loaded with builds, normal threads see gaps of hundreds of milliseconds.
-  Process sim({bin_dir() + "/naostack-lola-sim", "--socket", socket, "--realtime-priority", "60"});
-  Process hal({bin_dir() + "/naostack-hal", "--overlay", dir.string(), "--robot", robot, "hal_nao"}, false);
-  Process health({bin_dir() + "/naostack-node", "health", "--robot", robot}, false);
+  Process sim({naostack::test::bin("naostack-lola-sim"), "--socket", socket, "--realtime-priority", "60"});
+  Process hal({naostack::test::bin("naostack-hal"), "--overlay", dir.string(), "--robot", robot, "hal_nao"});
+  Process health({naostack::test::bin("naostack-node"), "health", "--robot", robot});
 
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   bool ok = false;
@@ -99,8 +99,8 @@ TEST(HealthWithSimulator, ReportsTheSimulatedBatteryTemperaturesAndFrameRate)
   EXPECT_EQ(h.robot_name().to_string(), robot);
   EXPECT_FALSE(h.warnings() & nao::WARN_NO_SENSORS);
 
-  EXPECT_EQ(health.stop(SIGTERM), 0);
-  hal.stop(SIGTERM);
-  sim.stop(SIGTERM);
+  EXPECT_EQ(health.stop(), 0);
+  hal.stop();
+  sim.stop();
   fs::remove_all(dir);
 }

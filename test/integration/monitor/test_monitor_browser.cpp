@@ -14,10 +14,10 @@
 #include <fstream>
 #include <thread>
 
-#include "test/integration/monitor/process.hpp"
+#include "test/support/process.hpp"
 
-using naostack::testing::bin_dir;
-using naostack::testing::Process;
+using naostack::test::Process;
+using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
 namespace {
@@ -57,48 +57,46 @@ TEST(MonitorBrowser, ShowsTwoRobotsSeesOneGoOfflineSurvivesReloadsAndSavesTheLiv
                  << ", the browser check needs node >= 20.10 (WebSocket): browser test skipped";
   }
 
-  const int port = naostack::testing::free_port();
+  const int port = naostack::test::free_port();
   const fs::path dir = fs::temp_directory_path() / ("naostack_browser_" + std::to_string(getpid()));
   fs::create_directories(dir);
   const fs::path shots = NAOSTACK_SCREENSHOT_DIR;
   fs::create_directories(shots);
 
-  Process monitor({bin_dir() + "/naostack-monitor", "--port", std::to_string(port), "--protocol",
-                   (dir / "protocol.csv").string()},
-                  false);
+  Process monitor({naostack::test::bin("naostack-monitor"), "--port", std::to_string(port), "--protocol",
+                   (dir / "protocol.csv").string()});
   // alpha's perception reached the launcher's restart limit: the live view must say so.
-  Process alpha({bin_dir() + "/naostack-sim-robots", "--robot", "alpha", "--player", "1", "--perception", "--game",
+  Process alpha({naostack::test::bin("naostack-sim-robots"), "--robot", "alpha", "--player", "1", "--perception", "--game",
                  "--restarts", "4", "--restarts-window", "2", "--not-ready", "perception:failed"});
-  Process bravo({bin_dir() + "/naostack-sim-robots", "--robot", "bravo", "--player", "2", "--battery", "0.12",
+  Process bravo({naostack::test::bin("naostack-sim-robots"), "--robot", "bravo", "--player", "2", "--battery", "0.12",
                  "--falls-every", "3"});
-  ASSERT_EQ(alpha.wait_for("ready", 20000), "ready");
-  ASSERT_EQ(bravo.wait_for("ready", 20000), "ready");
+  ASSERT_EQ(alpha.next_line_starting("ready", 20000ms), "ready");
+  ASSERT_EQ(bravo.next_line_starting("ready", 20000ms), "ready");
 
   Process check({node, "--experimental-websocket", "--no-warnings", NAOSTACK_BROWSER_CHECK, chromium,
                  "http://127.0.0.1:" + std::to_string(port) + "/", shots.string(), "alpha", "bravo"},
-                true, true);
-  const std::string rows = check.wait_for("ROWS ", 60000);
+                {}, {.feed_stdin = true});
+  const std::string rows = check.next_line_starting("ROWS ", 60000ms);
   ASSERT_FALSE(rows.empty()) << "the page never showed both robots";
   EXPECT_NE(rows.find("[\"alpha\",\"online\"]"), std::string::npos) << rows;
   EXPECT_NE(rows.find("[\"bravo\",\"online\"]"), std::string::npos) << rows;
-  ASSERT_EQ(check.wait_for("READY", 10000), "READY");
+  ASSERT_EQ(check.next_line_starting("READY", 10000ms), "READY");
 
-  bravo.stop(SIGTERM);  // bravo's stack is stopped
+  bravo.stop();  // bravo's stack is stopped
   check.write_line("stopped");
-  const std::string off = check.wait_for("OFFLINE ", 15000);
+  const std::string off = check.next_line_starting("OFFLINE ", 15000ms);
   ASSERT_FALSE(off.empty()) << "bravo's row never turned offline";
   const double seconds = std::stod(off.substr(8));
   EXPECT_LE(seconds, 3.0) << "offline after " << seconds << " s";
 
-  EXPECT_EQ(check.wait_for("RELOADS ", 60000), "RELOADS 25");
-  const std::string procs = check.wait_for("PROCESSES ", 30000);
+  EXPECT_EQ(check.next_line_starting("RELOADS ", 60000ms), "RELOADS 25");
+  const std::string procs = check.next_line_starting("PROCESSES ", 30000ms);
   EXPECT_EQ(procs, "PROCESSES [\"restarts: 4 since launch, 2 in the last 60 s\",[[\"perception\",\"failed\"]]]");
-  const std::string shot = check.wait_for("SCREENSHOT ", 30000);
+  const std::string shot = check.next_line_starting("SCREENSHOT ", 30000ms);
   ASSERT_FALSE(shot.empty()) << "no live view screenshot";
-  EXPECT_EQ(check.wait_for("ERRORS ", 5000), "ERRORS 0");
-  EXPECT_EQ(check.wait_for("DONE", 10000), "DONE");
-  const int st = check.stop(0, 20000);
-  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << st;
+  EXPECT_EQ(check.next_line_starting("ERRORS ", 5000ms), "ERRORS 0");
+  EXPECT_EQ(check.next_line_starting("DONE", 10000ms), "DONE");
+  EXPECT_EQ(check.wait(20s), 0) << check.err();
 
   for (const char* f : {"monitor.png", "monitor_live.png"}) {
     std::ifstream png(shots / f, std::ios::binary);

@@ -11,27 +11,27 @@
 #include <thread>
 
 #include "test/integration/monitor/mini_json.hpp"
-#include "test/integration/monitor/process.hpp"
+#include "test/support/process.hpp"
 
-using naostack::testing::bin_dir;
 using naostack::testing::Json;
-using naostack::testing::Process;
+using naostack::test::Process;
+using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 namespace {
 
 struct Monitor {
-  int port = naostack::testing::free_port();
+  int port = naostack::test::free_port();
   fs::path dir = fs::temp_directory_path() / ("naostack_monitor_test_" + std::to_string(getpid()) + "_" + std::to_string(port));
   std::unique_ptr<Process> proc;
   explicit Monitor(std::vector<std::string> extra = {})
   {
     fs::create_directories(dir);
-    std::vector<std::string> argv = {bin_dir() + "/naostack-monitor", "--port", std::to_string(port), "--protocol",
+    std::vector<std::string> argv = {naostack::test::bin("naostack-monitor"), "--port", std::to_string(port), "--protocol",
                                      (dir / "protocol.csv").string()};
     argv.insert(argv.end(), extra.begin(), extra.end());
-    proc = std::make_unique<Process>(argv, false);
+    proc = std::make_unique<Process>(argv);
     // Up when the API answers.
     const auto end = Clock::now() + std::chrono::seconds(15);
     while (Clock::now() < end) {
@@ -80,9 +80,9 @@ struct Monitor {
 
 std::unique_ptr<Process> robots(std::vector<std::string> args)
 {
-  args.insert(args.begin(), bin_dir() + "/naostack-sim-robots");
+  args.insert(args.begin(), naostack::test::bin("naostack-sim-robots"));
   auto p = std::make_unique<Process>(args);
-  EXPECT_EQ(p->wait_for("ready", 20000), "ready") << "sim robots did not start";
+  EXPECT_EQ(p->next_line_starting("ready", 20000ms), "ready") << "sim robots did not start";
   return p;
 }
 
@@ -168,14 +168,15 @@ TEST(Monitor, ShowsRobotsWithTheirValuesAndAKilledRobotGoesOfflineWithin3s)
             }, 12), 0);
 
   // bravo's stack dies (no goodbye): offline by liveliness or sample timeout within 3 s.
-  bravo->stop(SIGKILL);
+  bravo->signal(SIGKILL);
+  bravo->wait(5s);
   const double t_off = m.wait([&](const Json& s) { return !online(m, s, "bravo"); }, 6);
   ASSERT_GE(t_off, 0) << "bravo never went offline";
   EXPECT_LE(t_off, 3.0);
   std::cout << "SIGKILLed robot offline after " << t_off << " s\n";
   EXPECT_TRUE(online(m, m.state(), "alpha"));
   // alpha stops cleanly: its writer goes away, offline at once.
-  alpha->stop(SIGTERM);
+  alpha->stop();
   const double t_off2 = m.wait([&](const Json& s) { return !online(m, s, "alpha"); }, 6);
   ASSERT_GE(t_off2, 0);
   EXPECT_LE(t_off2, 3.0);
@@ -197,7 +198,7 @@ TEST(Monitor, AReplacementRobotTakingAPlayerNumberIsInTheProtocol)
   Monitor m;
   auto first = robots({"--robot", "nao_a", "--player", "3"});
   ASSERT_GE(m.wait([&](const Json& s) { return online(m, s, "nao_a"); }, 15), 0);
-  first->stop(SIGTERM);
+  first->stop();
   ASSERT_GE(m.wait([&](const Json& s) { return m.robot(s, "nao_a") && !online(m, s, "nao_a"); }, 6), 0);
   auto second = robots({"--robot", "nao_b", "--player", "3"});
   ASSERT_GE(m.wait([&](const Json& s) { return online(m, s, "nao_b"); }, 15), 0);
@@ -281,8 +282,8 @@ TEST(Monitor, TextModePrintsTheRobotTable)
 {
   auto r = robots({"--robot", "textbot", "--player", "4", "--restarts", "3", "--restarts-window", "1", "--not-ready",
                    "perception:backoff"});
-  Process mon({bin_dir() + "/naostack-monitor", "--text", "--protocol", "/dev/null"});
-  const std::string l = mon.wait_for("textbot", 15000);
+  Process mon({naostack::test::bin("naostack-monitor"), "--text", "--protocol", "/dev/null"});
+  const std::string l = mon.next_line_starting("textbot", 15000ms);
   ASSERT_FALSE(l.empty()) << "no table row for textbot";
   EXPECT_NE(l.find("online"), std::string::npos) << l;
   EXPECT_NE(l.find("75%"), std::string::npos) << l;
@@ -293,7 +294,6 @@ TEST(Monitor, TextModePrintsTheRobotTable)
 
 TEST(Monitor, RejectsABadPortWithAClearMessage)
 {
-  Process mon({bin_dir() + "/naostack-monitor", "--port", "70000", "--protocol", "/dev/null"}, false);
-  const int st = mon.stop(0, 10000);  // signal 0: only wait for it to exit
-  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 1) << st;
+  Process mon({naostack::test::bin("naostack-monitor"), "--port", "70000", "--protocol", "/dev/null"});
+  EXPECT_EQ(mon.wait(10s), 1) << mon.err();
 }
