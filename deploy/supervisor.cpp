@@ -21,18 +21,13 @@
 #include <sstream>
 #include <thread>
 
+#include "services/runtime/clock.hpp"
+
 extern char** environ;
 
 namespace naostack::deploy {
 
 namespace {
-
-uint64_t mono_ns()
-{
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<uint64_t>(ts.tv_nsec);
-}
 
 std::string secs(double s)
 {
@@ -352,7 +347,7 @@ void Supervisor::step(uint64_t now_ns, int timeout_ms, int wake_fd)
   } else if (timeout_ms > 0) {
     std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
   }
-  now_ns = std::max(now_ns, mono_ns());
+  now_ns = std::max(now_ns, runtime::now_ns());
   for (auto& p : procs_) drain(p, false);
   if (stopping_) return;
 
@@ -466,7 +461,7 @@ void Supervisor::stop_all()
       if (p.state == ProcState::backoff) p.state = ProcState::stopped;
       continue;
     }
-    const uint64_t t0 = mono_ns();
+    const uint64_t t0 = runtime::now_ns();
     ::kill(p.pid, SIGTERM);
     int status = 0;
     bool gone = false;
@@ -478,7 +473,7 @@ void Supervisor::stop_all()
         break;
       }
       drain(p, false);
-      const double waited = (mono_ns() - t0) * 1e-9;
+      const double waited = (runtime::now_ns() - t0) * 1e-9;
       if (!killed && waited > p.spec.stop_timeout_s) {
         log_ << "naostack: '" << p.spec.name << "' did not stop within " << secs(p.spec.stop_timeout_s)
              << ", SIGKILL\n";
@@ -489,7 +484,7 @@ void Supervisor::stop_all()
     }
     drain(p, true);
     log_ << "naostack: stopped '" << p.spec.name << "' (pid " << p.pid << ", "
-         << (gone ? describe_exit(status) : "gone") << ") in " << secs((mono_ns() - t0) * 1e-9) << "\n";
+         << (gone ? describe_exit(status) : "gone") << ") in " << secs((runtime::now_ns() - t0) * 1e-9) << "\n";
     log_.flush();
     p.last_exit = WIFEXITED(status) ? WEXITSTATUS(status) : WIFSIGNALED(status) ? -WTERMSIG(status) : 0;
     p.pid = 0;

@@ -1,6 +1,7 @@
 #include "hal_nao/lola_bridge.hpp"
 
 #include "services/common/realtime/realtime.hpp"
+#include "services/runtime/clock.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -19,17 +20,6 @@
 #include <unistd.h>
 
 namespace naostack::lola {
-
-namespace {
-
-uint64_t mono_ns()
-{
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<uint64_t>(ts.tv_nsec);
-}
-
-}  // namespace
 
 // ---- LatencyHistogram -------------------------------------------------------------------
 
@@ -210,9 +200,9 @@ void LolaBridge::setup_thread()
 
 bool LolaBridge::sleep_interruptible(int64_t ns)
 {
-  const uint64_t until = mono_ns() + static_cast<uint64_t>(ns);
+  const uint64_t until = runtime::now_ns() + static_cast<uint64_t>(ns);
   while (!stop_) {
-    const uint64_t now = mono_ns();
+    const uint64_t now = runtime::now_ns();
     if (now >= until) return true;
     const uint64_t step = std::min<uint64_t>(until - now, 10'000'000);
     timespec ts{static_cast<time_t>(step / 1000000000ull), static_cast<long>(step % 1000000000ull)};
@@ -254,7 +244,7 @@ void LolaBridge::on_connected()
   backoff_ns_ = config_.backoff_initial_ns;
   connected_ = true;
   rx_len_ = 0;
-  last_frame_ns_ = mono_ns();
+  last_frame_ns_ = runtime::now_ns();
   first_frame_ = true;
   body_disconnected_ = false;
   // Start from the safe state: hold what is measured; a command from before is stale.
@@ -331,11 +321,11 @@ void LolaBridge::handle_frame(const SensorFrame& frame, uint64_t receive_ns)
   // has the rest of the 12 ms cycle, and the command it carries is the same either way. Replying
   // first put LoLA's own thread (woken by the reply, above this one) between frame and publish.
   if (sink_) sink_->on_frame(frame, receive_ns, seq_);
-  publish_latency_.add(mono_ns() - receive_ns);
+  publish_latency_.add(runtime::now_ns() - receive_ns);
 
   const size_t n = encode_actuators(out_, kAllActuators, tx_.data(), tx_.size());
   send_reply(tx_.data(), n);
-  reply_latency_.add(mono_ns() - receive_ns);
+  reply_latency_.add(runtime::now_ns() - receive_ns);
 }
 
 void LolaBridge::run()
@@ -354,7 +344,7 @@ void LolaBridge::run()
 
     // Wait for bytes, at most until the next thing that is due: the rest of a partial frame,
     // the body-disconnect mark, the reconnect mark; and 100 ms to look at stop_.
-    uint64_t now = mono_ns();
+    uint64_t now = runtime::now_ns();
     int64_t wait = 100'000'000;
     const int64_t since_frame = static_cast<int64_t>(now - last_frame_ns_);
     if (rx_len_ > 0) {
@@ -366,7 +356,7 @@ void LolaBridge::run()
     pollfd pfd{fd_, POLLIN, 0};
     timespec ts{static_cast<time_t>(wait / 1000000000), static_cast<long>(wait % 1000000000)};
     const int pr = ::ppoll(&pfd, 1, &ts, nullptr);
-    now = mono_ns();
+    now = runtime::now_ns();
 
     if (pr > 0) {
       const ssize_t n = ::recv(fd_, rx_.data() + rx_len_, rx_.size() - rx_len_, MSG_DONTWAIT);

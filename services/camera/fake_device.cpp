@@ -7,16 +7,9 @@
 
 #include <time.h>
 
-namespace naostack::camera {
+#include "services/runtime/clock.hpp"
 
-namespace {
-uint64_t mono_ns()
-{
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<uint64_t>(ts.tv_nsec);
-}
-}  // namespace
+namespace naostack::camera {
 
 void FakeDevice::check_open(const char* op) const
 {
@@ -100,7 +93,7 @@ void FakeDevice::start()
   check_open("VIDIOC_STREAMON");
   if (buffers_.empty()) throw DeviceError(name_ + ": VIDIOC_STREAMON: Invalid argument (no buffers)");
   streaming_ = true;
-  start_ns_ = mono_ns();
+  start_ns_ = runtime::now_ns();
   sequence_ = 0;
 }
 
@@ -124,7 +117,7 @@ bool FakeDevice::dequeue(Buffer& out, int timeout_ms)
     return false;
   }
   if (opt_.paced) {
-    const uint64_t now = mono_ns();
+    const uint64_t now = runtime::now_ns();
     if (due > now) {
       if (due - now > static_cast<uint64_t>(timeout_ms) * 1000000ull) {
         std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
@@ -153,7 +146,7 @@ bool FakeDevice::dequeue(Buffer& out, int timeout_ms)
   out.index = idx;
   out.data = b.data();
   out.bytes_used = (opt_.short_frame_every && (sequence_ + 1) % opt_.short_frame_every == 0) ? b.size() / 2 : b.size();
-  const uint64_t stamp = mono_ns();  // drivers stamp when the frame is captured
+  const uint64_t stamp = runtime::now_ns();  // drivers stamp when the frame is captured
   out.timestamp_ns = static_cast<uint64_t>(static_cast<int64_t>(stamp) + opt_.clock_offset_ns);
   out.sequence = sequence_++;
   return true;

@@ -11,16 +11,10 @@
 #include <snappy.h>
 
 #include "services/logger/crc32c.hpp"
+#include "services/runtime/clock.hpp"
 
 namespace naostack::logger {
 namespace {
-
-uint64_t mono_ns()
-{
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<uint64_t>(ts.tv_nsec);
-}
 
 const char* errno_name(int e)
 {
@@ -89,7 +83,7 @@ bool LogFileWriter::write_all(const uint8_t* p, size_t n)
     if (throttle_bps_ > 0) {
       // Deliberately slow disk: never more than throttle_bps_ on average since the first write.
       step = n < throttle_chunk_ ? n : throttle_chunk_;
-      const uint64_t now = mono_ns();
+      const uint64_t now = runtime::now_ns();
       if (!throttle_start_ns_) throttle_start_ns_ = now;
       const uint64_t due = throttle_start_ns_ + static_cast<uint64_t>(throttle_bytes_ / throttle_bps_ * 1e9);
       if (due > now) std::this_thread::sleep_for(std::chrono::nanoseconds(due - now));

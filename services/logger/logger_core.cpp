@@ -1,6 +1,7 @@
 #include "services/logger/logger_core.hpp"
 
 #include "services/common/realtime/realtime.hpp"
+#include "services/runtime/clock.hpp"
 
 #include <chrono>
 #include <cstring>
@@ -8,13 +9,6 @@
 
 namespace naostack::logger {
 namespace {
-
-uint64_t mono_ns()
-{
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<uint64_t>(ts.tv_nsec);
-}
 
 // §4.1: "a new non-real time process ... data is only written when there is some spare time".
 std::string lower_priority(bool idle) { return idle ? realtime::lower_to_idle() : "normal"; }
@@ -147,7 +141,7 @@ void LoggerCore::writer_loop()
     priority_ = prio;
   }
   const auto to_ns = [](double s) { return static_cast<uint64_t>(s * 1e9); };
-  uint64_t last_stats = mono_ns();
+  uint64_t last_stats = runtime::now_ns();
   uint64_t last_sync = last_stats;
   uint64_t block_opened = 0;
   bool failed = false;
@@ -170,12 +164,12 @@ void LoggerCore::writer_loop()
           block_opened = 0;
           publish_counts();
         }
-        if (!block_opened && writer_.pending_bytes()) block_opened = mono_ns();
+        if (!block_opened && writer_.pending_bytes()) block_opened = runtime::now_ns();
       }
       ring_.pop();  // after a failure the ring is drained and discarded
       if (++burst == 256) break;  // look at the clocks now and then
     }
-    const uint64_t now = mono_ns();
+    const uint64_t now = runtime::now_ns();
     if (!failed) {
       if (opt_.stats_interval_s > 0 && now - last_stats >= to_ns(opt_.stats_interval_s)) {
         last_stats = now;
@@ -202,7 +196,7 @@ void LoggerCore::writer_loop()
     if (burst < 256) std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   if (!failed) {
-    write_stats(mono_ns());
+    write_stats(runtime::now_ns());
     if (!writer_.flush() || !writer_.sync()) fail(writer_.error());
   }
   publish_counts();

@@ -6,6 +6,8 @@
 namespace naostack::runtime {
 
 // The robot clock: CLOCK_MONOTONIC in ns, the time domain of LoLA frames and every header stamp.
+// Header-only and DDS-free, so the plain libraries (hal codec/bridge, logger core, supervisor,
+// LoLA simulator) use it as well as the nodes.
 inline uint64_t now_ns()
 {
   timespec ts{};

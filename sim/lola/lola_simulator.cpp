@@ -1,6 +1,7 @@
 #include "sim/lola/lola_simulator.hpp"
 
 #include "services/common/realtime/realtime.hpp"
+#include "services/runtime/clock.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -28,13 +29,6 @@ namespace naostack::lola_sim {
 using namespace naostack::lola;
 
 namespace {
-
-uint64_t mono_ns()
-{
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<uint64_t>(ts.tv_nsec);
-}
 
 void sleep_until(uint64_t t_ns)
 {
@@ -344,7 +338,7 @@ void LolaSimulator::run()
         if (errno != EAGAIN && errno != EWOULDBLOCK) close_client(std::string("recv: ") + std::strerror(errno));
         return;
       }
-      const uint64_t now = mono_ns();
+      const uint64_t now = runtime::now_ns();
       m.unpacker.buffer_consumed(static_cast<size_t>(n));
       msgpack::object_handle oh;
       while (true) {
@@ -434,12 +428,12 @@ void LolaSimulator::run()
         m.stats.client_connected = true;
         ++m.stats.clients_accepted;
       }
-      next = mono_ns();
+      next = runtime::now_ns();
     }
 
     // Until the frame is due: read replies as they come (their latency is measured on arrival).
     while (running_ && m.client_fd >= 0) {
-      const uint64_t now = mono_ns();
+      const uint64_t now = runtime::now_ns();
       if (now >= next) break;
       pollfd p{m.client_fd, POLLIN, 0};
       const int64_t wait = static_cast<int64_t>(next - now);
@@ -448,7 +442,7 @@ void LolaSimulator::run()
     }
     if (!running_ || m.client_fd < 0) continue;
     sleep_until(next);
-    const uint64_t now = mono_ns();
+    const uint64_t now = runtime::now_ns();
 
     if (m.drop.exchange(false)) {
       close_client("");
@@ -587,7 +581,7 @@ void LolaSimulator::run()
 
     // The reply clock starts before the write: a SCHED_FIFO client may answer before send()
     // returns here.
-    m.sent_ns = mono_ns();
+    m.sent_ns = runtime::now_ns();
     size_t sent = 0;
     while (sent < size) {
       const ssize_t n = ::send(m.client_fd, data + sent, size - sent, MSG_NOSIGNAL);
@@ -615,7 +609,7 @@ void LolaSimulator::run()
     }
     next += period;
     // Fell far behind (machine stalled): restart the schedule instead of sending a burst.
-    if (mono_ns() > next + period) next = mono_ns() + period;
+    if (runtime::now_ns() > next + period) next = runtime::now_ns() + period;
   }
 }
 

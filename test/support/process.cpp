@@ -1,5 +1,7 @@
 #include "test/support/process.hpp"
 
+#include "services/runtime/clock.hpp"
+
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
@@ -54,11 +56,14 @@ TempDir::~TempDir()
   std::filesystem::remove_all(path_, ec);
 }
 
-void TempDir::write(const std::string& name, const std::string& content) const
+std::string TempDir::write(const std::string& name, const std::string& content) const
 {
-  std::filesystem::create_directories((path_ / name).parent_path());
-  std::ofstream out(path_ / name);
+  const auto file = path_ / name;
+  std::filesystem::create_directories(file.parent_path());
+  std::ofstream out(file);
   out << content;
+  if (!out.flush()) throw std::runtime_error("TempDir::write: cannot write " + file.string());
+  return file.string();
 }
 
 Process::Process(std::vector<std::string> argv, std::map<std::string, std::string> env, Stdio io)
@@ -259,12 +264,7 @@ void Process::write_line(const std::string& text)
     throw std::runtime_error("write_line: the child's stdin is closed");
 }
 
-uint64_t mono_ns()
-{
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<uint64_t>(ts.tv_nsec);
-}
+uint64_t mono_ns() { return runtime::now_ns(); }
 
 int free_port()
 {

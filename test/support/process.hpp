@@ -34,7 +34,8 @@ public:
   ~TempDir();
   const std::filesystem::path& path() const { return path_; }
   std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-  void write(const std::string& name, const std::string& content) const;
+  // Writes `content` to <dir>/<name> (folders made as needed); returns that path.
+  std::string write(const std::string& name, const std::string& content) const;
 
 private:
   std::filesystem::path path_;

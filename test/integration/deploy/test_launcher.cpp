@@ -19,20 +19,12 @@ using naostack::test::Process;
 using namespace std::chrono_literals;
 namespace rt = naostack::runtime;
 
+using naostack::test::TempDir;
+
 namespace {
 
 // The launcher logs to stdout and stderr; the tests read both in order.
 const naostack::test::Stdio kMerged{.merge_stderr = true};
-
-struct TempDir {
-  fs::path path;
-  TempDir()
-  {
-    char t[] = "/tmp/naostack-launcher-XXXXXX";
-    path = ::mkdtemp(t);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
 
 void write(const fs::path& p, const std::string& text)
 {
@@ -59,19 +51,19 @@ TEST(Launcher, KilledServiceIsBackWithinOneSecondWhileOthersKeepPublishing)
   TempDir tmp;
   const std::string robot = "launch" + std::to_string(::getpid());
   // Overlays: the gamecontroller on a free port, a pattern publisher on nao/odometry at 50 Hz.
-  write(tmp.path / "ov" / "gamecontroller.yaml", "port: 0\nsend_returns: false\n");
-  write(tmp.path / "ov" / "topic_pub.yaml", "topics: [nao/odometry]\nrate_hz: 50\n");
-  write(tmp.path / "stack.yaml", R"(
+  write(tmp.path() / "ov" / "gamecontroller.yaml", "port: 0\nsend_returns: false\n");
+  write(tmp.path() / "ov" / "topic_pub.yaml", "topics: [nao/odometry]\nrate_hz: 50\n");
+  write(tmp.path() / "stack.yaml", R"(
 stack: launch-test
 ready_timeout_s: 10
 restart: {initial_backoff_s: 0.1, max_restarts: 3, window_s: 60}
 processes:
   - name: gc
     nodes: [gamecontroller]
-    overlays: [)" + (tmp.path / "ov").string() + R"(]
+    overlays: [)" + (tmp.path() / "ov").string() + R"(]
   - name: publisher
     nodes: [topic_pub]
-    overlays: [)" + (tmp.path / "ov").string() + R"(]
+    overlays: [)" + (tmp.path() / "ov").string() + R"(]
   - name: monitor
     exec: naostack-monitor-not-built
     optional: true
@@ -109,7 +101,7 @@ processes:
                                            "");
 
   const std::string bin = env("NAOSTACK_BIN_DIR");
-  Process launcher({bin + "/naostack", "run", (tmp.path / "stack.yaml").string(), "--robot", robot}, {}, kMerged);
+  Process launcher({bin + "/naostack", "run", (tmp.path() / "stack.yaml").string(), "--robot", robot}, {}, kMerged);
   ASSERT_GE(launcher.wait_for("optional process 'monitor' skipped", 10s), 0)
       << launcher.out() << " (NAOSTACK_BIN_DIR=" << bin << ")";
   const int ready_line = launcher.wait_for("all ready in", 15s);
@@ -213,8 +205,8 @@ processes:
 TEST(Launcher, MissingRequiredEntryFailsBeforeStartingAnything)
 {
   TempDir tmp;
-  write(tmp.path / "stack.yaml", "stack: bad\nprocesses:\n  - nodes: [no_such_node]\n");
-  Process launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path / "stack.yaml").string()}, {}, kMerged);
+  write(tmp.path() / "stack.yaml", "stack: bad\nprocesses:\n  - nodes: [no_such_node]\n");
+  Process launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path() / "stack.yaml").string()}, {}, kMerged);
   EXPECT_EQ(launcher.wait(10s), 1);
   const auto out = launcher.out();
   EXPECT_NE(out.find("process 'no_such_node': node(s) no_such_node not in this build"), std::string::npos) << out;
@@ -224,15 +216,15 @@ TEST(Launcher, MissingRequiredEntryFailsBeforeStartingAnything)
 TEST(Launcher, UntilReadyExitsZeroAfterPrintingTheTimeAndReadyTopicWorks)
 {
   TempDir tmp;
-  write(tmp.path / "ov" / "gamecontroller.yaml", "port: 0\nsend_returns: false\n");
-  write(tmp.path / "ov" / "topic_pub.yaml", "topics: [nao/odometry]\nrate_hz: 20\n");
+  write(tmp.path() / "ov" / "gamecontroller.yaml", "port: 0\nsend_returns: false\n");
+  write(tmp.path() / "ov" / "topic_pub.yaml", "topics: [nao/odometry]\nrate_hz: 20\n");
   // "waiter" is ready only once a sample arrives on nao/odometry (from the publisher).
-  write(tmp.path / "stack.yaml", "stack: quick\nprocesses:\n  - nodes: [gamecontroller]\n    overlays: [" +
-                                     (tmp.path / "ov").string() + "]\n  - nodes: [topic_pub]\n    overlays: [" +
-                                     (tmp.path / "ov").string() +
+  write(tmp.path() / "stack.yaml", "stack: quick\nprocesses:\n  - nodes: [gamecontroller]\n    overlays: [" +
+                                     (tmp.path() / "ov").string() + "]\n  - nodes: [topic_pub]\n    overlays: [" +
+                                     (tmp.path() / "ov").string() +
                                      "]\n  - name: waiter\n    exec: /bin/sleep\n    args: ['30']\n"
                                      "    ready: topic\n    ready_topic: nao/odometry\n");
-  Process launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path / "stack.yaml").string(),
+  Process launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path() / "stack.yaml").string(),
                        "--until-ready", "--robot", "quick" + std::to_string(::getpid())}, {}, kMerged);
   EXPECT_EQ(launcher.wait(20s), 0) << launcher.out();
   EXPECT_GE(launcher.wait_for("all ready in", 500ms), 0) << launcher.out();
@@ -243,10 +235,10 @@ TEST(Launcher, UntilReadyExitsZeroAfterPrintingTheTimeAndReadyTopicWorks)
 TEST(Launcher, ReadyTopicWithoutPublisherIsReportedAfterTheTimeout)
 {
   TempDir tmp;
-  write(tmp.path / "stack.yaml",
+  write(tmp.path() / "stack.yaml",
         "stack: silent\nready_timeout_s: 1.5\nprocesses:\n  - name: waiter\n    exec: /bin/sleep\n"
         "    args: ['30']\n    ready: topic\n    ready_topic: nao/us_obstacles\n");
-  Process launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path / "stack.yaml").string(),
+  Process launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path() / "stack.yaml").string(),
                        "--until-ready", "--robot", "silent" + std::to_string(::getpid())}, {}, kMerged);
   EXPECT_EQ(launcher.wait(20s), 1) << launcher.out();
   EXPECT_GE(launcher.wait_for("not all ready after 1.50 s: waiter (starting, nothing on nao/us_obstacles yet)", 500ms), 0)

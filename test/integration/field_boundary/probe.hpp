@@ -4,9 +4,13 @@
 
 #include <map>
 #include <mutex>
+#include <string>
 #include <vector>
 
+#include "services/field_boundary/node.hpp"
+#include "services/runtime/host.hpp"
 #include "services/runtime/node.hpp"
+#include "test/support/dds.hpp"
 
 namespace naostack::fbtest {
 
@@ -56,5 +60,40 @@ public:
   std::vector<std::pair<uint64_t, uint8_t>> images;
   std::map<std::pair<uint64_t, uint8_t>, std::vector<int16_t>> truth;
 };
+
+// One node per host, as separate processes would run them, on this test's domain.
+inline runtime::HostOptions host_options(const std::string& robot, const std::string& node)
+{
+  runtime::HostOptions o;
+  o.participant = test::participant_options(robot, robot + "-" + node);
+  o.nodes = {node};
+  o.publish_status = false;
+  return o;
+}
+
+inline runtime::NodeRegistry registry()
+{
+  runtime::NodeRegistry r;
+  r.add<field_boundary::FieldBoundaryNode>("field_boundary");
+  r.add<Probe>("fb_probe");
+  return r;
+}
+
+// The boundary's image row at column x, linear between hull points (480, the image bottom,
+// for an empty hull: nothing of the field seen).
+inline double row_on(const std::vector<std::pair<float, float>>& hull, double x)
+{
+  if (hull.empty()) return 480;
+  if (x <= hull.front().first) return hull.front().second;
+  if (x >= hull.back().first) return hull.back().second;
+  for (size_t i = 1; i < hull.size(); ++i) {
+    if (x <= hull[i].first) {
+      const auto& a = hull[i - 1];
+      const auto& b = hull[i];
+      return a.second + (x - a.first) * (b.second - a.second) / (b.first - a.first);
+    }
+  }
+  return hull.back().second;
+}
 
 }  // namespace naostack::fbtest

@@ -20,30 +20,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-int domain()
-{
-  const char* d = std::getenv("NAOSTACK_DOMAIN");
-  return d ? std::atoi(d) : 80;
-}
-
-runtime::HostOptions options(const std::string& node)
-{
-  runtime::HostOptions o;
-  o.participant.domain = domain();
-  o.participant.robot = "fbtest";
-  o.participant.name = "fbtest-" + node;
-  o.nodes = {node};
-  o.publish_status = false;
-  return o;
-}
-
-runtime::NodeRegistry registry()
-{
-  runtime::NodeRegistry r;
-  r.add<field_boundary::FieldBoundaryNode>("field_boundary");
-  r.add<fbtest::Probe>("fb_probe");
-  return r;
-}
+runtime::HostOptions options(const std::string& node) { return fbtest::host_options("fbtest", node); }
 
 const fbtest::Seen* find(fbtest::Probe& p, uint64_t stamp, uint8_t cam)
 {
@@ -52,26 +29,11 @@ const fbtest::Seen* find(fbtest::Probe& p, uint64_t stamp, uint8_t cam)
   return nullptr;
 }
 
-double row_on(const std::vector<std::pair<float, float>>& hull, double x)
-{
-  if (hull.empty()) return 480;
-  if (x <= hull.front().first) return hull.front().second;
-  if (x >= hull.back().first) return hull.back().second;
-  for (size_t i = 1; i < hull.size(); ++i) {
-    if (x <= hull[i].first) {
-      const auto& a = hull[i - 1];
-      const auto& b = hull[i];
-      return a.second + (x - a.first) * (b.second - a.second) / (b.first - a.first);
-    }
-  }
-  return hull.back().second;
-}
-
 }  // namespace
 
 TEST(FieldBoundaryDds, EveryImageGetsItsBoundaryNearGroundTruth)
 {
-  const auto reg = registry();
+  const auto reg = fbtest::registry();
   runtime::Host node_host(reg, options("field_boundary"));
   runtime::Host probe_host(reg, options("fb_probe"));
   auto& probe = dynamic_cast<fbtest::Probe&>(probe_host.node(0));
@@ -128,7 +90,7 @@ TEST(FieldBoundaryDds, EveryImageGetsItsBoundaryNearGroundTruth)
     EXPECT_TRUE(b->valid) << "upper image " << x.stamp;
     for (int c = 0; c < 640; c += 4) {
       const double g = std::clamp<double>(x.truth[static_cast<size_t>(c)], 0, 480);
-      err.push_back(std::abs(std::clamp(row_on(b->hull, c), 0.0, 480.0) - g));
+      err.push_back(std::abs(std::clamp(fbtest::row_on(b->hull, c), 0.0, 480.0) - g));
     }
   }
   std::sort(err.begin(), err.end());
@@ -140,7 +102,7 @@ TEST(FieldBoundaryDds, EveryImageGetsItsBoundaryNearGroundTruth)
 
 TEST(FieldBoundaryDds, BadImageGetsInvalidBoundaryAndNodeKeepsRunning)
 {
-  const auto reg = registry();
+  const auto reg = fbtest::registry();
   runtime::Host node_host(reg, options("field_boundary"));
   runtime::Host probe_host(reg, options("fb_probe"));
   auto& probe = dynamic_cast<fbtest::Probe&>(probe_host.node(0));
@@ -184,7 +146,7 @@ TEST(FieldBoundaryDds, AutoCalibrationRecoversAShiftedGreen)
   // from lower images on the node's calibration thread and the boundary comes back.
   test::TempDir dir;
   dir.write("overlay/field_boundary.yaml", "green:\n  auto_calibrate: true\n  calibrate_period_s: 0.05\n");
-  const auto reg = registry();
+  const auto reg = fbtest::registry();
   auto o = options("field_boundary");
   o.overlay_dirs = {dir / "overlay"};
   runtime::Host node_host(reg, o);
@@ -247,7 +209,7 @@ TEST(FieldBoundaryDds, AutoCalibrationRecoversAShiftedGreen)
 
 TEST(FieldBoundaryDds, BadParametersFailAtStartNamingFileAndKey)
 {
-  const auto reg = registry();
+  const auto reg = fbtest::registry();
   auto expect_error = [&](const std::string& yaml, const std::string& key) {
     test::TempDir dir;
     dir.write("overlay/field_boundary.yaml", yaml);

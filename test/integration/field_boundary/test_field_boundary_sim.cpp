@@ -20,52 +20,20 @@ using namespace std::chrono_literals;
 
 namespace {
 
-int domain()
-{
-  const char* d = std::getenv("NAOSTACK_DOMAIN");
-  return d ? std::atoi(d) : 81;
-}
-
-runtime::HostOptions options(const std::string& node)
-{
-  runtime::HostOptions o;
-  o.participant.domain = domain();
-  o.participant.robot = "fbsim";
-  o.participant.name = "fbsim-" + node;
-  o.nodes = {node};
-  o.publish_status = false;
-  return o;
-}
-
-double row_on(const std::vector<std::pair<float, float>>& hull, double x)
-{
-  if (hull.empty()) return 480;
-  if (x <= hull.front().first) return hull.front().second;
-  if (x >= hull.back().first) return hull.back().second;
-  for (size_t i = 1; i < hull.size(); ++i) {
-    if (x <= hull[i].first) {
-      const auto& a = hull[i - 1];
-      const auto& b = hull[i];
-      return a.second + (x - a.first) * (b.second - a.second) / (b.first - a.first);
-    }
-  }
-  return hull.back().second;
-}
+runtime::HostOptions options(const std::string& node) { return fbtest::host_options("fbsim", node); }
 
 }  // namespace
 
 TEST(FieldBoundarySim, EverySimImageGetsABoundary)
 {
-  runtime::NodeRegistry reg;
-  reg.add<field_boundary::FieldBoundaryNode>("field_boundary");
-  reg.add<fbtest::Probe>("fb_probe");
+  const auto reg = fbtest::registry();
   runtime::Host node_host(reg, options("field_boundary"));
   runtime::Host probe_host(reg, options("fb_probe"));
   auto& probe = dynamic_cast<fbtest::Probe&>(probe_host.node(0));
   probe.watch_sim();
 
   test::Process sim({test::bin("naostack-sim"), "--scenario", "neighbour_field", "--no-lola", "--domain",
-                     std::to_string(domain()), "--robot", "fbsim"});
+                     std::to_string(test::domain()), "--robot", "fbsim"});
   // Let discovery settle, then count a 4 s window.
   ASSERT_TRUE(test::wait_until(
       [&] {
@@ -109,7 +77,7 @@ TEST(FieldBoundarySim, EverySimImageGetsABoundary)
       if (b.image_stamp_ns != im.first || b.camera != 0) continue;
       for (int c = 0; c < 640; c += 8) {
         const double g = std::clamp<double>(t->second[static_cast<size_t>(c)], 0, 480);
-        err.push_back(std::abs(std::clamp(row_on(b.hull, c), 0.0, 480.0) - g));
+        err.push_back(std::abs(std::clamp(fbtest::row_on(b.hull, c), 0.0, 480.0) - g));
       }
     }
   }

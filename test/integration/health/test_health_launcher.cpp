@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "services/runtime/participant.hpp"
+#include "test/support/dds.hpp"
 #include "test/support/process.hpp"
 
 #include "nao.h"
@@ -26,14 +27,7 @@ namespace {
 
 const char* kRobot = "hlaunch";
 
-runtime::ParticipantOptions participant()
-{
-  runtime::ParticipantOptions po;
-  po.domain = test::domain();
-  po.robot = kRobot;
-  po.name = "health_launcher_test";
-  return po;
-}
+runtime::ParticipantOptions participant() { return test::participant_options(kRobot, "health_launcher_test"); }
 
 constexpr uint32_t kLauncherBits = nao::WARN_RESTARTS | nao::WARN_PROCESS_FAILED | nao::WARN_LAUNCHER_LOST;
 

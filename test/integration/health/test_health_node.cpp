@@ -19,20 +19,11 @@ using naostack::test::Process;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
+using naostack::test::TempDir;
+
 namespace {
 
 constexpr const char* kRobot = "hbot";
-
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("naostack_health_it_" + std::to_string(getpid()));
-  TempDir() { fs::create_directories(path); }
-  ~TempDir() { fs::remove_all(path); }
-  std::string write(const std::string& name, const std::string& text) const
-  {
-    std::ofstream(path / name) << text;
-    return (path / name).string();
-  }
-};
 
 // Stands in for hal_nao (and the logger): the values health must report.
 class FakeHal : public runtime::Node {
@@ -142,8 +133,8 @@ TEST(HealthNode, ReportsWhatTheRobotSendsOnTeamHealth)
   const auto temp = tmp.write("temp", "61500\n");
   const auto load = tmp.write("loadavg", "0.42 0.30 0.20 1/234 5678\n");
   const auto mem = tmp.write("meminfo", "MemTotal:  4000000 kB\nMemFree: 1 kB\nMemAvailable: 3000000 kB\n");
-  fs::create_directories(tmp.path / "overlay");
-  std::ofstream(tmp.path / "overlay" / "health.yaml")
+  fs::create_directories(tmp.path() / "overlay");
+  std::ofstream(tmp.path() / "overlay" / "health.yaml")
       << "player_number: 4\nteam_number: 7\n"
       << "system:\n  cpu_temperature_path: " << temp << "\n  loadavg_path: " << load << "\n  meminfo_path: " << mem << "\n"
       << "thresholds:\n  rate_min_hz: [10.0, 25.0, 25.0]\n"  // a loaded CI machine: only a broken rate warns
@@ -158,7 +149,7 @@ TEST(HealthNode, ReportsWhatTheRobotSendsOnTeamHealth)
   FakeHal hal(hal_ctx);
   Listener listener(listen_ctx);
 
-  Process health({naostack::test::bin("naostack-node"), "health", "--robot", kRobot, "--overlay", (tmp.path / "overlay").string()});
+  Process health({naostack::test::bin("naostack-node"), "health", "--robot", kRobot, "--overlay", (tmp.path() / "overlay").string()});
   ASSERT_TRUE(wait_until(listener, [](const nao::RobotHealth& h) {
     const auto* t = topic(h, "fake_hal:nao/sensors");
     return t && t->rate_hz() > 0 && h.battery_charge() > 0 && h.logger_fill() > 0 && h.lost_frames() == 2;
@@ -252,9 +243,9 @@ TEST(HealthNode, ReportsWhatTheRobotSendsOnTeamHealth)
 TEST(HealthNode, ABadParameterStopsItWithTheFileAndKeyNamed)
 {
   TempDir tmp;
-  fs::create_directories(tmp.path / "overlay");
-  std::ofstream(tmp.path / "overlay" / "health.yaml") << "thresholds:\n  battery_low: lots\n";
-  Process health({naostack::test::bin("naostack-node"), "health", "--robot", kRobot, "--overlay", (tmp.path / "overlay").string()},
+  fs::create_directories(tmp.path() / "overlay");
+  std::ofstream(tmp.path() / "overlay" / "health.yaml") << "thresholds:\n  battery_low: lots\n";
+  Process health({naostack::test::bin("naostack-node"), "health", "--robot", kRobot, "--overlay", (tmp.path() / "overlay").string()},
                  {}, {.merge_stderr = true});
   EXPECT_EQ(health.wait(15s), 1);
   const std::string out = health.out();

@@ -10,6 +10,7 @@
 #include "hal_nao/lola_layout.hpp"
 #include "services/runtime/clock.hpp"
 #include "services/runtime/participant.hpp"
+#include "test/support/dds.hpp"
 #include "test/support/process.hpp"
 
 #include "nao.h"
@@ -24,14 +25,7 @@ const char* kRobot = "omint";
 
 std::map<std::string, std::string> env(int offset) { return test::dds_env(offset, kRobot); }
 
-runtime::ParticipantOptions participant(int offset)
-{
-  runtime::ParticipantOptions po;
-  po.domain = test::domain(offset);
-  po.robot = kRobot;
-  po.name = "obstacle_model_test";
-  return po;
-}
+runtime::ParticipantOptions participant(int offset) { return test::participant_options(kRobot, "obstacle_model_test", offset); }
 
 struct Reader {
   explicit Reader(runtime::Participant& p) : p_(p)

@@ -11,6 +11,7 @@
 
 #include "services/runtime/clock.hpp"
 #include "services/runtime/participant.hpp"
+#include "test/support/dds.hpp"
 #include "test/support/process.hpp"
 
 #include "nao.h"
@@ -26,14 +27,7 @@ const char* kRobot = "usint";
 
 std::map<std::string, std::string> env(int offset) { return test::dds_env(offset, kRobot); }
 
-runtime::ParticipantOptions participant(int offset)
-{
-  runtime::ParticipantOptions po;
-  po.domain = test::domain(offset);
-  po.robot = kRobot;
-  po.name = "us_obstacles_test";
-  return po;
-}
+runtime::ParticipantOptions participant(int offset) { return test::participant_options(kRobot, "us_obstacles_test", offset); }
 
 // Feeds nao/sensors (sonar of a disc 0.15 m in radius straight ahead, both cones) and
 // nao/odometry at the LoLA rate from a thread of its own.

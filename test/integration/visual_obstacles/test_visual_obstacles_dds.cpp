@@ -11,6 +11,7 @@
 #include "services/runtime/clock.hpp"
 #include "services/runtime/participant.hpp"
 #include "sim/render/render.hpp"
+#include "test/support/dds.hpp"
 #include "test/support/process.hpp"
 
 #include "nao.h"
@@ -25,14 +26,7 @@ const char* kRobot = "voint";
 
 std::map<std::string, std::string> env(int offset) { return test::dds_env(offset, kRobot); }
 
-runtime::ParticipantOptions participant(int offset)
-{
-  runtime::ParticipantOptions po;
-  po.domain = test::domain(offset);
-  po.robot = kRobot;
-  po.name = "visual_obstacles_test";
-  return po;
-}
+runtime::ParticipantOptions participant(int offset) { return test::participant_options(kRobot, "visual_obstacles_test", offset); }
 
 const char* kScenario = R"(
 name: one_robot

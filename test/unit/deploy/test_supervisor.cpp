@@ -13,17 +13,13 @@
 #include <thread>
 
 #include "deploy/supervisor.hpp"
+#include "services/runtime/clock.hpp"
 
 using namespace naostack::deploy;
 
 namespace {
 
-uint64_t now()
-{
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<uint64_t>(ts.tv_nsec);
-}
+uint64_t now() { return naostack::runtime::now_ns(); }
 
 ProcessSpec sh(const std::string& name, const std::string& script)
 {

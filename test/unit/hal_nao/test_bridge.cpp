@@ -8,9 +8,12 @@
 
 #include "hal_nao/lola_bridge.hpp"
 #include "sim/lola/lola_simulator.hpp"
+#include "test/support/process.hpp"
 
 using namespace naostack;
 using namespace std::chrono_literals;
+
+using naostack::test::TempDir;
 
 namespace {
 
@@ -28,16 +31,6 @@ struct CountingSink : lola::FrameSink {
   }
 };
 
-struct TempDir {
-  std::filesystem::path path;
-  TempDir()
-  {
-    char tmpl[] = "/tmp/hal_bridge_XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-};
-
 lola::BridgeConfig bridge_config(const std::string& socket)
 {
   lola::BridgeConfig c;
@@ -52,6 +45,29 @@ lola::BridgeConfig bridge_config(const std::string& socket)
   c.safety.sit_pose = lola::default_sit_pose();
   return c;
 }
+
+// The simulator's options: its socket in the test's folder, real-time like LoLA.
+lola_sim::LolaSimOptions sim_options(const TempDir& dir)
+{
+  lola_sim::LolaSimOptions so;
+  so.socket_path = (dir.path() / "robocup").string();
+  so.realtime_priority = 60;
+  return so;
+}
+
+// A running LoLA simulator with a running bridge connected to it.
+struct SimAndBridge {
+  explicit SimAndBridge(lola_sim::LolaSimOptions o)
+      : so(std::move(o)), sim(so), bridge(bridge_config(so.socket_path), &sink)
+  {
+    sim.start();
+    bridge.start();
+  }
+  lola_sim::LolaSimOptions so;
+  lola_sim::LolaSimulator sim;
+  CountingSink sink;
+  lola::LolaBridge bridge;
+};
 
 template <class F> bool wait_for(F f, std::chrono::milliseconds timeout = 3000ms)
 {
@@ -77,35 +93,29 @@ lola::JointTargets targets(float head_yaw, float stiffness)
 TEST(LolaBridge, CommandReachesTheSimulatedJointsAndEveryFrameIsAnswered)
 {
   TempDir dir;
-  lola_sim::LolaSimOptions so;
-  so.socket_path = (dir.path / "robocup").string();
-  so.realtime_priority = 60;
+  auto so = sim_options(dir);
   so.obstacles = {lola_sim::Obstacle{0.6, 0.2, 0.1}};
-  lola_sim::LolaSimulator sim(so);
-  sim.start();
-  CountingSink sink;
-  lola::LolaBridge bridge(bridge_config(so.socket_path), &sink);
-  bridge.start();
-  ASSERT_TRUE(wait_for([&] { return sink.frames > 5; }));
-  EXPECT_EQ(bridge.stats().safety_state, lola::SafetyState::Holding) << "no command yet: safe state";
+  SimAndBridge r(so);
+  ASSERT_TRUE(wait_for([&] { return r.sink.frames > 5; }));
+  EXPECT_EQ(r.bridge.stats().safety_state, lola::SafetyState::Holding) << "no command yet: safe state";
   // Commands arrive at the motion rate; the sim's joint follows.
   std::atomic<bool> stop{false};
   std::thread motion([&] {
     while (!stop) {
-      bridge.set_joint_targets(targets(0.5f, 0.9f));
+      r.bridge.set_joint_targets(targets(0.5f, 0.9f));
       std::this_thread::sleep_for(10ms);
     }
   });
-  EXPECT_TRUE(wait_for([&] { return std::fabs(sim.joints().position_rad[lola::HeadYaw] - 0.5f) < 0.01f; }));
-  EXPECT_FLOAT_EQ(sim.joints().commanded_position_rad[lola::HeadYaw], 0.5f);
-  EXPECT_FLOAT_EQ(sim.joints().stiffness[lola::LKneePitch], 0.9f);
-  EXPECT_TRUE(wait_for([&] { return std::fabs(sink.head_yaw - 0.5f) < 0.01f; })) << "measured position comes back";
-  EXPECT_EQ(bridge.stats().safety_state, lola::SafetyState::Commanded);
-  EXPECT_NEAR(sink.sonar_left.load(), 0.6 - 0.0507 - 0.1, 0.05) << "sonar from the obstacle option";
+  EXPECT_TRUE(wait_for([&] { return std::fabs(r.sim.joints().position_rad[lola::HeadYaw] - 0.5f) < 0.01f; }));
+  EXPECT_FLOAT_EQ(r.sim.joints().commanded_position_rad[lola::HeadYaw], 0.5f);
+  EXPECT_FLOAT_EQ(r.sim.joints().stiffness[lola::LKneePitch], 0.9f);
+  EXPECT_TRUE(wait_for([&] { return std::fabs(r.sink.head_yaw - 0.5f) < 0.01f; })) << "measured position comes back";
+  EXPECT_EQ(r.bridge.stats().safety_state, lola::SafetyState::Commanded);
+  EXPECT_NEAR(r.sink.sonar_left.load(), 0.6 - 0.0507 - 0.1, 0.05) << "sonar from the obstacle option";
   stop = true;
   motion.join();
-  const auto s = bridge.stats();
-  const auto ss = sim.stats();
+  const auto s = r.bridge.stats();
+  const auto ss = r.sim.stats();
   // Every frame answered: one reply per frame (the last may be in flight). Whether each came
   // before the next frame is a timing figure of bench_hal (0 on an idle machine), not asserted here.
   EXPECT_GE(ss.replies + 1, ss.frames_sent);
@@ -114,55 +124,41 @@ TEST(LolaBridge, CommandReachesTheSimulatedJointsAndEveryFrameIsAnswered)
   EXPECT_EQ(ss.reply_errors, 0u) << ss.last_reply_error;
   EXPECT_EQ(s.decode_errors, 0u) << s.last_error;
   EXPECT_GT(s.commands, 0u);
-  bridge.stop();
+  r.bridge.stop();
 }
 
 TEST(LolaBridge, MalformedAndTruncatedFramesAreCountedAndAnswered)
 {
   TempDir dir;
-  lola_sim::LolaSimOptions so;
-  so.socket_path = (dir.path / "robocup").string();
-  so.realtime_priority = 60;
-  lola_sim::LolaSimulator sim(so);
-  sim.start();
-  CountingSink sink;
-  lola::LolaBridge bridge(bridge_config(so.socket_path), &sink);
-  bridge.start();
-  ASSERT_TRUE(wait_for([&] { return sink.frames > 3; }));
-  sim.send_malformed(4);  // two garbage frames, two with a 24-element Position
-  ASSERT_TRUE(wait_for([&] { return bridge.stats().decode_errors >= 4; }));
-  sim.send_truncated(2);
-  ASSERT_TRUE(wait_for([&] { return bridge.stats().truncated_frames >= 2; }));
-  const uint64_t before = sink.frames;
-  ASSERT_TRUE(wait_for([&] { return sink.frames > before + 5; })) << "good frames keep coming after bad ones";
-  const auto s = bridge.stats();
+  SimAndBridge r(sim_options(dir));
+  ASSERT_TRUE(wait_for([&] { return r.sink.frames > 3; }));
+  r.sim.send_malformed(4);  // two garbage frames, two with a 24-element Position
+  ASSERT_TRUE(wait_for([&] { return r.bridge.stats().decode_errors >= 4; }));
+  r.sim.send_truncated(2);
+  ASSERT_TRUE(wait_for([&] { return r.bridge.stats().truncated_frames >= 2; }));
+  const uint64_t before = r.sink.frames;
+  ASSERT_TRUE(wait_for([&] { return r.sink.frames > before + 5; })) << "good frames keep coming after bad ones";
+  const auto s = r.bridge.stats();
   EXPECT_EQ(s.decode_errors, 6u) << s.last_error;
   EXPECT_EQ(s.decode_errors_by_kind[static_cast<size_t>(lola::DecodeError::Malformed)], 2u);
   EXPECT_EQ(s.decode_errors_by_kind[static_cast<size_t>(lola::DecodeError::WrongSize)], 2u);
   EXPECT_EQ(s.truncated_frames, 2u);
   EXPECT_EQ(s.reconnects, 0u) << "bad frames do not cost the connection";
-  EXPECT_GE(sim.stats().replies + 1, sim.stats().frames_sent + sim.stats().faulty_frames_sent)
+  EXPECT_GE(r.sim.stats().replies + 1, r.sim.stats().frames_sent + r.sim.stats().faulty_frames_sent)
       << "bad frames are answered too";
-  EXPECT_EQ(sim.stats().reply_errors, 0u);
+  EXPECT_EQ(r.sim.stats().reply_errors, 0u);
 }
 
 TEST(LolaBridge, StallCountsLostFramesAndBodyDisconnect)
 {
   TempDir dir;
-  lola_sim::LolaSimOptions so;
-  so.socket_path = (dir.path / "robocup").string();
-  so.realtime_priority = 60;
-  lola_sim::LolaSimulator sim(so);
-  sim.start();
-  CountingSink sink;
-  lola::LolaBridge bridge(bridge_config(so.socket_path), &sink);
-  bridge.start();
-  ASSERT_TRUE(wait_for([&] { return sink.frames > 3; }));
-  sim.stall(200ms);  // over 100 ms: body disconnect; under silence_reconnect (400 ms)
-  ASSERT_TRUE(wait_for([&] { return bridge.stats().body_disconnects == 1; }));
-  const uint64_t before = sink.frames;
-  ASSERT_TRUE(wait_for([&] { return sink.frames > before + 3; }));
-  const auto s = bridge.stats();
+  SimAndBridge r(sim_options(dir));
+  ASSERT_TRUE(wait_for([&] { return r.sink.frames > 3; }));
+  r.sim.stall(200ms);  // over 100 ms: body disconnect; under silence_reconnect (400 ms)
+  ASSERT_TRUE(wait_for([&] { return r.bridge.stats().body_disconnects == 1; }));
+  const uint64_t before = r.sink.frames;
+  ASSERT_TRUE(wait_for([&] { return r.sink.frames > before + 3; }));
+  const auto s = r.bridge.stats();
   EXPECT_EQ(s.body_disconnects, 1u);
   EXPECT_GE(s.lost_frames, 14u);  // about 200 / 12 - 1
   EXPECT_LE(s.lost_frames, 20u);
@@ -172,9 +168,7 @@ TEST(LolaBridge, StallCountsLostFramesAndBodyDisconnect)
 TEST(LolaBridge, ReconnectsAfterTheSimulatorRestartsAndStartsInTheSafeState)
 {
   TempDir dir;
-  lola_sim::LolaSimOptions so;
-  so.socket_path = (dir.path / "robocup").string();
-  so.realtime_priority = 60;
+  const auto so = sim_options(dir);
   CountingSink sink;
   lola::LolaBridge bridge(bridge_config(so.socket_path), &sink);
   bridge.start();  // before LoLA exists: retries with backoff
@@ -203,19 +197,12 @@ TEST(LolaBridge, ReconnectsAfterTheSimulatorRestartsAndStartsInTheSafeState)
 TEST(LolaBridge, DroppedClientReconnects)
 {
   TempDir dir;
-  lola_sim::LolaSimOptions so;
-  so.socket_path = (dir.path / "robocup").string();
-  so.realtime_priority = 60;
-  lola_sim::LolaSimulator sim(so);
-  sim.start();
-  CountingSink sink;
-  lola::LolaBridge bridge(bridge_config(so.socket_path), &sink);
-  bridge.start();
-  ASSERT_TRUE(wait_for([&] { return sink.frames > 3; }));
-  sim.drop_client();
-  ASSERT_TRUE(wait_for([&] { return bridge.stats().reconnects >= 1 && sim.stats().clients_accepted >= 2; }));
-  const uint64_t before = sink.frames;
-  EXPECT_TRUE(wait_for([&] { return sink.frames > before + 3; }));
+  SimAndBridge r(sim_options(dir));
+  ASSERT_TRUE(wait_for([&] { return r.sink.frames > 3; }));
+  r.sim.drop_client();
+  ASSERT_TRUE(wait_for([&] { return r.bridge.stats().reconnects >= 1 && r.sim.stats().clients_accepted >= 2; }));
+  const uint64_t before = r.sink.frames;
+  EXPECT_TRUE(wait_for([&] { return r.sink.frames > before + 3; }));
 }
 
 TEST(LolaBridge, RejectsCommandsWithNaN)

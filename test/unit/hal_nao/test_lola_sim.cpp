@@ -12,21 +12,14 @@
 
 #include "hal_nao/lola_codec.hpp"
 #include "sim/lola/lola_simulator.hpp"
+#include "test/support/process.hpp"
 
 using namespace naostack;
 using namespace std::chrono_literals;
 
-namespace {
+using naostack::test::TempDir;
 
-struct TempDir {
-  std::filesystem::path path;
-  TempDir()
-  {
-    char tmpl[] = "/tmp/lola_sim_XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-};
+namespace {
 
 int connect_to(const std::string& path)
 {
@@ -69,7 +62,7 @@ TEST(LolaSim, SendsExactly896ByteFramesThatDecode)
 {
   TempDir dir;
   lola_sim::LolaSimOptions o;
-  o.socket_path = (dir.path / "robocup").string();
+  o.socket_path = (dir.path() / "robocup").string();
   lola_sim::LolaSimulator sim(o);
   sim.start();
   const int fd = connect_to(o.socket_path);
@@ -95,7 +88,7 @@ TEST(LolaSim, AppliesRepliesAndCountsMissingOnes)
 {
   TempDir dir;
   lola_sim::LolaSimOptions o;
-  o.socket_path = (dir.path / "robocup").string();
+  o.socket_path = (dir.path() / "robocup").string();
   o.battery_order = lola::BatteryOrder::ChargeCurrentStatusTemp;
   lola_sim::LolaSimulator sim(o);
   sim.start();
@@ -134,7 +127,7 @@ TEST(LolaSim, WorldHookOverridesSensorsAndSeesTheJoints)
 {
   TempDir dir;
   lola_sim::LolaSimOptions o;
-  o.socket_path = (dir.path / "robocup").string();
+  o.socket_path = (dir.path() / "robocup").string();
   SonarWorld world;
   lola_sim::LolaSimulator sim(o, &world);
   sim.start();

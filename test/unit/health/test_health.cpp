@@ -5,31 +5,16 @@
 #include <fstream>
 
 #include "services/health/health.hpp"
+#include "test/support/process.hpp"
 
 using namespace naostack::health;
 namespace fs = std::filesystem;
 
+using naostack::test::TempDir;
+
 namespace {
 
 constexpr uint64_t kMs = 1000000ull;
-
-struct TempDir {
-  fs::path path;
-  TempDir()
-  {
-    path = fs::temp_directory_path() / ("naostack_health_" + std::to_string(::getpid()) + "_" +
-                                        std::to_string(reinterpret_cast<uintptr_t>(this)));
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string write(const std::string& name, const std::string& text) const
-  {
-    const auto p = path / name;
-    fs::create_directories(p.parent_path());
-    std::ofstream(p) << text;
-    return p.string();
-  }
-};
 
 HealthConfig config()
 {
@@ -146,7 +131,7 @@ TEST(SystemProbe, ReadsConfiguredFilesAndNamesWhatIsMissing)
   EXPECT_FLOAT_EQ(s.memory_total_mb, 2.f);
   EXPECT_FLOAT_EQ(s.memory_used_mb, 1.f);
 
-  p.cpu_temperature = (d.path / "no_such_zone" / "temp").string();
+  p.cpu_temperature = (d.path() / "no_such_zone" / "temp").string();
   p.meminfo = d.write("meminfo", "garbage\n");
   s = read_system(p);
   EXPECT_TRUE(std::isnan(s.cpu_temperature_c));
@@ -161,14 +146,14 @@ TEST(ConfigHash, ChangesWithAnyFileAndIsStable)
   TempDir d;
   d.write("health.yaml", "a: 1\n");
   d.write("qos/naostack.xml", "<dds/>\n");
-  const auto h1 = hash_config_dir(d.path.string());
+  const auto h1 = hash_config_dir(d.path().string());
   EXPECT_EQ(h1.size(), 16u);
-  EXPECT_EQ(h1, hash_config_dir(d.path.string()));
+  EXPECT_EQ(h1, hash_config_dir(d.path().string()));
   d.write("qos/naostack.xml", "<dds />\n");
-  const auto h2 = hash_config_dir(d.path.string());
+  const auto h2 = hash_config_dir(d.path().string());
   EXPECT_NE(h1, h2);
   d.write("extra.yaml", "");
-  EXPECT_NE(h2, hash_config_dir(d.path.string()));
+  EXPECT_NE(h2, hash_config_dir(d.path().string()));
 }
 
 TEST(HealthAggregator, CopiesBatteryTemperaturesAndIdentity)

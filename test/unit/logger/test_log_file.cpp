@@ -15,21 +15,14 @@
 #include "services/logger/crc32c.hpp"
 #include "services/logger/log_reader.hpp"
 #include "services/logger/log_writer.hpp"
+#include "test/support/process.hpp"
 
 using namespace naostack::logger;
 namespace fs = std::filesystem;
 
-namespace {
+using naostack::test::TempDir;
 
-struct TempDir {
-  fs::path path;
-  TempDir()
-  {
-    char tmpl[] = "/tmp/naostack-logger-test-XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
+namespace {
 
 FileHeader test_header()
 {
@@ -109,8 +102,8 @@ TEST(Crc32c, KnownVectorAndHardwareMatchesPortable)
 TEST(LogFile, EveryRecordReadsBackIntactWithItsHeader)
 {
   TempDir d;
-  write_log(d.path / "a.nlog", 500, 16 * 1024);
-  LogReader r((d.path / "a.nlog").string());
+  write_log(d.path() / "a.nlog", 500, 16 * 1024);
+  LogReader r((d.path() / "a.nlog").string());
   EXPECT_EQ(r.header().robot, "nao23");
   EXPECT_EQ(r.header().idl_text, test_header().idl_text);
   ASSERT_EQ(r.header().topics.size(), 2u);
@@ -124,9 +117,9 @@ TEST(LogFile, EveryRecordReadsBackIntactWithItsHeader)
 TEST(LogFile, CutAtEveryByteOfTheLastBlockReadsAllCompleteBlocksAndReportsTheCut)
 {
   TempDir d;
-  const auto bytes = write_log(d.path / "a.nlog", 60, 8 * 1024);
+  const auto bytes = write_log(d.path() / "a.nlog", 60, 8 * 1024);
   // Where the last block starts.
-  LogReader full((d.path / "a.nlog").string());
+  LogReader full((d.path() / "a.nlog").string());
   uint64_t last_offset = 0;
   uint32_t blocks = 0, records_before_last = 0, total = 0;
   while (full.next_block()) {
@@ -156,7 +149,7 @@ TEST(LogFile, CutAtEveryByteOfTheLastBlockReadsAllCompleteBlocksAndReportsTheCut
 TEST(LogFile, CorruptBlockIsSkippedWithAMessageAndTheRestReads)
 {
   TempDir d;
-  auto bytes = write_log(d.path / "a.nlog", 60, 8 * 1024);
+  auto bytes = write_log(d.path() / "a.nlog", 60, 8 * 1024);
   LogReader full(memory_source(bytes.data(), bytes.size()));
   std::vector<std::pair<uint64_t, uint32_t>> blocks;  // offset, records
   while (full.next_block()) blocks.emplace_back(full.block_offset(), static_cast<uint32_t>(full.records().size()));
@@ -185,7 +178,7 @@ TEST(LogFile, CorruptBlockIsSkippedWithAMessageAndTheRestReads)
 TEST(LogFile, BadHeaderIsAClearError)
 {
   TempDir d;
-  auto bytes = write_log(d.path / "a.nlog", 3, 1024);
+  auto bytes = write_log(d.path() / "a.nlog", 3, 1024);
   std::vector<uint8_t> junk(bytes.begin(), bytes.end());
   junk[0] = 'X';
   EXPECT_THROW(LogReader(memory_source(junk.data(), junk.size())), LogError);
@@ -198,7 +191,7 @@ TEST(LogFile, BadHeaderIsAClearError)
     EXPECT_NE(std::string(e.what()).find("header CRC32C"), std::string::npos) << e.what();
   }
   EXPECT_THROW(LogReader(memory_source(bytes.data(), 10)), LogError);
-  EXPECT_THROW(LogReader((d.path / "missing.nlog").string()), LogError);
+  EXPECT_THROW(LogReader((d.path() / "missing.nlog").string()), LogError);
 }
 
 TEST(LogFile, DiskFullIsReportedWithTheCauseAndNothingCrashes)

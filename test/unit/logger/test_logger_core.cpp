@@ -9,21 +9,14 @@
 
 #include "services/logger/log_reader.hpp"
 #include "services/logger/logger_core.hpp"
+#include "test/support/process.hpp"
 
 using namespace naostack::logger;
 namespace fs = std::filesystem;
 
-namespace {
+using naostack::test::TempDir;
 
-struct TempDir {
-  fs::path path;
-  TempDir()
-  {
-    char tmpl[] = "/tmp/naostack-logger-core-XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
+namespace {
 
 FileHeader header2()
 {
@@ -39,7 +32,7 @@ TEST(LoggerCore, RecordsReachTheFileInOrderWithStatsAndEvents)
 {
   TempDir d;
   LoggerOptions o;
-  o.file = (d.path / "x.nlog").string();
+  o.file = (d.path() / "x.nlog").string();
   o.buffer_bytes = 1 << 20;
   o.block_bytes = 4096;
   o.stats_interval_s = 0.05;
@@ -94,7 +87,7 @@ TEST(LoggerCore, ThrottledDiskDropsAreCountedExactlyAndTheProducerNeverWaits)
 {
   TempDir d;
   LoggerOptions o;
-  o.file = (d.path / "slow.nlog").string();
+  o.file = (d.path() / "slow.nlog").string();
   o.buffer_bytes = 256 * 1024;
   o.block_bytes = 64 * 1024;
   o.throttle_bytes_per_s = 200 * 1024;  // far slower than what is offered
@@ -157,7 +150,7 @@ TEST(LoggerCore, DisabledByGameStateLogsNothingAndCountsNoDrops)
 {
   TempDir d;
   LoggerOptions o;
-  o.file = (d.path / "g.nlog").string();
+  o.file = (d.path() / "g.nlog").string();
   o.buffer_bytes = 1 << 16;
   LoggerCore core(o, header2());
   ASSERT_TRUE(core.start());
