@@ -114,6 +114,29 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
+    <!-- sensors: nao/sensors, written by hal_nao's LoLA cycle. realtime without the deadline:
+         Fast DDS 2.9 restarts a writer's deadline timer inside every write(), taking the lock of
+         the participant's event thread on the 12 ms cycle path (a blocking DDS call there), which
+         bench_hal measured as a 2-3x higher frame-in -> published p99 (docs/benchmarks.md, hal).
+         hal_nao counts lost frames and body disconnects itself,
+         and health watches the rate of nao/sensors, so a deadline would add nothing. -->
+    <data_writer profile_name="sensors">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="sensors">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
     <!-- image: camera frames, shared zero-copy between processes on the robot. -->
     <data_writer profile_name="image">
       <qos>

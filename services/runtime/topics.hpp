@@ -33,7 +33,7 @@ struct TopicSpec {
 };
 
 inline constexpr TopicSpec table[] = {
-    {sensors, "nao::SensorFrame", "realtime", "LoLA sensor frame, 83 Hz"},
+    {sensors, "nao::SensorFrame", "sensors", "LoLA sensor frame, 83 Hz"},
     {joint_command, "nao::JointCommand", "control", "joint targets for LoLA"},
     {leds, "nao::LedCommand", "control", "LED colours"},
     {odometry, "nao::Odometry", "realtime", "odometry pose and speed"},

@@ -117,7 +117,7 @@ void BM_EncodeActuators(benchmark::State& state)
 }
 BENCHMARK(BM_EncodeActuators);
 
-// nao/sensors publish alone (realtime profile, one reader on another participant): the DDS
+// nao/sensors publish alone (sensors profile, one reader on another participant): the DDS
 // share of frame-in -> published, with warm caches (back-to-back writes).
 void BM_PublishSensorFrame(benchmark::State& state)
 {
@@ -141,8 +141,8 @@ void BM_PublishSensorFrame(benchmark::State& state)
     }
   } listener;
   listener.n = &received;
-  auto* reader = reader_p.create_reader(topics::sensors, "nao::SensorFrame", "realtime", &listener);
-  auto* writer = writer_p.create_writer(topics::sensors, "nao::SensorFrame", "realtime");
+  auto* reader = reader_p.create_reader(topics::sensors, "nao::SensorFrame", "sensors", &listener);
+  auto* writer = writer_p.create_writer(topics::sensors, "nao::SensorFrame", "sensors");
   for (int i = 0; i < 300; ++i) {
     eprosima::fastdds::dds::PublicationMatchedStatus m;
     writer->get_publication_matched_status(m);

@@ -78,7 +78,7 @@ TEST(LoggerProcess, EveryPublishedSampleReadsBackIntactAndCamerasAsThumbnails)
 {
   LoggerRun run;
   runtime::Participant p;
-  Writer<nao::SensorFrame> sensors(p, topics::sensors, "realtime");
+  Writer<nao::SensorFrame> sensors(p, topics::sensors, "sensors");
   Writer<nao::FieldBoundary> boundary(p, topics::field_boundary, "realtime");
   Writer<nao::CameraImage> upper(p, topics::camera_upper, "image");       // data-sharing
   Writer<nao::CameraImage> lower(p, topics::camera_lower, "image_copy");  // SHM transport, copied
@@ -182,7 +182,7 @@ TEST(LoggerProcess, SigkillMidRunLeavesAReadableFile)
 {
   LoggerRun run;
   runtime::Participant p;
-  Writer<nao::SensorFrame> sensors(p, topics::sensors, "realtime");
+  Writer<nao::SensorFrame> sensors(p, topics::sensors, "sensors");
   ASSERT_TRUE(test::wait_until([&] { return sensors.pub.matched() > 0; }, 20s)) << run.proc->err();
   std::this_thread::sleep_for(1s);
   std::map<uint32_t, nao::SensorFrame> sent;
@@ -294,7 +294,7 @@ TEST(LoggerProcess, GameStateSwitchesLoggingOffAndOn)
 {
   LoggerRun run;
   runtime::Participant p;
-  Writer<nao::SensorFrame> sensors(p, topics::sensors, "realtime");
+  Writer<nao::SensorFrame> sensors(p, topics::sensors, "sensors");
   Writer<nao::GameState> game(p, topics::game_state, "latched");
   // Two readers of game/state in the logger: the raw one that logs it, the typed one that gates.
   ASSERT_TRUE(test::wait_until([&] { return sensors.pub.matched() && game.pub.matched() >= 2; }, 20s))

@@ -156,7 +156,7 @@ TEST(ObstacleModelDds, BumperPressAndPushedArmGiveObstaclesBesideThatFootAndShou
   Process node({test::bin("naostack-node"), "obstacle_model"}, env(1));
   runtime::Participant p(participant(1));
   Reader reader(p);
-  auto* sensors = p.create_writer("nao/sensors", "nao::SensorFrame", "realtime");
+  auto* sensors = p.create_writer("nao/sensors", "nao::SensorFrame", "sensors");
   auto* commands = p.create_writer("nao/joint_command", "nao::JointCommand", "control");
   nao::SensorFrame s;
   nao::JointCommand c;

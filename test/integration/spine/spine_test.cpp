@@ -128,7 +128,7 @@ TEST(Spine, LoggingReaderMatchesWritersOfEveryOtherProfile)
   po.domain = test::domain(3);
   po.robot = "spine";
   runtime::Participant writer_side(po), logger_side(po);
-  for (const std::string profile : {"realtime", "image", "control", "logging", "health", "latched"}) {
+  for (const std::string profile : {"realtime", "sensors", "image", "control", "logging", "health", "latched"}) {
     const std::string topic = "test/profile_" + profile;
     const auto& type = *nao::reflect::find_type(profile == "image" ? "nao::CameraImage" : "nao::Odometry");
     std::atomic<int> got{0};

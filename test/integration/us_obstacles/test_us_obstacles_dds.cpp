@@ -35,7 +35,7 @@ class Feeder {
 public:
   Feeder(runtime::Participant& p, double ahead_m) : ahead_m_(ahead_m)
   {
-    sensors_ = p.create_writer("nao/sensors", "nao::SensorFrame", "realtime");
+    sensors_ = p.create_writer("nao/sensors", "nao::SensorFrame", "sensors");
     odometry_ = p.create_writer("nao/odometry", "nao::Odometry", "realtime");
     thread_ = std::thread([this] { run(); });
   }
@@ -208,7 +208,7 @@ TEST(UsObstaclesDds, BadSonarValuesAreReportedAndTheServiceKeepsRunning)
   Process node({test::bin("naostack-node"), "us_obstacles"}, env(2));
   runtime::Participant p(participant(2));
   Reader reader(p);
-  auto* w = p.create_writer("nao/sensors", "nao::SensorFrame", "realtime");
+  auto* w = p.create_writer("nao/sensors", "nao::SensorFrame", "sensors");
   nao::SensorFrame s;
   s.sonar_m({std::nanf(""), -1.0f});
   ASSERT_TRUE(test::wait_until(
