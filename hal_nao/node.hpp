@@ -1,5 +1,5 @@
 // hal_nao node: the thin DDS side of the LoLA bridge (issue 3).
-//   outputs: nao/sensors     (nao::SensorFrame, realtime)  every LoLA frame, from the cycle thread
+//   outputs: nao/sensors     (nao::SensorFrame, sensors)   every LoLA frame, from the cycle thread
 //            nao/hal_status  (nao::HalStatus, logging)     1 Hz frame statistics for health
 //   inputs:  nao/joint_command (nao::JointCommand, control) -> triple buffer -> cycle
 //            nao/leds          (nao::LedCommand, control)   -> triple buffer -> cycle

@@ -117,7 +117,7 @@
     <!-- sensors: nao/sensors, written by hal_nao's LoLA cycle. realtime without the deadline:
          Fast DDS 2.9 restarts a writer's deadline timer inside every write(), taking the lock of
          the participant's event thread on the 12 ms cycle path (a blocking DDS call there), which
-         bench_hal measured as a 2-3x higher frame-in -> published p99 (docs/benchmarks.md, hal).
+         bench_hal measured as a 1.4-3x higher frame-in -> published p99 (docs/benchmarks.md, hal).
          hal_nao counts lost frames and body disconnects itself,
          and health watches the rate of nao/sensors, so a deadline would add nothing. -->
     <data_writer profile_name="sensors">

@@ -1,7 +1,7 @@
 // health node: folds nao/sensors, nao/hal_status, nao/service_status, nao/logger_status and
 // nao/launcher_status plus the robot's CPU temperature, load and memory into team/health at 1 Hz
 // (paper §5.2).
-//   inputs:  nao/sensors (realtime), nao/hal_status, nao/service_status, nao/logger_status,
+//   inputs:  nao/sensors (sensors), nao/hal_status, nao/service_status, nao/logger_status,
 //            nao/launcher_status (logging)
 //   outputs: team/health (health: liveliness 3 s, lifespan 2 s), nao/leds (control, only when
 //            leds.enabled)

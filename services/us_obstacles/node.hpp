@@ -1,5 +1,5 @@
 // us_obstacles node: the ultrasound obstacle grid (paper §2.1) on DDS.
-//   inputs:  nao/sensors (realtime): sonar_m[0] left-to-left, sonar_m[1] right-to-right, every
+//   inputs:  nao/sensors (sensors): sonar_m[0] left-to-left, sonar_m[1] right-to-right, every
 //            sonar.frames_per_measurement-th frame entered; nao/odometry (realtime): grid shift;
 //            game/state (latched): cleared while this player is penalized
 //   outputs: nao/us_obstacles (realtime): clusters after every entered measurement, with the

@@ -13,11 +13,14 @@
 
 extern char** environ;
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <ctime>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -68,6 +71,8 @@ std::string TempDir::write(const std::string& name, const std::string& content) 
 
 Process::Process(std::vector<std::string> argv, std::map<std::string, std::string> env, Stdio io)
 {
+  if (argv.empty()) throw std::invalid_argument("Process: no program to run (empty argv)");
+  argv0_ = argv[0];
   const std::string err = (dir_ / "stderr").string();
   // Everything the child needs is built before fork(): the test has DDS threads, so between
   // fork() and exec() the child may only call async-signal-safe functions (no malloc, no setenv).
@@ -83,14 +88,29 @@ Process::Process(std::vector<std::string> argv, std::map<std::string, std::strin
   std::vector<char*> envp;
   for (auto& e : env_strings) envp.push_back(e.data());
   envp.push_back(nullptr);
+  if (io.merge_stderr) dir_.write("stderr", "");
+  // A write to a child that is gone is an error write_line reports, not a SIGPIPE that ends the
+  // test; the child gets the default back before exec.
+  static const bool sigpipe_ignored = [] { return ::signal(SIGPIPE, SIG_IGN) != SIG_ERR; }();
+  (void)sigpipe_ignored;
   // Close-on-exec, so no other child started meanwhile holds our ends open.
   int out[2] = {-1, -1}, in[2] = {-1, -1};
+  auto close_pipes = [&] {
+    for (const int fd : {out[0], out[1], in[0], in[1]})
+      if (fd >= 0) close(fd);
+  };
   if (pipe2(out, O_CLOEXEC) != 0) throw std::runtime_error("pipe2 failed");
-  if (io.feed_stdin && pipe2(in, O_CLOEXEC) != 0) throw std::runtime_error("pipe2 failed");
+  if (io.feed_stdin && pipe2(in, O_CLOEXEC) != 0) {
+    close_pipes();
+    throw std::runtime_error("pipe2 failed");
+  }
   sigset_t none;
   sigemptyset(&none);
   pid_ = fork();
-  if (pid_ < 0) throw std::runtime_error("fork failed");
+  if (pid_ < 0) {
+    close_pipes();
+    throw std::runtime_error("fork failed");
+  }
   if (pid_ == 0) {
     // Its own process group, so the destructor reaches what it starts (a browser, services).
     setpgid(0, 0);
@@ -101,6 +121,7 @@ Process::Process(std::vector<std::string> argv, std::map<std::string, std::strin
     dup2(stdin_fd, 0);
     // Unblock what the test may have blocked, so the child gets SIGTERM.
     sigprocmask(SIG_SETMASK, &none, nullptr);
+    ::signal(SIGPIPE, SIG_DFL);
     execve(args[0], args.data(), envp.data());
     _exit(127);
   }
@@ -112,14 +133,31 @@ Process::Process(std::vector<std::string> argv, std::map<std::string, std::strin
     close(in[0]);
     in_fd_ = in[1];
   }
-  if (io.merge_stderr) dir_.write("stderr", "");
-  reader_ = std::thread([this] { read_loop(); });
+  try {
+    reader_ = std::thread([this] { read_loop(); });
+  } catch (...) {
+    ::kill(-pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+    close(out_fd_);
+    if (in_fd_ >= 0) close(in_fd_);
+    throw;
+  }
 }
 
 Process::~Process()
 {
   if (!exited_) stop();
-  ::kill(-pid_, SIGKILL);  // what it started and left behind, if anything
+  if (exited_) {
+    // running() leaves the child a zombie, so neither its pid nor its process group can have been
+    // reused: what it started and left behind in the group is killed, then the child is reaped.
+    ::kill(-pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+  }
+  if (::testing::Test::HasFailure()) {
+    // The test failed: what the child said is the first thing to read, and it goes with dir_.
+    auto tail = [](const std::string& text) { return text.size() > 4000 ? "..." + text.substr(text.size() - 4000) : text; };
+    std::cerr << "[process " << argv0_ << ", pid " << pid_ << "] stderr:\n" << tail(err()) << "[stdout]\n" << tail(out());
+  }
   closing_ = true;
   reader_.join();
   close(out_fd_);
@@ -129,6 +167,7 @@ Process::~Process()
 void Process::read_loop()
 {
   std::string buf;
+  size_t scanned = 0;
   char chunk[4096];
   for (;;) {
     pollfd p{out_fd_, POLLIN, 0};
@@ -142,10 +181,12 @@ void Process::read_loop()
       buf.append(chunk, static_cast<size_t>(n));
       std::lock_guard lock(mu_);
       size_t pos;
-      while ((pos = buf.find('\n')) != std::string::npos) {
+      while ((pos = buf.find('\n', scanned)) != std::string::npos) {
         lines_.push_back({buf.substr(0, pos), mono_ns()});
         buf.erase(0, pos + 1);
+        scanned = 0;
       }
+      scanned = buf.size();  // a long line is searched once, not again with every chunk
       cv_.notify_all();
       continue;
     }
@@ -161,8 +202,12 @@ void Process::read_loop()
 bool Process::running()
 {
   if (exited_) return false;
-  const pid_t r = waitpid(pid_, &status_, WNOHANG);
-  if (r == pid_) exited_ = true;
+  // WNOWAIT: seen, not reaped (the destructor reaps; see there).
+  siginfo_t info{};
+  if (waitid(P_PID, static_cast<id_t>(pid_), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == pid_) {
+    exited_ = true;
+    exit_code_ = info.si_code == CLD_EXITED ? info.si_status : 128 + info.si_status;
+  }
   return !exited_;
 }
 
@@ -185,9 +230,7 @@ int Process::wait(std::chrono::milliseconds timeout)
     cv_.wait_for(lock, std::chrono::seconds(2), [&] { return eof_; });
     output_awaited_ = true;
   }
-  if (WIFEXITED(status_)) return WEXITSTATUS(status_);
-  if (WIFSIGNALED(status_)) return 128 + WTERMSIG(status_);
-  return -1;
+  return exit_code_;
 }
 
 int Process::stop(std::chrono::milliseconds grace)

@@ -58,7 +58,9 @@ public:
 
   // Starts argv[0] (a path) with the test's environment plus `env`.
   explicit Process(std::vector<std::string> argv, std::map<std::string, std::string> env = {}, Stdio io = {});
-  ~Process();  // stop(), then SIGKILL to what is left of its process group
+  // stop(), then SIGKILL to what is left of its process group; when the test has failed, the
+  // child's stderr and stdout (their last 4 kB) go to the test's stderr.
+  ~Process();
   Process(const Process&) = delete;
   Process& operator=(const Process&) = delete;
 
@@ -66,7 +68,8 @@ public:
   bool running();
   void signal(int sig);
   // Exit code (128 + signal when killed), or -1 if still running after `timeout`. Once it has
-  // exited, out() holds all it wrote.
+  // exited, out() holds all it wrote, unless something it started still holds its stdout 2 s
+  // later (then out() has what came until then).
   int wait(std::chrono::milliseconds timeout);
   // SIGTERM and wait; SIGKILL if it does not stop in `grace`.
   int stop(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
@@ -90,7 +93,8 @@ private:
   void read_loop();
 
   pid_t pid_ = -1;
-  int status_ = -1;
+  int exit_code_ = -1;
+  std::string argv0_;
   bool exited_ = false;
   int out_fd_ = -1;
   int in_fd_ = -1;
