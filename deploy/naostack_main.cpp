@@ -70,7 +70,6 @@ fs::path self_dir()
   return ec ? fs::path() : exe.parent_path();
 }
 
-uint64_t mono_ns() { return rt::now_ns(); }
 
 struct Args {
   std::vector<std::string> positional;
@@ -150,18 +149,18 @@ int cmd_run(const fs::path& stack_file, const Args& a)
             << ", domain " << lo.domain << ", profile " << lo.profile << "\n";
   std::cout.flush();
 
-  const uint64_t t0 = mono_ns();
+  const uint64_t t0 = rt::now_ns();
   running.start(t0);
   uint64_t last_status = 0;
   bool ready_reported = false;
   int rc = 0;
   for (;;) {
-    running.step(mono_ns(), 20, dds.wake_fd());
+    running.step(rt::now_ns(), 20, dds.wake_fd());
     for (const auto& e : dds.take()) {
       if (e.status) running.on_service_status(e.service, e.pid, e.stamp_ns);
       else running.on_topic_sample(e.topic, e.stamp_ns);
     }
-    const uint64_t now = mono_ns();
+    const uint64_t now = rt::now_ns();
     if (now - last_status >= 1'000'000'000ull) {
       last_status = now;
       dds.publish(stack.name, running.snapshot(now), running.all_ready(), running.all_ready_s());
@@ -182,10 +181,10 @@ int cmd_run(const fs::path& stack_file, const Args& a)
       }
     }
   }
-  const auto t_stop = mono_ns();
+  const auto t_stop = rt::now_ns();
   running.stop_all();
-  dds.publish(stack.name, running.snapshot(mono_ns()), false, running.all_ready_s());
-  std::cout << "naostack: stopped in " << std::fixed << std::setprecision(2) << (mono_ns() - t_stop) * 1e-9 << " s\n";
+  dds.publish(stack.name, running.snapshot(rt::now_ns()), false, running.all_ready_s());
+  std::cout << "naostack: stopped in " << std::fixed << std::setprecision(2) << (rt::now_ns() - t_stop) * 1e-9 << " s\n";
   ::close(sfd);
   return rc;
 }
@@ -239,12 +238,12 @@ int cmd_preflight(const Args& a)
           r.warnings = h.warnings();
           for (const auto& w : h.warning_names()) r.warning_names.push_back(w.to_string());
           std::lock_guard lock(mu);
-          got[r.robot_name] = {r, mono_ns()};
+          got[r.robot_name] = {r, rt::now_ns()};
         },
         "*");
     std::this_thread::sleep_for(std::chrono::duration<double>(wait));
     std::lock_guard lock(mu);
-    const uint64_t now = mono_ns();
+    const uint64_t now = rt::now_ns();
     for (auto& [name, v] : got) {
       v.first.age_s = (now - v.second) * 1e-9;
       in.health[name] = v.first;

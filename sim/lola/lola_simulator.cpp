@@ -609,7 +609,7 @@ void LolaSimulator::run()
     }
     next += period;
     // Fell far behind (machine stalled): restart the schedule instead of sending a burst.
-    if (runtime::now_ns() > next + period) next = runtime::now_ns() + period;
+    if (const uint64_t t = runtime::now_ns(); t > next + period) next = t + period;
   }
 }
 

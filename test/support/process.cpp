@@ -182,7 +182,7 @@ void Process::read_loop()
       std::lock_guard lock(mu_);
       size_t pos;
       while ((pos = buf.find('\n', scanned)) != std::string::npos) {
-        lines_.push_back({buf.substr(0, pos), mono_ns()});
+        lines_.push_back({buf.substr(0, pos), runtime::now_ns()});
         buf.erase(0, pos + 1);
         scanned = 0;
       }
@@ -194,7 +194,7 @@ void Process::read_loop()
     break;  // end of output, or closing with nothing left to read
   }
   std::lock_guard lock(mu_);
-  if (!buf.empty()) lines_.push_back({buf, mono_ns()});
+  if (!buf.empty()) lines_.push_back({buf, runtime::now_ns()});
   eof_ = true;
   cv_.notify_all();
 }
@@ -306,8 +306,6 @@ void Process::write_line(const std::string& text)
   if (::write(in_fd_, l.data(), l.size()) != static_cast<ssize_t>(l.size()))
     throw std::runtime_error("write_line: the child's stdin is closed");
 }
-
-uint64_t mono_ns() { return runtime::now_ns(); }
 
 int free_port()
 {

@@ -53,7 +53,7 @@ class Process {
 public:
   struct Line {
     std::string text;
-    uint64_t t_ns;  // mono_ns() when the line arrived
+    uint64_t t_ns;  // runtime::now_ns() when the line arrived
   };
 
   // Starts argv[0] (a path) with the test's environment plus `env`.
@@ -108,9 +108,6 @@ private:
   bool output_awaited_ = false;
   size_t cursor_ = 0;  // next_line_starting's position
 };
-
-// CLOCK_MONOTONIC in nanoseconds (what Process::Line::t_ns counts).
-uint64_t mono_ns();
 
 // A TCP port on 127.0.0.1 that nobody listens on right now.
 int free_port();

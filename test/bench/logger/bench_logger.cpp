@@ -27,6 +27,7 @@
 #include "services/runtime/clock.hpp"
 
 using namespace naostack::logger;
+using naostack::runtime::now_ns;
 namespace fs = std::filesystem;
 
 namespace {
@@ -83,9 +84,9 @@ void BM_Enqueue(benchmark::State& state)
   us.reserve(1 << 21);
   uint64_t dropped = 0, n = 0;
   for (auto _ : state) {
-    const uint64_t t0 = naostack::runtime::now_ns();
+    const uint64_t t0 = now_ns();
     if (!core.log(0, data.data(), static_cast<uint32_t>(data.size()), 0, t0, 0)) dropped++;
-    const uint64_t t1 = naostack::runtime::now_ns();
+    const uint64_t t1 = now_ns();
     if (us.size() < us.capacity()) us.push_back((t1 - t0) * 1e-3);
     // Pace at about 20 kHz so the writer keeps up and the ring never fills.
     if ((++n & 63) == 0) std::this_thread::sleep_for(std::chrono::milliseconds(3));
@@ -124,7 +125,7 @@ void BM_SustainedSnappyWrite(benchmark::State& state)
       pick++;
       RecordHeader h;
       h.length = static_cast<uint32_t>(sensors.size());
-      h.receive_ns = naostack::runtime::now_ns();
+      h.receive_ns = now_ns();
       w.add(h, sensors.data());
       raw += sensors.size() + kRecordHeaderBytes;
       if (k < 60) {
@@ -199,27 +200,27 @@ void BM_ThrottledRobotRun(benchmark::State& state)
     thumb_us.reserve(1 << 20);
     std::vector<uint64_t> next(src.size(), 0);
     uint64_t next_frame = 0, frame_no = 0, offered = 0;
-    const uint64_t start = naostack::runtime::now_ns(), end = start + static_cast<uint64_t>(seconds * 1e9);
-    while (naostack::runtime::now_ns() < end) {
-      const uint64_t now = naostack::runtime::now_ns();
+    const uint64_t start = now_ns(), end = start + static_cast<uint64_t>(seconds * 1e9);
+    while (now_ns() < end) {
+      const uint64_t now = now_ns();
       for (size_t i = 0; i < src.size(); ++i) {
         if (now >= next[i]) {
           next[i] = (next[i] ? next[i] : now) + static_cast<uint64_t>(1e9 / src[i].hz);
-          const uint64_t t0 = naostack::runtime::now_ns();
+          const uint64_t t0 = now_ns();
           core.log(src[i].topic, src[i].cdr.data(), static_cast<uint32_t>(src[i].cdr.size()), 0, t0, 0);
-          enqueue_us.push_back((naostack::runtime::now_ns() - t0) * 1e-3);
+          enqueue_us.push_back((now_ns() - t0) * 1e-3);
           offered++;
         }
       }
       if (now >= next_frame) {  // both cameras at 30 Hz: the logger's camera path
         next_frame = (next_frame ? next_frame : now) + 33'333'333;
         for (uint8_t cam = 0; cam < 2; ++cam) {
-          const uint64_t t0 = naostack::runtime::now_ns();
+          const uint64_t t0 = now_ns();
           thumbs[cam].make(frames[(frame_no + cam) % frames.size()].data(), 1280, px.data());
           write_thumbnail_cdr(tcdr.data(), tcdr.size(), ThumbnailMeta{t0, static_cast<uint32_t>(frame_no), t0, cam, 40, 60},
                               px.data(), px.size());
           core.log(thumb_topic, tcdr.data(), static_cast<uint32_t>(tcdr.size()), 0, t0, 0);
-          thumb_us.push_back((naostack::runtime::now_ns() - t0) * 1e-3);
+          thumb_us.push_back((now_ns() - t0) * 1e-3);
           offered++;
         }
         frame_no++;

@@ -7,7 +7,6 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "nao.h"
 #include "services/runtime/node.hpp"
@@ -19,20 +18,6 @@ using naostack::test::Process;
 using namespace std::chrono_literals;
 
 namespace {
-
-std::string env(const char* k)
-{
-  const char* v = std::getenv(k);
-  return v ? v : "";
-}
-
-std::string slurp(const fs::path& p)
-{
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // A simulated robot: its own participant (partition = robot name) publishing RobotHealth.
 class FakeRobot {
@@ -80,10 +65,10 @@ private:
 
 TEST(DeployAndPreflight, DeploysToATargetDirAndPreflightNamesOldBuildAndLowBattery)
 {
-  char t[] = "/tmp/naostack-deploy-XXXXXX";
-  const fs::path tmp = ::mkdtemp(t);
-  const fs::path bin = env("NAOSTACK_BIN_DIR");
-  const std::string domain = env("NAOSTACK_DOMAIN");
+  const naostack::test::TempDir tmp_dir("naostack-deploy");
+  const fs::path tmp = tmp_dir.path();
+  const fs::path bin = fs::path(naostack::test::bin("naostack")).parent_path();
+  const std::string domain = std::to_string(naostack::test::domain());
 
   Process ver({(bin / "naostack").string(), "version"});
   ASSERT_EQ(ver.wait(5s), 0) << ver.err();
@@ -119,22 +104,22 @@ TEST(DeployAndPreflight, DeploysToATargetDirAndPreflightNamesOldBuildAndLowBatte
     const fs::path root = tmp / "target" / r;
     EXPECT_TRUE(fs::exists(root / "bin" / "naostack-node")) << r;
     EXPECT_TRUE(fs::exists(root / "share/naostack/config/qos/naostack.xml")) << r;
-    const auto manifest = slurp(root / "manifest.yaml");
+    const auto manifest = naostack::test::read_file(root / "manifest.yaml");
     EXPECT_NE(manifest.find("robot: " + std::string(r)), std::string::npos) << manifest;
     EXPECT_NE(manifest.find("version: \"" + version + "\""), std::string::npos) << manifest;
-    const auto gc = slurp(root / "share/naostack/identity/gamecontroller.yaml");
+    const auto gc = naostack::test::read_file(root / "share/naostack/identity/gamecontroller.yaml");
     EXPECT_NE(gc.find("team_number: 5"), std::string::npos);
     EXPECT_NE(gc.find(std::string("player_number: ") + r[2]), std::string::npos) << gc;
-    const auto renv = slurp(root / "share/naostack/identity/robot.env");
+    const auto renv = naostack::test::read_file(root / "share/naostack/identity/robot.env");
     EXPECT_NE(renv.find(std::string("NAOSTACK_ROBOT=") + r), std::string::npos);
     EXPECT_NE(renv.find("NAOSTACK_DOMAIN=" + domain), std::string::npos);
   }
   // Units went to the user unit folder with the robot's prefix; the service was restarted.
-  const auto unit = slurp(tmp / ".config/systemd/user/naostack.service");
+  const auto unit = naostack::test::read_file(tmp / ".config/systemd/user/naostack.service");
   EXPECT_NE(unit.find("ExecStart=" + (tmp / "target" / "pf3").string() + "/bin/naostack run --profile robot"),
             std::string::npos)
       << unit;
-  const auto calls = slurp(tmp / "systemctl.log");
+  const auto calls = naostack::test::read_file(tmp / "systemctl.log");
   size_t restarts = 0;
   for (size_t p = calls.find("--user restart naostack.service"); p != std::string::npos;
        p = calls.find("--user restart naostack.service", p + 1))
@@ -164,5 +149,4 @@ TEST(DeployAndPreflight, DeploysToATargetDirAndPreflightNamesOldBuildAndLowBatte
   EXPECT_NE(out.find("no-go: runs build 0ldbuild0000 but " + version + " was deployed"), std::string::npos) << out;
   EXPECT_NE(out.find("no-go: battery 20 % < 50 %"), std::string::npos) << out;
   EXPECT_NE(out.find("1 of 3 robots go"), std::string::npos) << out;
-  fs::remove_all(tmp);
 }

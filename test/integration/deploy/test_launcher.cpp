@@ -6,15 +6,15 @@
 
 #include <atomic>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 
 #include "nao.h"
+#include "services/runtime/clock.hpp"
 #include "services/runtime/node.hpp"
 #include "test/support/process.hpp"
 
 namespace fs = std::filesystem;
-using naostack::test::mono_ns;
+using naostack::runtime::now_ns;
 using naostack::test::Process;
 using namespace std::chrono_literals;
 namespace rt = naostack::runtime;
@@ -25,18 +25,6 @@ namespace {
 
 // The launcher logs to stdout and stderr; the tests read both in order.
 const naostack::test::Stdio kMerged{.merge_stderr = true};
-
-void write(const fs::path& p, const std::string& text)
-{
-  fs::create_directories(p.parent_path());
-  std::ofstream(p) << text;
-}
-
-std::string env(const char* k)
-{
-  const char* v = std::getenv(k);
-  return v ? v : "";
-}
 
 pid_t pid_in(const std::string& line)
 {
@@ -51,9 +39,9 @@ TEST(Launcher, KilledServiceIsBackWithinOneSecondWhileOthersKeepPublishing)
   TempDir tmp;
   const std::string robot = "launch" + std::to_string(::getpid());
   // Overlays: the gamecontroller on a free port, a pattern publisher on nao/odometry at 50 Hz.
-  write(tmp.path() / "ov" / "gamecontroller.yaml", "port: 0\nsend_returns: false\n");
-  write(tmp.path() / "ov" / "topic_pub.yaml", "topics: [nao/odometry]\nrate_hz: 50\n");
-  write(tmp.path() / "stack.yaml", R"(
+  tmp.write("ov/gamecontroller.yaml", "port: 0\nsend_returns: false\n");
+  tmp.write("ov/topic_pub.yaml", "topics: [nao/odometry]\nrate_hz: 50\n");
+  tmp.write("stack.yaml", R"(
 stack: launch-test
 ready_timeout_s: 10
 restart: {initial_backoff_s: 0.1, max_restarts: 3, window_s: 60}
@@ -83,7 +71,7 @@ processes:
   rt::Subscription<nao::Odometry> odo(part, naostack::topics::odometry, "realtime", c1, node_mu,
                                       [&](const nao::Odometry&, const eprosima::fastdds::dds::SampleInfo&) {
                                         std::lock_guard l(mu);
-                                        odometry_ns.push_back(mono_ns());
+                                        odometry_ns.push_back(now_ns());
                                       },
                                       "");
   rt::Subscription<nao::ServiceStatus> st(part, naostack::topics::service_status, "logging", c2, node_mu,
@@ -100,10 +88,10 @@ processes:
                                            },
                                            "");
 
-  const std::string bin = env("NAOSTACK_BIN_DIR");
-  Process launcher({bin + "/naostack", "run", (tmp.path() / "stack.yaml").string(), "--robot", robot}, {}, kMerged);
+  const std::string bin = naostack::test::bin("naostack");
+  Process launcher({bin, "run", (tmp.path() / "stack.yaml").string(), "--robot", robot}, {}, kMerged);
   ASSERT_GE(launcher.wait_for("optional process 'monitor' skipped", 10s), 0)
-      << launcher.out() << " (NAOSTACK_BIN_DIR=" << bin << ")";
+      << launcher.out() << " (" << bin << ")";
   const int ready_line = launcher.wait_for("all ready in", 15s);
   ASSERT_GE(ready_line, 0) << launcher.out();
   std::cout << "launcher: " << launcher.line(ready_line).text << "\n";
@@ -122,7 +110,7 @@ processes:
   }
 
   const size_t before_kill = launcher.line_count();
-  const uint64_t t_kill = mono_ns();
+  const uint64_t t_kill = now_ns();
   ASSERT_EQ(::kill(gc_pid, SIGKILL), 0);
   const int restarted = launcher.wait_for("restarted 'gc' as pid", 2s, before_kill);
   ASSERT_GE(restarted, 0) << launcher.out();
@@ -205,8 +193,8 @@ processes:
 TEST(Launcher, MissingRequiredEntryFailsBeforeStartingAnything)
 {
   TempDir tmp;
-  write(tmp.path() / "stack.yaml", "stack: bad\nprocesses:\n  - nodes: [no_such_node]\n");
-  Process launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path() / "stack.yaml").string()}, {}, kMerged);
+  tmp.write("stack.yaml", "stack: bad\nprocesses:\n  - nodes: [no_such_node]\n");
+  Process launcher({naostack::test::bin("naostack"), "run", (tmp.path() / "stack.yaml").string()}, {}, kMerged);
   EXPECT_EQ(launcher.wait(10s), 1);
   const auto out = launcher.out();
   EXPECT_NE(out.find("process 'no_such_node': node(s) no_such_node not in this build"), std::string::npos) << out;
@@ -216,15 +204,15 @@ TEST(Launcher, MissingRequiredEntryFailsBeforeStartingAnything)
 TEST(Launcher, UntilReadyExitsZeroAfterPrintingTheTimeAndReadyTopicWorks)
 {
   TempDir tmp;
-  write(tmp.path() / "ov" / "gamecontroller.yaml", "port: 0\nsend_returns: false\n");
-  write(tmp.path() / "ov" / "topic_pub.yaml", "topics: [nao/odometry]\nrate_hz: 20\n");
+  tmp.write("ov/gamecontroller.yaml", "port: 0\nsend_returns: false\n");
+  tmp.write("ov/topic_pub.yaml", "topics: [nao/odometry]\nrate_hz: 20\n");
   // "waiter" is ready only once a sample arrives on nao/odometry (from the publisher).
-  write(tmp.path() / "stack.yaml", "stack: quick\nprocesses:\n  - nodes: [gamecontroller]\n    overlays: [" +
+  tmp.write("stack.yaml", "stack: quick\nprocesses:\n  - nodes: [gamecontroller]\n    overlays: [" +
                                      (tmp.path() / "ov").string() + "]\n  - nodes: [topic_pub]\n    overlays: [" +
                                      (tmp.path() / "ov").string() +
                                      "]\n  - name: waiter\n    exec: /bin/sleep\n    args: ['30']\n"
                                      "    ready: topic\n    ready_topic: nao/odometry\n");
-  Process launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path() / "stack.yaml").string(),
+  Process launcher({naostack::test::bin("naostack"), "run", (tmp.path() / "stack.yaml").string(),
                        "--until-ready", "--robot", "quick" + std::to_string(::getpid())}, {}, kMerged);
   EXPECT_EQ(launcher.wait(20s), 0) << launcher.out();
   EXPECT_GE(launcher.wait_for("all ready in", 500ms), 0) << launcher.out();
@@ -235,10 +223,10 @@ TEST(Launcher, UntilReadyExitsZeroAfterPrintingTheTimeAndReadyTopicWorks)
 TEST(Launcher, ReadyTopicWithoutPublisherIsReportedAfterTheTimeout)
 {
   TempDir tmp;
-  write(tmp.path() / "stack.yaml",
+  tmp.write("stack.yaml",
         "stack: silent\nready_timeout_s: 1.5\nprocesses:\n  - name: waiter\n    exec: /bin/sleep\n"
         "    args: ['30']\n    ready: topic\n    ready_topic: nao/us_obstacles\n");
-  Process launcher({env("NAOSTACK_BIN_DIR") + "/naostack", "run", (tmp.path() / "stack.yaml").string(),
+  Process launcher({naostack::test::bin("naostack"), "run", (tmp.path() / "stack.yaml").string(),
                        "--until-ready", "--robot", "silent" + std::to_string(::getpid())}, {}, kMerged);
   EXPECT_EQ(launcher.wait(20s), 1) << launcher.out();
   EXPECT_GE(launcher.wait_for("not all ready after 1.50 s: waiter (starting, nothing on nao/us_obstacles yet)", 500ms), 0)

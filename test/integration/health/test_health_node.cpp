@@ -133,12 +133,11 @@ TEST(HealthNode, ReportsWhatTheRobotSendsOnTeamHealth)
   const auto temp = tmp.write("temp", "61500\n");
   const auto load = tmp.write("loadavg", "0.42 0.30 0.20 1/234 5678\n");
   const auto mem = tmp.write("meminfo", "MemTotal:  4000000 kB\nMemFree: 1 kB\nMemAvailable: 3000000 kB\n");
-  fs::create_directories(tmp.path() / "overlay");
-  std::ofstream(tmp.path() / "overlay" / "health.yaml")
-      << "player_number: 4\nteam_number: 7\n"
-      << "system:\n  cpu_temperature_path: " << temp << "\n  loadavg_path: " << load << "\n  meminfo_path: " << mem << "\n"
-      << "thresholds:\n  rate_min_hz: [10.0, 25.0, 25.0]\n"  // a loaded CI machine: only a broken rate warns
-      << "leds:\n  enabled: true\n";
+  tmp.write("overlay/health.yaml",
+            "player_number: 4\nteam_number: 7\n"
+            "system:\n  cpu_temperature_path: " + temp + "\n  loadavg_path: " + load + "\n  meminfo_path: " + mem + "\n"
+            "thresholds:\n  rate_min_hz: [10.0, 25.0, 25.0]\n"  // a loaded CI machine: only a broken rate warns
+            "leds:\n  enabled: true\n");
 
   runtime::ParticipantOptions po;
   po.robot = kRobot;
@@ -243,8 +242,7 @@ TEST(HealthNode, ReportsWhatTheRobotSendsOnTeamHealth)
 TEST(HealthNode, ABadParameterStopsItWithTheFileAndKeyNamed)
 {
   TempDir tmp;
-  fs::create_directories(tmp.path() / "overlay");
-  std::ofstream(tmp.path() / "overlay" / "health.yaml") << "thresholds:\n  battery_low: lots\n";
+  tmp.write("overlay/health.yaml", "thresholds:\n  battery_low: lots\n");
   Process health({naostack::test::bin("naostack-node"), "health", "--robot", kRobot, "--overlay", (tmp.path() / "overlay").string()},
                  {}, {.merge_stderr = true});
   EXPECT_EQ(health.wait(15s), 1);

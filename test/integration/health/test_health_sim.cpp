@@ -51,10 +51,9 @@ const nao::TopicStats* topic(const nao::RobotHealth& h, const std::string& name)
 
 TEST(HealthWithSimulator, ReportsTheSimulatedBatteryTemperaturesAndFrameRate)
 {
-  const fs::path dir = fs::temp_directory_path() / ("naostack_health_sim_" + std::to_string(getpid()));
-  fs::create_directories(dir);
+  const naostack::test::TempDir dir("naostack-health-sim");
   const std::string socket = (dir / "robocup").string();
-  std::ofstream(dir / "hal_nao.yaml") << "socket_path: " << socket << "\nlock_memory: false\n";
+  dir.write("hal_nao.yaml", "socket_path: " + socket + "\nlock_memory: false\n");
   const std::string robot = "simbot" + std::to_string(getpid());
 
   runtime::ParticipantOptions po;
@@ -67,7 +66,7 @@ TEST(HealthWithSimulator, ReportsTheSimulatedBatteryTemperaturesAndFrameRate)
   // The simulator gets a real-time priority like LoLA (hal_nao's own tests do the same): on a
   // machine loaded with builds, normal threads see gaps of hundreds of milliseconds.
   Process sim({naostack::test::bin("naostack-lola-sim"), "--socket", socket, "--realtime-priority", "60"});
-  Process hal({naostack::test::bin("naostack-hal"), "--overlay", dir.string(), "--robot", robot, "hal_nao"});
+  Process hal({naostack::test::bin("naostack-hal"), "--overlay", dir.path().string(), "--robot", robot, "hal_nao"});
   Process health({naostack::test::bin("naostack-node"), "health", "--robot", robot});
 
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
@@ -102,5 +101,4 @@ TEST(HealthWithSimulator, ReportsTheSimulatedBatteryTemperaturesAndFrameRate)
   EXPECT_EQ(health.stop(), 0);
   hal.stop();
   sim.stop();
-  fs::remove_all(dir);
 }

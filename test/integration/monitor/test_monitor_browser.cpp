@@ -58,8 +58,7 @@ TEST(MonitorBrowser, ShowsTwoRobotsSeesOneGoOfflineSurvivesReloadsAndSavesTheLiv
   }
 
   const int port = naostack::test::free_port();
-  const fs::path dir = fs::temp_directory_path() / ("naostack_browser_" + std::to_string(getpid()));
-  fs::create_directories(dir);
+  const naostack::test::TempDir dir("naostack-browser");
   const fs::path shots = NAOSTACK_SCREENSHOT_DIR;
   fs::create_directories(shots);
 
@@ -106,5 +105,4 @@ TEST(MonitorBrowser, ShowsTwoRobotsSeesOneGoOfflineSurvivesReloadsAndSavesTheLiv
     EXPECT_GT(fs::file_size(shots / f), 10000u) << f;
   }
   EXPECT_TRUE(monitor.running()) << "the monitor died";
-  fs::remove_all(dir);
 }

@@ -15,6 +15,7 @@
 
 using naostack::testing::Json;
 using naostack::test::Process;
+using naostack::test::read_file;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -23,11 +24,10 @@ namespace {
 
 struct Monitor {
   int port = naostack::test::free_port();
-  fs::path dir = fs::temp_directory_path() / ("naostack_monitor_test_" + std::to_string(getpid()) + "_" + std::to_string(port));
+  naostack::test::TempDir dir{"naostack-monitor-test"};
   std::unique_ptr<Process> proc;
   explicit Monitor(std::vector<std::string> extra = {})
   {
-    fs::create_directories(dir);
     std::vector<std::string> argv = {naostack::test::bin("naostack-monitor"), "--port", std::to_string(port), "--protocol",
                                      (dir / "protocol.csv").string()};
     argv.insert(argv.end(), extra.begin(), extra.end());
@@ -39,11 +39,6 @@ struct Monitor {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
     ADD_FAILURE() << "naostack-monitor did not answer on port " << port;
-  }
-  ~Monitor()
-  {
-    proc.reset();
-    fs::remove_all(dir);
   }
   httplib::Client client() const
   {
@@ -90,14 +85,6 @@ bool online(const Monitor& m, const Json& s, const std::string& name)
 {
   const Json* r = m.robot(s, name);
   return r && r->operator[]("online").b;
-}
-
-std::string read_file(const fs::path& p)
-{
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
 }
 
 }  // namespace
