@@ -1,9 +1,10 @@
 // bench_hal (issue 3): decode time per frame; against the LoLA simulator over a real Unix
 // socket with real Fast DDS: frame-in -> nao/sensors-published latency, reply latency (as
-// hal_nao and as LoLA see it), missed replies.
+// hal_nao and as LoLA see it), missed replies; the cycle with 0, 1 and 5 readers of
+// nao/sensors (readers:1 is the issue's figure, readers:0 the baseline with nobody to wake).
 //   bench_hal [--hal_seconds=N] [--machine_seconds=M] [--sim_priority=P] [--hal_cpu=C]
 //             [--sim_cpu=C] [google benchmark flags]
-//   N: cycle run length (default 60 s); M: length of the machine's own scheduling baseline
+//   N: cycle run length per reader count (default 60 s); M: length of the machine's own scheduling baseline
 //   (default 20 s); P: simulator thread SCHED_FIFO priority (default 60); C: CPU to pin hal's
 //   cycle thread / the simulator thread to, -1: any. Default: both on the last CPU this process
 //   may use. LoLA and hal_nao strictly alternate (a frame, then its reply), so on one CPU each
@@ -17,7 +18,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <thread>
+#include <vector>
 
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <msgpack.hpp>
@@ -165,7 +168,8 @@ void BM_PublishSensorFrame(benchmark::State& state)
 BENCHMARK(BM_PublishSensorFrame)->UseRealTime();
 
 // The whole cycle for g_seconds: LoLA simulator thread <-> hal_nao node (its cycle thread at
-// the configured SCHED_FIFO priority) -> Fast DDS -> a reader on a second participant.
+// the configured SCHED_FIFO priority) -> Fast DDS -> readers on participants of their own
+// (the benchmark's argument: how many).
 void BM_CycleAgainstSimulator(benchmark::State& state)
 {
   char tmpl[] = "/tmp/bench_hal_XXXXXX";
@@ -192,10 +196,11 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
   runtime::ParticipantOptions po;
   po.name = "bench_hal";
   runtime::Participant hal_participant(po);
-  runtime::Participant reader_participant(po);
   auto params = runtime::Params::load(runtime::config_dir() / "hal_nao.yaml", {dir / "hal_nao.yaml"});
   runtime::NodeContext hal_ctx{hal_participant, params, "hal_nao", false};
 
+  // Each reader on a participant of its own, as each consumer of nao/sensors is a process of its
+  // own on the robot; every one of them is woken by hal's write().
   struct Reader : runtime::Node {
     std::atomic<uint64_t> received{0};
     explicit Reader(runtime::NodeContext& c) : Node(c)
@@ -203,9 +208,24 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
       subscribe<nao::SensorFrame>(topics::sensors, [this](const nao::SensorFrame&) { ++received; });
     }
   };
-  runtime::Params empty;
-  runtime::NodeContext reader_ctx{reader_participant, empty, "bench_reader", false};
-  Reader reader(reader_ctx);
+  struct ReaderProcess {
+    runtime::Participant participant;
+    runtime::Params params;
+    runtime::NodeContext ctx;
+    Reader reader;
+    explicit ReaderProcess(const runtime::ParticipantOptions& o)
+        : participant(o), ctx{participant, params, "bench_reader", false}, reader(ctx)
+    {
+    }
+  };
+  const auto readers = static_cast<size_t>(state.range(0));
+  std::vector<std::unique_ptr<ReaderProcess>> reader_processes;
+  for (size_t i = 0; i < readers; ++i) reader_processes.push_back(std::make_unique<ReaderProcess>(po));
+  auto received = [&] {
+    uint64_t n = 0;
+    for (const auto& r : reader_processes) n += r->reader.received;
+    return n;
+  };
 
   for (auto _ : state) {
     hal_nao::HalNode hal(hal_ctx);
@@ -216,17 +236,17 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
     sim.reset_latency();
     const auto s0 = sim.stats();
     const auto h0 = hal.bridge().stats();
-    const uint64_t r0 = reader.received;
+    const uint64_t r0 = received();
     const auto t0 = std::chrono::steady_clock::now();
     std::this_thread::sleep_for(std::chrono::duration<double>(g_seconds));
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto s1 = sim.stats();
     const auto h1 = hal.bridge().stats();
     const auto lola_reply = sim.reply_latency();
-    const uint64_t r1 = reader.received;
+    const uint64_t r1 = received();
     // The reader goes before the writer: with data-sharing between participants of one process,
     // deleting the writer frees the pool the reader's listener may still read (see above).
-    reader.shutdown();
+    for (auto& r : reader_processes) r->reader.shutdown();
     hal.shutdown();
 
     state.counters["seconds"] = elapsed;
@@ -245,7 +265,9 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
     state.counters["lola_reply_p50_us"] = lola_reply.p50_us;
     state.counters["lola_reply_p99_us"] = lola_reply.p99_us;
     state.counters["lola_reply_max_us"] = lola_reply.max_us;
-    state.counters["received_hz"] = static_cast<double>(r1 - r0) / elapsed;
+    // Per reader: each should see every frame, 83.3 Hz.
+    state.counters["received_hz"] = readers == 0 ? 0.0 : static_cast<double>(r1 - r0) / elapsed / static_cast<double>(readers);
+    state.counters["readers"] = static_cast<double>(readers);
     state.counters["realtime"] = h1.realtime ? 1 : 0;
     state.counters["mlocked"] = h1.memory_locked ? 1 : 0;
     state.counters["hal_cpu"] = g_hal_cpu;  // requested; a refused pin is a warning on stderr
@@ -254,7 +276,16 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
   sim.stop();
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_CycleAgainstSimulator)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+// readers: 1 is the issue's figure; 0 is hal's own work and a write with nobody to wake (the
+// baseline); 5 is the sim stack's count (camera, us_obstacles, obstacle_model, health, logger).
+BENCHMARK(BM_CycleAgainstSimulator)
+    ->ArgName("readers")
+    ->Arg(1)
+    ->Arg(0)
+    ->Arg(5)
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
 
 // The machine's own baseline (what cyclictest measures): a thread at hal's cycle priority, on
 // hal's CPU, mlocked, sleeps to the next 12 ms deadline and then works for 100 us, for
