@@ -1,5 +1,6 @@
 // "The cycle path allocates nothing" (issue 3), checked: malloc (wrapped at link time, for
-// msgpack's zone) and operator new are counted, per thread.
+// msgpack's zone) and operator new are counted, per thread. The last case runs the whole cycle
+// of the hal_nao node: the copy into nao::SensorFrame and Fast DDS's write to a real reader.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -13,9 +14,14 @@
 #include <pthread.h>
 #include <sys/prctl.h>
 
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+
 #include "hal_nao/lola_bridge.hpp"
+#include "hal_nao/node.hpp"
 #include "lola_bytes.hpp"
+#include "services/runtime/params.hpp"
 #include "sim/lola/lola_simulator.hpp"
+#include "test/support/dds.hpp"
 
 namespace {
 std::atomic<bool> g_counting{false};
@@ -49,6 +55,8 @@ void* operator new(size_t n)
   throw std::bad_alloc();
 }
 void* operator new[](size_t n) { return operator new(n); }
+// These replacements pair new with free() by design; GCC flags the pair where it inlines them.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, size_t) noexcept { std::free(p); }
@@ -146,4 +154,69 @@ TEST(NoAlloc, TheCycleThreadAllocatesNothingInSteadyState)
   bridge.stop();
   sim.stop();
   std::filesystem::remove_all(dir);
+}
+
+// The node's cycle: decode, safety, the copy into nao::SensorFrame, DataWriter::write with a
+// matched reader on another participant (data-sharing, as between processes on the robot) and
+// the reply. Commands arrive over DDS meanwhile, so the safety sequence runs too.
+TEST(NoAlloc, TheNodesCycleWithDdsAllocatesNothingInSteadyState)
+{
+  test::TempDir dir("hal_noalloc_node");
+  lola_sim::LolaSimOptions so;
+  so.socket_path = (dir / "robocup").string();
+  lola_sim::LolaSimulator sim(so);
+  sim.start();
+
+  const auto overlay = dir.write("hal_nao.yaml", "socket_path: " + so.socket_path +
+                                                     "\nrealtime_priority: 0\nlock_memory: false\ncycle_cpu: -1\n");
+  auto params = runtime::Params::load(runtime::config_dir() / "hal_nao.yaml", {overlay});
+  // The reader is another process on the robot: without intra-process delivery its callback
+  // runs on its own thread, as there, and not inside hal's write().
+  eprosima::fastrtps::LibrarySettingsAttributes lib;
+  lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+  runtime::Participant hal_participant(test::participant_options("noalloc", "hal"));
+  runtime::NodeContext hal_ctx{hal_participant, params, "hal_nao", false};
+  hal_nao::HalNode hal(hal_ctx);
+
+  struct Peer : runtime::Node {
+    std::atomic<uint64_t> received{0};
+    runtime::Publication<nao::JointCommand>* commands = nullptr;
+    explicit Peer(runtime::NodeContext& c) : Node(c)
+    {
+      subscribe<nao::SensorFrame>(topics::sensors, [this](const nao::SensorFrame&) { ++received; });
+      commands = &publish<nao::JointCommand>(topics::joint_command);
+    }
+  };
+  runtime::Participant peer_participant(test::participant_options("noalloc", "peer"));
+  runtime::Params empty;
+  runtime::NodeContext peer_ctx{peer_participant, empty, "peer", false};
+  Peer peer(peer_ctx);
+
+  // Warm up: discovery done, the reader matched and receiving, the writer's pool in use.
+  for (int i = 0; i < 500 && peer.received < 50; ++i) std::this_thread::sleep_for(10ms);
+  ASSERT_GE(peer.received.load(), 50u) << "nao/sensors never reached the reader";
+
+  const uint64_t frames0 = hal.bridge().stats().frames;
+  const uint64_t received0 = peer.received;
+  g_allocs_cycle = 0;
+  g_counting = true;
+  nao::JointCommand c;
+  c.stiffness().fill(0.4f);
+  for (int i = 0; i < 40; ++i) {
+    peer.commands->publish(c);
+    std::this_thread::sleep_for(12ms);
+  }
+  std::this_thread::sleep_for(500ms);
+  g_counting = false;
+
+  const uint64_t frames = hal.bridge().stats().frames - frames0;
+  // About 80 frames in that second; a loaded machine may lose some, none may allocate.
+  EXPECT_GT(frames, 30u);
+  EXPECT_GT(peer.received.load() - received0, 30u);
+  EXPECT_GT(hal.bridge().stats().commands, 0u) << "no command reached the cycle";
+  EXPECT_EQ(g_allocs_cycle.load(), 0u) << "allocations in the hal_lola_cycle thread over " << frames << " frames";
+  peer.shutdown();
+  hal.shutdown();
+  sim.stop();
 }
