@@ -89,9 +89,9 @@ void CameraNode::run(Cam& c)
     last_error = e;
   };
   nao::CameraImage& img = *c.image;
-  img.camera(static_cast<uint8_t>(c.id));
-  img.width(static_cast<uint16_t>(capture_cfg_.width));
-  img.height(static_cast<uint16_t>(capture_cfg_.height));
+  img.camera(static_cast<uint32_t>(c.id));
+  img.width(capture_cfg_.width);
+  img.height(capture_cfg_.height);
   const size_t row_bytes = static_cast<size_t>(capture_cfg_.width) * 2;
   while (!stop_) {
     try {
@@ -110,6 +110,7 @@ void CameraNode::run(Cam& c)
         std::memcpy(img.data().data() + y * row_bytes, f.data + y * stride, row_bytes);
       c.capture->release(f);
       img.header().stamp_ns(f.stamp_ns);
+      img.driver_sequence(f.sequence);
       geometry::CameraMatrix cm;
       {
         std::lock_guard lock(pose_mu_);

@@ -30,12 +30,17 @@ bool parse_camera_image(const uint8_t* cdr, size_t n, CameraImageView& v, const 
   const uint8_t* b = cdr + kCdrEncapsulationBytes;
   v.stamp_ns = get<uint64_t>(b);
   v.seq = get<uint32_t>(b + 8);
-  v.camera = b[12];
-  v.width = get<uint16_t>(b + 14);
-  v.height = get<uint16_t>(b + 16);
+  v.driver_sequence = get<uint64_t>(b + 16);
+  v.width = get<uint32_t>(b + 24);
+  v.height = get<uint32_t>(b + 28);
+  v.camera = get<uint32_t>(b + 100);
   v.data = cdr + kCameraImageDataOffset;
-  if (v.width == 0 || v.height == 0 || static_cast<size_t>(v.width) * v.height * 2 > kCameraImageDataBytes) {
+  if (v.width == 0 || v.height == 0 || static_cast<uint64_t>(v.width) * v.height * 2 > kCameraImageDataBytes) {
     if (why) *why = "CameraImage width x height does not fit its data array";
+    return false;
+  }
+  if (v.camera > 1) {
+    if (why) *why = "CameraImage camera is neither 0 (upper) nor 1 (lower)";
     return false;
   }
   return true;

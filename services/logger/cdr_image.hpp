@@ -10,17 +10,19 @@
 namespace naostack::logger {
 
 inline constexpr size_t kCdrEncapsulationBytes = 4;
-// nao::CameraImage: header(12) camera(1) pad width(2) height(2) pad CameraMatrix(65) data[614400]
-inline constexpr size_t kCameraImageDataOffset = 4 + 85;
+// nao::CameraImage: header(12) pad(4) driver_sequence(8) width(4) height(4) CameraMatrix(68)
+// camera(4) data[614400]: the same bytes as the C++ struct (idl/nao.idl says why).
+inline constexpr size_t kCameraImageDataOffset = 4 + 104;
 inline constexpr size_t kCameraImageDataBytes = 614400;
 inline constexpr size_t kCameraImageCdrBytes = kCameraImageDataOffset + kCameraImageDataBytes;
 
 struct CameraImageView {
   uint64_t stamp_ns = 0;
   uint32_t seq = 0;
-  uint8_t camera = 0;
-  uint16_t width = 0;
-  uint16_t height = 0;
+  uint64_t driver_sequence = 0;
+  uint32_t camera = 0;
+  uint32_t width = 0;
+  uint32_t height = 0;
   const uint8_t* data = nullptr;  // width * height * 2 bytes of YUYV
 };
 

@@ -53,7 +53,7 @@ struct CameraTap : RawSink {
   size_t px_cap;
   ThumbnailMeta meta;
   bool have_thumb = false;
-  int frame_w = 640, frame_h = 480;
+  uint32_t frame_w = 640, frame_h = 480;
   uint64_t receive_ns = 0;
   uint32_t seq = 0;
   LoggerCore::Pending full;
@@ -81,7 +81,8 @@ struct CameraTap : RawSink {
     if (v.width != frame_w || v.height != frame_h) {
       // A new resolution (1280x960): the only allocation, once per change.
       try {
-        thumbnailer = std::make_unique<Thumbnailer>(v.width, v.height, block_x, block_y);
+        // parse_camera_image bounds both by the data array: they fit an int.
+        thumbnailer = std::make_unique<Thumbnailer>(static_cast<int>(v.width), static_cast<int>(v.height), block_x, block_y);
         frame_w = v.width;
         frame_h = v.height;
       } catch (const std::invalid_argument&) {
@@ -96,7 +97,7 @@ struct CameraTap : RawSink {
     thumbnailer->make(v.data, static_cast<size_t>(v.width) * 2, px.get());
     meta.stamp_ns = v.stamp_ns;
     meta.image_stamp_ns = v.stamp_ns;
-    meta.camera = v.camera;
+    meta.camera = static_cast<uint8_t>(v.camera);
     meta.width = static_cast<uint16_t>(thumbnailer->width());
     meta.height = static_cast<uint16_t>(thumbnailer->height());
     have_thumb = true;

@@ -12,6 +12,7 @@
 
 #include "nao_reflect.hpp"
 #include "services/runtime/params.hpp"
+#include "services/runtime/type_layout.hpp"
 
 #include <fastdds/rtps/flowcontrol/FlowControllerDescriptor.hpp>
 
@@ -61,7 +62,9 @@ namespace {
 // dropped instead of taking the process down (DESIGN.md §7).
 class GuardedType : public fdds::TopicDataType {
 public:
-  GuardedType(fdds::TopicDataType* inner, EndpointEvents& events) : inner_(inner), events_(events)
+  // plain: whether to offer the type as plain (check_layout: its memory is its CDR encoding).
+  GuardedType(fdds::TopicDataType* inner, bool plain, EndpointEvents& events)
+      : inner_(inner), plain_(plain), events_(events)
   {
     setName(inner_->getName());
     m_typeSize = inner_->m_typeSize;
@@ -93,11 +96,12 @@ public:
   void* createData() override { return inner_->createData(); }
   void deleteData(void* data) override { inner_->deleteData(data); }
   bool is_bounded() const override { return inner_->is_bounded(); }
-  bool is_plain() const override { return inner_->is_plain(); }
+  bool is_plain() const override { return plain_; }
   bool construct_sample(void* memory) const override { return inner_->construct_sample(memory); }
 
 private:
   std::unique_ptr<fdds::TopicDataType> inner_;
+  bool plain_;
   EndpointEvents& events_;
 };
 
@@ -252,7 +256,9 @@ fdds::Topic* Participant::topic(const std::string& name, const std::string& type
     throw std::runtime_error("unknown type '" + type_name + "' for topic " + name);
   }
   if (!participant_->find_type(info->name).get()) {
-    fdds::TypeSupport ts(new GuardedType(info->make_type(), events_));
+    // Not plain where the C++ layout is not the CDR one (type_layout.hpp): such a type is always
+    // serialized, never handed over as bytes.
+    fdds::TypeSupport ts(new GuardedType(info->make_type(), check_layout(*info).plain(), events_));
     if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error("could not register type " + type_name);
     }

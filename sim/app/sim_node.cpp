@@ -218,9 +218,10 @@ void SimNode::camera_loop(CameraPipe& p)
     const geometry::CameraMatrix cm = world_->camera_matrix(p.state, id);
     nao::CameraImage& img = *p.image;
     img.header().stamp_ns(stamp);
-    img.camera(static_cast<uint8_t>(p.cam));
-    img.width(static_cast<uint16_t>(p.renderer->width()));
-    img.height(static_cast<uint16_t>(p.renderer->height()));
+    img.driver_sequence(frame);
+    img.camera(static_cast<uint32_t>(p.cam));
+    img.width(static_cast<uint32_t>(p.renderer->width()));
+    img.height(static_cast<uint32_t>(p.renderer->height()));
     geometry::to_msg(cm, img.camera_matrix());
     p.renderer->render(p.state, cm, frame++ * 2 + static_cast<uint64_t>(p.cam), img.data().data());
     pub_image_[p.cam]->publish(img);

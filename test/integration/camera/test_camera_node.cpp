@@ -1,6 +1,7 @@
 // The camera node over real Fast DDS with the fake (test-pattern) driver: images arrive on both
 // topics at the camera rate with the camera matrix of the nao/sensors frame nearest in time; a
 // camera that cannot be opened does not stop the other.
+#include <cstring>
 #include <mutex>
 
 #include <gtest/gtest.h>
@@ -19,16 +20,21 @@ public:
   {
     auto on = [this](const nao::CameraImage& i) {
       std::lock_guard lock(mu);
-      seen.push_back({i.camera(), i.header().stamp_ns(), geometry::from_msg(i.camera_matrix()), i.data()[0]});
+      uint32_t in_data = 0;  // the fake device writes its sequence number into bytes 0-3
+      std::memcpy(&in_data, i.data().data(), sizeof in_data);
+      seen.push_back({i.camera(), i.header().stamp_ns(), geometry::from_msg(i.camera_matrix()), i.data()[0],
+                      i.driver_sequence(), in_data});
     };
     subscribe<nao::CameraImage>(topics::camera_upper, on);
     subscribe<nao::CameraImage>(topics::camera_lower, on);
   }
   struct Seen {
-    uint8_t camera;
+    uint32_t camera;
     uint64_t stamp;
     geometry::CameraMatrix cm;
     uint8_t first;
+    uint64_t driver_sequence;
+    uint32_t sequence_in_data;
   };
   runtime::Publication<nao::SensorFrame>& sensors;
   std::mutex mu;
@@ -103,6 +109,7 @@ TEST(CameraNode, PublishesBothCamerasWithTheNearestCameraMatrix)
     EXPECT_TRUE(s.cm.camera_to_ground.matrix().isApprox(expect.camera_to_ground.matrix(), 1e-5));
     EXPECT_GT(s.stamp, last_stamp[s.camera]);  // robot-clock stamps increase
     last_stamp[s.camera] = s.stamp;
+    EXPECT_EQ(s.driver_sequence, s.sequence_in_data) << "driver_sequence is the device's frame number";
   }
   cam_host.shutdown();
   probe_host.shutdown();

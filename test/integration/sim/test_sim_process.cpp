@@ -22,8 +22,8 @@ using namespace std::chrono_literals;
 namespace {
 struct ImageSeen {
   uint64_t stamp = 0;
-  uint8_t camera = 0;
-  uint16_t width = 0, height = 0;
+  uint32_t camera = 0;
+  uint32_t width = 0, height = 0;
   geometry::CameraMatrix cm;
   double green_share = 0;
 };

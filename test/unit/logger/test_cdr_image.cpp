@@ -27,6 +27,7 @@ TEST(CdrImage, CameraImageFieldsAndDataOffsetMatchTheGeneratedSerializer)
   auto img = std::make_unique<nao::CameraImage>();
   img->header().stamp_ns(123456789012345ull);
   img->header().seq(77);
+  img->driver_sequence(9876543210123ull);
   img->camera(1);
   img->width(640);
   img->height(480);
@@ -39,9 +40,10 @@ TEST(CdrImage, CameraImageFieldsAndDataOffsetMatchTheGeneratedSerializer)
   ASSERT_TRUE(parse_camera_image(cdr.data(), cdr.size(), v, &why)) << why;
   EXPECT_EQ(v.stamp_ns, 123456789012345ull);
   EXPECT_EQ(v.seq, 77u);
-  EXPECT_EQ(v.camera, 1);
-  EXPECT_EQ(v.width, 640);
-  EXPECT_EQ(v.height, 480);
+  EXPECT_EQ(v.driver_sequence, 9876543210123ull);
+  EXPECT_EQ(v.camera, 1u);
+  EXPECT_EQ(v.width, 640u);
+  EXPECT_EQ(v.height, 480u);
   EXPECT_EQ(0, std::memcmp(v.data, img->data().data(), img->data().size()));
   EXPECT_FALSE(parse_camera_image(cdr.data(), 1000, v, &why));
   auto be = cdr;
@@ -50,6 +52,11 @@ TEST(CdrImage, CameraImageFieldsAndDataOffsetMatchTheGeneratedSerializer)
   img->width(2000);
   const auto bad = serialize<nao::CameraImage, nao::CameraImagePubSubType>(*img);
   EXPECT_FALSE(parse_camera_image(bad.data(), bad.size(), v, &why));
+  img->width(640);
+  img->camera(7);
+  const auto bad_camera = serialize<nao::CameraImage, nao::CameraImagePubSubType>(*img);
+  EXPECT_FALSE(parse_camera_image(bad_camera.data(), bad_camera.size(), v, &why));
+  EXPECT_STREQ(why, "CameraImage camera is neither 0 (upper) nor 1 (lower)");
 }
 
 TEST(CdrImage, ThumbnailCdrIsWhatTheGeneratedTypeDeserializes)

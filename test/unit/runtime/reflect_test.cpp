@@ -4,6 +4,7 @@
 
 #include "nao_reflect.hpp"
 #include "services/runtime/topics.hpp"
+#include "services/runtime/type_layout.hpp"
 
 TEST(Reflect, EveryTopicOfTheTableHasItsType)
 {
@@ -51,4 +52,27 @@ TEST(Reflect, LongArraysAreSummarisedUnlessAskedInFull)
   std::string full;
   nao::reflect::to_json(*img, full, SIZE_MAX);
   EXPECT_GT(full.size(), 614400u * 2);
+}
+
+// fastddsgen calls a type plain when its last member ends at sizeof; the runtime offers it as
+// plain only where its memory is its CDR encoding (services/runtime/type_layout.hpp).
+TEST(TypeLayout, APlainTypeWithPaddingInsideIsNotOfferedAsPlain)
+{
+  // JointCommand's MessageHeader is 12 bytes in CDR and 16 in C++: its floats start at 12 there.
+  const auto c = naostack::runtime::check_layout(*nao::reflect::find_type("nao::JointCommand"));
+  EXPECT_TRUE(c.generated_plain);
+  EXPECT_FALSE(c.same_bytes);
+  EXPECT_FALSE(c.plain());
+  EXPECT_GE(c.first_difference, 12u);
+  EXPECT_LT(c.first_difference, 16u);
+}
+
+TEST(TypeLayout, CameraImageIsLaidOutAsItsCdrEncoding)
+{
+  // The one type shared by loan (the camera's 600 KB): its layout is kept equal to CDR in
+  // idl/nao.idl. This fails when a field is added there that breaks it.
+  const auto c = naostack::runtime::check_layout(*nao::reflect::find_type("nao::CameraImage"));
+  EXPECT_TRUE(c.generated_plain);
+  EXPECT_TRUE(c.same_bytes) << "memory and CDR differ from byte " << c.first_difference << " of " << c.cdr_bytes;
+  EXPECT_GT(c.cdr_bytes, 614400u);
 }
