@@ -154,6 +154,7 @@ def gen_cpp(p, out_dir):
          "struct TypeInfo {",
          "  const char* name;          // DDS type name, e.g. \"nao::SensorFrame\"",
          "  bool has_header;           // starts with a MessageHeader (a topic type)",
+         "  size_t size;               // sizeof the C++ struct",
          "  eprosima::fastdds::dds::TopicDataType* (*make_type)();",
          "  void* (*create)();",
          "  void (*destroy)(void*);",
@@ -308,7 +309,7 @@ def gen_cpp(p, out_dir):
     for n in names:
         sh = f"set_header_{n}" if has_header[n] else "nullptr"
         gh = f"get_header_{n}" if has_header[n] else "nullptr"
-        c.append(f"    {{\"nao::{n}\", {str(has_header[n]).lower()}, make_{n}, create_{n}, destroy_{n}, "
+        c.append(f"    {{\"nao::{n}\", {str(has_header[n]).lower()}, sizeof(nao::{n}), make_{n}, create_{n}, destroy_{n}, "
                  f"copy_{n}, equal_{n}, json_{n}, fill_{n}, {sh}, {gh}}},")
     c.append("  };")
     c.append("  return table;")

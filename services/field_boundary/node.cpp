@@ -129,7 +129,7 @@ void FieldBoundaryNode::report_bad_image(const nao::CameraImage& img, const std:
   // the node keeps running and publishes an invalid boundary for it.
   ++bad_images_;
   if (bad_images_ == 1 || bad_images_ % 100 == 0) {
-    std::cerr << "[field_boundary] camera " << int(img.camera()) << " image seq " << img.header().seq() << ": "
+    std::cerr << "[field_boundary] camera " << img.camera() << " image seq " << img.header().seq() << ": "
               << what << " (" << bad_images_ << " bad images so far)\n";
   }
 }
@@ -139,21 +139,25 @@ void FieldBoundaryNode::on_image(const nao::CameraImage& img)
   ++images_;
   msg_.header().stamp_ns(runtime::now_ns());
   msg_.image_stamp_ns(img.header().stamp_ns());
-  const int w = img.width();
-  const int h = img.height();
-  const bool size_ok = w > 0 && h > 0 && (w % 2) == 0 && static_cast<size_t>(w) * h * 2 <= img.data().size();
+  const uint32_t width = img.width();
+  const uint32_t height = img.height();
+  const bool size_ok = width > 0 && height > 0 && (width % 2) == 0 && uint64_t{width} * height * 2 <= img.data().size();
   const bool cam_ok = img.camera() <= 1;
   if (!size_ok || !cam_ok || !img.camera_matrix().valid()) {
-    report_bad_image(img, !size_ok  ? "bad size " + std::to_string(w) + "x" + std::to_string(h)
-                          : !cam_ok ? "unknown camera id " + std::to_string(int(img.camera()))
+    report_bad_image(img, !size_ok  ? "bad size " + std::to_string(width) + "x" + std::to_string(height)
+                          : !cam_ok ? "unknown camera id " + std::to_string(img.camera())
                                     : "invalid camera matrix");
     Boundary none;
     none.camera = cam_ok ? static_cast<geometry::CameraId>(img.camera()) : geometry::CameraId::Upper;
     to_msg(none, msg_);
-    msg_.camera(img.camera());
+    // The image's id as it came (an octet here: an id over 255 is said as 255).
+    msg_.camera(static_cast<uint8_t>(std::min<uint32_t>(img.camera(), 255)));
     pub_.publish(msg_);
     return;
   }
+  // Both fit the data array, so an int each.
+  const int w = static_cast<int>(width);
+  const int h = static_cast<int>(height);
 
   if (cal_ready_.exchange(false)) {
     std::lock_guard lock(cal_mu_);

@@ -199,8 +199,8 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
   auto params = runtime::Params::load(runtime::config_dir() / "hal_nao.yaml", {dir / "hal_nao.yaml"});
   runtime::NodeContext hal_ctx{hal_participant, params, "hal_nao", false};
 
-  // Each reader on a participant of its own, as each consumer of nao/sensors is a process of its
-  // own on the robot; every one of them is woken by hal's write().
+  // Each reader on a participant of its own (on the robot two of them share a process); every one
+  // of them is woken by hal's write().
   struct Reader : runtime::Node {
     std::atomic<uint64_t> received{0};
     explicit Reader(runtime::NodeContext& c) : Node(c)
@@ -229,8 +229,15 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
 
   for (auto _ : state) {
     hal_nao::HalNode hal(hal_ctx);
-    // Warm up (discovery, first frames), then measure from zero.
+    // Warm up (discovery, first frames) until every reader has had frames, then measure from zero.
     std::this_thread::sleep_for(std::chrono::seconds(2));
+    auto all_receiving = [&] {
+      for (const auto& r : reader_processes)
+        if (r->reader.received == 0) return false;
+      return true;
+    };
+    for (int i = 0; i < 100 && !all_receiving(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (!all_receiving()) state.SkipWithError("a reader of nao/sensors never received a frame");
     hal.bridge().reply_latency().reset();
     hal.bridge().publish_latency().reset();
     sim.reset_latency();
@@ -277,7 +284,8 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
   std::filesystem::remove_all(dir);
 }
 // readers: 1 is the figure; 0 is hal's own work and a write with nobody to wake (the
-// baseline); 5 is the sim stack's count (camera, us_obstacles, obstacle_model, health, logger).
+// baseline); 5 is the robot stack's count (config/stacks/robot.yaml: camera, us_obstacles,
+// obstacle_model, logger, health, in four processes; data-sharing wakes each reader on its own).
 BENCHMARK(BM_CycleAgainstSimulator)
     ->ArgName("readers")
     ->Arg(1)

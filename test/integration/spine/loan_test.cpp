@@ -1,6 +1,7 @@
 // A CameraImage written by loan (its C++ bytes handed over, no serialization) arrives intact at a
 // data-sharing reader that reads it zero-copy and at a reader without data-sharing that decodes
-// the same bytes as CDR from the UDP transport, as the logger, another host or Cyclone DDS would.
+// the same bytes as CDR from a transport (SHM here; UDP carries the same bytes to another host or
+// to Cyclone DDS).
 // A type whose C++ layout is not its CDR encoding is not offered for loans at all
 // (services/runtime/type_layout.hpp). Real Fast DDS, loopback profile, intra-process delivery off
 // so that nothing takes the shortcut inside one process.
@@ -105,7 +106,10 @@ struct Reader : fdds::DataReaderListener {
       fdds::SampleInfoSeq infos;
       while (r->take(data, infos) == ReturnCode_t::RETCODE_OK) {
         for (fdds::LoanableCollection::size_type i = 0; i < data.length(); ++i) {
-          if (infos[i].valid_data) add(seen_of(data[i]));
+          if (!infos[i].valid_data) continue;
+          const Seen s = seen_of(data[i]);
+          // Read in place: the writer may have reused the slot meanwhile; then it is not a sample.
+          if (r->is_sample_valid(&data[i], &infos[i])) add(s);
         }
         r->return_loan(data, infos);
       }
@@ -144,17 +148,19 @@ TEST(Loans, ALoanedCameraImageArrivesIntactZeroCopyAndAsCdr)
   lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
   eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
 
+  // The listeners outlive the participants, whose entities may call them until deleted.
+  Reader shared(true), as_cdr(false);
   runtime::Participant writer_p(test::participant_options("loans", "writer"));
   runtime::Participant reader_p(test::participant_options("loans", "readers"));
   fdds::SubscriberQos sq = reader_p.dds()->get_default_subscriber_qos();
   sq.partition().push_back(reader_p.robot().c_str());
   auto* sub = reader_p.dds()->create_subscriber(sq);
   ASSERT_NE(sub, nullptr);
-  Reader shared(true), over_udp(false);
   auto* shared_reader = image_reader(reader_p, sub, true, &shared);
-  auto* udp_reader = image_reader(reader_p, sub, false, &over_udp);
+  auto* cdr_reader = image_reader(reader_p, sub, false, &as_cdr);
   ASSERT_NE(shared_reader, nullptr);
-  ASSERT_NE(udp_reader, nullptr);
+  ASSERT_NE(cdr_reader, nullptr);
+  ASSERT_TRUE(reader_p.dds()->find_type("nao::CameraImage")->is_plain()) << "registered as plain on the reading side";
   auto* writer = writer_p.create_writer(kTopic, "nao::CameraImage", "image");
   ASSERT_TRUE(test::wait_until(
       [&] {
@@ -165,28 +171,31 @@ TEST(Loans, ALoanedCameraImageArrivesIntactZeroCopyAndAsCdr)
       15s));
   std::this_thread::sleep_for(200ms);  // the readers match the writer too
 
-  // Best effort over UDP loopback: a 600 KB sample is 10 fragments; send until both have some.
+  // Best effort: send until both readers have some.
   uint32_t seq = 0;
   ASSERT_TRUE(test::wait_until(
       [&] {
         void* loaned = nullptr;
-        EXPECT_EQ(writer->loan_sample(loaned), ReturnCode_t::RETCODE_OK) << "CameraImage must be plain";
+        EXPECT_EQ(writer->loan_sample(loaned, fdds::DataWriter::LoanInitializationKind::CONSTRUCTED_LOAN_INITIALIZATION),
+                  ReturnCode_t::RETCODE_OK)
+            << "CameraImage must be plain";
         if (!loaned) return true;
         fill(*static_cast<nao::CameraImage*>(loaned), ++seq);
         EXPECT_TRUE(writer->write(loaned));
         std::this_thread::sleep_for(30ms);
-        return shared.snapshot().size() >= 3 && over_udp.snapshot().size() >= 3;
+        return shared.snapshot().size() >= 3 && as_cdr.snapshot().size() >= 3;
       },
       20s))
-      << "zero-copy reader " << shared.snapshot().size() << ", UDP reader " << over_udp.snapshot().size()
+      << "zero-copy reader " << shared.snapshot().size() << ", CDR reader " << as_cdr.snapshot().size()
       << " samples of " << seq;
   for (const auto& s : shared.snapshot()) expect_as_written(s, "data-sharing reader, zero-copy");
-  for (const auto& s : over_udp.snapshot()) expect_as_written(s, "reader without data-sharing, CDR over UDP");
+  for (const auto& s : as_cdr.snapshot()) expect_as_written(s, "reader without data-sharing, CDR");
 
-  writer_p.destroy(writer);
+  // Readers first: a writer's pool must outlive the readers that map it.
   sub->delete_datareader(shared_reader);
-  sub->delete_datareader(udp_reader);
+  sub->delete_datareader(cdr_reader);
   reader_p.dds()->delete_subscriber(sub);
+  writer_p.destroy(writer);
 }
 
 TEST(Loans, ATypeWhoseMemoryIsNotItsCdrCannotBeLoaned)
@@ -195,8 +204,9 @@ TEST(Loans, ATypeWhoseMemoryIsNotItsCdrCannotBeLoaned)
   runtime::Participant p(test::participant_options("loans", "writer", 1));
   auto* writer = p.create_writer("test/loaned_command", "nao::JointCommand", "control");
   void* loaned = nullptr;
-  EXPECT_NE(writer->loan_sample(loaned), ReturnCode_t::RETCODE_OK);
+  EXPECT_EQ(writer->loan_sample(loaned), ReturnCode_t::RETCODE_ILLEGAL_OPERATION);
   EXPECT_EQ(loaned, nullptr);
+  EXPECT_FALSE(p.dds()->find_type("nao::JointCommand")->is_plain());
   nao::JointCommand c;
   c.stiffness().fill(0.5f);
   EXPECT_TRUE(writer->write(&c)) << "serialized writes still work";

@@ -1,9 +1,11 @@
-// "The cycle path allocates nothing" (issue 3), checked: malloc (wrapped at link time, for
-// msgpack's zone) and operator new are counted, per thread. The last case runs the whole cycle
+// "The cycle path allocates nothing" (issue 3), checked: malloc, calloc, realloc, the aligned
+// allocators and operator new are replaced for the whole process (shared libraries included) and
+// counted, per thread. The last case runs the whole cycle
 // of the hal_nao node: the copy into nao::SensorFrame and Fast DDS's write to a real reader.
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -14,6 +16,7 @@
 #include <pthread.h>
 #include <sys/prctl.h>
 
+#include <fastcdr/FastBuffer.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include "hal_nao/lola_bridge.hpp"
@@ -42,25 +45,65 @@ void count()
 }
 }  // namespace
 
-extern "C" void* __real_malloc(size_t);
-extern "C" void* __wrap_malloc(size_t n)
+// The allocator's entry points, replaced for the whole process: the executable's definitions
+// interpose glibc's, so calls from shared libraries (Fast DDS, fastcdr, libstdc++) count too.
+extern "C" {
+void* __libc_malloc(size_t);
+void* __libc_calloc(size_t, size_t);
+void* __libc_realloc(void*, size_t);
+void* __libc_memalign(size_t, size_t);
+void* malloc(size_t n)
 {
   count();
-  return __real_malloc(n);
+  return __libc_malloc(n);
+}
+void* calloc(size_t n, size_t size)
+{
+  count();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, size_t n)
+{
+  count();
+  return __libc_realloc(p, n);
+}
+void* memalign(size_t alignment, size_t n)
+{
+  count();
+  return __libc_memalign(alignment, n);
+}
+void* aligned_alloc(size_t alignment, size_t n) { return memalign(alignment, n); }
+int posix_memalign(void** out, size_t alignment, size_t n)
+{
+  if (alignment % sizeof(void*) != 0 || (alignment & (alignment - 1)) != 0) return EINVAL;
+  void* p = memalign(alignment, n);
+  if (!p) return ENOMEM;
+  *out = p;
+  return 0;
+}
 }
 void* operator new(size_t n)
 {
-  count();
-  if (void* p = __real_malloc(n ? n : 1)) return p;
+  if (void* p = malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
 void* operator new[](size_t n) { return operator new(n); }
+void* operator new(size_t n, std::align_val_t a)
+{
+  if (void* p = memalign(static_cast<size_t>(a), n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](size_t n, std::align_val_t a) { return operator new(n, a); }
 // These replacements pair new with free() by design; GCC flags the pair where it inlines them.
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, size_t) noexcept { std::free(p); }
 void operator delete[](void* p, size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, size_t, std::align_val_t) noexcept { std::free(p); }
 
 using namespace naostack;
 using namespace std::chrono_literals;
@@ -78,9 +121,15 @@ TEST(NoAlloc, CounterSeesMallocAndNew)
     (void)v;
     (void)oh;
   }
+  const uint64_t in_this_binary = g_allocs_here.load();
+  {
+    eprosima::fastcdr::FastBuffer b;  // reserve() is in libfastcdr.so and calls malloc there
+    ASSERT_TRUE(b.reserve(256));
+  }
   g_counting = false;
   t_is_test_thread = false;
-  EXPECT_GE(g_allocs_here.load(), 3u);
+  EXPECT_GE(in_this_binary, 3u);
+  EXPECT_GE(g_allocs_here.load(), in_this_binary + 1) << "an allocation inside a shared library was not counted";
 }
 
 TEST(NoAlloc, DecodeEncodeAndSafetyStepAllocateNothing)
