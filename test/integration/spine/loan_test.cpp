@@ -19,7 +19,6 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
-#include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include "nao.h"
 #include "services/runtime/participant.hpp"
@@ -144,9 +143,7 @@ fdds::DataReader* image_reader(runtime::Participant& p, fdds::Subscriber* sub, b
 
 TEST(Loans, ALoanedCameraImageArrivesIntactZeroCopyAndAsCdr)
 {
-  eprosima::fastrtps::LibrarySettingsAttributes lib;
-  lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
-  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+  test::intra_process_delivery(false);
 
   // The listeners outlive the participants, whose entities may call them until deleted.
   Reader shared(true), as_cdr(false);

@@ -17,7 +17,6 @@
 #include <sys/prctl.h>
 
 #include <fastcdr/FastBuffer.h>
-#include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include "hal_nao/lola_bridge.hpp"
 #include "hal_nao/node.hpp"
@@ -221,9 +220,7 @@ TEST(NoAlloc, TheNodesCycleWithDdsAllocatesNothingInSteadyState)
   auto params = runtime::Params::load(runtime::config_dir() / "hal_nao.yaml", {overlay});
   // The reader is another process on the robot: without intra-process delivery its callback
   // runs on its own thread, as there, and not inside hal's write().
-  eprosima::fastrtps::LibrarySettingsAttributes lib;
-  lib.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
-  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
+  test::intra_process_delivery(false);
   runtime::Participant hal_participant(test::participant_options("noalloc", "hal"));
   runtime::NodeContext hal_ctx{hal_participant, params, "hal_nao", false};
   hal_nao::HalNode hal(hal_ctx);
