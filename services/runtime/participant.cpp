@@ -258,7 +258,7 @@ fdds::Topic* Participant::topic(const std::string& name, const std::string& type
   if (!participant_->find_type(info->name).get()) {
     // Not plain where the C++ layout is not the CDR one (type_layout.hpp): such a type is always
     // serialized, never handed over as bytes.
-    fdds::TypeSupport ts(new GuardedType(info->make_type(), check_layout(*info).plain(), events_));
+    fdds::TypeSupport ts(new GuardedType(info->make_type(), offered_as_plain(*info), events_));
     if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error("could not register type " + type_name);
     }

@@ -4,7 +4,9 @@
 #include <cstddef>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <memory>
+#include <mutex>
 
 #include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/rtps/common/SerializedPayload.h>
@@ -60,6 +62,16 @@ LayoutCheck check_layout(const nao::reflect::TypeInfo& type)
   // A loan hands out m_typeSize bytes: the encapsulation, then the struct. Shorter: not plain.
   if (t->m_typeSize < type.size + kEncapsulation) c.same_bytes = false;
   return c;
+}
+
+bool offered_as_plain(const nao::reflect::TypeInfo& type)
+{
+  static std::mutex mu;
+  static std::map<const nao::reflect::TypeInfo*, bool> known;
+  std::lock_guard lock(mu);
+  const auto it = known.find(&type);
+  if (it != known.end()) return it->second;
+  return known[&type] = check_layout(type).plain();
 }
 
 }  // namespace naostack::runtime

@@ -30,4 +30,8 @@ struct LayoutCheck {
 
 LayoutCheck check_layout(const nao::reflect::TypeInfo& type);
 
+// check_layout(type).plain(), worked out once per process (a CameraImage check serializes two
+// 600 KB samples; every participant registers the type).
+bool offered_as_plain(const nao::reflect::TypeInfo& type);
+
 }  // namespace naostack::runtime

@@ -22,7 +22,6 @@
 #include <thread>
 #include <vector>
 
-#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <msgpack.hpp>
 #include <sched.h>
 #include <sys/mman.h>
@@ -35,6 +34,7 @@
 #include "services/runtime/params.hpp"
 #include "services/common/realtime/realtime.hpp"
 #include "sim/lola/lola_simulator.hpp"
+#include "test/support/dds.hpp"  // header-only parts: intra_process_delivery
 
 using namespace naostack;
 
@@ -45,14 +45,6 @@ double g_machine_seconds = 20.0;
 int g_sim_priority = 60;
 int g_hal_cpu = -2;  // -2: the default above
 int g_sim_cpu = -2;
-
-// Fast DDS's intra-process delivery for the participants created after the call.
-void intraprocess(bool on)
-{
-  eprosima::fastrtps::LibrarySettingsAttributes lib;
-  lib.intraprocess_delivery = on ? eprosima::fastrtps::INTRAPROCESS_FULL : eprosima::fastrtps::INTRAPROCESS_OFF;
-  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(lib);
-}
 
 // A real frame: what the simulator sends, taken off its socket once.
 std::vector<uint8_t> simulator_frame()
@@ -128,7 +120,7 @@ void BM_PublishSensorFrame(benchmark::State& state)
   // data-sharing between participants of one process Fast DDS 2.9 then crashes in the reader's
   // DataSharingListener (seen here; not across processes, which naostack-topic pub/echo at
   // 10 kHz showed). Intra-process delivery keeps that out of this figure.
-  intraprocess(true);
+  test::intra_process_delivery(true);
   runtime::ParticipantOptions po;
   po.name = "bench_hal_pub";
   runtime::Participant writer_p(po);
@@ -180,7 +172,7 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
   // hal_nao runs in a process of its own (config/stacks), so its readers are in other processes.
   // With Fast DDS's intra-process delivery the bench's reader callback would run inside hal's
   // write() on the cycle thread, which never happens on the robot: the transports carry it here.
-  intraprocess(false);
+  test::intra_process_delivery(false);
 
   lola_sim::LolaSimOptions so;
   so.socket_path = socket;

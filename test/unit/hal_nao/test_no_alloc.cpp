@@ -165,8 +165,7 @@ TEST(NoAlloc, DecodeEncodeAndSafetyStepAllocateNothing)
 
 TEST(NoAlloc, TheCycleThreadAllocatesNothingInSteadyState)
 {
-  char tmpl[] = "/tmp/hal_noalloc_XXXXXX";
-  const std::filesystem::path dir = mkdtemp(tmpl);
+  test::TempDir dir("hal_noalloc");
   lola_sim::LolaSimOptions so;
   so.socket_path = (dir / "robocup").string();
   lola_sim::LolaSimulator sim(so);
@@ -201,7 +200,6 @@ TEST(NoAlloc, TheCycleThreadAllocatesNothingInSteadyState)
   EXPECT_EQ(g_allocs_cycle.load(), 0u);
   bridge.stop();
   sim.stop();
-  std::filesystem::remove_all(dir);
 }
 
 // The node's cycle: decode, safety, the copy into nao::SensorFrame, DataWriter::write with a
