@@ -163,19 +163,30 @@ TEST(NoAlloc, DecodeEncodeAndSafetyStepAllocateNothing)
   EXPECT_EQ(g_allocs_here.load(), 0u);
 }
 
+// A LoLA simulator serving a socket in a folder of the test's own, started; stopped when it goes.
+struct SimInTempDir {
+  test::TempDir dir;
+  std::string socket;
+  std::unique_ptr<lola_sim::LolaSimulator> sim;
+  explicit SimInTempDir(const std::string& prefix) : dir(prefix), socket((dir / "robocup").string())
+  {
+    lola_sim::LolaSimOptions so;
+    so.socket_path = socket;
+    sim = std::make_unique<lola_sim::LolaSimulator>(so);
+    sim->start();
+  }
+  ~SimInTempDir() { sim->stop(); }
+};
+
 TEST(NoAlloc, TheCycleThreadAllocatesNothingInSteadyState)
 {
-  test::TempDir dir("hal_noalloc");
-  lola_sim::LolaSimOptions so;
-  so.socket_path = (dir / "robocup").string();
-  lola_sim::LolaSimulator sim(so);
-  sim.start();
+  SimInTempDir lola("hal_noalloc");
   struct Sink : lola::FrameSink {
     std::atomic<uint64_t> frames{0};
     void on_frame(const lola::SensorFrame&, uint64_t, uint64_t) override { ++frames; }
   } sink;
   lola::BridgeConfig bc;
-  bc.socket_path = so.socket_path;
+  bc.socket_path = lola.socket;
   bc.realtime_priority = 0;
   bc.lock_memory = false;
   bc.safety.sit_after_s = 0.3;  // go through holding, sitting and limp while counting
@@ -199,7 +210,6 @@ TEST(NoAlloc, TheCycleThreadAllocatesNothingInSteadyState)
   EXPECT_EQ(bridge.stats().safety_state, lola::SafetyState::Limp);
   EXPECT_EQ(g_allocs_cycle.load(), 0u);
   bridge.stop();
-  sim.stop();
 }
 
 // The node's cycle: decode, safety, the copy into nao::SensorFrame, DataWriter::write with a
@@ -207,13 +217,8 @@ TEST(NoAlloc, TheCycleThreadAllocatesNothingInSteadyState)
 // the reply. Commands arrive over DDS meanwhile, so the safety sequence runs too.
 TEST(NoAlloc, TheNodesCycleWithDdsAllocatesNothingInSteadyState)
 {
-  test::TempDir dir("hal_noalloc_node");
-  lola_sim::LolaSimOptions so;
-  so.socket_path = (dir / "robocup").string();
-  lola_sim::LolaSimulator sim(so);
-  sim.start();
-
-  const auto overlay = dir.write("hal_nao.yaml", "socket_path: " + so.socket_path +
+  SimInTempDir lola("hal_noalloc_node");
+  const auto overlay = lola.dir.write("hal_nao.yaml", "socket_path: " + lola.socket +
                                                      "\nrealtime_priority: 0\nlock_memory: false\ncycle_cpu: -1\n");
   auto params = runtime::Params::load(runtime::config_dir() / "hal_nao.yaml", {overlay});
   // The reader is another process on the robot: without intra-process delivery its callback
@@ -262,5 +267,4 @@ TEST(NoAlloc, TheNodesCycleWithDdsAllocatesNothingInSteadyState)
   EXPECT_EQ(g_allocs_cycle.load(), 0u) << "allocations in the hal_lola_cycle thread over " << frames << " frames";
   peer.shutdown();
   hal.shutdown();
-  sim.stop();
 }
