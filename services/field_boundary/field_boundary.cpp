@@ -238,9 +238,9 @@ void FieldBoundaryDetector::plan_scanlines(const color::YuyvView& img, const geo
   }
 }
 
-const Boundary& FieldBoundaryDetector::detect(const color::YuyvView& img, const geometry::CameraMatrix& cm,
-                                              geometry::CameraId camera, const std::vector<Point>* carried)
+void FieldBoundaryDetector::start_result(geometry::CameraId camera)
 {
+  // Cleared, not reassigned: the vectors keep their capacity (no allocation per image).
   out_.valid = false;
   out_.camera = camera;
   out_.spots.clear();
@@ -250,6 +250,12 @@ const Boundary& FieldBoundaryDetector::detect(const color::YuyvView& img, const 
   out_.best_hull = -1;
   out_.best_hull_score = 0;
   out_.carried_points = 0;
+}
+
+const Boundary& FieldBoundaryDetector::detect(const color::YuyvView& img, const geometry::CameraMatrix& cm,
+                                              geometry::CameraId camera, const std::vector<Point>* carried)
+{
+  start_result(camera);
   if (!img.valid() || !cm.valid) return out_;
   if (static_cast<size_t>(img.height) > column_.size()) column_.resize(static_cast<size_t>(img.height));
 
@@ -335,15 +341,7 @@ void FieldBoundaryDetector::fit_hull(const color::YuyvView& img, const geometry:
 const Boundary& FieldBoundaryDetector::detect_naive(const color::YuyvView& img, const geometry::CameraMatrix& cm,
                                                     geometry::CameraId camera)
 {
-  out_.valid = false;
-  out_.camera = camera;
-  out_.spots.clear();
-  out_.hull.clear();
-  out_.hull_field_m.clear();
-  out_.hulls_computed = 0;
-  out_.best_hull = -1;
-  out_.best_hull_score = 0;
-  out_.carried_points = 0;
+  start_result(camera);
   if (!img.valid() || !cm.valid) return out_;
   plan_scanlines(img, cm, camera, nullptr);
   for (const ScanLine& l : lines_) {

@@ -157,6 +157,7 @@ public:
   const std::vector<ScanLine>& scanlines() const { return lines_; }
 
 private:
+  void start_result(geometry::CameraId camera);  // out_ empty and invalid, for this camera
   void plan_scanlines(const color::YuyvView& img, const geometry::CameraMatrix& cm, geometry::CameraId camera,
                       const std::vector<Point>* carried);
   void fit_hull(const color::YuyvView& img, const geometry::CameraMatrix& cm);
