@@ -29,3 +29,7 @@ sonar:                       # cones of B-Human 2013 (DESIGN §6); LoLA gives on
 lola:
   enabled: true              # serve a LoLA socket with the embedded LoLA simulator
   socket: /tmp/robocup       # LoLA's path on the NAO
+  # SCHED_FIFO priority of the serving thread: LoLA is real-time on the robot, above hal_nao's
+  # cycle (config/hal_nao.yaml: 50), so the renderers cannot delay a frame. Where not permitted:
+  # a warning and normal scheduling. 0: normal scheduling.
+  realtime_priority: 60

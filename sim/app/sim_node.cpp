@@ -104,10 +104,13 @@ SimNode::SimNode(runtime::NodeContext& ctx) : Node(ctx)
   sonar.noise_sigma_m = param<double>("sonar.noise_sigma_m");
   const bool lola_enabled = param<bool>("lola.enabled");
   const std::string lola_socket = param<std::string>("lola.socket");
+  const int lola_priority = param<int>("lola.realtime_priority");
   if (camera_rate_hz_ <= 0 || camera_rate_hz_ > 120)
     throw runtime::ParamError(params().origin(), "camera.rate_hz", "must be in (0, 120]");
   if (odom_rate <= 0 || odom_rate > 1000)
     throw runtime::ParamError(params().origin(), "odometry.rate_hz", "must be in (0, 1000]");
+  if (lola_priority < 0 || lola_priority > 99)
+    throw runtime::ParamError(params().origin(), "lola.realtime_priority", "must be 0..99 (0: normal scheduling)");
 
   try {
     world_ = std::make_unique<World>(load_scenario(scenario_file(scenario, params().origin())));
@@ -140,6 +143,7 @@ SimNode::SimNode(runtime::NodeContext& ctx) : Node(ctx)
     lola_sim::LolaSimOptions opt;
     opt.socket_path = lola_socket;
     opt.seed = static_cast<uint32_t>(world_->scenario().seed);
+    opt.realtime_priority = lola_priority;
     lola_ = std::make_unique<lola_sim::LolaSimulator>(opt, lola_world_.get());
     lola_->start();
   }

@@ -5,7 +5,12 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <sched.h>
+#include <sys/resource.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 
@@ -86,6 +91,31 @@ std::map<std::string, std::vector<float>> read_lola_frame(int fd)
     }
   }
   return out;
+}
+
+// The scheduling policy and priority of the thread of process `pid` named `name`, from /proc;
+// {-1, -1} when there is no such thread.
+std::pair<int, int> thread_scheduling(pid_t pid, const std::string& name)
+{
+  const std::filesystem::path tasks = "/proc/" + std::to_string(pid) + "/task";
+  std::error_code ec;
+  for (const auto& t : std::filesystem::directory_iterator(tasks, ec)) {
+    std::string comm;
+    std::getline(std::ifstream(t.path() / "comm"), comm);
+    if (comm != name) continue;
+    const pid_t tid = std::stoi(t.path().filename().string());
+    sched_param sp{};
+    const int policy = sched_getscheduler(tid);
+    if (policy < 0 || sched_getparam(tid, &sp) != 0) return {-1, -1};
+    return {policy, sp.sched_priority};
+  }
+  return {-1, -1};
+}
+
+bool may_use_fifo()
+{
+  rlimit r{};
+  return geteuid() == 0 || (getrlimit(RLIMIT_RTPRIO, &r) == 0 && r.rlim_cur >= 60);
 }
 
 std::filesystem::path config_dir()
@@ -195,6 +225,27 @@ TEST(SimProcess, StreamsCamerasTruthOdometryAndLola)
   ASSERT_TRUE(frame.count("Accelerometer"));
   EXPECT_NEAR(frame.at("Accelerometer")[2], -9.81, 0.2);
 
+  // LoLA's serving thread is real-time as on the robot (config/sim.yaml lola.realtime_priority:
+  // 60, above hal_nao's cycle), so the renderers beside it cannot delay a frame; where that is
+  // not permitted the sim says so and runs it normally.
+  const auto [policy, priority] = thread_scheduling(sim.pid(), "lola_sim");
+  if (may_use_fifo()) {
+    EXPECT_EQ(policy, SCHED_FIFO) << sim.err();
+    EXPECT_EQ(priority, 60);
+  } else {
+    EXPECT_NE(sim.err().find("lola_sim: warning"), std::string::npos) << sim.err();
+  }
+
   host.shutdown();
   EXPECT_EQ(sim.stop(), 0) << sim.err();
+}
+
+TEST(SimProcess, RefusesALolaPriorityOutOfRangeAndNamesTheKey)
+{
+  test::TempDir dir("naostack-simtest");
+  dir.write("overlay/sim.yaml", "lola:\n  socket: " + (dir / "robocup").string() + "\n  realtime_priority: 120\n");
+  test::Process sim({test::bin("naostack-sim"), "--overlay", (dir / "overlay").string()});
+  EXPECT_NE(sim.wait(20s), 0);
+  EXPECT_NE(sim.err().find("lola.realtime_priority"), std::string::npos) << sim.err();
+  EXPECT_NE(sim.err().find("0..99"), std::string::npos) << sim.err();
 }
