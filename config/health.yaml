@@ -28,6 +28,8 @@ thresholds:
   cpu_hot_c: 85.0                # Atom E3845 throttles near 90-100 deg C
   lost_frames_max: 5             # more lost LoLA frames than this within the window ...
   lost_frames_window_s: 10.0     # ... (or any body disconnect): lost_frames
+  camera_dropped_max: 3          # more camera frames lost by the drivers than this within the window,
+                                 # a camera enabled but not streaming, or nao/camera_status silent: camera
   logger_fill_max: 0.9           # logger buffer (paper §4.1) fuller than 90 %, or dropping: logger
   sensors_timeout_s: 1.0         # no nao/sensors frame for 1 s: no_sensors (hal_nao down)
   status_timeout_s: 3.0          # a node silent on nao/service_status for 3 s is dropped

@@ -509,6 +509,9 @@ std::string MonitorState::json(uint64_t now_ns) const
     num(o, "mem_total_mb", h.memory_total_mb());
     num(o, "lost_frames", static_cast<double>(h.lost_frames()));
     num(o, "body_disconnects", static_cast<double>(h.body_disconnects()));
+    num(o, "camera_dropped", static_cast<double>(h.camera_dropped()));
+    num(o, "cameras_enabled", h.cameras_enabled());
+    num(o, "cameras_streaming", h.cameras_streaming());
     num(o, "logger_fill", h.logger_fill());
     num(o, "logger_dropped", static_cast<double>(h.logger_dropped()));
     num(o, "falls_total", h.falls());

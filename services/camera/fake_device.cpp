@@ -108,7 +108,10 @@ bool FakeDevice::dequeue(Buffer& out, int timeout_ms)
 {
   check_open("VIDIOC_DQBUF");
   if (!streaming_) throw DeviceError(name_ + ": VIDIOC_DQBUF: Invalid argument (not streaming)");
-  while (opt_.drop_sequences.count(sequence_)) ++sequence_;
+  auto dropped = [this](uint32_t seq) {
+    return opt_.drop_sequences.count(seq) || (opt_.drop_every && seq % opt_.drop_every == opt_.drop_every - 1);
+  };
+  while (dropped(sequence_)) ++sequence_;
   const uint64_t period = static_cast<uint64_t>(1e9 / fps_);
   const uint64_t due = start_ns_ + static_cast<uint64_t>(sequence_) * period;
   if (queued_.empty()) {

@@ -27,6 +27,7 @@ struct FakeDeviceOptions {
   std::set<Control> missing_controls;
   bool paced = false;                     // true: frames come at the frame rate (real time)
   std::set<uint32_t> drop_sequences;      // driver-side drops: these sequence numbers never arrive
+  uint32_t drop_every = 0;                // and every Nth (sequence N-1, 2N-1, ...; 0: none; N >= 2)
   uint32_t short_frame_every = 0;         // every Nth frame has half its bytes (0: never)
 };
 

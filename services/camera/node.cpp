@@ -18,6 +18,8 @@ CameraNode::CameraNode(runtime::NodeContext& ctx) : Node(ctx)
   capture_cfg_.timestamp_offset_ns = static_cast<int64_t>(param<double>("timestamp_offset_ms") * 1e6);
   max_gap_ns_ = static_cast<uint64_t>(param<double>("sensor_max_gap_ms") * 1e6);
   retry_s_ = param<double>("retry_s");
+  status_period_s_ = param<double>("status_period_s");
+  const int fake_drop_every = param<int>("fake_drop_every");
   // Manual exposure and white balance need the automatic modes off first (V4L2 order).
   capture_cfg_.controls = {{Control::AutoExposure, param<int>("controls.auto_exposure")},
                            {Control::Exposure, param<int>("controls.exposure")},
@@ -30,6 +32,10 @@ CameraNode::CameraNode(runtime::NodeContext& ctx) : Node(ctx)
   if (capture_cfg_.fps <= 0 || capture_cfg_.fps > 60) throw runtime::ParamError(origin, "fps", "must be in (0, 60]");
   if (capture_cfg_.buffers < 2 || capture_cfg_.buffers > 32) throw runtime::ParamError(origin, "buffers", "must be 2..32");
   if (retry_s_ <= 0) throw runtime::ParamError(origin, "retry_s", "must be > 0");
+  if (!(status_period_s_ >= 0.05 && status_period_s_ <= 60))
+    throw runtime::ParamError(origin, "status_period_s", "must be in [0.05, 60]");
+  if (fake_drop_every < 0 || fake_drop_every == 1)
+    throw runtime::ParamError(origin, "fake_drop_every", "must be 0 (no drops) or at least 2");
   if (driver != "v4l2" && driver != "fake") throw runtime::ParamError(origin, "driver", "must be v4l2 or fake");
   intrinsics_ = geometry::Intrinsics::nao_v6(static_cast<int>(capture_cfg_.width), static_cast<int>(capture_cfg_.height));
 
@@ -47,15 +53,20 @@ CameraNode::CameraNode(runtime::NodeContext& ctx) : Node(ctx)
     const std::string base = std::string(which);
     const bool enabled = param<bool>(base + ".enabled");
     const std::string path = param<std::string>(base + ".device");
-    if (!enabled) continue;
+    const geometry::CameraId id = base == "upper" ? geometry::CameraId::Upper : geometry::CameraId::Lower;
+    if (!enabled) {
+      disabled_.emplace_back(id, path);
+      continue;
+    }
     auto c = std::make_unique<Cam>();
-    c->id = base == "upper" ? geometry::CameraId::Upper : geometry::CameraId::Lower;
+    c->id = id;
     c->topic = base == "upper" ? topics::camera_upper : topics::camera_lower;
     if (driver == "v4l2") {
       c->device = std::make_unique<V4l2Device>(path);
     } else {
       FakeDeviceOptions fo;
       fo.paced = true;
+      fo.drop_every = static_cast<uint32_t>(fake_drop_every);
       c->device = std::make_unique<FakeDevice>(path, fo);
     }
     c->capture = std::make_unique<Capture>(*c->device, capture_cfg_);
@@ -63,7 +74,43 @@ CameraNode::CameraNode(runtime::NodeContext& ctx) : Node(ctx)
     c->image = std::make_unique<nao::CameraImage>();
     cams_.push_back(std::move(c));
   }
+  status_pub_ = &publish<nao::CameraStatus>(topics::camera_status);
   for (auto& c : cams_) c->thread = std::thread([this, cp = c.get()] { run(*cp); });
+  every(std::chrono::nanoseconds(static_cast<int64_t>(status_period_s_ * 1e9)), [this] { publish_status(); });
+}
+
+void CameraNode::publish_status()
+{
+  auto& cams = status_.cameras();
+  cams.clear();
+  for (auto& c : cams_) {
+    nao::CameraState st;
+    {
+      std::lock_guard lock(c->state_mu);
+      st.streaming(c->streaming);
+      st.frames(c->stats.frames);
+      st.dropped(c->stats.dropped);
+      st.short_frames(c->stats.short_frames);
+      st.timeouts(c->stats.timeouts);
+      st.bad_timestamps(c->stats.bad_timestamps);
+      st.restarts(c->restarts);
+      st.last_error(c->last_error.substr(0, 128).c_str());
+    }
+    st.camera(static_cast<uint8_t>(c->id));
+    st.enabled(true);
+    st.rate_hz(static_cast<float>(static_cast<double>(st.frames() - c->frames_at_last_status) / status_period_s_));
+    c->frames_at_last_status = st.frames();
+    st.device(c->device->name().substr(0, 64).c_str());
+    cams.push_back(st);
+  }
+  for (const auto& [id, path] : disabled_) {
+    nao::CameraState st;
+    st.camera(static_cast<uint8_t>(id));
+    st.enabled(false);
+    st.device(path.substr(0, 64).c_str());
+    cams.push_back(st);
+  }
+  status_pub_->publish(status_);
 }
 
 CameraNode::~CameraNode() { on_shutdown(); }
@@ -84,9 +131,14 @@ void CameraNode::sleep_interruptible(double seconds)
 void CameraNode::run(Cam& c)
 {
   std::string last_error;
+  bool failed_before = false;  // the next start is a restart
   auto report = [&](const std::string& e) {
     if (e != last_error) std::cerr << "camera " << c.topic << ": " << e << " (retrying every " << retry_s_ << " s)\n";
     last_error = e;
+    std::lock_guard lock(c.state_mu);
+    c.streaming = false;
+    c.last_error = e;
+    c.stats = c.capture->stats();
   };
   nao::CameraImage& img = *c.image;
   img.camera(static_cast<uint32_t>(c.id));
@@ -101,9 +153,17 @@ void CameraNode::run(Cam& c)
                   << capture_cfg_.height << " at " << c.capture->frame_rate() << " Hz, " << c.capture->buffers()
                   << " buffers\n";
         last_error.clear();
+        std::lock_guard lock(c.state_mu);
+        c.streaming = true;
+        if (failed_before) ++c.restarts;
       }
       Frame f;
-      if (!c.capture->grab(f, 200)) continue;
+      const bool got = c.capture->grab(f, 200);
+      {
+        std::lock_guard lock(c.state_mu);
+        c.stats = c.capture->stats();
+      }
+      if (!got) continue;
       // Copy out and give the buffer back at once so the driver always has buffers to fill.
       const size_t stride = c.capture->format().bytes_per_line;
       for (uint32_t y = 0; y < capture_cfg_.height; ++y)
@@ -119,6 +179,7 @@ void CameraNode::run(Cam& c)
       geometry::to_msg(cm, img.camera_matrix());
       c.pub->publish(img);
     } catch (const DeviceError& e) {
+      failed_before = true;
       report(e.what());
       try {
         c.capture->stop();

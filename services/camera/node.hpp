@@ -3,6 +3,8 @@
 // 640x480 YUYV at 30 Hz each, stamped with the kernel capture time on the robot clock and carrying
 // the camera matrix of the nearest sensor frame. Parameters: config/camera.yaml. A camera that
 // cannot be opened is retried every retry_s with a clear message; the other keeps running.
+// nao/camera_status (nao::CameraStatus, logging, every status_period_s): per camera frames,
+// driver drops, short frames, timeouts, bad stamps, restarts, rate and the last error.
 #pragma once
 
 #include <atomic>
@@ -32,8 +34,16 @@ private:
     runtime::Publication<nao::CameraImage>* pub = nullptr;
     std::unique_ptr<nao::CameraImage> image;
     std::thread thread;
+    // Written by the camera's thread after every grab, read by the status timer.
+    std::mutex state_mu;
+    CaptureStats stats;
+    bool streaming = false;
+    uint32_t restarts = 0;
+    std::string last_error;
+    uint64_t frames_at_last_status = 0;
   };
   void run(Cam& c);
+  void publish_status();
   void sleep_interruptible(double seconds);
 
   CaptureConfig capture_cfg_;
@@ -43,6 +53,10 @@ private:
   std::mutex pose_mu_;
   PoseHistory poses_{64};
   std::vector<std::unique_ptr<Cam>> cams_;
+  std::vector<std::pair<geometry::CameraId, std::string>> disabled_;  // reported as enabled: false
+  runtime::Publication<nao::CameraStatus>* status_pub_ = nullptr;
+  nao::CameraStatus status_;
+  double status_period_s_ = 1.0;
   std::atomic<bool> stop_{false};
 };
 

@@ -269,6 +269,7 @@ const char* warning_name(uint32_t bit)
     case nao::WARN_RESTARTS: return "restarts";
     case nao::WARN_PROCESS_FAILED: return "process_failed";
     case nao::WARN_LAUNCHER_LOST: return "launcher_lost";
+    case nao::WARN_CAMERA: return "camera";
     default: return "unknown";
   }
 }
@@ -282,7 +283,23 @@ HealthAggregator::HealthAggregator(HealthConfig cfg)
                                 std::to_string(cfg_.thresholds.rate_min_hz.size()) + ")");
   }
   joint_temperature_c_.fill(kNaN);
-  losses_.reserve(128);
+}
+
+void CounterWindow::add(uint64_t ns, uint64_t value)
+{
+  if (!samples_.empty() && value < samples_.back().value) samples_.clear();  // counting began again
+  if (samples_.size() >= 120) samples_.erase(samples_.begin());
+  samples_.push_back({ns, value});
+}
+
+uint64_t CounterWindow::growth(uint64_t now_ns, uint64_t window_ns) const
+{
+  if (samples_.empty()) return 0;
+  const Sample* base = &samples_.front();
+  for (const auto& s : samples_) {
+    if (now_ns >= s.ns && now_ns - s.ns >= window_ns) base = &s;  // newest sample older than the window
+  }
+  return samples_.back().value - base->value;
 }
 
 void HealthAggregator::on_sensors(const nao::SensorFrame& s, uint64_t now_ns)
@@ -301,13 +318,27 @@ void HealthAggregator::on_sensors(const nao::SensorFrame& s, uint64_t now_ns)
 void HealthAggregator::on_hal_status(const nao::HalStatus& s, uint64_t now_ns)
 {
   have_hal_ = true;
-  if (s.lost_frames() < lost_frames_ || s.body_disconnects() < body_disconnects_) {
-    losses_.clear();  // hal_nao restarted: its counters began again
-  }
   lost_frames_ = s.lost_frames();
   body_disconnects_ = s.body_disconnects();
-  if (losses_.size() >= 120) losses_.erase(losses_.begin());
-  losses_.push_back({now_ns, lost_frames_, body_disconnects_});
+  lost_window_.add(now_ns, lost_frames_);
+  disconnect_window_.add(now_ns, body_disconnects_);
+}
+
+void HealthAggregator::on_camera_status(const nao::CameraStatus& s, uint64_t now_ns)
+{
+  have_camera_ = true;
+  camera_ns_ = now_ns;
+  uint64_t dropped = 0;
+  cameras_enabled_ = 0;
+  cameras_streaming_ = 0;
+  for (const auto& c : s.cameras()) {
+    dropped += c.dropped();
+    if (!c.enabled()) continue;
+    ++cameras_enabled_;
+    if (c.streaming()) ++cameras_streaming_;
+  }
+  camera_dropped_ = dropped;
+  camera_drop_window_.add(now_ns, dropped);
 }
 
 void HealthAggregator::on_service_status(const nao::ServiceStatus& s, uint64_t now_ns)
@@ -408,16 +439,20 @@ void HealthAggregator::make(nao::RobotHealth& h, uint64_t now_ns, double uptime_
   // LoLA frame losses within the window (§5.2: spot a problem before the robot underperforms).
   h.lost_frames(lost_frames_);
   h.body_disconnects(body_disconnects_);
-  if (have_hal_ && !losses_.empty()) {
-    const uint64_t window_ns = static_cast<uint64_t>(th.lost_frames_window_s * 1e9);
-    const LossSample* base = &losses_.front();
-    for (const auto& l : losses_) {
-      if (now_ns >= l.ns && now_ns - l.ns >= window_ns) base = &l;  // newest sample older than the window
-    }
-    const auto& last = losses_.back();
-    if (last.lost - base->lost > th.lost_frames_max || last.disconnects > base->disconnects) {
-      warn |= nao::WARN_LOST_FRAMES;
-    }
+  const uint64_t window_ns = static_cast<uint64_t>(th.lost_frames_window_s * 1e9);
+  if (have_hal_ && (lost_window_.growth(now_ns, window_ns) > th.lost_frames_max ||
+                    disconnect_window_.growth(now_ns, window_ns) > 0)) {
+    warn |= nao::WARN_LOST_FRAMES;
+  }
+
+  // Cameras: one enabled and not streaming, drivers losing frames, or the camera node gone silent.
+  h.camera_dropped(camera_dropped_);
+  const bool camera_fresh = have_camera_ && age_s(camera_ns_) <= th.status_timeout_s;
+  h.cameras_enabled(camera_fresh ? cameras_enabled_ : 0);
+  h.cameras_streaming(camera_fresh ? cameras_streaming_ : 0);
+  if (have_camera_ && (!camera_fresh || cameras_streaming_ < cameras_enabled_ ||
+                       camera_drop_window_.growth(now_ns, window_ns) > th.camera_dropped_max)) {
+    warn |= nao::WARN_CAMERA;
   }
 
   // Logger.

@@ -128,12 +128,31 @@ std::string hash_config_dir(const std::string& dir);
 
 // ---- the aggregator ------------------------------------------------------------------------
 
+// The recent values of a counter that only grows (one per status, at most 120 kept): how much it
+// grew within a window. A value below the last one means its publisher started again: the history
+// before it is dropped.
+class CounterWindow {
+public:
+  CounterWindow() { samples_.reserve(128); }
+  void add(uint64_t ns, uint64_t value);
+  // Growth from the newest sample at least window_ns old (or the oldest kept) to the newest.
+  uint64_t growth(uint64_t now_ns, uint64_t window_ns) const;
+
+private:
+  struct Sample {
+    uint64_t ns;
+    uint64_t value;
+  };
+  std::vector<Sample> samples_;
+};
+
 struct Thresholds {
   double battery_low = 0.2;            // charge 0..1 below which (not charging) battery_low
   double joint_hot_c = 75.0;           // any joint at or above this: joint_hot
   double cpu_hot_c = 85.0;             // CPU at or above this: cpu_hot
   uint64_t lost_frames_max = 5;        // more lost frames (or any body disconnect) within ...
   double lost_frames_window_s = 10.0;  // ... this window: lost_frames
+  uint64_t camera_dropped_max = 3;     // more camera frames lost by the drivers within lost_frames_window_s: camera
   double logger_fill_max = 0.9;        // logger buffer fuller than this (or dropping): logger
   double sensors_timeout_s = 1.0;      // no nao/sensors frame for this long: no_sensors
   double status_timeout_s = 3.0;       // a service silent this long is no longer reported
@@ -162,7 +181,7 @@ struct HealthConfig {
 
 // Names of the warning bits, in bit order (nao::WARN_*); kLastWarning is the highest bit.
 const char* warning_name(uint32_t bit);
-inline constexpr uint32_t kLastWarning = nao::WARN_LAUNCHER_LOST;
+inline constexpr uint32_t kLastWarning = nao::WARN_CAMERA;
 
 class HealthAggregator {
 public:
@@ -173,6 +192,7 @@ public:
   void on_hal_status(const nao::HalStatus& s, uint64_t now_ns);
   void on_service_status(const nao::ServiceStatus& s, uint64_t now_ns);
   void on_logger_status(const nao::LoggerStatus& s, uint64_t now_ns);
+  void on_camera_status(const nao::CameraStatus& s, uint64_t now_ns);
   void on_launcher_status(const nao::LauncherStatus& s, uint64_t now_ns) { launcher_.update(s, now_ns); }
   void set_system(const SystemSample& s) { system_ = s; }
 
@@ -197,13 +217,15 @@ private:
   bool have_hal_ = false;
   uint64_t lost_frames_ = 0;
   uint64_t body_disconnects_ = 0;
-  // (time, lost frames + disconnects) of the recent hal statuses, for the lost_frames window.
-  struct LossSample {
-    uint64_t ns;
-    uint64_t lost;
-    uint64_t disconnects;
-  };
-  std::vector<LossSample> losses_;
+  CounterWindow lost_window_;        // hal's lost frames, for the lost_frames window
+  CounterWindow disconnect_window_;  // and its body disconnects
+
+  bool have_camera_ = false;
+  uint64_t camera_ns_ = 0;
+  uint64_t camera_dropped_ = 0;      // all cameras
+  uint8_t cameras_enabled_ = 0;
+  uint8_t cameras_streaming_ = 0;
+  CounterWindow camera_drop_window_;
 
   bool have_logger_ = false;
   uint64_t logger_ns_ = 0;

@@ -34,6 +34,7 @@ HealthConfig HealthNode::read_config()
   t.lost_frames_max = param<uint32_t>("thresholds.lost_frames_max");
   t.lost_frames_window_s = param<double>("thresholds.lost_frames_window_s");
   t.logger_fill_max = param<double>("thresholds.logger_fill_max");
+  t.camera_dropped_max = param<uint32_t>("thresholds.camera_dropped_max");
   t.sensors_timeout_s = param<double>("thresholds.sensors_timeout_s");
   t.status_timeout_s = param<double>("thresholds.status_timeout_s");
   t.rate_topics = param<std::vector<std::string>>("thresholds.rate_topics");
@@ -92,6 +93,8 @@ HealthNode::HealthNode(runtime::NodeContext& ctx)
                                 [this](const nao::ServiceStatus& s) { agg_.on_service_status(s, runtime::now_ns()); });
   subscribe<nao::LoggerStatus>(topics::logger_status,
                                [this](const nao::LoggerStatus& s) { agg_.on_logger_status(s, runtime::now_ns()); });
+  subscribe<nao::CameraStatus>(topics::camera_status,
+                               [this](const nao::CameraStatus& s) { agg_.on_camera_status(s, runtime::now_ns()); });
   subscribe<nao::LauncherStatus>(topics::launcher_status,
                                  [this](const nao::LauncherStatus& s) { agg_.on_launcher_status(s, runtime::now_ns()); });
   every(std::chrono::nanoseconds(static_cast<int64_t>(period_s * 1e9)), [this] { tick(); });

@@ -19,6 +19,7 @@ inline constexpr const char* obstacle_model = "nao/obstacle_model";
 inline constexpr const char* thumbnail = "nao/thumbnail";
 inline constexpr const char* logger_status = "nao/logger_status";
 inline constexpr const char* hal_status = "nao/hal_status";
+inline constexpr const char* camera_status = "nao/camera_status";
 inline constexpr const char* service_status = "nao/service_status";
 inline constexpr const char* health = "team/health";
 inline constexpr const char* game_state = "game/state";
@@ -46,6 +47,7 @@ inline constexpr TopicSpec table[] = {
     {thumbnail, "nao::Thumbnail", "logging", "128x smaller image thumbnails"},
     {logger_status, "nao::LoggerStatus", "logging", "logger buffer and writer state, 1 Hz"},
     {hal_status, "nao::HalStatus", "logging", "LoLA frame statistics, 1 Hz"},
+    {camera_status, "nao::CameraStatus", "logging", "camera capture statistics (drops, restarts), 1 Hz"},
     {service_status, "nao::ServiceStatus", "logging", "per-node rates and handler times, 1 Hz"},
     {health, "nao::RobotHealth", "health", "robot health for the team laptop, 1 Hz"},
     {game_state, "nao::GameState", "latched", "GameController state"},

@@ -136,6 +136,7 @@ SimNode::SimNode(runtime::NodeContext& ctx) : Node(ctx)
   if (cameras_[1]) pub_image_[1] = &publish<nao::CameraImage>(topics::camera_lower);
   if (publish_truth_) pub_truth_ = &publish<nao::GroundTruth>(topics::ground_truth);
   pub_odom_ = &publish<nao::Odometry>(topics::odometry);
+  pub_camera_status_ = &publish<nao::CameraStatus>(topics::camera_status);
 
   start_ns_ = runtime::now_ns();
   if (lola_enabled) {
@@ -151,6 +152,31 @@ SimNode::SimNode(runtime::NodeContext& ctx) : Node(ctx)
   cycle_truth_->obstacles().reserve(32);
   every(std::chrono::nanoseconds(static_cast<int64_t>(1e9 / odom_rate)), [this] { publish_odometry(); });
   for (auto& p : pipes_) p->thread = std::thread([this, raw = p.get()] { camera_loop(*raw); });
+  every(std::chrono::seconds(1), [this] { publish_camera_status(); });
+}
+
+void SimNode::publish_camera_status()
+{
+  // The simulated cameras as the camera node reports real ones (nao/camera_status), so health
+  // and the monitor show the same on the simulator as on the robot.
+  auto& cams = camera_status_.cameras();
+  cams.clear();
+  for (int cam = 0; cam < 2; ++cam) {
+    nao::CameraState st;
+    st.camera(static_cast<uint8_t>(cam));
+    st.enabled(cameras_[cam]);
+    st.device(cam == 0 ? "sim-upper" : "sim-lower");
+    for (auto& p : pipes_) {
+      if (p->cam != cam) continue;
+      st.streaming(!stop_);
+      st.frames(p->frames);
+      st.dropped(p->dropped);
+      st.rate_hz(static_cast<float>(st.frames() - p->frames_at_last_status));
+      p->frames_at_last_status = st.frames();
+    }
+    cams.push_back(st);
+  }
+  pub_camera_status_->publish(camera_status_);
 }
 
 SimNode::~SimNode() { on_shutdown(); }
@@ -212,7 +238,8 @@ void SimNode::camera_loop(CameraPipe& p)
   const auto period = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / camera_rate_hz_));
   auto next = std::chrono::steady_clock::now() + (p.cam == 1 ? period / 2 : std::chrono::nanoseconds(0));
   const auto id = p.cam == 0 ? geometry::CameraId::Upper : geometry::CameraId::Lower;
-  uint64_t frame = 0;
+  uint64_t frame = 0;  // rendered frames (the noise seed)
+  uint64_t slot = 0;   // camera periods since the start: a driver's sequence number
   while (!stop_) {
     while (!stop_ && std::chrono::steady_clock::now() < next)
       std::this_thread::sleep_until(std::min(next, std::chrono::steady_clock::now() + std::chrono::milliseconds(50)));
@@ -222,7 +249,7 @@ void SimNode::camera_loop(CameraPipe& p)
     const geometry::CameraMatrix cm = world_->camera_matrix(p.state, id);
     nao::CameraImage& img = *p.image;
     img.header().stamp_ns(stamp);
-    img.driver_sequence(frame);
+    img.driver_sequence(slot);
     img.camera(static_cast<uint32_t>(p.cam));
     img.width(static_cast<uint32_t>(p.renderer->width()));
     img.height(static_cast<uint32_t>(p.renderer->height()));
@@ -260,9 +287,18 @@ void SimNode::camera_loop(CameraPipe& p)
       std::lock_guard lock(truth_mu_);
       pub_truth_->publish(g);
     }
+    ++p.frames;
     next += period;
+    ++slot;
+    // Behind by whole periods: those frames are lost, as a driver loses the frames nobody takes
+    // (counted, and their sequence numbers skipped); less than a period late: render at once.
     const auto now = std::chrono::steady_clock::now();
-    if (next < now) next = now;
+    if (next < now) {
+      const auto behind = static_cast<uint64_t>((now - next) / period);
+      p.dropped += behind;
+      slot += behind;
+      next += behind * period;
+    }
   }
 }
 

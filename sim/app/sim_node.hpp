@@ -74,6 +74,7 @@ private:
   struct CameraPipe;
   void camera_loop(CameraPipe& p);
   void publish_odometry();
+  void publish_camera_status();
 
   std::unique_ptr<World> world_;
   bool loop_ = true;
@@ -85,6 +86,8 @@ private:
   runtime::Publication<nao::CameraImage>* pub_image_[2] = {nullptr, nullptr};
   runtime::Publication<nao::GroundTruth>* pub_truth_ = nullptr;
   runtime::Publication<nao::Odometry>* pub_odom_ = nullptr;
+  runtime::Publication<nao::CameraStatus>* pub_camera_status_ = nullptr;
+  nao::CameraStatus camera_status_;
   // One rendering thread per camera (each its own renderer and buffers): two cores when there
   // are two, and a fair share of a busy machine for each camera.
   struct CameraPipe {
@@ -95,6 +98,11 @@ private:
     GroundTruthFrame truth;
     WorldState state;
     std::thread thread;
+    // As a camera driver counts: frames published, and camera periods skipped because rendering
+    // fell behind (the driver_sequence numbers that never came).
+    std::atomic<uint64_t> frames{0};
+    std::atomic<uint64_t> dropped{0};
+    uint64_t frames_at_last_status = 0;
   };
   std::vector<std::unique_ptr<CameraPipe>> pipes_;
   std::mutex truth_mu_;  // both camera threads publish ground truth

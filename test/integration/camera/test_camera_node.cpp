@@ -27,6 +27,10 @@ public:
     };
     subscribe<nao::CameraImage>(topics::camera_upper, on);
     subscribe<nao::CameraImage>(topics::camera_lower, on);
+    subscribe<nao::CameraStatus>(topics::camera_status, [this](const nao::CameraStatus& s) {
+      std::lock_guard lock(mu);
+      statuses.push_back(s);
+    });
   }
   struct Seen {
     uint32_t camera;
@@ -39,6 +43,7 @@ public:
   runtime::Publication<nao::SensorFrame>& sensors;
   std::mutex mu;
   std::vector<Seen> seen;
+  std::vector<nao::CameraStatus> statuses;
 };
 
 runtime::HostOptions options(const std::vector<std::string>& nodes, const std::filesystem::path& overlay)
@@ -115,6 +120,61 @@ TEST(CameraNode, PublishesBothCamerasWithTheNearestCameraMatrix)
   probe_host.shutdown();
 }
 
+TEST(CameraNode, StatusCountsTheFramesTheDriverLost)
+{
+  // The fake driver loses every 5th frame (sequence 4, 9, ...): a quarter as many as it delivers.
+  test::TempDir dir("naostack-camtest");
+  dir.write("camera.yaml", "driver: fake\nfake_drop_every: 5\nstatus_period_s: 0.5\nupper:\n  device: fake-upper\n"
+                           "lower:\n  enabled: false\n  device: fake-lower\n");
+  runtime::NodeRegistry reg;
+  reg.add<camera::CameraNode>("camera");
+  reg.add<Probe>("probe");
+  runtime::Host probe_host(reg, options({"probe"}, dir.path()));
+  runtime::Host cam_host(reg, options({"camera"}, dir.path()));
+  auto& probe = static_cast<Probe&>(probe_host.node(0));
+  auto last_status = [&] {
+    std::lock_guard lock(probe.mu);
+    return probe.statuses.empty() ? nao::CameraStatus() : probe.statuses.back();
+  };
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        const auto s = last_status();
+        return !s.cameras().empty() && s.cameras()[0].frames() >= 40;
+      },
+      15s));
+  const nao::CameraStatus s = last_status();
+  ASSERT_EQ(s.cameras().size(), 2u);
+  const nao::CameraState& up = s.cameras()[0];
+  EXPECT_EQ(up.camera(), 0);
+  EXPECT_TRUE(up.enabled());
+  EXPECT_TRUE(up.streaming());
+  EXPECT_EQ(up.device().to_string(), "fake-upper");
+  EXPECT_EQ(up.restarts(), 0u);
+  EXPECT_EQ(up.short_frames(), 0u);
+  EXPECT_EQ(up.last_error().size(), 0u);
+  // Drops are counted from the sequence gaps: for 4 frames delivered, 1 lost (give or take the
+  // frame in flight at the moment of the status).
+  EXPECT_GE(up.dropped() * 4 + 4, up.frames());
+  EXPECT_LE(up.dropped() * 4, up.frames() + 4);
+  EXPECT_GT(up.dropped(), 5u);
+  // 30 Hz less a fifth lost: 24 frames a second; a loaded machine delivers fewer.
+  EXPECT_GT(up.rate_hz(), 5.f);
+  EXPECT_LT(up.rate_hz(), 31.f);
+  const nao::CameraState& lo = s.cameras()[1];
+  EXPECT_EQ(lo.camera(), 1);
+  EXPECT_FALSE(lo.enabled());
+  EXPECT_FALSE(lo.streaming());
+  EXPECT_EQ(lo.device().to_string(), "fake-lower");
+  // The images' driver_sequence shows the same gaps: no sequence number that is 4 mod 5.
+  {
+    std::lock_guard lock(probe.mu);
+    ASSERT_FALSE(probe.seen.empty());
+    for (const auto& i : probe.seen) EXPECT_NE(i.driver_sequence % 5, 4u) << i.driver_sequence;
+  }
+  cam_host.shutdown();
+  probe_host.shutdown();
+}
+
 TEST(CameraNode, BadParametersAreErrorsNamingTheKey)
 {
   test::TempDir dir("naostack-camtest");
@@ -134,6 +194,20 @@ TEST(CameraNode, BadParametersAreErrorsNamingTheKey)
   } catch (const runtime::ParamError& e) {
     EXPECT_EQ(e.key(), "driver");
   }
+  dir.write("camera.yaml", "driver: fake\nfake_drop_every: 1\n");  // every frame lost: never a frame
+  try {
+    runtime::Host host(reg, options({"camera"}, dir.path()));
+    FAIL() << "fake_drop_every 1 accepted";
+  } catch (const runtime::ParamError& e) {
+    EXPECT_EQ(e.key(), "fake_drop_every");
+  }
+  dir.write("camera.yaml", "status_period_s: 0\n");
+  try {
+    runtime::Host host(reg, options({"camera"}, dir.path()));
+    FAIL() << "status_period_s 0 accepted";
+  } catch (const runtime::ParamError& e) {
+    EXPECT_EQ(e.key(), "status_period_s");
+  }
 }
 
 TEST(CameraNode, MissingDeviceKeepsTheNodeRunningAndRetrying)
@@ -148,10 +222,23 @@ TEST(CameraNode, MissingDeviceKeepsTheNodeRunningAndRetrying)
   auto start = std::chrono::steady_clock::now();
   {
     runtime::Host cam_host(reg, options({"camera"}, dir.path()));  // v4l2 on a missing device
-    std::this_thread::sleep_for(500ms);
     auto& probe = static_cast<Probe&>(probe_host.node(0));
+    // The status says the camera is not streaming and why, naming the device.
+    ASSERT_TRUE(test::wait_until(
+        [&] {
+          std::lock_guard lock(probe.mu);
+          return !probe.statuses.empty() && probe.statuses.back().cameras().size() == 2 &&
+                 probe.statuses.back().cameras()[0].last_error().size() > 0;
+        },
+        10s));
     std::lock_guard lock(probe.mu);
     EXPECT_TRUE(probe.seen.empty());
+    const nao::CameraState& up = probe.statuses.back().cameras()[0];
+    EXPECT_TRUE(up.enabled());
+    EXPECT_FALSE(up.streaming());
+    EXPECT_EQ(up.frames(), 0u);
+    EXPECT_NE(up.last_error().to_string().find("no-video0"), std::string::npos) << up.last_error().to_string();
+    EXPECT_FALSE(probe.statuses.back().cameras()[1].enabled());
     cam_host.shutdown();  // the retry loop stops promptly
   }
   EXPECT_LT(std::chrono::steady_clock::now() - start, 10s);

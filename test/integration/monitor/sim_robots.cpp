@@ -115,6 +115,9 @@ private:
     ts.rate_hz(30.f);
     h.topics().push_back(ts);
     h.lost_frames(3);
+    h.camera_dropped(7);
+    h.cameras_enabled(2);
+    h.cameras_streaming(1);
     h.logger_fill(0.25f);
     h.falls(o_.falls_every_s > 0 ? static_cast<uint32_t>(t / o_.falls_every_s) : 0);
     h.software_version("sim0123456789");

@@ -110,6 +110,9 @@ TEST(Monitor, ShowsRobotsWithTheirValuesAndAKilledRobotGoesOfflineWithin3s)
   EXPECT_EQ(a["team"].num, 5);
   EXPECT_EQ(a["version"].str, "sim0123456789");
   EXPECT_EQ(a["lost_frames"].num, 3);
+  EXPECT_EQ(a["camera_dropped"].num, 7);
+  EXPECT_EQ(a["cameras_enabled"].num, 2);
+  EXPECT_EQ(a["cameras_streaming"].num, 1);
   EXPECT_EQ(a["restarts"].num, 4);
   EXPECT_EQ(a["restarts_window"].num, 2);
   EXPECT_EQ(a["restarts_window_s"].num, 60);

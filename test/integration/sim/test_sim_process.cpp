@@ -31,6 +31,7 @@ struct ImageSeen {
   uint32_t width = 0, height = 0;
   geometry::CameraMatrix cm;
   double green_share = 0;
+  uint64_t driver_sequence = 0;
 };
 
 class Probe : public runtime::Node {
@@ -43,6 +44,7 @@ public:
       for (size_t k = 0; k + 3 < i.data().size(); k += 4 * 16)
         if (i.data()[k + 1] < 118 && i.data()[k + 3] < 118) ++green;
       s.green_share = static_cast<double>(green) / static_cast<double>(i.data().size() / 64);
+      s.driver_sequence = i.driver_sequence();
       std::lock_guard lock(mu);
       images.push_back(s);
     };
@@ -56,11 +58,18 @@ public:
       std::lock_guard lock(mu);
       odometry.push_back(o);
     });
+    subscribe<nao::CameraStatus>(topics::camera_status, [this](const nao::CameraStatus& s) {
+      std::lock_guard lock(mu);
+      camera_status = s;
+      ++camera_statuses;
+    });
   }
   std::mutex mu;
   std::vector<ImageSeen> images;
   std::map<std::pair<uint64_t, uint8_t>, nao::GroundTruth> truth;
   std::vector<nao::Odometry> odometry;
+  nao::CameraStatus camera_status;
+  size_t camera_statuses = 0;
 };
 
 // Reads one LoLA sensor frame (a msgpack map) from the socket; returns key -> float array.
@@ -199,6 +208,34 @@ TEST(SimProcess, StreamsCamerasTruthOdometryAndLola)
     }
   }
   EXPECT_GT(with_truth, images.size() / 2);
+  // The simulated cameras report on nao/camera_status as the camera node does: both enabled and
+  // streaming; driver_sequence counts camera periods, so it only grows (a skipped period, which
+  // the status counts as dropped, is a gap).
+  uint64_t last_sequence[2] = {0, 0};
+  bool first[2] = {true, true};
+  for (const auto& i : images) {
+    if (!first[i.camera]) {
+      EXPECT_GT(i.driver_sequence, last_sequence[i.camera]);
+    }
+    first[i.camera] = false;
+    last_sequence[i.camera] = i.driver_sequence;
+  }
+  nao::CameraStatus cs;
+  {
+    std::lock_guard lock(probe.mu);
+    EXPECT_GE(probe.camera_statuses, 2u) << "nao/camera_status at 1 Hz";
+    cs = probe.camera_status;
+  }
+  ASSERT_EQ(cs.cameras().size(), 2u);
+  for (uint8_t cam = 0; cam < 2; ++cam) {
+    const auto& c = cs.cameras()[cam];
+    EXPECT_EQ(c.camera(), cam);
+    EXPECT_TRUE(c.enabled());
+    EXPECT_TRUE(c.streaming());
+    EXPECT_GE(c.frames(), 30u);
+    EXPECT_GT(c.rate_hz(), 5.f);
+    EXPECT_EQ(c.device().to_string(), cam == 0 ? "sim-upper" : "sim-lower");
+  }
   // Ground truth of the odometry cycles (camera 255): the obstacles relative to our robot.
   const auto cycle = truth.find({0, 255});
   ASSERT_NE(cycle, truth.end());

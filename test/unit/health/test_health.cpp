@@ -331,6 +331,77 @@ TEST(HealthAggregator, LostFramesWithinTheWindowWarnAndAgeOut)
   EXPECT_EQ(h.body_disconnects(), 1u);
 }
 
+nao::CameraStatus cameras(uint64_t dropped_upper, uint64_t dropped_lower, bool lower_streaming = true,
+                          bool lower_enabled = true)
+{
+  nao::CameraStatus s;
+  nao::CameraState up, lo;
+  up.camera(0);
+  up.enabled(true);
+  up.streaming(true);
+  up.dropped(dropped_upper);
+  lo.camera(1);
+  lo.enabled(lower_enabled);
+  lo.streaming(lower_enabled && lower_streaming);
+  lo.dropped(dropped_lower);
+  s.cameras().push_back(up);
+  s.cameras().push_back(lo);
+  return s;
+}
+
+TEST(HealthAggregator, CameraDropsWithinTheWindowWarnAndAgeOut)
+{
+  HealthAggregator a(config());  // at most 3 camera drops within 10 s
+  nao::RobotHealth h;
+  a.make(h, 1, 0);
+  EXPECT_FALSE(h.warnings() & nao::WARN_CAMERA) << "no camera node: nothing to warn about";
+  EXPECT_EQ(h.cameras_enabled(), 0);
+  uint64_t t = 0;
+  for (int i = 0; i < 4; ++i) a.on_camera_status(cameras(i, 0), t += 1000 * kMs);  // 3 within the window
+  a.make(h, t, 0);
+  EXPECT_FALSE(h.warnings() & nao::WARN_CAMERA);
+  EXPECT_EQ(h.camera_dropped(), 3u);
+  EXPECT_EQ(h.cameras_enabled(), 2);
+  EXPECT_EQ(h.cameras_streaming(), 2);
+  a.on_camera_status(cameras(3, 2), t += 1000 * kMs);  // both cameras together: 5 within the window
+  a.make(h, t, 0);
+  EXPECT_TRUE(h.warnings() & nao::WARN_CAMERA);
+  EXPECT_EQ(h.camera_dropped(), 5u);
+  for (int i = 0; i < 12; ++i) a.on_camera_status(cameras(3, 2), t += 1000 * kMs);  // no new drops
+  a.make(h, t, 0);
+  EXPECT_FALSE(h.warnings() & nao::WARN_CAMERA);
+  // The camera node restarted: its counters begin again, and what it lost before is not new.
+  a.on_camera_status(cameras(1, 0), t += 1000 * kMs);
+  a.make(h, t, 0);
+  EXPECT_FALSE(h.warnings() & nao::WARN_CAMERA);
+  EXPECT_EQ(h.camera_dropped(), 1u);
+  bool named = false;
+  a.on_camera_status(cameras(9, 0), t += 1000 * kMs);
+  a.make(h, t, 0);
+  for (const auto& n : h.warning_names()) named = named || n.to_string() == "camera";
+  EXPECT_TRUE(named);
+}
+
+TEST(HealthAggregator, CameraNotStreamingOrSilentWarns)
+{
+  HealthAggregator a(config());
+  nao::RobotHealth h;
+  a.on_camera_status(cameras(0, 0, false), 1000 * kMs);  // lower enabled, not streaming
+  a.make(h, 1000 * kMs, 0);
+  EXPECT_TRUE(h.warnings() & nao::WARN_CAMERA);
+  EXPECT_EQ(h.cameras_enabled(), 2);
+  EXPECT_EQ(h.cameras_streaming(), 1);
+  a.on_camera_status(cameras(0, 0, false, false), 2000 * kMs);  // lower disabled: nothing missing
+  a.make(h, 2000 * kMs, 0);
+  EXPECT_FALSE(h.warnings() & nao::WARN_CAMERA);
+  EXPECT_EQ(h.cameras_enabled(), 1);
+  EXPECT_EQ(h.cameras_streaming(), 1);
+  a.make(h, 5500 * kMs, 0);  // silent for longer than status_timeout_s (3 s): the camera node is gone
+  EXPECT_TRUE(h.warnings() & nao::WARN_CAMERA);
+  EXPECT_EQ(h.cameras_enabled(), 0);
+  EXPECT_EQ(h.cameras_streaming(), 0);
+}
+
 TEST(HealthAggregator, CountsFallsFromTorsoAngles)
 {
   HealthAggregator a(config());
