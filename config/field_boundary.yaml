@@ -9,7 +9,7 @@ max_hull_iterations: 20     # §3 / Reinhardt 3.5.4: hulls computed, each withou
 hull_above_px: 2            # best hull: spots within 2 px above ...
 hull_below_px: 5            # ... or 5 px below count as near it
 min_spots: 3                # fewer boundary spots: the boundary is invalid
-lower_min_green_below: 5    # lower camera: a spot needs this many green pixels in the 7 below it (B-Human 2013)
+lower_min_green_below: 5    # a lower-camera spot, or an upper one kept at a carried boundary, needs this many green pixels in the 7 below it (B-Human 2013)
 use_lower_camera: true      # carry lower-camera boundaries into the next upper image through odometry (§3)
 carry_max_age_s: 0.1        # a carried lower-camera boundary older than this is dropped (3 frames at 30 Hz)
 naive_min_green_run: 5      # baseline only (eval, perceive --naive): first run of this many green pixels from the top

@@ -238,6 +238,15 @@ void FieldBoundaryDetector::plan_scanlines(const color::YuyvView& img, const geo
   }
 }
 
+int FieldBoundaryDetector::green_under(const color::YuyvView& img, int x, int row) const
+{
+  // Rows row .. row + 1.5 x lower_min_green_below - 1, within the image.
+  const int end = std::min(img.height, row + p_.lower_min_green_below + p_.lower_min_green_below / 2);
+  int g = 0;
+  for (int r = row; r < end; ++r) g += green_.is_green(img, x, r) ? 1 : 0;
+  return g;
+}
+
 void FieldBoundaryDetector::start_result(geometry::CameraId camera)
 {
   // Cleared, not reassigned: the vectors keep their capacity (no allocation per image).
@@ -270,21 +279,25 @@ const Boundary& FieldBoundaryDetector::detect(const color::YuyvView& img, const 
     for (int i = 0; i < n; ++i, m -= img.stride) column_[static_cast<size_t>(i)] = green_.is_green(m[luma], m[1], m[3]);
     const ColumnScore s = score_column(column_.data(), n, l.start_row, l.far_row, l.initial_score, p_);
     int row = s.spot_row;
+    bool kept_carried = false;
     if (row > l.start_row) {
       // No green paid off. A scan started at a carried lower-camera boundary inside the image
       // keeps that boundary as its spot (B-Human 2013); otherwise this column has no field.
-      if (l.start_row < img.height - 1 && l.initial_score == 0) row = l.start_row;
-      else continue;
+      if (l.start_row < img.height - 1 && l.initial_score == 0) {
+        row = l.start_row;
+        kept_carried = true;
+      } else {
+        continue;
+      }
     }
-    if (lower && p_.lower_min_green_below > 0) {
-      // Lower camera: the robot's own body and feet are non-green blobs near the bottom; a spot
-      // needs real field under it (B-Human 2013's minGreenCount over 1.5x that many pixels).
-      const int run = p_.lower_min_green_below + p_.lower_min_green_below / 2;
-      const int i0 = l.start_row - row;
-      int g = 0;
-      for (int i = i0; i > i0 - run && i >= 0; --i) g += column_[static_cast<size_t>(i)];
-      if (g < p_.lower_min_green_below) continue;
-    }
+    // A spot needs real field under it (B-Human 2013's minGreenCount over 1.5x that many
+    // pixels). Lower camera: the robot's own body and feet are non-green blobs near the bottom.
+    // A kept carried boundary: the lower camera's hull is where its visible field ended; at a
+    // close robot spanning both cameras it bridges over the robot's feet and legs, so the
+    // carried ground points lie behind them and fall on the robot's body in this image, robot
+    // above and below. Not the field's edge, so no spot: the hull bridges the column instead.
+    if ((lower || kept_carried) && p_.lower_min_green_below > 0 && green_under(img, l.x, row) < p_.lower_min_green_below)
+      continue;
     out_.spots.emplace_back(static_cast<float>(l.x), static_cast<float>(row));
   }
   fit_hull(img, cm);

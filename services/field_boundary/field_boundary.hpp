@@ -15,6 +15,8 @@
 //     best hull is the field boundary.
 //  4. Lower-camera boundaries are carried into the next upper image through odometry
 //     (LowerCameraMemory): the upper scanlines start at the carried boundary, as B-Human 2013 did.
+//     A scanline whose score never pays off keeps the carried row as its spot only with field
+//     under it in this image (at a close robot the carried row falls on the robot's body).
 // The naive "first green of sufficient size from the top" detector the paper replaced is here
 // too (detect_naive), for the evaluation and the benchmark baseline.
 #pragma once
@@ -46,7 +48,7 @@ struct Params {
   int hull_above_px = 2;               // a spot this far above a hull counts as near it
   int hull_below_px = 5;               // ... and this far below
   int min_spots = 3;                   // fewer spots (after dropping empty edge columns): invalid
-  int lower_min_green_below = 5;       // lower camera: green pixels needed in the 1.5x run under a spot
+  int lower_min_green_below = 5;       // green pixels needed in the 1.5x run under a lower-camera spot or a kept carried one
   bool use_lower_camera = true;        // carry lower-camera boundaries into the upper image
   double carry_max_age_s = 0.1;        // a carried lower-camera boundary older than this is dropped
   int naive_min_green_run = 5;         // baseline: first vertical run of this many green pixels
@@ -161,6 +163,8 @@ private:
   void plan_scanlines(const color::YuyvView& img, const geometry::CameraMatrix& cm, geometry::CameraId camera,
                       const std::vector<Point>* carried);
   void fit_hull(const color::YuyvView& img, const geometry::CameraMatrix& cm);
+  // Green pixels in the 1.5 x lower_min_green_below rows from `row` down (within the image).
+  int green_under(const color::YuyvView& img, int x, int row) const;
 
   Params p_;
   color::GreenClassifier green_;

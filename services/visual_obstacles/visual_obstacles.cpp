@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -45,6 +46,19 @@ double height_at_foot(const CameraMatrix& cm, const Eigen::Vector2d& px, const E
   if (along <= 1e-9) return 1e9;  // ray points away from the foot's plane: taller than anything
   const double t = v.squaredNorm() / along;
   return c.z() + t * r.z();
+}
+
+// Where the ray through `px` passes the vertical plane through the foot point, facing the camera,
+// on the ground: the obstacle's side seen at that pixel, at the foot's distance.
+std::optional<Eigen::Vector2d> on_foot_plane(const CameraMatrix& cm, const Eigen::Vector2d& px, const Eigen::Vector2d& foot)
+{
+  const Eigen::Vector3d c = cm.position();
+  const Eigen::Vector3d r = geometry::pixel_ray(cm, px);
+  const Eigen::Vector2d v(foot.x() - c.x(), foot.y() - c.y());
+  const double along = r.x() * v.x() + r.y() * v.y();
+  if (along <= 1e-9) return std::nullopt;
+  const double t = v.squaredNorm() / along;
+  return Eigen::Vector2d(c.x() + t * r.x(), c.y() + t * r.y());
 }
 
 // Ground width between two image columns at an image row (pixels -> metres on the field).
@@ -588,6 +602,19 @@ void Detector::cluster(const color::YuyvView& img, const CameraMatrix& cm, int c
   }
   acc_.clear();
   cluster_of_root_.assign(n, -1);
+  // Lower image: a stitch candidate's sides (§2.2 stitching), on the vertical plane through its
+  // foot: its spots and the spots beside them along their rows whose height check failed but
+  // whose feet lie with theirs. Those are the same obstacle: close by at the lower image's side
+  // borders its vertical edges lean outwards, so their column scans leave it below the top border.
+  const Eigen::Vector2d cam = camera_ground(cm);
+  const Eigen::Vector3d axis = cm.camera_to_ground.linear().col(0);
+  const int step = p_.column_spacing_px;
+  const double near2 = p_.cluster_distance_m * p_.cluster_distance_m;
+  auto beside = [&](const Spot& s, size_t j, int x) {
+    const Spot& t = r_.spots[j];
+    return t.y == s.y && t.x == x && (t.state == Spot::State::too_low || t.state == Spot::State::buffered) &&
+           (t.foot_field - s.foot_field).squaredNorm() <= near2;
+  };
   for (int i : order_) {
     const int root = find(i);
     int& c = cluster_of_root_[static_cast<size_t>(root)];
@@ -608,8 +635,31 @@ void Detector::cluster(const color::YuyvView& img, const CameraMatrix& cm, int c
     a.height = std::max(a.height, s.height_m);
     a.kept += s.state == Spot::State::kept;
     ++a.count;
+    if (s.state != Spot::State::buffered) continue;
+    int x_lo = s.x, x_hi = s.x;
+    for (size_t j = static_cast<size_t>(i); j > 0 && beside(s, j - 1, x_lo - step); --j) x_lo -= step;
+    for (size_t j = static_cast<size_t>(i) + 1; j < n && beside(s, j, x_hi + step); ++j) x_hi += step;
+    for (const int x : {x_lo, x_hi}) {
+      const auto g = on_foot_plane(cm, {x + 0.5, s.y + 0.5}, s.foot_field);
+      if (!g) continue;
+      const Eigen::Vector2d d = *g - cam;
+      const double bearing = std::atan2(axis.x() * d.y() - axis.y() * d.x(), axis.x() * d.x() + axis.y() * d.y());
+      if (!a.sides_valid) {
+        a.side[0] = a.side[1] = *g;
+        a.side_bearing[0] = a.side_bearing[1] = bearing;
+        a.sides_valid = true;
+      }
+      if (bearing > a.side_bearing[0]) {
+        a.side[0] = *g;
+        a.side_bearing[0] = bearing;
+      }
+      if (bearing < a.side_bearing[1]) {
+        a.side[1] = *g;
+        a.side_bearing[1] = bearing;
+      }
+    }
   }
-  const Eigen::Vector2d c = camera_ground(cm);
+  const Eigen::Vector2d& c = cam;
   // The obstacle's outline on the ground: per column of a cluster its lowest foot point. The
   // nearest of them is the robot's nearest toe or heel (at the image's lowest spot, §2.2); the
   // mean of the outline not much further away is the front of its feet whatever way it faces,
@@ -726,6 +776,9 @@ void Detector::cluster(const color::YuyvView& img, const CameraMatrix& cm, int c
       sc.visible_height_m = o.height_m;
       sc.width_m = o.width_m;
       sc.spots = o.spots;
+      sc.side_robot[0] = a.side[0];
+      sc.side_robot[1] = a.side[1];
+      sc.sides_valid = a.sides_valid;
       stitch_next_.push_back(sc);
     }
   }
@@ -829,14 +882,37 @@ void Detector::stitch(const color::YuyvView& img, const CameraMatrix& cm, double
     double best = sc.visible_height_m;
     const int step = p_.column_spacing_px;
     const int patch = green_patch(1);
+    auto continue_at = [&](int x, int from) {
+      bool border = false;
+      const int top = scan_up(img, x, from + 1, stop, patch, border);
+      if (top > from) return;  // green right away: the obstacle ended in between
+      best = std::max(best, height_at_foot(cm, {x + 0.5, static_cast<double>(top)}, foot));
+    };
+    bool inside = false;
     for (double du = -half; du <= half + 1e-9; du += step) {
       const int x = static_cast<int>(std::floor(pc->x() + du));
       if (x < 0 || x >= w) continue;
-      bool border = false;
-      const int top = scan_up(img, x, start + 1, stop, patch, border);
-      if (top > start) continue;  // green right away: the obstacle ended in between
-      best = std::max(best, height_at_foot(cm, {x + 0.5, static_cast<double>(top)}, foot));
+      inside = true;
+      continue_at(x, start);
       if (half < 1) break;
+    }
+    // The middle of the obstacle is beside the upper image: close by at the side, the lower
+    // image's top corners look further sideways than the upper image's bottom corners. Where the
+    // obstacle's sides seen in the lower image reach into the upper image, continue there.
+    if (!inside && sc.sides_valid) {
+      const Eigen::Vector2d s0 = odometry.to_robot(sc.odometry.to_field(sc.side_robot[0]));
+      const Eigen::Vector2d s1 = odometry.to_robot(sc.odometry.to_field(sc.side_robot[1]));
+      const auto p0 = geometry::field_to_image(cm, Eigen::Vector3d(s0.x(), s0.y(), sc.visible_height_m));
+      const auto p1 = geometry::field_to_image(cm, Eigen::Vector3d(s1.x(), s1.y(), sc.visible_height_m));
+      if (p0 && p1 && std::abs(p1->x() - p0->x()) > 1e-6) {
+        const int x_lo = std::max(0, static_cast<int>(std::ceil(std::min(p0->x(), p1->x()))));
+        const int x_hi = std::min(w - 1, static_cast<int>(std::floor(std::max(p0->x(), p1->x()))));
+        for (int x = x_lo; x <= x_hi; x += step) {
+          const double row = p0->y() + (p1->y() - p0->y()) * (x + 0.5 - p0->x()) / (p1->x() - p0->x());
+          const int from = std::min(h - 1, static_cast<int>(std::floor(row)));
+          if (from >= stop) continue_at(x, from);
+        }
+      }
     }
     if (best < p_.min_height_m) continue;
     Obstacle o;

@@ -166,6 +166,11 @@ struct StitchCandidate {
   Eigen::Vector2d foot_image{0, 0};   // in the lower image
   double visible_height_m = 0;        // where the lower image's top border cut it
   double width_m = 0;
+  // The obstacle's sides as the lower image saw them, on the vertical plane through its foot
+  // (robot-relative, left and right in the image): its spots' columns and those beside them
+  // along their rows that failed the height check with their feet at its own.
+  Eigen::Vector2d side_robot[2] = {{0, 0}, {0, 0}};
+  bool sides_valid = false;
   geometry::Pose2 odometry;           // odometry pose at the lower image's time
   uint64_t stamp_ns = 0;
   int spots = 0;
@@ -243,6 +248,11 @@ private:
     Eigen::Vector2d outline{0, 0};  // mean of the near outline of its feet on the ground
     FootEnd ends[2];                // the outline's left and right ends in the image
     bool outline_valid = false;
+    // Lower image, stitch candidates: the obstacle's sides (StitchCandidate::side_robot) and
+    // their bearings from the camera's optical axis (left positive).
+    Eigen::Vector2d side[2] = {{0, 0}, {0, 0}};
+    double side_bearing[2] = {0, 0};
+    bool sides_valid = false;
   };
   struct ContourPoint {
     int cluster, x, foot_y;

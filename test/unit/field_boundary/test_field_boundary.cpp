@@ -385,6 +385,47 @@ TEST(Detector, CarriedLowerBoundaryStopsUpperFromTakingTheNextField)
   }
 }
 
+TEST(Detector, CarriedBoundaryOnACloseRobotIsNoSpot)
+{
+  // A close robot spans both cameras in the right part of the image: in the upper image it
+  // covers its columns from the bottom to 8 rows below the own edge (3 m ahead), so the green
+  // strip above it cannot pay its rows back. The lower camera's hull bridged over the robot:
+  // carried 1.5 m ahead, behind the robot's feet, i.e. on the robot's body in the upper image.
+  Scene sc;
+  const int edge = sc.truth(320);
+  const auto carried_px = geo::field_to_image(sc.cm, Eigen::Vector2d(1.5, 0.0));
+  ASSERT_TRUE(carried_px);
+  ASSERT_GT(carried_px->y(), edge + 100);
+  ASSERT_LT(carried_px->y(), 470);
+  constexpr int kRobotLeft = 400;
+  Image img;
+  img.paint([&](int x, int r) {
+    if (x >= kRobotLeft && r >= sc.truth(x) + 8) return Px::White;
+    return sc.classify(x, r);
+  });
+  std::vector<Point> lower_hull{{1.5f, 2.0f}, {1.5f, 0.0f}, {1.5f, -2.0f}};
+  fb::FieldBoundaryDetector det(fb::Params{});
+  const auto& b = det.detect(img.view(), sc.cm, geo::CameraId::Upper, &lower_hull);
+  ASSERT_TRUE(b.valid);
+  ASSERT_GE(b.carried_points, 2);
+  // No spot on the robot: with no field under the carried row, it is not kept as a spot ...
+  for (const auto& s : b.spots) {
+    EXPECT_LT(s.x(), kRobotLeft) << "spot on the robot at " << s.transpose();
+  }
+  // ... so the hull does not dive to it, and the edge seen above the robot is where the
+  // boundary is.
+  for (int x = kRobotLeft; x < 640; x += 8) {
+    EXPECT_NEAR(b.row_at(x, 480), sc.truth(x), 4.0) << "column " << x;
+  }
+  // Where field is under the carried row (the own field does end there), a scan that finds no
+  // field above it still keeps the carried row as its spot (B-Human 2013).
+  const int carried_row = static_cast<int>(std::lround(carried_px->y()));
+  img.paint([&](int, int r) { return r > carried_row ? Px::Green : Px::Grey; });
+  const auto& k = det.detect(img.view(), sc.cm, geo::CameraId::Upper, &lower_hull);
+  ASSERT_TRUE(k.valid);
+  EXPECT_NEAR(k.row_at(320, 480), carried_row, 2.0);
+}
+
 TEST(Params, ValidationNamesTheParameter)
 {
   fb::Params p;

@@ -569,3 +569,61 @@ TEST(Stitching, TwoCandidatesOfOneRobotTakeOverItsUpperImageObstacleOnce)
   EXPECT_GE(stitched, 1);
   EXPECT_EQ(r.stats.stitched, stitched);
 }
+
+TEST(Stitching, RobotAtTheLowerImagesSideBorderIsStitchedWhereItsBodyIsInTheUpperImage)
+{
+  const auto lo = lower();
+  const auto up = upper();
+  std::vector<uint8_t> img;
+  vo::Detector d(vo::Params{});
+  // A robot 0.95 m ahead, 0.6 m to the left: the lower image shows its right leg at its left
+  // border, cut by the top border below the minimum height; the columns beside fail the height
+  // check early (the leg's edges lean outwards there). The lower image's top corners look further
+  // sideways than the upper image's bottom corners: the candidate's middle is left of the upper
+  // image, while the robot's inner side is in it.
+  Scene s;
+  add_robot(s, 0.95, 0.6);
+  render(lo, s, img);
+  const auto& rl = run(d, lo, 1, img, {}, 1'000'000'000);
+  EXPECT_TRUE(rl.obstacles.empty());
+  ASSERT_EQ(d.stitch_buffer().size(), 1u);
+  const auto sc = d.stitch_buffer()[0];
+  EXPECT_LT(sc.foot_image.x(), 2 * vo::Params{}.column_spacing_px);
+  const auto middle = geo::field_to_image(up, Eigen::Vector3d(sc.foot_robot.x(), sc.foot_robot.y(), sc.visible_height_m));
+  ASSERT_TRUE(middle.has_value());
+  EXPECT_LT(middle->x(), -10.0);
+
+  render(up, s, img);
+  vo::Detector alone(vo::Params{});
+  EXPECT_TRUE(run(alone, up, 0, img).obstacles.empty());  // its feet are below the upper image
+  const auto& r = run(d, up, 0, img, {}, 1'016'000'000);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  const auto& o = r.obstacles[0];
+  EXPECT_TRUE(o.stitched);
+  EXPECT_EQ(o.camera, 1);
+  EXPECT_NEAR((o.foot_field - sc.foot_robot).norm(), 0.0, 1e-9);  // the lower image's foot point
+  EXPECT_LT((o.foot_field - Eigen::Vector2d(0.95, 0.6)).norm(), 0.15);  // at the leg it saw
+  EXPECT_GE(o.height_m, 0.2);
+  EXPECT_EQ(r.stats.stitched, 1);
+}
+
+TEST(Stitching, FieldLineAtTheLowerImagesCornerIsNotStitchedBesideTheUpperImage)
+{
+  const auto lo = lower();
+  const auto up = upper();
+  std::vector<uint8_t> img;
+  vo::Detector d(vo::Params{});
+  // A line running away to the left leaves the lower image through its top-left corner: one grid
+  // column's spot there reaches the top border and is buffered. A single column has no sides to
+  // continue on where its middle is just left of the upper image (the line goes on up there).
+  Scene s;
+  s.lines.push_back({{0.2, 0.05}, {0.2 + 4 * std::cos(0.5), 0.05 + 4 * std::sin(0.5)}});
+  render(lo, s, img);
+  run(d, lo, 1, img, {}, 1'000'000'000);
+  ASSERT_EQ(d.stitch_buffer().size(), 1u);
+  EXPECT_EQ(d.stitch_buffer()[0].spots, 1);
+  render(up, s, img);
+  const auto& r = run(d, up, 0, img, {}, 1'016'000'000);
+  EXPECT_EQ(r.stats.stitch_tried, 1);
+  EXPECT_TRUE(r.obstacles.empty());
+}
