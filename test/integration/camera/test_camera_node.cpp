@@ -178,36 +178,21 @@ TEST(CameraNode, StatusCountsTheFramesTheDriverLost)
 TEST(CameraNode, BadParametersAreErrorsNamingTheKey)
 {
   test::TempDir dir("naostack-camtest");
-  dir.write("camera.yaml", "driver: fake\nwidth: 1280\nheight: 960\n");
   runtime::NodeRegistry reg;
   reg.add<camera::CameraNode>("camera");
-  try {
-    runtime::Host host(reg, options({"camera"}, dir.path()));
-    FAIL() << "1280x960 accepted";
-  } catch (const runtime::ParamError& e) {
-    EXPECT_EQ(e.key(), "width");
-  }
-  dir.write("camera.yaml", "driver: webcam\n");
-  try {
-    runtime::Host host(reg, options({"camera"}, dir.path()));
-    FAIL() << "unknown driver accepted";
-  } catch (const runtime::ParamError& e) {
-    EXPECT_EQ(e.key(), "driver");
-  }
-  dir.write("camera.yaml", "driver: fake\nfake_drop_every: 1\n");  // every frame lost: never a frame
-  try {
-    runtime::Host host(reg, options({"camera"}, dir.path()));
-    FAIL() << "fake_drop_every 1 accepted";
-  } catch (const runtime::ParamError& e) {
-    EXPECT_EQ(e.key(), "fake_drop_every");
-  }
-  dir.write("camera.yaml", "status_period_s: 0\n");
-  try {
-    runtime::Host host(reg, options({"camera"}, dir.path()));
-    FAIL() << "status_period_s 0 accepted";
-  } catch (const runtime::ParamError& e) {
-    EXPECT_EQ(e.key(), "status_period_s");
-  }
+  auto refused = [&](const std::string& yaml, const std::string& key) {
+    dir.write("camera.yaml", yaml);
+    try {
+      runtime::Host host(reg, options({"camera"}, dir.path()));
+      ADD_FAILURE() << "accepted: " << yaml;
+    } catch (const runtime::ParamError& e) {
+      EXPECT_EQ(e.key(), key) << yaml;
+    }
+  };
+  refused("driver: fake\nwidth: 1280\nheight: 960\n", "width");
+  refused("driver: webcam\n", "driver");
+  refused("driver: fake\nfake_drop_every: 1\n", "fake_drop_every");  // every frame lost: never a frame
+  refused("status_period_s: 0\n", "status_period_s");
 }
 
 TEST(CameraNode, MissingDeviceKeepsTheNodeRunningAndRetrying)
