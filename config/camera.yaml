@@ -7,7 +7,8 @@ buffers: 4                   # mmap buffers per camera; the service holds at mos
 timestamp_offset_ms: 0.0     # added to the kernel capture stamp (e.g. to the exposure midpoint)
 sensor_max_gap_ms: 50.0      # camera matrix from a nao/sensors frame at most this far from the image
 retry_s: 1.0                 # reopen a failed camera this often
-status_period_s: 1.0         # nao/camera_status period (frames, driver drops, restarts per camera)
+status_period_s: 1.0         # nao/camera_status period (frames, driver drops, restarts per camera); 0.1..1.5 s
+stall_s: 1.0                 # a camera open but without a frame for this long is not streaming (health: camera)
 fake_drop_every: 0           # driver "fake" only: lose every Nth frame in the driver (fault injection); 0: none
 upper:
   enabled: true

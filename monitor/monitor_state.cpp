@@ -687,8 +687,8 @@ std::string MonitorState::text(uint64_t now_ns) const
   };
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof line, "%-20s %-7s %3s %5s %6s %8s %6s %5s %6s %9s %5s %s\n", "robot", "state", "pl",
-                "batt", "cpu", "hot_c", "load", "falls", "lost", "restarts", "age", "warnings");
+  std::snprintf(line, sizeof line, "%-20s %-7s %3s %5s %6s %8s %6s %5s %6s %7s %9s %5s %s\n", "robot", "state", "pl",
+                "batt", "cpu", "hot_c", "load", "falls", "lost", "cameras", "restarts", "age", "warnings");
   out += line;
   for (const auto& [name, r] : robots_) {
     const auto& h = r.health;
@@ -698,12 +698,16 @@ std::string MonitorState::text(uint64_t now_ns) const
     // Restarts: total/within the window; "-" without a launcher.
     const std::string restarts =
         !std::isfinite(h.launcher_age_s()) || h.launcher_age_s() < 0 ? "-" : std::to_string(h.restarts()) + "/" + std::to_string(h.restarts_window());
-    std::snprintf(line, sizeof line, "%-20s %-7s %3d %5s %6s %8s %6s %5u %6llu %9s %5s %s", name.c_str(),
+    // Cameras: streaming/enabled, "-" without a camera node.
+    const std::string cameras = h.cameras_enabled() == 0 ? "-"
+                                                          : std::to_string(h.cameras_streaming()) + "/" +
+                                                                std::to_string(h.cameras_enabled());
+    std::snprintf(line, sizeof line, "%-20s %-7s %3d %5s %6s %8s %6s %5u %6llu %7s %9s %5s %s", name.c_str(),
                   r.online ? "online" : "OFFLINE", int(h.player_number()),
                   f(h.battery_charge() * 100.0, "%.0f%%").c_str(), f(h.cpu_temperature_c(), "%.1f").c_str(),
                   f(hj < nao::JOINT_COUNT ? h.joint_temperature_c()[hj] : NAN, "%.1f").c_str(),
                   f(h.load_1min(), "%.2f").c_str(), r.falls, static_cast<unsigned long long>(h.lost_frames()),
-                  restarts.c_str(), f(age_s(now_ns, r.last_seen_ns), "%.1f").c_str(), warn.c_str());
+                  cameras.c_str(), restarts.c_str(), f(age_s(now_ns, r.last_seen_ns), "%.1f").c_str(), warn.c_str());
     out += line;
     if (!r.not_ready.empty()) {
       out += " not ready:";

@@ -19,6 +19,7 @@ CameraNode::CameraNode(runtime::NodeContext& ctx) : Node(ctx)
   max_gap_ns_ = static_cast<uint64_t>(param<double>("sensor_max_gap_ms") * 1e6);
   retry_s_ = param<double>("retry_s");
   status_period_s_ = param<double>("status_period_s");
+  stall_ns_ = static_cast<uint64_t>(param<double>("stall_s") * 1e9);
   const int fake_drop_every = param<int>("fake_drop_every");
   // Manual exposure and white balance need the automatic modes off first (V4L2 order).
   capture_cfg_.controls = {{Control::AutoExposure, param<int>("controls.auto_exposure")},
@@ -32,10 +33,16 @@ CameraNode::CameraNode(runtime::NodeContext& ctx) : Node(ctx)
   if (capture_cfg_.fps <= 0 || capture_cfg_.fps > 60) throw runtime::ParamError(origin, "fps", "must be in (0, 60]");
   if (capture_cfg_.buffers < 2 || capture_cfg_.buffers > 32) throw runtime::ParamError(origin, "buffers", "must be 2..32");
   if (retry_s_ <= 0) throw runtime::ParamError(origin, "retry_s", "must be > 0");
-  if (!(status_period_s_ >= 0.05 && status_period_s_ <= 60))
-    throw runtime::ParamError(origin, "status_period_s", "must be in [0.05, 60]");
+  // Health takes a camera status older than its status_timeout_s (3 s) as the node gone, and keeps
+  // 120 statuses for its drop window (10 s).
+  if (!(status_period_s_ >= 0.1 && status_period_s_ <= 1.5))
+    throw runtime::ParamError(origin, "status_period_s", "must be in [0.1, 1.5] s (health's timeout is 3 s)");
+  if (!(stall_ns_ >= 100'000'000 && stall_ns_ <= 10'000'000'000))
+    throw runtime::ParamError(origin, "stall_s", "must be in [0.1, 10] s");
   if (fake_drop_every < 0 || fake_drop_every == 1)
     throw runtime::ParamError(origin, "fake_drop_every", "must be 0 (no drops) or at least 2");
+  if (fake_drop_every != 0 && driver != "fake")
+    throw runtime::ParamError(origin, "fake_drop_every", "only with driver fake (a V4L2 driver loses frames by itself)");
   if (driver != "v4l2" && driver != "fake") throw runtime::ParamError(origin, "driver", "must be v4l2 or fake");
   intrinsics_ = geometry::Intrinsics::nao_v6(static_cast<int>(capture_cfg_.width), static_cast<int>(capture_cfg_.height));
 
@@ -81,13 +88,17 @@ CameraNode::CameraNode(runtime::NodeContext& ctx) : Node(ctx)
 
 void CameraNode::publish_status()
 {
+  const uint64_t now = runtime::now_ns();
+  const double elapsed_s = status_ns_ ? static_cast<double>(now - status_ns_) * 1e-9 : status_period_s_;
+  status_ns_ = now;
   auto& cams = status_.cameras();
   cams.clear();
   for (auto& c : cams_) {
     nao::CameraState st;
     {
       std::lock_guard lock(c->state_mu);
-      st.streaming(c->streaming);
+      // Open is not enough: a camera that stopped delivering (timeouts only) is not streaming.
+      st.streaming(c->open && now - c->last_frame_ns <= stall_ns_);
       st.frames(c->stats.frames);
       st.dropped(c->stats.dropped);
       st.short_frames(c->stats.short_frames);
@@ -98,7 +109,7 @@ void CameraNode::publish_status()
     }
     st.camera(static_cast<uint8_t>(c->id));
     st.enabled(true);
-    st.rate_hz(static_cast<float>(static_cast<double>(st.frames() - c->frames_at_last_status) / status_period_s_));
+    st.rate_hz(static_cast<float>(static_cast<double>(st.frames() - c->frames_at_last_status) / elapsed_s));
     c->frames_at_last_status = st.frames();
     st.device(c->device->name().substr(0, 64).c_str());
     cams.push_back(st);
@@ -136,7 +147,7 @@ void CameraNode::run(Cam& c)
     if (e != last_error) std::cerr << "camera " << c.topic << ": " << e << " (retrying every " << retry_s_ << " s)\n";
     last_error = e;
     std::lock_guard lock(c.state_mu);
-    c.streaming = false;
+    c.open = false;
     c.last_error = e;
     c.stats = c.capture->stats();
   };
@@ -154,7 +165,8 @@ void CameraNode::run(Cam& c)
                   << " buffers\n";
         last_error.clear();
         std::lock_guard lock(c.state_mu);
-        c.streaming = true;
+        c.open = true;
+        c.last_frame_ns = runtime::now_ns();  // a stall counts from the opening
         if (failed_before) ++c.restarts;
       }
       Frame f;
@@ -162,6 +174,7 @@ void CameraNode::run(Cam& c)
       {
         std::lock_guard lock(c.state_mu);
         c.stats = c.capture->stats();
+        if (got) c.last_frame_ns = runtime::now_ns();
       }
       if (!got) continue;
       // Copy out and give the buffer back at once so the driver always has buffers to fill.

@@ -37,9 +37,10 @@ private:
     // Written by the camera's thread after every grab, read by the status timer.
     std::mutex state_mu;
     CaptureStats stats;
-    bool streaming = false;
-    uint32_t restarts = 0;
-    std::string last_error;
+    bool open = false;           // started, no device error since
+    uint64_t last_frame_ns = 0;  // the newest frame (or the opening)
+    uint32_t restarts = 0;       // opened after an error (a device that was missing at first, too)
+    std::string last_error;      // kept after a recovery: restarts says there was one
     uint64_t frames_at_last_status = 0;
   };
   void run(Cam& c);
@@ -57,6 +58,8 @@ private:
   runtime::Publication<nao::CameraStatus>* status_pub_ = nullptr;
   nao::CameraStatus status_;
   double status_period_s_ = 1.0;
+  uint64_t status_ns_ = 0;  // when the last status went out
+  uint64_t stall_ns_ = 1'000'000'000;
   std::atomic<bool> stop_{false};
 };
 

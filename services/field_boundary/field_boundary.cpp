@@ -296,8 +296,12 @@ const Boundary& FieldBoundaryDetector::detect(const color::YuyvView& img, const 
     // close robot spanning both cameras it bridges over the robot's feet and legs, so the
     // carried ground points lie behind them and fall on the robot's body in this image, robot
     // above and below. Not the field's edge, so no spot: the hull bridges the column instead.
-    if ((lower || kept_carried) && p_.lower_min_green_below > 0 && green_under(img, l.x, row) < p_.lower_min_green_below)
-      continue;
+    // A carried row in the last few image rows has fewer rows under it than the run: the same
+    // share of them must be green (lower camera: as before, the full count).
+    const int run = p_.lower_min_green_below + p_.lower_min_green_below / 2;
+    const int need = lower ? p_.lower_min_green_below
+                           : p_.lower_min_green_below * std::min(run, img.height - row) / run;
+    if ((lower || kept_carried) && p_.lower_min_green_below > 0 && green_under(img, l.x, row) < need) continue;
     out_.spots.emplace_back(static_cast<float>(l.x), static_cast<float>(row));
   }
   fit_hull(img, cm);

@@ -1,8 +1,8 @@
-// health node: folds nao/sensors, nao/hal_status, nao/service_status, nao/logger_status and
-// nao/launcher_status plus the robot's CPU temperature, load and memory into team/health at 1 Hz
+// health node: folds nao/sensors, nao/hal_status, nao/camera_status, nao/service_status,
+// nao/logger_status and nao/launcher_status plus the robot's CPU temperature, load and memory into team/health at 1 Hz
 // (paper §5.2).
-//   inputs:  nao/sensors (sensors), nao/hal_status, nao/service_status, nao/logger_status,
-//            nao/launcher_status (logging)
+//   inputs:  nao/sensors (sensors), nao/hal_status, nao/camera_status, nao/service_status,
+//            nao/logger_status, nao/launcher_status (logging)
 //   outputs: team/health (health: liveliness 3 s, lifespan 2 s), nao/leds (control, only when
 //            leds.enabled)
 //   params:  config/health.yaml

@@ -159,6 +159,9 @@ void SimNode::publish_camera_status()
 {
   // The simulated cameras as the camera node reports real ones (nao/camera_status), so health
   // and the monitor show the same on the simulator as on the robot.
+  const uint64_t now = runtime::now_ns();
+  const double elapsed_s = camera_status_ns_ ? static_cast<double>(now - camera_status_ns_) * 1e-9 : 1.0;
+  camera_status_ns_ = now;
   auto& cams = camera_status_.cameras();
   cams.clear();
   for (int cam = 0; cam < 2; ++cam) {
@@ -171,7 +174,7 @@ void SimNode::publish_camera_status()
       st.streaming(!stop_);
       st.frames(p->frames);
       st.dropped(p->dropped);
-      st.rate_hz(static_cast<float>(st.frames() - p->frames_at_last_status));
+      st.rate_hz(static_cast<float>(static_cast<double>(st.frames() - p->frames_at_last_status) / elapsed_s));
       p->frames_at_last_status = st.frames();
     }
     cams.push_back(st);
@@ -234,7 +237,9 @@ void SimNode::publish_odometry()
 void SimNode::camera_loop(CameraPipe& p)
 {
   // Absolute deadlines at the camera rate; the lower camera half a period after the upper, so
-  // the load is spread when both share a core. Overloaded: skip, never burst.
+  // the load is spread when both share a core. Overloaded: a frame less than a period late is
+  // rendered at once, the next on its deadline again; whole periods behind are skipped and
+  // counted as dropped, as a camera driver loses the frames nobody took (never a burst).
   const auto period = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / camera_rate_hz_));
   auto next = std::chrono::steady_clock::now() + (p.cam == 1 ? period / 2 : std::chrono::nanoseconds(0));
   const auto id = p.cam == 0 ? geometry::CameraId::Upper : geometry::CameraId::Lower;

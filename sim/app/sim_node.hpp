@@ -88,6 +88,7 @@ private:
   runtime::Publication<nao::Odometry>* pub_odom_ = nullptr;
   runtime::Publication<nao::CameraStatus>* pub_camera_status_ = nullptr;
   nao::CameraStatus camera_status_;
+  uint64_t camera_status_ns_ = 0;  // when the last one went out
   // One rendering thread per camera (each its own renderer and buffers): two cores when there
   // are two, and a fair share of a busy machine for each camera.
   struct CameraPipe {

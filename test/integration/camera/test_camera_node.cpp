@@ -157,9 +157,10 @@ TEST(CameraNode, StatusCountsTheFramesTheDriverLost)
   EXPECT_GE(up.dropped() * 4 + 4, up.frames());
   EXPECT_LE(up.dropped() * 4, up.frames() + 4);
   EXPECT_GT(up.dropped(), 5u);
-  // 30 Hz less a fifth lost: 24 frames a second; a loaded machine delivers fewer.
+  // 30 Hz less a fifth lost: 24 frames a second over the time between two statuses; a loaded
+  // machine delivers fewer, or frames owed from a stall in a burst.
   EXPECT_GT(up.rate_hz(), 5.f);
-  EXPECT_LT(up.rate_hz(), 31.f);
+  EXPECT_LT(up.rate_hz(), 40.f);
   const nao::CameraState& lo = s.cameras()[1];
   EXPECT_EQ(lo.camera(), 1);
   EXPECT_FALSE(lo.enabled());
@@ -192,7 +193,10 @@ TEST(CameraNode, BadParametersAreErrorsNamingTheKey)
   refused("driver: fake\nwidth: 1280\nheight: 960\n", "width");
   refused("driver: webcam\n", "driver");
   refused("driver: fake\nfake_drop_every: 1\n", "fake_drop_every");  // every frame lost: never a frame
+  refused("driver: v4l2\nfake_drop_every: 5\n", "fake_drop_every");  // only the fake driver loses on request
   refused("status_period_s: 0\n", "status_period_s");
+  refused("status_period_s: 3\n", "status_period_s");  // health would take the node as gone between two
+  refused("stall_s: 0\n", "stall_s");
 }
 
 TEST(CameraNode, MissingDeviceKeepsTheNodeRunningAndRetrying)

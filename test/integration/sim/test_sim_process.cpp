@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <sched.h>
-#include <sys/resource.h>
 
 #include <cmath>
 #include <filesystem>
@@ -121,12 +120,6 @@ std::pair<int, int> thread_scheduling(pid_t pid, const std::string& name)
   return {-1, -1};
 }
 
-bool may_use_fifo()
-{
-  rlimit r{};
-  return geteuid() == 0 || (getrlimit(RLIMIT_RTPRIO, &r) == 0 && r.rlim_cur >= 60);
-}
-
 std::filesystem::path config_dir()
 {
   const char* c = std::getenv("NAOSTACK_CONFIG_DIR");
@@ -209,8 +202,8 @@ TEST(SimProcess, StreamsCamerasTruthOdometryAndLola)
   }
   EXPECT_GT(with_truth, images.size() / 2);
   // The simulated cameras report on nao/camera_status as the camera node does: both enabled and
-  // streaming; driver_sequence counts camera periods, so it only grows (a skipped period, which
-  // the status counts as dropped, is a gap).
+  // streaming; driver_sequence counts camera periods and only grows (a period skipped because
+  // rendering fell behind is a gap, which the status counts as dropped; sim_node.cpp).
   uint64_t last_sequence[2] = {0, 0};
   bool first[2] = {true, true};
   for (const auto& i : images) {
@@ -264,13 +257,13 @@ TEST(SimProcess, StreamsCamerasTruthOdometryAndLola)
 
   // LoLA's serving thread is real-time as on the robot (config/sim.yaml lola.realtime_priority:
   // 60, above hal_nao's cycle), so the renderers beside it cannot delay a frame; where that is
-  // not permitted the sim says so and runs it normally.
+  // not permitted (no CAP_SYS_NICE, no real-time budget) the sim says so and runs it normally.
   const auto [policy, priority] = thread_scheduling(sim.pid(), "lola_sim");
-  if (may_use_fifo()) {
+  if (sim.err().find("; normal scheduling") == std::string::npos) {
     EXPECT_EQ(policy, SCHED_FIFO) << sim.err();
     EXPECT_EQ(priority, 60);
   } else {
-    EXPECT_NE(sim.err().find("lola_sim: warning"), std::string::npos) << sim.err();
+    EXPECT_EQ(policy, SCHED_OTHER) << sim.err();
   }
 
   host.shutdown();

@@ -424,6 +424,21 @@ TEST(Detector, CarriedBoundaryOnACloseRobotIsNoSpot)
   const auto& k = det.detect(img.view(), sc.cm, geo::CameraId::Upper, &lower_hull);
   ASSERT_TRUE(k.valid);
   EXPECT_NEAR(k.row_at(320, 480), carried_row, 2.0);
+
+  // So does a carried row in the image's last rows, with fewer rows under it than the check's
+  // run of 7: the same share of them must be green (2 of the 3 here).
+  double near_m = 0;
+  for (double d = 0.3; d < 3.0 && near_m == 0; d += 0.002) {
+    const auto p = geo::field_to_image(sc.cm, Eigen::Vector2d(d, 0.0));
+    if (p && p->y() >= 476.6 && p->y() < 477.4) near_m = d;
+  }
+  ASSERT_GT(near_m, 0) << "no ground point projects to row 477";
+  std::vector<Point> low_hull{{static_cast<float>(near_m), 2.0f}, {static_cast<float>(near_m), 0.0f},
+                              {static_cast<float>(near_m), -2.0f}};
+  img.paint([&](int, int r) { return r > 477 ? Px::Green : Px::Grey; });
+  const auto& low = det.detect(img.view(), sc.cm, geo::CameraId::Upper, &low_hull);
+  ASSERT_TRUE(low.valid);
+  EXPECT_NEAR(low.row_at(320, 480), 477, 2.0);
 }
 
 TEST(Params, ValidationNamesTheParameter)

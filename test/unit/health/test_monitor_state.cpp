@@ -213,6 +213,9 @@ TEST(MonitorState, ShowsRestartsAndTheProcessesNotReadyAsHealthReportsThem)
   h.not_ready().push_back("gamecontroller");
   h.not_ready_states().push_back(nao::PROCESS_MISSING);
   h.not_ready().push_back("<x>\x01");  // garbage name, and no state for it
+  h.cameras_enabled(2);
+  h.cameras_streaming(1);
+  h.camera_dropped(7);
   h.warnings(nao::WARN_RESTARTS | nao::WARN_PROCESS_FAILED);
   h.warning_names().push_back("restarts");
   h.warning_names().push_back("process_failed");
@@ -240,6 +243,8 @@ TEST(MonitorState, ShowsRestartsAndTheProcessesNotReadyAsHealthReportsThem)
   EXPECT_NE(t.find("restarts"), std::string::npos) << t;
   const auto alpha_line = t.substr(t.find("alpha"), t.find('\n', t.find("alpha")) - t.find("alpha"));
   EXPECT_NE(alpha_line.find(" 4/2 "), std::string::npos) << alpha_line;
+  EXPECT_NE(alpha_line.find(" 1/2 "), std::string::npos) << alpha_line;  // cameras streaming/enabled
+  EXPECT_NE(j.find("\"camera_dropped\":7,\"cameras_enabled\":2,\"cameras_streaming\":1"), std::string::npos) << j;
   EXPECT_NE(alpha_line.find("not ready: perception(failed) gamecontroller(missing) <x>?(?)"), std::string::npos)
       << alpha_line;
   const auto bravo_line = t.substr(t.find("bravo"), t.find('\n', t.find("bravo")) - t.find("bravo"));
