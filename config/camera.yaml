@@ -10,6 +10,7 @@ retry_s: 1.0                 # reopen a failed camera this often
 status_period_s: 1.0         # nao/camera_status period (frames, driver drops, restarts per camera); 0.1..1.5 s
 stall_s: 1.0                 # a camera open but without a frame for this long is not streaming (health: camera)
 fake_drop_every: 0           # driver "fake" only: lose every Nth frame in the driver (fault injection); 0: none
+fake_stall_after: 0          # driver "fake" only: freeze after this many frames, open but silent (fault injection); 0: never
 upper:
   enabled: true
   device: /dev/video0        # upper camera on the NAO V6

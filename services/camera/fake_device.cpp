@@ -95,6 +95,7 @@ void FakeDevice::start()
   streaming_ = true;
   start_ns_ = runtime::now_ns();
   sequence_ = 0;
+  delivered_ = 0;
 }
 
 void FakeDevice::stop()
@@ -112,6 +113,10 @@ bool FakeDevice::dequeue(Buffer& out, int timeout_ms)
     return opt_.drop_sequences.count(seq) || (opt_.drop_every && seq % opt_.drop_every == opt_.drop_every - 1);
   };
   while (dropped(sequence_)) ++sequence_;
+  if (opt_.stall_after && delivered_ >= opt_.stall_after) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));  // VIDIOC_DQBUF's poll times out
+    return false;
+  }
   const uint64_t period = static_cast<uint64_t>(1e9 / fps_);
   const uint64_t due = start_ns_ + static_cast<uint64_t>(sequence_) * period;
   if (queued_.empty()) {
@@ -152,6 +157,7 @@ bool FakeDevice::dequeue(Buffer& out, int timeout_ms)
   const uint64_t stamp = runtime::now_ns();  // drivers stamp when the frame is captured
   out.timestamp_ns = static_cast<uint64_t>(static_cast<int64_t>(stamp) + opt_.clock_offset_ns);
   out.sequence = sequence_++;
+  ++delivered_;
   return true;
 }
 

@@ -28,6 +28,7 @@ struct FakeDeviceOptions {
   bool paced = false;                     // true: frames come at the frame rate (real time)
   std::set<uint32_t> drop_sequences;      // driver-side drops: these sequence numbers never arrive
   uint32_t drop_every = 0;                // and every Nth (sequence N-1, 2N-1, ...; 0: none; N >= 2)
+  uint32_t stall_after = 0;               // a frozen camera: after this many frames, open but no frame ever (0: never)
   uint32_t short_frame_every = 0;         // every Nth frame has half its bytes (0: never)
 };
 
@@ -66,6 +67,7 @@ private:
   std::set<uint32_t> held_;
   std::map<Control, int32_t> controls_;
   uint32_t sequence_ = 0;
+  uint32_t delivered_ = 0;  // since start
   uint64_t start_ns_ = 0;
 };
 

@@ -21,6 +21,7 @@ CameraNode::CameraNode(runtime::NodeContext& ctx) : Node(ctx)
   status_period_s_ = param<double>("status_period_s");
   stall_ns_ = static_cast<uint64_t>(param<double>("stall_s") * 1e9);
   const int fake_drop_every = param<int>("fake_drop_every");
+  const int fake_stall_after = param<int>("fake_stall_after");
   // Manual exposure and white balance need the automatic modes off first (V4L2 order).
   capture_cfg_.controls = {{Control::AutoExposure, param<int>("controls.auto_exposure")},
                            {Control::Exposure, param<int>("controls.exposure")},
@@ -41,6 +42,9 @@ CameraNode::CameraNode(runtime::NodeContext& ctx) : Node(ctx)
     throw runtime::ParamError(origin, "stall_s", "must be in [0.1, 10] s");
   if (fake_drop_every < 0 || fake_drop_every == 1)
     throw runtime::ParamError(origin, "fake_drop_every", "must be 0 (no drops) or at least 2");
+  if (fake_stall_after < 0) throw runtime::ParamError(origin, "fake_stall_after", "must be >= 0 (0: never)");
+  if (fake_stall_after != 0 && driver != "fake")
+    throw runtime::ParamError(origin, "fake_stall_after", "only with driver fake");
   if (fake_drop_every != 0 && driver != "fake")
     throw runtime::ParamError(origin, "fake_drop_every", "only with driver fake (a V4L2 driver loses frames by itself)");
   if (driver != "v4l2" && driver != "fake") throw runtime::ParamError(origin, "driver", "must be v4l2 or fake");
@@ -74,6 +78,7 @@ CameraNode::CameraNode(runtime::NodeContext& ctx) : Node(ctx)
       FakeDeviceOptions fo;
       fo.paced = true;
       fo.drop_every = static_cast<uint32_t>(fake_drop_every);
+      fo.stall_after = static_cast<uint32_t>(fake_stall_after);
       c->device = std::make_unique<FakeDevice>(path, fo);
     }
     c->capture = std::make_unique<Capture>(*c->device, capture_cfg_);

@@ -176,6 +176,47 @@ TEST(CameraNode, StatusCountsTheFramesTheDriverLost)
   probe_host.shutdown();
 }
 
+TEST(CameraNode, AFrozenCameraIsOpenButNotStreaming)
+{
+  // The fake driver delivers 10 frames and then none, still open (VIDIOC_DQBUF times out).
+  test::TempDir dir("naostack-camtest");
+  dir.write("camera.yaml", "driver: fake\nfake_stall_after: 10\nstall_s: 0.5\nstatus_period_s: 0.2\n"
+                           "upper:\n  device: fake-upper\nlower:\n  enabled: false\n");
+  runtime::NodeRegistry reg;
+  reg.add<camera::CameraNode>("camera");
+  reg.add<Probe>("probe");
+  runtime::Host probe_host(reg, options({"probe"}, dir.path()));
+  runtime::Host cam_host(reg, options({"camera"}, dir.path()));
+  auto& probe = static_cast<Probe&>(probe_host.node(0));
+  // First streaming with its 10 frames, then not streaming: open, no error, timeouts counting.
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        std::lock_guard lock(probe.mu);
+        for (const auto& s : probe.statuses)
+          if (!s.cameras().empty() && s.cameras()[0].streaming() && s.cameras()[0].frames() > 0) return true;
+        return false;
+      },
+      10s));
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        std::lock_guard lock(probe.mu);
+        const auto& s = probe.statuses.back();
+        return !s.cameras().empty() && s.cameras()[0].frames() == 10 && !s.cameras()[0].streaming() &&
+               s.cameras()[0].timeouts() >= 3;
+      },
+      10s));
+  {
+    std::lock_guard lock(probe.mu);
+    const auto& up = probe.statuses.back().cameras()[0];
+    EXPECT_TRUE(up.enabled());
+    EXPECT_EQ(up.restarts(), 0u);
+    EXPECT_EQ(up.last_error().size(), 0u) << "open, no device error: only silent";
+    EXPECT_EQ(up.rate_hz(), 0.f);
+  }
+  cam_host.shutdown();
+  probe_host.shutdown();
+}
+
 TEST(CameraNode, BadParametersAreErrorsNamingTheKey)
 {
   test::TempDir dir("naostack-camtest");
@@ -197,6 +238,7 @@ TEST(CameraNode, BadParametersAreErrorsNamingTheKey)
   refused("status_period_s: 0\n", "status_period_s");
   refused("status_period_s: 3\n", "status_period_s");  // health would take the node as gone between two
   refused("stall_s: 0\n", "stall_s");
+  refused("driver: v4l2\nfake_stall_after: 3\n", "fake_stall_after");
 }
 
 TEST(CameraNode, MissingDeviceKeepsTheNodeRunningAndRetrying)
