@@ -2,6 +2,7 @@
 // topics at the camera rate with the camera matrix of the nao/sensors frame nearest in time; a
 // camera that cannot be opened does not stop the other.
 #include <cstring>
+#include <memory>
 #include <mutex>
 
 #include <gtest/gtest.h>
@@ -54,18 +55,34 @@ runtime::HostOptions options(const std::vector<std::string>& nodes, const std::f
   o.overlay_dirs = {overlay};
   return o;
 }
+
+// The camera node with camera.yaml `yaml` and a probe, each in a host (participant) of its own.
+struct CameraAndProbe {
+  test::TempDir dir{"naostack-camtest"};
+  runtime::NodeRegistry reg;
+  std::unique_ptr<runtime::Host> probe_host, cam_host;
+  Probe* probe = nullptr;
+  explicit CameraAndProbe(const std::string& yaml)
+  {
+    dir.write("camera.yaml", yaml);
+    reg.add<camera::CameraNode>("camera");
+    reg.add<Probe>("probe");
+    probe_host = std::make_unique<runtime::Host>(reg, options({"probe"}, dir.path()));
+    cam_host = std::make_unique<runtime::Host>(reg, options({"camera"}, dir.path()));
+    probe = &static_cast<Probe&>(probe_host->node(0));
+  }
+  ~CameraAndProbe()
+  {
+    cam_host->shutdown();
+    probe_host->shutdown();
+  }
+};
 }  // namespace
 
 TEST(CameraNode, PublishesBothCamerasWithTheNearestCameraMatrix)
 {
-  test::TempDir dir("naostack-camtest");
-  dir.write("camera.yaml", "driver: fake\nupper:\n  device: fake-upper\nlower:\n  device: fake-lower\n");
-  runtime::NodeRegistry reg;
-  reg.add<camera::CameraNode>("camera");
-  reg.add<Probe>("probe");
-  runtime::Host probe_host(reg, options({"probe"}, dir.path()));
-  runtime::Host cam_host(reg, options({"camera"}, dir.path()));
-  auto& probe = static_cast<Probe&>(probe_host.node(0));
+  CameraAndProbe run("driver: fake\nupper:\n  device: fake-upper\nlower:\n  device: fake-lower\n");
+  Probe& probe = *run.probe;
 
   // Sensor frames at 83 Hz with the head turned 0.4 rad left and pitched 0.2 down.
   std::atomic<bool> stop{false};
@@ -116,22 +133,14 @@ TEST(CameraNode, PublishesBothCamerasWithTheNearestCameraMatrix)
     last_stamp[s.camera] = s.stamp;
     EXPECT_EQ(s.driver_sequence, s.sequence_in_data) << "driver_sequence is the device's frame number";
   }
-  cam_host.shutdown();
-  probe_host.shutdown();
 }
 
 TEST(CameraNode, StatusCountsTheFramesTheDriverLost)
 {
   // The fake driver loses every 5th frame (sequence 4, 9, ...): a quarter as many as it delivers.
-  test::TempDir dir("naostack-camtest");
-  dir.write("camera.yaml", "driver: fake\nfake_drop_every: 5\nstatus_period_s: 0.5\nupper:\n  device: fake-upper\n"
-                           "lower:\n  enabled: false\n  device: fake-lower\n");
-  runtime::NodeRegistry reg;
-  reg.add<camera::CameraNode>("camera");
-  reg.add<Probe>("probe");
-  runtime::Host probe_host(reg, options({"probe"}, dir.path()));
-  runtime::Host cam_host(reg, options({"camera"}, dir.path()));
-  auto& probe = static_cast<Probe&>(probe_host.node(0));
+  CameraAndProbe run("driver: fake\nfake_drop_every: 5\nstatus_period_s: 0.5\nupper:\n  device: fake-upper\n"
+                     "lower:\n  enabled: false\n  device: fake-lower\n");
+  Probe& probe = *run.probe;
   auto last_status = [&] {
     std::lock_guard lock(probe.mu);
     return probe.statuses.empty() ? nao::CameraStatus() : probe.statuses.back();
@@ -172,22 +181,14 @@ TEST(CameraNode, StatusCountsTheFramesTheDriverLost)
     ASSERT_FALSE(probe.seen.empty());
     for (const auto& i : probe.seen) EXPECT_NE(i.driver_sequence % 5, 4u) << i.driver_sequence;
   }
-  cam_host.shutdown();
-  probe_host.shutdown();
 }
 
 TEST(CameraNode, AFrozenCameraIsOpenButNotStreaming)
 {
   // The fake driver delivers 10 frames and then none, still open (VIDIOC_DQBUF times out).
-  test::TempDir dir("naostack-camtest");
-  dir.write("camera.yaml", "driver: fake\nfake_stall_after: 10\nstall_s: 0.5\nstatus_period_s: 0.2\n"
-                           "upper:\n  device: fake-upper\nlower:\n  enabled: false\n");
-  runtime::NodeRegistry reg;
-  reg.add<camera::CameraNode>("camera");
-  reg.add<Probe>("probe");
-  runtime::Host probe_host(reg, options({"probe"}, dir.path()));
-  runtime::Host cam_host(reg, options({"camera"}, dir.path()));
-  auto& probe = static_cast<Probe&>(probe_host.node(0));
+  CameraAndProbe run("driver: fake\nfake_stall_after: 10\nstall_s: 0.5\nstatus_period_s: 0.2\n"
+                     "upper:\n  device: fake-upper\nlower:\n  enabled: false\n");
+  Probe& probe = *run.probe;
   // First streaming with its 10 frames, then not streaming: open, no error, timeouts counting.
   ASSERT_TRUE(test::wait_until(
       [&] {
@@ -213,8 +214,6 @@ TEST(CameraNode, AFrozenCameraIsOpenButNotStreaming)
     EXPECT_EQ(up.last_error().size(), 0u) << "open, no device error: only silent";
     EXPECT_EQ(up.rate_hz(), 0.f);
   }
-  cam_host.shutdown();
-  probe_host.shutdown();
 }
 
 TEST(CameraNode, BadParametersAreErrorsNamingTheKey)
