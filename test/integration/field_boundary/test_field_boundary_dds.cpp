@@ -71,7 +71,19 @@ TEST(FieldBoundaryDds, EveryImageGetsItsBoundaryNearGroundTruth)
     geometry::to_msg(cm, img->camera_matrix());
     (cam == geometry::CameraId::Upper ? probe.upper_ : probe.lower_).publish(*img);
     sent.push_back({img->header().stamp_ns(), static_cast<uint8_t>(cam), gt.boundary_row});
-    std::this_thread::sleep_for(30ms);  // camera pace; the readers keep the last sample only
+    // Camera pace, and the next image only once this one has its boundary: the node's readers
+    // keep the last image only (by design an overloaded node skips stale images), so on a loaded
+    // machine a faster sender would test the machine, not the answer to every image.
+    std::this_thread::sleep_for(30ms);
+    const uint64_t stamp = sent.back().stamp;
+    const uint8_t camera = sent.back().cam;
+    ASSERT_TRUE(test::wait_until(
+        [&] {
+          std::lock_guard lock(probe.mu);
+          return find(probe, stamp, camera) != nullptr;
+        },
+        10s))
+        << "no boundary for image " << i;
   }
   ASSERT_TRUE(test::wait_until(
       [&] {
