@@ -311,5 +311,13 @@ TEST_F(HalIntegration, MalformedAndTruncatedFramesAreCountedAndNothingCrashes)
   EXPECT_TRUE(wait_for([&] { return sensor_count() > before + 50; }, 3s)) << "still publishing";
   EXPECT_TRUE(hal->running());
   EXPECT_TRUE(sim->running());
-  EXPECT_EQ(state_array(state_, "missed_replies").at(0), 0.0) << "bad frames were answered too";
+  // Bad frames were answered too: every frame sent has its reply (the newest may be in flight).
+  // Whether each came before the next frame is timing (bench_hal's missed replies): a host stall
+  // of over 12 ms here made one late once, an answer all the same.
+  const auto snapshot = dir_.path() / "state-snapshot.json";  // one state, read three times
+  std::filesystem::copy_file(state_, snapshot);
+  const double frames = state_array(snapshot, "frames_sent").at(0) + state_array(snapshot, "faulty_frames_sent").at(0);
+  const double replies = state_array(snapshot, "replies").at(0);
+  EXPECT_GE(replies, frames - 1) << "frames " << frames;
+  EXPECT_LE(replies, frames);
 }
