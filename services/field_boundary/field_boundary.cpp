@@ -238,13 +238,18 @@ void FieldBoundaryDetector::plan_scanlines(const color::YuyvView& img, const geo
   }
 }
 
-int FieldBoundaryDetector::green_under(const color::YuyvView& img, int x, int row) const
+bool FieldBoundaryDetector::field_under(const color::YuyvView& img, int x, int row, bool full_count) const
 {
-  // Rows row .. row + 1.5 x lower_min_green_below - 1, within the image.
-  const int end = std::min(img.height, row + p_.lower_min_green_below + p_.lower_min_green_below / 2);
+  // B-Human 2013's minGreenCount: lower_min_green_below green pixels in the 1.5x as many rows from
+  // `row` down. Fewer rows left in the image: full_count still asks for the whole count, otherwise
+  // the same share of the rows there are.
+  if (p_.lower_min_green_below <= 0) return true;
+  const int run = p_.lower_min_green_below + p_.lower_min_green_below / 2;
+  const int rows = std::min(run, img.height - row);
+  const int need = full_count ? p_.lower_min_green_below : p_.lower_min_green_below * rows / run;
   int g = 0;
-  for (int r = row; r < end; ++r) g += green_.is_green(img, x, r) ? 1 : 0;
-  return g;
+  for (int r = row; r < row + rows; ++r) g += green_.is_green(img, x, r) ? 1 : 0;
+  return g >= need;
 }
 
 void FieldBoundaryDetector::start_result(geometry::CameraId camera)
@@ -298,10 +303,7 @@ const Boundary& FieldBoundaryDetector::detect(const color::YuyvView& img, const 
     // above and below. Not the field's edge, so no spot: the hull bridges the column instead.
     // A carried row in the last few image rows has fewer rows under it than the run: the same
     // share of them must be green (lower camera: as before, the full count).
-    const int run = p_.lower_min_green_below + p_.lower_min_green_below / 2;
-    const int need = lower ? p_.lower_min_green_below
-                           : p_.lower_min_green_below * std::min(run, img.height - row) / run;
-    if ((lower || kept_carried) && p_.lower_min_green_below > 0 && green_under(img, l.x, row) < need) continue;
+    if ((lower || kept_carried) && !field_under(img, l.x, row, lower)) continue;
     out_.spots.emplace_back(static_cast<float>(l.x), static_cast<float>(row));
   }
   fit_hull(img, cm);

@@ -163,8 +163,9 @@ private:
   void plan_scanlines(const color::YuyvView& img, const geometry::CameraMatrix& cm, geometry::CameraId camera,
                       const std::vector<Point>* carried);
   void fit_hull(const color::YuyvView& img, const geometry::CameraMatrix& cm);
-  // Green pixels in the 1.5 x lower_min_green_below rows from `row` down (within the image).
-  int green_under(const color::YuyvView& img, int x, int row) const;
+  // Enough green in the 1.5 x lower_min_green_below rows from `row` down for a spot there (the
+  // whole count, or with full_count false the same share of the rows left in the image).
+  bool field_under(const color::YuyvView& img, int x, int row, bool full_count) const;
 
   Params p_;
   color::GreenClassifier green_;
