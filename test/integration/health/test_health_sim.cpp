@@ -4,7 +4,9 @@
 // battery, temperatures, and hal_nao's frame rate.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -27,15 +29,27 @@ public:
     subscribe<nao::SensorFrame>(topics::sensors, [this](const nao::SensorFrame& s) {
       std::lock_guard l(mu);
       sensors = s;
+      const uint64_t now = runtime::now_ns();
+      currents.push_back({now, s.battery_current_a()});
+      while (!currents.empty() && now - currents.front().first > 1'500'000'000ull) currents.pop_front();
     });
     subscribe<nao::RobotHealth>(topics::health, [this](const nao::RobotHealth& h) {
       std::lock_guard l(mu);
       health = h;
       sensors_at_health = sensors;  // the newest frame health could have seen
+      // Health's frame is up to a second older, and the battery current steps when hal's safety
+      // state changes the joints' stiffness: the range over the last 1.5 s.
+      current_lo = current_hi = sensors ? sensors->battery_current_a() : 0.f;
+      for (const auto& [t, a] : currents) {
+        current_lo = std::min(current_lo, a);
+        current_hi = std::max(current_hi, a);
+      }
     });
   }
   std::mutex mu;
   std::optional<nao::SensorFrame> sensors, sensors_at_health;
+  std::deque<std::pair<uint64_t, float>> currents;  // (receipt time, battery current)
+  float current_lo = 0, current_hi = 0;
   std::optional<nao::RobotHealth> health;
 };
 
@@ -87,7 +101,8 @@ TEST(HealthWithSimulator, ReportsTheSimulatedBatteryTemperaturesAndFrameRate)
   // The battery drains and warms slowly: health's frame is at most a second older than ours.
   EXPECT_NEAR(h.battery_charge(), s.battery_charge(), 0.01);
   EXPECT_GT(h.battery_charge(), 0.f);
-  EXPECT_NEAR(h.battery_current_a(), s.battery_current_a(), 0.5);
+  EXPECT_GE(h.battery_current_a(), probe.current_lo - 0.5f) << "frames of the last 1.5 s: " << probe.current_lo;
+  EXPECT_LE(h.battery_current_a(), probe.current_hi + 0.5f) << "frames of the last 1.5 s: up to " << probe.current_hi;
   EXPECT_NEAR(h.battery_temperature_c(), s.battery_temperature_c(), 0.5);
   for (size_t j = 0; j < nao::JOINT_COUNT; ++j) {
     EXPECT_NEAR(h.joint_temperature_c()[j], s.temperature_c()[j], 0.5) << "joint " << j;
