@@ -42,8 +42,9 @@ LauncherDds::LauncherDds(const ParticipantOptions& options, const std::set<std::
         "", &node_mu_, topic_counters_.back().get());
     topic_subs_.push_back(sub);
   }
-  pub_ = std::make_unique<Publication<nao::LauncherStatus>>(*participant_, topics::launcher_status,
-                                                            topics::find(topics::launcher_status)->profile, out_counter_);
+  pub_ =
+      std::make_unique<Publication<nao::LauncherStatus>>(*participant_, topics::launcher_status,
+                                                         topics::find(topics::launcher_status)->profile, out_counter_);
 }
 
 LauncherDds::~LauncherDds()

@@ -16,7 +16,7 @@
 namespace naostack::deploy {
 
 struct ReadyEvent {
-  bool status = true;   // true: service_status (service, pid); false: a sample on `topic`
+  bool status = true;  // true: service_status (service, pid); false: a sample on `topic`
   std::string service;
   uint32_t pid = 0;
   std::string topic;

@@ -70,7 +70,6 @@ fs::path self_dir()
   return ec ? fs::path() : exe.parent_path();
 }
 
-
 struct Args {
   std::vector<std::string> positional;
   std::map<std::string, std::string> values;
@@ -157,8 +156,10 @@ int cmd_run(const fs::path& stack_file, const Args& a)
   for (;;) {
     running.step(rt::now_ns(), 20, dds.wake_fd());
     for (const auto& e : dds.take()) {
-      if (e.status) running.on_service_status(e.service, e.pid, e.stamp_ns);
-      else running.on_topic_sample(e.topic, e.stamp_ns);
+      if (e.status)
+        running.on_service_status(e.service, e.pid, e.stamp_ns);
+      else
+        running.on_topic_sample(e.topic, e.stamp_ns);
     }
     const uint64_t now = rt::now_ns();
     if (now - last_status >= 1'000'000'000ull) {
@@ -184,7 +185,8 @@ int cmd_run(const fs::path& stack_file, const Args& a)
   const auto t_stop = rt::now_ns();
   running.stop_all();
   dds.publish(stack.name, running.snapshot(rt::now_ns()), false, running.all_ready_s());
-  std::cout << "naostack: stopped in " << std::fixed << std::setprecision(2) << (rt::now_ns() - t_stop) * 1e-9 << " s\n";
+  std::cout << "naostack: stopped in " << std::fixed << std::setprecision(2) << (rt::now_ns() - t_stop) * 1e-9
+            << " s\n";
   ::close(sfd);
   return rc;
 }
@@ -197,12 +199,16 @@ std::string utc_now()
   return buf;
 }
 
-fs::path default_robots(const fs::path& config) { return config / "robots.yaml"; }
+fs::path default_robots(const fs::path& config)
+{
+  return config / "robots.yaml";
+}
 
 int cmd_preflight(const Args& a)
 {
   const fs::path config = a.values.count("--config-dir") ? fs::path(a.values.at("--config-dir")) : rt::config_dir();
-  const RobotsFile rf = load_robots(a.values.count("--robots") ? fs::path(a.values.at("--robots")) : default_robots(config));
+  const RobotsFile rf =
+      load_robots(a.values.count("--robots") ? fs::path(a.values.at("--robots")) : default_robots(config));
   PreflightInput in;
   in.robots = &rf;
   in.played = load_played(rf.played_builds);
@@ -255,8 +261,10 @@ int cmd_preflight(const Args& a)
     int status = 0;
     if (a.values.count("--target-dir")) {
       std::ifstream f(fs::path(a.values.at("--target-dir")) / r.name / "manifest.yaml");
-      if (f) text.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-      else in.manifest_errors[r.name] = "no manifest.yaml in " + a.values.at("--target-dir") + "/" + r.name;
+      if (f)
+        text.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+      else
+        in.manifest_errors[r.name] = "no manifest.yaml in " + a.values.at("--target-dir") + "/" + r.name;
     } else {
       text = capture({"ssh", "-o", "ConnectTimeout=2", "-o", "BatchMode=yes", rf.ssh_user + "@" + r.address, "cat",
                       rf.prefix + "/manifest.yaml"},
@@ -267,8 +275,8 @@ int cmd_preflight(const Args& a)
     if (!text.empty() && !in.manifests[r.name]) in.manifest_errors[r.name] = "manifest.yaml does not parse";
   }
   const auto verdicts = evaluate(in);
-  std::cout << "preflight: " << rf.robots.size() << " robots of team " << rf.team_number << ", DDS domain "
-            << in.domain << ", " << in.played.size() << " builds played before\n"
+  std::cout << "preflight: " << rf.robots.size() << " robots of team " << rf.team_number << ", DDS domain " << in.domain
+            << ", " << in.played.size() << " builds played before\n"
             << format(verdicts);
   for (const auto& v : verdicts) {
     if (!v.go) return 1;
@@ -289,14 +297,16 @@ int cmd_deploy(const Args& a)
   o.dry_run = a.flags.count("--dry-run") > 0;
   o.version = NAOSTACK_VERSION;
   o.deployed_at = utc_now();
-  const RobotsFile rf = load_robots(a.values.count("--robots") ? fs::path(a.values.at("--robots")) : default_robots(o.config_dir));
+  const RobotsFile rf =
+      load_robots(a.values.count("--robots") ? fs::path(a.values.at("--robots")) : default_robots(o.config_dir));
   return run_deploy(rf, o, std::cout);
 }
 
 int cmd_played(const Args& a)
 {
   const fs::path config = a.values.count("--config-dir") ? fs::path(a.values.at("--config-dir")) : rt::config_dir();
-  const RobotsFile rf = load_robots(a.values.count("--robots") ? fs::path(a.values.at("--robots")) : default_robots(config));
+  const RobotsFile rf =
+      load_robots(a.values.count("--robots") ? fs::path(a.values.at("--robots")) : default_robots(config));
   if (a.positional.size() != 1) throw std::runtime_error("played needs one VERSION");
   PlayedBuild b{a.positional[0], utc_now(), a.values.count("--note") ? a.values.at("--note") : ""};
   append_played(rf.played_builds, b);
@@ -313,9 +323,9 @@ int main(int argc, char** argv)
     return 2;
   }
   const std::string cmd = argv[1];
-  const std::set<std::string> common = {"--robot", "--domain", "--profile", "--config-dir", "--bin-dir",
-                                        "--ready-timeout", "--robots", "--wait", "--target-dir", "--build-dir",
-                                        "--note"};
+  const std::set<std::string> common = {"--robot",      "--domain",        "--profile", "--config-dir",
+                                        "--bin-dir",    "--ready-timeout", "--robots",  "--wait",
+                                        "--target-dir", "--build-dir",     "--note"};
   const std::set<std::string> flags = {"--until-ready", "--no-build", "--no-restart", "--dry-run"};
   try {
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {

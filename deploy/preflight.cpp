@@ -13,12 +13,11 @@ namespace naostack::deploy {
 
 namespace {
 
-constexpr const char* kJoints[25] = {
-    "HeadYaw",       "HeadPitch",      "LShoulderPitch", "LShoulderRoll", "LElbowYaw",      "LElbowRoll",
-    "LWristYaw",     "LHipYawPitch",   "LHipRoll",       "LHipPitch",     "LKneePitch",     "LAnklePitch",
-    "LAnkleRoll",    "RHipRoll",       "RHipPitch",      "RKneePitch",    "RAnklePitch",    "RAnkleRoll",
-    "RShoulderPitch", "RShoulderRoll", "RElbowYaw",      "RElbowRoll",    "RWristYaw",      "LHand",
-    "RHand"};
+constexpr const char* kJoints[25] = {"HeadYaw",    "HeadPitch",   "LShoulderPitch", "LShoulderRoll",  "LElbowYaw",
+                                     "LElbowRoll", "LWristYaw",   "LHipYawPitch",   "LHipRoll",       "LHipPitch",
+                                     "LKneePitch", "LAnklePitch", "LAnkleRoll",     "RHipRoll",       "RHipPitch",
+                                     "RKneePitch", "RAnklePitch", "RAnkleRoll",     "RShoulderPitch", "RShoulderRoll",
+                                     "RElbowYaw",  "RElbowRoll",  "RWristYaw",      "LHand",          "RHand"};
 
 std::string pct(double v)
 {
@@ -63,7 +62,10 @@ uint64_t fnv(uint64_t h, const char* data, size_t n)
 
 }  // namespace
 
-const char* joint_name(int i) { return i >= 0 && i < 25 ? kJoints[i] : "?"; }
+const char* joint_name(int i)
+{
+  return i >= 0 && i < 25 ? kJoints[i] : "?";
+}
 
 std::string hash_tree(const std::filesystem::path& dir, const std::vector<std::string>& exclude)
 {
@@ -211,15 +213,17 @@ std::vector<Verdict> evaluate(const PreflightInput& in)
     if (m == in.manifests.end() || !m->second) {
       std::string why = "no deploy manifest";
       if (auto e = in.manifest_errors.find(r.name); e != in.manifest_errors.end()) why += " (" + e->second + ")";
-      if (lim.require_manifest) no(why);
-      else v.notes.push_back(why);
+      if (lim.require_manifest)
+        no(why);
+      else
+        v.notes.push_back(why);
     } else {
       const Manifest& mf = *m->second;
       v.config_hash = mf.config_hash;
       v.calibration_hash = mf.calibration_hash;
       if (mf.robot != r.name) no("manifest is robot " + mf.robot + "'s");
-      if (mf.player != r.player) no("deployed as player " + std::to_string(mf.player) + ", robots.yaml says " +
-                                    std::to_string(r.player));
+      if (mf.player != r.player)
+        no("deployed as player " + std::to_string(mf.player) + ", robots.yaml says " + std::to_string(r.player));
       if (mf.team != rf.team_number) no("deployed for team " + std::to_string(mf.team));
       if (mf.domain != rf.domain) no("deployed for DDS domain " + std::to_string(mf.domain));
       if (h != in.health.end() && !h->second.software_version.empty() && mf.version != h->second.software_version) {
@@ -230,8 +234,8 @@ std::vector<Verdict> evaluate(const PreflightInput& in)
       } else if (!in.local_config_hash.empty() && mf.config_hash != in.local_config_hash) {
         v.notes.push_back("config changed here since deploy (" + in.local_config_hash + ")");
       }
-      if (auto c = in.local_calibration_hash.find(r.name); c != in.local_calibration_hash.end() &&
-                                                           mf.calibration_hash != c->second) {
+      if (auto c = in.local_calibration_hash.find(r.name);
+          c != in.local_calibration_hash.end() && mf.calibration_hash != c->second) {
         no("calibration " + mf.calibration_hash + " is not the current one " + c->second + ": deploy again");
       }
     }

@@ -58,9 +58,9 @@ struct Verdict {
 
 struct PreflightInput {
   const RobotsFile* robots = nullptr;
-  std::map<std::string, HealthReport> health;                 // by robot name
-  std::map<std::string, std::optional<Manifest>> manifests;   // by robot name; nullopt: unreadable
-  std::map<std::string, std::string> manifest_errors;         // why unreadable
+  std::map<std::string, HealthReport> health;                // by robot name
+  std::map<std::string, std::optional<Manifest>> manifests;  // by robot name; nullopt: unreadable
+  std::map<std::string, std::string> manifest_errors;        // why unreadable
   std::vector<PlayedBuild> played;
   std::map<std::string, std::string> local_calibration_hash;  // of config/robots/<name>/ here
   std::string local_config_hash;                              // of config/ here (without robots/)

@@ -36,8 +36,9 @@ std::string shell_quote(const std::vector<std::string>& argv)
   std::string out;
   for (const auto& a : argv) {
     if (!out.empty()) out += ' ';
-    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
-                                                         "-_./:=@,+%") == std::string::npos;
+    const bool plain = !a.empty() && a.find_first_not_of(
+                                         "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
+                                         "-_./:=@,+%") == std::string::npos;
     if (plain) {
       out += a;
     } else {
@@ -244,8 +245,10 @@ int run_deploy(const RobotsFile& rf, const DeployOptions& o, std::ostream& log)
         break;
       }
     }
-    if (ok && o.dry_run) log << "deploy: " << p.robot.name << ": dry run, nothing done\n";
-    else if (ok) log << "deploy: " << p.robot.name << " done (build " << o.version << ")\n";
+    if (ok && o.dry_run)
+      log << "deploy: " << p.robot.name << ": dry run, nothing done\n";
+    else if (ok)
+      log << "deploy: " << p.robot.name << " done (build " << o.version << ")\n";
     failed += ok ? 0 : 1;
   }
   return failed == 0 ? 0 : 1;

@@ -24,8 +24,8 @@ struct DeployOptions {
   bool build = true;
   bool restart = true;
   bool dry_run = false;
-  std::string version;               // the build's version (NAOSTACK_GIT_HASH)
-  std::string deployed_at;           // UTC time stamp, for the manifest
+  std::string version;      // the build's version (NAOSTACK_GIT_HASH)
+  std::string deployed_at;  // UTC time stamp, for the manifest
 };
 
 struct Step {
@@ -36,12 +36,12 @@ struct Step {
 
 struct RobotPlan {
   RobotEntry robot;
-  std::filesystem::path stage;   // build_dir/deploy-stage/<robot>
-  std::string prefix;            // where it lands: target_dir/<robot> or robots.yaml prefix
-  std::string destination;       // rsync destination
+  std::filesystem::path stage;  // build_dir/deploy-stage/<robot>
+  std::string prefix;           // where it lands: target_dir/<robot> or robots.yaml prefix
+  std::string destination;      // rsync destination
   Manifest manifest;
   std::map<std::string, std::string> env;  // identity/robot.env
-  std::vector<Step> steps;       // copy, install (+restart)
+  std::vector<Step> steps;                 // copy, install (+restart)
 };
 
 // The build step shared by all robots.

@@ -17,8 +17,8 @@ namespace {
   throw RobotsError(f.string() + ": " + (where.empty() ? "" : where + ": ") + what);
 }
 
-template <class T> void get(const YAML::Node& n, const char* key, T& out, const std::filesystem::path& f,
-                            const std::string& where)
+template <class T>
+void get(const YAML::Node& n, const char* key, T& out, const std::filesystem::path& f, const std::string& where)
 {
   const auto v = n[key];
   if (!v || v.IsNull()) return;
@@ -83,8 +83,8 @@ RobotsFile parse_robots(const std::string& yaml, const std::filesystem::path& or
   if (f.install != "systemd" && f.install != "compose") fail(origin, "network", "install must be systemd or compose");
   std::string played = "played_builds.yaml";
   get(root, "played_builds", played, origin, "");
-  f.played_builds = std::filesystem::path(played).is_absolute() ? std::filesystem::path(played)
-                                                                 : origin.parent_path() / played;
+  f.played_builds =
+      std::filesystem::path(played).is_absolute() ? std::filesystem::path(played) : origin.parent_path() / played;
   if (const auto n = root["preflight"]) {
     check_keys(n, {"health_wait_s", "min_battery_charge", "max_joint_temperature_c", "require_manifest"}, origin,
                "preflight");

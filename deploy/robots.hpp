@@ -34,10 +34,10 @@ struct RobotsFile {
   std::filesystem::path file;
   int team_number = 0;
   int domain = 0;
-  std::string subnet;                 // "10.0.5.0/24"
+  std::string subnet;  // "10.0.5.0/24"
   std::string ssh_user = "nao";
   std::string prefix = "/home/nao/naostack";
-  std::string install = "systemd";   // systemd | compose
+  std::string install = "systemd";  // systemd | compose
   std::string stack = "stacks/robot.yaml";
   std::filesystem::path played_builds;  // absolute after load
   PreflightLimits preflight;

@@ -77,8 +77,9 @@ void parse_restart(const YAML::Node& n, RestartPolicy& r, const Ctx& c)
     return;
   }
   if (!n.IsMap()) c.fail("restart", "expected true/false or a map");
-  check_keys(n, {"enabled", "initial_backoff_s", "max_backoff_s", "backoff_factor", "max_restarts", "window_s",
-                 "reset_after_s"},
+  check_keys(n,
+             {"enabled", "initial_backoff_s", "max_backoff_s", "backoff_factor", "max_restarts", "window_s",
+              "reset_after_s"},
              c);
   opt(n, "enabled", r.enabled, c);
   opt(n, "initial_backoff_s", r.initial_backoff_s, c);
@@ -150,8 +151,9 @@ Stack parse_stack(const std::string& yaml, const std::string& origin)
     }
     opt(p, "name", ps.name, pc);
     pc.where += " (" + ps.name + ")";
-    check_keys(p, {"name", "nodes", "exec", "args", "env", "optional", "wait_ready", "ready", "ready_topic", "cpus",
-                   "nice", "realtime_priority", "overlays", "restart", "stop_timeout_s", "services"},
+    check_keys(p,
+               {"name", "nodes", "exec", "args", "env", "optional", "wait_ready", "ready", "ready_topic", "cpus",
+                "nice", "realtime_priority", "overlays", "restart", "stop_timeout_s", "services"},
                pc);
     if (ps.nodes.empty() == ps.exec.empty()) pc.fail("", "give exactly one of 'nodes' (naostack-node) or 'exec'");
     if (ps.name.empty() || ps.name.size() > 31) pc.fail("name", "must be 1..31 characters");
@@ -170,8 +172,9 @@ Stack parse_stack(const std::string& yaml, const std::string& origin)
     opt(p, "ready_topic", ps.ready_topic, pc);
     if (ready == "status") {
       if (ps.services.empty()) {
-        pc.fail("ready", "'status' needs nodes, or for an executable 'services' (the names it publishes "
-                         "nao/service_status as)");
+        pc.fail("ready",
+                "'status' needs nodes, or for an executable 'services' (the names it publishes "
+                "nao/service_status as)");
       }
       ps.ready = ReadyKind::status;
     } else if (ready == "topic") {

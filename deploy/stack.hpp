@@ -30,9 +30,9 @@ struct RestartPolicy {
   double initial_backoff_s = 0.1;  // first restart after a crash: "back within 1 s"
   double max_backoff_s = 5.0;
   double backoff_factor = 2.0;
-  int max_restarts = 5;            // restart limit within window_s; then the process is failed
+  int max_restarts = 5;  // restart limit within window_s; then the process is failed
   double window_s = 60.0;
-  double reset_after_s = 30.0;     // a run this long counts as healthy: backoff starts over
+  double reset_after_s = 30.0;  // a run this long counts as healthy: backoff starts over
 };
 
 struct ProcessSpec {
@@ -41,27 +41,27 @@ struct ProcessSpec {
   // Names the process publishes nao/service_status as (ready: status); the nodes by default,
   // given for executables that host nodes themselves (naostack-sim is node "sim").
   std::vector<std::string> services;
-  std::string exec;                // otherwise: an executable (bin dir, then PATH)
+  std::string exec;  // otherwise: an executable (bin dir, then PATH)
   std::vector<std::string> args;
   std::map<std::string, std::string> env;
-  bool optional = false;           // missing executable/node: skipped with a message
-  bool wait_ready = false;         // later processes start only once this one is ready
+  bool optional = false;    // missing executable/node: skipped with a message
+  bool wait_ready = false;  // later processes start only once this one is ready
   ReadyKind ready = ReadyKind::status;
   std::string ready_topic;
-  std::vector<int> cpus;           // CPU affinity, empty: any
-  int nice = 0;                    // used when realtime_priority is 0
-  int realtime_priority = 0;       // SCHED_FIFO 1..99 (needs CAP_SYS_NICE / rtprio limit)
+  std::vector<int> cpus;              // CPU affinity, empty: any
+  int nice = 0;                       // used when realtime_priority is 0
+  int realtime_priority = 0;          // SCHED_FIFO 1..99 (needs CAP_SYS_NICE / rtprio limit)
   std::vector<std::string> overlays;  // parameter overlay dirs, ${robot} substituted
   RestartPolicy restart;
-  double stop_timeout_s = 3.0;     // SIGTERM, then SIGKILL after this
+  double stop_timeout_s = 3.0;  // SIGTERM, then SIGKILL after this
 };
 
 struct Stack {
   std::string name;
   std::filesystem::path file;
-  std::string robot;               // DDS partition; empty: NAOSTACK_ROBOT or host name
+  std::string robot;  // DDS partition; empty: NAOSTACK_ROBOT or host name
   std::string profile = "loopback";
-  int domain = -1;                 // -1: NAOSTACK_DOMAIN or 0
+  int domain = -1;  // -1: NAOSTACK_DOMAIN or 0
   double ready_timeout_s = 10.0;
   std::vector<ProcessSpec> processes;
 };

@@ -37,26 +37,37 @@ std::string secs(double s)
 }
 
 // Async-signal-safe write of a C string (between fork and exec).
-void say(int fd, const char* s) { (void)!::write(fd, s, std::strlen(s)); }
+void say(int fd, const char* s)
+{
+  (void)!::write(fd, s, std::strlen(s));
+}
 
 }  // namespace
 
 const char* to_string(ProcState s)
 {
   switch (s) {
-    case ProcState::stopped: return "stopped";
-    case ProcState::starting: return "starting";
-    case ProcState::ready: return "ready";
-    case ProcState::backoff: return "backoff";
-    case ProcState::failed: return "failed";
-    case ProcState::missing: return "missing";
+    case ProcState::stopped:
+      return "stopped";
+    case ProcState::starting:
+      return "starting";
+    case ProcState::ready:
+      return "ready";
+    case ProcState::backoff:
+      return "backoff";
+    case ProcState::failed:
+      return "failed";
+    case ProcState::missing:
+      return "missing";
   }
   return "?";
 }
 
 std::filesystem::path find_executable(const std::string& name, const std::filesystem::path& bin_dir)
 {
-  auto ok = [](const std::filesystem::path& p) { return ::access(p.c_str(), X_OK) == 0 && !std::filesystem::is_directory(p); };
+  auto ok = [](const std::filesystem::path& p) {
+    return ::access(p.c_str(), X_OK) == 0 && !std::filesystem::is_directory(p);
+  };
   if (name.find('/') != std::string::npos) return ok(name) ? std::filesystem::path(name) : std::filesystem::path();
   if (!bin_dir.empty() && ok(bin_dir / name)) return bin_dir / name;
   const char* path = std::getenv("PATH");
@@ -118,8 +129,10 @@ void Supervisor::resolve(const std::set<std::string>& known_nodes)
       if (exe.empty()) why = "naostack-node not found in " + options_.bin_dir.string() + " or PATH";
       std::vector<std::string> absent;
       for (const auto& n : s.nodes) {
-        if (known_nodes.count(n)) nodes.push_back(n);
-        else absent.push_back(n);
+        if (known_nodes.count(n))
+          nodes.push_back(n);
+        else
+          absent.push_back(n);
       }
       if (why.empty() && !absent.empty()) {
         std::string list;
@@ -194,7 +207,10 @@ void Supervisor::resolve(const std::set<std::string>& known_nodes)
   }
 }
 
-void Supervisor::start(uint64_t now_ns) { t0_ns_ = now_ns; }
+void Supervisor::start(uint64_t now_ns)
+{
+  t0_ns_ = now_ns;
+}
 
 void Supervisor::spawn(Proc& p, uint64_t now_ns)
 {
@@ -213,7 +229,8 @@ void Supervisor::spawn(Proc& p, uint64_t now_ns)
   const std::string warn_cpu = "[naostack] warning: " + s.name + ": CPU affinity not applied\n";
   const std::string warn_rt = "[naostack] warning: " + s.name + ": SCHED_FIFO " + std::to_string(s.realtime_priority) +
                               " not permitted (needs CAP_SYS_NICE or an rtprio limit), running SCHED_OTHER\n";
-  const std::string warn_nice = "[naostack] warning: " + s.name + ": nice " + std::to_string(s.nice) + " not permitted\n";
+  const std::string warn_nice =
+      "[naostack] warning: " + s.name + ": nice " + std::to_string(s.nice) + " not permitted\n";
   const std::string exec_fail = "[naostack] " + s.name + ": cannot execute " + p.argv[0] + "\n";
 
   int pipefd[2] = {-1, -1};

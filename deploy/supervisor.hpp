@@ -28,7 +28,7 @@ struct LaunchOptions {
   std::string robot;
   int domain = 0;
   std::string profile = "loopback";
-  bool prefix_output = true;         // children's output as "[name] line" on our stderr
+  bool prefix_output = true;  // children's output as "[name] line" on our stderr
 };
 
 // One supervised process as the status topic shows it.
@@ -38,10 +38,10 @@ struct ProcessInfo {
   pid_t pid = 0;
   ProcState state = ProcState::stopped;
   uint32_t restarts = 0;
-  int last_exit = 0;       // exit code, or -signal
+  int last_exit = 0;  // exit code, or -signal
   double uptime_s = 0;
-  double ready_s = 0;      // start to ready of the current run
-  std::string message;     // why missing / failed
+  double ready_s = 0;   // start to ready of the current run
+  std::string message;  // why missing / failed
 };
 
 class Supervisor {

@@ -5,5 +5,8 @@
 #include "services/runtime/node_registry.hpp"
 
 namespace naostack::runtime {
-void register_all_nodes(NodeRegistry& registry) { registry.add<naostack::hal_nao::HalNode>("hal_nao"); }
+void register_all_nodes(NodeRegistry& registry)
+{
+  registry.add<naostack::hal_nao::HalNode>("hal_nao");
+}
 }  // namespace naostack::runtime

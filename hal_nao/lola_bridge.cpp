@@ -100,7 +100,10 @@ LolaBridge::LolaBridge(const BridgeConfig& config, FrameSink* sink)
   }
 }
 
-LolaBridge::~LolaBridge() { stop(); }
+LolaBridge::~LolaBridge()
+{
+  stop();
+}
 
 void LolaBridge::start()
 {
@@ -140,7 +143,10 @@ void LolaBridge::set_joint_targets(const JointTargets& t)
   joint_in_.write(t);
 }
 
-void LolaBridge::set_leds(const ActuatorCommand& leds) { leds_in_.write(leds); }
+void LolaBridge::set_leds(const ActuatorCommand& leds)
+{
+  leds_in_.write(leds);
+}
 
 BridgeStats LolaBridge::stats() const
 {

@@ -29,15 +29,15 @@ struct BridgeConfig {
   BatteryOrder battery_order = BatteryOrder::ChargeStatusCurrentTemp;
   SafetyConfig safety;
   int64_t cycle_ns = kCyclePeriodNs;
-  double lost_frame_gap_cycles = 1.5;     // a gap over 1.5 cycles is a lost frame (DESIGN §6)
-  int64_t body_disconnect_ns = 100'000'000;   // a gap over 100 ms: body disconnected (DESIGN §6)
+  double lost_frame_gap_cycles = 1.5;            // a gap over 1.5 cycles is a lost frame (DESIGN §6)
+  int64_t body_disconnect_ns = 100'000'000;      // a gap over 100 ms: body disconnected (DESIGN §6)
   int64_t silence_reconnect_ns = 1'000'000'000;  // silent this long: drop the socket, reconnect
   int64_t partial_frame_timeout_ns = 3'000'000;  // rest of a frame not there after this: truncated
   int64_t backoff_initial_ns = 50'000'000;
   int64_t backoff_max_ns = 2'000'000'000;
-  int realtime_priority = 50;             // SCHED_FIFO priority of the cycle thread, 0: none
-  int cpu = -1;                           // CPU the cycle thread is pinned to, -1: none
-  bool lock_memory = true;                // mlockall(MCL_CURRENT | MCL_FUTURE)
+  int realtime_priority = 50;  // SCHED_FIFO priority of the cycle thread, 0: none
+  int cpu = -1;                // CPU the cycle thread is pinned to, -1: none
+  bool lock_memory = true;     // mlockall(MCL_CURRENT | MCL_FUTURE)
 };
 
 // Receives every decoded frame on the cycle thread, before the reply is sent. Must not block.
@@ -77,17 +77,17 @@ struct BridgeStats {
   uint64_t body_disconnects = 0;
   uint64_t decode_errors = 0;
   std::array<uint64_t, static_cast<size_t>(DecodeError::kCount)> decode_errors_by_kind{};
-  uint64_t truncated_frames = 0;      // part of a frame, rest never came (counted in decode_errors)
-  uint64_t reconnects = 0;            // connections after the first
+  uint64_t truncated_frames = 0;  // part of a frame, rest never came (counted in decode_errors)
+  uint64_t reconnects = 0;        // connections after the first
   uint64_t connect_failures = 0;
-  uint64_t missed_replies = 0;        // frames whose reply could not be sent in full
-  uint64_t rejected_commands = 0;     // JointCommands with non-finite values or stiffness outside 0..1
-  uint64_t commands = 0;              // fresh commands the cycle used
+  uint64_t missed_replies = 0;     // frames whose reply could not be sent in full
+  uint64_t rejected_commands = 0;  // JointCommands with non-finite values or stiffness outside 0..1
+  uint64_t commands = 0;           // fresh commands the cycle used
   SafetyState safety_state = SafetyState::Holding;
   double reply_latency_p50_us = 0, reply_latency_p99_us = 0, reply_latency_max_us = 0;
   double publish_latency_p50_us = 0, publish_latency_p99_us = 0, publish_latency_max_us = 0;
   std::string last_error;
-  bool realtime = false;              // SCHED_FIFO granted
+  bool realtime = false;  // SCHED_FIFO granted
   bool memory_locked = false;
 };
 
@@ -144,8 +144,8 @@ private:
   bool first_frame_ = true;
   uint64_t seq_ = 0;
   SensorFrame frame_{};
-  ActuatorCommand leds_{};            // the LEDs as last commanded
-  ActuatorCommand out_{};             // the reply: LEDs, then what the safety sequence decides
+  ActuatorCommand leds_{};  // the LEDs as last commanded
+  ActuatorCommand out_{};   // the reply: LEDs, then what the safety sequence decides
   JointTargets fresh_{};
   std::array<uint8_t, kMaxActuatorBytes> tx_{};
 
@@ -158,7 +158,7 @@ private:
   std::atomic<bool> realtime_{false}, memory_locked_{false};
   LatencyHistogram reply_latency_;
   LatencyHistogram publish_latency_;
-  mutable std::mutex error_mu_;       // last_error only; the cycle thread only try_locks it
+  mutable std::mutex error_mu_;  // last_error only; the cycle thread only try_locks it
   std::array<char, 128> last_error_{};
 };
 

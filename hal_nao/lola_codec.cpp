@@ -16,15 +16,24 @@ void ShortString::assign(std::string_view s)
 const char* to_string(DecodeError e)
 {
   switch (e) {
-    case DecodeError::None: return "ok";
-    case DecodeError::Incomplete: return "incomplete";
-    case DecodeError::Malformed: return "malformed msgpack";
-    case DecodeError::LimitExceeded: return "msgpack limit exceeded";
-    case DecodeError::NotAMap: return "not a map";
-    case DecodeError::MissingKey: return "missing key";
-    case DecodeError::WrongSize: return "wrong array size";
-    case DecodeError::WrongType: return "wrong type";
-    case DecodeError::kCount: break;
+    case DecodeError::None:
+      return "ok";
+    case DecodeError::Incomplete:
+      return "incomplete";
+    case DecodeError::Malformed:
+      return "malformed msgpack";
+    case DecodeError::LimitExceeded:
+      return "msgpack limit exceeded";
+    case DecodeError::NotAMap:
+      return "not a map";
+    case DecodeError::MissingKey:
+      return "missing key";
+    case DecodeError::WrongSize:
+      return "wrong array size";
+    case DecodeError::WrongType:
+      return "wrong type";
+    case DecodeError::kCount:
+      break;
   }
   return "?";
 }
@@ -33,7 +42,8 @@ uint64_t DecodeCounters::total_errors() const
 {
   uint64_t n = 0;
   for (size_t i = 0; i < errors.size(); ++i) {
-    if (i != static_cast<size_t>(DecodeError::None) && i != static_cast<size_t>(DecodeError::Incomplete)) n += errors[i];
+    if (i != static_cast<size_t>(DecodeError::None) && i != static_cast<size_t>(DecodeError::Incomplete))
+      n += errors[i];
   }
   return n;
 }
@@ -85,10 +95,17 @@ bool to_float(const msgpack::object& o, float& v)
 {
   switch (o.type) {
     case msgpack::type::FLOAT32:
-    case msgpack::type::FLOAT64: v = static_cast<float>(o.via.f64); return true;
-    case msgpack::type::POSITIVE_INTEGER: v = static_cast<float>(o.via.u64); return true;
-    case msgpack::type::NEGATIVE_INTEGER: v = static_cast<float>(o.via.i64); return true;
-    default: return false;
+    case msgpack::type::FLOAT64:
+      v = static_cast<float>(o.via.f64);
+      return true;
+    case msgpack::type::POSITIVE_INTEGER:
+      v = static_cast<float>(o.via.u64);
+      return true;
+    case msgpack::type::NEGATIVE_INTEGER:
+      v = static_cast<float>(o.via.i64);
+      return true;
+    default:
+      return false;
   }
 }
 
@@ -108,12 +125,12 @@ bool to_int(const msgpack::object& o, int32_t& v)
       if (!std::isfinite(o.via.f64) || std::fabs(o.via.f64) > 2.0e9) return false;
       v = static_cast<int32_t>(o.via.f64);
       return true;
-    default: return false;
+    default:
+      return false;
   }
 }
 
-template <size_t N>
-DecodeResult read_floats(std::string_view key, const msgpack::object& o, std::array<float, N>& out)
+template <size_t N> DecodeResult read_floats(std::string_view key, const msgpack::object& o, std::array<float, N>& out)
 {
   if (o.type != msgpack::type::ARRAY) return fail(DecodeError::WrongType, key);
   if (o.via.array.size != N) return fail(DecodeError::WrongSize, key, static_cast<uint32_t>(N), o.via.array.size);
@@ -130,8 +147,7 @@ SensorDecoder::SensorDecoder(BatteryOrder battery_order)
       limit_(kMaxArray, kMaxMapEntries, kMaxString, /*bin*/ 0, /*ext*/ 0,
              /*depth: map > array; msgpack counts the top level too*/ 2),
       ctx_(&reference_short, nullptr, limit_)
-{
-}
+{}
 
 DecodeResult SensorDecoder::decode(const uint8_t* data, size_t size, SensorFrame& out)
 {
@@ -181,9 +197,20 @@ DecodeResult SensorDecoder::decode_object(const msgpack::object& obj, SensorFram
 {
   if (obj.type != msgpack::type::MAP) return fail(DecodeError::NotAMap);
   enum Seen : uint32_t {
-    sPosition = 1 << 0, sStiffness = 1 << 1, sTemperature = 1 << 2, sCurrent = 1 << 3, sStatus = 1 << 4,
-    sBattery = 1 << 5, sAccelerometer = 1 << 6, sGyroscope = 1 << 7, sAngles = 1 << 8, sSonar = 1 << 9,
-    sFSR = 1 << 10, sTouch = 1 << 11, sRobotConfig = 1 << 12, sAll = (1 << 13) - 1,
+    sPosition = 1 << 0,
+    sStiffness = 1 << 1,
+    sTemperature = 1 << 2,
+    sCurrent = 1 << 3,
+    sStatus = 1 << 4,
+    sBattery = 1 << 5,
+    sAccelerometer = 1 << 6,
+    sGyroscope = 1 << 7,
+    sAngles = 1 << 8,
+    sSonar = 1 << 9,
+    sFSR = 1 << 10,
+    sTouch = 1 << 11,
+    sRobotConfig = 1 << 12,
+    sAll = (1 << 13) - 1,
   };
   // Decode into a scratch frame so a rejected frame leaves `out` as it was.
   SensorFrame f;
@@ -241,9 +268,10 @@ DecodeResult SensorDecoder::decode_object(const msgpack::object& obj, SensorFram
     if (!r.ok()) return r;
   }
   if (seen != sAll) {
-    static constexpr std::string_view names[] = {key::Position, key::Stiffness, key::Temperature, key::Current,
-                                                 key::Status, key::Battery, key::Accelerometer, key::Gyroscope,
-                                                 key::Angles, key::Sonar, key::FSR, key::Touch, key::RobotConfig};
+    static constexpr std::string_view names[] = {key::Position,   key::Stiffness, key::Temperature,   key::Current,
+                                                 key::Status,     key::Battery,   key::Accelerometer, key::Gyroscope,
+                                                 key::Angles,     key::Sonar,     key::FSR,           key::Touch,
+                                                 key::RobotConfig};
     for (uint32_t b = 0; b < 13; ++b) {
       if (!(seen & (1u << b))) return fail(DecodeError::MissingKey, names[b]);
     }
@@ -319,7 +347,10 @@ size_t encode_actuators(const ActuatorCommand& cmd, uint32_t keys, uint8_t* buf,
     pk.pack_str_body(key::Sonar.data(), static_cast<uint32_t>(key::Sonar.size()));
     pk.pack_array(2);
     for (bool b : cmd.sonar_enable) {
-      if (b) pk.pack_true(); else pk.pack_false();
+      if (b)
+        pk.pack_true();
+      else
+        pk.pack_false();
     }
   }
   return w.overflow ? 0 : w.len;

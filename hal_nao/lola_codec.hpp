@@ -50,22 +50,22 @@ struct SensorFrame {
 
 enum class DecodeError : uint8_t {
   None,
-  Incomplete,    // not an error yet: the bytes so far are the start of a valid object
-  Malformed,     // not msgpack (parse error)
-  LimitExceeded, // msgpack asks for more than unpack_limit allows (hostile or corrupt header)
-  NotAMap,       // top-level object is not a map
-  MissingKey,    // a required sensor key is absent
-  WrongSize,     // an array of the wrong length
-  WrongType,     // a key or value of the wrong msgpack type
+  Incomplete,     // not an error yet: the bytes so far are the start of a valid object
+  Malformed,      // not msgpack (parse error)
+  LimitExceeded,  // msgpack asks for more than unpack_limit allows (hostile or corrupt header)
+  NotAMap,        // top-level object is not a map
+  MissingKey,     // a required sensor key is absent
+  WrongSize,      // an array of the wrong length
+  WrongType,      // a key or value of the wrong msgpack type
   kCount,
 };
 const char* to_string(DecodeError e);
 
 struct DecodeResult {
   DecodeError error = DecodeError::None;
-  size_t consumed = 0;          // bytes of the (complete) object, when error != Incomplete
-  std::string_view key;         // the offending key (MissingKey, WrongSize, WrongType)
-  uint32_t expected = 0;        // WrongSize: expected and received element counts
+  size_t consumed = 0;    // bytes of the (complete) object, when error != Incomplete
+  std::string_view key;   // the offending key (MissingKey, WrongSize, WrongType)
+  uint32_t expected = 0;  // WrongSize: expected and received element counts
   uint32_t got = 0;
   bool ok() const { return error == DecodeError::None; }
 };

@@ -21,23 +21,53 @@ inline constexpr size_t kFsrCount = 8;
 inline constexpr size_t kBatteryCount = 4;
 
 enum Joint : uint8_t {
-  HeadYaw, HeadPitch,
-  LShoulderPitch, LShoulderRoll, LElbowYaw, LElbowRoll, LWristYaw,
-  LHipYawPitch, LHipRoll, LHipPitch, LKneePitch, LAnklePitch, LAnkleRoll,
-  RHipRoll, RHipPitch, RKneePitch, RAnklePitch, RAnkleRoll,
-  RShoulderPitch, RShoulderRoll, RElbowYaw, RElbowRoll, RWristYaw,
-  LHand, RHand,
+  HeadYaw,
+  HeadPitch,
+  LShoulderPitch,
+  LShoulderRoll,
+  LElbowYaw,
+  LElbowRoll,
+  LWristYaw,
+  LHipYawPitch,
+  LHipRoll,
+  LHipPitch,
+  LKneePitch,
+  LAnklePitch,
+  LAnkleRoll,
+  RHipRoll,
+  RHipPitch,
+  RKneePitch,
+  RAnklePitch,
+  RAnkleRoll,
+  RShoulderPitch,
+  RShoulderRoll,
+  RElbowYaw,
+  RElbowRoll,
+  RWristYaw,
+  LHand,
+  RHand,
 };
-inline constexpr std::array<std::string_view, kJointCount> kJointNames = {
-    "HeadYaw", "HeadPitch", "LShoulderPitch", "LShoulderRoll", "LElbowYaw", "LElbowRoll", "LWristYaw",
-    "LHipYawPitch", "LHipRoll", "LHipPitch", "LKneePitch", "LAnklePitch", "LAnkleRoll",
-    "RHipRoll", "RHipPitch", "RKneePitch", "RAnklePitch", "RAnkleRoll",
-    "RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw", "LHand", "RHand"};
+inline constexpr std::array<std::string_view, kJointCount> kJointNames =
+    {"HeadYaw",      "HeadPitch",  "LShoulderPitch", "LShoulderRoll", "LElbowYaw",      "LElbowRoll",    "LWristYaw",
+     "LHipYawPitch", "LHipRoll",   "LHipPitch",      "LKneePitch",    "LAnklePitch",    "LAnkleRoll",    "RHipRoll",
+     "RHipPitch",    "RKneePitch", "RAnklePitch",    "RAnkleRoll",    "RShoulderPitch", "RShoulderRoll", "RElbowYaw",
+     "RElbowRoll",   "RWristYaw",  "LHand",          "RHand"};
 
 enum Touch : uint8_t {
-  ChestBoard_Button, Head_Touch_Front, Head_Touch_Middle, Head_Touch_Rear,
-  LFoot_Bumper_Left, LFoot_Bumper_Right, LHand_Touch_Back, LHand_Touch_Left, LHand_Touch_Right,
-  RFoot_Bumper_Left, RFoot_Bumper_Right, RHand_Touch_Back, RHand_Touch_Left, RHand_Touch_Right,
+  ChestBoard_Button,
+  Head_Touch_Front,
+  Head_Touch_Middle,
+  Head_Touch_Rear,
+  LFoot_Bumper_Left,
+  LFoot_Bumper_Right,
+  LHand_Touch_Back,
+  LHand_Touch_Left,
+  LHand_Touch_Right,
+  RFoot_Bumper_Left,
+  RFoot_Bumper_Right,
+  RHand_Touch_Back,
+  RHand_Touch_Left,
+  RHand_Touch_Right,
 };
 
 enum Fsr : uint8_t { LFoot_FL, LFoot_FR, LFoot_RL, LFoot_RR, RFoot_FL, RFoot_FR, RFoot_RL, RFoot_RR };
@@ -48,7 +78,7 @@ enum Side : uint8_t { Left, Right };
 // (DESIGN.md §6): B-Human/HULKs/HTWK read [charge, status, current, temperature], nao_lola
 // follows the documentation [charge, current, status, temperature]. One config value decides.
 enum class BatteryOrder : uint8_t {
-  ChargeStatusCurrentTemp,   // default
+  ChargeStatusCurrentTemp,  // default
   ChargeCurrentStatusTemp,
 };
 struct BatteryIndex {

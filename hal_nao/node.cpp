@@ -20,7 +20,10 @@ template <size_t N> std::array<float, N> float_array(const runtime::Params& p, c
   return a;
 }
 
-int64_t ms_to_ns(double ms) { return static_cast<int64_t>(ms * 1e6); }
+int64_t ms_to_ns(double ms)
+{
+  return static_cast<int64_t>(ms * 1e6);
+}
 
 }  // namespace
 
@@ -35,7 +38,8 @@ lola::BridgeConfig bridge_config_from(const runtime::Params& p)
     c.battery_order = lola::BatteryOrder::ChargeCurrentStatusTemp;
   } else {
     throw ParamError(p.origin(), "battery_order",
-                     "'" + order + "': expected charge,status,current,temperature or charge,current,status,temperature");
+                     "'" + order +
+                         "': expected charge,status,current,temperature or charge,current,status,temperature");
   }
   c.cycle_ns = ms_to_ns(p.get<double>("cycle_ms"));
   c.lost_frame_gap_cycles = p.get<double>("lost_frame_gap_cycles");
@@ -95,7 +99,10 @@ HalNode::HalNode(runtime::NodeContext& ctx) : Node(ctx)
   bridge_->start();
 }
 
-HalNode::~HalNode() { on_shutdown(); }
+HalNode::~HalNode()
+{
+  on_shutdown();
+}
 
 void HalNode::on_shutdown()
 {

@@ -33,7 +33,7 @@ private:
   runtime::Publication<nao::SensorFrame>* sensors_pub_ = nullptr;
   runtime::Publication<nao::HalStatus>* status_pub_ = nullptr;
   std::unique_ptr<lola::LolaBridge> bridge_;
-  nao::SensorFrame sample_;   // reused every frame: the cycle path allocates nothing
+  nao::SensorFrame sample_;  // reused every frame: the cycle path allocates nothing
   nao::HalStatus status_;
   lola::LatencyHistogram::Window reply_window_;  // HalStatus latency: the last status period
 };

@@ -7,10 +7,14 @@ namespace naostack::lola {
 const char* to_string(SafetyState s)
 {
   switch (s) {
-    case SafetyState::Commanded: return "commanded";
-    case SafetyState::Holding: return "holding";
-    case SafetyState::SittingDown: return "sitting down";
-    case SafetyState::Limp: return "limp";
+    case SafetyState::Commanded:
+      return "commanded";
+    case SafetyState::Holding:
+      return "holding";
+    case SafetyState::SittingDown:
+      return "sitting down";
+    case SafetyState::Limp:
+      return "limp";
   }
   return "?";
 }
@@ -28,14 +32,25 @@ std::array<float, kJointCount> default_sit_pose()
 {
   std::array<float, kJointCount> p{};
   // Arms resting forward on the thighs, legs folded (hip -50 deg, knee 121 deg, ankle -69 deg).
-  p[LShoulderPitch] = 0.9f;  p[LShoulderRoll] = 0.1f;  p[LElbowYaw] = -1.4f; p[LElbowRoll] = -0.9f;
-  p[RShoulderPitch] = 0.9f;  p[RShoulderRoll] = -0.1f; p[RElbowYaw] = 1.4f;  p[RElbowRoll] = 0.9f;
-  p[LHipPitch] = -0.87f;     p[LKneePitch] = 2.11f;    p[LAnklePitch] = -1.2f;
-  p[RHipPitch] = -0.87f;     p[RKneePitch] = 2.11f;    p[RAnklePitch] = -1.2f;
+  p[LShoulderPitch] = 0.9f;
+  p[LShoulderRoll] = 0.1f;
+  p[LElbowYaw] = -1.4f;
+  p[LElbowRoll] = -0.9f;
+  p[RShoulderPitch] = 0.9f;
+  p[RShoulderRoll] = -0.1f;
+  p[RElbowYaw] = 1.4f;
+  p[RElbowRoll] = 0.9f;
+  p[LHipPitch] = -0.87f;
+  p[LKneePitch] = 2.11f;
+  p[LAnklePitch] = -1.2f;
+  p[RHipPitch] = -0.87f;
+  p[RKneePitch] = 2.11f;
+  p[RAnklePitch] = -1.2f;
   return p;
 }
 
-Safety::Safety(const SafetyConfig& config) : config_(config) {}
+Safety::Safety(const SafetyConfig& config) : config_(config)
+{}
 
 void Safety::reset()
 {

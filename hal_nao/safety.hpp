@@ -22,11 +22,11 @@ enum class SafetyState : uint8_t { Commanded = 0, Holding = 1, SittingDown = 2, 
 const char* to_string(SafetyState s);
 
 struct SafetyConfig {
-  uint32_t hold_after_cycles = 3;       // frames without a fresh command before holding
-  double sit_after_s = 1.0;             // commanding side gone this long: sit down
-  double sit_duration_s = 2.0;          // interpolation to the sitting pose
-  float hold_stiffness = 0.3f;          // low stiffness while holding
-  float sit_stiffness = 0.6f;           // enough to move the legs while sitting down
+  uint32_t hold_after_cycles = 3;  // frames without a fresh command before holding
+  double sit_after_s = 1.0;        // commanding side gone this long: sit down
+  double sit_duration_s = 2.0;     // interpolation to the sitting pose
+  float hold_stiffness = 0.3f;     // low stiffness while holding
+  float sit_stiffness = 0.6f;      // enough to move the legs while sitting down
   std::array<float, kJointCount> sit_pose{};
   std::array<float, 3> eye_rgb{1.0f, 0.0f, 0.0f};  // both eyes while sitting down and limp
 };
@@ -63,11 +63,11 @@ private:
   SafetyConfig config_;
   SafetyState state_ = SafetyState::Holding;
   bool have_command_ = false;
-  bool latch_pending_ = true;       // Holding: latch the measured positions at the next step
+  bool latch_pending_ = true;  // Holding: latch the measured positions at the next step
   JointTargets command_{};
   uint32_t cycles_without_command_ = 0;
   bool ever_stepped_ = false;
-  uint64_t last_command_ns_ = 0;    // or the first step's time, if nothing was ever commanded
+  uint64_t last_command_ns_ = 0;  // or the first step's time, if nothing was ever commanded
   uint64_t state_since_ns_ = 0;
   std::array<float, kJointCount> latched_{};
 };

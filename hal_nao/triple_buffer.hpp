@@ -47,9 +47,9 @@ private:
   static constexpr uint8_t kFresh = 0x4;
   static constexpr uint8_t kIndex = 0x3;
   std::array<T, 3> buffers_{};
-  uint8_t back_ = 0;                 // producer only
-  uint8_t front_ = 1;                // consumer only
-  std::atomic<uint8_t> middle_{2};   // shared
+  uint8_t back_ = 0;                // producer only
+  uint8_t front_ = 1;               // consumer only
+  std::atomic<uint8_t> middle_{2};  // shared
 };
 
 }  // namespace naostack::lola

@@ -47,8 +47,7 @@ class HealthListener : public naostack::runtime::EventReaderListener {
 public:
   HealthListener(naostack::runtime::Participant& p, MonitorState& state)
       : EventReaderListener(p.events(), naostack::topics::health), state_(state)
-  {
-  }
+  {}
   void on_data_available(fdds::DataReader* reader) override
   {
     fdds::SampleInfo info;
@@ -82,8 +81,7 @@ template <class T> class TopicListener : public naostack::runtime::EventReaderLi
 public:
   TopicListener(naostack::runtime::Participant& p, const std::string& topic, std::function<void(const T&)> fn)
       : EventReaderListener(p.events(), topic), fn_(std::move(fn)), sample_(std::make_unique<T>())
-  {
-  }
+  {}
   void on_data_available(fdds::DataReader* reader) override
   {
     fdds::SampleInfo info;
@@ -102,7 +100,8 @@ class Perception {
 public:
   Perception(naostack::runtime::Participant& p, MonitorState& s, const std::string& robot) : p_(p)
   {
-    add<nao::Thumbnail>(naostack::topics::thumbnail, robot, [&s](const nao::Thumbnail& t) { s.on_thumbnail(t, now_ns()); });
+    add<nao::Thumbnail>(naostack::topics::thumbnail, robot,
+                        [&s](const nao::Thumbnail& t) { s.on_thumbnail(t, now_ns()); });
     add<nao::FieldBoundary>(naostack::topics::field_boundary, robot,
                             [&s](const nao::FieldBoundary& b) { s.on_field_boundary(b, now_ns()); });
     add<nao::VisualObstacles>(naostack::topics::visual_obstacles, robot,
@@ -209,14 +208,17 @@ int main(int argc, char** argv)
     const double push_interval_s = params.get<double>("push_interval_s");
     params.check_all_used();
     if (port <= 0 || port > 65535) throw runtime::ParamError(params.origin(), "port", "expected 1..65535");
-    if (max_clients < 1 || max_clients > 256) throw runtime::ParamError(params.origin(), "max_event_clients", "expected 1..256");
+    if (max_clients < 1 || max_clients > 256)
+      throw runtime::ParamError(params.origin(), "max_event_clients", "expected 1..256");
 
     MonitorState state(mc);
     runtime::Participant participant(popt);
     HealthListener health_listener(participant, state);
-    auto* health_reader = participant.create_reader(topics::health, "nao::RobotHealth", "health", &health_listener, "*");
-    TopicListener<nao::GameState> game_listener(participant, topics::game_state,
-                                                [&state](const nao::GameState& g) { state.on_game_state(g, now_ns()); });
+    auto* health_reader =
+        participant.create_reader(topics::health, "nao::RobotHealth", "health", &health_listener, "*");
+    TopicListener<nao::GameState> game_listener(participant, topics::game_state, [&state](const nao::GameState& g) {
+      state.on_game_state(g, now_ns());
+    });
     auto* game_reader = participant.create_reader(topics::game_state, "nao::GameState", "latched", &game_listener, "*");
     std::unique_ptr<Perception> perception;
     std::string perception_robot;
@@ -257,27 +259,26 @@ int main(int argc, char** argv)
         const uint64_t id = next_stream++;
         res.set_header("Cache-Control", "no-store");
         auto seen = std::make_shared<uint64_t>(0);
-        res.set_chunked_content_provider(
-            "text/event-stream",
-            [&, id, seen, push_ms](size_t, httplib::DataSink& sink) {
-              // Send the whole state when it changed, at most once per push_interval_s; else a
-              // comment line every 250 ms, whose failing write tells us the page was closed or
-              // reloaded, so its thread is free again at once.
-              if (stopping || id + static_cast<uint64_t>(max_clients) < next_stream) return false;
-              if (*seen != 0) std::this_thread::sleep_for(std::chrono::milliseconds(push_ms));
-              const uint64_t v = state.wait_change(*seen, 250);
-              if (stopping) return false;
-              if (v == *seen) return sink.write(": hb\n\n", 6);
-              *seen = v;
-              std::string msg = "event: state\ndata: " + state.json(now_ns()) + "\n\n";
-              return sink.write(msg.data(), msg.size());
-            });
+        res.set_chunked_content_provider("text/event-stream", [&, id, seen, push_ms](size_t, httplib::DataSink& sink) {
+          // Send the whole state when it changed, at most once per push_interval_s; else a
+          // comment line every 250 ms, whose failing write tells us the page was closed or
+          // reloaded, so its thread is free again at once.
+          if (stopping || id + static_cast<uint64_t>(max_clients) < next_stream) return false;
+          if (*seen != 0) std::this_thread::sleep_for(std::chrono::milliseconds(push_ms));
+          const uint64_t v = state.wait_change(*seen, 250);
+          if (stopping) return false;
+          if (v == *seen) return sink.write(": hb\n\n", 6);
+          *seen = v;
+          std::string msg = "event: state\ndata: " + state.json(now_ns()) + "\n\n";
+          return sink.write(msg.data(), msg.size());
+        });
       });
       if (!server->bind_to_port(address, port)) {
         throw std::runtime_error("cannot listen on " + address + ":" + std::to_string(port));
       }
       server_thread = std::thread([&] { server->listen_after_bind(); });
-      std::cerr << "naostack-monitor: http://" << address << ":" << port << "/ (domain " << participant.domain() << ")\n";
+      std::cerr << "naostack-monitor: http://" << address << ":" << port << "/ (domain " << participant.domain()
+                << ")\n";
     }
 
     sigset_t set;

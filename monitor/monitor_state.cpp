@@ -11,16 +11,20 @@ namespace naostack::monitor {
 namespace {
 
 // LoLA joint order (DESIGN.md §6).
-const char* const kJointNames[nao::JOINT_COUNT] = {
-    "HeadYaw",      "HeadPitch",   "LShoulderPitch", "LShoulderRoll", "LElbowYaw",      "LElbowRoll",
-    "LWristYaw",    "LHipYawPitch", "LHipRoll",      "LHipPitch",     "LKneePitch",     "LAnklePitch",
-    "LAnkleRoll",   "RHipRoll",    "RHipPitch",      "RKneePitch",    "RAnklePitch",    "RAnkleRoll",
-    "RShoulderPitch", "RShoulderRoll", "RElbowYaw",  "RElbowRoll",    "RWristYaw",      "LHand",
-    "RHand"};
+const char* const kJointNames[nao::JOINT_COUNT] = {"HeadYaw",     "HeadPitch",  "LShoulderPitch", "LShoulderRoll",
+                                                   "LElbowYaw",   "LElbowRoll", "LWristYaw",      "LHipYawPitch",
+                                                   "LHipRoll",    "LHipPitch",  "LKneePitch",     "LAnklePitch",
+                                                   "LAnkleRoll",  "RHipRoll",   "RHipPitch",      "RKneePitch",
+                                                   "RAnklePitch", "RAnkleRoll", "RShoulderPitch", "RShoulderRoll",
+                                                   "RElbowYaw",   "RElbowRoll", "RWristYaw",      "LHand",
+                                                   "RHand"};
 
 const char* const kGameStates[] = {"initial", "ready", "set", "playing", "finished"};
 
-double age_s(uint64_t now, uint64_t t) { return t && now >= t ? (now - t) * 1e-9 : -1.0; }
+double age_s(uint64_t now, uint64_t t)
+{
+  return t && now >= t ? (now - t) * 1e-9 : -1.0;
+}
 
 std::string wall_clock()
 {
@@ -121,14 +125,30 @@ void json_string(std::string& out, const std::string& s)
   for (const char ch : s) {
     const auto c = static_cast<unsigned char>(ch);
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      case '<': out += "\\u003c"; break;
-      case '>': out += "\\u003e"; break;
-      case '&': out += "\\u0026"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '<':
+        out += "\\u003c";
+        break;
+      case '>':
+        out += "\\u003e";
+        break;
+      case '&':
+        out += "\\u0026";
+        break;
       default:
         if (c < 0x20 || c == 0x7f) {
           char buf[8];
@@ -210,13 +230,20 @@ std::string csv_field(const std::string& s)
 std::string process_state_name(uint8_t state)
 {
   switch (state) {
-    case nao::PROCESS_STOPPED: return "stopped";
-    case nao::PROCESS_STARTING: return "starting";
-    case nao::PROCESS_READY: return "ready";
-    case nao::PROCESS_BACKOFF: return "backoff";
-    case nao::PROCESS_FAILED: return "failed";
-    case nao::PROCESS_MISSING: return "missing";
-    default: return std::to_string(state);
+    case nao::PROCESS_STOPPED:
+      return "stopped";
+    case nao::PROCESS_STARTING:
+      return "starting";
+    case nao::PROCESS_READY:
+      return "ready";
+    case nao::PROCESS_BACKOFF:
+      return "backoff";
+    case nao::PROCESS_FAILED:
+      return "failed";
+    case nao::PROCESS_MISSING:
+      return "missing";
+    default:
+      return std::to_string(state);
   }
 }
 
@@ -696,12 +723,13 @@ std::string MonitorState::text(uint64_t now_ns) const
     for (const auto& w : r.warning_names) warn += (warn.empty() ? "" : ",") + w;
     const uint8_t hj = h.hottest_joint();
     // Restarts: total/within the window; "-" without a launcher.
-    const std::string restarts =
-        !std::isfinite(h.launcher_age_s()) || h.launcher_age_s() < 0 ? "-" : std::to_string(h.restarts()) + "/" + std::to_string(h.restarts_window());
+    const std::string restarts = !std::isfinite(h.launcher_age_s()) || h.launcher_age_s() < 0
+                                     ? "-"
+                                     : std::to_string(h.restarts()) + "/" + std::to_string(h.restarts_window());
     // Cameras: streaming/enabled, "-" without a camera node.
-    const std::string cameras = h.cameras_enabled() == 0 ? "-"
-                                                          : std::to_string(h.cameras_streaming()) + "/" +
-                                                                std::to_string(h.cameras_enabled());
+    const std::string cameras = h.cameras_enabled() == 0
+                                    ? "-"
+                                    : std::to_string(h.cameras_streaming()) + "/" + std::to_string(h.cameras_enabled());
     std::snprintf(line, sizeof line, "%-20s %-7s %3d %5s %6s %8s %6s %5u %6llu %7s %9s %5s %s", name.c_str(),
                   r.online ? "online" : "OFFLINE", int(h.player_number()),
                   f(h.battery_charge() * 100.0, "%.0f%%").c_str(), f(h.cpu_temperature_c(), "%.1f").c_str(),
@@ -731,9 +759,8 @@ std::string MonitorState::protocol_csv() const
   for (const auto& [name, r] : robots_) {
     out += csv_field(name) + ',' + std::to_string(r.health.team_number()) + ',' +
            std::to_string(r.health.player_number()) + ',' + std::to_string(r.falls) + ',' +
-           std::to_string(r.penalties) + ',' + std::to_string(r.replacements) + ',' +
-           std::to_string(r.offline_events) + ',' + (r.online ? "1" : "0") + ',' + csv_field(r.software_version) +
-           '\n';
+           std::to_string(r.penalties) + ',' + std::to_string(r.replacements) + ',' + std::to_string(r.offline_events) +
+           ',' + (r.online ? "1" : "0") + ',' + csv_field(r.software_version) + '\n';
   }
   return out;
 }

@@ -18,6 +18,9 @@ if command -v npm >/dev/null 2>&1; then
 fi
 
 status=0
+# Code style: every tracked C++ file as .clang-format says.
+bash scripts/check-format.sh || status=1
+
 # One test at a time: several tests measure rates and restart times of real processes, and two
 # at once on two cores make them measure each other.
 (cd build && ctest --output-on-failure --timeout 600) || status=1

@@ -13,7 +13,10 @@ uint64_t clock_ns(clockid_t id)
   clock_gettime(id, &ts);
   return static_cast<uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<uint64_t>(ts.tv_nsec);
 }
-uint64_t absdiff(uint64_t a, uint64_t b) { return a > b ? a - b : b - a; }
+uint64_t absdiff(uint64_t a, uint64_t b)
+{
+  return a > b ? a - b : b - a;
+}
 }  // namespace
 
 std::string fourcc_name(uint32_t f)
@@ -29,11 +32,16 @@ std::string fourcc_name(uint32_t f)
 const char* control_name(Control c)
 {
   switch (c) {
-    case Control::AutoExposure: return "auto_exposure";
-    case Control::Exposure: return "exposure";
-    case Control::Gain: return "gain";
-    case Control::AutoWhiteBalance: return "auto_white_balance";
-    case Control::WhiteBalanceTemperature: return "white_balance_temperature";
+    case Control::AutoExposure:
+      return "auto_exposure";
+    case Control::Exposure:
+      return "exposure";
+    case Control::Gain:
+      return "gain";
+    case Control::AutoWhiteBalance:
+      return "auto_white_balance";
+    case Control::WhiteBalanceTemperature:
+      return "white_balance_temperature";
   }
   return "?";
 }
@@ -157,11 +165,12 @@ bool PoseHistory::nearest(uint64_t stamp, uint64_t max_gap, PoseSample& out) con
   return found && best <= max_gap;
 }
 
-geometry::CameraMatrix image_camera_matrix(const PoseHistory& h, uint64_t stamp, uint64_t max_gap, geometry::CameraId cam,
-                                           const geometry::Intrinsics& intr)
+geometry::CameraMatrix image_camera_matrix(const PoseHistory& h, uint64_t stamp, uint64_t max_gap,
+                                           geometry::CameraId cam, const geometry::Intrinsics& intr)
 {
   PoseSample p;
-  if (h.nearest(stamp, max_gap, p)) return geometry::camera_matrix(cam, p.joints, p.torso_angle_x, p.torso_angle_y, intr);
+  if (h.nearest(stamp, max_gap, p))
+    return geometry::camera_matrix(cam, p.joints, p.torso_angle_x, p.torso_angle_y, intr);
   geometry::CameraMatrix cm = geometry::standing_camera_matrix(cam, 0, 0, intr);
   cm.valid = false;
   return cm;

@@ -29,7 +29,9 @@ struct CaptureConfig {
 // max_age is not believable: the receive time replaces it and the mapping counts it.
 class TimestampMapper {
 public:
-  explicit TimestampMapper(int64_t offset_ns = 0, uint64_t max_age_ns = 1'000'000'000) : offset_(offset_ns), max_age_(max_age_ns) {}
+  explicit TimestampMapper(int64_t offset_ns = 0, uint64_t max_age_ns = 1'000'000'000)
+      : offset_(offset_ns), max_age_(max_age_ns)
+  {}
   // mono_now / real_now: the two clocks read when the buffer was dequeued.
   uint64_t map(uint64_t stamp_ns, TimestampClock clock, uint64_t mono_now, uint64_t real_now);
   uint64_t rejected() const { return rejected_; }
@@ -50,8 +52,8 @@ struct Frame {
 
 struct CaptureStats {
   uint64_t frames = 0;
-  uint64_t dropped = 0;        // sequence gaps (the driver lost frames)
-  uint64_t short_frames = 0;   // fewer bytes than the format: requeued, not delivered
+  uint64_t dropped = 0;       // sequence gaps (the driver lost frames)
+  uint64_t short_frames = 0;  // fewer bytes than the format: requeued, not delivered
   uint64_t timeouts = 0;
   uint64_t bad_timestamps = 0;
 };

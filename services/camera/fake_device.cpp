@@ -42,7 +42,8 @@ Format FakeDevice::set_format(const Format& want)
   auto best = opt_.sizes.front();
   for (const auto& s : opt_.sizes)
     if (std::abs(static_cast<int64_t>(s.first) - want.width) + std::abs(static_cast<int64_t>(s.second) - want.height) <
-        std::abs(static_cast<int64_t>(best.first) - want.width) + std::abs(static_cast<int64_t>(best.second) - want.height))
+        std::abs(static_cast<int64_t>(best.first) - want.width) +
+            std::abs(static_cast<int64_t>(best.second) - want.height))
       best = s;
   f.width = best.first;
   f.height = best.second;
@@ -63,7 +64,8 @@ void FakeDevice::set_control(Control c, int32_t value)
 {
   check_open("VIDIOC_S_CTRL");
   if (opt_.missing_controls.count(c))
-    throw DeviceError(name_ + ": VIDIOC_S_CTRL " + control_name(c) + " = " + std::to_string(value) + ": Invalid argument");
+    throw DeviceError(name_ + ": VIDIOC_S_CTRL " + control_name(c) + " = " + std::to_string(value) +
+                      ": Invalid argument");
   controls_[c] = value;
 }
 
@@ -82,8 +84,10 @@ size_t FakeDevice::request_buffers(size_t count)
 void FakeDevice::queue(uint32_t index)
 {
   check_open("VIDIOC_QBUF");
-  if (index >= buffers_.size()) throw DeviceError(name_ + ": VIDIOC_QBUF: Invalid argument (index " + std::to_string(index) + ")");
-  if (!held_.count(index)) throw DeviceError(name_ + ": VIDIOC_QBUF: Invalid argument (buffer " + std::to_string(index) + " already queued)");
+  if (index >= buffers_.size())
+    throw DeviceError(name_ + ": VIDIOC_QBUF: Invalid argument (index " + std::to_string(index) + ")");
+  if (!held_.count(index))
+    throw DeviceError(name_ + ": VIDIOC_QBUF: Invalid argument (buffer " + std::to_string(index) + " already queued)");
   held_.erase(index);
   queued_.push_back(index);
 }

@@ -22,19 +22,20 @@ struct FakeDeviceOptions {
   double max_fps = 30.0;
   size_t max_buffers = 8;
   TimestampClock clock = TimestampClock::Monotonic;
-  int64_t clock_offset_ns = 0;            // added to CLOCK_MONOTONIC for the stamps
+  int64_t clock_offset_ns = 0;  // added to CLOCK_MONOTONIC for the stamps
   bool fail_open = false;
   std::set<Control> missing_controls;
-  bool paced = false;                     // true: frames come at the frame rate (real time)
-  std::set<uint32_t> drop_sequences;      // driver-side drops: these sequence numbers never arrive
-  uint32_t drop_every = 0;                // and every Nth (sequence N-1, 2N-1, ...; 0: none; N >= 2)
-  uint32_t stall_after = 0;               // a frozen camera: after this many frames, open but no frame ever (0: never)
-  uint32_t short_frame_every = 0;         // every Nth frame has half its bytes (0: never)
+  bool paced = false;                 // true: frames come at the frame rate (real time)
+  std::set<uint32_t> drop_sequences;  // driver-side drops: these sequence numbers never arrive
+  uint32_t drop_every = 0;            // and every Nth (sequence N-1, 2N-1, ...; 0: none; N >= 2)
+  uint32_t stall_after = 0;           // a frozen camera: after this many frames, open but no frame ever (0: never)
+  uint32_t short_frame_every = 0;     // every Nth frame has half its bytes (0: never)
 };
 
 class FakeDevice : public CameraDevice {
 public:
-  explicit FakeDevice(std::string name = "fake", FakeDeviceOptions o = {}) : name_(std::move(name)), opt_(std::move(o)) {}
+  explicit FakeDevice(std::string name = "fake", FakeDeviceOptions o = {}) : name_(std::move(name)), opt_(std::move(o))
+  {}
   const std::string& name() const override { return name_; }
   void open() override;
   void close() override;

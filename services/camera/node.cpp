@@ -32,7 +32,8 @@ CameraNode::CameraNode(runtime::NodeContext& ctx) : Node(ctx)
   if (static_cast<size_t>(capture_cfg_.width) * capture_cfg_.height * 2 != nao::IMAGE_BYTES)
     throw runtime::ParamError(origin, "width", "width x height x 2 must be nao::IMAGE_BYTES (640x480 YUYV)");
   if (capture_cfg_.fps <= 0 || capture_cfg_.fps > 60) throw runtime::ParamError(origin, "fps", "must be in (0, 60]");
-  if (capture_cfg_.buffers < 2 || capture_cfg_.buffers > 32) throw runtime::ParamError(origin, "buffers", "must be 2..32");
+  if (capture_cfg_.buffers < 2 || capture_cfg_.buffers > 32)
+    throw runtime::ParamError(origin, "buffers", "must be 2..32");
   if (retry_s_ <= 0) throw runtime::ParamError(origin, "retry_s", "must be > 0");
   // Health takes a camera status older than its status_timeout_s (3 s) as the node gone, and keeps
   // 120 statuses for its drop window (10 s).
@@ -46,9 +47,11 @@ CameraNode::CameraNode(runtime::NodeContext& ctx) : Node(ctx)
   if (fake_stall_after != 0 && driver != "fake")
     throw runtime::ParamError(origin, "fake_stall_after", "only with driver fake");
   if (fake_drop_every != 0 && driver != "fake")
-    throw runtime::ParamError(origin, "fake_drop_every", "only with driver fake (a V4L2 driver loses frames by itself)");
+    throw runtime::ParamError(origin, "fake_drop_every",
+                              "only with driver fake (a V4L2 driver loses frames by itself)");
   if (driver != "v4l2" && driver != "fake") throw runtime::ParamError(origin, "driver", "must be v4l2 or fake");
-  intrinsics_ = geometry::Intrinsics::nao_v6(static_cast<int>(capture_cfg_.width), static_cast<int>(capture_cfg_.height));
+  intrinsics_ =
+      geometry::Intrinsics::nao_v6(static_cast<int>(capture_cfg_.width), static_cast<int>(capture_cfg_.height));
 
   subscribe<nao::SensorFrame>(topics::sensors, [this](const nao::SensorFrame& s) {
     PoseSample p;
@@ -129,7 +132,10 @@ void CameraNode::publish_status()
   status_pub_->publish(status_);
 }
 
-CameraNode::~CameraNode() { on_shutdown(); }
+CameraNode::~CameraNode()
+{
+  on_shutdown();
+}
 
 void CameraNode::on_shutdown()
 {

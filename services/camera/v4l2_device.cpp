@@ -26,11 +26,16 @@ int xioctl(int fd, unsigned long req, void* arg)
 uint32_t v4l2_id(Control c)
 {
   switch (c) {
-    case Control::AutoExposure: return V4L2_CID_EXPOSURE_AUTO;
-    case Control::Exposure: return V4L2_CID_EXPOSURE_ABSOLUTE;
-    case Control::Gain: return V4L2_CID_GAIN;
-    case Control::AutoWhiteBalance: return V4L2_CID_AUTO_WHITE_BALANCE;
-    case Control::WhiteBalanceTemperature: return V4L2_CID_WHITE_BALANCE_TEMPERATURE;
+    case Control::AutoExposure:
+      return V4L2_CID_EXPOSURE_AUTO;
+    case Control::Exposure:
+      return V4L2_CID_EXPOSURE_ABSOLUTE;
+    case Control::Gain:
+      return V4L2_CID_GAIN;
+    case Control::AutoWhiteBalance:
+      return V4L2_CID_AUTO_WHITE_BALANCE;
+    case Control::WhiteBalanceTemperature:
+      return V4L2_CID_WHITE_BALANCE_TEMPERATURE;
   }
   return 0;
 }
@@ -139,7 +144,7 @@ size_t V4l2Device::request_buffers(size_t count)
     buffers_[i].start = ::mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, b.m.offset);
     if (buffers_[i].start == MAP_FAILED) fail("mmap");
     clock_ = (b.flags & V4L2_BUF_FLAG_TIMESTAMP_MASK) == V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC ? TimestampClock::Monotonic
-                                                                                          : TimestampClock::Unknown;
+                                                                                           : TimestampClock::Unknown;
   }
   return req.count;
 }
@@ -184,10 +189,11 @@ bool V4l2Device::dequeue(Buffer& out, int timeout_ms)
   out.index = b.index;
   out.data = static_cast<const uint8_t*>(buffers_[b.index].start);
   out.bytes_used = b.bytesused;
-  out.timestamp_ns = static_cast<uint64_t>(b.timestamp.tv_sec) * 1000000000ull + static_cast<uint64_t>(b.timestamp.tv_usec) * 1000ull;
+  out.timestamp_ns =
+      static_cast<uint64_t>(b.timestamp.tv_sec) * 1000000000ull + static_cast<uint64_t>(b.timestamp.tv_usec) * 1000ull;
   out.sequence = b.sequence;
   clock_ = (b.flags & V4L2_BUF_FLAG_TIMESTAMP_MASK) == V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC ? TimestampClock::Monotonic
-                                                                                        : TimestampClock::Unknown;
+                                                                                         : TimestampClock::Unknown;
   return true;
 }
 

@@ -170,15 +170,17 @@ int main(int argc, char** argv)
           // Odometry: the true pose here; the sim process adds drift on DDS.
           const auto t0 = std::chrono::steady_clock::now();
           const uint64_t stamp = static_cast<uint64_t>(t * 1e9);
-          const auto* carried = cam == geo::CameraId::Upper ? &memory.carried(s.robot, stamp, p.carry_max_age_s + step_s)
-                                                            : nullptr;
+          const auto* carried =
+              cam == geo::CameraId::Upper ? &memory.carried(s.robot, stamp, p.carry_max_age_s + step_s) : nullptr;
           const fb::Boundary& b = det.detect(view, cm, cam, carried);
           const auto t1 = std::chrono::steady_clock::now();
           e[ci].ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
           e[ci].add(b, gt.boundary_row, view, green);
           if (cam == geo::CameraId::Lower) {
-            if (b.valid) memory.remember(b.hull_field_m, s.robot, stamp);
-            else memory.clear();
+            if (b.valid)
+              memory.remember(b.hull_field_m, s.robot, stamp);
+            else
+              memory.clear();
           }
           const auto t2 = std::chrono::steady_clock::now();
           const fb::Boundary& n = naive.detect_naive(view, cm, cam);
@@ -186,9 +188,10 @@ int main(int argc, char** argv)
           en[ci].add(n, gt.boundary_row, view, green);
         }
       }
-      out += std::string(first ? "" : ",") + "{\"scenario\":\"" + world.scenario().name + "\",\"frames\":" +
-             std::to_string(frame) + ",\"field_boundary\":{\"upper\":" + e[0].json() + ",\"lower\":" + e[1].json() +
-             "},\"naive\":{\"upper\":" + en[0].json() + ",\"lower\":" + en[1].json() + "}}";
+      out += std::string(first ? "" : ",") + "{\"scenario\":\"" + world.scenario().name +
+             "\",\"frames\":" + std::to_string(frame) + ",\"field_boundary\":{\"upper\":" + e[0].json() +
+             ",\"lower\":" + e[1].json() + "},\"naive\":{\"upper\":" + en[0].json() + ",\"lower\":" + en[1].json() +
+             "}}";
       first = false;
     }
     out += "]}";

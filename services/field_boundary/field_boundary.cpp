@@ -222,8 +222,10 @@ void FieldBoundaryDetector::plan_scanlines(const color::YuyvView& img, const geo
       int hi = img.height;
       while (far < hi) {
         const int mid = (far + hi) / 2;
-        if (near(mid)) hi = mid;
-        else far = mid + 1;
+        if (near(mid))
+          hi = mid;
+        else
+          far = mid + 1;
       }
     } else {
       far = std::clamp(lines_.back().far_row, l.end_row, img.height);
@@ -314,7 +316,8 @@ HullChoice choose_hull(const std::vector<Point>& spots, const Params& p, std::ve
                        std::vector<std::vector<Point>>& hulls)
 {
   HullChoice c;
-  if (hulls.size() < static_cast<size_t>(p.max_hull_iterations)) hulls.resize(static_cast<size_t>(p.max_hull_iterations));
+  if (hulls.size() < static_cast<size_t>(p.max_hull_iterations))
+    hulls.resize(static_cast<size_t>(p.max_hull_iterations));
   work.assign(spots.begin(), spots.end());
   for (; c.computed < p.max_hull_iterations && work.size() >= 2; ++c.computed) {
     auto& hull = hulls[static_cast<size_t>(c.computed)];

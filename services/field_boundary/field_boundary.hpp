@@ -38,20 +38,20 @@ namespace naostack::field_boundary {
 // FieldBoundaryProvider: reward 1, penalty 1, penalty 2 beyond 3500 mm, hull band 2 px above /
 // 5 px below, 20 iterations, 5 green pixels under a lower-camera spot).
 struct Params {
-  int scan_spacing_px = 8;             // horizontal distance of the scanlines
-  int green_reward = 1;                // score per green pixel
-  int non_green_penalty = 1;           // score lost per non-green pixel up to far_distance_m
-  int far_non_green_penalty = 2;       // ... and beyond it
-  double far_distance_m = 3.5;         // §3: higher penalty for pixels projecting beyond 3.5 m
-  int horizon_margin_px = 0;           // scan stops this many rows below the horizon
-  int max_hull_iterations = 20;        // hulls computed, each without the previous worst point
-  int hull_above_px = 2;               // a spot this far above a hull counts as near it
-  int hull_below_px = 5;               // ... and this far below
-  int min_spots = 3;                   // fewer spots (after dropping empty edge columns): invalid
-  int lower_min_green_below = 5;       // green pixels needed in the 1.5x run under a lower-camera spot or a kept carried one
-  bool use_lower_camera = true;        // carry lower-camera boundaries into the upper image
-  double carry_max_age_s = 0.1;        // a carried lower-camera boundary older than this is dropped
-  int naive_min_green_run = 5;         // baseline: first vertical run of this many green pixels
+  int scan_spacing_px = 8;        // horizontal distance of the scanlines
+  int green_reward = 1;           // score per green pixel
+  int non_green_penalty = 1;      // score lost per non-green pixel up to far_distance_m
+  int far_non_green_penalty = 2;  // ... and beyond it
+  double far_distance_m = 3.5;    // §3: higher penalty for pixels projecting beyond 3.5 m
+  int horizon_margin_px = 0;      // scan stops this many rows below the horizon
+  int max_hull_iterations = 20;   // hulls computed, each without the previous worst point
+  int hull_above_px = 2;          // a spot this far above a hull counts as near it
+  int hull_below_px = 5;          // ... and this far below
+  int min_spots = 3;              // fewer spots (after dropping empty edge columns): invalid
+  int lower_min_green_below = 5;  // green pixels needed in the 1.5x run under a lower-camera spot or a kept carried one
+  bool use_lower_camera = true;   // carry lower-camera boundaries into the upper image
+  double carry_max_age_s = 0.1;   // a carried lower-camera boundary older than this is dropped
+  int naive_min_green_run = 5;    // baseline: first vertical run of this many green pixels
 };
 
 // Throws std::invalid_argument naming the parameter when a value is out of range.
@@ -66,9 +66,9 @@ struct Boundary {
   std::vector<Point> hull;          // image, left to right: the field boundary
   std::vector<Point> hull_field_m;  // the hull points projected to the ground, robot-relative
   int hulls_computed = 0;
-  int best_hull = -1;               // index among the computed hulls
-  int best_hull_score = 0;          // spots near the best hull
-  int carried_points = 0;           // lower-camera points used to start the upper scanlines
+  int best_hull = -1;       // index among the computed hulls
+  int best_hull_score = 0;  // spots near the best hull
+  int carried_points = 0;   // lower-camera points used to start the upper scanlines
 
   // Boundary row at column x: linear between hull points, extended along the first/last
   // segment beyond the ends. height (no field) when invalid.
@@ -141,8 +141,7 @@ public:
   // The naive approach the paper replaced (§3: "scan the image downwards to find the first
   // green of sufficient size"), on the same scanlines, from the horizon down; spots only,
   // the hull is the spots themselves.
-  const Boundary& detect_naive(const color::YuyvView& img, const geometry::CameraMatrix& cm,
-                               geometry::CameraId camera);
+  const Boundary& detect_naive(const color::YuyvView& img, const geometry::CameraMatrix& cm, geometry::CameraId camera);
 
   void set_classifier(const color::GreenClassifier& g) { green_ = g; }
   const color::GreenClassifier& classifier() const { return green_; }

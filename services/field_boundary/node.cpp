@@ -58,8 +58,7 @@ void to_msg(const Boundary& b, nao::FieldBoundary& m)
 }
 
 FieldBoundaryNode::FieldBoundaryNode(runtime::NodeContext& ctx)
-    : Node(ctx),
-      detector_(checked_params(params()), color::GreenClassifier(read_box(params()))),
+    : Node(ctx), detector_(checked_params(params()), color::GreenClassifier(read_box(params()))),
       pub_(publish<nao::FieldBoundary>(topics::field_boundary))
 {
   auto_calibrate_ = param<bool>("green.auto_calibrate");
@@ -129,8 +128,8 @@ void FieldBoundaryNode::report_bad_image(const nao::CameraImage& img, const std:
   // the node keeps running and publishes an invalid boundary for it.
   ++bad_images_;
   if (bad_images_ == 1 || bad_images_ % 100 == 0) {
-    std::cerr << "[field_boundary] camera " << img.camera() << " image seq " << img.header().seq() << ": "
-              << what << " (" << bad_images_ << " bad images so far)\n";
+    std::cerr << "[field_boundary] camera " << img.camera() << " image seq " << img.header().seq() << ": " << what
+              << " (" << bad_images_ << " bad images so far)\n";
   }
 }
 
@@ -170,18 +169,22 @@ void FieldBoundaryNode::on_image(const nao::CameraImage& img)
   const uint64_t stamp = img.header().stamp_ns();
   const geometry::Pose2 odo = odometry_at(stamp);
   const std::vector<Point>* carried = nullptr;
-  if (camera == geometry::CameraId::Upper) carried = &lower_memory_.carried(odo, stamp, detector_.params().carry_max_age_s);
+  if (camera == geometry::CameraId::Upper)
+    carried = &lower_memory_.carried(odo, stamp, detector_.params().carry_max_age_s);
   const Boundary& b = detector_.detect(view, cm, camera, carried);
   if (camera == geometry::CameraId::Lower) {
-    if (b.valid) lower_memory_.remember(b.hull_field_m, odo, stamp);
-    else lower_memory_.clear();
+    if (b.valid)
+      lower_memory_.remember(b.hull_field_m, odo, stamp);
+    else
+      lower_memory_.clear();
   }
   to_msg(b, msg_);
   pub_.publish(msg_);
 
   // Hand a lower image (mostly own field) to the calibration thread, at most once per period
   // and only when it is idle: a memcpy, never a wait.
-  if (auto_calibrate_ && camera == geometry::CameraId::Lower && stamp >= last_calibration_copy_ns_ + calibrate_period_ns_) {
+  if (auto_calibrate_ && camera == geometry::CameraId::Lower &&
+      stamp >= last_calibration_copy_ns_ + calibrate_period_ns_) {
     std::unique_lock lock(cal_mu_, std::try_to_lock);
     if (lock.owns_lock() && !cal_pending_ && view.bytes() <= cal_image_.size()) {
       std::memcpy(cal_image_.data(), view.data, view.bytes());

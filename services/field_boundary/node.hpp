@@ -91,7 +91,7 @@ private:
   std::mutex cal_mu_;
   std::condition_variable cal_cv_;
   bool cal_stop_ = false;
-  bool cal_pending_ = false;              // a copied image waits for the worker
+  bool cal_pending_ = false;  // a copied image waits for the worker
   std::vector<uint8_t> cal_image_;
   int cal_width_ = 0, cal_height_ = 0, cal_row_begin_ = 0;
   std::shared_ptr<const color::GreenClassifier> cal_result_;  // newest table, picked up by on_image

@@ -19,7 +19,10 @@ constexpr Layout kLayouts[] = {
 static_assert(kLayouts[0].size == 118, "RoboCupGameControlData v18 is 118 bytes");
 static_assert(kLayouts[1].size == 158, "RoboCupGameControlData v20 is 158 bytes");
 
-uint16_t get_u16(const uint8_t* p) { return static_cast<uint16_t>(p[0] | (p[1] << 8)); }
+uint16_t get_u16(const uint8_t* p)
+{
+  return static_cast<uint16_t>(p[0] | (p[1] << 8));
+}
 void put_u16(uint8_t* p, uint16_t v)
 {
   p[0] = static_cast<uint8_t>(v & 0xff);
@@ -59,11 +62,16 @@ size_t packet_size(uint8_t version)
 const char* to_string(ParseError e)
 {
   switch (e) {
-    case ParseError::none: return "ok";
-    case ParseError::size: return "size";
-    case ParseError::header: return "header";
-    case ParseError::version: return "version";
-    case ParseError::team: return "team";
+    case ParseError::none:
+      return "ok";
+    case ParseError::size:
+      return "size";
+    case ParseError::header:
+      return "header";
+    case ParseError::version:
+      return "version";
+    case ParseError::team:
+      return "team";
   }
   return "?";
 }

@@ -31,7 +31,7 @@ inline constexpr uint8_t kStateReady = 1;
 inline constexpr uint8_t kStateSet = 2;
 inline constexpr uint8_t kStatePlaying = 3;
 inline constexpr uint8_t kStateFinished = 4;
-inline constexpr uint8_t kStateStandby = 5;   // version 18
+inline constexpr uint8_t kStateStandby = 5;  // version 18
 inline constexpr uint8_t kPenaltyNone = 0;
 inline constexpr uint8_t kPenaltySubstituteV18 = 14;
 inline constexpr uint8_t kPenaltySubstituteV20 = 13;
@@ -60,7 +60,7 @@ struct ControlData {
   uint8_t players_per_team = 0;
   uint8_t competition_phase = 0;  // version 18 only
   uint8_t competition_type = 0;
-  uint8_t stopped = 0;            // version 20 only
+  uint8_t stopped = 0;  // version 20 only
   uint8_t game_phase = 0;
   uint8_t state = 0;
   uint8_t set_play = 0;
@@ -82,8 +82,8 @@ struct ControlData {
 // Byte layout of one supported version.
 struct Layout {
   uint8_t version;
-  size_t size;              // whole packet
-  size_t robot_info_size;   // 2 (v18) or 3 (v20)
+  size_t size;             // whole packet
+  size_t robot_info_size;  // 2 (v18) or 3 (v20)
   size_t team_info_size;
   bool has_competition_phase;
   bool has_stopped;
@@ -115,11 +115,11 @@ size_t encode(const ControlData& d, uint8_t* out, size_t capacity);
 
 // RoboCupGameControlReturnData version 4.
 struct ReturnData {
-  uint8_t player_number = 0;   // 1-based
+  uint8_t player_number = 0;  // 1-based
   uint8_t team_number = 0;
-  uint8_t fallen = 0;          // 1 fallen, 0 can play
+  uint8_t fallen = 0;                        // 1 fallen, 0 can play
   std::array<float, 3> pose{0.f, 0.f, 0.f};  // field frame: x, y in mm, theta in rad
-  float ball_age_s = -1.f;     // -1: ball never seen
+  float ball_age_s = -1.f;                   // -1: ball never seen
   std::array<float, 2> ball{0.f, 0.f};       // robot-relative, mm
 };
 std::array<uint8_t, kReturnSize> encode_return(const ReturnData& r);

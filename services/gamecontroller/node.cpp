@@ -56,12 +56,9 @@ void copy_to_idl(const ControlData& d, const PenaltyCounter& pc, nao::GameState&
 }  // namespace
 
 GameControllerNode::GameControllerNode(naostack::runtime::NodeContext& ctx)
-    : Node(ctx),
-      version_(byte_param(params(), "version", 0, 255)),
-      team_(byte_param(params(), "team_number", 1, 255)),
+    : Node(ctx), version_(byte_param(params(), "version", 0, 255)), team_(byte_param(params(), "team_number", 1, 255)),
       player_(byte_param(params(), "player_number", 1, kMaxPlayers)),
-      return_port_(static_cast<uint16_t>(param<int>("return_port"))),
-      send_returns_(param<bool>("send_returns")),
+      return_port_(static_cast<uint16_t>(param<int>("return_port"))), send_returns_(param<bool>("send_returns")),
       state_pub_(publish<nao::GameState>(topics::game_state))
 {
   if (!layout_for(version_)) {
@@ -78,17 +75,19 @@ GameControllerNode::GameControllerNode(naostack::runtime::NodeContext& ctx)
   }
   socket_.bind(make_endpoint(param<std::string>("listen_address"), static_cast<uint16_t>(port), "listen_address"));
 
-  subscribe<nao::RobotHealth>(topics::health, [this](const nao::RobotHealth& h) {
-    fallen_ = (h.warnings() & nao::WARN_FALLEN) != 0;
-  });
+  subscribe<nao::RobotHealth>(topics::health,
+                              [this](const nao::RobotHealth& h) { fallen_ = (h.warnings() & nao::WARN_FALLEN) != 0; });
   every(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(period)),
         [this] { send_return(); });
-  std::cerr << "gamecontroller: listening on " << socket_.local_port() << " for version " << int(version_)
-            << ", team " << int(team_) << ", player " << int(player_) << "\n";
+  std::cerr << "gamecontroller: listening on " << socket_.local_port() << " for version " << int(version_) << ", team "
+            << int(team_) << ", player " << int(player_) << "\n";
   thread_ = std::thread([this] { receive_loop(); });
 }
 
-GameControllerNode::~GameControllerNode() { shutdown(); }
+GameControllerNode::~GameControllerNode()
+{
+  shutdown();
+}
 
 void GameControllerNode::on_shutdown()
 {
@@ -129,11 +128,20 @@ void GameControllerNode::handle(const uint8_t* data, long len, const Endpoint& f
     }
   }
   switch (error) {
-    case ParseError::none: break;
-    case ParseError::size: state_.rejected_size(state_.rejected_size() + 1); return;
-    case ParseError::header: state_.rejected_header(state_.rejected_header() + 1); return;
-    case ParseError::version: state_.rejected_version(state_.rejected_version() + 1); return;
-    case ParseError::team: state_.rejected_team(state_.rejected_team() + 1); return;
+    case ParseError::none:
+      break;
+    case ParseError::size:
+      state_.rejected_size(state_.rejected_size() + 1);
+      return;
+    case ParseError::header:
+      state_.rejected_header(state_.rejected_header() + 1);
+      return;
+    case ParseError::version:
+      state_.rejected_version(state_.rejected_version() + 1);
+      return;
+    case ParseError::team:
+      state_.rejected_team(state_.rejected_team() + 1);
+      return;
   }
   penalties_.update(r.data);
   copy_to_idl(r.data, penalties_, state_);

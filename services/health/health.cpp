@@ -258,24 +258,36 @@ std::string hash_config_dir(const std::string& dir)
 const char* warning_name(uint32_t bit)
 {
   switch (bit) {
-    case nao::WARN_BATTERY_LOW: return "battery_low";
-    case nao::WARN_JOINT_HOT: return "joint_hot";
-    case nao::WARN_FRAME_RATE_LOW: return "frame_rate_low";
-    case nao::WARN_LOST_FRAMES: return "lost_frames";
-    case nao::WARN_CPU_HOT: return "cpu_hot";
-    case nao::WARN_LOGGER: return "logger";
-    case nao::WARN_FALLEN: return "fallen";
-    case nao::WARN_NO_SENSORS: return "no_sensors";
-    case nao::WARN_RESTARTS: return "restarts";
-    case nao::WARN_PROCESS_FAILED: return "process_failed";
-    case nao::WARN_LAUNCHER_LOST: return "launcher_lost";
-    case nao::WARN_CAMERA: return "camera";
-    default: return "unknown";
+    case nao::WARN_BATTERY_LOW:
+      return "battery_low";
+    case nao::WARN_JOINT_HOT:
+      return "joint_hot";
+    case nao::WARN_FRAME_RATE_LOW:
+      return "frame_rate_low";
+    case nao::WARN_LOST_FRAMES:
+      return "lost_frames";
+    case nao::WARN_CPU_HOT:
+      return "cpu_hot";
+    case nao::WARN_LOGGER:
+      return "logger";
+    case nao::WARN_FALLEN:
+      return "fallen";
+    case nao::WARN_NO_SENSORS:
+      return "no_sensors";
+    case nao::WARN_RESTARTS:
+      return "restarts";
+    case nao::WARN_PROCESS_FAILED:
+      return "process_failed";
+    case nao::WARN_LAUNCHER_LOST:
+      return "launcher_lost";
+    case nao::WARN_CAMERA:
+      return "camera";
+    default:
+      return "unknown";
   }
 }
 
-HealthAggregator::HealthAggregator(HealthConfig cfg)
-    : cfg_(std::move(cfg)), falls_(cfg_.fall), launcher_(cfg_.launcher)
+HealthAggregator::HealthAggregator(HealthConfig cfg) : cfg_(std::move(cfg)), falls_(cfg_.fall), launcher_(cfg_.launcher)
 {
   if (cfg_.thresholds.rate_topics.size() != cfg_.thresholds.rate_min_hz.size()) {
     throw std::invalid_argument("health: frame rate topics and minimum rates differ in length (" +
@@ -355,8 +367,8 @@ void HealthAggregator::on_logger_status(const nao::LoggerStatus& s, uint64_t now
   have_logger_ = true;
   logger_ns_ = now_ns;
   logger_dropped_ = s.dropped_records();
-  logger_fill_ = s.buffer_bytes() ? static_cast<float>(static_cast<double>(s.buffer_used_bytes()) / s.buffer_bytes())
-                                  : kNaN;
+  logger_fill_ =
+      s.buffer_bytes() ? static_cast<float>(static_cast<double>(s.buffer_used_bytes()) / s.buffer_bytes()) : kNaN;
   logger_error_ = s.error().size() > 0;
 }
 

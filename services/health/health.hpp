@@ -50,7 +50,7 @@ private:
 // ---- the launcher's processes -----------------------------------------------------------------
 
 struct LauncherParams {
-  uint32_t restarts_max = 1;       // more restarts (all processes together) within the window: restarts
+  uint32_t restarts_max = 1;        // more restarts (all processes together) within the window: restarts
   double restarts_window_s = 60.0;  // the window; the launcher's own restart limit is 5 in 60 s
   double timeout_s = 3.0;           // a launcher silent this long: launcher_lost, process states unknown
 };
@@ -99,7 +99,7 @@ private:
 // ---- system (CPU temperature, load, memory) ------------------------------------------------
 
 struct SystemPaths {
-  std::string cpu_temperature;        // /sys/class/thermal/thermal_zone0/temp or a hwmon temp*_input
+  std::string cpu_temperature;           // /sys/class/thermal/thermal_zone0/temp or a hwmon temp*_input
   double cpu_temperature_scale = 0.001;  // sysfs gives millidegrees Celsius
   std::string loadavg = "/proc/loadavg";
   std::string meminfo = "/proc/meminfo";
@@ -222,7 +222,7 @@ private:
 
   bool have_camera_ = false;
   uint64_t camera_ns_ = 0;
-  uint64_t camera_dropped_ = 0;      // all cameras
+  uint64_t camera_dropped_ = 0;  // all cameras
   uint8_t cameras_enabled_ = 0;
   uint8_t cameras_streaming_ = 0;
   CounterWindow camera_drop_window_;

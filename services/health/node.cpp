@@ -18,8 +18,9 @@ HealthConfig HealthNode::read_config()
   const int player = param<int>("player_number");
   const int team = param<int>("team_number");
   if (player < 0 || player > 20 || team < 0 || team > 255) {
-    throw runtime::ParamError(params().origin(), "player_number", "player 0..20 and team 0..255, got " +
-                                                                      std::to_string(player) + "/" + std::to_string(team));
+    throw runtime::ParamError(params().origin(), "player_number",
+                              "player 0..20 and team 0..255, got " + std::to_string(player) + "/" +
+                                  std::to_string(team));
   }
   c.player_number = static_cast<uint8_t>(player);
   c.team_number = static_cast<uint8_t>(team);
@@ -87,16 +88,19 @@ HealthNode::HealthNode(runtime::NodeContext& ctx)
   if (!(period_s > 0.05 && period_s <= 10)) {
     throw runtime::ParamError(params().origin(), "period_s", "expected 0.05..10 s, got " + std::to_string(period_s));
   }
-  subscribe<nao::SensorFrame>(topics::sensors, [this](const nao::SensorFrame& s) { agg_.on_sensors(s, runtime::now_ns()); });
-  subscribe<nao::HalStatus>(topics::hal_status, [this](const nao::HalStatus& s) { agg_.on_hal_status(s, runtime::now_ns()); });
+  subscribe<nao::SensorFrame>(topics::sensors,
+                              [this](const nao::SensorFrame& s) { agg_.on_sensors(s, runtime::now_ns()); });
+  subscribe<nao::HalStatus>(topics::hal_status,
+                            [this](const nao::HalStatus& s) { agg_.on_hal_status(s, runtime::now_ns()); });
   subscribe<nao::ServiceStatus>(topics::service_status,
                                 [this](const nao::ServiceStatus& s) { agg_.on_service_status(s, runtime::now_ns()); });
   subscribe<nao::LoggerStatus>(topics::logger_status,
                                [this](const nao::LoggerStatus& s) { agg_.on_logger_status(s, runtime::now_ns()); });
   subscribe<nao::CameraStatus>(topics::camera_status,
                                [this](const nao::CameraStatus& s) { agg_.on_camera_status(s, runtime::now_ns()); });
-  subscribe<nao::LauncherStatus>(topics::launcher_status,
-                                 [this](const nao::LauncherStatus& s) { agg_.on_launcher_status(s, runtime::now_ns()); });
+  subscribe<nao::LauncherStatus>(topics::launcher_status, [this](const nao::LauncherStatus& s) {
+    agg_.on_launcher_status(s, runtime::now_ns());
+  });
   every(std::chrono::nanoseconds(static_cast<int64_t>(period_s * 1e9)), [this] { tick(); });
 }
 

@@ -11,9 +11,15 @@ template <class T> T get(const uint8_t* p)
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-template <class T> void put(uint8_t* p, T v) { std::memcpy(p, &v, sizeof v); }
+template <class T> void put(uint8_t* p, T v)
+{
+  std::memcpy(p, &v, sizeof v);
+}
 
-bool little_endian_cdr(const uint8_t* cdr) { return cdr[0] == 0 && cdr[1] == 1; }
+bool little_endian_cdr(const uint8_t* cdr)
+{
+  return cdr[0] == 0 && cdr[1] == 1;
+}
 
 }  // namespace
 

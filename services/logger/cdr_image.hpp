@@ -30,7 +30,10 @@ struct CameraImageView {
 bool parse_camera_image(const uint8_t* cdr, size_t n, CameraImageView& view, const char** why);
 
 // Bytes of a nao::Thumbnail with `pixels` pixels in CDR (encapsulation included).
-inline constexpr size_t thumbnail_cdr_bytes(size_t pixels) { return 4 + 36 + 2 * pixels; }
+inline constexpr size_t thumbnail_cdr_bytes(size_t pixels)
+{
+  return 4 + 36 + 2 * pixels;
+}
 inline constexpr size_t kMaxThumbnailPixels = 19200;  // sequence bound in nao.idl
 
 struct ThumbnailMeta {
@@ -42,8 +45,7 @@ struct ThumbnailMeta {
   uint16_t height = 0;
 };
 // Writes the CDR of a thumbnail; returns its size, 0 if cap is too small or pixels too many.
-size_t write_thumbnail_cdr(uint8_t* dst, size_t cap, const ThumbnailMeta& meta, const uint16_t* pixels,
-                           size_t count);
+size_t write_thumbnail_cdr(uint8_t* dst, size_t cap, const ThumbnailMeta& meta, const uint16_t* pixels, size_t count);
 // Reads one back (tools); px points into cdr. False if malformed.
 bool parse_thumbnail_cdr(const uint8_t* cdr, size_t n, ThumbnailMeta& meta, const uint8_t*& px, size_t& count);
 

@@ -7,7 +7,10 @@
 namespace naostack::logger {
 namespace {
 
-template <class T> void put(uint8_t* d, T v) { std::memcpy(d, &v, sizeof v); }
+template <class T> void put(uint8_t* d, T v)
+{
+  std::memcpy(d, &v, sizeof v);
+}
 template <class T> T get(const uint8_t* s)
 {
   T v;

@@ -41,10 +41,10 @@ struct TopicInfo {
 struct FileHeader {
   uint32_t version = kFormatVersion;
   std::string robot;
-  std::string build;        // software version (git hash)
-  std::string config_hash;  // hash of the logger's parameters
-  std::string idl_hash;     // SHA-256 of idl/nao.idl
-  std::string idl_text;     // the IDL itself, so a log describes its own types
+  std::string build;           // software version (git hash)
+  std::string config_hash;     // hash of the logger's parameters
+  std::string idl_hash;        // SHA-256 of idl/nao.idl
+  std::string idl_text;        // the IDL itself, so a log describes its own types
   uint64_t start_wall_ns = 0;  // CLOCK_REALTIME at start
   uint64_t start_mono_ns = 0;  // robot clock (CLOCK_MONOTONIC) at start
   std::vector<TopicInfo> topics;
@@ -56,9 +56,9 @@ std::vector<uint8_t> encode_header(const FileHeader& h);
 struct RecordHeader {
   uint16_t topic = 0;
   uint16_t flags = 0;
-  uint32_t length = 0;       // CDR bytes that follow
-  uint64_t receive_ns = 0;   // robot clock when the logger received it
-  uint64_t source_ns = 0;    // DDS source timestamp (wall clock of the writer), 0 if unknown
+  uint32_t length = 0;      // CDR bytes that follow
+  uint64_t receive_ns = 0;  // robot clock when the logger received it
+  uint64_t source_ns = 0;   // DDS source timestamp (wall clock of the writer), 0 if unknown
 };
 void put_record_header(uint8_t* dst, const RecordHeader& h);
 RecordHeader get_record_header(const uint8_t* src);

@@ -80,7 +80,8 @@ struct Cursor {
   std::string str(const char* what)
   {
     const uint32_t len = get<uint32_t>(what);
-    if (n - i < len) throw LogError(std::string("log header: ") + what + " of " + std::to_string(len) + " bytes runs past the header");
+    if (n - i < len)
+      throw LogError(std::string("log header: ") + what + " of " + std::to_string(len) + " bytes runs past the header");
     std::string s(reinterpret_cast<const char*>(p + i), len);
     i += len;
     return s;
@@ -96,14 +97,23 @@ std::string hex(uint32_t v)
 
 }  // namespace
 
-std::unique_ptr<ByteSource> open_file_source(const std::string& path) { return std::make_unique<FileSource>(path); }
+std::unique_ptr<ByteSource> open_file_source(const std::string& path)
+{
+  return std::make_unique<FileSource>(path);
+}
 std::unique_ptr<ByteSource> memory_source(const uint8_t* data, size_t size)
 {
   return std::make_unique<MemorySource>(data, size);
 }
 
-LogReader::LogReader(const std::string& path) : src_(open_file_source(path)) { read_header(); }
-LogReader::LogReader(std::unique_ptr<ByteSource> source) : src_(std::move(source)) { read_header(); }
+LogReader::LogReader(const std::string& path) : src_(open_file_source(path))
+{
+  read_header();
+}
+LogReader::LogReader(std::unique_ptr<ByteSource> source) : src_(std::move(source))
+{
+  read_header();
+}
 
 void LogReader::read_header()
 {
@@ -114,8 +124,8 @@ void LogReader::read_header()
   std::memcpy(&version, fixed + 8, 4);
   std::memcpy(&len, fixed + 12, 4);
   if (version != kFormatVersion) {
-    throw LogError("log format version " + std::to_string(version) + " not supported (this reader: " +
-                   std::to_string(kFormatVersion) + ")");
+    throw LogError("log format version " + std::to_string(version) +
+                   " not supported (this reader: " + std::to_string(kFormatVersion) + ")");
   }
   if (len > kMaxHeaderBytes) throw LogError("log header length " + std::to_string(len) + " is implausible");
   std::vector<uint8_t> body(static_cast<size_t>(len) + 4);
@@ -123,7 +133,8 @@ void LogReader::read_header()
   uint32_t stored;
   std::memcpy(&stored, body.data() + len, 4);
   const uint32_t crc = crc32c(body.data(), len);
-  if (crc != stored) throw LogError("log header CRC32C mismatch (stored " + hex(stored) + ", computed " + hex(crc) + ")");
+  if (crc != stored)
+    throw LogError("log header CRC32C mismatch (stored " + hex(stored) + ", computed " + hex(crc) + ")");
   Cursor c{body.data(), len};
   header_.version = version;
   header_.robot = c.str("robot");

@@ -30,7 +30,7 @@ public:
   // Reads n bytes at off; false if fewer are there.
   virtual bool read(uint64_t off, size_t n, uint8_t* dst) const = 0;
 };
-std::unique_ptr<ByteSource> open_file_source(const std::string& path);  // throws LogError
+std::unique_ptr<ByteSource> open_file_source(const std::string& path);        // throws LogError
 std::unique_ptr<ByteSource> memory_source(const uint8_t* data, size_t size);  // does not copy
 
 struct Record {

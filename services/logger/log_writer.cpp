@@ -19,15 +19,24 @@ namespace {
 const char* errno_name(int e)
 {
   switch (e) {
-    case ENOSPC: return "ENOSPC";
-    case EDQUOT: return "EDQUOT";
-    case EIO: return "EIO";
-    case EFBIG: return "EFBIG";
-    case EROFS: return "EROFS";
-    case EACCES: return "EACCES";
-    case ENOENT: return "ENOENT";
-    case EBADF: return "EBADF";
-    default: return "errno";
+    case ENOSPC:
+      return "ENOSPC";
+    case EDQUOT:
+      return "EDQUOT";
+    case EIO:
+      return "EIO";
+    case EFBIG:
+      return "EFBIG";
+    case EROFS:
+      return "EROFS";
+    case EACCES:
+      return "EACCES";
+    case ENOENT:
+      return "ENOENT";
+    case EBADF:
+      return "EBADF";
+    default:
+      return "errno";
   }
 }
 
@@ -41,7 +50,10 @@ LogFileWriter::LogFileWriter(size_t raw_block_bytes, size_t max_record_bytes)
   out_.reset(new uint8_t[out_cap_]);
 }
 
-LogFileWriter::~LogFileWriter() { close(); }
+LogFileWriter::~LogFileWriter()
+{
+  close();
+}
 
 bool LogFileWriter::fail(const std::string& what, int err)
 {
@@ -106,7 +118,8 @@ bool LogFileWriter::add(const RecordHeader& h, const uint8_t* cdr)
 {
   const size_t need = kRecordHeaderBytes + h.length;
   if (need > block_cap_) {
-    error_ = "record of " + std::to_string(need) + " bytes larger than the largest block (" + std::to_string(block_cap_) + ")";
+    error_ = "record of " + std::to_string(need) + " bytes larger than the largest block (" +
+             std::to_string(block_cap_) + ")";
     return false;
   }
   if (raw_used_ && raw_used_ + need > raw_limit_ && !flush()) return false;

@@ -11,7 +11,10 @@ namespace naostack::logger {
 namespace {
 
 // §4.1: "a new non-real time process ... data is only written when there is some spare time".
-std::string lower_priority(bool idle) { return idle ? realtime::lower_to_idle() : "normal"; }
+std::string lower_priority(bool idle)
+{
+  return idle ? realtime::lower_to_idle() : "normal";
+}
 
 }  // namespace
 
@@ -24,7 +27,10 @@ LoggerCore::LoggerCore(const LoggerOptions& options, FileHeader header)
   writer_.set_throttle(opt_.throttle_bytes_per_s);
 }
 
-LoggerCore::~LoggerCore() { stop(); }
+LoggerCore::~LoggerCore()
+{
+  stop();
+}
 
 bool LoggerCore::start()
 {
@@ -166,7 +172,7 @@ void LoggerCore::writer_loop()
         }
         if (!block_opened && writer_.pending_bytes()) block_opened = runtime::now_ns();
       }
-      ring_.pop();  // after a failure the ring is drained and discarded
+      ring_.pop();                // after a failure the ring is drained and discarded
       if (++burst == 256) break;  // look at the clocks now and then
     }
     const uint64_t now = runtime::now_ns();

@@ -19,31 +19,31 @@
 namespace naostack::logger {
 
 struct LoggerOptions {
-  std::string file;                       // log file path
-  size_t buffer_bytes = 600ull << 20;     // §4.1: "a large buffer (600MB)"
-  size_t block_bytes = 1u << 20;          // uncompressed bytes per Snappy block
-  size_t max_record_bytes = 1u << 20;     // larger samples are dropped (and counted)
-  double flush_interval_s = 1.0;          // a partly filled block is written after this long
-  double sync_interval_s = 5.0;           // fdatasync period (power-loss safety); 0 = never
-  double stats_interval_s = 1.0;          // per-topic counters into the log
-  double throttle_bytes_per_s = 0;        // deliberately slow writer (tests, benchmarks); 0 = off
-  bool idle_priority = true;              // SCHED_IDLE, else nice 19
+  std::string file;                    // log file path
+  size_t buffer_bytes = 600ull << 20;  // §4.1: "a large buffer (600MB)"
+  size_t block_bytes = 1u << 20;       // uncompressed bytes per Snappy block
+  size_t max_record_bytes = 1u << 20;  // larger samples are dropped (and counted)
+  double flush_interval_s = 1.0;       // a partly filled block is written after this long
+  double sync_interval_s = 5.0;        // fdatasync period (power-loss safety); 0 = never
+  double stats_interval_s = 1.0;       // per-topic counters into the log
+  double throttle_bytes_per_s = 0;     // deliberately slow writer (tests, benchmarks); 0 = off
+  bool idle_priority = true;           // SCHED_IDLE, else nice 19
 };
 
 struct LoggerStats {
-  bool logging = false;        // file open, no error, enabled
+  bool logging = false;  // file open, no error, enabled
   bool enabled = false;
   size_t buffer_bytes = 0;
   size_t buffer_used = 0;
-  uint64_t bytes_received = 0;    // record bytes accepted into the ring
-  uint64_t bytes_written = 0;     // file bytes
-  uint64_t raw_bytes_written = 0; // record bytes those blocks hold
+  uint64_t bytes_received = 0;     // record bytes accepted into the ring
+  uint64_t bytes_written = 0;      // file bytes
+  uint64_t raw_bytes_written = 0;  // record bytes those blocks hold
   uint64_t records_written = 0;
-  uint64_t dropped = 0;           // all topics
-  double compression_ratio = 0;   // raw / compressed
+  uint64_t dropped = 0;          // all topics
+  double compression_ratio = 0;  // raw / compressed
   std::string file;
   std::string error;
-  std::string priority;           // what the writer thread got: "SCHED_IDLE" or "nice 19" or ...
+  std::string priority;  // what the writer thread got: "SCHED_IDLE" or "nice 19" or ...
   std::vector<TopicCounts> topics;
 };
 

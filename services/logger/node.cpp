@@ -34,8 +34,10 @@ struct TopicTap : RawSink {
   {
     if (!has_pending) return;
     has_pending = false;
-    if (valid) core.finish(pending, static_cast<uint64_t>(info.source_timestamp.to_ns()));
-    else core.abandon(pending);
+    if (valid)
+      core.finish(pending, static_cast<uint64_t>(info.source_timestamp.to_ns()));
+    else
+      core.abandon(pending);
   }
 };
 
@@ -82,7 +84,8 @@ struct CameraTap : RawSink {
       // A new resolution (1280x960): the only allocation, once per change.
       try {
         // parse_camera_image bounds both by the data array: they fit an int.
-        thumbnailer = std::make_unique<Thumbnailer>(static_cast<int>(v.width), static_cast<int>(v.height), block_x, block_y);
+        thumbnailer =
+            std::make_unique<Thumbnailer>(static_cast<int>(v.width), static_cast<int>(v.height), block_x, block_y);
         frame_w = v.width;
         frame_h = v.height;
       } catch (const std::invalid_argument&) {
@@ -113,8 +116,10 @@ struct CameraTap : RawSink {
   {
     const uint64_t src = static_cast<uint64_t>(info.source_timestamp.to_ns());
     if (has_full) {
-      if (valid) core.finish(full, src);
-      else core.abandon(full);
+      if (valid)
+        core.finish(full, src);
+      else
+        core.abandon(full);
       has_full = false;
     }
     if (!valid || !have_thumb) return;
@@ -178,7 +183,8 @@ LoggerNode::LoggerNode(runtime::NodeContext& ctx) : Node(ctx)
   const double full_hz = param<double>("full_image_hz");
   gate_ = param<bool>("game_state.gate");
   for (const auto& s : param<std::vector<std::string>>("game_state.log_states")) {
-    const auto* it = std::find_if(std::begin(kStateNames), std::end(kStateNames), [&](const char* n) { return s == n; });
+    const auto* it =
+        std::find_if(std::begin(kStateNames), std::end(kStateNames), [&](const char* n) { return s == n; });
     if (it == std::end(kStateNames)) {
       throw bad("game_state.log_states", "unknown state '" + s + "' (initial, ready, set, playing, finished, standby)");
     }
@@ -223,13 +229,15 @@ LoggerNode::LoggerNode(runtime::NodeContext& ctx) : Node(ctx)
   }
   for (const auto& c : cameras) {
     const auto* spec = topics::find(c);
-    if (!spec || std::string(spec->type) != "nao::CameraImage") throw bad("cameras", "'" + c + "' is not a camera topic");
+    if (!spec || std::string(spec->type) != "nao::CameraImage")
+      throw bad("cameras", "'" + c + "' is not a camera topic");
     camera_ids.push_back(add_topic(c, "cameras"));
   }
   const uint16_t thumb_id = cameras.empty() ? 0 : add_topic(topics::thumbnail, "cameras");
 
-  file_ = file.empty() ? (std::filesystem::path(directory) / (robot() + "_" + utc_stamp() + ".nlog")).string()
-                       : (std::filesystem::path(file).is_absolute() ? file : (std::filesystem::path(directory) / file).string());
+  file_ = file.empty()
+              ? (std::filesystem::path(directory) / (robot() + "_" + utc_stamp() + ".nlog")).string()
+              : (std::filesystem::path(file).is_absolute() ? file : (std::filesystem::path(directory) / file).string());
   o.file = file_;
   std::error_code ec;
   std::filesystem::create_directories(std::filesystem::path(file_).parent_path(), ec);
@@ -259,7 +267,10 @@ LoggerNode::LoggerNode(runtime::NodeContext& ctx) : Node(ctx)
   every(std::chrono::seconds(1), [this] { publish_status(); });
 }
 
-LoggerNode::~LoggerNode() { shutdown(); }
+LoggerNode::~LoggerNode()
+{
+  shutdown();
+}
 
 void LoggerNode::on_shutdown()
 {

@@ -134,7 +134,8 @@ void RawParticipant::add_reader(const std::string& topic_name, const std::string
   auto* t = topic(topic_name, type);
   fdds::DataReaderQos qos;
   if (subscriber_->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
-    throw std::runtime_error("logger: no data_reader profile '" + profile + "' in naostack.xml (topic " + topic_name + ")");
+    throw std::runtime_error("logger: no data_reader profile '" + profile + "' in naostack.xml (topic " + topic_name +
+                             ")");
   }
   auto r = std::make_unique<Reader>();
   r->topic = topic_name;

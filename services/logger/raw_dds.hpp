@@ -36,8 +36,8 @@ public:
 
 // What a raw sample is, for both directions.
 struct RawSample {
-  RawSink* sink = nullptr;          // reading
-  const uint8_t* bytes = nullptr;   // writing: encapsulation + CDR
+  RawSink* sink = nullptr;         // reading
+  const uint8_t* bytes = nullptr;  // writing: encapsulation + CDR
   uint32_t size = 0;
 };
 
@@ -63,7 +63,8 @@ uint32_t max_serialized_size(const std::string& type_name);
 // endpoints. Readers and writers get their QoS from the named profiles of naostack.xml.
 class RawParticipant {
 public:
-  RawParticipant(eprosima::fastdds::dds::DomainParticipant* like, const std::string& name, const std::string& partition);
+  RawParticipant(eprosima::fastdds::dds::DomainParticipant* like, const std::string& name,
+                 const std::string& partition);
   ~RawParticipant();
   RawParticipant(const RawParticipant&) = delete;
   RawParticipant& operator=(const RawParticipant&) = delete;

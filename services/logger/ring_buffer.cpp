@@ -10,10 +10,22 @@
 namespace naostack::logger {
 namespace {
 
-uint32_t* state_of(uint8_t* hdr) { return reinterpret_cast<uint32_t*>(hdr + 4); }
-uint32_t load_state(uint8_t* hdr) { return std::atomic_ref<uint32_t>(*state_of(hdr)).load(std::memory_order_acquire); }
-uint32_t slot_size(uint32_t payload) { return (8u + payload + 7u) & ~7u; }
-void store_state(uint8_t* hdr, uint32_t v) { std::atomic_ref<uint32_t>(*state_of(hdr)).store(v, std::memory_order_release); }
+uint32_t* state_of(uint8_t* hdr)
+{
+  return reinterpret_cast<uint32_t*>(hdr + 4);
+}
+uint32_t load_state(uint8_t* hdr)
+{
+  return std::atomic_ref<uint32_t>(*state_of(hdr)).load(std::memory_order_acquire);
+}
+uint32_t slot_size(uint32_t payload)
+{
+  return (8u + payload + 7u) & ~7u;
+}
+void store_state(uint8_t* hdr, uint32_t v)
+{
+  std::atomic_ref<uint32_t>(*state_of(hdr)).store(v, std::memory_order_release);
+}
 
 }  // namespace
 
@@ -72,9 +84,15 @@ bool RecordRing::reserve(uint32_t payload_bytes, Slot& slot)
   return true;
 }
 
-void RecordRing::commit(const Slot& slot) { store_state(base_ + slot.pos % cap_, kCommitted); }
+void RecordRing::commit(const Slot& slot)
+{
+  store_state(base_ + slot.pos % cap_, kCommitted);
+}
 
-void RecordRing::cancel(const Slot& slot) { store_state(base_ + slot.pos % cap_, kSkip); }
+void RecordRing::cancel(const Slot& slot)
+{
+  store_state(base_ + slot.pos % cap_, kSkip);
+}
 
 const uint8_t* RecordRing::peek(uint32_t& payload_bytes)
 {

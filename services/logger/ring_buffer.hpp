@@ -26,7 +26,7 @@ public:
   struct Slot {
     uint8_t* data = nullptr;  // payload_bytes writable bytes (8-byte aligned)
     uint32_t payload_bytes = 0;
-    uint64_t pos = 0;         // where the slot's header is (internal)
+    uint64_t pos = 0;  // where the slot's header is (internal)
   };
 
   // Producer side, any thread. False when there is no room (or payload too large).
@@ -42,14 +42,17 @@ public:
   void pop();
 
   size_t capacity() const { return cap_; }
-  size_t used() const { return static_cast<size_t>(head_.load(std::memory_order_relaxed) - tail_.load(std::memory_order_relaxed)); }
+  size_t used() const
+  {
+    return static_cast<size_t>(head_.load(std::memory_order_relaxed) - tail_.load(std::memory_order_relaxed));
+  }
   // The largest payload reserve() can ever accept.
   uint32_t max_payload() const;
 
 private:
   struct Header {
     uint32_t payload;  // payload bytes; the slot is 8 + payload rounded up to 8
-    uint32_t state;  // 0 empty/being filled, 1 committed, 2 skip (padding or cancelled)
+    uint32_t state;    // 0 empty/being filled, 1 committed, 2 skip (padding or cancelled)
   };
   static constexpr uint32_t kEmpty = 0, kCommitted = 1, kSkip = 2;
 

@@ -10,8 +10,7 @@
 
 namespace naostack::logger {
 
-void thumbnail_reference(const uint8_t* yuyv, size_t stride, int width_px, int height_px, int bx, int by,
-                         uint16_t* out)
+void thumbnail_reference(const uint8_t* yuyv, size_t stride, int width_px, int height_px, int bx, int by, uint16_t* out)
 {
   const int out_w = width_px / 2 / bx;
   const int out_h = height_px / by;
@@ -36,10 +35,14 @@ void thumbnail_reference(const uint8_t* yuyv, size_t stride, int width_px, int h
 const char* to_string(ThumbnailImpl impl)
 {
   switch (impl) {
-    case ThumbnailImpl::automatic: return "automatic";
-    case ThumbnailImpl::portable: return "portable";
-    case ThumbnailImpl::sse2: return "sse2";
-    case ThumbnailImpl::avx2: return "avx2";
+    case ThumbnailImpl::automatic:
+      return "automatic";
+    case ThumbnailImpl::portable:
+      return "portable";
+    case ThumbnailImpl::sse2:
+      return "sse2";
+    case ThumbnailImpl::avx2:
+      return "avx2";
   }
   return "?";
 }
@@ -225,8 +228,10 @@ void Thumbnailer::make(const uint8_t* yuyv, size_t stride, uint16_t* out)
     for (int y = 0; y < h_px_; y += 2) {
       const uint8_t* r0 = yuyv + static_cast<size_t>(y) * stride;
       const bool first = y % by_ == 0;
-      if (impl_ == ThumbnailImpl::avx2) accumulate2_avx2(acc, r0, r0 + stride, row_bytes_, first);
-      else accumulate2_sse2(acc, r0, r0 + stride, row_bytes_, first);
+      if (impl_ == ThumbnailImpl::avx2)
+        accumulate2_avx2(acc, r0, r0 + stride, row_bytes_, first);
+      else
+        accumulate2_sse2(acc, r0, r0 + stride, row_bytes_, first);
       if (y % by_ == by_ - 2) reduce_and_pack(out + static_cast<size_t>(y / by_) * static_cast<size_t>(out_w_));
     }
     return;
@@ -237,10 +242,16 @@ void Thumbnailer::make(const uint8_t* yuyv, size_t stride, uint16_t* out)
     const bool first = y % by_ == 0;
     switch (impl_) {
 #ifdef NAOSTACK_THUMB_X86
-      case ThumbnailImpl::avx2: accumulate_avx2(acc, row, row_bytes_, first); break;
-      case ThumbnailImpl::sse2: accumulate_sse2(acc, row, row_bytes_, first); break;
+      case ThumbnailImpl::avx2:
+        accumulate_avx2(acc, row, row_bytes_, first);
+        break;
+      case ThumbnailImpl::sse2:
+        accumulate_sse2(acc, row, row_bytes_, first);
+        break;
 #endif
-      default: accumulate_portable(acc, row, row_bytes_, first); break;
+      default:
+        accumulate_portable(acc, row, row_bytes_, first);
+        break;
     }
     if (y % by_ == by_ - 1) reduce_and_pack(out + static_cast<size_t>(y / by_) * static_cast<size_t>(out_w_));
   }

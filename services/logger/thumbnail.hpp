@@ -51,8 +51,8 @@ public:
   // Throws std::invalid_argument when the frame size is not a whole number of blocks.
   Thumbnailer(int width_px, int height_px, int block_x = 8, int block_y = 8,
               ThumbnailImpl impl = ThumbnailImpl::automatic);
-  int width() const { return out_w_; }    // thumbnail pixels per row
-  int height() const { return out_h_; }   // thumbnail rows
+  int width() const { return out_w_; }   // thumbnail pixels per row
+  int height() const { return out_h_; }  // thumbnail rows
   size_t pixels() const { return static_cast<size_t>(out_w_) * static_cast<size_t>(out_h_); }
   ThumbnailImpl impl() const { return impl_; }
   // yuyv: height_px rows of stride_bytes (>= width_px * 2); out: pixels() values.

@@ -17,20 +17,31 @@ void require(bool ok, const char* name, const std::string& why)
   if (!ok) throw std::invalid_argument(std::string("obstacle_model parameter '") + name + "': " + why);
 }
 
-double seconds(uint64_t a, uint64_t b) { return a > b ? (a - b) * 1e-9 : 0.0; }
+double seconds(uint64_t a, uint64_t b)
+{
+  return a > b ? (a - b) * 1e-9 : 0.0;
+}
 
 int source_index(uint8_t bit)
 {
   switch (bit) {
-    case Source::sonar: return 0;
-    case Source::vision: return 1;
-    case Source::bumper: return 2;
-    case Source::arm: return 3;
-    default: return -1;
+    case Source::sonar:
+      return 0;
+    case Source::vision:
+      return 1;
+    case Source::bumper:
+      return 2;
+    case Source::arm:
+      return 3;
+    default:
+      return -1;
   }
 }
 
-Eigen::Matrix2d diag(double sx, double sy) { return Eigen::Vector2d(sx * sx, sy * sy).asDiagonal(); }
+Eigen::Matrix2d diag(double sx, double sy)
+{
+  return Eigen::Vector2d(sx * sx, sy * sy).asDiagonal();
+}
 
 }  // namespace
 
@@ -113,7 +124,8 @@ int BumperContact::update(float l_left, float l_right, float r_left, float r_rig
   return n;
 }
 
-ArmContact::ArmContact(const Params& p) : p_(p) {}
+ArmContact::ArmContact(const Params& p) : p_(p)
+{}
 
 void ArmContact::command(uint64_t t_ns, double l_pitch, double r_pitch, double l_stiffness, double r_stiffness)
 {

@@ -29,9 +29,9 @@ struct Params {
   double max_position_sigma_m = 1.0;    // tracks more uncertain than this are forgotten
   double accel_noise_mps2 = 0.5;        // constant-velocity model: random acceleration (1 sigma)
   double initial_velocity_sigma_mps = 0.5;
-  int velocity_min_updates = 6;         // velocity reported after this many updates ...
-  double velocity_min_span_s = 0.3;     // ... over at least this long ...
-  double velocity_max_sigma_mps = 0.25; // ... once this certain
+  int velocity_min_updates = 6;          // velocity reported after this many updates ...
+  double velocity_min_span_s = 0.3;      // ... over at least this long ...
+  double velocity_max_sigma_mps = 0.25;  // ... once this certain
   // Vision: foot points get a radial error proportional to distance.
   double vision_distance_sigma_ratio = 0.1;
   double vision_min_sigma_m = 0.05;
@@ -39,19 +39,19 @@ struct Params {
   // Sonar: the cluster covariance of nao/us_obstacles, at least this.
   double sonar_min_sigma_m = 0.1;
   // Foot bumpers: a press means an obstacle just in front of that foot.
-  double bumper_threshold = 0.5;      // touch value that counts as pressed
-  int bumper_min_frames = 2;          // consecutive pressed frames (debounce)
-  double bumper_x_m = 0.15;           // obstacle position: ahead of the toes ...
-  double bumper_y_m = 0.05;           // ... of the left (+) or right (-) foot
+  double bumper_threshold = 0.5;  // touch value that counts as pressed
+  int bumper_min_frames = 2;      // consecutive pressed frames (debounce)
+  double bumper_x_m = 0.15;       // obstacle position: ahead of the toes ...
+  double bumper_y_m = 0.05;       // ... of the left (+) or right (-) foot
   double bumper_sigma_m = 0.08;
   // Arms: measured shoulder pitch far from the command (a few frames ago) = arm pushed.
-  double arm_delay_s = 0.036;         // joint controller lag: compare with the command this old
-  int arm_window_frames = 8;          // mean error over this many frames
+  double arm_delay_s = 0.036;  // joint controller lag: compare with the command this old
+  int arm_window_frames = 8;   // mean error over this many frames
   double arm_error_threshold_rad = 0.2;
-  double arm_min_stiffness = 0.3;     // a limp arm is never "pushed"
-  double arm_command_timeout_s = 0.1; // no command this long: no arm contact
-  double arm_x_m = 0.15;              // obstacle ahead (+, arm pushed back) or behind (-) ...
-  double arm_y_m = 0.2;               // ... beside the left (+) or right (-) shoulder
+  double arm_min_stiffness = 0.3;      // a limp arm is never "pushed"
+  double arm_command_timeout_s = 0.1;  // no command this long: no arm contact
+  double arm_x_m = 0.15;               // obstacle ahead (+, arm pushed back) or behind (-) ...
+  double arm_y_m = 0.2;                // ... beside the left (+) or right (-) shoulder
   double arm_sigma_m = 0.15;
 };
 
@@ -59,16 +59,16 @@ struct Params {
 void validate(const Params& p);
 
 struct Measurement {
-  Eigen::Vector2d position{0, 0};      // robot-relative, m
+  Eigen::Vector2d position{0, 0};  // robot-relative, m
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity() * 0.01;
   uint8_t source = 0;
 };
 
 struct Track {
   uint32_t id = 0;
-  Eigen::Vector4d x = Eigen::Vector4d::Zero();   // px, py, vx, vy (robot frame)
+  Eigen::Vector4d x = Eigen::Vector4d::Zero();  // px, py, vx, vy (robot frame)
   Eigen::Matrix4d P = Eigen::Matrix4d::Identity();
-  uint64_t t_ns = 0;             // time x refers to
+  uint64_t t_ns = 0;  // time x refers to
   uint64_t first_seen_ns = 0;
   uint64_t last_seen_ns = 0;
   std::array<uint64_t, 4> source_seen_ns{};  // per source bit: last time that source saw it

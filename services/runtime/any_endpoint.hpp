@@ -50,8 +50,8 @@ public:
   AnySubscription(Participant& p, const std::string& topic, const nao::reflect::TypeInfo& type,
                   const std::string& profile, Handler handler, const std::string& partition = "",
                   std::mutex* lock = nullptr, TopicCounter* counter = nullptr)
-      : EventReaderListener(p.events(), topic), participant_(p), type_(type), handler_(std::move(handler)),
-        lock_(lock), counter_(counter), sample_(type.create(), type.destroy)
+      : EventReaderListener(p.events(), topic), participant_(p), type_(type), handler_(std::move(handler)), lock_(lock),
+        counter_(counter), sample_(type.create(), type.destroy)
   {
     reader_ = p.create_reader(topic, type.name, profile, this, partition);
   }

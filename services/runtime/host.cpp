@@ -17,7 +17,8 @@ Params load_node_params(const std::string& name, const std::filesystem::path& co
   }
   if (!std::filesystem::exists(base)) {
     if (!overlays.empty()) {
-      throw ParamError(overlays.front().string(), "", "overlay for node " + name + " without a base file " + base.string());
+      throw ParamError(overlays.front().string(), "",
+                       "overlay for node " + name + " without a base file " + base.string());
     }
     return Params::from_string("", base.string());
   }

@@ -18,8 +18,9 @@ Node::Node(NodeContext& ctx) : participant_(ctx.participant), params_(ctx.params
     status_counter_ = std::make_unique<TopicCounter>();
     status_counter_->topic = topics::service_status;
     status_counter_->output = true;
-    status_pub_ = std::make_unique<Publication<nao::ServiceStatus>>(
-        participant_, topics::service_status, topics::find(topics::service_status)->profile, *status_counter_);
+    status_pub_ = std::make_unique<Publication<nao::ServiceStatus>>(participant_, topics::service_status,
+                                                                    topics::find(topics::service_status)->profile,
+                                                                    *status_counter_);
     // 1 Hz, but the first one after 250 ms: the launcher counts a node ready at its first status.
     every(std::chrono::milliseconds(250), [this, tick = 0]() mutable {
       if (tick++ % 4 == 0) publish_status();
@@ -27,7 +28,10 @@ Node::Node(NodeContext& ctx) : participant_(ctx.participant), params_(ctx.params
   }
 }
 
-Node::~Node() { shutdown(); }
+Node::~Node()
+{
+  shutdown();
+}
 
 void Node::shutdown()
 {
@@ -92,18 +96,20 @@ TopicCounter& Node::counter(const std::string& topic, bool output)
 AnyPublication& Node::publish_any(const std::string& topic, const nao::reflect::TypeInfo& type,
                                   const std::string& profile)
 {
-  auto pub = std::make_shared<AnyPublication>(participant_, topic, type, profile_for(topic, profile), &counter(topic, true));
+  auto pub =
+      std::make_shared<AnyPublication>(participant_, topic, type, profile_for(topic, profile), &counter(topic, true));
   auto& ref = *pub;
   endpoints_.push_back(pub);
   return ref;
 }
 
-AnySubscription& Node::subscribe_any(const std::string& topic, const nao::reflect::TypeInfo& type,
-                                     std::function<void(const void*, const eprosima::fastdds::dds::SampleInfo&)> handler,
-                                     const std::string& profile, const std::string& partition)
+AnySubscription& Node::subscribe_any(
+    const std::string& topic, const nao::reflect::TypeInfo& type,
+    std::function<void(const void*, const eprosima::fastdds::dds::SampleInfo&)> handler, const std::string& profile,
+    const std::string& partition)
 {
-  auto sub = std::make_shared<AnySubscription>(participant_, topic, type, profile_for(topic, profile), std::move(handler),
-                                               partition, &mutex_, &counter(topic, false));
+  auto sub = std::make_shared<AnySubscription>(participant_, topic, type, profile_for(topic, profile),
+                                               std::move(handler), partition, &mutex_, &counter(topic, false));
   auto& ref = *sub;
   endpoints_.push_back(sub);
   return ref;

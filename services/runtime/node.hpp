@@ -183,10 +183,10 @@ protected:
   }
   // Endpoints of a type chosen at run time (generic tools, the logger).
   AnyPublication& publish_any(const std::string& topic, const nao::reflect::TypeInfo& type,
-                                    const std::string& profile = "");
+                              const std::string& profile = "");
   AnySubscription& subscribe_any(const std::string& topic, const nao::reflect::TypeInfo& type,
-                                       std::function<void(const void*, const eprosima::fastdds::dds::SampleInfo&)> handler,
-                                       const std::string& profile = "", const std::string& partition = "");
+                                 std::function<void(const void*, const eprosima::fastdds::dds::SampleInfo&)> handler,
+                                 const std::string& profile = "", const std::string& partition = "");
   template <class T> T param(const std::string& key) const { return params_.get<T>(key); }
   const Params& params() const { return params_; }
   // Calls fn every period (with the node's lock held) until shutdown.

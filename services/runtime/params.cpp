@@ -10,16 +10,14 @@
 namespace naostack::runtime {
 
 ParamError::ParamError(const std::string& file, const std::string& key, const std::string& what)
-    : std::runtime_error(file + ": " + (key.empty() ? std::string() : "key '" + key + "': ") + what),
-      file_(file), key_(key)
-{
-}
+    : std::runtime_error(file + ": " + (key.empty() ? std::string() : "key '" + key + "': ") + what), file_(file),
+      key_(key)
+{}
 
 namespace {
 
 void flatten(const YAML::Node& node, const std::string& prefix, const std::string& file,
-             std::map<std::string, std::vector<std::string>>& scalars,
-             std::map<std::string, bool>& is_list)
+             std::map<std::string, std::vector<std::string>>& scalars, std::map<std::string, bool>& is_list)
 {
   if (node.IsMap()) {
     for (const auto& kv : node) {

@@ -34,8 +34,7 @@ public:
 
   // Loads base then overlays; throws ParamError on unreadable files, YAML syntax errors and
   // overlay keys the base does not have.
-  static Params load(const std::filesystem::path& base,
-                     const std::vector<std::filesystem::path>& overlays = {});
+  static Params load(const std::filesystem::path& base, const std::vector<std::filesystem::path>& overlays = {});
   // Parameters from YAML text (tests, tools); `origin` names it in errors.
   static Params from_string(const std::string& yaml, const std::string& origin);
 

@@ -298,7 +298,7 @@ fdds::Subscriber* Participant::subscriber(const std::string& partition)
 }
 
 fdds::DataWriter* Participant::create_writer(const std::string& topic_name, const std::string& type_name,
-                                            const std::string& profile, fdds::DataWriterListener* listener)
+                                             const std::string& profile, fdds::DataWriterListener* listener)
 {
   auto* t = topic(topic_name, type_name);
   auto* pub = publisher(robot_);
@@ -316,8 +316,8 @@ fdds::DataWriter* Participant::create_writer(const std::string& topic_name, cons
 }
 
 fdds::DataReader* Participant::create_reader(const std::string& topic_name, const std::string& type_name,
-                                            const std::string& profile, fdds::DataReaderListener* listener,
-                                            const std::string& partition)
+                                             const std::string& profile, fdds::DataReaderListener* listener,
+                                             const std::string& partition)
 {
   auto* t = topic(topic_name, type_name);
   auto* sub = subscriber(partition.empty() ? robot_ : partition);
@@ -349,18 +349,30 @@ void Participant::destroy(fdds::DataReader* reader)
 const char* qos_policy_name(uint32_t id)
 {
   switch (id) {
-    case fdds::DURABILITY_QOS_POLICY_ID: return "DURABILITY";
-    case fdds::DEADLINE_QOS_POLICY_ID: return "DEADLINE";
-    case fdds::LATENCYBUDGET_QOS_POLICY_ID: return "LATENCY_BUDGET";
-    case fdds::OWNERSHIP_QOS_POLICY_ID: return "OWNERSHIP";
-    case fdds::LIVELINESS_QOS_POLICY_ID: return "LIVELINESS";
-    case fdds::RELIABILITY_QOS_POLICY_ID: return "RELIABILITY";
-    case fdds::DESTINATIONORDER_QOS_POLICY_ID: return "DESTINATION_ORDER";
-    case fdds::PRESENTATION_QOS_POLICY_ID: return "PRESENTATION";
-    case fdds::PARTITION_QOS_POLICY_ID: return "PARTITION";
-    case fdds::DATAREPRESENTATION_QOS_POLICY_ID: return "DATA_REPRESENTATION";
-    case fdds::DISABLEPOSITIVEACKS_QOS_POLICY_ID: return "DISABLE_POSITIVE_ACKS";
-    default: return "OTHER";
+    case fdds::DURABILITY_QOS_POLICY_ID:
+      return "DURABILITY";
+    case fdds::DEADLINE_QOS_POLICY_ID:
+      return "DEADLINE";
+    case fdds::LATENCYBUDGET_QOS_POLICY_ID:
+      return "LATENCY_BUDGET";
+    case fdds::OWNERSHIP_QOS_POLICY_ID:
+      return "OWNERSHIP";
+    case fdds::LIVELINESS_QOS_POLICY_ID:
+      return "LIVELINESS";
+    case fdds::RELIABILITY_QOS_POLICY_ID:
+      return "RELIABILITY";
+    case fdds::DESTINATIONORDER_QOS_POLICY_ID:
+      return "DESTINATION_ORDER";
+    case fdds::PRESENTATION_QOS_POLICY_ID:
+      return "PRESENTATION";
+    case fdds::PARTITION_QOS_POLICY_ID:
+      return "PARTITION";
+    case fdds::DATAREPRESENTATION_QOS_POLICY_ID:
+      return "DATA_REPRESENTATION";
+    case fdds::DISABLEPOSITIVEACKS_QOS_POLICY_ID:
+      return "DISABLE_POSITIVE_ACKS";
+    default:
+      return "OTHER";
   }
 }
 
@@ -377,7 +389,8 @@ void EventWriterListener::on_offered_deadline_missed(fdds::DataWriter*, const fd
   events_.deadline_missed++;
 }
 
-void EventReaderListener::on_requested_incompatible_qos(fdds::DataReader*, const fdds::RequestedIncompatibleQosStatus& s)
+void EventReaderListener::on_requested_incompatible_qos(fdds::DataReader*,
+                                                        const fdds::RequestedIncompatibleQosStatus& s)
 {
   events_.report("incompatible QoS on " + topic_ + ": a writer offers less than this reader requests (" +
                  qos_policy_name(s.last_policy_id) + ")");

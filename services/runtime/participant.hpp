@@ -22,12 +22,12 @@
 namespace naostack::runtime {
 
 struct ParticipantOptions {
-  std::string profile = "loopback";   // participant profile: loopback | robot
-  int domain = -1;                    // -1: NAOSTACK_DOMAIN, else 0
-  std::string robot;                  // partition; empty: NAOSTACK_ROBOT, else the host name
-  std::string name = "naostack";      // participant name, shown in discovery
-  std::filesystem::path config_dir;   // empty: config_dir()
-  std::vector<std::string> peers;     // extra unicast discovery peers (robot profile)
+  std::string profile = "loopback";  // participant profile: loopback | robot
+  int domain = -1;                   // -1: NAOSTACK_DOMAIN, else 0
+  std::string robot;                 // partition; empty: NAOSTACK_ROBOT, else the host name
+  std::string name = "naostack";     // participant name, shown in discovery
+  std::filesystem::path config_dir;  // empty: config_dir()
+  std::vector<std::string> peers;    // extra unicast discovery peers (robot profile)
   // "ip:port" of a Fast DDS discovery server (`fastdds discovery -i 0`): this participant becomes
   // its client instead of using initial peers. Empty: NAOSTACK_DISCOVERY_SERVER, else none.
   std::string discovery_server;

@@ -39,8 +39,9 @@ LayoutCheck check_layout(const nao::reflect::TypeInfo& type)
     c.cdr_bytes = payload.length - kEncapsulation;
     const size_t common = std::min<size_t>(c.cdr_bytes, type.size);
     // The CDR bytes in a zeroed, suitably aligned buffer, taken as the struct.
-    std::unique_ptr<void, void (*)(void*)> as_struct(
-        std::aligned_alloc(alignof(std::max_align_t), (type.size + 63) / 64 * 64), std::free);
+    std::unique_ptr<void, void (*)(void*)> as_struct(std::aligned_alloc(alignof(std::max_align_t),
+                                                                        (type.size + 63) / 64 * 64),
+                                                     std::free);
     if (!as_struct) {
       c.same_bytes = false;
       return c;
@@ -52,7 +53,8 @@ LayoutCheck check_layout(const nao::reflect::TypeInfo& type)
       // Where: the first byte of CDR that differs from the sample's memory.
       const auto* memory = static_cast<const uint8_t*>(sample.get());
       c.first_difference = 0;
-      while (c.first_difference < common && memory[c.first_difference] == payload.data[kEncapsulation + c.first_difference])
+      while (c.first_difference < common &&
+             memory[c.first_difference] == payload.data[kEncapsulation + c.first_difference])
         ++c.first_difference;
       c.same_bytes = false;
       return c;

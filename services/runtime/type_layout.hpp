@@ -20,11 +20,11 @@ struct TypeInfo;
 namespace naostack::runtime {
 
 struct LayoutCheck {
-  bool generated_plain = false;  // what fastddsgen says
-  bool same_bytes = false;       // a pattern-filled sample's CDR, taken as the struct, equals it
-  uint32_t cdr_bytes = 0;        // that encoding's length, without the 4-byte encapsulation
-  uint32_t first_difference = 0; // the first byte where memory and CDR differ (== cdr_bytes when
-                                 // none does; may point into padding)
+  bool generated_plain = false;   // what fastddsgen says
+  bool same_bytes = false;        // a pattern-filled sample's CDR, taken as the struct, equals it
+  uint32_t cdr_bytes = 0;         // that encoding's length, without the 4-byte encapsulation
+  uint32_t first_difference = 0;  // the first byte where memory and CDR differ (== cdr_bytes when
+                                  // none does; may point into padding)
   bool plain() const { return generated_plain && same_bytes; }
 };
 

@@ -225,7 +225,8 @@ EvalResult evaluate(const sim::Scenario& scenario, const Config& config, const E
     e.detection_delay_s = e.detected ? tr.detected_at - tr.first_heard : -1;
     e.median_error_m = percentile(tr.errors, 0.5);
     e.p90_error_m = percentile(tr.errors, 0.9);
-    e.matched_fraction = tr.heard_after_detection ? static_cast<double>(tr.matched_heard) / tr.heard_after_detection : 0;
+    e.matched_fraction =
+        tr.heard_after_detection ? static_cast<double>(tr.matched_heard) / tr.heard_after_detection : 0;
     e.kept_after_leaving_s = tr.kept_max;
     e.kept_at_end = tr.unheard_since >= 0;
     r.obstacles.push_back(e);
@@ -249,7 +250,8 @@ std::string EvalResult::to_json() const
          ",\"detection_delay_s\":" + (o.detected ? num(o.detection_delay_s) : "null") +
          ",\"median_error_m\":" + (o.median_error_m >= 0 ? num(o.median_error_m) : "null") +
          ",\"p90_error_m\":" + (o.p90_error_m >= 0 ? num(o.p90_error_m) : "null") +
-         ",\"matched_fraction\":" + num(o.matched_fraction) + ",\"kept_after_leaving_s\":" + num(o.kept_after_leaving_s) +
+         ",\"matched_fraction\":" + num(o.matched_fraction) +
+         ",\"kept_after_leaving_s\":" + num(o.kept_after_leaving_s) +
          ",\"kept_at_end\":" + (o.kept_at_end ? "true" : "false") + "}";
   }
   s += "],\"false_obstacles_per_min\":" + num(false_per_min) + ",\"mean_false_obstacles\":" + num(mean_false) +

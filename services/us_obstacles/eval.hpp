@@ -13,22 +13,22 @@
 namespace naostack::us_obstacles {
 
 struct EvalOptions {
-  double match_m = 0.3;           // a reported obstacle this close to a true one is that one
-  int frames_per_measurement = 8; // LoLA frames (12 ms) per sonar update
-  double duration_s = -1;         // < 0: the scenario's duration
+  double match_m = 0.3;            // a reported obstacle this close to a true one is that one
+  int frames_per_measurement = 8;  // LoLA frames (12 ms) per sonar update
+  double duration_s = -1;          // < 0: the scenario's duration
 };
 
 struct ObstacleEval {
   uint32_t id = 0;
-  std::string kind;               // "robot" or "post"
-  double heard_s = 0;             // time it was the nearest echo of at least one cone
+  std::string kind;    // "robot" or "post"
+  double heard_s = 0;  // time it was the nearest echo of at least one cone
   bool detected = false;
   double detection_delay_s = -1;  // first heard -> first matched
   double median_error_m = -1;     // over updates it was heard and matched, after detection
   double p90_error_m = -1;
-  double matched_fraction = 0;    // of the updates it was heard, after detection
+  double matched_fraction = 0;      // of the updates it was heard, after detection
   double kept_after_leaving_s = 0;  // longest time it stayed matched after it was last heard
-  bool kept_at_end = false;       // still matched, unheard, when the scenario ended
+  bool kept_at_end = false;         // still matched, unheard, when the scenario ended
 };
 
 struct EvalResult {
@@ -36,10 +36,10 @@ struct EvalResult {
   double duration_s = 0;
   int updates = 0;
   std::vector<ObstacleEval> obstacles;  // every ground-truth obstacle that was heard
-  double false_per_min = 0;       // appearances of reported obstacles matching nothing, per minute
-  double mean_false = 0;          // unmatched reported obstacles per update
-  double median_reported = 0;     // reported obstacles per update
-  double median_error_m = -1;     // over every obstacle's matched, heard updates
+  double false_per_min = 0;             // appearances of reported obstacles matching nothing, per minute
+  double mean_false = 0;                // unmatched reported obstacles per update
+  double median_reported = 0;           // reported obstacles per update
+  double median_error_m = -1;           // over every obstacle's matched, heard updates
   std::string to_json() const;
 };
 

@@ -58,7 +58,8 @@ UsObstaclesNode::UsObstaclesNode(runtime::NodeContext& ctx)
   const int cells = model_.grid().cells();
   if (snapshot_ms > 0 && cells * cells > 6400) {
     throw runtime::ParamError(params().origin(), "snapshot_period_ms",
-                              "a snapshot of " + std::to_string(cells) + "^2 cells exceeds nao::UsObstacles.grid (6400)");
+                              "a snapshot of " + std::to_string(cells) +
+                                  "^2 cells exceeds nao::UsObstacles.grid (6400)");
   }
   snapshot_period_ns_ = static_cast<uint64_t>(snapshot_ms) * 1'000'000ull;
   team_number_ = param<int>("game.team_number");
@@ -111,8 +112,8 @@ void UsObstaclesNode::on_sensors(const nao::SensorFrame& s)
     const uint64_t now = runtime::now_ns();
     if (now - last_error_log_ns_ > 1'000'000'000ull) {  // at most one line a second
       last_error_log_ns_ = now;
-      std::cerr << "us_obstacles: nao/sensors sonar_m (seq " << s.header().seq() << ", left "
-                << s.sonar_m()[0] << ", right " << s.sonar_m()[1] << ") skipped: " << errors_;
+      std::cerr << "us_obstacles: nao/sensors sonar_m (seq " << s.header().seq() << ", left " << s.sonar_m()[0]
+                << ", right " << s.sonar_m()[1] << ") skipped: " << errors_;
     }
   }
 
@@ -134,8 +135,8 @@ void UsObstaclesNode::on_sensors(const nao::SensorFrame& s)
   msg_.grid_pose().y_m(static_cast<float>(r.y_m));
   msg_.grid_pose().theta_rad(static_cast<float>(r.theta_rad));
   auto& grid = msg_.grid();
-  if (snapshot_period_ns_ > 0 && (last_snapshot_ns_ == 0 || stamp - last_snapshot_ns_ >= snapshot_period_ns_ ||
-                                  stamp < last_snapshot_ns_)) {
+  if (snapshot_period_ns_ > 0 &&
+      (last_snapshot_ns_ == 0 || stamp - last_snapshot_ns_ >= snapshot_period_ns_ || stamp < last_snapshot_ns_)) {
     last_snapshot_ns_ = stamp;
     grid.resize(static_cast<size_t>(msg_.grid_cells()) * msg_.grid_cells());
     model_.grid().snapshot(grid.data(), grid.size());

@@ -10,7 +10,10 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-double deg(double d) { return d * kPi / 180.0; }
+double deg(double d)
+{
+  return d * kPi / 180.0;
+}
 
 double normalize(double a)
 {
@@ -36,10 +39,14 @@ void require(bool ok, const std::string& what)
 const char* pair_name(Pair p)
 {
   switch (p) {
-    case Pair::LeftToLeft: return "left_to_left";
-    case Pair::RightToRight: return "right_to_right";
-    case Pair::LeftToRight: return "left_to_right";
-    case Pair::RightToLeft: return "right_to_left";
+    case Pair::LeftToLeft:
+      return "left_to_left";
+    case Pair::RightToRight:
+      return "right_to_right";
+    case Pair::LeftToRight:
+      return "left_to_right";
+    case Pair::RightToLeft:
+      return "right_to_left";
   }
   return "unknown";
 }
@@ -110,7 +117,10 @@ inline void UsGrid::push(Cell& c, bool occupied)
   occupied_cells_ += static_cast<int>(c.count >= config_.occupied_threshold) - static_cast<int>(was);
 }
 
-void UsGrid::push(int gx, int gy, bool occupied) { push(cells_[index(gx, gy)], occupied); }
+void UsGrid::push(int gx, int gy, bool occupied)
+{
+  push(cells_[index(gx, gy)], occupied);
+}
 
 void UsGrid::clear()
 {
@@ -170,8 +180,7 @@ void UsGrid::move_to(const Pose2& odom)
     origin_y_ = cy;
     update_tables();
   }
-  robot_ = {odom.x_m - static_cast<double>(cx) * cell_m_, odom.y_m - static_cast<double>(cy) * cell_m_,
-            odom.theta_rad};
+  robot_ = {odom.x_m - static_cast<double>(cx) * cell_m_, odom.y_m - static_cast<double>(cy) * cell_m_, odom.theta_rad};
 }
 
 void UsGrid::cell_of(double x, double y, int& gx, int& gy) const
@@ -307,8 +316,12 @@ void UsGrid::apply_cone(const Cone& cone, const Segment* segs, size_t n_segs)
           if (d2 >= segs[s].r0_sq) {
             Cell& c = row[col[gx]];
             switch (segs[s].action) {
-              case Action::Free: push(c, false); break;
-              case Action::Occupy: push(c, true); break;
+              case Action::Free:
+                push(c, false);
+                break;
+              case Action::Occupy:
+                push(c, true);
+                break;
               case Action::Support:
                 if (c.count >= thr) push(c, true);  // counts as measured occupied again
                 break;
@@ -416,9 +429,13 @@ void UsGrid::snapshot(uint8_t* out, size_t size) const
 }
 
 // ---------------------------------------------------------------------------------------------
-UsObstacleModel::UsObstacleModel(const Config& config) : grid_(config) {}
+UsObstacleModel::UsObstacleModel(const Config& config) : grid_(config)
+{}
 
-void UsObstacleModel::set_odometry(const Pose2& odom) { grid_.move_to(odom); }
+void UsObstacleModel::set_odometry(const Pose2& odom)
+{
+  grid_.move_to(odom);
+}
 
 void UsObstacleModel::set_penalized(bool penalized)
 {
@@ -430,7 +447,7 @@ void UsObstacleModel::set_penalized(bool penalized)
 }
 
 std::span<const Obstacle> UsObstacleModel::update(uint64_t stamp_ns, std::span<const Measurement> measurements,
-                                                   std::string* errors)
+                                                  std::string* errors)
 {
   if (penalized_) {
     // §2.1: cleared while penalized; nothing measured then is entered (the robot is carried).

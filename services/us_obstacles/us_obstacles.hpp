@@ -22,9 +22,9 @@ namespace naostack::us_obstacles {
 // left-to-left and right-to-right only; the model takes whatever a source gives.
 enum class Pair : uint8_t { LeftToLeft = 0, RightToRight = 1, LeftToRight = 2, RightToLeft = 3 };
 inline constexpr size_t kPairs = 4;
-inline constexpr size_t kMaxEchoes = 10;   // the V4 sonar reports up to 10 echoes per measurement
-inline constexpr size_t kMaxHistory = 16;  // bits of a cell's ring buffer
-inline constexpr size_t kMaxObstacles = 32; // nao::MAX_OBSTACLES
+inline constexpr size_t kMaxEchoes = 10;     // the V4 sonar reports up to 10 echoes per measurement
+inline constexpr size_t kMaxHistory = 16;    // bits of a cell's ring buffer
+inline constexpr size_t kMaxObstacles = 32;  // nao::MAX_OBSTACLES
 
 struct Pose2 {
   double x_m = 0;
@@ -42,16 +42,16 @@ struct Cone {
 };
 
 struct Config {
-  int cells = 80;                     // grid cells per side (§2.1: 80 x 80)
-  double size_m = 2.7;                // grid side length (§2.1: about 2.7 m)
-  int history = 16;                   // measurements kept per cell (§2.1: 16)
-  int occupied_threshold = 10;        // occupied when at least this many say so (§2.1: 10 of 16)
-  double max_distance_m = 1.2;        // measurements capped here (§2.1: floor echoes beyond)
-  double min_distance_m = 0.27;       // at or below: a "close" measurement (§2.1)
-  double arc_thickness_m = 0.1;       // occupied arc at the measured distance (§2.1: 100 mm)
-  double forget_period_s = 2.0;       // a free pass over every cell this often (§2.1: 2 s)
+  int cells = 80;                        // grid cells per side (§2.1: 80 x 80)
+  double size_m = 2.7;                   // grid side length (§2.1: about 2.7 m)
+  int history = 16;                      // measurements kept per cell (§2.1: 16)
+  int occupied_threshold = 10;           // occupied when at least this many say so (§2.1: 10 of 16)
+  double max_distance_m = 1.2;           // measurements capped here (§2.1: floor echoes beyond)
+  double min_distance_m = 0.27;          // at or below: a "close" measurement (§2.1)
+  double arc_thickness_m = 0.1;          // occupied arc at the measured distance (§2.1: 100 mm)
+  double forget_period_s = 2.0;          // a free pass over every cell this often (§2.1: 2 s)
   bool further_echoes_occupied = false;  // later echoes only free up to themselves (§2.1, B-Human)
-  int min_cluster_cells = 1;          // smaller clusters are not reported
+  int min_cluster_cells = 1;             // smaller clusters are not reported
   // The sonar hears the front of an obstacle, and the weighted centre of its cells lies half an
   // arc behind that front; consumers want the obstacle's centre. The reported centre is moved
   // back by centre_depth_m - arc_thickness_m / 2 along its direction (no move when the depth is
@@ -59,7 +59,7 @@ struct Config {
   // 0.125 m: a NAO is ~0.15 m from front to centre (sim/world kRobotRadius), but readings clamped
   // at the sonar's 0.2 m minimum already place near robots too far (naostack-eval-us figures).
   double centre_depth_m = 0.125;
-  std::array<Cone, kPairs> cones{};   // indexed by Pair
+  std::array<Cone, kPairs> cones{};  // indexed by Pair
 
   // Throws std::invalid_argument naming the field when a value is out of range.
   void validate() const;
@@ -153,7 +153,7 @@ private:
   int n_;
   double cell_m_;
   uint16_t mask_;
-  std::vector<Cell> cells_;  // torus storage, indexed by world cell mod n
+  std::vector<Cell> cells_;        // torus storage, indexed by world cell mod n
   std::vector<size_t> row_, col_;  // storage offset of relative row / column (no modulo per cell)
   int occupied_cells_ = 0;         // cells at or above the threshold: clustering skips an empty grid
   bool placed_ = false;

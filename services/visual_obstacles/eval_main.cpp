@@ -55,12 +55,15 @@ int band_of(double d)
   return kBandCount - 1;
 }
 
-double gate(double d) { return std::max(0.3, 0.2 * d); }
+double gate(double d)
+{
+  return std::max(0.3, 0.2 * d);
+}
 
 struct Band {
-  int visible = 0, found = 0;        // recall: fully visible robots
+  int visible = 0, found = 0;  // recall: fully visible robots
   int detections = 0, tp = 0, fp = 0, posts = 0;
-  std::vector<double> rel_err;       // of matched fully visible robots and all matched detections
+  std::vector<double> rel_err;  // of matched fully visible robots and all matched detections
 };
 
 struct Totals {
@@ -155,7 +158,8 @@ struct Options {
 int usage()
 {
   std::cerr << "usage: naostack-eval-obstacles [--step-s S] [--max-frames N] [--config-dir DIR]\n"
-               "                               [--boundary detected|truth] [--png-dir DIR] [--png-every N] SCENARIO.yaml...\n";
+               "                               [--boundary detected|truth] [--png-dir DIR] [--png-every N] "
+               "SCENARIO.yaml...\n";
   return 2;
 }
 
@@ -190,13 +194,14 @@ std::vector<Segment> goal_parts(const sim::World& w)
   return out;
 }
 
-void draw(const std::string& file, const std::vector<uint8_t>& yuyv, const vo::Result& r, const sim::GroundTruthFrame& gt)
+void draw(const std::string& file, const std::vector<uint8_t>& yuyv, const vo::Result& r,
+          const sim::GroundTruthFrame& gt)
 {
   cv::Mat src(480, 640, CV_8UC2, const_cast<uint8_t*>(yuyv.data()));
   cv::Mat bgr;
   cv::cvtColor(src, bgr, cv::COLOR_YUV2BGR_YUYV);
   for (const auto& s : r.spots) {
-    const cv::Scalar c = s.state == vo::Spot::State::kept ? cv::Scalar(255, 0, 0)
+    const cv::Scalar c = s.state == vo::Spot::State::kept   ? cv::Scalar(255, 0, 0)
                          : s.state == vo::Spot::State::hand ? cv::Scalar(0, 255, 255)
                                                             : cv::Scalar(128, 128, 128);
     cv::circle(bgr, {s.x, s.y}, 1, c, -1);
@@ -205,38 +210,41 @@ void draw(const std::string& file, const std::vector<uint8_t>& yuyv, const vo::R
     if (o.in_image)
       cv::rectangle(bgr, {int(o.bbox_px[0]), int(o.bbox_px[1])}, {int(o.bbox_px[2]), int(o.bbox_px[3])}, {0, 255, 0});
   for (const auto& o : r.obstacles)
-    if (o.camera == r.camera) cv::drawMarker(bgr, {int(o.foot_image.x()), int(o.foot_image.y())}, {0, 0, 255}, cv::MARKER_CROSS, 12, 2);
+    if (o.camera == r.camera)
+      cv::drawMarker(bgr, {int(o.foot_image.x()), int(o.foot_image.y())}, {0, 0, 255}, cv::MARKER_CROSS, 12, 2);
   cv::imwrite(file, bgr);
 }
 
-void trace(const std::string& file, int k, const vo::Result& r, const vo::Detector& det, const sim::GroundTruthFrame& gt)
+void trace(const std::string& file, int k, const vo::Result& r, const vo::Detector& det,
+           const sim::GroundTruthFrame& gt)
 {
   static const char* states[] = {"kept", "too_low", "no_foot", "hand", "buffered"};
   std::cerr << "TRACE " << file << " pair " << k << (r.camera == 0 ? " upper" : " lower") << "\n";
   for (const auto& o : gt.obstacles)
     std::cerr << "  truth " << o.id << " at (" << o.position_robot.x() << ", " << o.position_robot.y() << ") in_image "
-              << o.in_image << " foot_image (" << o.foot_image.x() << ", " << o.foot_image.y() << ") bbox " << o.bbox_px[0]
-              << " " << o.bbox_px[1] << " " << o.bbox_px[2] << " " << o.bbox_px[3] << "\n";
+              << o.in_image << " foot_image (" << o.foot_image.x() << ", " << o.foot_image.y() << ") bbox "
+              << o.bbox_px[0] << " " << o.bbox_px[1] << " " << o.bbox_px[2] << " " << o.bbox_px[3] << "\n";
   for (const auto& sp : r.spots)
-    std::cerr << "  spot " << sp.x << "," << sp.y << " n " << sp.n << " " << states[static_cast<int>(sp.state)] << " top "
-              << sp.top_y << (sp.top_at_border ? "B" : "") << " foot " << sp.foot_y << (sp.foot_at_border ? "B" : "")
-              << " field (" << sp.foot_field.x() << ", " << sp.foot_field.y() << ") h " << sp.height_m << " run "
-              << sp.run_left << ".." << sp.run_right << " cluster " << sp.cluster << "\n";
+    std::cerr << "  spot " << sp.x << "," << sp.y << " n " << sp.n << " " << states[static_cast<int>(sp.state)]
+              << " top " << sp.top_y << (sp.top_at_border ? "B" : "") << " foot " << sp.foot_y
+              << (sp.foot_at_border ? "B" : "") << " field (" << sp.foot_field.x() << ", " << sp.foot_field.y()
+              << ") h " << sp.height_m << " run " << sp.run_left << ".." << sp.run_right << " cluster " << sp.cluster
+              << "\n";
   for (const auto& o : r.obstacles)
     std::cerr << "  obstacle cam " << o.camera << " foot_image (" << o.foot_image.x() << ", " << o.foot_image.y()
-              << ") field (" << o.foot_field.x() << ", " << o.foot_field.y() << ") w " << o.width_m << " h " << o.height_m
-              << " spots " << o.spots << (o.stitched ? " stitched" : "") << "\n";
+              << ") field (" << o.foot_field.x() << ", " << o.foot_field.y() << ") w " << o.width_m << " h "
+              << o.height_m << " spots " << o.spots << (o.stitched ? " stitched" : "") << "\n";
   for (const auto& c : det.stitch_buffer())
-    std::cerr << "  buffered (" << c.foot_robot.x() << ", " << c.foot_robot.y() << ") image (" << c.foot_image.x() << ", "
-              << c.foot_image.y() << ") visible h " << c.visible_height_m << " w " << c.width_m << "\n";
+    std::cerr << "  buffered (" << c.foot_robot.x() << ", " << c.foot_robot.y() << ") image (" << c.foot_image.x()
+              << ", " << c.foot_image.y() << ") visible h " << c.visible_height_m << " w " << c.width_m << "\n";
   const auto& st = r.stats;
-  std::cerr << "  stats spots " << st.spots << " too_low " << st.too_low << " no_foot " << st.no_foot << " hands " << st.hands
-            << " off_field " << st.off_field << " buffered " << st.buffered << " stitch_tried " << st.stitch_tried
-            << " stitched " << st.stitched << "\n";
+  std::cerr << "  stats spots " << st.spots << " too_low " << st.too_low << " no_foot " << st.no_foot << " hands "
+            << st.hands << " off_field " << st.off_field << " buffered " << st.buffered << " stitch_tried "
+            << st.stitch_tried << " stitched " << st.stitched << "\n";
 }
 
-Totals run(const std::string& file, const Options& opt, const vo::Params& vp, const naostack::color::GreenClassifier& green,
-           const fb::Params& fp)
+Totals run(const std::string& file, const Options& opt, const vo::Params& vp,
+           const naostack::color::GreenClassifier& green, const fb::Params& fp)
 {
   sim::World world(sim::load_scenario(file));
   sim::Renderer renderer(world);
@@ -268,7 +276,8 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp, co
       const naostack::color::YuyvView view(img.data(), 640, 480);
       rows.assign(640, -1.0f);
       if (opt.boundary == "truth") {
-        for (int x = 0; x < 640; ++x) rows[static_cast<size_t>(x)] = gt[cam].boundary_row[static_cast<size_t>(x)] - 0.5f;
+        for (int x = 0; x < 640; ++x)
+          rows[static_cast<size_t>(x)] = gt[cam].boundary_row[static_cast<size_t>(x)] - 0.5f;
       } else {
         const fb::Boundary& b = boundary.detect(view, cm, id);
         if (b.valid) {
@@ -294,8 +303,9 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp, co
           for (int y = 0; y < 480; ++y)
             for (int x = 0; x < 640; ++x) mask.at<uint8_t>(y, x) = det.classifier().is_green(view, x, y) ? 0 : 255;
           std::filesystem::create_directories(opt.png_dir);
-          cv::imwrite((std::filesystem::path(opt.png_dir) / (std::filesystem::path(file).stem().string() + "_" +
-                                                            std::to_string(k) + (upper ? "_upper" : "_lower") + "_mask.png"))
+          cv::imwrite((std::filesystem::path(opt.png_dir) /
+                       (std::filesystem::path(file).stem().string() + "_" + std::to_string(k) +
+                        (upper ? "_upper" : "_lower") + "_mask.png"))
                           .string(),
                       mask);
         }
@@ -336,9 +346,9 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp, co
             std::cerr << "ERR " << file << " pair " << k << (upper ? " upper" : " lower") << " robot "
                       << truth[static_cast<size_t>(det_match[a])].id << " at ("
                       << truth[static_cast<size_t>(det_match[a])].position_robot.x() << ", "
-                      << truth[static_cast<size_t>(det_match[a])].position_robot.y() << ") det ("
-                      << o.foot_field.x() << ", " << o.foot_field.y() << ") image (" << o.foot_image.x() << ", "
-                      << o.foot_image.y() << ") rel " << std::abs(o.foot_field.norm() - dt) / dt << " spots " << o.spots
+                      << truth[static_cast<size_t>(det_match[a])].position_robot.y() << ") det (" << o.foot_field.x()
+                      << ", " << o.foot_field.y() << ") image (" << o.foot_image.x() << ", " << o.foot_image.y()
+                      << ") rel " << std::abs(o.foot_field.norm() - dt) / dt << " spots " << o.spots
                       << (o.stitched ? " stitched" : "") << "\n";
           continue;
         }
@@ -387,8 +397,8 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp, co
           b.found += gt_match[g] >= 0;
           if (opt.verbose && gt_match[g] < 0)
             std::cerr << "NOT FOUND " << file << " pair " << k << " robot " << o.id << " at (" << o.position_robot.x()
-                      << ", " << o.position_robot.y() << ") foot image (" << o.foot_image.x() << ", " << o.foot_image.y()
-                      << ")\n";
+                      << ", " << o.position_robot.y() << ") foot image (" << o.foot_image.x() << ", "
+                      << o.foot_image.y() << ")\n";
         }
         // Spanning both cameras: foot in the lower image, body in this upper image; one
         // detection in the pair (lower's own or the upper's, stitched or not).
@@ -448,22 +458,33 @@ int main(int argc, char** argv)
       return argv[++i];
     };
     try {
-      if (a == "--step-s") opt.step_s = std::stod(next());
-      else if (a == "--max-frames") opt.max_frames = std::stoi(next());
-      else if (a == "--config-dir") opt.config_dir = next();
-      else if (a == "--boundary") opt.boundary = next();
-      else if (a == "--png-dir") opt.png_dir = next();
-      else if (a == "--png-every") opt.png_every = std::max(1, std::stoi(next()));
-      else if (a == "--verbose") opt.verbose = true;
-      else if (a == "--trace") opt.trace_pair = std::stoi(next());
-      else if (!a.empty() && a[0] == '-') return usage();
-      else opt.scenarios.push_back(a);
+      if (a == "--step-s")
+        opt.step_s = std::stod(next());
+      else if (a == "--max-frames")
+        opt.max_frames = std::stoi(next());
+      else if (a == "--config-dir")
+        opt.config_dir = next();
+      else if (a == "--boundary")
+        opt.boundary = next();
+      else if (a == "--png-dir")
+        opt.png_dir = next();
+      else if (a == "--png-every")
+        opt.png_every = std::max(1, std::stoi(next()));
+      else if (a == "--verbose")
+        opt.verbose = true;
+      else if (a == "--trace")
+        opt.trace_pair = std::stoi(next());
+      else if (!a.empty() && a[0] == '-')
+        return usage();
+      else
+        opt.scenarios.push_back(a);
     } catch (const std::exception& e) {
       std::cerr << "naostack-eval-obstacles: " << e.what() << "\n";
       return usage();
     }
   }
-  if (opt.scenarios.empty() || opt.step_s <= 0 || (opt.boundary != "detected" && opt.boundary != "truth")) return usage();
+  if (opt.scenarios.empty() || opt.step_s <= 0 || (opt.boundary != "detected" && opt.boundary != "truth"))
+    return usage();
   try {
     const auto dir = opt.config_dir.empty() ? naostack::runtime::config_dir() : opt.config_dir;
     const auto vparams = naostack::runtime::Params::load(dir / "visual_obstacles.yaml");
@@ -477,8 +498,8 @@ int main(int argc, char** argv)
       all.add(t);
       per << (i ? "," : "") << "\"" << std::filesystem::path(opt.scenarios[i]).stem().string() << "\":" << json(t);
     }
-    std::cout << "{\"boundary\":\"" << opt.boundary << "\",\"step_s\":" << opt.step_s << ",\"scenarios\":{"
-              << per.str() << "},\"total\":" << json(all) << "}\n";
+    std::cout << "{\"boundary\":\"" << opt.boundary << "\",\"step_s\":" << opt.step_s << ",\"scenarios\":{" << per.str()
+              << "},\"total\":" << json(all) << "}\n";
   } catch (const std::exception& e) {
     std::cerr << "naostack-eval-obstacles: " << e.what() << "\n";
     return 1;

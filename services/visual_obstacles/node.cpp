@@ -145,8 +145,8 @@ void VisualObstaclesNode::process(Slot& s, int camera, const nao::FieldBoundary*
   }
   try {
     const color::YuyvView view(img.data().data(), img.width(), img.height());
-    const Result& r = detector_.process(view, cm, camera, rows, odometry_at(img.header().stamp_ns()),
-                                        img.header().stamp_ns());
+    const Result& r =
+        detector_.process(view, cm, camera, rows, odometry_at(img.header().stamp_ns()), img.header().stamp_ns());
     nao::VisualObstacles& out = *out_;
     out.header().stamp_ns(img.header().stamp_ns());
     out.image_stamp_ns(img.header().stamp_ns());

@@ -21,7 +21,10 @@ void require(bool ok, const char* name, const std::string& why)
 // widths: a line under the feet cannot fill it).
 constexpr double kFootBandDepthM = 0.2;
 
-Eigen::Vector2d camera_ground(const CameraMatrix& cm) { return {cm.position().x(), cm.position().y()}; }
+Eigen::Vector2d camera_ground(const CameraMatrix& cm)
+{
+  return {cm.position().x(), cm.position().y()};
+}
 
 // First row whose centre is below the horizon (rows above it never show the ground); 0 when
 // the horizon is above the image.
@@ -50,7 +53,8 @@ double height_at_foot(const CameraMatrix& cm, const Eigen::Vector2d& px, const E
 
 // Where the ray through `px` passes the vertical plane through the foot point, facing the camera,
 // on the ground: the obstacle's side seen at that pixel, at the foot's distance.
-std::optional<Eigen::Vector2d> on_foot_plane(const CameraMatrix& cm, const Eigen::Vector2d& px, const Eigen::Vector2d& foot)
+std::optional<Eigen::Vector2d> on_foot_plane(const CameraMatrix& cm, const Eigen::Vector2d& px,
+                                             const Eigen::Vector2d& foot)
 {
   const Eigen::Vector3d c = cm.position();
   const Eigen::Vector3d r = geometry::pixel_ray(cm, px);
@@ -225,8 +229,8 @@ const Result& Detector::process(const color::YuyvView& img, const CameraMatrix& 
   if (!img.valid()) throw std::invalid_argument("visual_obstacles: invalid image view");
   if (cm.intrinsics.width != img.width || cm.intrinsics.height != img.height)
     throw std::invalid_argument("visual_obstacles: camera matrix is for " + std::to_string(cm.intrinsics.width) + "x" +
-                                std::to_string(cm.intrinsics.height) + ", image is " + std::to_string(img.width) +
-                                "x" + std::to_string(img.height));
+                                std::to_string(cm.intrinsics.height) + ", image is " + std::to_string(img.width) + "x" +
+                                std::to_string(img.height));
   if (!boundary.empty() && boundary.size() != static_cast<size_t>(img.width))
     throw std::invalid_argument("visual_obstacles: boundary has " + std::to_string(boundary.size()) +
                                 " columns, image has " + std::to_string(img.width));
@@ -262,8 +266,9 @@ const Result& Detector::process(const color::YuyvView& img, const CameraMatrix& 
   } else {
     buffer_stitch_candidates(odometry, stamp_ns);
   }
-  std::sort(r_.obstacles.begin(), r_.obstacles.end(),
-            [](const Obstacle& a, const Obstacle& b) { return a.foot_field.squaredNorm() < b.foot_field.squaredNorm(); });
+  std::sort(r_.obstacles.begin(), r_.obstacles.end(), [](const Obstacle& a, const Obstacle& b) {
+    return a.foot_field.squaredNorm() < b.foot_field.squaredNorm();
+  });
   return r_;
 }
 
@@ -308,8 +313,7 @@ void Detector::initial_detection(const color::YuyvView& img, std::span<const flo
                            static_cast<int16_t>(v_total)});
       // More than k of the cross not green; required of each arm, so that a field line of any
       // orientation (which fills one arm) is no spot.
-      if (h_non_green > p_.non_green_share * h_total &&
-          (v_total == 0 || v_non_green > p_.non_green_share * v_total)) {
+      if (h_non_green > p_.non_green_share * h_total && (v_total == 0 || v_non_green > p_.non_green_share * v_total)) {
         Spot s;
         s.x = x;
         s.y = y;
@@ -689,8 +693,8 @@ void Detector::cluster(const color::YuyvView& img, const CameraMatrix& cm, int c
         const ContourPoint& a = hull_[hull_.size() - 2];
         const ContourPoint& b = hull_.back();
         // b is above the line a-q (or on it): drop it.
-        const long cross = static_cast<long>(b.x - a.x) * (q.foot_y - a.foot_y) -
-                           static_cast<long>(b.foot_y - a.foot_y) * (q.x - a.x);
+        const long cross =
+            static_cast<long>(b.x - a.x) * (q.foot_y - a.foot_y) - static_cast<long>(b.foot_y - a.foot_y) * (q.x - a.x);
         if (cross < 0) break;
         hull_.pop_back();
       }
@@ -745,7 +749,8 @@ void Detector::cluster(const color::YuyvView& img, const CameraMatrix& cm, int c
     if (v.norm() > 1e-9) foot += v.normalized() * p_.foot_depth_offset_m;
     o.foot_field = foot;
     const double wpx = a.max_x - a.min_x + p_.column_spacing_px;
-    const int window = std::max(4, static_cast<int>(p_.foot_side_m * cm.intrinsics.focal_px_x / std::max(0.1, v.norm())));
+    const int window =
+        std::max(4, static_cast<int>(p_.foot_side_m * cm.intrinsics.focal_px_x / std::max(0.1, v.norm())));
     // The band beside the feet reaches kFootBandDepthM further back on the ground: a field line
     // under the feet fills at most a quarter of it.
     int band = 3;
@@ -875,7 +880,8 @@ void Detector::stitch(const color::YuyvView& img, const CameraMatrix& cm, double
     const Eigen::Vector2d v = foot - camera_ground(cm);
     if (v.norm() < 1e-6) continue;
     const Eigen::Vector2d lateral = Eigen::Vector2d(-v.y(), v.x()).normalized() * (sc.width_m * 0.3);
-    const auto pl = geometry::field_to_image(cm, Eigen::Vector3d(foot.x() + lateral.x(), foot.y() + lateral.y(), sc.visible_height_m));
+    const auto pl = geometry::field_to_image(cm, Eigen::Vector3d(foot.x() + lateral.x(), foot.y() + lateral.y(),
+                                                                 sc.visible_height_m));
     const double half = pl ? std::abs(pl->x() - pc->x()) : 0.0;
     const int start = std::min(h - 1, static_cast<int>(std::floor(pc->y())));
     if (start < stop) continue;

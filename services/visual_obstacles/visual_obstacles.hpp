@@ -33,23 +33,23 @@ namespace naostack::visual_obstacles {
 // reads every one of them from config/visual_obstacles.yaml.
 struct Params {
   // Initial detection.
-  double row_spacing_m = 0.1;      // grid rows 100 mm apart on the field (§2.2)
-  int column_spacing_px = 8;       // fixed horizontal distance between grid points (§2.2)
-  int min_row_spacing_px = 2;      // far away, rows stay at least this far apart (n >= 1)
-  double max_distance_m = 7.5;     // no grid rows beyond this ground distance
-  double non_green_share = 0.93;   // k: more than this share of the cross is not green (§2.2)
+  double row_spacing_m = 0.1;     // grid rows 100 mm apart on the field (§2.2)
+  int column_spacing_px = 8;      // fixed horizontal distance between grid points (§2.2)
+  int min_row_spacing_px = 2;     // far away, rows stay at least this far apart (n >= 1)
+  double max_distance_m = 7.5;    // no grid rows beyond this ground distance
+  double non_green_share = 0.93;  // k: more than this share of the cross is not green (§2.2)
   // The horizontal arm is at least this many field-line widths (measured along the row) long, so
   // a line pointing at the robot (wider in pixels than 2n beyond ~1 m) never fills it.
   double horizontal_arm_line_widths = 1.25;
-  double line_width_m = 0.05;      // SPL field line width
+  double line_width_m = 0.05;  // SPL field line width
   // Height check.
-  double min_height_m = 0.2;       // DESIGN §6 min obstacle height; lower spots are discarded
-  int green_patch_min_px = 3;      // a "continuous patch of green" is at least this long...
+  double min_height_m = 0.2;          // DESIGN §6 min obstacle height; lower spots are discarded
+  int green_patch_min_px = 3;         // a "continuous patch of green" is at least this long...
   double green_patch_n_factor = 1.0;  // ...and at least this many neighbourhood sizes n
   // Hand removal.
-  double robot_height_m = 0.6;     // DESIGN §6: top of the ban area above the lowest spot's foot
-  double hand_reach_m = 0.3;       // ban area extends this far left and right of the foot spot
-  double hand_min_depth_m = 0.2;   // banned spots' feet lie at least this much further away
+  double robot_height_m = 0.6;    // DESIGN §6: top of the ban area above the lowest spot's foot
+  double hand_reach_m = 0.3;      // ban area extends this far left and right of the foot spot
+  double hand_min_depth_m = 0.2;  // banned spots' feet lie at least this much further away
   // A banned spot must be joined to the robot along its row; green gaps up to this wide (at the
   // spot's own foot distance) are bridged: a green jersey between arm and leg.
   double hand_bridge_m = 0.15;
@@ -70,7 +70,7 @@ struct Params {
   // to a gap between its legs.
   double min_width_m = 0.05;
   // Stitching.
-  double stitch_max_age_s = 0.2;       // buffered lower-image obstacles older than this are dropped
+  double stitch_max_age_s = 0.2;  // buffered lower-image obstacles older than this are dropped
   // A stitched candidate this close to one of the upper image's own obstacles takes it over (its
   // foot point is the lower image's); further candidates this close join it.
   double stitch_merge_distance_m = 0.3;
@@ -107,17 +107,17 @@ struct GridPoint {
 // A possible obstacle spot and what the filters made of it.
 struct Spot {
   enum class State : uint8_t {
-    kept,       // passed every filter
-    too_low,    // height check failed
-    no_foot,    // foot point not in this image or not on the ground
-    hand,       // removed by hand removal
-    buffered,   // lower image, cut by the top border, buffered for stitching
+    kept,      // passed every filter
+    too_low,   // height check failed
+    no_foot,   // foot point not in this image or not on the ground
+    hand,      // removed by hand removal
+    buffered,  // lower image, cut by the top border, buffered for stitching
   };
   int x = 0, y = 0, n = 1;
-  int top_y = 0, foot_y = 0;      // highest and lowest non-green row of the height scan
-  bool top_at_border = false;     // the scan up reached the image's top row (not green, not horizon)
+  int top_y = 0, foot_y = 0;        // highest and lowest non-green row of the height scan
+  bool top_at_border = false;       // the scan up reached the image's top row (not green, not horizon)
   int run_left = 0, run_right = 0;  // non-green run along the spot's row (short green gaps bridged)
-  bool foot_at_border = false;    // the scan down reached the image's bottom row
+  bool foot_at_border = false;      // the scan down reached the image's bottom row
   bool foot_valid = false;
   Eigen::Vector2d foot_field{0, 0};  // robot-relative, m
   double height_m = 0;
@@ -126,13 +126,13 @@ struct Spot {
 };
 
 struct Obstacle {
-  Eigen::Vector2d foot_image{0, 0};  // pixels, in the image of `camera`
-  Eigen::Vector2d foot_field{0, 0};  // robot-relative, m
+  Eigen::Vector2d foot_image{0, 0};    // pixels, in the image of `camera`
+  Eigen::Vector2d foot_field{0, 0};    // robot-relative, m
   Eigen::Vector2d center_image{0, 0};  // centre of mass of the cluster's spots
   double width_m = 0;
   double height_m = 0;
-  int camera = 0;                    // 0 upper, 1 lower: the image the foot point is in
-  bool stitched = false;             // height check completed in the upper image (§2.2 stitching)
+  int camera = 0;         // 0 upper, 1 lower: the image the foot point is in
+  bool stitched = false;  // height check completed in the upper image (§2.2 stitching)
   int spots = 0;
 };
 
@@ -144,11 +144,11 @@ struct Stats {
   int too_low = 0;
   int no_foot = 0;
   int hands = 0;
-  int off_field = 0;    // clusters without field green beside their foot
-  int narrow = 0;       // upper image: clusters narrower than min_width_m
-  int buffered = 0;     // lower image: stitch candidates buffered
-  int stitch_tried = 0; // upper image: buffered candidates projected into it
-  int stitched = 0;     // upper image: stitched obstacles reported
+  int off_field = 0;     // clusters without field green beside their foot
+  int narrow = 0;        // upper image: clusters narrower than min_width_m
+  int buffered = 0;      // lower image: stitch candidates buffered
+  int stitch_tried = 0;  // upper image: buffered candidates projected into it
+  int stitched = 0;      // upper image: stitched obstacles reported
 };
 
 struct Result {
@@ -162,16 +162,16 @@ struct Result {
 
 // A lower-image obstacle waiting for the next upper image.
 struct StitchCandidate {
-  Eigen::Vector2d foot_robot{0, 0};   // robot-relative at the lower image's time
-  Eigen::Vector2d foot_image{0, 0};   // in the lower image
-  double visible_height_m = 0;        // where the lower image's top border cut it
+  Eigen::Vector2d foot_robot{0, 0};  // robot-relative at the lower image's time
+  Eigen::Vector2d foot_image{0, 0};  // in the lower image
+  double visible_height_m = 0;       // where the lower image's top border cut it
   double width_m = 0;
   // The obstacle's sides as the lower image saw them, on the vertical plane through its foot
   // (robot-relative, left and right in the image): its spots' columns and those beside them
   // along their rows that failed the height check with their feet at its own.
   Eigen::Vector2d side_robot[2] = {{0, 0}, {0, 0}};
   bool sides_valid = false;
-  geometry::Pose2 odometry;           // odometry pose at the lower image's time
+  geometry::Pose2 odometry;  // odometry pose at the lower image's time
   uint64_t stamp_ns = 0;
   int spots = 0;
 };
@@ -235,12 +235,12 @@ private:
   Params p_;
   color::GreenClassifier green_;
   Result r_;
-  std::vector<int> prefix_;        // one-dimensional sum image of the current grid row
-  std::vector<uint8_t> in_arm_;    // pixels of the current row inside some horizontal arm
+  std::vector<int> prefix_;                         // one-dimensional sum image of the current grid row
+  std::vector<uint8_t> in_arm_;                     // pixels of the current row inside some horizontal arm
   std::vector<int> col_top_, col_foot_, col_spot_;  // per grid column: last height scan interval
-  std::vector<int> order_;         // spot indices sorted (hand removal)
-  std::vector<int> parent_;        // union-find (clustering)
-  std::vector<int> reps_, col_rep_;  // clustering: one representative per column and foot row
+  std::vector<int> order_;                          // spot indices sorted (hand removal)
+  std::vector<int> parent_;                         // union-find (clustering)
+  std::vector<int> reps_, col_rep_;                 // clustering: one representative per column and foot row
   struct ClusterAcc {
     double sum_x = 0, sum_y = 0;
     int min_x = 0, max_x = 0, max_foot = -1, count = 0, kept = 0;

@@ -47,13 +47,20 @@ int main(int argc, char** argv)
     if (a == "--help" || a == "-h") {
       usage(std::cout);
       return 0;
-    } else if (a == "--scenario") scenario = value();
-    else if (a == "--lola-socket") socket = value();
-    else if (a == "--no-lola") no_lola = true;
-    else if (a == "--domain") opt.participant.domain = std::atoi(value().c_str());
-    else if (a == "--robot") opt.participant.robot = value();
-    else if (a == "--config-dir") opt.participant.config_dir = value();
-    else if (a == "--overlay") opt.overlay_dirs.emplace_back(value());
+    } else if (a == "--scenario")
+      scenario = value();
+    else if (a == "--lola-socket")
+      socket = value();
+    else if (a == "--no-lola")
+      no_lola = true;
+    else if (a == "--domain")
+      opt.participant.domain = std::atoi(value().c_str());
+    else if (a == "--robot")
+      opt.participant.robot = value();
+    else if (a == "--config-dir")
+      opt.participant.config_dir = value();
+    else if (a == "--overlay")
+      opt.overlay_dirs.emplace_back(value());
     else {
       std::cerr << "naostack-sim: unknown option " << a << "\n";
       usage(std::cerr);

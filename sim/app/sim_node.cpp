@@ -182,7 +182,10 @@ void SimNode::publish_camera_status()
   pub_camera_status_->publish(camera_status_);
 }
 
-SimNode::~SimNode() { on_shutdown(); }
+SimNode::~SimNode()
+{
+  on_shutdown();
+}
 
 void SimNode::on_shutdown()
 {

@@ -23,7 +23,7 @@ namespace naostack::sim {
 // Odometry drift (systematic errors of a walking robot's odometry).
 struct OdometryDrift {
   double scale_x = 0, scale_y = 0, scale_theta = 0;  // relative errors of the measured motion
-  double theta_per_m = 0;                             // heading drift per metre walked, rad
+  double theta_per_m = 0;                            // heading drift per metre walked, rad
 };
 
 // Integrates true robot motion into drifting odometry (robot frame at start = origin). Plain C++.

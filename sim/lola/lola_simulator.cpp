@@ -51,7 +51,9 @@ void put_float32(msgpack::sbuffer& b, float x)
   b.write(c, 5);
 }
 
-template <size_t N> void pack_floats(msgpack::packer<msgpack::sbuffer>& pk, msgpack::sbuffer& buf, const char* key, const std::array<float, N>& v)
+template <size_t N>
+void pack_floats(msgpack::packer<msgpack::sbuffer>& pk, msgpack::sbuffer& buf, const char* key,
+                 const std::array<float, N>& v)
 {
   const uint32_t n = static_cast<uint32_t>(std::strlen(key));
   pk.pack_str(n);
@@ -66,10 +68,20 @@ std::array<float, kJointCount> standing_pose()
 {
   std::array<float, kJointCount> p{};
   // Arms hanging, knees slightly bent (B-Human's stand: hip -23 deg, knee 46 deg, ankle -23 deg).
-  p[LShoulderPitch] = 1.57f; p[LShoulderRoll] = 0.12f; p[LElbowYaw] = -1.57f; p[LElbowRoll] = -0.05f;
-  p[RShoulderPitch] = 1.57f; p[RShoulderRoll] = -0.12f; p[RElbowYaw] = 1.57f; p[RElbowRoll] = 0.05f;
-  p[LHipPitch] = -0.4f; p[LKneePitch] = 0.8f; p[LAnklePitch] = -0.4f;
-  p[RHipPitch] = -0.4f; p[RKneePitch] = 0.8f; p[RAnklePitch] = -0.4f;
+  p[LShoulderPitch] = 1.57f;
+  p[LShoulderRoll] = 0.12f;
+  p[LElbowYaw] = -1.57f;
+  p[LElbowRoll] = -0.05f;
+  p[RShoulderPitch] = 1.57f;
+  p[RShoulderRoll] = -0.12f;
+  p[RElbowYaw] = 1.57f;
+  p[RElbowRoll] = 0.05f;
+  p[LHipPitch] = -0.4f;
+  p[LKneePitch] = 0.8f;
+  p[LAnklePitch] = -0.4f;
+  p[RHipPitch] = -0.4f;
+  p[RKneePitch] = 0.8f;
+  p[RAnklePitch] = -0.4f;
   return p;
 }
 
@@ -177,7 +189,10 @@ LolaSimulator::LolaSimulator(LolaSimOptions options, LolaWorld* world)
   impl_->battery_temperature = options_.ambient_c;
 }
 
-LolaSimulator::~LolaSimulator() { stop(); }
+LolaSimulator::~LolaSimulator()
+{
+  stop();
+}
 
 void LolaSimulator::start()
 {
@@ -265,10 +280,22 @@ void LolaSimulator::reset_latency()
   impl_->latency_us.clear();
 }
 
-void LolaSimulator::drop_client() { impl_->drop = true; }
-void LolaSimulator::stall(std::chrono::nanoseconds d) { impl_->stall_ns = d.count(); }
-void LolaSimulator::send_malformed(int frames) { impl_->malformed = frames; }
-void LolaSimulator::send_truncated(int frames) { impl_->truncated = frames; }
+void LolaSimulator::drop_client()
+{
+  impl_->drop = true;
+}
+void LolaSimulator::stall(std::chrono::nanoseconds d)
+{
+  impl_->stall_ns = d.count();
+}
+void LolaSimulator::send_malformed(int frames)
+{
+  impl_->malformed = frames;
+}
+void LolaSimulator::send_truncated(int frames)
+{
+  impl_->truncated = frames;
+}
 
 // ---- the serving thread -----------------------------------------------------------------
 
@@ -375,24 +402,36 @@ void LolaSimulator::run()
             break;
           }
           const std::string key(k.via.str.ptr, k.via.str.size);
-          if (key == key::Position) read_array(v, j.commanded_position_rad, err, key);
-          else if (key == key::Stiffness) read_array(v, j.stiffness, err, key);
-          else if (key == key::Chest) read_array(v, a.chest, err, key);
-          else if (key == key::LEar) read_array(v, a.l_ear, err, key);
-          else if (key == key::REar) read_array(v, a.r_ear, err, key);
-          else if (key == key::LEye) read_array(v, a.l_eye, err, key);
-          else if (key == key::REye) read_array(v, a.r_eye, err, key);
-          else if (key == key::LFoot) read_array(v, a.l_foot, err, key);
-          else if (key == key::RFoot) read_array(v, a.r_foot, err, key);
-          else if (key == key::Skull) read_array(v, a.skull, err, key);
+          if (key == key::Position)
+            read_array(v, j.commanded_position_rad, err, key);
+          else if (key == key::Stiffness)
+            read_array(v, j.stiffness, err, key);
+          else if (key == key::Chest)
+            read_array(v, a.chest, err, key);
+          else if (key == key::LEar)
+            read_array(v, a.l_ear, err, key);
+          else if (key == key::REar)
+            read_array(v, a.r_ear, err, key);
+          else if (key == key::LEye)
+            read_array(v, a.l_eye, err, key);
+          else if (key == key::REye)
+            read_array(v, a.r_eye, err, key);
+          else if (key == key::LFoot)
+            read_array(v, a.l_foot, err, key);
+          else if (key == key::RFoot)
+            read_array(v, a.r_foot, err, key);
+          else if (key == key::Skull)
+            read_array(v, a.skull, err, key);
           else if (key == key::Sonar) {
             if (v.type != msgpack::type::ARRAY || v.via.array.size != 2) {
               err = "actuator key 'Sonar': expected an array of 2";
             } else {
               for (size_t s = 0; s < 2; ++s) {
                 const auto& e = v.via.array.ptr[s];
-                if (e.type != msgpack::type::BOOLEAN) err = "actuator key 'Sonar': expected booleans";
-                else a.sonar_enable[s] = e.via.boolean;
+                if (e.type != msgpack::type::BOOLEAN)
+                  err = "actuator key 'Sonar': expected booleans";
+                else
+                  a.sonar_enable[s] = e.via.boolean;
               }
             }
           } else {
@@ -489,7 +528,8 @@ void LolaSimulator::run()
         j.temperature_c[i] = static_cast<float>(t);
       }
       m.joints = j;
-      m.battery_charge = std::max(0.0, m.battery_charge - options_.battery_drain_per_s * dt * (1.0 + total_current / 5.0));
+      m.battery_charge =
+          std::max(0.0, m.battery_charge - options_.battery_drain_per_s * dt * (1.0 + total_current / 5.0));
       m.battery_temperature += (0.0005 * total_current - 0.001 * (m.battery_temperature - options_.ambient_c)) * dt;
       sv.battery_charge = static_cast<float>(m.battery_charge);
       sv.battery_current_a = static_cast<float>(-(0.8 + total_current));
@@ -603,8 +643,10 @@ void LolaSimulator::run()
     {
       std::lock_guard lock(m.mu);
       m.sensors = sv;
-      if (faulty) ++m.stats.faulty_frames_sent;
-      else ++m.stats.frames_sent;
+      if (faulty)
+        ++m.stats.faulty_frames_sent;
+      else
+        ++m.stats.frames_sent;
       if (m.sent_ns > next + period / 2) ++m.stats.late_frames;
     }
     next += period;

@@ -47,7 +47,7 @@ struct ActuatorState {
   std::array<float, lola::kFootLedCount> l_foot{}, r_foot{};
   std::array<float, lola::kSkullCount> skull{};
   std::array<bool, 2> sonar_enable{true, true};
-  uint64_t replies = 0;            // actuator maps received and applied
+  uint64_t replies = 0;  // actuator maps received and applied
 };
 
 // Everything one sensor frame carries, in LoLA order and units (joint arrays indexed by
@@ -58,14 +58,14 @@ struct SensorValues {
   std::array<float, kJointCount> temperature_c{};
   std::array<float, kJointCount> current_a{};
   std::array<int32_t, kJointCount> status{};
-  float battery_charge = 1.0f;         // 0..1
-  float battery_status = 0.0f;         // raw status word (float on the wire)
-  float battery_current_a = -1.0f;     // negative: discharging
+  float battery_charge = 1.0f;      // 0..1
+  float battery_status = 0.0f;      // raw status word (float on the wire)
+  float battery_current_a = -1.0f;  // negative: discharging
   float battery_temperature_c = 30.0f;
   std::array<float, 3> accelerometer_mps2{};
   std::array<float, 3> gyroscope_radps{};
-  std::array<float, 2> angles_rad{};   // torso angle X, Y
-  std::array<float, 2> sonar_m{};      // left, right
+  std::array<float, 2> angles_rad{};  // torso angle X, Y
+  std::array<float, 2> sonar_m{};     // left, right
   std::array<float, lola::kFsrCount> fsr_kg{};
   std::array<float, lola::kTouchCount> touch{};
   // RobotConfig: 20-character ids and 5-character versions make the frame exactly 896 bytes,
@@ -97,15 +97,15 @@ struct LolaSimOptions {
   std::string socket_path = "/tmp/robocup";
   std::chrono::nanoseconds period{lola::kCyclePeriodNs};
   lola::BatteryOrder battery_order = lola::BatteryOrder::ChargeStatusCurrentTemp;
-  std::vector<Obstacle> obstacles;      // built-in sonar model (no world, or world leaves sonar)
-  double sonar_max_m = 5.0;             // what the sonar reports with no echo
+  std::vector<Obstacle> obstacles;            // built-in sonar model (no world, or world leaves sonar)
+  double sonar_max_m = 5.0;                   // what the sonar reports with no echo
   double battery_drain_per_s = 1.0 / 3600.0;  // charge fraction per second (about an hour)
   double battery_start = 1.0;
-  double ambient_c = 30.0;              // joint and battery start temperature
-  double joint_response = 0.3;          // fraction of the position error removed per cycle at stiffness 1
-  double heat_c_per_a2s = 0.05;         // joint heating per A^2 per second (I^2 R)
-  double cool_per_s = 0.002;            // Newton cooling towards ambient, per second
-  double noise = 0.0;                   // std-dev scale of sensor noise (0: deterministic)
+  double ambient_c = 30.0;       // joint and battery start temperature
+  double joint_response = 0.3;   // fraction of the position error removed per cycle at stiffness 1
+  double heat_c_per_a2s = 0.05;  // joint heating per A^2 per second (I^2 R)
+  double cool_per_s = 0.002;     // Newton cooling towards ambient, per second
+  double noise = 0.0;            // std-dev scale of sensor noise (0: deterministic)
   uint32_t seed = 1;
   std::array<float, kJointCount> initial_position_rad{};  // zero: the standing pose below
   bool use_standing_pose = true;
@@ -119,12 +119,12 @@ struct LolaSimOptions {
 struct LolaSimStats {
   bool client_connected = false;
   uint64_t clients_accepted = 0;
-  uint64_t frames_sent = 0;           // complete sensor frames
-  uint64_t faulty_frames_sent = 0;    // malformed or truncated
-  uint64_t replies = 0;               // actuator maps received
-  uint64_t missed_replies = 0;        // frames with no reply before the next frame was due
-  uint64_t late_frames = 0;           // frames sent more than half a period after their deadline
-  uint64_t reply_errors = 0;          // replies that were not a valid actuator map
+  uint64_t frames_sent = 0;         // complete sensor frames
+  uint64_t faulty_frames_sent = 0;  // malformed or truncated
+  uint64_t replies = 0;             // actuator maps received
+  uint64_t missed_replies = 0;      // frames with no reply before the next frame was due
+  uint64_t late_frames = 0;         // frames sent more than half a period after their deadline
+  uint64_t reply_errors = 0;        // replies that were not a valid actuator map
   uint64_t stalls = 0;
   std::string last_reply_error;
 };
@@ -161,10 +161,10 @@ public:
   void reset_latency();
 
   // Fault injection. Each takes effect at the next frame.
-  void drop_client();                              // close the client's connection
-  void stall(std::chrono::nanoseconds duration);   // send no frame for this long (client stays)
-  void send_malformed(int frames);                 // next frames: 896 bytes that are not a sensor map
-  void send_truncated(int frames);                 // next frames: cut after half their bytes
+  void drop_client();                             // close the client's connection
+  void stall(std::chrono::nanoseconds duration);  // send no frame for this long (client stays)
+  void send_malformed(int frames);                // next frames: 896 bytes that are not a sensor map
+  void send_truncated(int frames);                // next frames: cut after half their bytes
 
 private:
   void run();

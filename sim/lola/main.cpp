@@ -20,7 +20,10 @@ using namespace std::chrono_literals;
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
+void on_signal(int)
+{
+  g_stop = 1;
+}
 
 void usage(std::ostream& o)
 {
@@ -102,11 +105,12 @@ void write_state(const std::string& path, const lola_sim::LolaSimulator& sim)
   o << ",";
   json_array(o, "r_eye", a.r_eye);
   o << ",\"sonar_enable\":[" << a.sonar_enable[0] << "," << a.sonar_enable[1] << "]";
-  o << ",\"client_connected\":" << (s.client_connected ? "true" : "false") << ",\"clients_accepted\":"
-    << s.clients_accepted << ",\"frames_sent\":" << s.frames_sent << ",\"faulty_frames_sent\":" << s.faulty_frames_sent
-    << ",\"replies\":" << s.replies << ",\"missed_replies\":" << s.missed_replies << ",\"late_frames\":"
-    << s.late_frames << ",\"reply_errors\":" << s.reply_errors << ",\"reply_p50_us\":" << l.p50_us
-    << ",\"reply_p99_us\":" << l.p99_us << "}\n";
+  o << ",\"client_connected\":" << (s.client_connected ? "true" : "false")
+    << ",\"clients_accepted\":" << s.clients_accepted << ",\"frames_sent\":" << s.frames_sent
+    << ",\"faulty_frames_sent\":" << s.faulty_frames_sent << ",\"replies\":" << s.replies
+    << ",\"missed_replies\":" << s.missed_replies << ",\"late_frames\":" << s.late_frames
+    << ",\"reply_errors\":" << s.reply_errors << ",\"reply_p50_us\":" << l.p50_us << ",\"reply_p99_us\":" << l.p99_us
+    << "}\n";
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp, std::ios::trunc);
@@ -145,7 +149,8 @@ int main(int argc, char** argv)
         order_override = value();
       } else if (a == "--cpu") {
         cpu_override = std::stoi(value());
-        if (cpu_override < -1) throw std::invalid_argument("--cpu " + std::to_string(cpu_override) + ": expected a CPU number or -1");
+        if (cpu_override < -1)
+          throw std::invalid_argument("--cpu " + std::to_string(cpu_override) + ": expected a CPU number or -1");
       } else if (a == "--realtime-priority") {
         priority_override = std::stoi(value());
       } else if (a == "--fault") {
@@ -208,10 +213,14 @@ int main(int argc, char** argv)
           if (f.done || t < f.at_s) continue;
           f.done = true;
           std::cerr << "naostack-lola-sim: fault " << f.kind << " at " << t << " s\n";
-          if (f.kind == "drop") sim.drop_client();
-          else if (f.kind == "stall") sim.stall(std::chrono::nanoseconds(static_cast<int64_t>(f.arg * 1e6)));
-          else if (f.kind == "malformed") sim.send_malformed(static_cast<int>(f.arg));
-          else if (f.kind == "truncated") sim.send_truncated(static_cast<int>(f.arg));
+          if (f.kind == "drop")
+            sim.drop_client();
+          else if (f.kind == "stall")
+            sim.stall(std::chrono::nanoseconds(static_cast<int64_t>(f.arg * 1e6)));
+          else if (f.kind == "malformed")
+            sim.send_malformed(static_cast<int>(f.arg));
+          else if (f.kind == "truncated")
+            sim.send_truncated(static_cast<int>(f.arg));
         }
       }
       static auto last_state = now;

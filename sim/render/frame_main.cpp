@@ -35,16 +35,26 @@ int main(int argc, char** argv)
       return argv[++i];
     };
     try {
-      if (a == "--scenario") scenario = next();
-      else if (a == "--t") t = std::stod(next());
-      else if (a == "--camera") camera = next();
-      else if (a == "--png") png = next();
-      else if (a == "--raw") raw = next();
-      else if (a == "--truth") truth = next();
-      else if (a == "--frame") frame = std::stoull(next());
-      else if (a == "--both-png") both = next();
-      else if (a == "--scale") scale = std::stod(next());
-      else return usage();
+      if (a == "--scenario")
+        scenario = next();
+      else if (a == "--t")
+        t = std::stod(next());
+      else if (a == "--camera")
+        camera = next();
+      else if (a == "--png")
+        png = next();
+      else if (a == "--raw")
+        raw = next();
+      else if (a == "--truth")
+        truth = next();
+      else if (a == "--frame")
+        frame = std::stoull(next());
+      else if (a == "--both-png")
+        both = next();
+      else if (a == "--scale")
+        scale = std::stod(next());
+      else
+        return usage();
     } catch (const std::exception& e) {
       std::cerr << "naostack-sim-frame: " << e.what() << "\n";
       return usage();

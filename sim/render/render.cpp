@@ -10,15 +10,28 @@ namespace {
 constexpr float kFar = std::numeric_limits<float>::max();
 constexpr int kJitter = 4093;  // prime: carpet texture repeats nowhere visible
 
-inline uint8_t clamp8(int v) { return static_cast<uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v)); }
+inline uint8_t clamp8(int v)
+{
+  return static_cast<uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+}
 
 // Directions of the 12 icosahedron vertices: the ball's black patches.
 const std::array<Eigen::Vector3d, 12>& patch_dirs()
 {
   static const std::array<Eigen::Vector3d, 12> dirs = [] {
     const double g = (1 + std::sqrt(5.0)) / 2;
-    std::array<Eigen::Vector3d, 12> d{{{0, 1, g}, {0, -1, g}, {0, 1, -g}, {0, -1, -g}, {1, g, 0}, {-1, g, 0},
-                                       {1, -g, 0}, {-1, -g, 0}, {g, 0, 1}, {-g, 0, 1}, {g, 0, -1}, {-g, 0, -1}}};
+    std::array<Eigen::Vector3d, 12> d{{{0, 1, g},
+                                       {0, -1, g},
+                                       {0, 1, -g},
+                                       {0, -1, -g},
+                                       {1, g, 0},
+                                       {-1, g, 0},
+                                       {1, -g, 0},
+                                       {-1, -g, 0},
+                                       {g, 0, 1},
+                                       {-g, 0, 1},
+                                       {g, 0, -1},
+                                       {-g, 0, -1}}};
     for (auto& v : d) v.normalize();
     return d;
   }();
@@ -28,14 +41,15 @@ const std::array<Eigen::Vector3d, 12>& patch_dirs()
 std::vector<int8_t> make_jitter(uint64_t seed)
 {
   std::vector<int8_t> j(kJitter);
-  for (int i = 0; i < kJitter; ++i) j[static_cast<size_t>(i)] = static_cast<int8_t>(static_cast<int>(hash64(seed ^ static_cast<uint64_t>(i) * 77) & 7) - 4);
+  for (int i = 0; i < kJitter; ++i)
+    j[static_cast<size_t>(i)] =
+        static_cast<int8_t>(static_cast<int>(hash64(seed ^ static_cast<uint64_t>(i) * 77) & 7) - 4);
   return j;
 }
 }  // namespace
 
 Renderer::Renderer(const World& world, int width, int height)
-    : world_(world), width_(width), height_(height),
-      yuv_(static_cast<size_t>(width) * static_cast<size_t>(height) * 3),
+    : world_(world), width_(width), height_(height), yuv_(static_cast<size_t>(width) * static_cast<size_t>(height) * 3),
       depth_(static_cast<size_t>(width) * static_cast<size_t>(height)), noise_(1 << 16),
       row_sum_(static_cast<size_t>(width + 1) * 3), jitter_(make_jitter(world.scenario().seed))
 {
@@ -48,10 +62,19 @@ Renderer::Renderer(const World& world, int width, int height)
   label_colour_[World::NeighbourCarpet] = yuv_from_rgb(45, 140, 50);
   label_colour_[World::NeighbourLine] = yuv_from_rgb(225, 225, 225);
   // Venue colours: wall, three skin tones, eight shirts, trousers.
-  static const std::array<std::array<int, 3>, 13> rgb{{{70, 75, 90}, {225, 180, 150}, {160, 110, 80}, {95, 65, 45},
-                                                        {200, 40, 40}, {40, 40, 160}, {230, 230, 230}, {30, 30, 30},
-                                                        {240, 200, 40}, {60, 140, 60}, {120, 60, 140}, {250, 130, 30},
-                                                        {50, 50, 70}}};
+  static const std::array<std::array<int, 3>, 13> rgb{{{70, 75, 90},
+                                                       {225, 180, 150},
+                                                       {160, 110, 80},
+                                                       {95, 65, 45},
+                                                       {200, 40, 40},
+                                                       {40, 40, 160},
+                                                       {230, 230, 230},
+                                                       {30, 30, 30},
+                                                       {240, 200, 40},
+                                                       {60, 140, 60},
+                                                       {120, 60, 140},
+                                                       {250, 130, 30},
+                                                       {50, 50, 70}}};
   for (size_t i = 0; i < rgb.size(); ++i) palette_[i] = yuv_from_rgb(rgb[i][0], rgb[i][1], rgb[i][2]);
   solids_.reserve(256);
 }
@@ -69,9 +92,12 @@ void Renderer::wall_colour(const Eigen::Vector3d& p, bool x_wall, uint8_t* out) 
     const uint64_t h = hash64(sc.seed ^ (static_cast<uint64_t>(static_cast<int64_t>(k)) * 2 + (x_wall ? 1 : 0)));
     if ((h & 3) != 0) {
       const double z = p.z() - 0.1 * static_cast<double>((h >> 8) & 3) / 3.0;  // people of different heights
-      if (z > 1.55 && z < 1.8 && std::abs(local) < 0.1) c = palette_[1 + ((h >> 5) & 3) % 3];        // skin
-      else if (z > 0.9 && z <= 1.55 && std::abs(local) < 0.2) c = palette_[4 + ((h >> 2) & 7)];     // shirt
-      else if (z <= 0.9 && std::abs(local) < 0.13) c = palette_[12];                                 // trousers
+      if (z > 1.55 && z < 1.8 && std::abs(local) < 0.1)
+        c = palette_[1 + ((h >> 5) & 3) % 3];  // skin
+      else if (z > 0.9 && z <= 1.55 && std::abs(local) < 0.2)
+        c = palette_[4 + ((h >> 2) & 7)];  // shirt
+      else if (z <= 0.9 && std::abs(local) < 0.13)
+        c = palette_[12];  // trousers
     }
   }
   out[0] = c.y;
@@ -179,7 +205,8 @@ void Renderer::draw_solid(const Solid& sd, const Eigen::Isometry3d& cam_to_world
     const float hi[3] = {static_cast<float>(sd.half.x() - ol.x()), static_cast<float>(sd.half.y() - ol.y()),
                          static_cast<float>(sd.half.z() - ol.z())};
     const float bux = static_cast<float>(bul.x()), buy = static_cast<float>(bul.y()), buz = static_cast<float>(bul.z());
-    const uint8_t y_face[3] = {static_cast<uint8_t>(sd.colour.y * 0.88), static_cast<uint8_t>(sd.colour.y * 0.74), sd.colour.y};
+    const uint8_t y_face[3] = {static_cast<uint8_t>(sd.colour.y * 0.88), static_cast<uint8_t>(sd.colour.y * 0.74),
+                               sd.colour.y};
     for (int r = r0; r <= r1; ++r) {
       uint8_t* row_px = yuv_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_) * 3;
       float* row_d = depth_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_);
@@ -188,7 +215,8 @@ void Renderer::draw_solid(const Solid& sd, const Eigen::Isometry3d& cam_to_world
             dz = static_cast<float>(rowd.z() + bul.z() * c0);
       for (int c = c0; c <= c1; ++c, dx += bux, dy += buy, dz += buz) {
         const float ix = 1.0f / dx, iy = 1.0f / dy, iz = 1.0f / dz;
-        const float ax = lo[0] * ix, bx = hi[0] * ix, ay = lo[1] * iy, by = hi[1] * iy, az = lo[2] * iz, bz = hi[2] * iz;
+        const float ax = lo[0] * ix, bx = hi[0] * ix, ay = lo[1] * iy, by = hi[1] * iy, az = lo[2] * iz,
+                    bz = hi[2] * iz;
         const float nx = std::min(ax, bx), ny = std::min(ay, by), nz = std::min(az, bz);
         const float tnear = std::max(nx, std::max(ny, nz));
         const float tfar = std::min(std::max(ax, bx), std::min(std::max(ay, by), std::max(az, bz)));
@@ -245,7 +273,8 @@ void Renderer::blur_rows(int length)
     for (int c = 0; c < width_; ++c) {
       const int a = std::max(0, c - half), b = std::min(width_, c + half + 1);
       for (int k = 0; k < 3; ++k)
-        px[c * 3 + k] = static_cast<uint8_t>((row_sum_[static_cast<size_t>(b * 3 + k)] - row_sum_[static_cast<size_t>(a * 3 + k)]) / (b - a));
+        px[c * 3 + k] = static_cast<uint8_t>(
+            (row_sum_[static_cast<size_t>(b * 3 + k)] - row_sum_[static_cast<size_t>(a * 3 + k)]) / (b - a));
     }
   }
 }
@@ -319,12 +348,13 @@ void Renderer::ground_truth(const WorldState& s, const geometry::CameraMatrix& c
   const FieldPlacement& f = world_.own_field();
   const double hl = f.dims.carpet_half_length(), hw = f.dims.carpet_half_width();
   const Eigen::Vector3d bu = -r.col(1) / in.focal_px_x, bv = -r.col(2) / in.focal_px_y;
-  const Eigen::Vector3d a0 = r.col(0) + r.col(1) * (in.center_px_x / in.focal_px_x) + r.col(2) * (in.center_px_y / in.focal_px_y);
+  const Eigen::Vector3d a0 =
+      r.col(0) + r.col(1) * (in.center_px_x / in.focal_px_x) + r.col(2) * (in.center_px_y / in.focal_px_y);
   for (int c = 0; c < width_; ++c) {
     const Eigen::Vector3d top = a0 + bu * (c + 0.5);  // ray at v = 0 of this column
     const Eigen::Vector3d bottom = top + bv * (height_ - 0.5);
     if (bottom.z() >= 0 || std::abs(bv.z()) < 1e-15) continue;  // column never sees the ground
-    const double vh = -top.z() / bv.z();                          // horizon row of this column
+    const double vh = -top.z() / bv.z();                        // horizon row of this column
     const Eigen::Vector3d hd = top + bv * vh;
     const Eigen::Vector2d start_w = (o + (-o.z() / bottom.z()) * bottom).head<2>();
     const Eigen::Vector2d start = f.pose.to_robot(start_w);

@@ -62,12 +62,12 @@ private:
 
   const World& world_;
   int width_, height_;
-  std::vector<uint8_t> yuv_;     // 3 bytes per pixel before packing
-  std::vector<float> depth_;     // ray parameter of the nearest hit per pixel
-  std::vector<int16_t> noise_;   // seeded gaussian table, luma DN * 4
+  std::vector<uint8_t> yuv_;    // 3 bytes per pixel before packing
+  std::vector<float> depth_;    // ray parameter of the nearest hit per pixel
+  std::vector<int16_t> noise_;  // seeded gaussian table, luma DN * 4
   std::vector<Solid> solids_;
   std::vector<int32_t> row_sum_;
-  std::vector<int8_t> jitter_;   // carpet texture (luma offsets)
+  std::vector<int8_t> jitter_;  // carpet texture (luma offsets)
   std::array<Yuv, 5> label_colour_{};
   std::array<Yuv, 13> palette_{};
   Yuv ceiling_ = yuv_from_rgb(200, 200, 190);

@@ -16,7 +16,9 @@ constexpr double kPi = 3.14159265358979323846;
 // ---- strict YAML reading: every error names file and key path --------------------------------
 class Node {
 public:
-  Node(YAML::Node n, std::string origin, std::string path) : n_(std::move(n)), origin_(std::move(origin)), path_(std::move(path)) {}
+  Node(YAML::Node n, std::string origin, std::string path)
+      : n_(std::move(n)), origin_(std::move(origin)), path_(std::move(path))
+  {}
   [[noreturn]] void fail(const std::string& what) const
   {
     throw ScenarioError(origin_ + ": " + (path_.empty() ? std::string("<top>") : path_) + ": " + what);
@@ -62,10 +64,14 @@ private:
   std::string join(const char* key) const { return path_.empty() ? std::string(key) : path_ + "." + key; }
   template <class T> static const char* type_name()
   {
-    if constexpr (std::is_same_v<T, bool>) return "true/false";
-    else if constexpr (std::is_integral_v<T>) return "an integer";
-    else if constexpr (std::is_floating_point_v<T>) return "a number";
-    else return "a string";
+    if constexpr (std::is_same_v<T, bool>)
+      return "true/false";
+    else if constexpr (std::is_integral_v<T>)
+      return "an integer";
+    else if constexpr (std::is_floating_point_v<T>)
+      return "a number";
+    else
+      return "a string";
   }
   YAML::Node n_;
   std::string origin_, path_;
@@ -89,14 +95,14 @@ Yuv parse_colour(const Node& parent, const char* key, Yuv fallback)
     return yuv_from_rgb(rgb[0], rgb[1], rgb[2]);
   }
   const std::string name = parent.get<std::string>(key);
-  static const std::pair<const char*, std::array<int, 3>> names[] = {
-      {"red", {200, 30, 30}},    {"blue", {30, 60, 200}},     {"yellow", {230, 210, 30}},
-      {"black", {25, 25, 25}},   {"white", {235, 235, 235}},  {"green", {30, 150, 40}},
-      {"orange", {250, 120, 0}}, {"purple", {130, 40, 160}},  {"gray", {128, 128, 128}},
-      {"grey", {128, 128, 128}}, {"brown", {110, 70, 30}},    {"cyan", {40, 200, 220}}};
+  static const std::pair<const char*, std::array<int, 3>> names[] =
+      {{"red", {200, 30, 30}},     {"blue", {30, 60, 200}},   {"yellow", {230, 210, 30}}, {"black", {25, 25, 25}},
+       {"white", {235, 235, 235}}, {"green", {30, 150, 40}},  {"orange", {250, 120, 0}},  {"purple", {130, 40, 160}},
+       {"gray", {128, 128, 128}},  {"grey", {128, 128, 128}}, {"brown", {110, 70, 30}},   {"cyan", {40, 200, 220}}};
   for (const auto& [n, rgb] : names)
     if (name == n) return yuv_from_rgb(rgb[0], rgb[1], rgb[2]);
-  c.fail("unknown colour '" + name + "' (red, blue, yellow, black, white, green, orange, purple, gray, brown, cyan or [r, g, b])");
+  c.fail("unknown colour '" + name +
+         "' (red, blue, yellow, black, white, green, orange, purple, gray, brown, cyan or [r, g, b])");
 }
 
 Path parse_path(const Node& parent, const char* key, bool required)
@@ -141,26 +147,29 @@ double positive(const Node& n, const char* key, double fallback)
   return v;
 }
 
-Eigen::Vector2d field_local(const FieldPlacement& f, const Eigen::Vector2d& world) { return f.pose.to_robot(world); }
+Eigen::Vector2d field_local(const FieldPlacement& f, const Eigen::Vector2d& world)
+{
+  return f.pose.to_robot(world);
+}
 
 bool on_line(const FieldDims& d, double x, double y)
 {
   const double hw = d.line_width / 2;
   const double ax = std::abs(x), ay = std::abs(y);
   const double hl = d.length / 2, hwid = d.width / 2;
-  if (std::abs(ax - hl) <= hw && ay <= hwid + hw) return true;          // goal lines
-  if (std::abs(ay - hwid) <= hw && ax <= hl + hw) return true;          // side lines
-  if (ax <= hw && ay <= hwid) return true;                               // halfway line
+  if (std::abs(ax - hl) <= hw && ay <= hwid + hw) return true;  // goal lines
+  if (std::abs(ay - hwid) <= hw && ax <= hl + hw) return true;  // side lines
+  if (ax <= hw && ay <= hwid) return true;                      // halfway line
   const double r = std::hypot(x, y);
-  if (std::abs(r - d.centre_circle_diameter / 2) <= hw) return true;     // centre circle
-  if (ay <= hw && ax <= 0.05) return true;                               // centre mark
+  if (std::abs(r - d.centre_circle_diameter / 2) <= hw) return true;  // centre circle
+  if (ay <= hw && ax <= 0.05) return true;                            // centre mark
   const double pa = hl - d.penalty_area_length, pw = d.penalty_area_width / 2;
   if (std::abs(ax - pa) <= hw && ay <= pw + hw) return true;
   if (std::abs(ay - pw) <= hw && ax >= pa - hw && ax <= hl) return true;
   const double ga = hl - d.goal_area_length, gw = d.goal_area_width / 2;
   if (std::abs(ax - ga) <= hw && ay <= gw + hw) return true;
   if (std::abs(ay - gw) <= hw && ax >= ga - hw && ax <= hl) return true;
-  const double pm = hl - d.penalty_mark_distance;                        // penalty marks (crosses)
+  const double pm = hl - d.penalty_mark_distance;  // penalty marks (crosses)
   if ((std::abs(ax - pm) <= 0.05 && ay <= hw) || (std::abs(ax - pm) <= hw && ay <= 0.05)) return true;
   return false;
 }
@@ -279,11 +288,16 @@ Scenario parse_scenario(const std::string& yaml, const std::string& origin)
     n.allow({"side", "gap_m", "barrier", "barrier_height_m"});
     s.neighbour.enabled = true;
     const std::string side = n.get<std::string>("side");
-    if (side == "left") s.neighbour.side = 'l';
-    else if (side == "right") s.neighbour.side = 'r';
-    else if (side == "front") s.neighbour.side = 'f';
-    else if (side == "back") s.neighbour.side = 'b';
-    else n.child("side").fail("expected left, right, front or back");
+    if (side == "left")
+      s.neighbour.side = 'l';
+    else if (side == "right")
+      s.neighbour.side = 'r';
+    else if (side == "front")
+      s.neighbour.side = 'f';
+    else if (side == "back")
+      s.neighbour.side = 'b';
+    else
+      n.child("side").fail("expected left, right, front or back");
     s.neighbour.gap_m = n.get<double>("gap_m");
     if (s.neighbour.gap_m < 0) n.child("gap_m").fail("must be >= 0");
     s.neighbour.barrier = n.get<bool>("barrier", false);
@@ -317,7 +331,8 @@ Scenario parse_scenario(const std::string& yaml, const std::string& origin)
   s.sway_rad = r.get<double>("sway_rad", 0.0);
   if (r.has("head")) {
     const Node h = r.child("head");
-    h.allow({"yaw_offset_rad", "yaw_amplitude_rad", "yaw_period_s", "pitch_rad", "pitch_amplitude_rad", "pitch_period_s"});
+    h.allow(
+        {"yaw_offset_rad", "yaw_amplitude_rad", "yaw_period_s", "pitch_rad", "pitch_amplitude_rad", "pitch_period_s"});
     s.head.yaw_offset_rad = h.get<double>("yaw_offset_rad", 0.0);
     s.head.yaw_amplitude_rad = h.get<double>("yaw_amplitude_rad", 0.0);
     s.head.yaw_period_s = positive(h, "yaw_period_s", 4.0);
@@ -396,10 +411,18 @@ World::World(Scenario scenario) : scenario_(std::move(scenario))
     const double g = scenario_.neighbour.gap_m;
     const double hl = n.dims.carpet_half_length(), hw = n.dims.carpet_half_width();
     switch (scenario_.neighbour.side) {
-      case 'l': n.pose = {0, 2 * hw + g, 0}; break;
-      case 'r': n.pose = {0, -(2 * hw + g), 0}; break;
-      case 'f': n.pose = {2 * hl + g, 0, 0}; break;
-      default: n.pose = {-(2 * hl + g), 0, 0}; break;
+      case 'l':
+        n.pose = {0, 2 * hw + g, 0};
+        break;
+      case 'r':
+        n.pose = {0, -(2 * hw + g), 0};
+        break;
+      case 'f':
+        n.pose = {2 * hl + g, 0, 0};
+        break;
+      default:
+        n.pose = {-(2 * hl + g), 0, 0};
+        break;
     }
     fields_.push_back(n);
     lo = lo.cwiseMin(Eigen::Vector2d(n.pose.x - hl, n.pose.y - hw));
@@ -445,8 +468,10 @@ void World::at(double t, WorldState& out) const
   out.robot_velocity = s.robot_path.velocity(t);
   out.joints = geometry::standing_joint_angles();
   const double wy = 2 * kPi / s.head.yaw_period_s, wp = 2 * kPi / s.head.pitch_period_s;
-  out.joints[geometry::HeadYaw] = static_cast<float>(s.head.yaw_offset_rad + s.head.yaw_amplitude_rad * std::sin(wy * t));
-  out.joints[geometry::HeadPitch] = static_cast<float>(s.head.pitch_rad + s.head.pitch_amplitude_rad * std::sin(wp * t));
+  out.joints[geometry::HeadYaw] =
+      static_cast<float>(s.head.yaw_offset_rad + s.head.yaw_amplitude_rad * std::sin(wy * t));
+  out.joints[geometry::HeadPitch] =
+      static_cast<float>(s.head.pitch_rad + s.head.pitch_amplitude_rad * std::sin(wp * t));
   out.head_yaw_rate = s.head.yaw_amplitude_rad * wy * std::cos(wy * t);
   // Walking: the torso sways sideways at the step frequency (2 Hz, one step per 0.25 s each side).
   const double speed = std::hypot(out.robot_velocity.x, out.robot_velocity.y);
@@ -474,7 +499,7 @@ void World::solids(const WorldState& s, std::vector<Solid>& out) const
       const double py = d.goal_width / 2 + pr;
       add_box(out, g, 0, py, d.goal_height / 2, pr, pr, d.goal_height / 2, white);
       add_box(out, g, 0, -py, d.goal_height / 2, pr, pr, d.goal_height / 2, white);
-      add_box(out, g, 0, 0, d.goal_height - pr, pr, py + pr, pr, white);  // crossbar
+      add_box(out, g, 0, 0, d.goal_height - pr, pr, py + pr, pr, white);                       // crossbar
       add_box(out, g, d.goal_depth, 0, d.goal_height / 2, 0.005, py, d.goal_height / 2, net);  // net
       add_box(out, g, d.goal_depth / 2, py, d.goal_height - 0.02, d.goal_depth / 2, 0.005, 0.02, white);
       add_box(out, g, d.goal_depth / 2, -py, d.goal_height - 0.02, d.goal_depth / 2, 0.005, 0.02, white);
@@ -497,20 +522,28 @@ void World::solids(const WorldState& s, std::vector<Solid>& out) const
     const auto k = static_cast<int32_t>(i);
     const Pose2& p = o.pose;
     for (double sy : {-1.0, 1.0}) {
-      add_box(out, p, 0.02, sy * 0.055, 0.025, 0.08, 0.045, 0.025, white, k);    // foot
+      add_box(out, p, 0.02, sy * 0.055, 0.025, 0.08, 0.045, 0.025, white, k);                // foot
       add_box(out, p, 0.0, sy * 0.055, 0.18, 0.045, 0.04, 0.13, sy > 0 ? white : white, k);  // leg
-      add_box(out, p, 0.0, sy * 0.055, 0.17, 0.047, 0.042, 0.03, grey, k);       // knee joint
+      add_box(out, p, 0.0, sy * 0.055, 0.17, 0.047, 0.042, 0.03, grey, k);                   // knee joint
       switch (o.arms) {
-        case ArmPosture::Down: add_box(out, p, 0.0, sy * 0.125, 0.34, 0.035, 0.03, 0.11, white, k); break;
-        case ArmPosture::Forward: add_box(out, p, 0.11, sy * 0.11, 0.42, 0.11, 0.03, 0.03, white, k); break;
-        case ArmPosture::Back: add_box(out, p, -0.09, sy * 0.07, 0.36, 0.03, 0.03, 0.10, white, k); break;
-        case ArmPosture::Wide: add_box(out, p, 0.0, sy * 0.22, 0.43, 0.03, 0.11, 0.03, white, k); break;
+        case ArmPosture::Down:
+          add_box(out, p, 0.0, sy * 0.125, 0.34, 0.035, 0.03, 0.11, white, k);
+          break;
+        case ArmPosture::Forward:
+          add_box(out, p, 0.11, sy * 0.11, 0.42, 0.11, 0.03, 0.03, white, k);
+          break;
+        case ArmPosture::Back:
+          add_box(out, p, -0.09, sy * 0.07, 0.36, 0.03, 0.03, 0.10, white, k);
+          break;
+        case ArmPosture::Wide:
+          add_box(out, p, 0.0, sy * 0.22, 0.43, 0.03, 0.11, 0.03, white, k);
+          break;
       }
     }
     add_box(out, p, 0.0, 0.0, 0.38, 0.055, 0.1, 0.085, o.jersey, k);  // torso with jersey
     add_box(out, p, 0.0, 0.0, 0.30, 0.05, 0.09, 0.015, grey, k);      // hip
-    add_box(out, p, 0.0, 0.0, 0.515, 0.065, 0.07, 0.059, white, k);    // head
-    add_box(out, p, 0.06, 0.0, 0.52, 0.008, 0.055, 0.025, grey, k);    // face
+    add_box(out, p, 0.0, 0.0, 0.515, 0.065, 0.07, 0.059, white, k);   // head
+    add_box(out, p, 0.06, 0.0, 0.52, 0.008, 0.055, 0.025, grey, k);   // face
   }
   Solid ball;
   ball.kind = Solid::Sphere;
@@ -521,7 +554,8 @@ void World::solids(const WorldState& s, std::vector<Solid>& out) const
   out.push_back(ball);
 }
 
-geometry::CameraMatrix World::camera_matrix(const WorldState& s, geometry::CameraId cam, const geometry::Intrinsics& intr) const
+geometry::CameraMatrix World::camera_matrix(const WorldState& s, geometry::CameraId cam,
+                                            const geometry::Intrinsics& intr) const
 {
   return geometry::camera_matrix(cam, s.joints, s.torso_angle_x, s.torso_angle_y, intr);
 }
@@ -551,7 +585,8 @@ std::array<float, 2> World::sonar(const WorldState& s, uint64_t sample, const So
       const FieldDims& d = f.dims;
       for (double sx : {-1.0, 1.0})
         for (double sy : {-1.0, 1.0})
-          consider(f.pose.to_field({sx * (d.length / 2 + d.goal_post_diameter / 2), sy * (d.goal_width / 2 + d.goal_post_diameter / 2)}),
+          consider(f.pose.to_field({sx * (d.length / 2 + d.goal_post_diameter / 2),
+                                    sy * (d.goal_width / 2 + d.goal_post_diameter / 2)}),
                    d.goal_post_diameter / 2);
     }
     double v = cfg.max_m;

@@ -33,9 +33,9 @@ Yuv yuv_from_rgb(int r, int g, int b);
 
 // SPL field dimensions (DESIGN.md §6), metres.
 struct FieldDims {
-  double length = 9.0;                 // inside the lines, x
-  double width = 6.0;                  // inside the lines, y
-  double border = 0.7;                 // carpet beyond the lines
+  double length = 9.0;  // inside the lines, x
+  double width = 6.0;   // inside the lines, y
+  double border = 0.7;  // carpet beyond the lines
   double line_width = 0.05;
   double centre_circle_diameter = 1.5;
   double penalty_area_length = 1.65;
@@ -94,17 +94,17 @@ struct Board {
 };
 
 struct Lighting {
-  double brightness = 1.0;    // luma gain
-  double variation = 0.0;     // relative amplitude of the slow brightness change
+  double brightness = 1.0;  // luma gain
+  double variation = 0.0;   // relative amplitude of the slow brightness change
   double period_s = 10.0;
-  double noise_sigma = 2.0;   // sensor noise, luma DN
+  double noise_sigma = 2.0;                         // sensor noise, luma DN
   double white_balance_u = 0, white_balance_v = 0;  // chroma offset (colour temperature)
 };
 
 struct NeighbourField {
   bool enabled = false;
-  char side = 'l';            // l (+y), r (-y), f (+x), b (-x) of the own field
-  double gap_m = 3.0;         // between the two carpets
+  char side = 'l';     // l (+y), r (-y), f (+x), b (-x) of the own field
+  double gap_m = 3.0;  // between the two carpets
   bool barrier = false;
   double barrier_height_m = 0.3;
 };
@@ -116,15 +116,15 @@ struct Scenario {
   double duration_s = 30;
   FieldDims field;
   NeighbourField neighbour;
-  double venue_margin_m = 4.0;   // floor beyond the carpets up to the walls
+  double venue_margin_m = 4.0;  // floor beyond the carpets up to the walls
   double venue_height_m = 5.0;
   bool crowd = true;
   Lighting lighting;
   bool motion_blur = false;
-  double exposure_s = 0.01;      // for motion blur
+  double exposure_s = 0.01;  // for motion blur
   Path robot_path;
   HeadMotion head;
-  double sway_rad = 0.0;         // torso roll amplitude while walking
+  double sway_rad = 0.0;  // torso roll amplitude while walking
   std::vector<RobotSpec> robots;
   Path ball_path;
   std::vector<Board> boards;
@@ -138,7 +138,7 @@ Scenario parse_scenario(const std::string& yaml, const std::string& origin);
 // An obstacle robot at one time.
 struct ObstacleState {
   uint32_t id = 0;
-  Pose2 pose;               // world
+  Pose2 pose;  // world
   ArmPosture arms = ArmPosture::Down;
   Yuv jersey;
 };
@@ -146,8 +146,8 @@ struct ObstacleState {
 // The world at time t. Fill one with World::at(t, state): no allocation after the first call.
 struct WorldState {
   double t = 0;
-  Pose2 robot;               // our robot, world frame
-  Pose2 robot_velocity;      // robot frame
+  Pose2 robot;           // our robot, world frame
+  Pose2 robot_velocity;  // robot frame
   geometry::JointAngles joints{};
   double torso_angle_x = 0, torso_angle_y = 0;
   double head_yaw_rate = 0;  // rad/s
@@ -163,8 +163,8 @@ struct Solid {
   Eigen::Vector3d half{0, 0, 0};    // half extents in the solid's frame (sphere: half.x = radius)
   double yaw = 0;
   Yuv colour;
-  int32_t obstacle = -1;            // index into WorldState::obstacles, or -1
-  uint8_t pattern = 0;              // 1: ball patches
+  int32_t obstacle = -1;  // index into WorldState::obstacles, or -1
+  uint8_t pattern = 0;    // 1: ball patches
 };
 
 // Sonar cone (DESIGN.md §6, B-Human 2013): position on the torso, heading, opening angle.
@@ -208,7 +208,7 @@ public:
   double label_res() const { return res_; }
 
   static Eigen::Vector3d robot_size() { return {0.16, 0.31, 0.574}; }  // NAO footprint and height
-  static constexpr double kRobotRadius = 0.15;                          // sonar / GT footprint
+  static constexpr double kRobotRadius = 0.15;                         // sonar / GT footprint
 
 private:
   void build_labels();
@@ -223,7 +223,7 @@ private:
 
 // Deterministic noise (splitmix64): same seed and index, same value.
 uint64_t hash64(uint64_t x);
-double hash_uniform(uint64_t seed, uint64_t index);                 // [0, 1)
-double hash_gauss(uint64_t seed, uint64_t index);                   // N(0, 1)
+double hash_uniform(uint64_t seed, uint64_t index);  // [0, 1)
+double hash_gauss(uint64_t seed, uint64_t index);    // N(0, 1)
 
 }  // namespace naostack::sim

@@ -13,7 +13,7 @@
 namespace naostack::test {
 
 inline runtime::ParticipantOptions participant_options(const std::string& robot, const std::string& name,
-                                                        int offset = 0)
+                                                       int offset = 0)
 {
   runtime::ParticipantOptions po;
   po.domain = domain(offset);

@@ -155,8 +155,12 @@ Process::~Process()
   }
   if (::testing::Test::HasFailure()) {
     // The test failed: what the child said is the first thing to read, and it goes with dir_.
-    auto tail = [](const std::string& text) { return text.size() > 4000 ? "..." + text.substr(text.size() - 4000) : text; };
-    std::cerr << "[process " << argv0_ << ", pid " << pid_ << "] stderr:\n" << tail(err()) << "[stdout]\n" << tail(out());
+    auto tail = [](const std::string& text) {
+      return text.size() > 4000 ? "..." + text.substr(text.size() - 4000) : text;
+    };
+    std::cerr << "[process " << argv0_ << ", pid " << pid_ << "] stderr:\n"
+              << tail(err()) << "[stdout]\n"
+              << tail(out());
   }
   closing_ = true;
   reader_.join();
@@ -252,7 +256,10 @@ std::string Process::out()
   return text;
 }
 
-std::string Process::err() const { return read_file(dir_ / "stderr"); }
+std::string Process::err() const
+{
+  return read_file(dir_ / "stderr");
+}
 
 size_t Process::line_count()
 {

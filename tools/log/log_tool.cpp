@@ -112,7 +112,8 @@ int info(const InfoOptions& o, std::ostream& out, std::ostream& err)
         continue;
       }
       if (t == logger::kEventTopic) {
-        events.emplace_back(rec.header.receive_ns, std::string(reinterpret_cast<const char*>(rec.cdr), rec.header.length));
+        events.emplace_back(rec.header.receive_ns,
+                            std::string(reinterpret_cast<const char*>(rec.cdr), rec.header.length));
         continue;
       }
       auto& s = st[t];
@@ -137,20 +138,25 @@ int info(const InfoOptions& o, std::ostream& out, std::ostream& err)
   out << "IDL sha256:  " << h.idl_hash << " (" << h.idl_text.size() << " bytes of IDL in the header)\n";
   out << "started:     " << utc(h.start_wall_ns) << "\n";
   out << "duration:    " << std::fixed << std::setprecision(2) << duration << " s\n";
-  out << "records:     " << records << " in " << r->good_blocks() << " blocks, " << human_bytes(static_cast<double>(raw))
-      << " uncompressed, compression " << std::setprecision(2)
+  out << "records:     " << records << " in " << r->good_blocks() << " blocks, "
+      << human_bytes(static_cast<double>(raw)) << " uncompressed, compression " << std::setprecision(2)
       << (r->file_size() ? static_cast<double>(raw) / static_cast<double>(r->file_size()) : 0.0) << "x\n";
-  out << "\n" << std::left << std::setw(24) << "topic" << std::setw(22) << "type" << std::right << std::setw(9) << "count"
-      << std::setw(10) << "rate_hz" << std::setw(12) << "bytes" << std::setw(10) << "received" << std::setw(9) << "dropped"
+  out << "\n"
+      << std::left << std::setw(24) << "topic" << std::setw(22) << "type" << std::right << std::setw(9) << "count"
+      << std::setw(10) << "rate_hz" << std::setw(12) << "bytes" << std::setw(10) << "received" << std::setw(9)
+      << "dropped"
       << "\n";
   for (size_t i = 0; i < h.topics.size(); ++i) {
     const auto& s = st[static_cast<uint16_t>(i)];
     const double span = s.last > s.first ? (s.last - s.first) * 1e-9 : 0.0;
     out << std::left << std::setw(24) << h.topics[i].name << std::setw(22) << h.topics[i].type << std::right
         << std::setw(9) << s.count << std::setw(10) << std::setprecision(1)
-        << (span > 0 && s.count > 1 ? (s.count - 1) / span : 0.0) << std::setw(12) << human_bytes(static_cast<double>(s.bytes));
-    if (i < counts.size()) out << std::setw(10) << counts[i].received << std::setw(9) << counts[i].dropped;
-    else out << std::setw(10) << "-" << std::setw(9) << "-";
+        << (span > 0 && s.count > 1 ? (s.count - 1) / span : 0.0) << std::setw(12)
+        << human_bytes(static_cast<double>(s.bytes));
+    if (i < counts.size())
+      out << std::setw(10) << counts[i].received << std::setw(9) << counts[i].dropped;
+    else
+      out << std::setw(10) << "-" << std::setw(9) << "-";
     if (s.full_images) out << "  (" << s.full_images << " full images)";
     out << "\n";
   }
@@ -160,7 +166,8 @@ int info(const InfoOptions& o, std::ostream& out, std::ostream& err)
   if (o.events && !events.empty()) {
     out << "events:\n";
     for (size_t i = 0; i < events.size() && i < 50; ++i) {
-      out << "  " << std::setprecision(3) << (events[i].first - h.start_mono_ns) * 1e-9 << " s  " << events[i].second << "\n";
+      out << "  " << std::setprecision(3) << (events[i].first - h.start_mono_ns) * 1e-9 << " s  " << events[i].second
+          << "\n";
     }
   }
   if (r->skipped_blocks() || r->truncated()) {
@@ -361,11 +368,13 @@ int replay(const ReplayOptions& o, std::ostream& out, std::ostream& err)
       if (!log_t0) log_t0 = rec.header.receive_ns;
       if (o.rate > 0) {
         const double dt = static_cast<double>(rec.header.receive_ns - log_t0) * 1e-9 / o.rate;
-        std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                               std::chrono::duration<double>(dt)));
+        std::this_thread::sleep_until(
+            t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(dt)));
       }
-      if (logger::RawParticipant::write(writers[rec.header.topic], rec.cdr, rec.header.length)) sent++;
-      else failed++;
+      if (logger::RawParticipant::write(writers[rec.header.topic], rec.cdr, rec.header.length))
+        sent++;
+      else
+        failed++;
     }
     bar.update(r->block_offset());
   }

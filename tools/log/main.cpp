@@ -79,16 +79,23 @@ int main(int argc, char** argv)
       ExportOptions o;
       o.file = pos[0];
       for (const auto& [k, v] : opts) {
-        if (k == "--out") o.out_dir = v;
-        else if (k == "--video") o.video = v;
+        if (k == "--out")
+          o.out_dir = v;
+        else if (k == "--video")
+          o.video = v;
         else if (k == "--camera") {
           if (v != "upper" && v != "lower") return bad("--camera is upper or lower");
           o.camera = v == "upper" ? 0 : 1;
-        } else if (k == "--width") o.width = std::stoi(v);
-        else if (k == "--no-overlays") o.overlays = false;
-        else if (k == "--max-frames") o.max_frames = std::stoul(v);
-        else if (k == "--fps") o.video_fps = std::stod(v);
-        else return bad("unknown option " + k);
+        } else if (k == "--width")
+          o.width = std::stoi(v);
+        else if (k == "--no-overlays")
+          o.overlays = false;
+        else if (k == "--max-frames")
+          o.max_frames = std::stoul(v);
+        else if (k == "--fps")
+          o.video_fps = std::stod(v);
+        else
+          return bad("unknown option " + k);
       }
       if (o.width < 40 || o.width > 4096) return bad("--width must be 40..4096");
       return export_images(o, std::cout, std::cerr);
@@ -97,14 +104,22 @@ int main(int argc, char** argv)
       ReplayOptions o;
       o.file = pos[0];
       for (const auto& [k, v] : opts) {
-        if (k == "--rate") o.rate = std::stod(v);
-        else if (k == "--fast") o.rate = 0;
-        else if (k == "--topics") o.topics = split(v);
-        else if (k == "--robot") o.robot = v;
-        else if (k == "--domain") o.domain = std::stoi(v);
-        else if (k == "--profile") o.profile = v;
-        else if (k == "--wait") o.wait_s = std::stod(v);
-        else return bad("unknown option " + k);
+        if (k == "--rate")
+          o.rate = std::stod(v);
+        else if (k == "--fast")
+          o.rate = 0;
+        else if (k == "--topics")
+          o.topics = split(v);
+        else if (k == "--robot")
+          o.robot = v;
+        else if (k == "--domain")
+          o.domain = std::stoi(v);
+        else if (k == "--profile")
+          o.profile = v;
+        else if (k == "--wait")
+          o.wait_s = std::stod(v);
+        else
+          return bad("unknown option " + k);
       }
       if (o.rate < 0) return bad("--rate must be positive");
       return replay(o, std::cout, std::cerr);
@@ -118,8 +133,10 @@ int main(int argc, char** argv)
         if (k == "--compression") {
           if (v != "zstd" && v != "none") return bad("--compression is zstd or none");
           o.zstd = v == "zstd";
-        } else if (k == "--chunk-kb") o.chunk_kb = std::stoul(v);
-        else return bad("unknown option " + k);
+        } else if (k == "--chunk-kb")
+          o.chunk_kb = std::stoul(v);
+        else
+          return bad("unknown option " + k);
       }
       return to_mcap(o, std::cout, std::cerr);
     }

@@ -40,8 +40,8 @@ private:
   Compression compression_;
   size_t chunk_bytes_;
   uint64_t offset_ = 0;
-  std::vector<std::vector<uint8_t>> schemas_, channels_;  // serialized records
-  std::vector<uint8_t> chunk_;                            // uncompressed chunk records
+  std::vector<std::vector<uint8_t>> schemas_, channels_;                        // serialized records
+  std::vector<uint8_t> chunk_;                                                  // uncompressed chunk records
   std::map<uint16_t, std::vector<std::pair<uint64_t, uint64_t>>> chunk_index_;  // channel -> (time, offset)
   uint64_t chunk_start_ = UINT64_MAX, chunk_end_ = 0;
   std::vector<ChunkIndex> chunk_indexes_;

@@ -158,7 +158,8 @@ std::string visual_obstacles_section(const Input& in, const std::vector<fb::Poin
 {
   namespace vo = naostack::visual_obstacles;
   const auto params = naostack::runtime::Params::load(in.config_dir / "visual_obstacles.yaml");
-  vo::Detector det(vo::read_params(params), naostack::color::GreenClassifier(naostack::color::read_green_box(params, "green")));
+  vo::Detector det(vo::read_params(params),
+                   naostack::color::GreenClassifier(naostack::color::read_green_box(params, "green")));
   std::vector<float> rows;
   if (!hull.empty()) vo::boundary_rows_from_hull(hull, in.image.width, rows);
   const int cam = in.camera == geo::CameraId::Upper ? 0 : 1;
@@ -167,14 +168,15 @@ std::string visual_obstacles_section(const Input& in, const std::vector<fb::Poin
   for (size_t i = 0; i < r.obstacles.size(); ++i) {
     const auto& o = r.obstacles[i];
     s += std::string(i ? "," : "") + "{\"foot_image\":[" + num(o.foot_image.x()) + "," + num(o.foot_image.y()) +
-         "],\"foot_field_m\":[" + num(o.foot_field.x()) + "," + num(o.foot_field.y()) + "],\"width_m\":" +
-         num(o.width_m) + ",\"height_m\":" + num(o.height_m) + ",\"spots\":" + std::to_string(o.spots) + "}";
+         "],\"foot_field_m\":[" + num(o.foot_field.x()) + "," + num(o.foot_field.y()) +
+         "],\"width_m\":" + num(o.width_m) + ",\"height_m\":" + num(o.height_m) +
+         ",\"spots\":" + std::to_string(o.spots) + "}";
   }
   s += "],\"stitch_candidates\":[";
   const auto sc = det.stitch_buffer();
   for (size_t i = 0; i < sc.size(); ++i)
-    s += std::string(i ? "," : "") + "{\"foot_field_m\":[" + num(sc[i].foot_robot.x()) + "," + num(sc[i].foot_robot.y()) +
-         "],\"visible_height_m\":" + num(sc[i].visible_height_m) + "}";
+    s += std::string(i ? "," : "") + "{\"foot_field_m\":[" + num(sc[i].foot_robot.x()) + "," +
+         num(sc[i].foot_robot.y()) + "],\"visible_height_m\":" + num(sc[i].visible_height_m) + "}";
   const auto& st = r.stats;
   s += "],\"grid_rows\":" + std::to_string(st.grid_rows) + ",\"grid_points\":" + std::to_string(st.grid_points) +
        ",\"spots\":" + std::to_string(st.spots) + ",\"too_low\":" + std::to_string(st.too_low) +
@@ -221,8 +223,10 @@ int main(int argc, char** argv)
       }
     } else if (a == "--camera") {
       const std::string v = value();
-      if (v == "upper") in.camera = geo::CameraId::Upper;
-      else if (v == "lower") in.camera = geo::CameraId::Lower;
+      if (v == "upper")
+        in.camera = geo::CameraId::Upper;
+      else if (v == "lower")
+        in.camera = geo::CameraId::Lower;
       else {
         std::cerr << "naostack-perceive: --camera expects upper or lower, got " << v << "\n";
         return 2;
@@ -285,8 +289,8 @@ int main(int argc, char** argv)
       cv::Mat bgr = naostack::perceive::yuyv_to_bgr(in.image);
       for (const auto& s : spots) cv::circle(bgr, {int(s.x()), int(s.y())}, 2, {255, 0, 0}, cv::FILLED);
       for (size_t i = 1; i < hull.size(); ++i)
-        cv::line(bgr, {int(hull[i - 1].x()), int(hull[i - 1].y())}, {int(hull[i].x()), int(hull[i].y())},
-                 {0, 140, 255}, 2);
+        cv::line(bgr, {int(hull[i - 1].x()), int(hull[i - 1].y())}, {int(hull[i].x()), int(hull[i].y())}, {0, 140, 255},
+                 2);
       if (!cv::imwrite(overlay, bgr)) throw std::runtime_error(overlay + ": cannot write");
     }
   } catch (const std::exception& e) {

@@ -42,7 +42,10 @@ const char* kUsage =
     "  --seed N             pub: pattern seed (default 1)\n";
 
 std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
+void on_signal(int)
+{
+  g_stop = true;
+}
 
 struct Options {
   std::string command;

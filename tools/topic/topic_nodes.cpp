@@ -70,9 +70,15 @@ TopicCheckNode::TopicCheckNode(runtime::NodeContext& ctx)
   if (!report_file_.empty()) every(std::chrono::milliseconds(200), [this] { write_report(); });
 }
 
-TopicCheckNode::~TopicCheckNode() { shutdown(); }
+TopicCheckNode::~TopicCheckNode()
+{
+  shutdown();
+}
 
-void TopicCheckNode::on_shutdown() { write_report(); }
+void TopicCheckNode::on_shutdown()
+{
+  write_report();
+}
 
 void TopicCheckNode::on_sample(const topics::TopicSpec& spec, const void* sample)
 {

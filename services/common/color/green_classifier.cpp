@@ -12,8 +12,7 @@ namespace {
 void check_bound(const char* name, int v)
 {
   if (v < 0 || v > 255) {
-    throw std::invalid_argument(std::string("green box: ") + name + " = " + std::to_string(v) +
-                                " is outside 0..255");
+    throw std::invalid_argument(std::string("green box: ") + name + " = " + std::to_string(v) + " is outside 0..255");
   }
 }
 
@@ -22,8 +21,8 @@ void check_pair(const char* lo_name, int lo, const char* hi_name, int hi)
   check_bound(lo_name, lo);
   check_bound(hi_name, hi);
   if (lo > hi) {
-    throw std::invalid_argument(std::string("green box: ") + lo_name + " = " + std::to_string(lo) + " > " +
-                                hi_name + " = " + std::to_string(hi));
+    throw std::invalid_argument(std::string("green box: ") + lo_name + " = " + std::to_string(lo) + " > " + hi_name +
+                                " = " + std::to_string(hi));
   }
 }
 

@@ -31,14 +31,14 @@ struct GreenBox {
 
 // Auto-calibration settings (see GreenClassifier::calibrate).
 struct CalibrationParams {
-  int step_px = 4;              // sample every step_px-th pixel of every step_px-th row
-  int chroma_bin = 4;           // histogram bin width in Cb and Cr
-  double min_share = 0.25;      // the green peak must hold this share of the samples...
-  double min_peak_share = 0.01; // ...its largest bin at least this share (a flat histogram has no green)...
-  double bin_fraction = 0.05;   // ...and a bin joins the peak when it has this share of the peak bin
-  int chroma_margin = 6;        // widen the found chroma region by this much
-  int luma_margin = 20;         // widen the found luma range (2nd..98th percentile) by this much
-  int neutral_distance = 10;    // bins this close to neutral (128,128) are never green (white, grey)
+  int step_px = 4;               // sample every step_px-th pixel of every step_px-th row
+  int chroma_bin = 4;            // histogram bin width in Cb and Cr
+  double min_share = 0.25;       // the green peak must hold this share of the samples...
+  double min_peak_share = 0.01;  // ...its largest bin at least this share (a flat histogram has no green)...
+  double bin_fraction = 0.05;    // ...and a bin joins the peak when it has this share of the peak bin
+  int chroma_margin = 6;         // widen the found chroma region by this much
+  int luma_margin = 20;          // widen the found luma range (2nd..98th percentile) by this much
+  int neutral_distance = 10;     // bins this close to neutral (128,128) are never green (white, grey)
   // Hue sector of green in the (Cb-128, Cr-128) plane, degrees (atan2(Cr, Cb), 0..360): pure
   // green is at 232, yellow at 171, cyan at 289; red (~100) and blue (~340) jerseys are outside,
   // so a robot filling the image is never taken for the carpet. A warm white balance moves the
@@ -76,8 +76,7 @@ public:
   // bins connected to it, and the luma range of the samples in those bins. nullopt, with the
   // reason in *why, when no dominant green is found (the caller keeps its configured table).
   static std::optional<GreenClassifier> calibrate(const YuyvView& img, int row_begin,
-                                                  const CalibrationParams& params = {},
-                                                  std::string* why = nullptr);
+                                                  const CalibrationParams& params = {}, std::string* why = nullptr);
 
   // The box this classifier was made from, or the bounding box of the calibrated region.
   const GreenBox& bounds() const { return bounds_; }

@@ -7,7 +7,10 @@ namespace naostack::geometry {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-constexpr double deg(double d) { return d * kPi / 180.0; }
+constexpr double deg(double d)
+{
+  return d * kPi / 180.0;
+}
 
 Eigen::Isometry3d translate(double x, double y, double z)
 {
@@ -42,9 +45,18 @@ Intrinsics Intrinsics::nao_v6(int width, int height)
   return i;
 }
 
-Eigen::Matrix3d rot_x(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
-Eigen::Matrix3d rot_y(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix(); }
-Eigen::Matrix3d rot_z(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+Eigen::Matrix3d rot_x(double a)
+{
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix();
+}
+Eigen::Matrix3d rot_y(double a)
+{
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix();
+}
+Eigen::Matrix3d rot_z(double a)
+{
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
 
 Eigen::Isometry3d head_to_torso(double head_yaw_rad, double head_pitch_rad, const RobotDimensions& d)
 {
@@ -70,10 +82,10 @@ Eigen::Isometry3d sole_to_torso(const JointAngles& j, bool left, const RobotDime
   const double ankle_pitch = left ? j[LAnklePitch] : j[RAnklePitch];
   const double ankle_roll = left ? j[LAnkleRoll] : j[RAnkleRoll];
   return translate(0, side * d.hip_offset_y, -d.hip_offset_z) *
-         rotate(Eigen::AngleAxisd(j[LHipYawPitch], yaw_pitch_axis).toRotationMatrix()) *
-         rotate(rot_x(hip_roll)) * rotate(rot_y(hip_pitch)) * translate(0, 0, -d.thigh_length) *
-         rotate(rot_y(knee)) * translate(0, 0, -d.tibia_length) * rotate(rot_y(ankle_pitch)) *
-         rotate(rot_x(ankle_roll)) * translate(0, 0, -d.foot_height);
+         rotate(Eigen::AngleAxisd(j[LHipYawPitch], yaw_pitch_axis).toRotationMatrix()) * rotate(rot_x(hip_roll)) *
+         rotate(rot_y(hip_pitch)) * translate(0, 0, -d.thigh_length) * rotate(rot_y(knee)) *
+         translate(0, 0, -d.tibia_length) * rotate(rot_y(ankle_pitch)) * rotate(rot_x(ankle_roll)) *
+         translate(0, 0, -d.foot_height);
 }
 
 Eigen::Matrix3d torso_rotation(double angle_x_rad, double angle_y_rad)
@@ -102,8 +114,8 @@ CameraMatrix camera_matrix(CameraId cam, double head_yaw_rad, double head_pitch_
   return cm;
 }
 
-CameraMatrix camera_matrix(CameraId cam, const JointAngles& joints, double torso_angle_x_rad,
-                           double torso_angle_y_rad, const Intrinsics& intr, const RobotDimensions& d)
+CameraMatrix camera_matrix(CameraId cam, const JointAngles& joints, double torso_angle_x_rad, double torso_angle_y_rad,
+                           const Intrinsics& intr, const RobotDimensions& d)
 {
   return camera_matrix(cam, joints[HeadYaw], joints[HeadPitch], torso_angle_x_rad, torso_angle_y_rad,
                        torso_height_m(joints, torso_angle_x_rad, torso_angle_y_rad, d), intr, d);
@@ -137,7 +149,8 @@ CameraMatrix standing_camera_matrix(CameraId cam, double head_yaw_rad, double he
 Eigen::Vector3d pixel_ray(const CameraMatrix& cm, const Eigen::Vector2d& px)
 {
   const auto& in = cm.intrinsics;
-  const Eigen::Vector3d d_cam(1.0, (in.center_px_x - px.x()) / in.focal_px_x, (in.center_px_y - px.y()) / in.focal_px_y);
+  const Eigen::Vector3d d_cam(1.0, (in.center_px_x - px.x()) / in.focal_px_x,
+                              (in.center_px_y - px.y()) / in.focal_px_y);
   return (cm.camera_to_ground.linear() * d_cam).normalized();
 }
 
@@ -158,7 +171,8 @@ std::optional<Eigen::Vector2d> field_to_image(const CameraMatrix& cm, const Eige
   const Eigen::Vector3d c = cm.camera_to_ground.inverse() * p;
   if (c.x() <= 1e-9) return std::nullopt;
   const auto& in = cm.intrinsics;
-  return Eigen::Vector2d(in.center_px_x - in.focal_px_x * c.y() / c.x(), in.center_px_y - in.focal_px_y * c.z() / c.x());
+  return Eigen::Vector2d(in.center_px_x - in.focal_px_x * c.y() / c.x(),
+                         in.center_px_y - in.focal_px_y * c.z() / c.x());
 }
 
 std::optional<Eigen::Vector2d> field_to_image(const CameraMatrix& cm, const Eigen::Vector2d& p_ground)
@@ -182,7 +196,10 @@ std::optional<double> horizon_row(const CameraMatrix& cm, double u)
   return in.center_px_y - in.focal_px_y * b;
 }
 
-std::optional<double> horizon_row(const CameraMatrix& cm) { return horizon_row(cm, cm.intrinsics.center_px_x); }
+std::optional<double> horizon_row(const CameraMatrix& cm)
+{
+  return horizon_row(cm, cm.intrinsics.center_px_x);
+}
 
 double line_width_px(const CameraMatrix& cm, double v, double line_width_m, std::optional<double> u)
 {

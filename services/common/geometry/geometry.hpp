@@ -21,10 +21,32 @@ namespace naostack::geometry {
 
 // LoLA joint order (DESIGN.md §6). Index the 25-element joint arrays with these, never by number.
 enum Joint : int {
-  HeadYaw = 0, HeadPitch, LShoulderPitch, LShoulderRoll, LElbowYaw, LElbowRoll, LWristYaw,
-  LHipYawPitch, LHipRoll, LHipPitch, LKneePitch, LAnklePitch, LAnkleRoll, RHipRoll, RHipPitch,
-  RKneePitch, RAnklePitch, RAnkleRoll, RShoulderPitch, RShoulderRoll, RElbowYaw, RElbowRoll,
-  RWristYaw, LHand, RHand, JointCount
+  HeadYaw = 0,
+  HeadPitch,
+  LShoulderPitch,
+  LShoulderRoll,
+  LElbowYaw,
+  LElbowRoll,
+  LWristYaw,
+  LHipYawPitch,
+  LHipRoll,
+  LHipPitch,
+  LKneePitch,
+  LAnklePitch,
+  LAnkleRoll,
+  RHipRoll,
+  RHipPitch,
+  RKneePitch,
+  RAnklePitch,
+  RAnkleRoll,
+  RShoulderPitch,
+  RShoulderRoll,
+  RElbowYaw,
+  RElbowRoll,
+  RWristYaw,
+  LHand,
+  RHand,
+  JointCount
 };
 using JointAngles = std::array<float, JointCount>;
 
@@ -37,10 +59,12 @@ struct RobotDimensions {
   double hip_offset_z = 0.085;    // hip joints below the torso origin
   double thigh_length = 0.100;
   double tibia_length = 0.1029;
-  double foot_height = 0.04519;   // ankle axis above the sole
+  double foot_height = 0.04519;  // ankle axis above the sole
   // Cameras in the head frame (origin on the HeadPitch axis).
-  double upper_camera_x = 0.05871, upper_camera_z = 0.06364, upper_camera_pitch_rad = 1.2 * 3.14159265358979323846 / 180;
-  double lower_camera_x = 0.05071, lower_camera_z = 0.01774, lower_camera_pitch_rad = 39.7 * 3.14159265358979323846 / 180;
+  double upper_camera_x = 0.05871, upper_camera_z = 0.06364,
+         upper_camera_pitch_rad = 1.2 * 3.14159265358979323846 / 180;
+  double lower_camera_x = 0.05071, lower_camera_z = 0.01774,
+         lower_camera_pitch_rad = 39.7 * 3.14159265358979323846 / 180;
 };
 const RobotDimensions& nao_v6();
 
@@ -82,8 +106,8 @@ double torso_height_m(const JointAngles& joints, double angle_x_rad, double angl
 // Camera matrix from the head joint angles, the torso angles and the torso height (§ "camera
 // matrix": the pose of each camera relative to the ground, computed from the joint angles).
 CameraMatrix camera_matrix(CameraId cam, double head_yaw_rad, double head_pitch_rad, double torso_angle_x_rad,
-                           double torso_angle_y_rad, double torso_height_m, const Intrinsics& intr = Intrinsics::nao_v6(),
-                           const RobotDimensions& d = nao_v6());
+                           double torso_angle_y_rad, double torso_height_m,
+                           const Intrinsics& intr = Intrinsics::nao_v6(), const RobotDimensions& d = nao_v6());
 // Same, with the torso height from the leg kinematics of a full joint array.
 CameraMatrix camera_matrix(CameraId cam, const JointAngles& joints, double torso_angle_x_rad, double torso_angle_y_rad,
                            const Intrinsics& intr = Intrinsics::nao_v6(), const RobotDimensions& d = nao_v6());
@@ -125,7 +149,7 @@ struct Pose2 {
   double x = 0, y = 0, theta = 0;
   Eigen::Vector2d to_field(const Eigen::Vector2d& robot_point) const;  // robot-relative -> field
   Eigen::Vector2d to_robot(const Eigen::Vector2d& field_point) const;  // field -> robot-relative
-  Pose2 operator*(const Pose2& rel) const;                              // compose: this then rel
+  Pose2 operator*(const Pose2& rel) const;                             // compose: this then rel
   Pose2 inverse() const;
 };
 double normalize_angle(double a);  // to [-pi, pi)
@@ -137,7 +161,8 @@ template <class Msg> void to_msg(const CameraMatrix& cm, Msg& m)
   const Eigen::Matrix3d r = cm.camera_to_ground.rotation();
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) m.rotation()[static_cast<size_t>(i * 3 + j)] = static_cast<float>(r(i, j));
-  for (int i = 0; i < 3; ++i) m.translation_m()[static_cast<size_t>(i)] = static_cast<float>(cm.camera_to_ground.translation()(i));
+  for (int i = 0; i < 3; ++i)
+    m.translation_m()[static_cast<size_t>(i)] = static_cast<float>(cm.camera_to_ground.translation()(i));
   m.focal_px_x(static_cast<float>(cm.intrinsics.focal_px_x));
   m.focal_px_y(static_cast<float>(cm.intrinsics.focal_px_y));
   m.center_px_x(static_cast<float>(cm.intrinsics.center_px_x));
@@ -153,8 +178,7 @@ template <class Msg> CameraMatrix from_msg(const Msg& m, int width = 640, int he
     for (int j = 0; j < 3; ++j) r(i, j) = m.rotation()[static_cast<size_t>(i * 3 + j)];
   cm.camera_to_ground = Eigen::Isometry3d::Identity();
   cm.camera_to_ground.linear() = r;
-  cm.camera_to_ground.translation() =
-      Eigen::Vector3d(m.translation_m()[0], m.translation_m()[1], m.translation_m()[2]);
+  cm.camera_to_ground.translation() = Eigen::Vector3d(m.translation_m()[0], m.translation_m()[1], m.translation_m()[2]);
   cm.intrinsics.focal_px_x = m.focal_px_x();
   cm.intrinsics.focal_px_y = m.focal_px_y();
   cm.intrinsics.center_px_x = m.center_px_x();

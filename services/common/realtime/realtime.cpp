@@ -34,7 +34,8 @@ std::string set_fifo(int priority)
   if (priority == 0) return "";
   if (priority < sched_get_priority_min(SCHED_FIFO) || priority > sched_get_priority_max(SCHED_FIFO)) {
     return "SCHED_FIFO priority " + std::to_string(priority) + " is outside " +
-           std::to_string(sched_get_priority_min(SCHED_FIFO)) + ".." + std::to_string(sched_get_priority_max(SCHED_FIFO));
+           std::to_string(sched_get_priority_min(SCHED_FIFO)) + ".." +
+           std::to_string(sched_get_priority_max(SCHED_FIFO));
   }
   sched_param p{};
   p.sched_priority = priority;

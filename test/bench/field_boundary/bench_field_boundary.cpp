@@ -58,7 +58,9 @@ template <class Fn> void timed(benchmark::State& state, Fn&& fn)
     if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
   }
   std::sort(us.begin(), us.end());
-  auto pct = [&](double q) { return us.empty() ? 0.0 : us[std::min(us.size() - 1, static_cast<size_t>(q * us.size()))]; };
+  auto pct = [&](double q) {
+    return us.empty() ? 0.0 : us[std::min(us.size() - 1, static_cast<size_t>(q * us.size()))];
+  };
   state.counters["p50_us"] = pct(0.5);
   state.counters["p99_us"] = pct(0.99);
 }
@@ -102,8 +104,8 @@ void BM_GreenClassifyImage(benchmark::State& state)
     for (int r = 0; r < 480; ++r) g.classify_row(v, r, mask.data());
     benchmark::DoNotOptimize(mask.data());
   });
-  state.counters["MBps"] = benchmark::Counter(614400.0, benchmark::Counter::kIsIterationInvariantRate,
-                                              benchmark::Counter::kIs1000);
+  state.counters["MBps"] =
+      benchmark::Counter(614400.0, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
 }
 
 }  // namespace

@@ -207,8 +207,7 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
     Reader reader;
     explicit ReaderProcess(const runtime::ParticipantOptions& o)
         : participant(o), ctx{participant, params, "bench_reader", false}, reader(ctx)
-    {
-    }
+    {}
   };
   const auto readers = static_cast<size_t>(state.range(0));
   std::vector<std::unique_ptr<ReaderProcess>> reader_processes;
@@ -265,7 +264,8 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
     state.counters["lola_reply_p99_us"] = lola_reply.p99_us;
     state.counters["lola_reply_max_us"] = lola_reply.max_us;
     // Per reader: each should see every frame, 83.3 Hz.
-    state.counters["received_hz"] = readers == 0 ? 0.0 : static_cast<double>(r1 - r0) / elapsed / static_cast<double>(readers);
+    state.counters["received_hz"] =
+        readers == 0 ? 0.0 : static_cast<double>(r1 - r0) / elapsed / static_cast<double>(readers);
     state.counters["readers"] = static_cast<double>(readers);
     state.counters["realtime"] = h1.realtime ? 1 : 0;
     state.counters["mlocked"] = h1.memory_locked ? 1 : 0;

@@ -38,7 +38,10 @@ std::string tmp_file(const char* name)
   fs::create_directories(dir);
   return (dir / name).string();
 }
-void cleanup() { fs::remove_all(fs::temp_directory_path() / ("naostack-bench-logger-" + std::to_string(getpid()))); }
+void cleanup()
+{
+  fs::remove_all(fs::temp_directory_path() / ("naostack-bench-logger-" + std::to_string(getpid())));
+}
 
 // A real sample of type T in CDR: pattern values as tests use, realistic sizes.
 template <class T, class PS> std::vector<uint8_t> sample_cdr(uint32_t seed)
@@ -217,8 +220,9 @@ void BM_ThrottledRobotRun(benchmark::State& state)
         for (uint8_t cam = 0; cam < 2; ++cam) {
           const uint64_t t0 = now_ns();
           thumbs[cam].make(frames[(frame_no + cam) % frames.size()].data(), 1280, px.data());
-          write_thumbnail_cdr(tcdr.data(), tcdr.size(), ThumbnailMeta{t0, static_cast<uint32_t>(frame_no), t0, cam, 40, 60},
-                              px.data(), px.size());
+          write_thumbnail_cdr(tcdr.data(), tcdr.size(),
+                              ThumbnailMeta{t0, static_cast<uint32_t>(frame_no), t0, cam, 40, 60}, px.data(),
+                              px.size());
           core.log(thumb_topic, tcdr.data(), static_cast<uint32_t>(tcdr.size()), 0, t0, 0);
           thumb_us.push_back((now_ns() - t0) * 1e-3);
           offered++;
@@ -253,8 +257,8 @@ template <class T, class PS> void BM_RawCopy(benchmark::State& state)
     std::memcpy(dst.data(), bytes.data(), bytes.size());
     benchmark::DoNotOptimize(dst.data());
   }
-  state.counters["MBps"] = benchmark::Counter(static_cast<double>(bytes.size()) * state.iterations() / 1e6,
-                                              benchmark::Counter::kIsRate);
+  state.counters["MBps"] =
+      benchmark::Counter(static_cast<double>(bytes.size()) * state.iterations() / 1e6, benchmark::Counter::kIsRate);
 }
 template <class T, class PS> void BM_DeserializeReserialize(benchmark::State& state)
 {
@@ -269,8 +273,8 @@ template <class T, class PS> void BM_DeserializeReserialize(benchmark::State& st
     ps.serialize(v.get(), &out);
     benchmark::DoNotOptimize(out.data);
   }
-  state.counters["MBps"] = benchmark::Counter(static_cast<double>(bytes.size()) * state.iterations() / 1e6,
-                                              benchmark::Counter::kIsRate);
+  state.counters["MBps"] =
+      benchmark::Counter(static_cast<double>(bytes.size()) * state.iterations() / 1e6, benchmark::Counter::kIsRate);
 }
 
 }  // namespace
@@ -280,7 +284,8 @@ BENCHMARK_TEMPLATE(BM_DeserializeReserialize, nao::SensorFrame, nao::SensorFrame
 BENCHMARK_TEMPLATE(BM_RawCopy, nao::FieldBoundary, nao::FieldBoundaryPubSubType);
 BENCHMARK_TEMPLATE(BM_DeserializeReserialize, nao::FieldBoundary, nao::FieldBoundaryPubSubType);
 BENCHMARK_TEMPLATE(BM_RawCopy, nao::CameraImage, nao::CameraImagePubSubType)->Unit(benchmark::kMicrosecond);
-BENCHMARK_TEMPLATE(BM_DeserializeReserialize, nao::CameraImage, nao::CameraImagePubSubType)->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_DeserializeReserialize, nao::CameraImage, nao::CameraImagePubSubType)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Enqueue)->Arg(64)->Arg(900)->Arg(4840)->Unit(benchmark::kMicrosecond)->Iterations(20000);
 BENCHMARK(BM_SustainedSnappyWrite)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ThrottledRobotRun)->Unit(benchmark::kSecond)->Iterations(1);

@@ -100,8 +100,11 @@ BENCHMARK_CAPTURE(BM_Render, crowded_upper, "crowded_field", geometry::CameraId:
 BENCHMARK_CAPTURE(BM_Render, crowded_lower, "crowded_field", geometry::CameraId::Lower)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Render, close_upper, "close_obstacles", geometry::CameraId::Upper)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Render, close_lower, "close_obstacles", geometry::CameraId::Lower)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Render, walk_blur_upper, "walk_past_obstacles", geometry::CameraId::Upper)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Render, neighbour_upper, "neighbour_field", geometry::CameraId::Upper)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_GroundTruth, crowded_upper, "crowded_field", geometry::CameraId::Upper)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Render, walk_blur_upper, "walk_past_obstacles", geometry::CameraId::Upper)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Render, neighbour_upper, "neighbour_field", geometry::CameraId::Upper)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GroundTruth, crowded_upper, "crowded_field", geometry::CameraId::Upper)
+    ->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

@@ -46,7 +46,10 @@ constexpr Kind kKinds[] = {
     {"image_loan", "nao::CameraImage", "image", true},
 };
 
-std::string ping_topic(const Kind& k) { return std::string("bench/ping_") + k.name; }
+std::string ping_topic(const Kind& k)
+{
+  return std::string("bench/ping_") + k.name;
+}
 
 int domain()
 {

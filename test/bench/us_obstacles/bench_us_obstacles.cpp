@@ -25,17 +25,19 @@ void report(benchmark::State& state, std::vector<double>& us_times)
 {
   std::sort(us_times.begin(), us_times.end());
   if (us_times.empty()) return;
-  auto pct = [&](double p) { return us_times[std::min(us_times.size() - 1, static_cast<size_t>(p * us_times.size()))]; };
+  auto pct = [&](double p) {
+    return us_times[std::min(us_times.size() - 1, static_cast<size_t>(p * us_times.size()))];
+  };
   state.counters["p50_us"] = pct(0.50);
   state.counters["p99_us"] = pct(0.99);
   state.counters["max_us"] = us_times.back();
-  state.counters["missed"] = static_cast<double>(std::count_if(us_times.begin(), us_times.end(), [](double t) { return t > 20.0; }));
+  state.counters["missed"] =
+      static_cast<double>(std::count_if(us_times.begin(), us_times.end(), [](double t) { return t > 20.0; }));
 }
 
 // A robot walking at 0.2 m/s and turning, a NAO-sized obstacle ahead-left: the two LoLA cones
 // (left-to-left, right-to-right) with one echo each, the grid shifting under the robot.
-template <class Echoes>
-void run(benchmark::State& state, int pairs, Echoes echoes)
+template <class Echoes> void run(benchmark::State& state, int pairs, Echoes echoes)
 {
   us::UsObstacleModel model(v6_config());
   std::vector<double> times;

@@ -65,7 +65,9 @@ const Frames& frames(const std::string& name)
 void report(benchmark::State& state, std::vector<double>& us)
 {
   std::sort(us.begin(), us.end());
-  auto pct = [&](double q) { return us.empty() ? 0.0 : us[std::min(us.size() - 1, static_cast<size_t>(q * (us.size() - 1) + 0.5))]; };
+  auto pct = [&](double q) {
+    return us.empty() ? 0.0 : us[std::min(us.size() - 1, static_cast<size_t>(q * (us.size() - 1) + 0.5))];
+  };
   state.counters["p50_us"] = pct(0.5);
   state.counters["p99_us"] = pct(0.99);
   state.counters["max_us"] = pct(1.0);
@@ -124,7 +126,8 @@ void BM_NaiveCrossCounts(benchmark::State& state, const std::string& name, int c
     for (const auto& row : rows)
       for (int x = p.column_spacing_px / 2; x < 640; x += p.column_spacing_px) {
         int hn = 0, ht = 0, vn = 0, vt = 0;
-        for (int u = std::max(0, x - row.nh); u <= std::min(639, x + row.nh); ++u, ++ht) hn += !g.is_green(img, u, row.y);
+        for (int u = std::max(0, x - row.nh); u <= std::min(639, x + row.nh); ++u, ++ht)
+          hn += !g.is_green(img, u, row.y);
         for (int v = std::max(0, row.y - row.n); v <= std::min(479, row.y + row.n); ++v)
           if (v != row.y) vn += !g.is_green(img, x, v), ++vt;
         classified += ht + vt;
@@ -143,8 +146,10 @@ BENCHMARK_CAPTURE(BM_Detector, empty_field_lower, std::string("empty_field"), 1)
 BENCHMARK_CAPTURE(BM_Detector, crowded_field_upper, std::string("crowded_field"), 0)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Detector, crowded_field_lower, std::string("crowded_field"), 1)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Detector, close_obstacles_both, std::string("close_obstacles"), -1)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_NaiveCrossCounts, crowded_field_upper_baseline, std::string("crowded_field"), 0)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_NaiveCrossCounts, close_obstacles_both_baseline, std::string("close_obstacles"), -1)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NaiveCrossCounts, crowded_field_upper_baseline, std::string("crowded_field"), 0)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NaiveCrossCounts, close_obstacles_both_baseline, std::string("close_obstacles"), -1)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

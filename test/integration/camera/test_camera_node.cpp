@@ -138,8 +138,9 @@ TEST(CameraNode, PublishesBothCamerasWithTheNearestCameraMatrix)
 TEST(CameraNode, StatusCountsTheFramesTheDriverLost)
 {
   // The fake driver loses every 5th frame (sequence 4, 9, ...): a quarter as many as it delivers.
-  CameraAndProbe run("driver: fake\nfake_drop_every: 5\nstatus_period_s: 0.5\nupper:\n  device: fake-upper\n"
-                     "lower:\n  enabled: false\n  device: fake-lower\n");
+  CameraAndProbe run(
+      "driver: fake\nfake_drop_every: 5\nstatus_period_s: 0.5\nupper:\n  device: fake-upper\n"
+      "lower:\n  enabled: false\n  device: fake-lower\n");
   Probe& probe = *run.probe;
   auto last_status = [&] {
     std::lock_guard lock(probe.mu);
@@ -186,8 +187,9 @@ TEST(CameraNode, StatusCountsTheFramesTheDriverLost)
 TEST(CameraNode, AFrozenCameraIsOpenButNotStreaming)
 {
   // The fake driver delivers 10 frames and then none, still open (VIDIOC_DQBUF times out).
-  CameraAndProbe run("driver: fake\nfake_stall_after: 10\nstall_s: 0.5\nstatus_period_s: 0.2\n"
-                     "upper:\n  device: fake-upper\nlower:\n  enabled: false\n");
+  CameraAndProbe run(
+      "driver: fake\nfake_stall_after: 10\nstall_s: 0.5\nstatus_period_s: 0.2\n"
+      "upper:\n  device: fake-upper\nlower:\n  enabled: false\n");
   Probe& probe = *run.probe;
   // First streaming with its 10 frames, then not streaming: open, no error, timeouts counting.
   ASSERT_TRUE(test::wait_until(
@@ -243,8 +245,8 @@ TEST(CameraNode, BadParametersAreErrorsNamingTheKey)
 TEST(CameraNode, MissingDeviceKeepsTheNodeRunningAndRetrying)
 {
   test::TempDir dir("naostack-camtest");
-  dir.write("camera.yaml", "retry_s: 0.1\nupper:\n  device: " + (dir / "no-video0").string() +
-                               "\nlower:\n  enabled: false\n");
+  dir.write("camera.yaml",
+            "retry_s: 0.1\nupper:\n  device: " + (dir / "no-video0").string() + "\nlower:\n  enabled: false\n");
   runtime::NodeRegistry reg;
   reg.add<camera::CameraNode>("camera");
   reg.add<Probe>("probe");

@@ -130,8 +130,8 @@ TEST(DeployAndPreflight, DeploysToATargetDirAndPreflightNamesOldBuildAndLowBatte
   FakeRobot r1("pf1", 1, version, 0.9f);
   FakeRobot r2("pf2", 2, "0ldbuild0000", 0.9f);
   FakeRobot r3("pf3", 3, version, 0.2f);
-  Process pre({(bin / "naostack").string(), "preflight", "--robots", (tmp / "robots.yaml").string(),
-               "--target-dir", (tmp / "target").string()},
+  Process pre({(bin / "naostack").string(), "preflight", "--robots", (tmp / "robots.yaml").string(), "--target-dir",
+               (tmp / "target").string()},
               {}, {.merge_stderr = true});
   const int ps = pre.wait(30s);
   const auto out = pre.out();

@@ -33,7 +33,8 @@ std::vector<uint8_t> packet(uint8_t version, uint8_t packet_number, uint8_t push
   b.push_back(0);
   b.push_back(0);
   for (int t = 0; t < 2; ++t) {
-    b.insert(b.end(), {static_cast<uint8_t>(t == 0 ? team_a : 9), 0, 1, 1, static_cast<uint8_t>(t), 0, 0, 0, 0xB0, 0x04});
+    b.insert(b.end(),
+             {static_cast<uint8_t>(t == 0 ? team_a : 9), 0, 1, 1, static_cast<uint8_t>(t), 0, 0, 0, 0xB0, 0x04});
     for (int i = 0; i < 20; ++i) {
       b.push_back(t == 0 && i + 1 == pushing_player ? 2 : 0);
       b.push_back(t == 0 && i + 1 == pushing_player ? 45 : 0);
@@ -127,15 +128,15 @@ struct Fixture {
 class Watcher {
 public:
   Watcher(rt::Participant& p, States& s)
-      : sub_(p, naostack::topics::game_state, "latched", counter_, mu_,
-             [&s](const nao::GameState& g, const eprosima::fastdds::dds::SampleInfo&) {
-               std::lock_guard l(s.mu);
-               s.got.push_back(g);
-               s.cv.notify_all();
-             },
-             "")
-  {
-  }
+      : sub_(
+            p, naostack::topics::game_state, "latched", counter_, mu_,
+            [&s](const nao::GameState& g, const eprosima::fastdds::dds::SampleInfo&) {
+              std::lock_guard l(s.mu);
+              s.got.push_back(g);
+              s.cv.notify_all();
+            },
+            "")
+  {}
 
 private:
   std::mutex mu_;

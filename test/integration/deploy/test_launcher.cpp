@@ -48,10 +48,12 @@ restart: {initial_backoff_s: 0.1, max_restarts: 3, window_s: 60}
 processes:
   - name: gc
     nodes: [gamecontroller]
-    overlays: [)" + (tmp.path() / "ov").string() + R"(]
+    overlays: [)" + (tmp.path() / "ov").string() +
+                              R"(]
   - name: publisher
     nodes: [topic_pub]
-    overlays: [)" + (tmp.path() / "ov").string() + R"(]
+    overlays: [)" + (tmp.path() / "ov").string() +
+                              R"(]
   - name: monitor
     exec: naostack-monitor-not-built
     optional: true
@@ -68,30 +70,32 @@ processes:
   nao::LauncherStatus last_launcher;
   bool have_launcher = false;
   rt::TopicCounter c1, c2, c3;
-  rt::Subscription<nao::Odometry> odo(part, naostack::topics::odometry, "realtime", c1, node_mu,
-                                      [&](const nao::Odometry&, const eprosima::fastdds::dds::SampleInfo&) {
-                                        std::lock_guard l(mu);
-                                        odometry_ns.push_back(now_ns());
-                                      },
-                                      "");
-  rt::Subscription<nao::ServiceStatus> st(part, naostack::topics::service_status, "logging", c2, node_mu,
-                                          [&](const nao::ServiceStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
-                                            std::lock_guard l(mu);
-                                            status_pids[s.pid()] = s.service().to_string();
-                                          },
-                                          "");
-  rt::Subscription<nao::LauncherStatus> ls(part, naostack::topics::launcher_status, "logging", c3, node_mu,
-                                           [&](const nao::LauncherStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
-                                             std::lock_guard l(mu);
-                                             last_launcher = s;
-                                             have_launcher = true;
-                                           },
-                                           "");
+  rt::Subscription<nao::Odometry> odo(
+      part, naostack::topics::odometry, "realtime", c1, node_mu,
+      [&](const nao::Odometry&, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard l(mu);
+        odometry_ns.push_back(now_ns());
+      },
+      "");
+  rt::Subscription<nao::ServiceStatus> st(
+      part, naostack::topics::service_status, "logging", c2, node_mu,
+      [&](const nao::ServiceStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard l(mu);
+        status_pids[s.pid()] = s.service().to_string();
+      },
+      "");
+  rt::Subscription<nao::LauncherStatus> ls(
+      part, naostack::topics::launcher_status, "logging", c3, node_mu,
+      [&](const nao::LauncherStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
+        std::lock_guard l(mu);
+        last_launcher = s;
+        have_launcher = true;
+      },
+      "");
 
   const std::string bin = naostack::test::bin("naostack");
   Process launcher({bin, "run", (tmp.path() / "stack.yaml").string(), "--robot", robot}, {}, kMerged);
-  ASSERT_GE(launcher.wait_for("optional process 'monitor' skipped", 10s), 0)
-      << launcher.out() << " (" << bin << ")";
+  ASSERT_GE(launcher.wait_for("optional process 'monitor' skipped", 10s), 0) << launcher.out() << " (" << bin << ")";
   const int ready_line = launcher.wait_for("all ready in", 15s);
   ASSERT_GE(ready_line, 0) << launcher.out();
   std::cout << "launcher: " << launcher.line(ready_line).text << "\n";
@@ -155,8 +159,8 @@ processes:
       }
     }
     std::cout << "launcher: odometry max gap " << max_gap * 1e-6 << " ms starting "
-              << (static_cast<double>(gap_at) - static_cast<double>(t_kill)) * 1e-6 << " ms after the kill; before the kill "
-              << before_gap * 1e-6 << " ms\n";
+              << (static_cast<double>(gap_at) - static_cast<double>(t_kill)) * 1e-6
+              << " ms after the kill; before the kill " << before_gap * 1e-6 << " ms\n";
     EXPECT_GT(during, 20u);
     EXPECT_LT(max_gap, 900'000'000ull) << "odometry gap " << max_gap * 1e-6 << " ms";
   }
@@ -208,12 +212,13 @@ TEST(Launcher, UntilReadyExitsZeroAfterPrintingTheTimeAndReadyTopicWorks)
   tmp.write("ov/topic_pub.yaml", "topics: [nao/odometry]\nrate_hz: 20\n");
   // "waiter" is ready only once a sample arrives on nao/odometry (from the publisher).
   tmp.write("stack.yaml", "stack: quick\nprocesses:\n  - nodes: [gamecontroller]\n    overlays: [" +
-                                     (tmp.path() / "ov").string() + "]\n  - nodes: [topic_pub]\n    overlays: [" +
-                                     (tmp.path() / "ov").string() +
-                                     "]\n  - name: waiter\n    exec: /bin/sleep\n    args: ['30']\n"
-                                     "    ready: topic\n    ready_topic: nao/odometry\n");
-  Process launcher({naostack::test::bin("naostack"), "run", (tmp.path() / "stack.yaml").string(),
-                       "--until-ready", "--robot", "quick" + std::to_string(::getpid())}, {}, kMerged);
+                              (tmp.path() / "ov").string() + "]\n  - nodes: [topic_pub]\n    overlays: [" +
+                              (tmp.path() / "ov").string() +
+                              "]\n  - name: waiter\n    exec: /bin/sleep\n    args: ['30']\n"
+                              "    ready: topic\n    ready_topic: nao/odometry\n");
+  Process launcher({naostack::test::bin("naostack"), "run", (tmp.path() / "stack.yaml").string(), "--until-ready",
+                    "--robot", "quick" + std::to_string(::getpid())},
+                   {}, kMerged);
   EXPECT_EQ(launcher.wait(20s), 0) << launcher.out();
   EXPECT_GE(launcher.wait_for("all ready in", 500ms), 0) << launcher.out();
   EXPECT_GE(launcher.wait_for("stopped 'gamecontroller'", 500ms), 0);
@@ -224,11 +229,13 @@ TEST(Launcher, ReadyTopicWithoutPublisherIsReportedAfterTheTimeout)
 {
   TempDir tmp;
   tmp.write("stack.yaml",
-        "stack: silent\nready_timeout_s: 1.5\nprocesses:\n  - name: waiter\n    exec: /bin/sleep\n"
-        "    args: ['30']\n    ready: topic\n    ready_topic: nao/us_obstacles\n");
-  Process launcher({naostack::test::bin("naostack"), "run", (tmp.path() / "stack.yaml").string(),
-                       "--until-ready", "--robot", "silent" + std::to_string(::getpid())}, {}, kMerged);
+            "stack: silent\nready_timeout_s: 1.5\nprocesses:\n  - name: waiter\n    exec: /bin/sleep\n"
+            "    args: ['30']\n    ready: topic\n    ready_topic: nao/us_obstacles\n");
+  Process launcher({naostack::test::bin("naostack"), "run", (tmp.path() / "stack.yaml").string(), "--until-ready",
+                    "--robot", "silent" + std::to_string(::getpid())},
+                   {}, kMerged);
   EXPECT_EQ(launcher.wait(20s), 1) << launcher.out();
-  EXPECT_GE(launcher.wait_for("not all ready after 1.50 s: waiter (starting, nothing on nao/us_obstacles yet)", 500ms), 0)
+  EXPECT_GE(launcher.wait_for("not all ready after 1.50 s: waiter (starting, nothing on nao/us_obstacles yet)", 500ms),
+            0)
       << launcher.out();
 }

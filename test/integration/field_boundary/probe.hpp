@@ -24,10 +24,8 @@ struct Seen {
 class Probe : public runtime::Node {
 public:
   explicit Probe(runtime::NodeContext& ctx)
-      : Node(ctx),
-        upper_(publish<nao::CameraImage>(topics::camera_upper)),
-        lower_(publish<nao::CameraImage>(topics::camera_lower)),
-        odo_(publish<nao::Odometry>(topics::odometry))
+      : Node(ctx), upper_(publish<nao::CameraImage>(topics::camera_upper)),
+        lower_(publish<nao::CameraImage>(topics::camera_lower)), odo_(publish<nao::Odometry>(topics::odometry))
   {
     subscribe<nao::FieldBoundary>(topics::field_boundary, [this](const nao::FieldBoundary& b) {
       Seen s{b.image_stamp_ns(), b.camera(), b.valid(), {}};

@@ -20,7 +20,10 @@ using namespace std::chrono_literals;
 
 namespace {
 
-runtime::HostOptions options(const std::string& node) { return fbtest::host_options("fbtest", node); }
+runtime::HostOptions options(const std::string& node)
+{
+  return fbtest::host_options("fbtest", node);
+}
 
 const fbtest::Seen* find(fbtest::Probe& p, uint64_t stamp, uint8_t cam)
 {
@@ -198,7 +201,12 @@ TEST(FieldBoundaryDds, AutoCalibrationRecoversAShiftedGreen)
     return stamp;
   };
   const uint64_t first = send_upper();
-  ASSERT_TRUE(test::wait_until([&] { std::lock_guard l(probe.mu); return find(probe, first, 0) != nullptr; }, 10s));
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        std::lock_guard l(probe.mu);
+        return find(probe, first, 0) != nullptr;
+      },
+      10s));
   {
     std::lock_guard l(probe.mu);
     EXPECT_FALSE(find(probe, first, 0)->valid);
@@ -214,7 +222,12 @@ TEST(FieldBoundaryDds, AutoCalibrationRecoversAShiftedGreen)
       20s));
   std::this_thread::sleep_for(50ms);
   const uint64_t after = send_upper();
-  ASSERT_TRUE(test::wait_until([&] { std::lock_guard l(probe.mu); return find(probe, after, 0) != nullptr; }, 10s));
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        std::lock_guard l(probe.mu);
+        return find(probe, after, 0) != nullptr;
+      },
+      10s));
   std::lock_guard l(probe.mu);
   EXPECT_TRUE(find(probe, after, 0)->valid);
 }

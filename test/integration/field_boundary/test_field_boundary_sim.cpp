@@ -20,7 +20,10 @@ using namespace std::chrono_literals;
 
 namespace {
 
-runtime::HostOptions options(const std::string& node) { return fbtest::host_options("fbsim", node); }
+runtime::HostOptions options(const std::string& node)
+{
+  return fbtest::host_options("fbsim", node);
+}
 
 }  // namespace
 

@@ -88,8 +88,7 @@ public:
             std::this_thread::sleep_for(12ms);
           }
         })
-  {
-  }
+  {}
   ~Motion() { stop(); }
   void stop()
   {
@@ -153,14 +152,14 @@ protected:
   std::unique_ptr<Process> start_sim(std::vector<std::string> extra = {})
   {
     std::vector<std::string> argv = {bin("naostack-lola-sim"), "--socket", socket_, "--state-file", state_.string(),
-                                     "--realtime-priority", "60"};
+                                     "--realtime-priority",    "60"};
     argv.insert(argv.end(), extra.begin(), extra.end());
     return std::make_unique<Process>(argv);
   }
   std::unique_ptr<Process> start_hal()
   {
-    return std::make_unique<Process>(
-        std::vector<std::string>{bin("naostack-hal"), "--overlay", dir_.path().string(), "--robot", robot(), "hal_nao"});
+    return std::make_unique<Process>(std::vector<std::string>{bin("naostack-hal"), "--overlay", dir_.path().string(),
+                                                              "--robot", robot(), "hal_nao"});
   }
   std::string robot() const { return participant_->robot(); }
   float sensed(int joint, bool stiffness)
@@ -225,10 +224,13 @@ TEST_F(HalIntegration, CommandReachesTheSimulatedJointsAndSensorsArriveAt83Hz)
   EXPECT_TRUE(wait_for([&] { return std::fabs(sensed(lola::HeadYaw, false) - 0.5f) < 0.02f; }, 5s))
       << "HeadYaw measured " << sensed(lola::HeadYaw, false);
   EXPECT_FLOAT_EQ(sensed(lola::HeadYaw, true), 0.8f);
-  ASSERT_TRUE(wait_for([&] {
-    const auto c = state_array(state_, "commanded_position_rad");
-    return c.size() == 25 && std::fabs(c[lola::HeadYaw] - 0.5) < 1e-6;
-  }, 3s)) << "the simulator's joint got the command";
+  ASSERT_TRUE(wait_for(
+      [&] {
+        const auto c = state_array(state_, "commanded_position_rad");
+        return c.size() == 25 && std::fabs(c[lola::HeadYaw] - 0.5) < 1e-6;
+      },
+      3s))
+      << "the simulator's joint got the command";
   EXPECT_TRUE(wait_for([&] { return status().safety_state() == 0 && status().frames() > 100; }, 3s));
   EXPECT_TRUE(status().connected());
   EXPECT_EQ(status().decode_errors(), 0u);
@@ -260,10 +262,13 @@ TEST_F(HalIntegration, SafetySequenceWhenCommandsStop)
   // About 2 s later: limp, eyes red, reported as safety state 3.
   EXPECT_TRUE(wait_for([&] { return sensed(lola::LKneePitch, true) == 0.0f; }, 3s));
   EXPECT_NEAR(sensed(lola::LKneePitch, false), 2.11f, 0.15f) << "sat down";
-  EXPECT_TRUE(wait_for([&] {
-    const auto eye = state_array(state_, "l_eye");
-    return eye.size() == 24 && eye[0] == 1.0 && eye[8] == 0.0 && eye[16] == 0.0;
-  }, 2s)) << "eyes red";
+  EXPECT_TRUE(wait_for(
+      [&] {
+        const auto eye = state_array(state_, "l_eye");
+        return eye.size() == 24 && eye[0] == 1.0 && eye[8] == 0.0 && eye[16] == 0.0;
+      },
+      2s))
+      << "eyes red";
   EXPECT_TRUE(wait_for([&] { return status().safety_state() == 3; }, 3s));
   // Motion comes back: commanded again.
   Motion again(*probe_, 0.0f, 0.7f);
@@ -277,10 +282,12 @@ TEST_F(HalIntegration, SimulatorKilledAndRestartedReconnectsIntoTheSafeState)
   ASSERT_TRUE(wait_for([&] { return sensor_count() > 20 && probe_->command_matched() > 0; }, 15s));
   {
     Motion motion(*probe_, 0.6f, 1.0f);
-    ASSERT_TRUE(wait_for([&] {
-      const auto s = state_array(state_, "stiffness");
-      return s.size() == 25 && s[0] == 1.0;
-    }, 5s));
+    ASSERT_TRUE(wait_for(
+        [&] {
+          const auto s = state_array(state_, "stiffness");
+          return s.size() == 25 && s[0] == 1.0;
+        },
+        5s));
     sim->signal(SIGKILL);
     sim->wait(5s);  // LoLA dies while the command is live
   }
@@ -290,7 +297,9 @@ TEST_F(HalIntegration, SimulatorKilledAndRestartedReconnectsIntoTheSafeState)
   ASSERT_TRUE(wait_for([&] { return status().connected() && status().reconnects() >= 1; }, 8s))
       << "reconnects " << status().reconnects() << " " << status().last_error();
   // The new LoLA gets the safe state (holding at 0.3), never the stale command (1.0, 0.6 rad).
-  ASSERT_TRUE(wait_for([&] { return state_array(state_, "replies").size() == 1 && state_array(state_, "replies")[0] > 5; }, 5s));
+  ASSERT_TRUE(
+      wait_for([&] { return state_array(state_, "replies").size() == 1 && state_array(state_, "replies")[0] > 5; },
+               5s));
   const auto stiff = state_array(state_, "stiffness");
   const auto cmd = state_array(state_, "commanded_position_rad");
   ASSERT_EQ(stiff.size(), 25u);

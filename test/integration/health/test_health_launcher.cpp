@@ -27,7 +27,10 @@ namespace {
 
 const char* kRobot = "hlaunch";
 
-runtime::ParticipantOptions participant() { return test::participant_options(kRobot, "health_launcher_test"); }
+runtime::ParticipantOptions participant()
+{
+  return test::participant_options(kRobot, "health_launcher_test");
+}
 
 constexpr uint32_t kLauncherBits = nao::WARN_RESTARTS | nao::WARN_PROCESS_FAILED | nao::WARN_LAUNCHER_LOST;
 
@@ -109,20 +112,22 @@ struct HealthReader {
   template <class Pred> std::optional<nao::RobotHealth> wait(Pred pred, std::chrono::milliseconds timeout)
   {
     std::optional<nao::RobotHealth> match;
-    test::wait_until([&] {
-      nao::RobotHealth h;
-      eprosima::fastdds::dds::SampleInfo info;
-      while (reader_->take_next_sample(&h, &info) == ReturnCode_t::RETCODE_OK) {
-        if (!info.valid_data) continue;
-        last = h;
-        ++count;
-        if (pred(h)) {
-          match = h;
-          return true;
-        }
-      }
-      return false;
-    }, timeout);
+    test::wait_until(
+        [&] {
+          nao::RobotHealth h;
+          eprosima::fastdds::dds::SampleInfo info;
+          while (reader_->take_next_sample(&h, &info) == ReturnCode_t::RETCODE_OK) {
+            if (!info.valid_data) continue;
+            last = h;
+            ++count;
+            if (pred(h)) {
+              match = h;
+              return true;
+            }
+          }
+          return false;
+        },
+        timeout);
     return match;
   }
   runtime::Participant& p_;
@@ -138,7 +143,10 @@ std::vector<std::string> names(const nao::RobotHealth& h)
   return out;
 }
 
-bool has(const std::vector<std::string>& v, const std::string& s) { return std::find(v.begin(), v.end(), s) != v.end(); }
+bool has(const std::vector<std::string>& v, const std::string& s)
+{
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
 
 std::string describe(const std::optional<nao::RobotHealth>& h)
 {

@@ -29,8 +29,8 @@ constexpr const char* kRobot = "hbot";
 class FakeHal : public runtime::Node {
 public:
   explicit FakeHal(runtime::NodeContext& ctx)
-      : Node(ctx), sensors_(publish<nao::SensorFrame>(topics::sensors)), hal_(publish<nao::HalStatus>(topics::hal_status)),
-        logger_(publish<nao::LoggerStatus>(topics::logger_status))
+      : Node(ctx), sensors_(publish<nao::SensorFrame>(topics::sensors)),
+        hal_(publish<nao::HalStatus>(topics::hal_status)), logger_(publish<nao::LoggerStatus>(topics::logger_status))
   {
     every(std::chrono::milliseconds(12), [this] { frame(); });
     every(std::chrono::seconds(1), [this] { status(); });
@@ -135,9 +135,11 @@ TEST(HealthNode, ReportsWhatTheRobotSendsOnTeamHealth)
   const auto mem = tmp.write("meminfo", "MemTotal:  4000000 kB\nMemFree: 1 kB\nMemAvailable: 3000000 kB\n");
   tmp.write("overlay/health.yaml",
             "player_number: 4\nteam_number: 7\n"
-            "system:\n  cpu_temperature_path: " + temp + "\n  loadavg_path: " + load + "\n  meminfo_path: " + mem + "\n"
-            "thresholds:\n  rate_min_hz: [10.0, 25.0, 25.0]\n"  // a loaded CI machine: only a broken rate warns
-            "leds:\n  enabled: true\n");
+            "system:\n  cpu_temperature_path: " +
+                temp + "\n  loadavg_path: " + load + "\n  meminfo_path: " + mem +
+                "\n"
+                "thresholds:\n  rate_min_hz: [10.0, 25.0, 25.0]\n"  // a loaded CI machine: only a broken rate warns
+                "leds:\n  enabled: true\n");
 
   runtime::ParticipantOptions po;
   po.robot = kRobot;
@@ -148,20 +150,27 @@ TEST(HealthNode, ReportsWhatTheRobotSendsOnTeamHealth)
   FakeHal hal(hal_ctx);
   Listener listener(listen_ctx);
 
-  Process health({naostack::test::bin("naostack-node"), "health", "--robot", kRobot, "--overlay", (tmp.path() / "overlay").string()});
-  ASSERT_TRUE(wait_until(listener, [](const nao::RobotHealth& h) {
-    const auto* t = topic(h, "fake_hal:nao/sensors");
-    return t && t->rate_hz() > 0 && h.battery_charge() > 0 && h.logger_fill() > 0 && h.lost_frames() == 2;
-  }, 20)) << [&] {
-    std::lock_guard l(listener.mu);
-    if (!listener.health) return std::string("no team/health sample at all") + (health.running() ? "" : " (naostack-node died)");
-    std::string d = std::to_string(listener.health_count) + " samples; battery " +
-                    std::to_string(listener.health->battery_charge()) + ", logger " +
-                    std::to_string(listener.health->logger_fill()) + ", lost " +
-                    std::to_string(listener.health->lost_frames()) + ", topics:";
-    for (const auto& t : listener.health->topics()) d += " " + t.topic().to_string() + "@" + std::to_string(t.rate_hz());
-    return d;
-  }();
+  Process health({naostack::test::bin("naostack-node"), "health", "--robot", kRobot, "--overlay",
+                  (tmp.path() / "overlay").string()});
+  ASSERT_TRUE(wait_until(
+      listener,
+      [](const nao::RobotHealth& h) {
+        const auto* t = topic(h, "fake_hal:nao/sensors");
+        return t && t->rate_hz() > 0 && h.battery_charge() > 0 && h.logger_fill() > 0 && h.lost_frames() == 2;
+      },
+      20))
+      << [&] {
+           std::lock_guard l(listener.mu);
+           if (!listener.health)
+             return std::string("no team/health sample at all") + (health.running() ? "" : " (naostack-node died)");
+           std::string d = std::to_string(listener.health_count) + " samples; battery " +
+                           std::to_string(listener.health->battery_charge()) + ", logger " +
+                           std::to_string(listener.health->logger_fill()) + ", lost " +
+                           std::to_string(listener.health->lost_frames()) + ", topics:";
+           for (const auto& t : listener.health->topics())
+             d += " " + t.topic().to_string() + "@" + std::to_string(t.rate_hz());
+           return d;
+         }();
 
   nao::RobotHealth h;
   std::vector<nao::ServiceStatus> statuses;
@@ -214,7 +223,8 @@ TEST(HealthNode, ReportsWhatTheRobotSendsOnTeamHealth)
   EXPECT_NE(topic(h, "health:nao/sensors"), nullptr);
 
   // LEDs: 6 of 10 ear segments for 64 %, green eyes without warnings.
-  ASSERT_TRUE(wait_until(listener, [&](const nao::RobotHealth&) { return listener.leds.has_value(); }, 5));
+  ASSERT_TRUE(wait_until(
+      listener, [&](const nao::RobotHealth&) { return listener.leds.has_value(); }, 5));
   {
     std::lock_guard l(listener.mu);
     int lit = 0;
@@ -226,15 +236,18 @@ TEST(HealthNode, ReportsWhatTheRobotSendsOnTeamHealth)
 
   // The robot falls: counted once, "fallen" while lying.
   hal.tilted = true;
-  ASSERT_TRUE(wait_until(listener, [](const nao::RobotHealth& h) { return h.falls() == 1 && has_warning(h, "fallen"); }, 5));
+  ASSERT_TRUE(wait_until(
+      listener, [](const nao::RobotHealth& h) { return h.falls() == 1 && has_warning(h, "fallen"); }, 5));
   hal.tilted = false;
-  ASSERT_TRUE(wait_until(listener, [](const nao::RobotHealth& h) { return h.falls() == 1 && h.warnings() == 0; }, 5));
+  ASSERT_TRUE(wait_until(
+      listener, [](const nao::RobotHealth& h) { return h.falls() == 1 && h.warnings() == 0; }, 5));
 
   // hal_nao goes quiet: no_sensors within the 1 s timeout (plus a publish period).
   hal.silent = true;
-  ASSERT_TRUE(wait_until(listener, [](const nao::RobotHealth& h) {
-    return (h.warnings() & nao::WARN_NO_SENSORS) && has_warning(h, "no_sensors");
-  }, 5));
+  ASSERT_TRUE(wait_until(
+      listener,
+      [](const nao::RobotHealth& h) { return (h.warnings() & nao::WARN_NO_SENSORS) && has_warning(h, "no_sensors"); },
+      5));
 
   EXPECT_EQ(health.stop(), 0) << "naostack-node health did not stop cleanly";
 }
@@ -243,7 +256,8 @@ TEST(HealthNode, ABadParameterStopsItWithTheFileAndKeyNamed)
 {
   TempDir tmp;
   tmp.write("overlay/health.yaml", "thresholds:\n  battery_low: lots\n");
-  Process health({naostack::test::bin("naostack-node"), "health", "--robot", kRobot, "--overlay", (tmp.path() / "overlay").string()},
+  Process health({naostack::test::bin("naostack-node"), "health", "--robot", kRobot, "--overlay",
+                  (tmp.path() / "overlay").string()},
                  {}, {.merge_stderr = true});
   EXPECT_EQ(health.wait(15s), 1);
   const std::string out = health.out();

@@ -93,8 +93,8 @@ TEST(HealthWithSimulator, ReportsTheSimulatedBatteryTemperaturesAndFrameRate)
     ok = probe.health && probe.sensors_at_health && topic(*probe.health, "hal_nao:nao/sensors") &&
          topic(*probe.health, "hal_nao:nao/sensors")->rate_hz() > 60.f && std::isfinite(probe.health->battery_charge());
   }
-  ASSERT_TRUE(ok) << "no team/health with hal_nao's counters at over 60 Hz (sim " << sim.running() << ", hal " << hal.running()
-                  << ", health " << health.running() << ")";
+  ASSERT_TRUE(ok) << "no team/health with hal_nao's counters at over 60 Hz (sim " << sim.running() << ", hal "
+                  << hal.running() << ", health " << health.running() << ")";
   std::lock_guard l(probe.mu);
   const auto& h = *probe.health;
   const auto& s = *probe.sensors_at_health;

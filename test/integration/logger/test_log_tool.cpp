@@ -147,7 +147,8 @@ TEST(LogTool, ExportWritesOneFramePerThumbnailWithOverlaysAndAVideo)
   EXPECT_EQ((b[16] << 24 | b[17] << 16 | b[18] << 8 | b[19]), 640);
   EXPECT_EQ((b[20] << 24 | b[21] << 16 | b[22] << 8 | b[23]), 480);
   if (const char* keep = std::getenv("NAOSTACK_KEEP_EXPORT")) {  // to look at the frames by eye
-    fs::copy(dir / "png" / "upper_000000.png", fs::path(keep) / "upper_000000.png", fs::copy_options::overwrite_existing);
+    fs::copy(dir / "png" / "upper_000000.png", fs::path(keep) / "upper_000000.png",
+             fs::copy_options::overwrite_existing);
   }
 }
 
@@ -227,11 +228,13 @@ TEST(LogTool, ReplayPublishesEverySampleAtTheLoggedPace)
   std::mutex mu;
   std::map<uint32_t, nao::SensorFrame> got;
   std::vector<std::chrono::steady_clock::time_point> arrivals;
-  runtime::Subscription<nao::SensorFrame> sub(p, topics::sensors, "logging", tc, mu,
+  runtime::Subscription<nao::SensorFrame> sub(
+      p, topics::sensors, "logging", tc, mu,
       [&](const nao::SensorFrame& s, const eprosima::fastdds::dds::SampleInfo&) {
         got[s.header().seq()] = s;
         arrivals.push_back(std::chrono::steady_clock::now());
-      }, "");
+      },
+      "");
   // 2 s of log at 2x: about 1 s.
   test::Process rp({test::bin("naostack-log"), "replay", file, "--rate", "2", "--wait", "2"});
   ASSERT_EQ(rp.wait(60s), 0) << rp.err();

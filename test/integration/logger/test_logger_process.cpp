@@ -60,7 +60,8 @@ struct LoggerRun {
     file = (dir / "run.nlog").string();
     dir.write("overlay/logger.yaml", "file: " + file +
                                          "\nbuffer_mb: 32\nflush_interval_s: 0.2\nstats_interval_s: 0.2\n"
-                                         "thumbnail:\n  publish_hz: 10\n" + extra);
+                                         "thumbnail:\n  publish_hz: 10\n" +
+                                         extra);
     proc = std::make_unique<test::Process>(
         std::vector<std::string>{test::bin("naostack-node"), "--overlay", (dir / "overlay").string(), "logger"});
   }
@@ -87,18 +88,23 @@ TEST(LoggerProcess, EveryPublishedSampleReadsBackIntactAndCamerasAsThumbnails)
   std::atomic<bool> status_logging{false};
   std::mutex thumb_mu, status_mu;
   // What the monitor sees: nao/thumbnail and nao/logger_status.
-  runtime::Subscription<nao::Thumbnail> thumb_sub(p, topics::thumbnail, "logging", tc, thumb_mu,
+  runtime::Subscription<nao::Thumbnail> thumb_sub(
+      p, topics::thumbnail, "logging", tc, thumb_mu,
       [&](const nao::Thumbnail& t, const eprosima::fastdds::dds::SampleInfo&) {
         if (t.width() == 40 && t.height() == 60 && t.pixels().size() == 2400) thumbs++;
-      }, "");
-  runtime::Subscription<nao::LoggerStatus> status_sub(p, topics::logger_status, "logging", tc, status_mu,
+      },
+      "");
+  runtime::Subscription<nao::LoggerStatus> status_sub(
+      p, topics::logger_status, "logging", tc, status_mu,
       [&](const nao::LoggerStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
         statuses++;
         if (s.logging()) status_logging = true;
-      }, "");
-  ASSERT_TRUE(test::wait_until([&] {
-    return sensors.pub.matched() && boundary.pub.matched() && upper.pub.matched() && lower.pub.matched();
-  }, 20s)) << run.proc->err();
+      },
+      "");
+  ASSERT_TRUE(test::wait_until(
+      [&] { return sensors.pub.matched() && boundary.pub.matched() && upper.pub.matched() && lower.pub.matched(); },
+      20s))
+      << run.proc->err();
   // The writer seeing the reader does not mean the reader has matched the writer yet: best
   // effort samples sent in between are lost before they reach the logger. Let discovery settle.
   std::this_thread::sleep_for(1s);
@@ -281,10 +287,12 @@ TEST(LoggerProcess, UnwritableLogDirectorySaysSoAndKeepsRunning)
   std::mutex mu;
   std::atomic<bool> saw{false};
   std::string error;
-  runtime::Subscription<nao::LoggerStatus> sub(part, topics::logger_status, "logging", tc, mu,
+  runtime::Subscription<nao::LoggerStatus> sub(
+      part, topics::logger_status, "logging", tc, mu,
       [&](const nao::LoggerStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
         if (!s.logging() && std::string(s.error().c_str()).find("ENOSPC") != std::string::npos) saw = true;
-      }, "");
+      },
+      "");
   EXPECT_TRUE(test::wait_until([&] { return saw.load(); }, 20s)) << p.err();
   EXPECT_TRUE(p.running()) << "the logger must keep running without a disk";
   EXPECT_EQ(p.stop(5s), 0) << p.err();
@@ -306,11 +314,13 @@ TEST(LoggerProcess, GameStateSwitchesLoggingOffAndOn)
   std::mutex mu;
   std::atomic<int> paused{-1};
   std::atomic<uint64_t> statuses{0};
-  runtime::Subscription<nao::LoggerStatus> sub(p, topics::logger_status, "logging", tc, mu,
+  runtime::Subscription<nao::LoggerStatus> sub(
+      p, topics::logger_status, "logging", tc, mu,
       [&](const nao::LoggerStatus& st, const eprosima::fastdds::dds::SampleInfo&) {
         paused = std::string(st.error().c_str()) == "paused by game state" ? 1 : 0;
         statuses++;
-      }, "");
+      },
+      "");
   auto send_state = [&](uint8_t state) {
     nao::GameState g;
     g.state(state);
@@ -345,8 +355,10 @@ TEST(LoggerProcess, GameStateSwitchesLoggingOffAndOn)
     } else if (r.topic_name(rec.header.topic) == topics::sensors) {
       auto v = decode("nao::SensorFrame", rec);
       const float c = static_cast<nao::SensorFrame*>(v.get())->battery_charge();
-      if (c >= 2000 && c < 2030) logged++;
-      else outside++;
+      if (c >= 2000 && c < 2030)
+        logged++;
+      else
+        outside++;
     }
   });
   EXPECT_EQ(logged, 30u);

@@ -70,24 +70,48 @@ private:
       if (i >= s.size()) throw std::runtime_error("json: bad escape");
       const char e = s[i++];
       switch (e) {
-        case '"': out += '"'; break;
-        case '\\': out += '\\'; break;
-        case '/': out += '/'; break;
-        case 'b': out += '\b'; break;
-        case 'f': out += '\f'; break;
-        case 'n': out += '\n'; break;
-        case 'r': out += '\r'; break;
-        case 't': out += '\t'; break;
+        case '"':
+          out += '"';
+          break;
+        case '\\':
+          out += '\\';
+          break;
+        case '/':
+          out += '/';
+          break;
+        case 'b':
+          out += '\b';
+          break;
+        case 'f':
+          out += '\f';
+          break;
+        case 'n':
+          out += '\n';
+          break;
+        case 'r':
+          out += '\r';
+          break;
+        case 't':
+          out += '\t';
+          break;
         case 'u': {
           if (i + 4 > s.size()) throw std::runtime_error("json: bad \\u");
           const unsigned cp = static_cast<unsigned>(std::stoul(s.substr(i, 4), nullptr, 16));
           i += 4;
-          if (cp < 0x80) out += static_cast<char>(cp);
-          else if (cp < 0x800) { out += static_cast<char>(0xc0 | (cp >> 6)); out += static_cast<char>(0x80 | (cp & 63)); }
-          else { out += static_cast<char>(0xe0 | (cp >> 12)); out += static_cast<char>(0x80 | ((cp >> 6) & 63)); out += static_cast<char>(0x80 | (cp & 63)); }
+          if (cp < 0x80)
+            out += static_cast<char>(cp);
+          else if (cp < 0x800) {
+            out += static_cast<char>(0xc0 | (cp >> 6));
+            out += static_cast<char>(0x80 | (cp & 63));
+          } else {
+            out += static_cast<char>(0xe0 | (cp >> 12));
+            out += static_cast<char>(0x80 | ((cp >> 6) & 63));
+            out += static_cast<char>(0x80 | (cp & 63));
+          }
           break;
         }
-        default: throw std::runtime_error("json: bad escape");
+        default:
+          throw std::runtime_error("json: bad escape");
       }
     }
   }
@@ -101,7 +125,10 @@ private:
       j.kind = Object;
       ++i;
       ws(s, i);
-      if (i < s.size() && s[i] == '}') { ++i; return j; }
+      if (i < s.size() && s[i] == '}') {
+        ++i;
+        return j;
+      }
       while (true) {
         ws(s, i);
         std::string k = string(s, i);
@@ -109,7 +136,10 @@ private:
         expect(s, i, ":");
         j.obj[k] = value(s, i);
         ws(s, i);
-        if (i < s.size() && s[i] == ',') { ++i; continue; }
+        if (i < s.size() && s[i] == ',') {
+          ++i;
+          continue;
+        }
         expect(s, i, "}");
         return j;
       }
@@ -118,26 +148,49 @@ private:
       j.kind = Array;
       ++i;
       ws(s, i);
-      if (i < s.size() && s[i] == ']') { ++i; return j; }
+      if (i < s.size() && s[i] == ']') {
+        ++i;
+        return j;
+      }
       while (true) {
         j.arr.push_back(value(s, i));
         ws(s, i);
-        if (i < s.size() && s[i] == ',') { ++i; continue; }
+        if (i < s.size() && s[i] == ',') {
+          ++i;
+          continue;
+        }
         expect(s, i, "]");
         return j;
       }
     }
-    if (c == '"') { j.kind = String; j.str = string(s, i); return j; }
-    if (c == 't') { expect(s, i, "true"); j.kind = Bool; j.b = true; return j; }
-    if (c == 'f') { expect(s, i, "false"); j.kind = Bool; return j; }
-    if (c == 'n') { expect(s, i, "null"); return j; }
+    if (c == '"') {
+      j.kind = String;
+      j.str = string(s, i);
+      return j;
+    }
+    if (c == 't') {
+      expect(s, i, "true");
+      j.kind = Bool;
+      j.b = true;
+      return j;
+    }
+    if (c == 'f') {
+      expect(s, i, "false");
+      j.kind = Bool;
+      return j;
+    }
+    if (c == 'n') {
+      expect(s, i, "null");
+      return j;
+    }
     const char* b = s.c_str() + i;
     char* e = nullptr;
     j.num = std::strtod(b, &e);
     if (e == b) throw std::runtime_error("json: bad value at " + std::to_string(i));
     // strtod accepts nan/inf; JSON does not.
     for (const char* p = b; p < e; ++p) {
-      if (!(std::isdigit(static_cast<unsigned char>(*p)) || *p == '-' || *p == '+' || *p == '.' || *p == 'e' || *p == 'E'))
+      if (!(std::isdigit(static_cast<unsigned char>(*p)) || *p == '-' || *p == '+' || *p == '.' || *p == 'e' ||
+            *p == 'E'))
         throw std::runtime_error("json: not a JSON number at " + std::to_string(i));
     }
     j.kind = Number;

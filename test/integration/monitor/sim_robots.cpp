@@ -55,8 +55,18 @@ uint8_t process_state(const std::string& name)
 std::string garbage_text(std::mt19937& rng, size_t n)
 {
   // Invalid UTF-8, control characters, markup and quotes: everything a page must not trust.
-  static const std::string bits[] = {"<script>alert(1)</script>", "\"", "\\", "\xff\xfe", "\xc3", "\x01\x02\x1b[2J",
-                                     "&amp;", "</td>", "=HYPERLINK()", "\xe2\x82", "\n\r\t", "\xf0\x9f\x98\x80"};
+  static const std::string bits[] = {"<script>alert(1)</script>",
+                                     "\"",
+                                     "\\",
+                                     "\xff\xfe",
+                                     "\xc3",
+                                     "\x01\x02\x1b[2J",
+                                     "&amp;",
+                                     "</td>",
+                                     "=HYPERLINK()",
+                                     "\xe2\x82",
+                                     "\n\r\t",
+                                     "\xf0\x9f\x98\x80"};
   std::string s;
   while (s.size() < n) {
     s += bits[rng() % std::size(bits)];
@@ -194,16 +204,18 @@ private:
     th.width(40);
     th.height(60);
     th.pixels().resize(40 * 60);
-    auto pack = [](int y, int cb, int cr) { return static_cast<uint16_t>(((y >> 2) << 10) | ((cb >> 3) << 5) | (cr >> 3)); };
+    auto pack = [](int y, int cb, int cr) {
+      return static_cast<uint16_t>(((y >> 2) << 10) | ((cb >> 3) << 5) | (cr >> 3));
+    };
     const float obstacle_u = 400 + 40 * phase;
     for (int r = 0; r < 60; ++r) {
       for (int c = 0; c < 40; ++c) {
         const float u = c * 16 + 8.f, v = r * 8 + 4.f;
         const float boundary_v = 150 + 20 * std::sin(u / 640 * 3.14159f);
-        uint16_t p = pack(150, 140, 120);  // background
-        if (v > boundary_v) p = pack(95, 95, 100);                              // green
+        uint16_t p = pack(150, 140, 120);                                                    // background
+        if (v > boundary_v) p = pack(95, 95, 100);                                           // green
         if (v > boundary_v && std::fabs(v - (300 + 0.1f * u)) < 6) p = pack(230, 128, 128);  // line
-        if (std::fabs(u - obstacle_u) < 40 && v > 210 && v < 330) p = pack(40, 128, 128);  // robot
+        if (std::fabs(u - obstacle_u) < 40 && v > 210 && v < 330) p = pack(40, 128, 128);    // robot
         th.pixels()[r * 40 + c] = p;
       }
     }
@@ -318,20 +330,34 @@ int main(int argc, char** argv)
       }
       return argv[++i];
     };
-    if (a == "--robot") o.robots.push_back(v());
-    else if (a == "--count") count = std::atoi(v().c_str());
-    else if (a == "--prefix") prefix = v();
-    else if (a == "--player") o.player = std::atoi(v().c_str());
-    else if (a == "--team") o.team = std::atoi(v().c_str());
-    else if (a == "--battery") o.battery = std::strtof(v().c_str(), nullptr);
-    else if (a == "--falls-every") o.falls_every_s = std::strtod(v().c_str(), nullptr);
-    else if (a == "--domain") domain = std::atoi(v().c_str());
-    else if (a == "--garbage") o.garbage = true;
-    else if (a == "--nan") o.nan = true;
-    else if (a == "--perception") o.perception = true;
-    else if (a == "--game") o.game = true;
-    else if (a == "--restarts") o.launcher = true, o.restarts = static_cast<uint32_t>(std::atoi(v().c_str()));
-    else if (a == "--restarts-window") o.launcher = true, o.restarts_window = static_cast<uint32_t>(std::atoi(v().c_str()));
+    if (a == "--robot")
+      o.robots.push_back(v());
+    else if (a == "--count")
+      count = std::atoi(v().c_str());
+    else if (a == "--prefix")
+      prefix = v();
+    else if (a == "--player")
+      o.player = std::atoi(v().c_str());
+    else if (a == "--team")
+      o.team = std::atoi(v().c_str());
+    else if (a == "--battery")
+      o.battery = std::strtof(v().c_str(), nullptr);
+    else if (a == "--falls-every")
+      o.falls_every_s = std::strtod(v().c_str(), nullptr);
+    else if (a == "--domain")
+      domain = std::atoi(v().c_str());
+    else if (a == "--garbage")
+      o.garbage = true;
+    else if (a == "--nan")
+      o.nan = true;
+    else if (a == "--perception")
+      o.perception = true;
+    else if (a == "--game")
+      o.game = true;
+    else if (a == "--restarts")
+      o.launcher = true, o.restarts = static_cast<uint32_t>(std::atoi(v().c_str()));
+    else if (a == "--restarts-window")
+      o.launcher = true, o.restarts_window = static_cast<uint32_t>(std::atoi(v().c_str()));
     else if (a == "--not-ready") {
       const std::string nr = v();
       const auto colon = nr.find(':');
@@ -341,8 +367,7 @@ int main(int argc, char** argv)
       }
       o.launcher = true;
       o.not_ready.emplace_back(nr.substr(0, colon), process_state(nr.substr(colon + 1)));
-    }
-    else {
+    } else {
       std::cerr << "naostack-sim-robots: unknown argument " << a << "\n";
       return 2;
     }
@@ -375,7 +400,8 @@ int main(int argc, char** argv)
       po.name = "sim-robot";
       r.participant = std::make_unique<runtime::Participant>(po);
       r.params = std::make_unique<runtime::Params>(runtime::Params::from_string("", "sim-robots"));
-      r.ctx = std::make_unique<runtime::NodeContext>(runtime::NodeContext{*r.participant, *r.params, "sim_robot", false});
+      r.ctx =
+          std::make_unique<runtime::NodeContext>(runtime::NodeContext{*r.participant, *r.params, "sim_robot", false});
       r.node = std::make_unique<SimRobot>(*r.ctx, o, static_cast<int>(i));
       robots.push_back(std::move(r));
     }

@@ -65,8 +65,8 @@ TEST(MonitorBrowser, ShowsTwoRobotsSeesOneGoOfflineSurvivesReloadsAndSavesTheLiv
   Process monitor({naostack::test::bin("naostack-monitor"), "--port", std::to_string(port), "--protocol",
                    (dir / "protocol.csv").string()});
   // alpha's perception reached the launcher's restart limit: the live view must say so.
-  Process alpha({naostack::test::bin("naostack-sim-robots"), "--robot", "alpha", "--player", "1", "--perception", "--game",
-                 "--restarts", "4", "--restarts-window", "2", "--not-ready", "perception:failed"});
+  Process alpha({naostack::test::bin("naostack-sim-robots"), "--robot", "alpha", "--player", "1", "--perception",
+                 "--game", "--restarts", "4", "--restarts-window", "2", "--not-ready", "perception:failed"});
   Process bravo({naostack::test::bin("naostack-sim-robots"), "--robot", "bravo", "--player", "2", "--battery", "0.12",
                  "--falls-every", "3"});
   ASSERT_EQ(alpha.next_line_starting("ready", 20000ms), "ready");

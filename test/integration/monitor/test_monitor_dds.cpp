@@ -13,9 +13,9 @@
 #include "test/integration/monitor/mini_json.hpp"
 #include "test/support/process.hpp"
 
-using naostack::testing::Json;
 using naostack::test::Process;
 using naostack::test::read_file;
+using naostack::testing::Json;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -28,8 +28,8 @@ struct Monitor {
   std::unique_ptr<Process> proc;
   explicit Monitor(std::vector<std::string> extra = {})
   {
-    std::vector<std::string> argv = {naostack::test::bin("naostack-monitor"), "--port", std::to_string(port), "--protocol",
-                                     (dir / "protocol.csv").string()};
+    std::vector<std::string> argv = {naostack::test::bin("naostack-monitor"), "--port", std::to_string(port),
+                                     "--protocol", (dir / "protocol.csv").string()};
     argv.insert(argv.end(), extra.begin(), extra.end());
     proc = std::make_unique<Process>(argv);
     // Up when the API answers.
@@ -93,9 +93,9 @@ TEST(Monitor, ShowsRobotsWithTheirValuesAndAKilledRobotGoesOfflineWithin3s)
 {
   Monitor m;
   // alpha's perception crash-looped into the restart limit (the launcher's view, as health folds it).
-  auto alpha = robots({"--robot", "alpha", "--player", "1", "--perception", "--game", "--restarts", "4",
-                       "--restarts-window", "2", "--not-ready", "perception:failed", "--not-ready",
-                       "gamecontroller:missing"});
+  auto alpha =
+      robots({"--robot", "alpha", "--player", "1", "--perception", "--game", "--restarts", "4", "--restarts-window",
+              "2", "--not-ready", "perception:failed", "--not-ready", "gamecontroller:missing"});
   auto bravo = robots({"--robot", "bravo", "--player", "2", "--falls-every", "2", "--battery", "0.1"});
   ASSERT_GE(m.wait([&](const Json& s) { return online(m, s, "alpha") && online(m, s, "bravo"); }, 15), 0)
       << "both robots online";
@@ -136,12 +136,15 @@ TEST(Monitor, ShowsRobotsWithTheirValuesAndAKilledRobotGoesOfflineWithin3s)
   // Live view of alpha: thumbnail, boundary, obstacles, us grid, fused model, frame rates.
   ASSERT_EQ(m.client().Post("/api/select?robot=alpha", "", "text/plain")->status, 200);
   EXPECT_EQ(m.client().Post("/api/select?robot=nobody", "", "text/plain")->status, 404);
-  ASSERT_GE(m.wait([](const Json& s) {
-              const Json& l = s["live"];
-              return l["robot"].str == "alpha" && l["cameras"][0]["thumb_w"].num == 40 &&
-                     l["cameras"][0]["boundary"].arr.size() == 17 && l["cameras"][0]["obstacles"].arr.size() == 1 &&
-                     l["us"].arr.size() == 1 && !l["grid"].is_null() && l["model"].arr.size() == 2;
-            }, 10), 0)
+  ASSERT_GE(m.wait(
+                [](const Json& s) {
+                  const Json& l = s["live"];
+                  return l["robot"].str == "alpha" && l["cameras"][0]["thumb_w"].num == 40 &&
+                         l["cameras"][0]["boundary"].arr.size() == 17 && l["cameras"][0]["obstacles"].arr.size() == 1 &&
+                         l["us"].arr.size() == 1 && !l["grid"].is_null() && l["model"].arr.size() == 2;
+                },
+                10),
+            0)
       << m.state()["live"]["cameras"][0]["thumb_w"].num;
   const Json l = m.state()["live"];
   EXPECT_EQ(l["cameras"][0]["thumb_rgb"].str.size(), 40u * 60u * 3u / 3u * 4u);
@@ -152,10 +155,14 @@ TEST(Monitor, ShowsRobotsWithTheirValuesAndAKilledRobotGoesOfflineWithin3s)
 
   // Game state and the protocol: bravo (player 2) is penalized 5 s after alpha's start, and
   // falls every 2 s.
-  ASSERT_GE(m.wait([&](const Json& s) {
-              const Json* r = m.robot(s, "bravo");
-              return s["game"]["state"].str == "playing" && r && (*r)["penalties"].num == 1 && (*r)["falls"].num >= 1;
-            }, 12), 0);
+  ASSERT_GE(m.wait(
+                [&](const Json& s) {
+                  const Json* r = m.robot(s, "bravo");
+                  return s["game"]["state"].str == "playing" && r && (*r)["penalties"].num == 1 &&
+                         (*r)["falls"].num >= 1;
+                },
+                12),
+            0);
 
   // bravo's stack dies (no goodbye): offline by liveliness or sample timeout within 3 s.
   bravo->signal(SIGKILL);
@@ -204,11 +211,14 @@ TEST(Monitor, SurvivesGarbageNaNTwentyRobotsAndManyPageLoads)
   auto many = robots({"--count", "20", "--prefix", "r", "--perception"});
   auto junk = robots({"--robot", "junk", "--garbage"});
   auto nan = robots({"--robot", "nanbot", "--nan"});
-  ASSERT_GE(m.wait([&](const Json& s) {
-              size_t on = 0;
-              for (const auto& r : s["robots"].arr) on += r["online"].b;
-              return on >= 22 && online(m, s, "nanbot") && online(m, s, "r20");
-            }, 40), 0)
+  ASSERT_GE(m.wait(
+                [&](const Json& s) {
+                  size_t on = 0;
+                  for (const auto& r : s["robots"].arr) on += r["online"].b;
+                  return on >= 22 && online(m, s, "nanbot") && online(m, s, "r20");
+                },
+                40),
+            0)
       << [&] {
            std::string names;
            const Json st = m.state();

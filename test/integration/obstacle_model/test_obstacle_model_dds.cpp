@@ -23,9 +23,15 @@ namespace {
 
 const char* kRobot = "omint";
 
-std::map<std::string, std::string> env(int offset) { return test::dds_env(offset, kRobot); }
+std::map<std::string, std::string> env(int offset)
+{
+  return test::dds_env(offset, kRobot);
+}
 
-runtime::ParticipantOptions participant(int offset) { return test::participant_options(kRobot, "obstacle_model_test", offset); }
+runtime::ParticipantOptions participant(int offset)
+{
+  return test::participant_options(kRobot, "obstacle_model_test", offset);
+}
 
 struct Reader {
   explicit Reader(runtime::Participant& p) : p_(p)

@@ -91,8 +91,10 @@ std::map<std::string, std::vector<float>> read_lola_frame(int fd)
         std::vector<float> v;
         for (uint32_t j = 0; j < kv.val.via.array.size; ++j) {
           const auto& e = kv.val.via.array.ptr[j];
-          if (e.type == msgpack::type::FLOAT32 || e.type == msgpack::type::FLOAT64) v.push_back(static_cast<float>(e.via.f64));
-          else if (e.type == msgpack::type::POSITIVE_INTEGER) v.push_back(static_cast<float>(e.via.u64));
+          if (e.type == msgpack::type::FLOAT32 || e.type == msgpack::type::FLOAT64)
+            v.push_back(static_cast<float>(e.via.f64));
+          else if (e.type == msgpack::type::POSITIVE_INTEGER)
+            v.push_back(static_cast<float>(e.via.u64));
         }
         out[kv.key.as<std::string>()] = v;
       }
@@ -178,9 +180,11 @@ TEST(SimProcess, StreamsCamerasTruthOdometryAndLola)
     EXPECT_EQ(i.width, 640);
     EXPECT_EQ(i.height, 480);
     ASSERT_TRUE(i.cm.valid);
-    const double expect_h = geometry::standing_camera_matrix(i.camera == 0 ? geometry::CameraId::Upper : geometry::CameraId::Lower).height_m();
+    const double expect_h =
+        geometry::standing_camera_matrix(i.camera == 0 ? geometry::CameraId::Upper : geometry::CameraId::Lower)
+            .height_m();
     EXPECT_NEAR(i.cm.height_m(), expect_h, 0.01);  // head pitch 0 and yaw sweep keep the height
-    EXPECT_GT(i.green_share, 0.02);                 // carpet in view (robots fill much of it)
+    EXPECT_GT(i.green_share, 0.02);                // carpet in view (robots fill much of it)
     EXPECT_LT(i.green_share, 0.98);
     const auto it = truth.find({i.stamp, i.camera});
     if (it == truth.end()) continue;
@@ -243,7 +247,8 @@ TEST(SimProcess, StreamsCamerasTruthOdometryAndLola)
   sockaddr_un addr{};
   addr.sun_family = AF_UNIX;
   std::snprintf(addr.sun_path, sizeof(addr.sun_path), "%s", sock.c_str());
-  ASSERT_TRUE(test::wait_until([&] { return ::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0; }, 5s));
+  ASSERT_TRUE(
+      test::wait_until([&] { return ::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0; }, 5s));
   const auto frame = read_lola_frame(fd);
   ::close(fd);
   ASSERT_TRUE(frame.count("Sonar")) << "no Sonar in the LoLA frame";

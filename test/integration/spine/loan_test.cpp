@@ -173,7 +173,8 @@ TEST(Loans, ALoanedCameraImageArrivesIntactZeroCopyAndAsCdr)
   ASSERT_TRUE(test::wait_until(
       [&] {
         void* loaned = nullptr;
-        EXPECT_EQ(writer->loan_sample(loaned, fdds::DataWriter::LoanInitializationKind::CONSTRUCTED_LOAN_INITIALIZATION),
+        EXPECT_EQ(writer->loan_sample(loaned,
+                                      fdds::DataWriter::LoanInitializationKind::CONSTRUCTED_LOAN_INITIALIZATION),
                   ReturnCode_t::RETCODE_OK)
             << "CameraImage must be plain";
         if (!loaned) return true;

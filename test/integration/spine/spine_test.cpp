@@ -19,7 +19,10 @@ using test::TempDir;
 
 namespace {
 
-std::map<std::string, std::string> domain_env(int offset) { return test::dds_env(offset, "spine"); }
+std::map<std::string, std::string> domain_env(int offset)
+{
+  return test::dds_env(offset, "spine");
+}
 
 // {"nao/sensors":{"received":3,"matched":3,"mismatch":0},...}
 struct Counts {
@@ -114,7 +117,8 @@ TEST(Spine, ReliableReaderAgainstBestEffortWriterIsReportedAsQosMismatch)
   runtime::EventReaderListener rl(b.events(), "test/mismatch");
   auto* w = a.create_writer("test/mismatch", "nao::Odometry", "realtime", &wl);
   auto* r = b.create_reader("test/mismatch", "nao::Odometry", "control", &rl);
-  EXPECT_TRUE(test::wait_until([&] { return b.events().incompatible_qos > 0 && a.events().incompatible_qos > 0; }, 15s));
+  EXPECT_TRUE(
+      test::wait_until([&] { return b.events().incompatible_qos > 0 && a.events().incompatible_qos > 0; }, 15s));
   bool named = false;
   for (const auto& m : b.events().snapshot()) named = named || m.find("RELIABILITY") != std::string::npos;
   EXPECT_TRUE(named) << "the report must name the policy";

@@ -25,9 +25,15 @@ namespace {
 
 const char* kRobot = "usint";
 
-std::map<std::string, std::string> env(int offset) { return test::dds_env(offset, kRobot); }
+std::map<std::string, std::string> env(int offset)
+{
+  return test::dds_env(offset, kRobot);
+}
 
-runtime::ParticipantOptions participant(int offset) { return test::participant_options(kRobot, "us_obstacles_test", offset); }
+runtime::ParticipantOptions participant(int offset)
+{
+  return test::participant_options(kRobot, "us_obstacles_test", offset);
+}
 
 // Feeds nao/sensors (sonar of a disc 0.15 m in radius straight ahead, both cones) and
 // nao/odometry at the LoLA rate from a thread of its own.
@@ -246,7 +252,8 @@ TEST(UsObstaclesDds, ObstacleOfTheLolaSimulatorReachesUsObstaclesThroughHalNao)
       },
       30s);
   EXPECT_TRUE(found) << reader.last.obstacles().size() << " obstacles in the last sample; node stderr:\n"
-                     << node.err() << "\nsimulator stderr:\n" << lola.err();
+                     << node.err() << "\nsimulator stderr:\n"
+                     << lola.err();
   EXPECT_TRUE(node.running());
   EXPECT_EQ(node.stop(), 0);
   lola.stop();
@@ -276,7 +283,8 @@ TEST(UsObstaclesDds, ScenarioObstaclesOfTheSimShowOnUsObstacles)
       },
       30s);
   EXPECT_TRUE(found) << reader.last.obstacles().size() << " obstacles in the last sample; node stderr:\n"
-                     << node.err() << "\nsim stderr:\n" << sim.err();
+                     << node.err() << "\nsim stderr:\n"
+                     << sim.err();
   EXPECT_EQ(node.stop(), 0);
   sim.stop();
 }

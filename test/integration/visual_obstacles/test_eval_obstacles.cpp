@@ -13,7 +13,10 @@ using namespace std::chrono_literals;
 
 namespace {
 
-std::string source_dir() { return NAOSTACK_SOURCE_DIR; }
+std::string source_dir()
+{
+  return NAOSTACK_SOURCE_DIR;
+}
 
 // The number after "key": in the JSON object of scenario `scenario` ("total" for the total).
 double figure(const std::string& json, const std::string& scenario, const std::string& key)
@@ -39,8 +42,9 @@ std::string run(const std::vector<std::string>& args)
 
 TEST(EvalObstacles, EmptyFieldHasNoFalsePositivesAndRobotsWithin4mAreFound)
 {
-  const std::string out = run({"--step-s", "0.5", "--max-frames", "40", source_dir() + "/config/scenarios/empty_field.yaml",
-                               source_dir() + "/config/scenarios/walk_past_obstacles.yaml"});
+  const std::string out =
+      run({"--step-s", "0.5", "--max-frames", "40", source_dir() + "/config/scenarios/empty_field.yaml",
+           source_dir() + "/config/scenarios/walk_past_obstacles.yaml"});
   EXPECT_EQ(figure(out, "empty_field", "false_positives"), 0) << out;
   EXPECT_GT(figure(out, "empty_field", "pairs"), 39);
   EXPECT_GT(figure(out, "walk_past_obstacles", "visible_within_4m"), 30) << out;
@@ -52,8 +56,8 @@ TEST(EvalObstacles, EmptyFieldHasNoFalsePositivesAndRobotsWithin4mAreFound)
 
 TEST(EvalObstacles, RobotsSpanningBothCamerasAreFoundOnceThroughStitching)
 {
-  const std::string out =
-      run({"--step-s", "0.5", "--max-frames", "12", source_dir() + "/services/visual_obstacles/scenarios/stitching.yaml"});
+  const std::string out = run(
+      {"--step-s", "0.5", "--max-frames", "12", source_dir() + "/services/visual_obstacles/scenarios/stitching.yaml"});
   const double robots = figure(out, "stitching", "robots");
   ASSERT_GT(robots, 10) << out;
   EXPECT_GE(figure(out, "stitching", "found_once") / robots, 0.85) << out;

@@ -24,9 +24,15 @@ namespace {
 
 const char* kRobot = "voint";
 
-std::map<std::string, std::string> env(int offset) { return test::dds_env(offset, kRobot); }
+std::map<std::string, std::string> env(int offset)
+{
+  return test::dds_env(offset, kRobot);
+}
 
-runtime::ParticipantOptions participant(int offset) { return test::participant_options(kRobot, "visual_obstacles_test", offset); }
+runtime::ParticipantOptions participant(int offset)
+{
+  return test::participant_options(kRobot, "visual_obstacles_test", offset);
+}
 
 const char* kScenario = R"(
 name: one_robot

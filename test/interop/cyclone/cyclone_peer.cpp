@@ -143,7 +143,8 @@ int run(const Options& o)
     e.type->fill(e.sample, o.seed);
     const bool writer = o.mode == "write";
     dds_qos_t* qos = qos_from_profile(o.qos_file, writer ? spec->profile : reader_profile(*spec), writer, o.robot);
-    e.entity = writer ? dds_create_writer(participant, e.topic, qos, nullptr) : dds_create_reader(participant, e.topic, qos, nullptr);
+    e.entity = writer ? dds_create_writer(participant, e.topic, qos, nullptr)
+                      : dds_create_reader(participant, e.topic, qos, nullptr);
     dds_delete_qos(qos);
     if (e.entity < 0) throw std::runtime_error(std::string("endpoint ") + spec->name + ": " + dds_strretcode(e.entity));
     eps.push_back(e);
@@ -222,20 +223,34 @@ int main(int argc, char** argv)
         if (i + 1 >= argc) throw std::runtime_error(a + " needs a value");
         return argv[++i];
       };
-      if (a == "--topics" || a == "--topic") o.topics = split(v());
-      else if (a == "--robot") o.robot = v();
-      else if (a == "--domain") o.domain = std::stoi(v());
-      else if (a == "--qos") o.qos_file = v();
-      else if (a == "--seed") o.seed = static_cast<uint32_t>(std::stoul(v()));
-      else if (a == "--min") o.min = std::stol(v());
-      else if (a == "--timeout") o.timeout_s = std::stod(v());
-      else if (a == "--rate") o.rate_hz = std::stod(v());
-      else if (a == "--duration") o.duration_s = std::stod(v());
-      else if (a == "--count") o.count = std::stol(v());
-      else if (a == "--joint") o.joint = std::stoi(v());
-      else if (a == "--position") o.position = std::stof(v());
-      else if (a == "--stiffness") o.stiffness = std::stof(v());
-      else throw std::runtime_error("unknown option " + a);
+      if (a == "--topics" || a == "--topic")
+        o.topics = split(v());
+      else if (a == "--robot")
+        o.robot = v();
+      else if (a == "--domain")
+        o.domain = std::stoi(v());
+      else if (a == "--qos")
+        o.qos_file = v();
+      else if (a == "--seed")
+        o.seed = static_cast<uint32_t>(std::stoul(v()));
+      else if (a == "--min")
+        o.min = std::stol(v());
+      else if (a == "--timeout")
+        o.timeout_s = std::stod(v());
+      else if (a == "--rate")
+        o.rate_hz = std::stod(v());
+      else if (a == "--duration")
+        o.duration_s = std::stod(v());
+      else if (a == "--count")
+        o.count = std::stol(v());
+      else if (a == "--joint")
+        o.joint = std::stoi(v());
+      else if (a == "--position")
+        o.position = std::stof(v());
+      else if (a == "--stiffness")
+        o.stiffness = std::stof(v());
+      else
+        throw std::runtime_error("unknown option " + a);
     }
     if (o.mode != "read" && o.mode != "write" && o.mode != "dump" && o.mode != "joint") {
       throw std::runtime_error("unknown mode " + o.mode);

@@ -29,7 +29,10 @@ std::string ip_tool()
   return "";
 }
 
-int sh(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()); }
+int sh(const std::string& cmd)
+{
+  return std::system((cmd + " >/dev/null 2>&1").c_str());
+}
 
 // Two namespaces, robot 10.213.<n>.1 and laptop 10.213.<n>.2, joined by veth.
 class TwoHosts : public ::testing::Test {
@@ -109,8 +112,8 @@ TEST_F(TwoHosts, LaptopSeesTeamTopicsButNeverTheRobotsRealtimeTopics)
   Process local(in(robot_ns_, {topic, "echo", "nao/sensors", "--count", "3", "--timeout", "20"}), robot_env);
   EXPECT_EQ(local.wait(25s), 0) << local.err();
 
-  Process h(in(laptop_ns_, {topic, "echo", "team/health", "--all-robots", "--count", "3", "--timeout", "30",
-                            "--profile", "robot"}),
+  Process h(in(laptop_ns_,
+               {topic, "echo", "team/health", "--all-robots", "--count", "3", "--timeout", "30", "--profile", "robot"}),
             laptop_env);
   Process t(in(laptop_ns_, {topic, "echo", "nao/thumbnail", "--all-robots", "--count", "2", "--timeout", "30",
                             "--profile", "robot"}),
@@ -134,8 +137,8 @@ TEST_F(TwoHosts, MonitorOnTheLaptopSeesTheRobotsHealthAndThumbnails)
   dir.write("overlay/logger.yaml", "directory: " + (dir / "logs").string() + "\nbuffer_mb: 32\n");
   std::filesystem::create_directories(dir / "logs");
   Process sim(in(robot_ns_, {test::bin("naostack-sim"), "--no-lola", "--robot", "nao4"}), robot_env);
-  Process logger(in(robot_ns_, {test::bin("naostack-node"), "--profile", "robot", "--overlay", (dir / "overlay").string(),
-                                "logger"}),
+  Process logger(in(robot_ns_, {test::bin("naostack-node"), "--profile", "robot", "--overlay",
+                                (dir / "overlay").string(), "logger"}),
                  robot_env);
   Process health(in(robot_ns_, {test::bin("naostack-node"), "--profile", "robot", "health"}), robot_env);
   // The laptop: the monitor, its page on the laptop's own 127.0.0.1.
@@ -171,8 +174,8 @@ TEST_F(TwoHosts, HealthProfileFlowControllerCapsTheBandwidth)
   const double bytes = type->getSerializedSizeProvider(&sample)();
   // Offered: 400 samples/s, far above the cap of config/qos/flow_controllers.yaml (50 kB/s).
   Process pub(in(robot_ns_, {topic, "pub", "team/health", "--rate", "400", "--profile", "robot"}), robot_env);
-  Process hz(in(laptop_ns_, {topic, "hz", "team/health", "--all-robots", "--window", "3", "--timeout", "16",
-                             "--profile", "robot"}),
+  Process hz(in(laptop_ns_,
+                {topic, "hz", "team/health", "--all-robots", "--window", "3", "--timeout", "16", "--profile", "robot"}),
              laptop_env);
   EXPECT_EQ(hz.wait(25s), 0) << hz.err();
   const double rate = last_rate(hz.out());
@@ -195,8 +198,8 @@ TEST_F(TwoHosts, DiscoveryServerInPlaceOfInitialPeers)
   Process ds(in(laptop_ns_, {"/usr/bin/fastdds", "discovery", "-i", "0", "-l", laptop_ip_, "-p", "11811"}), {});
   const auto topic = test::bin("naostack-topic");
   Process health(in(robot_ns_, {topic, "pub", "team/health", "--rate", "5", "--profile", "robot"}), robot_env);
-  Process h(in(laptop_ns_, {topic, "echo", "team/health", "--all-robots", "--count", "3", "--timeout", "30",
-                            "--profile", "robot"}),
+  Process h(in(laptop_ns_,
+               {topic, "echo", "team/health", "--all-robots", "--count", "3", "--timeout", "30", "--profile", "robot"}),
             laptop_env);
   EXPECT_EQ(h.wait(35s), 0) << "no team/health through the discovery server: " << h.err() << ds.out() << ds.err();
 }

@@ -22,8 +22,11 @@ protected:
   {
     dir_ = new TempDir("naostack-pki");
     const std::string script = std::string(std::getenv("NAOSTACK_CONFIG_DIR")) + "/../scripts/make-team-certs.sh";
-    ASSERT_EQ(std::system(("bash " + script + " " + (*dir_ / "team").string() + " team7 nao1 laptop cyclone >/dev/null").c_str()), 0);
-    ASSERT_EQ(std::system(("bash " + script + " " + (*dir_ / "rogue").string() + " rogue intruder >/dev/null").c_str()), 0);
+    ASSERT_EQ(std::system(("bash " + script + " " + (*dir_ / "team").string() + " team7 nao1 laptop cyclone >/dev/null")
+                              .c_str()),
+              0);
+    ASSERT_EQ(std::system(("bash " + script + " " + (*dir_ / "rogue").string() + " rogue intruder >/dev/null").c_str()),
+              0);
   }
   static void TearDownTestSuite()
   {
@@ -52,19 +55,38 @@ protected:
     const std::string security =
         "    <Security>\n"
         "      <Authentication>\n"
-        "        <Library path=\"" + lib + "libdds_security_auth.so\" initFunction=\"init_authentication\" finalizeFunction=\"finalize_authentication\"/>\n"
-        "        <IdentityCA>" + f("ca.pem") + "</IdentityCA>\n"
-        "        <IdentityCertificate>" + f(identity + ".pem") + "</IdentityCertificate>\n"
-        "        <PrivateKey>" + f(identity + "_key.pem") + "</PrivateKey>\n"
+        "        <Library path=\"" +
+        lib +
+        "libdds_security_auth.so\" initFunction=\"init_authentication\" "
+        "finalizeFunction=\"finalize_authentication\"/>\n"
+        "        <IdentityCA>" +
+        f("ca.pem") +
+        "</IdentityCA>\n"
+        "        <IdentityCertificate>" +
+        f(identity + ".pem") +
+        "</IdentityCertificate>\n"
+        "        <PrivateKey>" +
+        f(identity + "_key.pem") +
+        "</PrivateKey>\n"
         "      </Authentication>\n"
         "      <AccessControl>\n"
-        "        <Library path=\"" + lib + "libdds_security_ac.so\" initFunction=\"init_access_control\" finalizeFunction=\"finalize_access_control\"/>\n"
-        "        <Governance>" + f("governance.p7s") + "</Governance>\n"
-        "        <PermissionsCA>" + f("ca.pem") + "</PermissionsCA>\n"
-        "        <Permissions>" + f(identity + "_permissions.p7s") + "</Permissions>\n"
+        "        <Library path=\"" +
+        lib +
+        "libdds_security_ac.so\" initFunction=\"init_access_control\" finalizeFunction=\"finalize_access_control\"/>\n"
+        "        <Governance>" +
+        f("governance.p7s") +
+        "</Governance>\n"
+        "        <PermissionsCA>" +
+        f("ca.pem") +
+        "</PermissionsCA>\n"
+        "        <Permissions>" +
+        f(identity + "_permissions.p7s") +
+        "</Permissions>\n"
         "      </AccessControl>\n"
         "      <Cryptographic>\n"
-        "        <Library path=\"" + lib + "libdds_security_crypto.so\" initFunction=\"init_crypto\" finalizeFunction=\"finalize_crypto\"/>\n"
+        "        <Library path=\"" +
+        lib +
+        "libdds_security_crypto.so\" initFunction=\"init_crypto\" finalizeFunction=\"finalize_crypto\"/>\n"
         "      </Cryptographic>\n"
         "    </Security>\n";
     xml.replace(xml.find("  </Domain>"), 0, security);
@@ -88,7 +110,8 @@ std::vector<std::string> topic_cmd(std::vector<std::string> args)
 TEST_F(Security, OnlyTeamMembersReadTeamHealth)
 {
   Process pub(topic_cmd({"pub", "team/health", "--rate", "10"}), env(0, "nao1"));
-  Process member(topic_cmd({"echo", "team/health", "--all-robots", "--count", "3", "--timeout", "30"}), env(0, "laptop"));
+  Process member(topic_cmd({"echo", "team/health", "--all-robots", "--count", "3", "--timeout", "30"}),
+                 env(0, "laptop"));
   Process plain(topic_cmd({"echo", "team/health", "--all-robots", "--timeout", "10"}), env(0, ""));
   Process rogue(topic_cmd({"echo", "team/health", "--all-robots", "--timeout", "10"}), env(0, "intruder", "rogue"));
   EXPECT_EQ(member.wait(35s), 0) << "the team's laptop read nothing: " << member.err();
@@ -128,7 +151,8 @@ TEST_F(Security, CycloneWithTeamCertificatesInteroperatesSecurely)
   Process cwrite({test::bin("naostack-cyclone-peer"), "write", "--topics", "team/health", "--seed", "13", "--rate",
                   "10", "--duration", "40"},
                  cyc);
-  Process reader(topic_cmd({"echo", "team/health", "--all-robots", "--count", "3", "--timeout", "40"}), env(2, "laptop"));
+  Process reader(topic_cmd({"echo", "team/health", "--all-robots", "--count", "3", "--timeout", "40"}),
+                 env(2, "laptop"));
   EXPECT_EQ(reader.wait(45s), 0) << "Fast DDS read nothing from the secured Cyclone writer: " << reader.err()
                                  << cwrite.err();
 }

@@ -14,7 +14,10 @@ using test::TempDir;
 
 namespace {
 
-std::map<std::string, std::string> env(int offset) { return test::dds_env(offset, "interop"); }
+std::map<std::string, std::string> env(int offset)
+{
+  return test::dds_env(offset, "interop");
+}
 
 std::vector<double> numbers(const std::string& list)
 {
@@ -44,11 +47,15 @@ protected:
     socket_ = (dir_ / "robocup").string();
     dir_.write("overlay/hal_nao.yaml", "socket_path: " + socket_ + "\nrealtime_priority: 0\nlock_memory: false\n");
   }
-  std::unique_ptr<Process> sim() { return std::make_unique<Process>(std::vector<std::string>{test::bin("naostack-lola-sim"), "--socket", socket_}, e_); }
+  std::unique_ptr<Process> sim()
+  {
+    return std::make_unique<Process>(std::vector<std::string>{test::bin("naostack-lola-sim"), "--socket", socket_}, e_);
+  }
   std::unique_ptr<Process> hal()
   {
-    return std::make_unique<Process>(
-        std::vector<std::string>{test::bin("naostack-node"), "--overlay", (dir_ / "overlay").string(), "hal_nao"}, e_);
+    return std::make_unique<Process>(std::vector<std::string>{test::bin("naostack-node"), "--overlay",
+                                                              (dir_ / "overlay").string(), "hal_nao"},
+                                     e_);
   }
   TempDir dir_;
   std::string socket_;
@@ -62,7 +69,9 @@ TEST_F(HalAgainstCyclone, SensorFramesFromHalArriveAtCycloneWithTheSimulatorsVal
   auto s = sim();
   ASSERT_TRUE(test::wait_until([&] { return std::filesystem::exists(socket_); }, 10s)) << s->err();
   auto h = hal();
-  Process peer({test::bin("naostack-cyclone-peer"), "dump", "--topic", "nao/sensors", "--count", "20", "--timeout", "30"}, e_);
+  Process peer({test::bin("naostack-cyclone-peer"), "dump", "--topic", "nao/sensors", "--count", "20", "--timeout",
+                "30"},
+               e_);
   ASSERT_EQ(peer.wait(35s), 0) << peer.err() << h->err();
   const std::string out = peer.out();
   EXPECT_EQ(last_array(out, "position_rad").size(), 25u);
@@ -91,7 +100,9 @@ TEST_F(HalAgainstCyclone, CycloneJointCommandReachesTheSimulatedJoints)
   double head_yaw = 0;
   const bool reached = test::wait_until(
       [&] {
-        Process peer({test::bin("naostack-cyclone-peer"), "dump", "--topic", "nao/sensors", "--count", "3", "--timeout", "5"}, e_);
+        Process peer({test::bin("naostack-cyclone-peer"), "dump", "--topic", "nao/sensors", "--count", "3", "--timeout",
+                      "5"},
+                     e_);
         peer.wait(8s);
         const auto pos = last_array(peer.out(), "position_rad");
         if (pos.size() == 25) head_yaw = pos[0];
@@ -108,8 +119,8 @@ TEST(ServicesAgainstCyclone, CycloneCameraImagesDriveFieldBoundary)
   Process cam({test::bin("naostack-cyclone-peer"), "write", "--topics", "nao/camera/upper", "--seed", "3", "--rate",
                "15", "--duration", "40"},
               e);
-  Process peer({test::bin("naostack-cyclone-peer"), "dump", "--topic", "nao/field_boundary", "--count", "5", "--timeout",
-                "35"},
+  Process peer({test::bin("naostack-cyclone-peer"), "dump", "--topic", "nao/field_boundary", "--count", "5",
+                "--timeout", "35"},
                e);
   EXPECT_EQ(peer.wait(40s), 0) << "no nao/field_boundary for Cyclone's images\n" << fb.err() << peer.err();
   // Each boundary answers an image: its image stamp is one the Cyclone writer sent (non-zero).

@@ -14,7 +14,10 @@ using test::Process;
 
 namespace {
 
-std::map<std::string, std::string> env(int offset) { return test::dds_env(offset, "interop"); }
+std::map<std::string, std::string> env(int offset)
+{
+  return test::dds_env(offset, "interop");
+}
 
 // {"nao/sensors":{"received":3,"matched":3},...} from the Cyclone peer,
 // {"nao/sensors":{"received":3,"matched":3,"mismatch":0},...} from topic_check.
@@ -34,8 +37,8 @@ void expect_every_topic(const std::map<std::string, std::pair<long, long>>& c, l
   for (const auto& t : topics::table) {
     auto it = c.find(t.name);
     ASSERT_NE(it, c.end()) << t.name << " missing\n" << context;
-    EXPECT_GE(it->second.second, min) << t.name << " (" << t.type << ", profile " << t.profile << "): "
-                                      << it->second.first << " received, " << it->second.second << " intact\n"
+    EXPECT_GE(it->second.second, min) << t.name << " (" << t.type << ", profile " << t.profile
+                                      << "): " << it->second.first << " received, " << it->second.second << " intact\n"
                                       << context;
   }
 }
@@ -46,8 +49,8 @@ TEST(Interop, CycloneReaderReceivesEveryTopicFromFastDdsIntact)
 {
   const auto e = env(0);
   Process pub({test::bin("naostack-topic"), "pub", "all", "--seed", "5", "--rate", "20"}, e);
-  Process peer({test::bin("naostack-cyclone-peer"), "read", "--topics", "all", "--seed", "5", "--min", "3",
-                "--timeout", "60"},
+  Process peer({test::bin("naostack-cyclone-peer"), "read", "--topics", "all", "--seed", "5", "--min", "3", "--timeout",
+                "60"},
                e);
   EXPECT_EQ(peer.wait(90s), 0) << peer.err();
   expect_every_topic(counts(peer.out()), 3, peer.out() + peer.err());

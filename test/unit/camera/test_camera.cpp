@@ -82,8 +82,11 @@ TEST(CameraCapture, FrameRateIsWhatTheDriverGrants)
 TEST(CameraCapture, ControlsAreAppliedAndMissingOnesNamed)
 {
   CaptureConfig cfg;
-  cfg.controls = {{Control::AutoExposure, 1}, {Control::Exposure, 100}, {Control::Gain, 32},
-                  {Control::AutoWhiteBalance, 0}, {Control::WhiteBalanceTemperature, 4500}};
+  cfg.controls = {{Control::AutoExposure, 1},
+                  {Control::Exposure, 100},
+                  {Control::Gain, 32},
+                  {Control::AutoWhiteBalance, 0},
+                  {Control::WhiteBalanceTemperature, 4500}};
   FakeDevice dev("d");
   Capture cap(dev, cfg);
   cap.start();
@@ -214,10 +217,11 @@ TEST(CameraPose, NearestSensorFrameGivesTheCameraMatrix)
   EXPECT_EQ(h.size(), 4u);
   PoseSample out;
   ASSERT_TRUE(h.nearest(1'000'000'000ull + 37'000'000ull, 50'000'000ull, out));
-  EXPECT_FLOAT_EQ(out.joints[geometry::HeadYaw], 0.3f);  // 36 ms is nearest to 37 ms
+  EXPECT_FLOAT_EQ(out.joints[geometry::HeadYaw], 0.3f);           // 36 ms is nearest to 37 ms
   EXPECT_FALSE(h.nearest(1'000'000'000ull, 10'000'000ull, out));  // 0 and 12 ms were overwritten
   const auto intr = geometry::Intrinsics::nao_v6();
-  const auto cm = image_camera_matrix(h, 1'000'000'000ull + 60'000'000ull, 50'000'000ull, geometry::CameraId::Upper, intr);
+  const auto cm =
+      image_camera_matrix(h, 1'000'000'000ull + 60'000'000ull, 50'000'000ull, geometry::CameraId::Upper, intr);
   EXPECT_TRUE(cm.valid);
   const auto expect = geometry::standing_camera_matrix(geometry::CameraId::Upper, 0.5f, 0.0);
   EXPECT_TRUE(cm.camera_to_ground.matrix().isApprox(expect.camera_to_ground.matrix(), 1e-6));

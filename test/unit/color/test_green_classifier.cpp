@@ -120,9 +120,12 @@ TEST(GreenClassifier, CalibrationFindsTheImagesGreen)
   auto px = [&](int v) { return static_cast<uint8_t>(std::clamp(static_cast<int>(v + noise(rng)), 0, 255)); };
   for (int r = 0; r < img.h; ++r) {
     for (int x = 0; x < img.w; x += 2) {
-      if (r < 60) img.set(x, r, px(150), px(128), px(128));
-      else if (x % 40 < 4) img.set(x, r, px(235), px(128), px(128));
-      else img.set(x, r, px(90), px(124), px(70));
+      if (r < 60)
+        img.set(x, r, px(150), px(128), px(128));
+      else if (x % 40 < 4)
+        img.set(x, r, px(235), px(128), px(128));
+      else
+        img.set(x, r, px(90), px(124), px(70));
     }
   }
   GreenClassifier def;
@@ -169,8 +172,10 @@ TEST(GreenClassifier, CalibrationNeverTakesARedRobotForTheCarpet)
   Image img(320, 240);
   for (int r = 0; r < img.h; ++r)
     for (int x = 0; x < img.w; x += 2) {
-      if (x < 192) img.set(x, r, 80, 100, 220);  // red
-      else img.set(x, r, 96, 99, 88);            // carpet
+      if (x < 192)
+        img.set(x, r, 80, 100, 220);  // red
+      else
+        img.set(x, r, 96, 99, 88);  // carpet
     }
   CalibrationParams p;
   p.min_share = 0.3;

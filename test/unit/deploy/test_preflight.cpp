@@ -237,7 +237,8 @@ TEST(Robots, ShippedRobotsFileLoadsAndIsConsistent)
 
 TEST(Robots, PlayedRecordAppendsAndReads)
 {
-  const auto file = std::filesystem::temp_directory_path() / ("naostack-played-" + std::to_string(::getpid()) + ".yaml");
+  const auto file =
+      std::filesystem::temp_directory_path() / ("naostack-played-" + std::to_string(::getpid()) + ".yaml");
   std::filesystem::remove(file);
   append_played(file, {"abc123", "2026-12-12T08:00:00Z", "test kickoff, \"empty field\""});
   append_played(file, {"def456", "2026-12-12T09:00:00Z", ""});

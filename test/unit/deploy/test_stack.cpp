@@ -82,7 +82,8 @@ TEST(Stack, ErrorsNameTheEntryAndTheKey)
   EXPECT_NE(error_of("stack: t\nprocesses:\n  - exec: x\n    ready: status\n").find("'services'"), std::string::npos);
   EXPECT_NE(error_of("stack: t\nprocesses:\n  - exec: x\n    ready: topic\n").find("ready_topic"), std::string::npos);
   EXPECT_NE(error_of("stack: t\nprocesses: []\n").find("non-empty"), std::string::npos);
-  EXPECT_NE(error_of("stack: t\nprofile: wifi\nprocesses:\n  - exec: x\n").find("loopback or robot"), std::string::npos);
+  EXPECT_NE(error_of("stack: t\nprofile: wifi\nprocesses:\n  - exec: x\n").find("loopback or robot"),
+            std::string::npos);
   EXPECT_NE(error_of("stack: [\n").find("YAML error"), std::string::npos);
   EXPECT_NE(error_of("stack: t\nprocesses:\n  - nodes: [a]\n    realtime_priority: 120\n").find("0..99"),
             std::string::npos);

@@ -19,7 +19,10 @@ using namespace naostack::deploy;
 
 namespace {
 
-uint64_t now() { return naostack::runtime::now_ns(); }
+uint64_t now()
+{
+  return naostack::runtime::now_ns();
+}
 
 ProcessSpec sh(const std::string& name, const std::string& script)
 {
@@ -90,7 +93,9 @@ TEST(Supervisor, StartedProcessesBecomeReadyAndAllReadyIsTimed)
   Supervisor s(stack_of({sh("a", "exec sleep 30"), sh("b", "exec sleep 30")}), opts(), log);
   s.resolve({});
   s.start(now());
-  ASSERT_TRUE(run_until(s, [&] { return s.all_ready(); }, 3.0)) << log.str();
+  ASSERT_TRUE(run_until(
+      s, [&] { return s.all_ready(); }, 3.0))
+      << log.str();
   EXPECT_GT(s.all_ready_s(), 0.19);  // "started" means alive for 200 ms
   EXPECT_NE(log.str().find("all ready in"), std::string::npos);
   EXPECT_GT(s.pid_of("a"), 0);
@@ -107,7 +112,8 @@ TEST(Supervisor, StatusReadinessNeedsEveryServiceWithTheChildsPid)
   Supervisor s(stack_of({p}), opts(), log);
   s.resolve({});
   s.start(now());
-  ASSERT_TRUE(run_until(s, [&] { return s.pid_of("two") > 0; }, 2.0));
+  ASSERT_TRUE(run_until(
+      s, [&] { return s.pid_of("two") > 0; }, 2.0));
   const auto pid = static_cast<uint32_t>(s.pid_of("two"));
   s.on_service_status("x", pid, now());
   s.on_service_status("y", pid + 1, now());  // another process's status: not ours
@@ -125,19 +131,22 @@ TEST(Supervisor, SigkilledProcessIsBackWithinOneSecondAndOthersKeepRunning)
   Supervisor s(stack_of({sh("victim", "exec sleep 30"), sh("other", "exec sleep 30")}), opts(), log);
   s.resolve({});
   s.start(now());
-  ASSERT_TRUE(run_until(s, [&] { return s.all_ready(); }, 3.0));
+  ASSERT_TRUE(run_until(
+      s, [&] { return s.all_ready(); }, 3.0));
   const pid_t old_pid = s.pid_of("victim");
   const pid_t other = s.pid_of("other");
   const uint64_t t_kill = now();
   ASSERT_EQ(::kill(old_pid, SIGKILL), 0);
-  ASSERT_TRUE(run_until(s, [&] { return s.pid_of("victim") > 0 && s.pid_of("victim") != old_pid; }, 1.0))
+  ASSERT_TRUE(run_until(
+      s, [&] { return s.pid_of("victim") > 0 && s.pid_of("victim") != old_pid; }, 1.0))
       << log.str();
   const double back_s = (now() - t_kill) * 1e-9;
   EXPECT_LT(back_s, 1.0);
   EXPECT_EQ(s.pid_of("other"), other);
   EXPECT_EQ(::kill(other, 0), 0);
   EXPECT_NE(log.str().find("killed by signal 9"), std::string::npos) << log.str();
-  ASSERT_TRUE(run_until(s, [&] { return state_of(s, "victim") == ProcState::ready; }, 2.0));
+  ASSERT_TRUE(run_until(
+      s, [&] { return state_of(s, "victim") == ProcState::ready; }, 2.0));
   const auto snap = s.snapshot(now());
   EXPECT_EQ(snap[0].restarts, 1u);
   EXPECT_EQ(snap[0].last_exit, -SIGKILL);
@@ -156,7 +165,9 @@ TEST(Supervisor, CrashLoopBacksOffThenHitsTheRestartLimit)
   s.resolve({});
   const uint64_t t0 = now();
   s.start(t0);
-  ASSERT_TRUE(run_until(s, [&] { return state_of(s, "crash") == ProcState::failed; }, 5.0)) << log.str();
+  ASSERT_TRUE(run_until(
+      s, [&] { return state_of(s, "crash") == ProcState::failed; }, 5.0))
+      << log.str();
   // Three restarts waited 0.05 + 0.1 + 0.2 s at least.
   EXPECT_GT((now() - t0) * 1e-9, 0.35);
   const auto snap = s.snapshot(now());
@@ -169,7 +180,8 @@ TEST(Supervisor, CrashLoopBacksOffThenHitsTheRestartLimit)
   EXPECT_NE(log.str().find("restart limit 3"), std::string::npos);
   // The failed process is not restarted again; the steady one is untouched.
   const pid_t steady = s.pid_of("steady");
-  run_until(s, [] { return false; }, 0.3);
+  run_until(
+      s, [] { return false; }, 0.3);
   EXPECT_EQ(state_of(s, "crash"), ProcState::failed);
   EXPECT_EQ(s.pid_of("steady"), steady);
   EXPECT_FALSE(s.all_ready());
@@ -183,7 +195,8 @@ TEST(Supervisor, StopsInReverseOrderAndKillsWhatIgnoresSigterm)
   Supervisor s(stack_of({sh("first", "exec sleep 30"), stubborn, sh("last", "exec sleep 30")}), opts(), log);
   s.resolve({});
   s.start(now());
-  ASSERT_TRUE(run_until(s, [&] { return s.all_ready(); }, 3.0));
+  ASSERT_TRUE(run_until(
+      s, [&] { return s.all_ready(); }, 3.0));
   const pid_t pids[3] = {s.pid_of("first"), s.pid_of("stubborn"), s.pid_of("last")};
   s.stop_all();
   const std::string l = log.str();
@@ -209,10 +222,12 @@ TEST(Supervisor, WaitReadyHoldsBackLaterProcesses)
   Supervisor s(stack_of({gate, sh("after", "exec sleep 30")}), opts(), log);
   s.resolve({});
   s.start(now());
-  run_until(s, [] { return false; }, 0.3);
+  run_until(
+      s, [] { return false; }, 0.3);
   EXPECT_EQ(s.pid_of("after"), 0);
   s.on_service_status("gate", static_cast<uint32_t>(s.pid_of("gate")), now());
-  ASSERT_TRUE(run_until(s, [&] { return s.pid_of("after") > 0; }, 1.0));
+  ASSERT_TRUE(run_until(
+      s, [&] { return s.pid_of("after") > 0; }, 1.0));
 }
 
 TEST(Supervisor, MissingOptionalEntryIsSkippedWithAMessage)
@@ -232,12 +247,12 @@ TEST(Supervisor, MissingOptionalEntryIsSkippedWithAMessage)
   o.bin_dir = "/bin";  // /bin/naostack-node does not exist either
   Supervisor s(stack_of({sh("a", "exec sleep 30"), monitor, nodes}), o, log);
   s.resolve({"known"});
-  EXPECT_NE(log.str().find("optional process 'monitor' skipped: naostack-no-such-binary not found"),
-            std::string::npos)
+  EXPECT_NE(log.str().find("optional process 'monitor' skipped: naostack-no-such-binary not found"), std::string::npos)
       << log.str();
   EXPECT_NE(log.str().find("optional process 'perception' skipped: naostack-node not found"), std::string::npos);
   s.start(now());
-  ASSERT_TRUE(run_until(s, [&] { return s.all_ready(); }, 3.0));
+  ASSERT_TRUE(run_until(
+      s, [&] { return s.all_ready(); }, 3.0));
   EXPECT_EQ(state_of(s, "monitor"), ProcState::missing);
   EXPECT_EQ(state_of(s, "perception"), ProcState::missing);
 }
@@ -265,15 +280,17 @@ TEST(Supervisor, ChildGetsRobotDomainAndEntryEnvironment)
   char tmpl[] = "/tmp/naostack-sup-XXXXXX";
   ASSERT_NE(::mkdtemp(tmpl), nullptr);
   const std::string out = std::string(tmpl) + "/env";
-  auto p = sh("envdump", "echo \"$NAOSTACK_ROBOT $NAOSTACK_DOMAIN $EXTRA $NAOSTACK_PROCESS\" > " + out +
-                             "; exec sleep 30");
+  auto p =
+      sh("envdump", "echo \"$NAOSTACK_ROBOT $NAOSTACK_DOMAIN $EXTRA $NAOSTACK_PROCESS\" > " + out + "; exec sleep 30");
   p.env["EXTRA"] = "x-${robot}";
   std::ostringstream log;
   Supervisor s(stack_of({p}), opts(), log);
   s.resolve({});
   s.start(now());
-  ASSERT_TRUE(run_until(s, [&] { return s.all_ready(); }, 3.0));
-  run_until(s, [&] { return std::filesystem::exists(out) && std::filesystem::file_size(out) > 0; }, 1.0);
+  ASSERT_TRUE(run_until(
+      s, [&] { return s.all_ready(); }, 3.0));
+  run_until(
+      s, [&] { return std::filesystem::exists(out) && std::filesystem::file_size(out) > 0; }, 1.0);
   std::ifstream in(out);
   std::string line;
   std::getline(in, line);
@@ -296,8 +313,10 @@ TEST(Supervisor, AppliesCpuAffinityAndNiceToTheChild)
   Supervisor s(stack_of({p}), opts(), log);
   s.resolve({});
   s.start(now());
-  ASSERT_TRUE(run_until(s, [&] { return s.all_ready(); }, 3.0));
-  run_until(s, [&] { return std::filesystem::exists(out) && std::filesystem::file_size(out) > 20; }, 1.0);
+  ASSERT_TRUE(run_until(
+      s, [&] { return s.all_ready(); }, 3.0));
+  run_until(
+      s, [&] { return std::filesystem::exists(out) && std::filesystem::file_size(out) > 20; }, 1.0);
   std::ifstream in(out);
   std::string cpus, nice;
   std::getline(in, cpus);

@@ -433,7 +433,8 @@ TEST(Detector, CarriedBoundaryOnACloseRobotIsNoSpot)
     if (p && p->y() >= 476.6 && p->y() < 477.4) near_m = d;
   }
   ASSERT_GT(near_m, 0) << "no ground point projects to row 477";
-  std::vector<Point> low_hull{{static_cast<float>(near_m), 2.0f}, {static_cast<float>(near_m), 0.0f},
+  std::vector<Point> low_hull{{static_cast<float>(near_m), 2.0f},
+                              {static_cast<float>(near_m), 0.0f},
                               {static_cast<float>(near_m), -2.0f}};
   img.paint([&](int, int r) { return r > 477 ? Px::Green : Px::Grey; });
   const auto& low = det.detect(img.view(), sc.cm, geo::CameraId::Upper, &low_hull);
@@ -478,7 +479,8 @@ TEST(Detector, DetectorMatchesScoreColumn)
     for (const auto& l : det.scanlines()) {
       std::vector<uint8_t> col;
       for (int r = l.start_row; r >= l.end_row; --r) col.push_back(g.is_green(img.view(), l.x, r) ? 1 : 0);
-      const auto s = fb::score_column(col.data(), static_cast<int>(col.size()), l.start_row, l.far_row, 0, fb::Params{});
+      const auto s =
+          fb::score_column(col.data(), static_cast<int>(col.size()), l.start_row, l.far_row, 0, fb::Params{});
       if (s.spot_row > l.start_row) continue;  // no spot on this scanline
       ASSERT_LT(k, b.spots.size());
       EXPECT_EQ(b.spots[k].x(), l.x);

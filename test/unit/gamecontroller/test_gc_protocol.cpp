@@ -21,18 +21,20 @@ std::vector<uint8_t> v18_packet(uint8_t team_a = 5, uint8_t team_b = 12)
 {
   std::vector<uint8_t> b;
   b.insert(b.end(), {'R', 'G', 'm', 'e'});
-  b.push_back(18);   // version
-  b.push_back(42);   // packetNumber
-  b.push_back(7);    // playersPerTeam
-  b.push_back(1);    // competitionPhase: playoff
-  b.push_back(0);    // competitionType
-  b.push_back(2);    // gamePhase: overtime
-  b.push_back(3);    // state: playing
-  b.push_back(4);    // setPlay: kick-in
-  b.push_back(1);    // firstHalf
+  b.push_back(18);      // version
+  b.push_back(42);      // packetNumber
+  b.push_back(7);       // playersPerTeam
+  b.push_back(1);       // competitionPhase: playoff
+  b.push_back(0);       // competitionType
+  b.push_back(2);       // gamePhase: overtime
+  b.push_back(3);       // state: playing
+  b.push_back(4);       // setPlay: kick-in
+  b.push_back(1);       // firstHalf
   b.push_back(team_b);  // kickingTeam
-  b.push_back(0x58); b.push_back(0x02);  // secsRemaining = 600
-  b.push_back(0xF6); b.push_back(0xFF);  // secondaryTime = -10
+  b.push_back(0x58);
+  b.push_back(0x02);  // secsRemaining = 600
+  b.push_back(0xF6);
+  b.push_back(0xFF);  // secondaryTime = -10
   for (int t = 0; t < 2; ++t) {
     b.push_back(t == 0 ? team_a : team_b);  // teamNumber
     b.push_back(t == 0 ? 0 : 1);            // fieldPlayerColour: blue / red
@@ -40,8 +42,10 @@ std::vector<uint8_t> v18_packet(uint8_t team_a = 5, uint8_t team_b = 12)
     b.push_back(1);                         // goalkeeper
     b.push_back(t == 0 ? 3 : 1);            // score
     b.push_back(0);                         // penaltyShot
-    b.push_back(0x05); b.push_back(0x00);   // singleShots = 5
-    b.push_back(0xB0); b.push_back(0x04);   // messageBudget = 1200
+    b.push_back(0x05);
+    b.push_back(0x00);  // singleShots = 5
+    b.push_back(0xB0);
+    b.push_back(0x04);  // messageBudget = 1200
     for (int i = 0; i < 20; ++i) {
       b.push_back(t == 0 && i == 2 ? 2 : 0);   // player 3 of team a: pushing
       b.push_back(t == 0 && i == 2 ? 45 : 0);  // 45 s till unpenalised
@@ -66,12 +70,16 @@ std::vector<uint8_t> v20_packet()
   b.push_back(0);   // setPlay
   b.push_back(0);   // firstHalf
   b.push_back(5);   // kickingTeam
-  b.push_back(0x2C); b.push_back(0x01);  // secsRemaining = 300
-  b.push_back(0x00); b.push_back(0x00);
+  b.push_back(0x2C);
+  b.push_back(0x01);  // secsRemaining = 300
+  b.push_back(0x00);
+  b.push_back(0x00);
   for (int t = 0; t < 2; ++t) {
     b.insert(b.end(), {static_cast<uint8_t>(t == 0 ? 5 : 7), 0, 0, 1, 0, 0});
-    b.push_back(0); b.push_back(0);
-    b.push_back(0x10); b.push_back(0x27);  // messageBudget = 10000
+    b.push_back(0);
+    b.push_back(0);
+    b.push_back(0x10);
+    b.push_back(0x27);  // messageBudget = 10000
     for (int i = 0; i < 20; ++i) {
       b.push_back(t == 1 && i == 4 ? 10 : 0);  // penalty
       b.push_back(t == 1 && i == 4 ? 30 : 0);  // secs
@@ -83,8 +91,14 @@ std::vector<uint8_t> v20_packet()
 
 }  // namespace
 
-TEST(GcProtocol, Version18PacketIs118BytesByHand) { EXPECT_EQ(v18_packet().size(), 118u); }
-TEST(GcProtocol, Version20PacketIs158BytesByHand) { EXPECT_EQ(v20_packet().size(), 158u); }
+TEST(GcProtocol, Version18PacketIs118BytesByHand)
+{
+  EXPECT_EQ(v18_packet().size(), 118u);
+}
+TEST(GcProtocol, Version20PacketIs158BytesByHand)
+{
+  EXPECT_EQ(v20_packet().size(), 158u);
+}
 TEST(GcProtocol, PacketSizesOfTheLayouts)
 {
   EXPECT_EQ(packet_size(18), 118u);

@@ -14,13 +14,23 @@ struct Writer {
   std::vector<uint8_t> b;
   void map(uint32_t n)
   {
-    if (n < 16) b.push_back(static_cast<uint8_t>(0x80 | n));
-    else { b.push_back(0xde); b.push_back(static_cast<uint8_t>(n >> 8)); b.push_back(static_cast<uint8_t>(n)); }
+    if (n < 16)
+      b.push_back(static_cast<uint8_t>(0x80 | n));
+    else {
+      b.push_back(0xde);
+      b.push_back(static_cast<uint8_t>(n >> 8));
+      b.push_back(static_cast<uint8_t>(n));
+    }
   }
   void array(uint32_t n)
   {
-    if (n < 16) b.push_back(static_cast<uint8_t>(0x90 | n));
-    else { b.push_back(0xdc); b.push_back(static_cast<uint8_t>(n >> 8)); b.push_back(static_cast<uint8_t>(n)); }
+    if (n < 16)
+      b.push_back(static_cast<uint8_t>(0x90 | n));
+    else {
+      b.push_back(0xdc);
+      b.push_back(static_cast<uint8_t>(n >> 8));
+      b.push_back(static_cast<uint8_t>(n));
+    }
   }
   void str(const std::string& s)
   {
@@ -47,9 +57,9 @@ struct Writer {
 struct FrameSpec {
   bool skip_position = false;
   size_t position_count = 25;
-  bool reverse_order = false;      // keys in a different order than LoLA's
-  bool unknown_key = false;        // an extra key LoLA might add one day
-  bool string_in_touch = false;    // a wrong type inside an array
+  bool reverse_order = false;    // keys in a different order than LoLA's
+  bool unknown_key = false;      // an extra key LoLA might add one day
+  bool string_in_touch = false;  // a wrong type inside an array
 };
 
 // Values: array "Position" holds 0.0, 1.0, ...; Stiffness 100.0 + i; Temperature 200 + i;
@@ -68,24 +78,44 @@ inline std::vector<uint8_t> sensor_frame(const FrameSpec& spec = {})
   w.map(static_cast<uint32_t>(keys.size()));
   for (int k : keys) {
     switch (k) {
-      case 0: w.floats("Stiffness", 25, 100.0f); break;
-      case 1: w.floats("Position", spec.position_count, 0.0f); break;
-      case 2: w.floats("Temperature", 25, 200.0f); break;
-      case 3: w.floats("Current", 25, 300.0f); break;
+      case 0:
+        w.floats("Stiffness", 25, 100.0f);
+        break;
+      case 1:
+        w.floats("Position", spec.position_count, 0.0f);
+        break;
+      case 2:
+        w.floats("Temperature", 25, 200.0f);
+        break;
+      case 3:
+        w.floats("Current", 25, 300.0f);
+        break;
       case 4:
         w.str("Battery");
         w.array(4);
-        w.f32(0.5f); w.f32(2.0f); w.f32(3.0f); w.f32(40.0f);
+        w.f32(0.5f);
+        w.f32(2.0f);
+        w.f32(3.0f);
+        w.f32(40.0f);
         break;
-      case 5: w.floats("Accelerometer", 3, 10.0f); break;
-      case 6: w.floats("Gyroscope", 3, 20.0f); break;
-      case 7: w.floats("Angles", 2, 30.0f); break;
+      case 5:
+        w.floats("Accelerometer", 3, 10.0f);
+        break;
+      case 6:
+        w.floats("Gyroscope", 3, 20.0f);
+        break;
+      case 7:
+        w.floats("Angles", 2, 30.0f);
+        break;
       case 8:
         w.str("Sonar");
         w.array(2);
-        w.f32(0.4f); w.f32(1.4f);
+        w.f32(0.4f);
+        w.f32(1.4f);
         break;
-      case 9: w.floats("FSR", 8, 50.0f); break;
+      case 9:
+        w.floats("FSR", 8, 50.0f);
+        break;
       case 10:
         if (spec.string_in_touch) {
           w.str("Touch");
@@ -109,7 +139,9 @@ inline std::vector<uint8_t> sensor_frame(const FrameSpec& spec = {})
         w.str("P0000073A07S94F00049");
         w.str("6.0.0");
         break;
-      case 99: w.floats("FutureSensor", 3, 0.0f); break;
+      case 99:
+        w.floats("FutureSensor", 3, 0.0f);
+        break;
     }
   }
   return w.b;

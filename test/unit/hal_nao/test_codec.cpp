@@ -172,7 +172,8 @@ TEST(LolaCodec, HostileSizesHitTheUnpackLimitBeforeAllocating)
   SensorDecoder d;
   SensorFrame f;
   // array32 header claiming 2^32-1 elements: without unpack_limit msgpack reserves for it.
-  const std::vector<uint8_t> huge_array = {0x81, 0xa8, 'P', 'o', 's', 'i', 't', 'i', 'o', 'n', 0xdd, 0xff, 0xff, 0xff, 0xff};
+  const std::vector<uint8_t> huge_array = {0x81, 0xa8, 'P',  'o',  's',  'i',  't', 'i',
+                                           'o',  'n',  0xdd, 0xff, 0xff, 0xff, 0xff};
   EXPECT_EQ(decode(d, huge_array, f).error, DecodeError::LimitExceeded);
   const std::vector<uint8_t> huge_map = {0xdf, 0x7f, 0xff, 0xff, 0xff};
   EXPECT_EQ(decode(d, huge_map, f).error, DecodeError::LimitExceeded);
@@ -202,7 +203,10 @@ struct Reader {
   {
     const uint8_t b = u8();
     if ((b & 0xf0) == 0x80) return b & 0x0f;
-    if (b == 0xde) { uint32_t v = u8(); return (v << 8) | u8(); }
+    if (b == 0xde) {
+      uint32_t v = u8();
+      return (v << 8) | u8();
+    }
     ADD_FAILURE() << "not a map";
     return 0;
   }
@@ -210,7 +214,10 @@ struct Reader {
   {
     const uint8_t b = u8();
     if ((b & 0xf0) == 0x90) return b & 0x0f;
-    if (b == 0xdc) { uint32_t v = u8(); return (v << 8) | u8(); }
+    if (b == 0xdc) {
+      uint32_t v = u8();
+      return (v << 8) | u8();
+    }
     ADD_FAILURE() << "not an array: " << int(b);
     return 0;
   }

@@ -27,8 +27,8 @@
 
 namespace {
 std::atomic<bool> g_counting{false};
-std::atomic<uint64_t> g_allocs_here{0};    // in the thread that enabled counting
-std::atomic<uint64_t> g_allocs_cycle{0};   // in the hal_lola_cycle thread
+std::atomic<uint64_t> g_allocs_here{0};   // in the thread that enabled counting
+std::atomic<uint64_t> g_allocs_cycle{0};  // in the hal_lola_cycle thread
 thread_local bool t_is_test_thread = false;
 
 void count()
@@ -71,7 +71,10 @@ void* memalign(size_t alignment, size_t n)
   count();
   return __libc_memalign(alignment, n);
 }
-void* aligned_alloc(size_t alignment, size_t n) { return memalign(alignment, n); }
+void* aligned_alloc(size_t alignment, size_t n)
+{
+  return memalign(alignment, n);
+}
 int posix_memalign(void** out, size_t alignment, size_t n)
 {
   if (alignment % sizeof(void*) != 0 || (alignment & (alignment - 1)) != 0) return EINVAL;
@@ -86,23 +89,53 @@ void* operator new(size_t n)
   if (void* p = malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void* operator new[](size_t n) { return operator new(n); }
+void* operator new[](size_t n)
+{
+  return operator new(n);
+}
 void* operator new(size_t n, std::align_val_t a)
 {
   if (void* p = memalign(static_cast<size_t>(a), n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void* operator new[](size_t n, std::align_val_t a) { return operator new(n, a); }
+void* operator new[](size_t n, std::align_val_t a)
+{
+  return operator new(n, a);
+}
 // These replacements pair new with free() by design; GCC flags the pair where it inlines them.
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, size_t) noexcept { std::free(p); }
-void operator delete[](void* p, size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept
+{
+  std::free(p);
+}
+void operator delete[](void* p) noexcept
+{
+  std::free(p);
+}
+void operator delete(void* p, size_t) noexcept
+{
+  std::free(p);
+}
+void operator delete[](void* p, size_t) noexcept
+{
+  std::free(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept
+{
+  std::free(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept
+{
+  std::free(p);
+}
+void operator delete(void* p, size_t, std::align_val_t) noexcept
+{
+  std::free(p);
+}
+void operator delete[](void* p, size_t, std::align_val_t) noexcept
+{
+  std::free(p);
+}
 
 using namespace naostack;
 using namespace std::chrono_literals;
@@ -114,9 +147,9 @@ TEST(NoAlloc, CounterSeesMallocAndNew)
   g_counting = true;
   {
     auto v = std::make_unique<std::array<int, 10>>();  // operator new
-    msgpack::zone z(1024);                              // ::malloc inside msgpack's header code
+    msgpack::zone z(1024);                             // ::malloc inside msgpack's header code
     const char bytes[] = {static_cast<char>(0x91), 0x01};
-    auto oh = msgpack::unpack(bytes, sizeof(bytes));    // what the decoder avoids
+    auto oh = msgpack::unpack(bytes, sizeof(bytes));  // what the decoder avoids
     (void)v;
     (void)oh;
   }
@@ -218,8 +251,9 @@ TEST(NoAlloc, TheCycleThreadAllocatesNothingInSteadyState)
 TEST(NoAlloc, TheNodesCycleWithDdsAllocatesNothingInSteadyState)
 {
   SimInTempDir lola("hal_noalloc_node");
-  const auto overlay = lola.dir.write("hal_nao.yaml", "socket_path: " + lola.socket +
-                                                     "\nrealtime_priority: 0\nlock_memory: false\ncycle_cpu: -1\n");
+  const auto overlay =
+      lola.dir.write("hal_nao.yaml",
+                     "socket_path: " + lola.socket + "\nrealtime_priority: 0\nlock_memory: false\ncycle_cpu: -1\n");
   auto params = runtime::Params::load(runtime::config_dir() / "hal_nao.yaml", {overlay});
   // The reader is another process on the robot: without intra-process delivery its callback
   // runs on its own thread, as there, and not inside hal's write().

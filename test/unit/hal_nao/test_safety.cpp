@@ -94,8 +94,8 @@ TEST(Safety, SitsDownOverTheConfiguredTimeThenGoesLimpWithRedEyes)
   const uint64_t sit_start = t;
   EXPECT_NEAR(out.position_rad[LKneePitch], 0.0f, 1e-3);
   EXPECT_FLOAT_EQ(out.stiffness[LKneePitch], 0.6f);
-  EXPECT_FLOAT_EQ(out.l_eye[0], 1.0f);   // red
-  EXPECT_FLOAT_EQ(out.l_eye[8], 0.0f);   // green
+  EXPECT_FLOAT_EQ(out.l_eye[0], 1.0f);  // red
+  EXPECT_FLOAT_EQ(out.l_eye[8], 0.0f);  // green
   // Halfway: halfway between the held pose and the sitting pose (cosine ramp).
   s.step(sit_start + 1'000'000'000ull, measured(0.0f), nullptr, out);
   EXPECT_NEAR(out.position_rad[LKneePitch], default_sit_pose()[LKneePitch] / 2, 1e-3);
@@ -190,8 +190,8 @@ TEST(TripleBuffer, ConcurrentWriterNeverTearsAValue)
 TEST(LatencyHistogram, PercentilesOverallAndPerWindow)
 {
   LatencyHistogram h;
-  for (int i = 0; i < 99; ++i) h.add(10'500);   // 10.5 us -> bin 10 (upper edge 11 us)
-  h.add(2'000'000);                              // one 2 ms outlier
+  for (int i = 0; i < 99; ++i) h.add(10'500);  // 10.5 us -> bin 10 (upper edge 11 us)
+  h.add(2'000'000);                            // one 2 ms outlier
   EXPECT_DOUBLE_EQ(h.percentile_us(0.5), 11.0);
   EXPECT_DOUBLE_EQ(h.percentile_us(0.99), 11.0);
   EXPECT_DOUBLE_EQ(h.percentile_us(1.0), 2001.0);
@@ -200,12 +200,12 @@ TEST(LatencyHistogram, PercentilesOverallAndPerWindow)
   double p50 = 0, p99 = 0;
   h.window_percentiles(w, p50, p99);
   EXPECT_DOUBLE_EQ(p50, 11.0);
-  for (int i = 0; i < 10; ++i) h.add(50'000);   // the next window: only 50 us samples
+  for (int i = 0; i < 10; ++i) h.add(50'000);  // the next window: only 50 us samples
   h.window_percentiles(w, p50, p99);
   EXPECT_DOUBLE_EQ(p50, 51.0);
   EXPECT_DOUBLE_EQ(p99, 51.0);
   h.window_percentiles(w, p50, p99);
   EXPECT_DOUBLE_EQ(p50, 0.0) << "empty window";
-  h.add(20'000'000);                             // beyond 10 ms: the overflow bin reports the max
+  h.add(20'000'000);  // beyond 10 ms: the overflow bin reports the max
   EXPECT_DOUBLE_EQ(h.percentile_us(1.0), 20000.0);
 }

@@ -110,7 +110,8 @@ TEST(SystemParsers, ReadKernelFormats)
   EXPECT_FLOAT_EQ(parse_loadavg("1.25 0.80 0.50 2/345 6789\n"), 1.25f);
   EXPECT_TRUE(std::isnan(parse_loadavg("nan nan")));
   float used = 0, total = 0;
-  ASSERT_TRUE(parse_meminfo("MemTotal:        4096000 kB\nMemFree:  100 kB\nMemAvailable:    1024000 kB\n", used, total));
+  ASSERT_TRUE(
+      parse_meminfo("MemTotal:        4096000 kB\nMemFree:  100 kB\nMemAvailable:    1024000 kB\n", used, total));
   EXPECT_FLOAT_EQ(total, 4000.f);
   EXPECT_FLOAT_EQ(used, 3000.f);
   EXPECT_FALSE(parse_meminfo("MemTotal: 100 kB\n", used, total));
@@ -161,7 +162,7 @@ TEST(HealthAggregator, CopiesBatteryTemperaturesAndIdentity)
   HealthAggregator a(config());
   auto s = frame(1000 * kMs);
   s.temperature_c()[nao::JOINT_COUNT - 3] = 61.f;  // RWristYaw hottest
-  s.battery_status(128.f);                          // charging bit
+  s.battery_status(128.f);                         // charging bit
   a.on_sensors(s, 1000 * kMs);
   SystemSample sys;
   sys.cpu_temperature_c = 55.f;
@@ -208,8 +209,8 @@ TEST(HealthAggregator, WarnsWithBitsAndNamesFromThresholds)
   a.on_logger_status(l, 1000 * kMs);
   nao::RobotHealth h;
   a.make(h, 1100 * kMs, 1);
-  const uint32_t want = nao::WARN_BATTERY_LOW | nao::WARN_JOINT_HOT | nao::WARN_CPU_HOT | nao::WARN_FRAME_RATE_LOW |
-                        nao::WARN_LOGGER;
+  const uint32_t want =
+      nao::WARN_BATTERY_LOW | nao::WARN_JOINT_HOT | nao::WARN_CPU_HOT | nao::WARN_FRAME_RATE_LOW | nao::WARN_LOGGER;
   EXPECT_EQ(h.warnings(), want);
   EXPECT_TRUE(has_name(h, "battery_low"));
   EXPECT_TRUE(has_name(h, "joint_hot"));

@@ -47,11 +47,13 @@ TEST(Sanitize, KeepsValidUtf8ReplacesEverythingElseAndCutsOnCharacters)
 {
   EXPECT_EQ(sanitize("nao21"), "nao21");
   EXPECT_EQ(sanitize("caf\xc3\xa9"), "caf\xc3\xa9");
-  EXPECT_EQ(sanitize("a\xff\xfe" "b"), "a??b");
+  EXPECT_EQ(sanitize("a\xff\xfe"
+                     "b"),
+            "a??b");
   EXPECT_EQ(sanitize("a\x01\x1b[2J\n"), "a??[2J?");
-  EXPECT_EQ(sanitize("\xc3"), "?");                   // truncated sequence
-  EXPECT_EQ(sanitize("\xc0\xaf"), "??");              // overlong
-  EXPECT_EQ(sanitize("\xed\xa0\x80"), "???");         // surrogate
+  EXPECT_EQ(sanitize("\xc3"), "?");                    // truncated sequence
+  EXPECT_EQ(sanitize("\xc0\xaf"), "??");               // overlong
+  EXPECT_EQ(sanitize("\xed\xa0\x80"), "???");          // surrogate
   EXPECT_EQ(sanitize("ab\xf0\x9f\x98\x80", 5), "ab");  // a 4-byte character does not fit: cut before it
   EXPECT_EQ(sanitize(std::string(100, 'x'), 32).size(), 32u);
 }
@@ -234,9 +236,10 @@ TEST(MonitorState, ShowsRestartsAndTheProcessesNotReadyAsHealthReportsThem)
   EXPECT_NE(j.find("\"warning_names\":[\"restarts\",\"process_failed\"]"), std::string::npos) << j;
   const auto bravo = j.find("\"name\":\"bravo\"");
   ASSERT_NE(bravo, std::string::npos);
-  EXPECT_NE(j.find("\"launcher_age_s\":null,\"restarts\":0,\"restarts_window\":0,\"restarts_window_s\":0,\"not_ready\":[]",
-                   bravo),
-            std::string::npos)
+  EXPECT_NE(
+      j.find("\"launcher_age_s\":null,\"restarts\":0,\"restarts_window\":0,\"restarts_window_s\":0,\"not_ready\":[]",
+             bravo),
+      std::string::npos)
       << j;
 
   const std::string t = s.text(1 * kS);

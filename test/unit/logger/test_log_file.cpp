@@ -157,8 +157,10 @@ TEST(LogFile, CorruptBlockIsSkippedWithAMessageAndTheRestReads)
   // Flip a payload byte of block 1, and separately the length of block 1.
   for (int mode = 0; mode < 2; ++mode) {
     auto bad = bytes;
-    if (mode == 0) bad[blocks[1].first + kBlockHeaderBytes + 10] ^= 0x5a;
-    else bad[blocks[1].first + 5] ^= 0x11;
+    if (mode == 0)
+      bad[blocks[1].first + kBlockHeaderBytes + 10] ^= 0x5a;
+    else
+      bad[blocks[1].first + 5] ^= 0x11;
     LogReader r(memory_source(bad.data(), bad.size()));
     uint32_t n = 0;
     r.for_each([&](const Record&) { ++n; });

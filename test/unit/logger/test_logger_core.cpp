@@ -100,8 +100,11 @@ TEST(LoggerCore, ThrottledDiskDropsAreCountedExactlyAndTheProducerNeverWaits)
   const auto t0 = std::chrono::steady_clock::now();
   for (int i = 0; i < 3000; ++i) {
     std::memcpy(p.data(), &i, 4);
-    if (core.log(static_cast<uint16_t>(i % 2), p.data(), static_cast<uint32_t>(p.size()), 0, static_cast<uint64_t>(i), 0)) ok++;
-    else refused++;
+    if (core.log(static_cast<uint16_t>(i % 2), p.data(), static_cast<uint32_t>(p.size()), 0, static_cast<uint64_t>(i),
+                 0))
+      ok++;
+    else
+      refused++;
     if (i % 100 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   const auto offered_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -30,10 +30,22 @@ std::vector<uint8_t> field_frame(int w, int h, uint32_t seed)
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; x += 2) {
       double Y = 90, Cb = 100, Cr = 95;  // green carpet
-      if (y < h / 5) { Y = 180; Cb = 140; Cr = 120; }  // wall above the field
+      if (y < h / 5) {
+        Y = 180;
+        Cb = 140;
+        Cr = 120;
+      }  // wall above the field
       const bool line = std::abs(y - (h / 2 + (x - w / 2) / 6)) < 4 || std::abs(x - w / 3) < 5;
-      if (line && y >= h / 5) { Y = 220; Cb = 128; Cr = 128; }
-      if (x > 2 * w / 3 && x < 2 * w / 3 + 60 && y > h / 3) { Y = 40; Cb = 128; Cr = 128; }  // robot leg
+      if (line && y >= h / 5) {
+        Y = 220;
+        Cb = 128;
+        Cr = 128;
+      }
+      if (x > 2 * w / 3 && x < 2 * w / 3 + 60 && y > h / 3) {
+        Y = 40;
+        Cb = 128;
+        Cr = 128;
+      }  // robot leg
       uint8_t* m = f.data() + (static_cast<size_t>(y) * w + x) * 2;
       m[0] = clamp(Y + noise(rng));
       m[1] = clamp(Cb + noise(rng) / 2);
@@ -131,7 +143,10 @@ TEST(Thumbnail, EveryImplementationMatchesTheReferenceOnFieldLikeFrames)
 
 TEST(Thumbnail, OtherBlockSizesAndStridesMatchTheReference)
 {
-  struct Case { int w, h, bx, by; size_t pad; };
+  struct Case {
+    int w, h, bx, by;
+    size_t pad;
+  };
   for (const Case c : {Case{640, 480, 4, 4, 0}, Case{640, 480, 16, 8, 64}, Case{320, 240, 5, 3, 6},
                        Case{1280, 960, 8, 8, 0}, Case{64, 16, 2, 16, 2}}) {
     const size_t stride = static_cast<size_t>(c.w) * 2 + c.pad;

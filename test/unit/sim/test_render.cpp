@@ -52,8 +52,14 @@ std::array<int, 3> pixel(const std::vector<uint8_t>& img, int c, int r)
   const size_t base = (static_cast<size_t>(r) * 640 + static_cast<size_t>(c & ~1)) * 2;
   return {img[base + ((c & 1) ? 2 : 0)], img[base + 1], img[base + 3]};
 }
-bool is_green(const std::array<int, 3>& p) { return p[1] < 118 && p[2] < 118; }
-bool is_white(const std::array<int, 3>& p) { return p[0] > 170 && std::abs(p[1] - 128) < 12 && std::abs(p[2] - 128) < 12; }
+bool is_green(const std::array<int, 3>& p)
+{
+  return p[1] < 118 && p[2] < 118;
+}
+bool is_white(const std::array<int, 3>& p)
+{
+  return p[0] > 170 && std::abs(p[1] - 128) < 12 && std::abs(p[2] - 128) < 12;
+}
 }  // namespace
 
 TEST(SimRender, SameScenarioAndSeedGiveIdenticalBytes)
@@ -129,7 +135,8 @@ TEST(SimRender, RenderedGreenEndsAtTheGroundTruthBoundary)
 TEST(SimRender, ObstacleFootPointIsWhereTheScenarioPutIt)
 {
   World w(parse_scenario(
-      clean_scenario("{pitch_rad: 0.3}", "robots: [{id: 7, jersey: red, arms: down, path: [{t: 0, x: -1.45, y: 1.7, theta: 1.0}]}]\n"),
+      clean_scenario("{pitch_rad: 0.3}",
+                     "robots: [{id: 7, jersey: red, arms: down, path: [{t: 0, x: -1.45, y: 1.7, theta: 1.0}]}]\n"),
       "inline"));
   Renderer r(w);
   const Frame f = render(w, r, 0.0, CameraId::Upper);
@@ -148,8 +155,9 @@ TEST(SimRender, ObstacleFootPointIsWhereTheScenarioPutIt)
   EXPECT_TRUE(geometry::in_image(f.cm, o.foot_image));
   // The rendered robot is there: its left foot (0.055 m beside the centre) is white.
   const Pose2 ob{-1.45, 1.7, 1.0};
-  const auto left_foot = geometry::field_to_image(f.cm, Eigen::Vector3d(
-      f.st.robot.to_robot(ob.to_field({0.02, 0.055})).x(), f.st.robot.to_robot(ob.to_field({0.02, 0.055})).y(), 0.02));
+  const auto left_foot =
+      geometry::field_to_image(f.cm, Eigen::Vector3d(f.st.robot.to_robot(ob.to_field({0.02, 0.055})).x(),
+                                                     f.st.robot.to_robot(ob.to_field({0.02, 0.055})).y(), 0.02));
   ASSERT_TRUE(left_foot);
   EXPECT_TRUE(is_white(pixel(f.yuyv, static_cast<int>(left_foot->x()), static_cast<int>(left_foot->y()))));
   // The box's bottom is the lowest non-field pixel in its columns.
@@ -224,7 +232,8 @@ TEST(SimRender, MotionBlurSmearsAlongRowsWhenTheHeadTurns)
   World blurred(parse_scenario(clean_scenario(head, "motion_blur: true\nexposure_s: 0.02\n"), "inline"));
   Renderer rs(sharp), rb(blurred);
   // t = 0: head turning at full speed (pi rad/s): about 37 px of smear.
-  EXPECT_LT(gradient(render(blurred, rb, 0.0, CameraId::Upper).yuyv), 0.6 * gradient(render(sharp, rs, 0.0, CameraId::Upper).yuyv));
+  EXPECT_LT(gradient(render(blurred, rb, 0.0, CameraId::Upper).yuyv),
+            0.6 * gradient(render(sharp, rs, 0.0, CameraId::Upper).yuyv));
   // t = 0.5: head at the turning point, no blur.
   EXPECT_EQ(render(blurred, rb, 0.5, CameraId::Upper).yuyv, render(sharp, rs, 0.5, CameraId::Upper).yuyv);
 }

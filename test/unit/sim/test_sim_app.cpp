@@ -63,8 +63,10 @@ robots: [{id: 1, path: [{t: 0, x: 1.5, y: 0.0}]}]
   // A camera matrix from the reported joints is the one the images are rendered with.
   geometry::JointAngles reported{};
   for (size_t i = 0; i < reported.size(); ++i) reported[i] = out.position_rad[i];
-  const auto from_sensors = geometry::camera_matrix(geometry::CameraId::Upper, reported, out.angles_rad[0], out.angles_rad[1]);
-  EXPECT_TRUE(from_sensors.camera_to_ground.matrix().isApprox(w.camera_matrix(st, geometry::CameraId::Upper).camera_to_ground.matrix(), 1e-5));
+  const auto from_sensors =
+      geometry::camera_matrix(geometry::CameraId::Upper, reported, out.angles_rad[0], out.angles_rad[1]);
+  EXPECT_TRUE(from_sensors.camera_to_ground.matrix()
+                  .isApprox(w.camera_matrix(st, geometry::CameraId::Upper).camera_to_ground.matrix(), 1e-5));
   EXPECT_NEAR(out.angles_rad[0], st.torso_angle_x, 1e-6);
   EXPECT_NE(out.angles_rad[0], 0.0f);  // walking: the torso sways
   // Gravity in the torso frame: magnitude g, mostly -z, tilted by the sway.

@@ -23,7 +23,10 @@ robot:
   path: [{t: 0, x: 0, y: 0, theta: 0}]
 )";
 
-std::string with(const std::string& extra) { return std::string(kMinimal) + extra; }
+std::string with(const std::string& extra)
+{
+  return std::string(kMinimal) + extra;
+}
 
 void expect_error(const std::string& yaml, const std::string& needle)
 {
@@ -72,10 +75,13 @@ TEST(SimScenario, ErrorsNameFileAndKey)
   expect_error("name: x\nseed: 1\n", "missing key 'robot'");
   expect_error(with("colour_of_sky: blue\n"), "unknown key 'colour_of_sky'");
   expect_error(with("lighting: {brightness: bright}\n"), "lighting.brightness: wrong type");
-  expect_error(with("robots: [{id: 1, jersey: pink, path: [{t: 0, x: 1, y: 0}]}]\n"), "robots[0].jersey: unknown colour 'pink'");
+  expect_error(with("robots: [{id: 1, jersey: pink, path: [{t: 0, x: 1, y: 0}]}]\n"),
+               "robots[0].jersey: unknown colour 'pink'");
   expect_error(with("robots: [{id: 1, path: [{t: 0, x: 1}]}]\n"), "robots[0].path[0]: missing key 'y'");
-  expect_error(with("robots: [{id: 1, path: [{t: 2, x: 1, y: 0}, {t: 1, x: 0, y: 0}]}]\n"), "keyframe times must increase");
-  expect_error(with("robots: [{id: 1, path: [{x: 1, y: 0}]}, {id: 1, path: [{x: 2, y: 0}]}]\n"), "duplicate robot id 1");
+  expect_error(with("robots: [{id: 1, path: [{t: 2, x: 1, y: 0}, {t: 1, x: 0, y: 0}]}]\n"),
+               "keyframe times must increase");
+  expect_error(with("robots: [{id: 1, path: [{x: 1, y: 0}]}, {id: 1, path: [{x: 2, y: 0}]}]\n"),
+               "duplicate robot id 1");
   expect_error(with("neighbour: {side: up, gap_m: 3}\n"), "neighbour.side");
   expect_error(with("robots: [{id: 1, arms: sideways, path: [{x: 1, y: 0}]}]\n"), "unknown arm posture");
   expect_error("name: [unclosed\n", "YAML error");
@@ -104,7 +110,8 @@ TEST(SimWorld, StateFollowsScenario)
 robots: [{id: 4, jersey: red, arms: back, path: [{t: 0, x: 1, y: 2, theta: 0.5}, {t: 10, x: 3, y: 2, theta: 0.5}]}]
 ball: {path: [{t: 0, x: 0.5, y: -0.5}]}
 lighting: {brightness: 0.8, variation: 0.25, period_s: 4}
-)"), "inline");
+)"),
+                                    "inline");
   World w(s);
   WorldState st;
   w.at(5.0, st);
@@ -128,16 +135,14 @@ TEST(SimWorld, NeighbourFieldSitsAtTheGap)
   World w(parse_scenario(with("neighbour: {side: left, gap_m: 3.0}\n"), "inline"));
   ASSERT_EQ(w.fields().size(), 2u);
   EXPECT_NEAR(w.fields()[1].pose.y, 3.7 + 3.0 + 3.7, 1e-12);
-  EXPECT_EQ(w.label_at({0.0, 5.0}), World::Floor);                 // in the gap
-  EXPECT_EQ(w.label_at({0.0, 10.4}), World::NeighbourLine);        // its halfway line
+  EXPECT_EQ(w.label_at({0.0, 5.0}), World::Floor);           // in the gap
+  EXPECT_EQ(w.label_at({0.0, 10.4}), World::NeighbourLine);  // its halfway line
   EXPECT_EQ(w.label_at({0.3, 10.4}), World::NeighbourCarpet);
 }
 
 TEST(SimWorld, SonarHearsWhatIsInItsCone)
 {
-  auto world_with = [](const std::string& robots) {
-    return World(parse_scenario(with(robots), "inline"));
-  };
+  auto world_with = [](const std::string& robots) { return World(parse_scenario(with(robots), "inline")); };
   WorldState st;
   {
     World w = world_with("robots: [{id: 1, path: [{x: 1.0, y: 0.0}]}]\n");
@@ -191,7 +196,8 @@ seed: 7
 robot:
   path: [{t: 0, x: 0, y: 0, theta: 0}]
   head: {yaw_amplitude_rad: 0.5, yaw_period_s: 4, pitch_rad: 0.2}
-)"), "inline");
+)"),
+                              "inline");
   World wh(s);
   WorldState st;
   wh.at(1.0, st);  // quarter period: yaw at its amplitude

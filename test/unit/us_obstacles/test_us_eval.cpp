@@ -115,9 +115,10 @@ TEST(UsParams, ShippedConfigIsThePapersAndBadValuesNameTheKey)
       EXPECT_EQ(e.file(), "bad.yaml");
     }
   };
-  std::string base = "grid: {cells: 80, size_m: 2.7}\nhistory: 16\noccupied_threshold: 10\nmax_distance_m: 1.2\n"
-                     "min_distance_m: 0.27\narc_thickness_m: 0.1\nforget_period_s: 2.0\nfurther_echoes_occupied: false\n"
-                     "min_cluster_cells: 1\ncentre_depth_m: 0.125\ncones:\n";
+  std::string base =
+      "grid: {cells: 80, size_m: 2.7}\nhistory: 16\noccupied_threshold: 10\nmax_distance_m: 1.2\n"
+      "min_distance_m: 0.27\narc_thickness_m: 0.1\nforget_period_s: 2.0\nfurther_echoes_occupied: false\n"
+      "min_cluster_cells: 1\ncentre_depth_m: 0.125\ncones:\n";
   for (const char* p : {"left_to_left", "right_to_right", "left_to_right", "right_to_left"}) {
     base += std::string("  ") + p + ": {x_m: 0.05, y_m: 0.0, angle_deg: 0.0, opening_deg: " +
             (std::string(p) == "left_to_right" ? "200.0" : "90.0") + "}\n";

@@ -105,8 +105,8 @@ TEST(UsGridMeasurement, NormalMeasurementFreesUpToDistanceAndOccupiesArc)
 TEST(UsGridMeasurement, CloseMeasurementOnlyStrengthensExistingObstacles)
 {
   auto g = placed_grid();
-  fill(g, 3, 0, 12);      // 0.101 m: an obstacle already (12 of 12)
-  fill(g, 4, 0, 5);       // 0.135 m: weak evidence, below the threshold
+  fill(g, 3, 0, 12);  // 0.101 m: an obstacle already (12 of 12)
+  fill(g, 4, 0, 5);   // 0.135 m: weak evidence, below the threshold
   // A full buffer whose oldest entry is free: 4 free, then 12 occupied.
   us::UsGrid h = placed_grid();
   fill(h, 2, 1, 0, 4);
@@ -136,8 +136,8 @@ TEST(UsGridMeasurement, CloseMeasurementOnlyStrengthensExistingObstacles)
 TEST(UsGridMeasurement, DistancesAreCappedAtMaximum)
 {
   auto g = placed_grid();
-  fill(g, 32, 0, 16);  // 1.08 m
-  fill(g, 37, 0, 16);  // 1.249 m: beyond 1.2 m
+  fill(g, 32, 0, 16);   // 1.08 m
+  fill(g, 37, 0, 16);   // 1.249 m: beyond 1.2 m
   g.add(meas({2.0f}));  // nothing within 1.2 m
   EXPECT_EQ(g.cell(32, 0).count, 15);
   EXPECT_EQ(g.cell(37, 0).count, 16);
@@ -161,10 +161,10 @@ TEST(UsGridMeasurement, FurtherEchoesFreeUpToTheNextEcho)
   fill(g, 27, 0, 16);  // 0.911 m: at the second echo
   fill(g, 33, 0, 16);  // 1.114 m: behind the second echo
   g.add(meas({0.4f, 0.9f}));
-  EXPECT_EQ(g.cell(12, 0).count, 1);   // 0.405 m: first arc
-  EXPECT_EQ(g.cell(18, 0).count, 15);  // freed by the second echo
+  EXPECT_EQ(g.cell(12, 0).count, 1);    // 0.405 m: first arc
+  EXPECT_EQ(g.cell(18, 0).count, 15);   // freed by the second echo
   EXPECT_EQ(g.cell(15, 0).history, 0);  // 0.506 m: free entry
-  EXPECT_EQ(g.cell(27, 0).count, 16);  // its own arc is left as it was (paper, B-Human 2013)
+  EXPECT_EQ(g.cell(27, 0).count, 16);   // its own arc is left as it was (paper, B-Human 2013)
   EXPECT_EQ(g.cell(27, 0).history, 0xFFFF);
   EXPECT_EQ(g.cell(33, 0).count, 16);  // nothing known beyond the last echo
 
@@ -309,9 +309,9 @@ TEST(UsGridCluster, CentreIsWeightedByOccupiedCounts)
   auto g = placed_grid();
   fill(g, 20, 0, 16);
   fill(g, 21, 0, 10);
-  fill(g, 22, 1, 12);  // diagonal neighbour: same cluster
-  fill(g, 23, 0, 9);   // below the threshold: neither a member nor a bridge
-  fill(g, 20, 10, 12); // a second cluster
+  fill(g, 22, 1, 12);   // diagonal neighbour: same cluster
+  fill(g, 23, 0, 9);    // below the threshold: neither a member nor a bridge
+  fill(g, 20, 10, 12);  // a second cluster
   auto obs = g.cluster();
   ASSERT_EQ(obs.size(), 2u);
   const auto& a = obs[0].cells == 3 ? obs[0] : obs[1];

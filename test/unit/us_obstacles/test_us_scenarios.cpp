@@ -154,9 +154,10 @@ TEST(UsScenario, TwoRobotsHalfAMetreApartAreTwo)
   ASSERT_EQ(r.obstacles.size(), 2u);
   EXPECT_LT(nearest(r.obstacles, 0.5, 0.45), 0.1);
   // The other is placed by its range; its bearing is only known to lie inside the right cone.
-  const auto& far = std::hypot(r.obstacles[0].x_m, r.obstacles[0].y_m) > std::hypot(r.obstacles[1].x_m, r.obstacles[1].y_m)
-                        ? r.obstacles[0]
-                        : r.obstacles[1];
+  const auto& far =
+      std::hypot(r.obstacles[0].x_m, r.obstacles[0].y_m) > std::hypot(r.obstacles[1].x_m, r.obstacles[1].y_m)
+          ? r.obstacles[0]
+          : r.obstacles[1];
   EXPECT_NEAR(std::hypot(far.x_m, far.y_m), std::hypot(0.9, 0.15), 0.1);
   const double bearing = std::atan2(far.y_m, far.x_m);
   EXPECT_GT(bearing, -67.5 * kPi / 180);

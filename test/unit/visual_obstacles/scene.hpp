@@ -16,10 +16,10 @@ namespace naostack::visual_obstacles::test {
 struct Yuv {
   uint8_t y, cb, cr;
 };
-inline constexpr Yuv kGreen{100, 90, 90};     // inside the default GreenBox
-inline constexpr Yuv kWhite{210, 128, 128};   // robot body, field lines
-inline constexpr Yuv kGrey{120, 128, 132};    // beyond the field
-inline constexpr Yuv kJersey{110, 95, 92};    // a green jersey: classified green
+inline constexpr Yuv kGreen{100, 90, 90};    // inside the default GreenBox
+inline constexpr Yuv kWhite{210, 128, 128};  // robot body, field lines
+inline constexpr Yuv kGrey{120, 128, 132};   // beyond the field
+inline constexpr Yuv kJersey{110, 95, 92};   // a green jersey: classified green
 
 struct Box {
   Eigen::Vector3d lo, hi;  // ground frame, metres

@@ -19,10 +19,19 @@ using vo::test::Scene;
 
 namespace {
 
-geo::CameraMatrix upper() { return geo::standing_camera_matrix(geo::CameraId::Upper); }
-geo::CameraMatrix lower() { return geo::standing_camera_matrix(geo::CameraId::Lower); }
+geo::CameraMatrix upper()
+{
+  return geo::standing_camera_matrix(geo::CameraId::Upper);
+}
+geo::CameraMatrix lower()
+{
+  return geo::standing_camera_matrix(geo::CameraId::Lower);
+}
 
-YuyvView view(const std::vector<uint8_t>& img) { return YuyvView(img.data(), 640, 480); }
+YuyvView view(const std::vector<uint8_t>& img)
+{
+  return YuyvView(img.data(), 640, 480);
+}
 
 const vo::Result& run(vo::Detector& d, const geo::CameraMatrix& cm, int camera, const std::vector<uint8_t>& img,
                       geo::Pose2 odo = {}, uint64_t stamp = 1'000'000'000)
@@ -69,7 +78,7 @@ TEST(InitialDetection, SumImageCountsEqualBruteForceAndEveryPixelIsClassifiedOnc
   for (int v = 0; v < 480; ++v)
     for (int u = 0; u < 640; u += 2) {
       uint8_t* m = img.data() + (v * 640 + u) * 2;
-      const bool green = rng() % 8 == 0;  // chroma decides green for the macro-pixel
+      const bool green = rng() % 8 == 0;                  // chroma decides green for the macro-pixel
       m[0] = static_cast<uint8_t>(rng() % 2 ? 100 : 30);  // luma 30 is below the box: non-green
       m[2] = static_cast<uint8_t>(rng() % 2 ? 100 : 30);
       m[1] = green ? 90 : 128;
@@ -286,7 +295,8 @@ TEST(HandRemoval, AFartherRobotInsideTheBanAreaButSeparatedByGreenIsKept)
   // It is inside the near robot's ban area: without the green between them it would be banned.
   const auto near_px = *geo::field_to_image(cm, Eigen::Vector2d(1.54, 0.0));
   const auto far_px = *geo::field_to_image(cm, Eigen::Vector2d(3.94, 0.7));
-  EXPECT_LT(std::abs(far_px.x() - near_px.x()), 0.3 * cm.intrinsics.focal_px_x / 1.54 + 0.14 * cm.intrinsics.focal_px_x / 1.54);
+  EXPECT_LT(std::abs(far_px.x() - near_px.x()),
+            0.3 * cm.intrinsics.focal_px_x / 1.54 + 0.14 * cm.intrinsics.focal_px_x / 1.54);
 }
 
 TEST(HandRemoval, ARobotBesideTheBanAreaIsKept)
@@ -329,7 +339,7 @@ TEST(Detection, EmptyFieldWithLinesAndJunctionsHasNoObstacles)
 {
   for (const auto& cm : {upper(), lower()}) {
     Scene s;
-    s.lines.push_back({{0.3, -3}, {6, -3}});   // side line
+    s.lines.push_back({{0.3, -3}, {6, -3}});  // side line
     s.lines.push_back({{0.3, 3}, {6, 3}});
     s.lines.push_back({{1.5, -3}, {1.5, 3}});  // a line across with T-junctions
     s.lines.push_back({{0.6, 0}, {3.5, 0}});   // crossing it: an X junction at (1.5, 0)
@@ -589,7 +599,8 @@ TEST(Stitching, RobotAtTheLowerImagesSideBorderIsStitchedWhereItsBodyIsInTheUppe
   ASSERT_EQ(d.stitch_buffer().size(), 1u);
   const auto sc = d.stitch_buffer()[0];
   EXPECT_LT(sc.foot_image.x(), 2 * vo::Params{}.column_spacing_px);
-  const auto middle = geo::field_to_image(up, Eigen::Vector3d(sc.foot_robot.x(), sc.foot_robot.y(), sc.visible_height_m));
+  const auto middle =
+      geo::field_to_image(up, Eigen::Vector3d(sc.foot_robot.x(), sc.foot_robot.y(), sc.visible_height_m));
   ASSERT_TRUE(middle.has_value());
   EXPECT_LT(middle->x(), -10.0);
 
@@ -601,7 +612,7 @@ TEST(Stitching, RobotAtTheLowerImagesSideBorderIsStitchedWhereItsBodyIsInTheUppe
   const auto& o = r.obstacles[0];
   EXPECT_TRUE(o.stitched);
   EXPECT_EQ(o.camera, 1);
-  EXPECT_NEAR((o.foot_field - sc.foot_robot).norm(), 0.0, 1e-9);  // the lower image's foot point
+  EXPECT_NEAR((o.foot_field - sc.foot_robot).norm(), 0.0, 1e-9);        // the lower image's foot point
   EXPECT_LT((o.foot_field - Eigen::Vector2d(0.95, 0.6)).norm(), 0.15);  // at the leg it saw
   EXPECT_GE(o.height_m, 0.2);
   EXPECT_EQ(r.stats.stitched, 1);
