@@ -40,7 +40,8 @@ Host::Host(const NodeRegistry& registry, const HostOptions& options)
     for (const auto& n : options.nodes) {
       Entry e;
       e.params = std::make_unique<Params>(load_node_params(n, dir, options.overlay_dirs));
-      e.ctx = std::make_unique<NodeContext>(NodeContext{*participant_, *e.params, n, options.publish_status});
+      e.ctx = std::make_unique<NodeContext>(
+          NodeContext{*participant_, *e.params, n, options.publish_status, options.describe_only});
       e.node = (*registry.find(n))(*e.ctx);
       e.params->check_all_used();
       nodes_.push_back(std::move(e));

@@ -18,6 +18,8 @@ struct HostOptions {
   // Per-node parameter overlays: <dir>/<node>.yaml, applied in order over config/<node>.yaml.
   std::vector<std::filesystem::path> overlay_dirs;
   bool publish_status = true;
+  // Construct the nodes only to record what they declare (naostack-node --describe).
+  bool describe_only = false;
 };
 
 class Host {

@@ -12,20 +12,37 @@ struct Node::Timer {
   std::thread thread;
 };
 
-Node::Node(NodeContext& ctx) : participant_(ctx.participant), params_(ctx.params), name_(ctx.node_name)
+Node::Node(NodeContext& ctx)
+    : participant_(ctx.participant), params_(ctx.params), name_(ctx.node_name), describe_only_(ctx.describe_only),
+      diagnostics_(ctx.node_name)
 {
+  description_.node = name_;
   if (ctx.publish_status) {
     status_counter_ = std::make_unique<TopicCounter>();
     status_counter_->topic = topics::service_status;
     status_counter_->output = true;
-    status_pub_ = std::make_unique<Publication<nao::ServiceStatus>>(participant_, topics::service_status,
-                                                                    topics::find(topics::service_status)->profile,
-                                                                    *status_counter_);
+    status_pub_ =
+        std::make_unique<Publication<nao::ServiceStatus>>(participant_, topics::service_status, "", *status_counter_);
+    record_output(topics::service_status.name, topics::service_status.type_name, topics::service_status.profile);
     // 1 Hz, but the first one after 250 ms: the launcher counts a node ready at its first status.
-    every(std::chrono::milliseconds(250), [this, tick = 0]() mutable {
-      if (tick++ % 4 == 0) publish_status();
-    });
+    every(
+        std::chrono::milliseconds(250),
+        [this, tick = 0]() mutable {
+          if (tick++ % 4 == 0) publish_status();
+        },
+        "nao/service_status at 1 Hz (first after 0.25 s)");
   }
+}
+
+void Node::record_input(const std::string& topic, const std::string& type, const std::string& profile,
+                        const std::string& partition)
+{
+  description_.inputs.push_back({topic, type, profile, partition});
+}
+
+void Node::record_output(const std::string& topic, const std::string& type, const std::string& profile)
+{
+  description_.outputs.push_back({topic, type, profile, ""});
 }
 
 Node::~Node()
@@ -50,8 +67,10 @@ void Node::shutdown()
   status_pub_.reset();
 }
 
-void Node::every(std::chrono::nanoseconds period, std::function<void()> fn)
+void Node::every(std::chrono::nanoseconds period, std::function<void()> fn, const std::string& what)
 {
+  description_.timers.push_back({std::chrono::duration<double>(period).count(), what});
+  if (describe_only_) return;  // recorded, never run
   auto t = std::make_unique<Timer>();
   t->period = period;
   t->fn = std::move(fn);
@@ -96,10 +115,11 @@ TopicCounter& Node::counter(const std::string& topic, bool output)
 AnyPublication& Node::publish_any(const std::string& topic, const nao::reflect::TypeInfo& type,
                                   const std::string& profile)
 {
-  auto pub =
-      std::make_shared<AnyPublication>(participant_, topic, type, profile_for(topic, profile), &counter(topic, true));
+  const std::string prof = profile_for(topic, profile);
+  auto pub = std::make_shared<AnyPublication>(participant_, topic, type, prof, &counter(topic, true));
   auto& ref = *pub;
   endpoints_.push_back(pub);
+  record_output(topic, type.name, prof);
   return ref;
 }
 
@@ -108,10 +128,12 @@ AnySubscription& Node::subscribe_any(
     std::function<void(const void*, const eprosima::fastdds::dds::SampleInfo&)> handler, const std::string& profile,
     const std::string& partition)
 {
-  auto sub = std::make_shared<AnySubscription>(participant_, topic, type, profile_for(topic, profile),
-                                               std::move(handler), partition, &mutex_, &counter(topic, false));
+  const std::string prof = profile_for(topic, profile);
+  auto sub = std::make_shared<AnySubscription>(participant_, topic, type, prof, std::move(handler), partition, &mutex_,
+                                               &counter(topic, false));
   auto& ref = *sub;
   endpoints_.push_back(sub);
+  record_input(topic, type.name, prof, partition);
   return ref;
 }
 

@@ -1,11 +1,13 @@
 // The one way to write a naostack service: a Node declares, in its constructor,
-//   - its outputs:    publish<T>(topic)               (QoS profile from the topic table, or named)
-//   - its inputs:     subscribe<T>(topic, handler)
-//   - its parameters: param<T>(key)                   (from config/<node>.yaml, validated)
-//   - its timers:     every(period, fn)
+//   - its outputs:    publish(topics::x)               (type and QoS profile from the topic table)
+//   - its inputs:     subscribe(topics::x, handler)
+//   - its parameters: declare(table)                   (a ParamTable: keys, limits, units, meaning;
+//                                                       values from config/<node>.yaml)
+//   - its timers:     every(period, fn, "what")
 // and the runtime does the rest: participant from a profile, the robot's partition, per-topic
 // rates and handler times (published as nao/service_status at 1 Hz), QoS problems reported,
-// handlers of one node never run concurrently, clean shutdown.
+// handlers of one node never run concurrently, clean shutdown. What a node declared is its
+// description (naostack-node --describe). It speaks on stderr through diag().
 #pragma once
 
 #include <atomic>
@@ -16,6 +18,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -23,6 +26,9 @@
 #include "nao.h"
 #include "nao_reflect.hpp"
 #include "services/runtime/clock.hpp"
+#include "services/runtime/description.hpp"
+#include "services/runtime/diagnostics.hpp"
+#include "services/runtime/param_table.hpp"
 #include "services/runtime/params.hpp"
 #include "services/runtime/participant.hpp"
 #include "services/runtime/topics.hpp"
@@ -57,6 +63,10 @@ struct NodeContext {
   Params& params;
   std::string node_name;
   bool publish_status = true;
+  // naostack-node --describe: the node is constructed only to record what it declares. Its
+  // timers do not run, and a node with hardware, sockets, files or threads of its own leaves them
+  // alone (Node::describing()).
+  bool describe_only = false;
 };
 
 using nao::reflect::type_name_of;
@@ -65,10 +75,11 @@ using nao::reflect::type_name_of;
 // bounded types.
 template <class T> class Publication {
 public:
-  Publication(Participant& p, const std::string& topic, const std::string& profile, TopicCounter& counter)
-      : participant_(p), counter_(counter), listener_(p.events(), topic)
+  // `profile` empty: the topic's own.
+  Publication(Participant& p, const topics::Topic<T>& topic, const std::string& profile, TopicCounter& counter)
+      : participant_(p), counter_(counter), listener_(p.events(), topic.name)
   {
-    writer_ = p.create_writer(topic, type_name_of<T>(), profile, &listener_);
+    writer_ = p.create_writer(topic.name, type_name_of<T>(), profile.empty() ? topic.profile : profile, &listener_);
   }
   ~Publication() { participant_.destroy(writer_); }
   Publication(const Publication&) = delete;
@@ -103,12 +114,14 @@ private:
 template <class T> class Subscription : public EventReaderListener {
 public:
   using Handler = std::function<void(const T&, const eprosima::fastdds::dds::SampleInfo&)>;
-  Subscription(Participant& p, const std::string& topic, const std::string& profile, TopicCounter& counter,
+  // `profile` empty: the topic's own; `partition` empty: the robot's own, "*": every robot.
+  Subscription(Participant& p, const topics::Topic<T>& topic, const std::string& profile, TopicCounter& counter,
                std::mutex& node_mutex, Handler handler, const std::string& partition)
-      : EventReaderListener(p.events(), topic), participant_(p), counter_(counter), node_mutex_(node_mutex),
+      : EventReaderListener(p.events(), topic.name), participant_(p), counter_(counter), node_mutex_(node_mutex),
         handler_(std::move(handler)), sample_(std::make_unique<T>())
   {
-    reader_ = p.create_reader(topic, type_name_of<T>(), profile, this, partition);
+    reader_ =
+        p.create_reader(topic.name, type_name_of<T>(), profile.empty() ? topic.profile : profile, this, partition);
   }
   ~Subscription() override { participant_.destroy(reader_); }
 
@@ -150,20 +163,27 @@ public:
   void shutdown();
   // This node's counters as published on nao/service_status.
   nao::ServiceStatus status();
+  // What the node declared while it was constructed (naostack-node --describe).
+  const NodeDescription& description() const { return description_; }
 
 protected:
   // Called first by shutdown(): a node with threads of its own stops and joins them here.
   virtual void on_shutdown() {}
 
-  template <class T> Publication<T>& publish(const std::string& topic, const std::string& profile = "")
+  // An output: type and QoS profile from the topic table (`profile` names another one).
+  template <class T> Publication<T>& publish(const topics::Topic<T>& topic, const std::string& profile = "")
   {
-    auto pub = std::make_shared<Publication<T>>(participant_, topic, profile_for(topic, profile), counter(topic, true));
+    const std::string prof = profile_for(topic, profile);
+    auto pub = std::make_shared<Publication<T>>(participant_, topic, prof, counter(topic.name, true));
     auto& ref = *pub;
     endpoints_.push_back(pub);
+    record_output(topic.name, type_name_of<T>(), prof);
     return ref;
   }
+  // An input: the handler runs for every valid sample, under the node's lock. `partition` "*"
+  // reads every robot (the monitor), "" the node's own robot.
   template <class T>
-  Subscription<T>& subscribe(const std::string& topic, std::function<void(const T&)> handler,
+  Subscription<T>& subscribe(const topics::Topic<T>& topic, std::type_identity_t<std::function<void(const T&)>> handler,
                              const std::string& profile = "", const std::string& partition = "")
   {
     return subscribe_info<T>(
@@ -172,13 +192,16 @@ protected:
   }
   // As subscribe(), with the DDS sample info (source timestamp, publication handle).
   template <class T>
-  Subscription<T>& subscribe_info(const std::string& topic, typename Subscription<T>::Handler handler,
+  Subscription<T>& subscribe_info(const topics::Topic<T>& topic,
+                                  std::type_identity_t<typename Subscription<T>::Handler> handler,
                                   const std::string& profile = "", const std::string& partition = "")
   {
-    auto sub = std::make_shared<Subscription<T>>(participant_, topic, profile_for(topic, profile),
-                                                 counter(topic, false), mutex_, std::move(handler), partition);
+    const std::string prof = profile_for(topic, profile);
+    auto sub = std::make_shared<Subscription<T>>(participant_, topic, prof, counter(topic.name, false), mutex_,
+                                                 std::move(handler), partition);
     auto& ref = *sub;
     endpoints_.push_back(sub);
+    record_input(topic.name, type_name_of<T>(), prof, partition);
     return ref;
   }
   // Endpoints of a type chosen at run time (generic tools, the logger).
@@ -187,21 +210,52 @@ protected:
   AnySubscription& subscribe_any(const std::string& topic, const nao::reflect::TypeInfo& type,
                                  std::function<void(const void*, const eprosima::fastdds::dds::SampleInfo&)> handler,
                                  const std::string& profile = "", const std::string& partition = "");
-  template <class T> T param(const std::string& key) const { return params_.get<T>(key); }
+  // The node's parameters as its table declares them, read from config/<node>.yaml (overlays
+  // applied) and checked; recorded for --describe. A node may declare several tables.
+  template <class S> S declare(const ParamTable<S>& table)
+  {
+    S values = table.read(params_);
+    for (auto& p : table.describe(&values)) description_.params.push_back(std::move(p));
+    return values;
+  }
   const Params& params() const { return params_; }
-  // Calls fn every period (with the node's lock held) until shutdown.
-  void every(std::chrono::nanoseconds period, std::function<void()> fn);
+  // Calls fn every period (with the node's lock held) until shutdown; `what` for --describe.
+  void every(std::chrono::nanoseconds period, std::function<void()> fn, const std::string& what = "");
+  // On stderr as "[node] warning: message", at most once a second per key (diagnostics.hpp).
+  void diag(Severity severity, std::string_view key, std::string_view message)
+  {
+    diagnostics_.report(severity, key, message);
+  }
+  // As diag(), the message built only when it is printed (hot paths).
+  void diag(Severity severity, std::string_view key, const std::function<std::string()>& make)
+  {
+    diagnostics_.report(severity, key, make);
+  }
+  Diagnostics& diagnostics() { return diagnostics_; }
+  // True while naostack-node --describe constructs the node: leave hardware, sockets, files and
+  // threads alone (the endpoints, parameters and timers are recorded as always).
+  bool describing() const { return describe_only_; }
   // The lock handlers and timers run under, for a node's own threads.
   std::mutex& mutex() { return mutex_; }
 
 private:
+  template <class T> std::string profile_for(const topics::Topic<T>& topic, const std::string& profile) const
+  {
+    return profile.empty() ? topic.profile : profile;
+  }
   std::string profile_for(const std::string& topic, const std::string& profile) const;
+  void record_input(const std::string& topic, const std::string& type, const std::string& profile,
+                    const std::string& partition);
+  void record_output(const std::string& topic, const std::string& type, const std::string& profile);
   TopicCounter& counter(const std::string& topic, bool output);
   void publish_status();
 
   Participant& participant_;
   Params& params_;
   std::string name_;
+  bool describe_only_ = false;
+  NodeDescription description_;
+  Diagnostics diagnostics_;
   std::mutex mutex_;
   std::vector<std::shared_ptr<void>> endpoints_;
   std::vector<std::unique_ptr<TopicCounter>> counters_;

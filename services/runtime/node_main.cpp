@@ -3,6 +3,7 @@
 #include <cstring>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "services/runtime/host.hpp"
 
@@ -15,6 +16,9 @@ void usage(std::ostream& o)
        "composed in one process on one DDS participant.\n\n"
        "options:\n"
        "  --list               list the nodes this build has\n"
+       "  --describe           print each node's inputs, outputs, timers and parameters (as\n"
+       "                       recorded when it is constructed; nothing runs) and exit\n"
+       "  --json, --markdown   with --describe: as JSON (a list) or as the README section\n"
        "  --robot NAME         robot name (DDS partition); default $NAOSTACK_ROBOT or host name\n"
        "  --domain N           DDS domain id; default $NAOSTACK_DOMAIN or 0\n"
        "  --profile NAME       participant profile of config/qos/naostack.xml: loopback | robot\n"
@@ -23,6 +27,33 @@ void usage(std::ostream& o)
        "  --peer ADDR          extra discovery peer (repeatable)\n"
        "  --no-status          do not publish nao/service_status (pattern tests own that topic)\n"
        "  --help               this text\n";
+}
+
+// Constructs the nodes on the loopback profile, only to record what they declare.
+int describe_nodes(const naostack::runtime::NodeRegistry& registry, naostack::runtime::HostOptions opt,
+                   const std::string& format)
+{
+  using namespace naostack::runtime;
+  opt.describe_only = true;
+  opt.participant.profile = "loopback";
+  if (opt.participant.robot.empty()) opt.participant.robot = "describe";
+  try {
+    std::vector<NodeDescription> ds;
+    {
+      Host host(registry, opt);
+      for (size_t i = 0; i < host.size(); ++i) ds.push_back(host.node(i).description());
+      host.shutdown();
+    }
+    if (format == "json") {
+      std::cout << to_json(ds);
+    } else {
+      for (const auto& d : ds) std::cout << to_markdown(d) << (format == "text" ? "\n" : "");
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "naostack-node: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace
@@ -34,6 +65,8 @@ int main(int argc, char** argv)
   register_all_nodes(registry);
   HostOptions opt;
   opt.participant.name = "naostack-node";
+  bool describe = false;
+  std::string format = "text";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* what) -> std::string {
@@ -49,6 +82,12 @@ int main(int argc, char** argv)
     } else if (a == "--list") {
       for (const auto& kv : registry.all()) std::cout << kv.first << "\n";
       return 0;
+    } else if (a == "--describe") {
+      describe = true;
+    } else if (a == "--json") {
+      format = "json";
+    } else if (a == "--markdown") {
+      format = "markdown";
     } else if (a == "--robot") {
       opt.participant.robot = value("a name");
     } else if (a == "--domain") {
@@ -83,6 +122,7 @@ int main(int argc, char** argv)
     return 2;
   }
   if (opt.nodes.size() == 1) opt.participant.name = opt.nodes.front();
+  if (describe) return describe_nodes(registry, opt, format);
   Host::block_signals();
   try {
     Host host(registry, opt);

@@ -3,11 +3,32 @@
 #include <yaml-cpp/yaml.h>
 
 #include <charconv>
+#include <cstdlib>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
+#ifndef NAOSTACK_SOURCE_CONFIG_DIR
+#define NAOSTACK_SOURCE_CONFIG_DIR ""
+#endif
+
 namespace naostack::runtime {
+
+std::filesystem::path config_dir()
+{
+  if (const char* env = std::getenv("NAOSTACK_CONFIG_DIR"); env && *env) {
+    return env;
+  }
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto installed = exe.parent_path().parent_path() / "share" / "naostack" / "config";
+    if (std::filesystem::exists(installed / "qos" / "naostack.xml")) {
+      return installed;
+    }
+  }
+  return NAOSTACK_SOURCE_CONFIG_DIR;
+}
 
 ParamError::ParamError(const std::string& file, const std::string& key, const std::string& what)
     : std::runtime_error(file + ": " + (key.empty() ? std::string() : "key '" + key + "': ") + what), file_(file),
@@ -218,6 +239,12 @@ template <> std::vector<double> Params::get<std::vector<double>>(const std::stri
     out.push_back(d);
   }
   return out;
+}
+
+const std::string& Params::file_of(const std::string& key) const
+{
+  auto it = values_.find(key);
+  return it == values_.end() ? origin_ : it->second.file;
 }
 
 void Params::check_all_used() const

@@ -16,6 +16,10 @@
 
 namespace naostack::runtime {
 
+// The config folder: NAOSTACK_CONFIG_DIR, else ../share/naostack/config next to the binary
+// (installed), else the source tree's config/ the build was made from.
+std::filesystem::path config_dir();
+
 // Names the file and the key: "config/us_obstacles.yaml: key 'grid.cells': expected an integer".
 class ParamError : public std::runtime_error {
 public:
@@ -48,6 +52,8 @@ public:
   std::string hash() const;
   // Where the parameters came from (the base file), for messages.
   const std::string& origin() const { return origin_; }
+  // The file a key's value came from (an overlay's, where one set it); origin() if not set.
+  const std::string& file_of(const std::string& key) const;
   std::vector<std::string> keys() const;
 
 private:

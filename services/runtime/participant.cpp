@@ -12,33 +12,14 @@
 
 #include "nao_reflect.hpp"
 #include "services/runtime/params.hpp"
+#include "services/runtime/topics.hpp"
 #include "services/runtime/type_layout.hpp"
 
 #include <fastdds/rtps/flowcontrol/FlowControllerDescriptor.hpp>
 
-#ifndef NAOSTACK_SOURCE_CONFIG_DIR
-#define NAOSTACK_SOURCE_CONFIG_DIR ""
-#endif
-
 namespace fdds = eprosima::fastdds::dds;
 
 namespace naostack::runtime {
-
-std::filesystem::path config_dir()
-{
-  if (const char* env = std::getenv("NAOSTACK_CONFIG_DIR"); env && *env) {
-    return env;
-  }
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const auto installed = exe.parent_path().parent_path() / "share" / "naostack" / "config";
-    if (std::filesystem::exists(installed / "qos" / "naostack.xml")) {
-      return installed;
-    }
-  }
-  return NAOSTACK_SOURCE_CONFIG_DIR;
-}
 
 void EndpointEvents::report(const std::string& msg)
 {
@@ -250,6 +231,10 @@ fdds::Topic* Participant::topic(const std::string& name, const std::string& type
       throw std::runtime_error("topic " + name + " is of type " + it->second->get_type_name() + ", not " + type_name);
     }
     return it->second;
+  }
+  // The checked path for types chosen at run time: a topic of the table has the table's type.
+  if (const auto* spec = topics::find(name); spec && type_name != spec->type) {
+    throw std::runtime_error("topic " + name + " is " + spec->type + " in the topic table, not " + type_name);
   }
   const auto* info = nao::reflect::find_type(type_name);
   if (!info) {

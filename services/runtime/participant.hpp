@@ -19,6 +19,8 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
+#include "services/runtime/params.hpp"  // config_dir()
+
 namespace naostack::runtime {
 
 struct ParticipantOptions {
@@ -38,10 +40,6 @@ struct ParticipantOptions {
   std::filesystem::path security_dir;
   std::string security_identity;
 };
-
-// The config folder: NAOSTACK_CONFIG_DIR, else ../share/naostack/config next to the binary
-// (installed), else the source tree's config/ the build was made from.
-std::filesystem::path config_dir();
 
 // Counts what goes wrong between endpoints, with the last message, for status and tests.
 struct EndpointEvents {

@@ -1,6 +1,6 @@
 # us_obstacles: the ultrasound obstacle grid of paper §2.1 (library, no DDS), its node and the
 # scenario evaluation tool.
-naostack_library(naostack_us_obstacles SOURCES us_obstacles.cpp)
+naostack_library(naostack_us_obstacles SOURCES us_obstacles.cpp LIBS naostack_params)
 naostack_library(naostack_us_obstacles_node SOURCES node.cpp LIBS naostack_us_obstacles naostack_runtime)
 naostack_node(NAME us_obstacles CLASS naostack::us_obstacles::UsObstaclesNode HEADER services/us_obstacles/node.hpp
   LIBRARY naostack_us_obstacles_node)

@@ -90,8 +90,10 @@ int main(int argc, char** argv)
   try {
     if (config_dir.empty()) config_dir = runtime::config_dir();
     const runtime::Params params = runtime::load_node_params("us_obstacles", config_dir, overlays);
-    const us_obstacles::Config config = us_obstacles::config_from_params(params);
-    opt.frames_per_measurement = params.get<int>("sonar.frames_per_measurement");
+    // The node's own table: the grid's parameters and its sonar rate, checked as on the robot.
+    const us_obstacles::NodeParams node = us_obstacles::node_table().read(params);
+    const us_obstacles::Config& config = node.grid;
+    opt.frames_per_measurement = node.frames_per_measurement;
     if (names.size() > 1) std::cout << "[\n";
     for (size_t i = 0; i < names.size(); ++i) {
       const auto scenario = sim::load_scenario(find_scenario(names[i], config_dir));

@@ -1,10 +1,9 @@
-// us_obstacles node: the ultrasound obstacle grid (paper §2.1) on DDS.
-//   inputs:  nao/sensors (sensors): sonar_m[0] left-to-left, sonar_m[1] right-to-right, every
-//            sonar.frames_per_measurement-th frame entered; nao/odometry (realtime): grid shift;
-//            game/state (latched): cleared while this player is penalized
-//   outputs: nao/us_obstacles (realtime): clusters after every entered measurement, with the
-//            grid snapshot every snapshot_period_ms
-//   params:  config/us_obstacles.yaml
+// us_obstacles node: the ultrasound obstacle grid (paper §2.1) on DDS. nao/sensors' sonar_m[0]
+// (left-to-left) and sonar_m[1] (right-to-right) enter the grid every
+// sonar.frames_per_measurement-th frame; nao/odometry shifts it; game/state clears it while this
+// player is penalized. nao/us_obstacles carries the clusters after every entered measurement, and
+// the grid snapshot every snapshot_period_ms. Inputs, outputs and parameters: the README (from
+// naostack-node --describe us_obstacles).
 #pragma once
 
 #include <cstdint>
@@ -15,9 +14,15 @@
 
 namespace naostack::us_obstacles {
 
-// The library config from the node's parameters (also used by naostack-eval-us); throws
-// runtime::ParamError naming the key.
-Config config_from_params(const runtime::Params& params);
+// The node's parameters: the grid's (config_table(), same keys) and the node's own.
+struct NodeParams {
+  Config grid;
+  int frames_per_measurement;  // one sonar measurement every this many nao/sensors frames
+  int snapshot_period_ms;      // grid snapshot period, 0: none
+  int team_number;             // game/state team whose penalty clears the grid; 0: ignore
+  int player_number;
+};
+const runtime::ParamTable<NodeParams>& node_table();
 
 class UsObstaclesNode : public runtime::Node {
 public:
@@ -27,17 +32,14 @@ private:
   void on_sensors(const nao::SensorFrame& s);
   void on_game_state(const nao::GameState& g);
 
+  NodeParams p_;
   UsObstacleModel model_;
   runtime::Publication<nao::UsObstacles>& pub_;
   nao::UsObstacles msg_;
   std::string errors_;
-  int frames_per_measurement_ = 8;
   uint64_t frames_ = 0;
   uint64_t snapshot_period_ns_ = 0;
   uint64_t last_snapshot_ns_ = 0;
-  int team_number_ = 0;
-  int player_number_ = 0;
-  uint64_t last_error_log_ns_ = 0;
 };
 
 }  // namespace naostack::us_obstacles

@@ -10,11 +10,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-double deg(double d)
-{
-  return d * kPi / 180.0;
-}
-
 double normalize(double a)
 {
   while (a > kPi) a -= 2 * kPi;
@@ -27,11 +22,6 @@ inline int wrap(long w, int n)
 {
   const long m = w % n;
   return static_cast<int>(m < 0 ? m + n : m);
-}
-
-void require(bool ok, const std::string& what)
-{
-  if (!ok) throw std::invalid_argument("us_obstacles config: " + what);
 }
 
 }  // namespace
@@ -51,36 +41,64 @@ const char* pair_name(Pair p)
   return "unknown";
 }
 
-std::array<Cone, kPairs> bhuman2013_cones()
+const runtime::ParamTable<Cone>& cone_table()
 {
-  std::array<Cone, kPairs> c{};
-  c[static_cast<size_t>(Pair::LeftToLeft)] = {0.0507, 0.03785, deg(22.5), deg(90)};
-  c[static_cast<size_t>(Pair::RightToRight)] = {0.0507, -0.03785, deg(-22.5), deg(90)};
-  c[static_cast<size_t>(Pair::LeftToRight)] = {0.0507, -0.00375, deg(-2.5), deg(90)};
-  c[static_cast<size_t>(Pair::RightToLeft)] = {0.0507, 0.00375, deg(2.5), deg(90)};
-  return c;
+  static const auto t =
+      runtime::ParamTable<Cone>()
+          .number("x_m", &Cone::x_m, runtime::in(-0.3, 0.3), "m", "cone origin, forward of the torso centre")
+          .number("y_m", &Cone::y_m, runtime::in(-0.3, 0.3), "m", "cone origin, to the left")
+          .number("angle_deg", &Cone::angle_rad, runtime::in(-180, 180), "deg", "axis angle, left positive", kPi / 180)
+          .number("opening_deg", &Cone::opening_rad, runtime::Limits{0, 180, true, false}, "deg",
+                  "full opening angle of the cone", kPi / 180);
+  return t;
+}
+
+const runtime::ParamTable<Config>& config_table()
+{
+  using runtime::above;
+  using runtime::at_least;
+  using runtime::in;
+  static const auto t = [] {
+    runtime::ParamTable<Config> t;
+    t.number("grid.cells", &Config::cells, in(4, 1024), "cells", "grid cells per side (§2.1: 80)")
+        .number("grid.size_m", &Config::size_m, above(0), "m", "grid side length, robot in the centre (§2.1: 2.7)")
+        .number("history", &Config::history, in(1, static_cast<double>(kMaxHistory)), "entries",
+                "ring buffer of measurements per cell (§2.1: 16)")
+        .number("occupied_threshold", &Config::occupied_threshold, at_least(1), "entries",
+                "a cell is an obstacle when at least this many entries say occupied (§2.1: 10)")
+        .number("max_distance_m", &Config::max_distance_m, above(0), "m",
+                "distances capped here; longer ones are often the floor (§2.1: 1.2)")
+        .number("min_distance_m", &Config::min_distance_m, at_least(0), "m",
+                "at or below: a close measurement that only strengthens existing obstacles")
+        .number("arc_thickness_m", &Config::arc_thickness_m, above(0), "m",
+                "occupied arc at the measured distance (§2.1: 0.1)")
+        .number("forget_period_s", &Config::forget_period_s, above(0), "s",
+                "a free entry is added to every cell this often (§2.1: 2)")
+        .flag("further_echoes_occupied", &Config::further_echoes_occupied,
+              "later echoes occupy too (false: they only free the area up to themselves, §2.1)")
+        .number("min_cluster_cells", &Config::min_cluster_cells, at_least(1), "cells",
+                "smaller clusters are not reported")
+        .number("centre_depth_m", &Config::centre_depth_m, at_least(0), "m",
+                "reported centre this far behind the heard front (arc_thickness_m / 2: the plain weighted mean)");
+    for (size_t i = 0; i < kPairs; ++i) {
+      t.nested(
+          std::string("cones.") + pair_name(static_cast<Pair>(i)) + ".", [i](Config& c) -> Cone& { return c.cones[i]; },
+          cone_table());
+    }
+    t.rule("occupied_threshold", [](const Config& c) {
+       return c.occupied_threshold <= c.history ? "" : "must not exceed history";
+     }).rule("min_distance_m", [](const Config& c) {
+      return c.min_distance_m < c.max_distance_m ? "" : "must be below max_distance_m";
+    });
+    return t;
+  }();
+  return t;
 }
 
 void Config::validate() const
 {
-  require(cells >= 4 && cells <= 1024, "grid.cells must be in 4..1024, is " + std::to_string(cells));
-  require(size_m > 0 && std::isfinite(size_m), "grid.size_m must be > 0");
-  require(history >= 1 && history <= static_cast<int>(kMaxHistory),
-          "history must be in 1..16, is " + std::to_string(history));
-  require(occupied_threshold >= 1 && occupied_threshold <= history,
-          "occupied_threshold must be in 1..history, is " + std::to_string(occupied_threshold));
-  require(max_distance_m > 0 && std::isfinite(max_distance_m), "max_distance_m must be > 0");
-  require(min_distance_m >= 0 && min_distance_m < max_distance_m, "min_distance_m must be in [0, max_distance_m)");
-  require(arc_thickness_m > 0 && std::isfinite(arc_thickness_m), "arc_thickness_m must be > 0");
-  require(forget_period_s > 0 && std::isfinite(forget_period_s), "forget_period_s must be > 0");
-  require(min_cluster_cells >= 1, "min_cluster_cells must be >= 1");
-  require(centre_depth_m >= 0 && std::isfinite(centre_depth_m), "centre_depth_m must be >= 0");
-  for (size_t i = 0; i < kPairs; ++i) {
-    const Cone& c = cones[i];
-    require(c.opening_rad > 0 && c.opening_rad <= kPi,
-            std::string("cones.") + pair_name(static_cast<Pair>(i)) + ".opening_deg must be in (0, 180]");
-    require(std::isfinite(c.x_m) && std::isfinite(c.y_m) && std::isfinite(c.angle_rad),
-            std::string("cones.") + pair_name(static_cast<Pair>(i)) + ": pose must be finite");
+  if (const std::string what = config_table().check(*this); !what.empty()) {
+    throw std::invalid_argument("us_obstacles config: " + what);
   }
 }
 

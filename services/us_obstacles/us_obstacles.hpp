@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "services/runtime/param_table.hpp"
+
 namespace naostack::us_obstacles {
 
 // The four transmitter/receiver pairs of the paper's NAO (§2.1). LoLA on a NAO V6 measures
@@ -35,39 +37,38 @@ struct Pose2 {
 // A measuring cone in the robot frame: origin between transmitter and receiver, axis angle,
 // full opening angle.
 struct Cone {
-  double x_m = 0;
-  double y_m = 0;
-  double angle_rad = 0;
-  double opening_rad = 0;
+  double x_m;
+  double y_m;
+  double angle_rad;
+  double opening_rad;
 };
 
+// The grid's parameters; their keys, limits, units and meaning are config_table(), their values
+// config/us_obstacles.yaml (the paper's: 80 x 80 cells over 2.7 m, 16 entries, threshold 10).
 struct Config {
-  int cells = 80;                        // grid cells per side (§2.1: 80 x 80)
-  double size_m = 2.7;                   // grid side length (§2.1: about 2.7 m)
-  int history = 16;                      // measurements kept per cell (§2.1: 16)
-  int occupied_threshold = 10;           // occupied when at least this many say so (§2.1: 10 of 16)
-  double max_distance_m = 1.2;           // measurements capped here (§2.1: floor echoes beyond)
-  double min_distance_m = 0.27;          // at or below: a "close" measurement (§2.1)
-  double arc_thickness_m = 0.1;          // occupied arc at the measured distance (§2.1: 100 mm)
-  double forget_period_s = 2.0;          // a free pass over every cell this often (§2.1: 2 s)
-  bool further_echoes_occupied = false;  // later echoes only free up to themselves (§2.1, B-Human)
-  int min_cluster_cells = 1;             // smaller clusters are not reported
+  int cells;                     // grid cells per side
+  double size_m;                 // grid side length
+  int history;                   // measurements kept per cell
+  int occupied_threshold;        // occupied when at least this many say so
+  double max_distance_m;         // measurements capped here
+  double min_distance_m;         // at or below: a "close" measurement
+  double arc_thickness_m;        // occupied arc at the measured distance
+  double forget_period_s;        // a free pass over every cell this often
+  bool further_echoes_occupied;  // later echoes occupy too (else they only free up to themselves)
+  int min_cluster_cells;         // smaller clusters are not reported
   // The sonar hears the front of an obstacle, and the weighted centre of its cells lies half an
   // arc behind that front; consumers want the obstacle's centre. The reported centre is moved
   // back by centre_depth_m - arc_thickness_m / 2 along its direction (no move when the depth is
   // half the arc: the paper's plain weighted mean; B-Human 2013 moves its centres back as well).
-  // 0.125 m: a NAO is ~0.15 m from front to centre (sim/world kRobotRadius), but readings clamped
-  // at the sonar's 0.2 m minimum already place near robots too far (naostack-eval-us figures).
-  double centre_depth_m = 0.125;
-  std::array<Cone, kPairs> cones{};  // indexed by Pair
+  double centre_depth_m;
+  std::array<Cone, kPairs> cones;  // indexed by Pair
 
-  // Throws std::invalid_argument naming the field when a value is out of range.
+  // Throws std::invalid_argument naming the key when a value is outside config_table()'s limits.
   void validate() const;
 };
 
-// B-Human 2013's cones (DESIGN §6): 90 deg, left-to-left +22.5 deg at (50.7, 37.85) mm,
-// right-to-right -22.5 deg at (50.7, -37.85) mm, cross pairs -2.5 / +2.5 deg at (50.7, -/+3.75) mm.
-std::array<Cone, kPairs> bhuman2013_cones();
+// Keys, limits, units and meaning of Config (config/us_obstacles.yaml, naostack-node --describe).
+const runtime::ParamTable<Config>& config_table();
 
 // One measurement of one transmitter/receiver pair: echo distances in metres, nearest first.
 // A distance at or above max_distance_m means "nothing within range".
