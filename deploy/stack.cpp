@@ -120,7 +120,8 @@ Stack parse_stack(const std::string& yaml, const std::string& origin)
     throw StackError(origin + ": YAML error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (!root.IsMap()) c.fail("", "expected a map with 'stack' and 'processes'");
-  check_keys(root, {"stack", "robot", "profile", "domain", "ready_timeout_s", "restart", "processes"}, c);
+  check_keys(root, {"stack", "robot", "profile", "domain", "ready_timeout_s", "restart", "processes", "from_outside"},
+             c);
   Stack s;
   s.file = origin;
   if (!root["stack"]) c.fail("stack", "missing (the stack's name)");
@@ -131,6 +132,14 @@ Stack parse_stack(const std::string& yaml, const std::string& origin)
   opt(root, "ready_timeout_s", s.ready_timeout_s, c);
   if (s.profile != "loopback" && s.profile != "robot") c.fail("profile", "must be loopback or robot");
   if (s.domain < -1 || s.domain > 232) c.fail("domain", "must be 0..232");
+  if (const auto fo = root["from_outside"]; fo && !fo.IsNull()) {
+    if (!fo.IsMap()) c.fail("from_outside", "expected a map topic: where it comes from");
+    for (const auto& kv : fo) {
+      const auto why = scalar<std::string>(kv.second, "from_outside", c);
+      if (why.empty()) c.fail("from_outside", "say where " + kv.first.as<std::string>() + " comes from");
+      s.from_outside[kv.first.as<std::string>()] = why;
+    }
+  }
   RestartPolicy defaults;
   parse_restart(root["restart"], defaults, c);
   const auto procs = root["processes"];

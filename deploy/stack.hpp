@@ -64,6 +64,10 @@ struct Stack {
   int domain = -1;  // -1: NAOSTACK_DOMAIN or 0
   double ready_timeout_s = 10.0;
   std::vector<ProcessSpec> processes;
+  // Inputs that no process of the stack produces, each with where it comes from (topic -> why):
+  // the stack check (test/integration/spine/stack_check_test) requires every other input of
+  // every node to have a producer in the stack.
+  std::map<std::string, std::string> from_outside;
 };
 
 // Loads and validates a stack file; every error names the file, the entry and the key.

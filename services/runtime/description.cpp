@@ -67,8 +67,8 @@ std::string endpoints_markdown(const std::vector<EndpointInfo>& es)
   if (es.empty()) return "none\n";
   std::string out = "| topic | type | QoS profile |\n|---|---|---|\n";
   for (const auto& e : es) {
-    out += "| `" + e.topic + "`" + (e.partition == "*" ? " (every robot)" : "") + " | `" + e.type + "` | " +
-           e.profile + " |\n";
+    out += "| `" + e.topic + "`" + (e.partition == "*" ? " (every robot)" : "") + " | `" + e.type + "` | " + e.profile +
+           " |\n";
   }
   return out;
 }
@@ -113,8 +113,8 @@ std::string to_markdown(const NodeDescription& d)
   if (d.params.empty()) return out + "none\n";
   out += "| key | type | limits | unit | meaning |\n|---|---|---|---|---|\n";
   for (const auto& p : d.params) {
-    out += "| `" + p.key + "` | " + p.type + " | " + cell(p.limits) + " | " + cell(p.unit) + " | " + cell(p.doc) +
-           " |\n";
+    out +=
+        "| `" + p.key + "` | " + p.type + " | " + cell(p.limits) + " | " + cell(p.unit) + " | " + cell(p.doc) + " |\n";
   }
   return out;
 }

@@ -76,21 +76,34 @@ struct Limits {
 };
 
 // lo <= v <= hi
-inline Limits in(double lo, double hi) { return Limits{lo, hi, false, false}; }
+inline Limits in(double lo, double hi)
+{
+  return Limits{lo, hi, false, false};
+}
 // v >= lo
-inline Limits at_least(double lo) { return Limits{lo, std::numeric_limits<double>::infinity(), false, false}; }
+inline Limits at_least(double lo)
+{
+  return Limits{lo, std::numeric_limits<double>::infinity(), false, false};
+}
 // v > lo
-inline Limits above(double lo) { return Limits{lo, std::numeric_limits<double>::infinity(), true, false}; }
+inline Limits above(double lo)
+{
+  return Limits{lo, std::numeric_limits<double>::infinity(), true, false};
+}
 // lo < v < hi
-inline Limits between(double lo, double hi) { return Limits{lo, hi, true, true}; }
+inline Limits between(double lo, double hi)
+{
+  return Limits{lo, hi, true, true};
+}
 // any finite number
-inline Limits any_number() { return Limits{}; }
+inline Limits any_number()
+{
+  return Limits{};
+}
 
-template <class S>
-class ParamTable {
+template <class S> class ParamTable {
   // The member a reference (member pointer or callable) refers to.
-  template <class F>
-  using member_t = std::remove_cv_t<std::remove_reference_t<std::invoke_result_t<F, S&>>>;
+  template <class F> using member_t = std::remove_cv_t<std::remove_reference_t<std::invoke_result_t<F, S&>>>;
 
 public:
   // A number (any integer or floating-point member) within `limits`. `scale` converts the file's
@@ -139,8 +152,7 @@ public:
   }
 
   // A boolean.
-  template <class F>
-  ParamTable& flag(std::string key, F ref, std::string doc)
+  template <class F> ParamTable& flag(std::string key, F ref, std::string doc)
   {
     static_assert(std::is_same_v<member_t<F>, bool>, "flag(): a bool member");
     Entry e{std::move(key), "bool", "", "", std::move(doc)};
@@ -214,8 +226,8 @@ public:
     using M = typename V::value_type;
     std::string lim = std::to_string(min_n) + (max_n == min_n ? "" : ".." + std::to_string(max_n)) + " elements";
     if (!limits.text().empty()) lim += ", each " + limits.text();
-    Entry e{std::move(key), std::string("list of ") + (std::is_integral_v<M> ? "int" : "double"), lim,
-            std::move(unit), std::move(doc)};
+    Entry e{std::move(key), std::string("list of ") + (std::is_integral_v<M> ? "int" : "double"), lim, std::move(unit),
+            std::move(doc)};
     e.read = [ref, limits, min_n, max_n](const Params& p, const std::string& key, S& s) {
       const auto v = p.get<std::vector<double>>(key);
       if (v.size() < min_n || v.size() > max_n) {
@@ -258,8 +270,7 @@ public:
   }
 
   // A list of strings with min_n..max_n elements.
-  template <class F>
-  ParamTable& texts(std::string key, F ref, size_t min_n, size_t max_n, std::string doc)
+  template <class F> ParamTable& texts(std::string key, F ref, size_t min_n, size_t max_n, std::string doc)
   {
     static_assert(std::is_same_v<member_t<F>, std::vector<std::string>>, "texts(): a std::vector<std::string>");
     Entry e{std::move(key), "list of string",
@@ -268,14 +279,13 @@ public:
     e.read = [ref, min_n, max_n](const Params& p, const std::string& key, S& s) {
       auto v = p.get<std::vector<std::string>>(key);
       if (v.size() < min_n || v.size() > max_n) {
-        throw ParamError(p.file_of(key), key, "expected " + std::to_string(min_n) + ".." + std::to_string(max_n) +
-                                                  " elements, got " + std::to_string(v.size()));
+        throw ParamError(p.file_of(key), key,
+                         "expected " + std::to_string(min_n) + ".." + std::to_string(max_n) + " elements, got " +
+                             std::to_string(v.size()));
       }
       std::invoke(ref, s) = std::move(v);
     };
-    e.show = [ref](const S& s) {
-      return "[" + join(std::invoke(ref, const_cast<S&>(s))) + "]";
-    };
+    e.show = [ref](const S& s) { return "[" + join(std::invoke(ref, const_cast<S&>(s))) + "]"; };
     entries_.push_back(std::move(e));
     return *this;
   }
@@ -346,8 +356,7 @@ public:
   size_t size() const { return entries_.size(); }
 
 private:
-  template <class>
-  friend class ParamTable;
+  template <class> friend class ParamTable;
   struct Entry {
     Entry(std::string k, std::string t, std::string l, std::string u, std::string d)
         : key(std::move(k)), type(std::move(t)), limits(std::move(l)), unit(std::move(u)), doc(std::move(d))

@@ -9,16 +9,16 @@
 #include <vector>
 
 #include "services/us_obstacles/us_obstacles.hpp"
+#include "test/support/params.hpp"
 
 namespace us = naostack::us_obstacles;
 
 namespace {
 
+// config/us_obstacles.yaml, as the robot runs it.
 us::Config v6_config()
 {
-  us::Config c;
-  c.cones = us::bhuman2013_cones();
-  return c;
+  return naostack::test::service_params(us::config_table(), "us_obstacles");
 }
 
 void report(benchmark::State& state, std::vector<double>& us_times)

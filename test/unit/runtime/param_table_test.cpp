@@ -44,20 +44,21 @@ const rt::ParamTable<Cone>& cone_table()
 
 const rt::ParamTable<Config>& table()
 {
-  static const auto t = rt::ParamTable<Config>()
-                            .number("grid.cells", &Config::cells, rt::in(4, 1024), "cells", "cells per side")
-                            .number("grid.size_m", &Config::size_m, rt::above(0), "m", "side length")
-                            .flag("enabled", &Config::enabled, "on or off")
-                            .text("name", &Config::name, {}, "a name", true)
-                            .choice("driver", &Config::driver, {{"fake", Driver::fake}, {"v4l2", Driver::v4l2}},
-                                    "capture driver")
-                            .numbers("gains", &Config::gains, rt::at_least(0), 1, 3, "", "gains")
-                            .number("small", &Config::small, rt::any_number(), "", "a byte")
-                            .nested("cones.left.", [](Config& c) -> Cone& { return c.cones[0]; }, cone_table())
-                            .nested("cones.right.", [](Config& c) -> Cone& { return c.cones[1]; }, cone_table())
-                            .rule("grid.size_m", [](const Config& c) {
-                              return c.size_m / c.cells < 0.01 ? "cells smaller than 1 cm" : "";
-                            });
+  static const auto t =
+      rt::ParamTable<Config>()
+          .number("grid.cells", &Config::cells, rt::in(4, 1024), "cells", "cells per side")
+          .number("grid.size_m", &Config::size_m, rt::above(0), "m", "side length")
+          .flag("enabled", &Config::enabled, "on or off")
+          .text("name", &Config::name, {}, "a name", true)
+          .choice("driver", &Config::driver, {{"fake", Driver::fake}, {"v4l2", Driver::v4l2}}, "capture driver")
+          .numbers("gains", &Config::gains, rt::at_least(0), 1, 3, "", "gains")
+          .number("small", &Config::small, rt::any_number(), "", "a byte")
+          .nested(
+              "cones.left.", [](Config& c) -> Cone& { return c.cones[0]; }, cone_table())
+          .nested(
+              "cones.right.", [](Config& c) -> Cone& { return c.cones[1]; }, cone_table())
+          .rule("grid.size_m",
+                [](const Config& c) { return c.size_m / c.cells < 0.01 ? "cells smaller than 1 cm" : ""; });
   return t;
 }
 
@@ -134,7 +135,8 @@ TEST(ParamTable, WrongTypeMissingKeyAndUnknownChoiceAreNamed)
   EXPECT_EQ(error_of(with("driver: v4l2", "driver: usb")),
             "test.yaml: key 'driver': expected one of: fake, v4l2, got 'usb'");
   EXPECT_EQ(error_of(with("name: robot", "name: \"\"")), "test.yaml: key 'name': must not be empty");
-  EXPECT_EQ(error_of(with("size_m: 2.7", "size_m: .nan")), "test.yaml: key 'grid.size_m': expected a number, got '.nan'");
+  EXPECT_EQ(error_of(with("size_m: 2.7", "size_m: .nan")),
+            "test.yaml: key 'grid.size_m': expected a number, got '.nan'");
   EXPECT_NE(error_of(with("  size_m: 2.7\n", "")).find("key 'grid.size_m': missing"), std::string::npos);
 }
 

@@ -13,7 +13,7 @@ namespace {
 
 us::Config shipped_config()
 {
-  return us::config_from_params(Params::load(std::string(NAOSTACK_SOURCE_CONFIG) + "/us_obstacles.yaml"));
+  return us::config_table().read(Params::load(std::string(NAOSTACK_SOURCE_CONFIG) + "/us_obstacles.yaml"));
 }
 
 us::EvalResult run(const std::string& name, us::EvalOptions opt = {})
@@ -108,7 +108,7 @@ TEST(UsParams, ShippedConfigIsThePapersAndBadValuesNameTheKey)
 
   auto bad = [](const std::string& key, const std::string& yaml) {
     try {
-      us::config_from_params(Params::from_string(yaml, "bad.yaml"));
+      us::config_table().read(Params::from_string(yaml, "bad.yaml"));
       ADD_FAILURE() << "no error for " << key;
     } catch (const naostack::runtime::ParamError& e) {
       EXPECT_EQ(e.key(), key) << e.what();

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "services/us_obstacles/us_obstacles.hpp"
+#include "test/support/params.hpp"
 
 namespace us = naostack::us_obstacles;
 
@@ -13,12 +14,12 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kCell = 2.7 / 80;  // 33.75 mm
 
-// One cone along the robot's x axis from the robot origin, so cell (gx, 0) lies gx * 33.75 mm
-// down the cone's axis. The other pairs keep B-Human's cones.
+// config/us_obstacles.yaml (80 x 80 cells over 2.7 m, B-Human 2013's cones), but one cone along
+// the robot's x axis from the robot origin, so cell (gx, 0) lies gx * 33.75 mm down the cone's
+// axis.
 us::Config axis_config()
 {
-  us::Config c;
-  c.cones = us::bhuman2013_cones();
+  us::Config c = naostack::test::service_params(us::config_table(), "us_obstacles");
   c.cones[0] = {0, 0, 0, kPi / 2};
   c.centre_depth_m = c.arc_thickness_m / 2;  // the paper's plain weighted mean
   return c;
@@ -430,8 +431,7 @@ TEST(UsObstacleModel, InvalidMeasurementIsReportedAndTheOtherEntered)
 
 TEST(UsConfig, ValidateNamesTheField)
 {
-  us::Config c;
-  c.cones = us::bhuman2013_cones();
+  us::Config c = naostack::test::service_params(us::config_table(), "us_obstacles");
   EXPECT_NO_THROW(c.validate());
   c.occupied_threshold = 17;
   try {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "services/us_obstacles/us_obstacles.hpp"
+#include "test/support/params.hpp"
 
 namespace us = naostack::us_obstacles;
 
@@ -83,11 +84,10 @@ Result simulate(const Scenario& run, double until_s,
   return r;
 }
 
+// config/us_obstacles.yaml, as the robot runs it.
 us::Config v6_config()
 {
-  us::Config c;
-  c.cones = us::bhuman2013_cones();
-  return c;
+  return naostack::test::service_params(us::config_table(), "us_obstacles");
 }
 
 // The true disc centre relative to the robot.
