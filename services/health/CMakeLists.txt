@@ -1,7 +1,7 @@
 # health: robot health to the team laptop (paper §5.2). Library (plain C++) + node `health`.
 naostack_library(naostack_health_core
   SOURCES health.cpp
-  LIBS naostack_idl)
+  LIBS naostack_idl naostack_params)
 naostack_library(naostack_health
   SOURCES node.cpp
   LIBS naostack_health_core naostack_runtime)

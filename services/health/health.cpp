@@ -10,6 +10,132 @@
 
 namespace naostack::health {
 
+namespace {
+
+// The library's own checks: what a table's limits and rules say, as std::invalid_argument.
+template <class S> void require_valid(const runtime::ParamTable<S>& table, const S& s)
+{
+  if (const std::string what = table.check(s); !what.empty()) throw std::invalid_argument("health: " + what);
+}
+
+}  // namespace
+
+// ---- parameters ------------------------------------------------------------------------------
+// The paper gives no numbers for these (§5.2 names what to watch); the values in
+// config/health.yaml are NAO V6 operating limits.
+
+const runtime::ParamTable<FallParams>& fall_table()
+{
+  using runtime::above;
+  using runtime::at_least;
+  static const auto t =
+      runtime::ParamTable<FallParams>()
+          .number("fallen_angle_rad", &FallParams::fallen_angle_rad, above(0), "rad",
+                  "torso tilt (X or Y) beyond which the robot is lying (§5.2: falls per robot)")
+          .number("upright_angle_rad", &FallParams::upright_angle_rad, at_least(0), "rad",
+                  "tilt below which it is up again (hysteresis: one count per fall)")
+          .number("min_fallen_s", &FallParams::min_fallen_s, at_least(0), "s",
+                  "tilt held this long, so a lean while kicking is not a fall")
+          .rule("upright_angle_rad", [](const FallParams& p) {
+            return p.upright_angle_rad < p.fallen_angle_rad ? "" : "must be below fall.fallen_angle_rad";
+          });
+  return t;
+}
+
+const runtime::ParamTable<LauncherParams>& launcher_table()
+{
+  using runtime::at_least;
+  using runtime::in;
+  static const auto t = runtime::ParamTable<LauncherParams>()
+                            .number("restarts_max", &LauncherParams::restarts_max, at_least(0), "restarts",
+                                    "more restarts (all processes) within the window: restarts")
+                            .number("restarts_window_s", &LauncherParams::restarts_window_s, in(1, 3600), "s",
+                                    "window of restarts_max; the launcher itself gives up after 5 restarts in 60 s")
+                            // The launcher publishes at 1 Hz: below 1.5 s it would be lost between two statuses.
+                            .number("timeout_s", &LauncherParams::timeout_s, in(1.5, 60), "s",
+                                    "nao/launcher_status silent this long: launcher_lost, process states unknown");
+  return t;
+}
+
+const runtime::ParamTable<SystemPaths>& system_table()
+{
+  static const auto t =
+      runtime::ParamTable<SystemPaths>()
+          .text("cpu_temperature_path", &SystemPaths::cpu_temperature, {},
+                "CPU temperature file (thermal zone or hwmon temp*_input); \"\": none")
+          .number("cpu_temperature_scale", &SystemPaths::cpu_temperature_scale, runtime::above(0), "degC per unit",
+                  "factor from the file's number to degrees Celsius (sysfs: millidegrees, 0.001)")
+          .text("loadavg_path", &SystemPaths::loadavg, {}, "load average file (/proc/loadavg)", true)
+          .text("meminfo_path", &SystemPaths::meminfo, {}, "memory file (/proc/meminfo)", true);
+  return t;
+}
+
+const runtime::ParamTable<Thresholds>& thresholds_table()
+{
+  using runtime::above;
+  using runtime::any_number;
+  using runtime::at_least;
+  using runtime::in;
+  static const auto t =
+      runtime::ParamTable<Thresholds>()
+          .number("battery_low", &Thresholds::battery_low, in(0, 1), "",
+                  "charge below this (and not charging): battery_low, plan a replacement (§5.2)")
+          .number("joint_hot_c", &Thresholds::joint_hot_c, any_number(), "degC",
+                  "any joint at or above: joint_hot (§5.2 joint temperatures)")
+          .number("cpu_hot_c", &Thresholds::cpu_hot_c, any_number(), "degC",
+                  "CPU at or above: cpu_hot (§5.2 CPU temperature)")
+          .number("lost_frames_max", &Thresholds::lost_frames_max, at_least(0), "frames",
+                  "more lost LoLA frames within the window (or any body disconnect): lost_frames")
+          .number("lost_frames_window_s", &Thresholds::lost_frames_window_s, above(0), "s",
+                  "window of lost_frames_max, camera_dropped_max and logger drops")
+          .number("camera_dropped_max", &Thresholds::camera_dropped_max, at_least(0), "frames",
+                  "more camera frames lost by the drivers within the window: camera")
+          .number("logger_fill_max", &Thresholds::logger_fill_max, in(0, 1), "",
+                  "logger buffer (§4.1) fuller than this, or dropping: logger")
+          .number("sensors_timeout_s", &Thresholds::sensors_timeout_s, above(0), "s",
+                  "no nao/sensors frame for this long: no_sensors")
+          .number("status_timeout_s", &Thresholds::status_timeout_s, above(0), "s",
+                  "a node silent this long on nao/service_status (or nao/camera_status) is dropped")
+          .texts("rate_topics", &Thresholds::rate_topics, 0, 64,
+                 "frame_rate_low when the node publishing one of these reports less than its rate_min_hz (§5.2)")
+          .numbers("rate_min_hz", &Thresholds::rate_min_hz, at_least(0), 0, 64, "Hz",
+                   "minimum rate of each rate_topics entry")
+          .rule("rate_min_hz", [](const Thresholds& t) {
+            return t.rate_topics.size() == t.rate_min_hz.size()
+                       ? ""
+                       : "needs one minimum per entry of thresholds.rate_topics (" +
+                             std::to_string(t.rate_topics.size()) + " vs " + std::to_string(t.rate_min_hz.size()) + ")";
+          });
+  return t;
+}
+
+const runtime::ParamTable<BatteryParams>& battery_table()
+{
+  static const auto t =
+      runtime::ParamTable<BatteryParams>()
+          .choice("charging_from", &BatteryParams::charging_from_status, {{"status", true}, {"current", false}},
+                  "how charging is read: a bit of LoLA's battery status word, or the current above a threshold")
+          .number("charging_status_mask", &BatteryParams::charging_status_mask, runtime::at_least(0), "",
+                  "status word bits that mean charging (bit 7: 128), with charging_from status")
+          .number("charging_current_a", &BatteryParams::charging_current_a, runtime::any_number(), "A",
+                  "battery current above this is charging, with charging_from current");
+  return t;
+}
+
+const runtime::ParamTable<HealthConfig>& health_table()
+{
+  static const auto t = runtime::ParamTable<HealthConfig>()
+                            .number("player_number", &HealthConfig::player_number, runtime::in(0, 20), "",
+                                    "1..20 on the field, 0: not assigned (set per robot by the overlay)")
+                            .number("team_number", &HealthConfig::team_number, runtime::in(0, 255), "",
+                                    "SPL team number, 0: not assigned")
+                            .nested("thresholds.", &HealthConfig::thresholds, thresholds_table())
+                            .nested("battery.", &HealthConfig::battery, battery_table())
+                            .nested("fall.", &HealthConfig::fall, fall_table())
+                            .nested("launcher.", &HealthConfig::launcher, launcher_table());
+  return t;
+}
+
 // ---- falls ---------------------------------------------------------------------------------
 
 bool FallDetector::update(float angle_x_rad, float angle_y_rad, uint64_t stamp_ns)
@@ -43,9 +169,7 @@ bool FallDetector::update(float angle_x_rad, float angle_y_rad, uint64_t stamp_n
 
 LauncherWatch::LauncherWatch(const LauncherParams& p) : p_(p)
 {
-  if (!(p_.restarts_window_s > 0) || !(p_.timeout_s > 0)) {
-    throw std::invalid_argument("health: launcher restarts_window_s and timeout_s must be positive");
-  }
+  require_valid(launcher_table(), p_);
   restarts_.reserve(kMaxRestartSamples);
   not_ready_.reserve(32);
 }
@@ -289,11 +413,7 @@ const char* warning_name(uint32_t bit)
 
 HealthAggregator::HealthAggregator(HealthConfig cfg) : cfg_(std::move(cfg)), falls_(cfg_.fall), launcher_(cfg_.launcher)
 {
-  if (cfg_.thresholds.rate_topics.size() != cfg_.thresholds.rate_min_hz.size()) {
-    throw std::invalid_argument("health: frame rate topics and minimum rates differ in length (" +
-                                std::to_string(cfg_.thresholds.rate_topics.size()) + " vs " +
-                                std::to_string(cfg_.thresholds.rate_min_hz.size()) + ")");
-  }
+  require_valid(health_table(), cfg_);
   joint_temperature_c_.fill(kNaN);
 }
 

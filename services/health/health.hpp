@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "nao.h"
+#include "services/runtime/param_table.hpp"
 
 namespace naostack::health {
 
@@ -22,18 +23,20 @@ inline constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 // ---- falls ---------------------------------------------------------------------------------
 
+// Keys, limits, units and meaning: fall_table(); values: config/health.yaml (fall.*).
 struct FallParams {
-  double fallen_angle_rad = 0.8;    // torso tilt (X or Y) beyond which the robot is lying
-  double upright_angle_rad = 0.35;  // tilt below which it counts as up again
-  double min_fallen_s = 0.3;        // tilt must last this long: a kick's lean is not a fall
+  double fallen_angle_rad;   // torso tilt (X or Y) beyond which the robot is lying
+  double upright_angle_rad;  // tilt below which it counts as up again
+  double min_fallen_s;       // tilt must last this long: a kick's lean is not a fall
 };
+const runtime::ParamTable<FallParams>& fall_table();
 
 // Counts falls from the torso angles of nao/sensors (paper §5.2: "statistics about which robot has
 // fallen how many times"). A fall is counted once when the tilt stays beyond fallen_angle for
 // min_fallen_s; the next one only after the robot was upright again (hysteresis).
 class FallDetector {
 public:
-  explicit FallDetector(const FallParams& p = {}) : p_(p) {}
+  explicit FallDetector(const FallParams& p) : p_(p) {}
   // True when this frame completed a new fall. NaN angles leave the state unchanged.
   bool update(float angle_x_rad, float angle_y_rad, uint64_t stamp_ns);
   bool fallen() const { return fallen_; }
@@ -49,11 +52,13 @@ private:
 
 // ---- the launcher's processes -----------------------------------------------------------------
 
+// Keys, limits, units and meaning: launcher_table(); values: config/health.yaml (launcher.*).
 struct LauncherParams {
-  uint32_t restarts_max = 1;        // more restarts (all processes together) within the window: restarts
-  double restarts_window_s = 60.0;  // the window; the launcher's own restart limit is 5 in 60 s
-  double timeout_s = 3.0;           // a launcher silent this long: launcher_lost, process states unknown
+  uint32_t restarts_max;     // more restarts (all processes together) within the window: restarts
+  double restarts_window_s;  // the window; the launcher's own restart limit is 5 in 60 s
+  double timeout_s;          // a launcher silent this long: launcher_lost, process states unknown
 };
+const runtime::ParamTable<LauncherParams>& launcher_table();
 
 // Folds nao/launcher_status (deploy/, 1 Hz) into the health of the robot: a process that crash-loops
 // or reached the restart limit must not look healthy on the laptop (paper §5.2: see a problem
@@ -64,7 +69,8 @@ struct LauncherParams {
 // count). Without any status nothing warns.
 class LauncherWatch {
 public:
-  explicit LauncherWatch(const LauncherParams& p = {});
+  // Throws std::invalid_argument naming the key when p is outside launcher_table()'s limits.
+  explicit LauncherWatch(const LauncherParams& p);
   void update(const nao::LauncherStatus& s, uint64_t now_ns);
   // Fills the launcher fields of out for the moment now_ns and returns its warning bits
   // (WARN_RESTARTS, WARN_PROCESS_FAILED, WARN_LAUNCHER_LOST).
@@ -98,12 +104,14 @@ private:
 
 // ---- system (CPU temperature, load, memory) ------------------------------------------------
 
+// Keys, limits, units and meaning: system_table(); values: config/health.yaml (system.*).
 struct SystemPaths {
-  std::string cpu_temperature;           // /sys/class/thermal/thermal_zone0/temp or a hwmon temp*_input
-  double cpu_temperature_scale = 0.001;  // sysfs gives millidegrees Celsius
-  std::string loadavg = "/proc/loadavg";
-  std::string meminfo = "/proc/meminfo";
+  std::string cpu_temperature;   // /sys/class/thermal/thermal_zone0/temp or a hwmon temp*_input
+  double cpu_temperature_scale;  // sysfs gives millidegrees Celsius
+  std::string loadavg;
+  std::string meminfo;
 };
+const runtime::ParamTable<SystemPaths>& system_table();
 
 struct SystemSample {
   float cpu_temperature_c = kNaN;
@@ -146,38 +154,45 @@ private:
   std::vector<Sample> samples_;
 };
 
+// Keys, limits, units and meaning: thresholds_table(); values: config/health.yaml (thresholds.*).
 struct Thresholds {
-  double battery_low = 0.2;            // charge 0..1 below which (not charging) battery_low
-  double joint_hot_c = 75.0;           // any joint at or above this: joint_hot
-  double cpu_hot_c = 85.0;             // CPU at or above this: cpu_hot
-  uint64_t lost_frames_max = 5;        // more lost frames (or any body disconnect) within ...
-  double lost_frames_window_s = 10.0;  // ... this window: lost_frames
-  uint64_t camera_dropped_max = 3;     // more camera frames lost by the drivers within lost_frames_window_s: camera
-  double logger_fill_max = 0.9;        // logger buffer fuller than this (or dropping): logger
-  double sensors_timeout_s = 1.0;      // no nao/sensors frame for this long: no_sensors
-  double status_timeout_s = 3.0;       // a service silent this long is no longer reported
+  double battery_low;           // charge 0..1 below which (not charging) battery_low
+  double joint_hot_c;           // any joint at or above this: joint_hot
+  double cpu_hot_c;             // CPU at or above this: cpu_hot
+  uint64_t lost_frames_max;     // more lost frames (or any body disconnect) within ...
+  double lost_frames_window_s;  // ... this window: lost_frames
+  uint64_t camera_dropped_max;  // more camera frames lost by the drivers within lost_frames_window_s: camera
+  double logger_fill_max;       // logger buffer fuller than this (or dropping): logger
+  double sensors_timeout_s;     // no nao/sensors frame for this long: no_sensors
+  double status_timeout_s;      // a service silent this long is no longer reported
   // frame_rate_low when the service publishing topic i reports less than min_hz[i].
   std::vector<std::string> rate_topics;
   std::vector<double> rate_min_hz;
 };
+const runtime::ParamTable<Thresholds>& thresholds_table();
 
+// Keys, limits, units and meaning: battery_table(); values: config/health.yaml (battery.*).
 struct BatteryParams {
-  bool charging_from_status = true;  // true: status word & mask; false: current above threshold
-  uint32_t charging_status_mask = 0x80;
-  double charging_current_a = 0.05;
+  bool charging_from_status;  // true: status word & mask; false: current above threshold
+  uint32_t charging_status_mask;
+  double charging_current_a;
 };
+const runtime::ParamTable<BatteryParams>& battery_table();
 
 struct HealthConfig {
-  std::string robot_name;
-  uint8_t player_number = 0;
-  uint8_t team_number = 0;
-  std::string software_version;
-  std::string config_hash;
+  std::string robot_name;  // not a parameter: the robot the node runs on
+  uint8_t player_number;
+  uint8_t team_number;
+  std::string software_version;  // not a parameter: the build's git hash
+  std::string config_hash;       // not a parameter: hash_config_dir() of the config folder
   Thresholds thresholds;
   BatteryParams battery;
   FallParams fall;
   LauncherParams launcher;
 };
+// The parameters of HealthConfig (player and team number, thresholds.*, battery.*, fall.*,
+// launcher.*), as config/health.yaml has them.
+const runtime::ParamTable<HealthConfig>& health_table();
 
 // Names of the warning bits, in bit order (nao::WARN_*); kLastWarning is the highest bit.
 const char* warning_name(uint32_t bit);
@@ -185,6 +200,7 @@ inline constexpr uint32_t kLastWarning = nao::WARN_CAMERA;
 
 class HealthAggregator {
 public:
+  // Throws std::invalid_argument naming the key when cfg is outside health_table()'s limits.
   explicit HealthAggregator(HealthConfig cfg);
 
   // 83 Hz: copies a few floats, allocates nothing.

@@ -1,11 +1,6 @@
-// health node: folds nao/sensors, nao/hal_status, nao/camera_status, nao/service_status,
-// nao/logger_status and nao/launcher_status plus the robot's CPU temperature, load and memory into team/health at 1 Hz
-// (paper §5.2).
-//   inputs:  nao/sensors (sensors), nao/hal_status, nao/camera_status, nao/service_status,
-//            nao/logger_status, nao/launcher_status (logging)
-//   outputs: team/health (health: liveliness 3 s, lifespan 2 s), nao/leds (control, only when
-//            leds.enabled)
-//   params:  config/health.yaml
+// health node: folds the robot's sensor frames, the hal, camera, logger, launcher and service
+// statuses, and its CPU temperature, load and memory into team/health every period_s for the team
+// laptop (paper §5.2), and with leds.enabled shows battery and warnings on the robot's LEDs.
 #pragma once
 
 #include <string>
@@ -15,16 +10,26 @@
 
 namespace naostack::health {
 
+// The node's parameters: the aggregator's (health_table(), same keys), the system files and the
+// node's own.
+struct NodeParams {
+  HealthConfig health;
+  SystemPaths system;
+  double period_s;    // team/health period
+  bool leds_enabled;  // ears show the battery, eyes the warnings
+};
+const runtime::ParamTable<NodeParams>& node_table();
+
 class HealthNode : public runtime::Node {
 public:
   explicit HealthNode(runtime::NodeContext& ctx);
 
 private:
-  HealthConfig read_config();
+  HealthConfig aggregator_config() const;
   void tick();
   void show_on_leds(const nao::RobotHealth& h);
 
-  SystemPaths paths_;  // before agg_: read_config() fills it while agg_ is constructed
+  NodeParams p_;  // before agg_, which is built from it
   HealthAggregator agg_;
   runtime::Publication<nao::RobotHealth>& pub_;
   runtime::Publication<nao::LedCommand>* leds_ = nullptr;

@@ -29,8 +29,8 @@ constexpr const char* kRobot = "hbot";
 class FakeHal : public runtime::Node {
 public:
   explicit FakeHal(runtime::NodeContext& ctx)
-      : Node(ctx), sensors_(publish<nao::SensorFrame>(topics::sensors)),
-        hal_(publish<nao::HalStatus>(topics::hal_status)), logger_(publish<nao::LoggerStatus>(topics::logger_status))
+      : Node(ctx), sensors_(publish(topics::sensors)), hal_(publish(topics::hal_status)),
+        logger_(publish(topics::logger_status))
   {
     every(std::chrono::milliseconds(12), [this] { frame(); });
     every(std::chrono::seconds(1), [this] { status(); });
@@ -75,16 +75,16 @@ class Listener : public runtime::Node {
 public:
   explicit Listener(runtime::NodeContext& ctx) : Node(ctx)
   {
-    subscribe<nao::RobotHealth>(topics::health, [this](const nao::RobotHealth& h) {
+    subscribe(topics::health, [this](const nao::RobotHealth& h) {
       std::lock_guard l(mu);
       health = h;
       ++health_count;
     });
-    subscribe<nao::LedCommand>(topics::leds, [this](const nao::LedCommand& c) {
+    subscribe(topics::leds, [this](const nao::LedCommand& c) {
       std::lock_guard l(mu);
       leds = c;
     });
-    subscribe<nao::ServiceStatus>(topics::service_status, [this](const nao::ServiceStatus& s) {
+    subscribe(topics::service_status, [this](const nao::ServiceStatus& s) {
       std::lock_guard l(mu);
       if (s.service().to_string() == "fake_hal") hal_statuses.push_back(s);
     });

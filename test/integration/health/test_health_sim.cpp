@@ -26,14 +26,14 @@ class Probe : public runtime::Node {
 public:
   explicit Probe(runtime::NodeContext& ctx) : Node(ctx)
   {
-    subscribe<nao::SensorFrame>(topics::sensors, [this](const nao::SensorFrame& s) {
+    subscribe(topics::sensors, [this](const nao::SensorFrame& s) {
       std::lock_guard l(mu);
       sensors = s;
       const uint64_t now = runtime::now_ns();
       currents.push_back({now, s.battery_current_a()});
       while (!currents.empty() && now - currents.front().first > 1'500'000'000ull) currents.pop_front();
     });
-    subscribe<nao::RobotHealth>(topics::health, [this](const nao::RobotHealth& h) {
+    subscribe(topics::health, [this](const nao::RobotHealth& h) {
       std::lock_guard l(mu);
       health = h;
       sensors_at_health = sensors;  // the newest frame health could have seen
