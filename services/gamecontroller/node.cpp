@@ -1,21 +1,37 @@
 #include "services/gamecontroller/node.hpp"
 
-#include <iostream>
-
 namespace naostack::gamecontroller {
 
-namespace {
-
-uint8_t byte_param(const naostack::runtime::Params& p, const std::string& key, int lo, int hi)
+const naostack::runtime::ParamTable<NodeParams>& node_table()
 {
-  const int v = p.get<int>(key);
-  if (v < lo || v > hi) {
-    throw naostack::runtime::ParamError(p.origin(), key,
-                                        "must be " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " +
-                                            std::to_string(v));
-  }
-  return static_cast<uint8_t>(v);
+  using naostack::runtime::in;
+  static const auto t =
+      naostack::runtime::ParamTable<NodeParams>()
+          .number("version", &NodeParams::version, in(0, 255), "",
+                  "RoboCupGameControlData version accepted: 18 (SPL 2024/2025) or 20 (2026); others rejected, counted")
+          .number("team_number", &NodeParams::team_number, in(1, 255), "",
+                  "our SPL team number: packets in which neither team is ours are rejected (set per robot)")
+          .number("player_number", &NodeParams::player_number, in(1, kMaxPlayers), "",
+                  "our player number (1-based), sent in the return packet (set per robot)")
+          .text("listen_address", &NodeParams::listen_address, {},
+                "address to receive on; 0.0.0.0: the broadcast on every interface", true)
+          .number("port", &NodeParams::port, in(0, 65535), "",
+                  "GameController data port (GAMECONTROLLER_DATA_PORT); 0: any (tests)")
+          .number("return_port", &NodeParams::return_port, in(0, 65535), "",
+                  "GameController port return packets go to (GAMECONTROLLER_RETURN_PORT)")
+          .number("return_period_s", &NodeParams::return_period_s, in(0.5, 2.0), "s",
+                  "return packet period (DESIGN §6: the GameController expects 0.5-2 Hz)")
+          .flag("send_returns", &NodeParams::send_returns,
+                "send return packets at all (off for tools that only listen)")
+          .rule("version", [](const NodeParams& p) {
+            return layout_for(static_cast<uint8_t>(p.version))
+                       ? ""
+                       : "GameControlData version " + std::to_string(p.version) + " is not supported (18 or 20)";
+          });
+  return t;
 }
+
+namespace {
 
 void copy_to_idl(const ControlData& d, const PenaltyCounter& pc, nao::GameState& s)
 {
@@ -56,31 +72,19 @@ void copy_to_idl(const ControlData& d, const PenaltyCounter& pc, nao::GameState&
 }  // namespace
 
 GameControllerNode::GameControllerNode(naostack::runtime::NodeContext& ctx)
-    : Node(ctx), version_(byte_param(params(), "version", 0, 255)), team_(byte_param(params(), "team_number", 1, 255)),
-      player_(byte_param(params(), "player_number", 1, kMaxPlayers)),
-      return_port_(static_cast<uint16_t>(param<int>("return_port"))), send_returns_(param<bool>("send_returns")),
-      state_pub_(publish<nao::GameState>(topics::game_state))
+    : Node(ctx), p_(declare(node_table())), version_(static_cast<uint8_t>(p_.version)),
+      team_(static_cast<uint8_t>(p_.team_number)), player_(static_cast<uint8_t>(p_.player_number)),
+      state_pub_(publish(topics::game_state))
 {
-  if (!layout_for(version_)) {
-    throw naostack::runtime::ParamError(params().origin(), "version",
-                                        "GameControlData version " + std::to_string(version_) +
-                                            " is not supported (18 or 20)");
-  }
-  const int port = param<int>("port");
-  if (port < 0 || port > 65535) throw naostack::runtime::ParamError(params().origin(), "port", "must be 0..65535");
-  const double period = param<double>("return_period_s");
-  // DESIGN §6: return packets at 0.5-2 Hz.
-  if (period < 0.5 || period > 2.0) {
-    throw naostack::runtime::ParamError(params().origin(), "return_period_s", "must be 0.5..2.0 s");
-  }
-  socket_.bind(make_endpoint(param<std::string>("listen_address"), static_cast<uint16_t>(port), "listen_address"));
-
-  subscribe<nao::RobotHealth>(topics::health,
-                              [this](const nao::RobotHealth& h) { fallen_ = (h.warnings() & nao::WARN_FALLEN) != 0; });
-  every(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(period)),
-        [this] { send_return(); });
-  std::cerr << "gamecontroller: listening on " << socket_.local_port() << " for version " << int(version_) << ", team "
-            << int(team_) << ", player " << int(player_) << "\n";
+  subscribe(topics::health, [this](const nao::RobotHealth& h) { fallen_ = (h.warnings() & nao::WARN_FALLEN) != 0; });
+  every(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(p_.return_period_s)),
+      [this] { send_return(); }, "RoboCupGameControlReturnData to the GameController");
+  if (describing()) return;  // no socket, no receive thread
+  socket_.bind(make_endpoint(p_.listen_address, static_cast<uint16_t>(p_.port), "listen_address"));
+  diag(naostack::runtime::Severity::info, "listening",
+       "listening on " + std::to_string(socket_.local_port()) + " for version " + std::to_string(p_.version) +
+           ", team " + std::to_string(p_.team_number) + ", player " + std::to_string(p_.player_number));
   thread_ = std::thread([this] { receive_loop(); });
 }
 
@@ -103,7 +107,7 @@ void GameControllerNode::receive_loop()
     const long n = socket_.receive(buf.data(), buf.size(), from, 100);
     if (n == 0) continue;
     if (n == -1) {
-      std::cerr << "gamecontroller: receive failed\n";
+      diag(naostack::runtime::Severity::error, "receive", "receive failed");
       continue;
     }
     std::lock_guard lock(mutex());
@@ -118,37 +122,38 @@ void GameControllerNode::handle(const uint8_t* data, long len, const Endpoint& f
   const size_t size = len < 0 ? 0 : static_cast<size_t>(len);
   const ParseResult r = parse(data, std::min(size, kMaxDatagram), version_, team_);
   const ParseError error = size > kMaxDatagram ? ParseError::size : r.error;
-  if (error != ParseError::none) {
-    // Named, with the sender, but rate-limited (1, 2, 4, 8, ... per reason): a flood of wrong
-    // packets must not flood the log.
-    const uint64_t n = ++reject_log_[static_cast<int>(error)];
-    if ((n & (n - 1)) == 0) {
-      std::cerr << "gamecontroller: rejected packet #" << n << " (" << to_string(error) << ") from " << from.str()
-                << ": " << (size > kMaxDatagram ? std::to_string(size) + " bytes, too long" : r.message) << "\n";
-    }
-  }
+  uint64_t rejected = 0;  // of this reason, this one included
   switch (error) {
     case ParseError::none:
       break;
     case ParseError::size:
-      state_.rejected_size(state_.rejected_size() + 1);
-      return;
+      state_.rejected_size(static_cast<uint32_t>(rejected = state_.rejected_size() + 1ull));
+      break;
     case ParseError::header:
-      state_.rejected_header(state_.rejected_header() + 1);
-      return;
+      state_.rejected_header(static_cast<uint32_t>(rejected = state_.rejected_header() + 1ull));
+      break;
     case ParseError::version:
-      state_.rejected_version(state_.rejected_version() + 1);
-      return;
+      state_.rejected_version(static_cast<uint32_t>(rejected = state_.rejected_version() + 1ull));
+      break;
     case ParseError::team:
-      state_.rejected_team(state_.rejected_team() + 1);
-      return;
+      state_.rejected_team(static_cast<uint32_t>(rejected = state_.rejected_team() + 1ull));
+      break;
+  }
+  if (error != ParseError::none) {
+    // Named, with the sender; one line a second per reason: a flood of wrong packets must not
+    // flood the log.
+    diag(naostack::runtime::Severity::warning, to_string(error), [&] {
+      return "rejected packet #" + std::to_string(rejected) + " (" + to_string(error) + ") from " + from.str() + ": " +
+             (size > kMaxDatagram ? std::to_string(size) + " bytes, too long" : r.message);
+    });
+    return;
   }
   penalties_.update(r.data);
   copy_to_idl(r.data, penalties_, state_);
   state_.packets_accepted(state_.packets_accepted() + 1);
   // Returns go back to the GameController that sent this, on its return port (DESIGN §6).
   gc_ = from;
-  gc_.port = return_port_;
+  gc_.port = static_cast<uint16_t>(p_.return_port);
   have_gc_ = true;
   state_.header().stamp_ns(0);  // stamped now by publish()
   state_pub_.publish(state_);
@@ -156,7 +161,7 @@ void GameControllerNode::handle(const uint8_t* data, long len, const Endpoint& f
 
 void GameControllerNode::send_return()
 {
-  if (!send_returns_ || !have_gc_) return;
+  if (!p_.send_returns || !have_gc_) return;
   ReturnData r;
   r.player_number = player_;
   r.team_number = team_;

@@ -1,10 +1,7 @@
-// gamecontroller: the bridge between the GameController (UDP) and the robot's topics.
-//   in:  RoboCupGameControlData on UDP <port> (3838, broadcast), version from config
-//        team/health (own robot) for the "fallen" flag of the return packet
-//   out: game/state (nao::GameState, latched) on every accepted packet, with per-player
-//        penalty counts of this game and the bridge's reject counters
-//        RoboCupGameControlReturnData ("RGrt" v4) to the GameController's address, port
-//        <return_port>, every return_period_s
+// gamecontroller: the bridge between the GameController and the robot's topics. Every accepted
+// RoboCupGameControlData packet (UDP, port 3838) becomes game/state, with per-player penalty
+// counts of this game and the reject counters; every return_period_s a RoboCupGameControlReturnData
+// ("RGrt" v4) goes back to the GameController, with the fallen flag from this robot's team/health.
 #pragma once
 
 #include <array>
@@ -16,6 +13,19 @@
 #include "services/runtime/node.hpp"
 
 namespace naostack::gamecontroller {
+
+// The node's parameters (config/gamecontroller.yaml; keys, limits and meaning: node_table()).
+struct NodeParams {
+  int version;                 // RoboCupGameControlData version accepted
+  int team_number;             // our team
+  int player_number;           // our player number, 1-based
+  std::string listen_address;  // address to receive on
+  int port;                    // GameController data port
+  int return_port;             // GameController return port
+  double return_period_s;      // return packet period
+  bool send_returns;           // send return packets at all
+};
+const naostack::runtime::ParamTable<NodeParams>& node_table();
 
 class GameControllerNode : public naostack::runtime::Node {
 public:
@@ -32,12 +42,10 @@ private:
   void handle(const uint8_t* data, long len, const Endpoint& from);
   void send_return();
 
-  // Parameters (config/gamecontroller.yaml).
+  NodeParams p_;
   uint8_t version_;
   uint8_t team_;
   uint8_t player_;
-  uint16_t return_port_;
-  bool send_returns_;
 
   naostack::runtime::Publication<nao::GameState>& state_pub_;
   UdpSocket socket_;
@@ -51,7 +59,6 @@ private:
   bool have_gc_ = false;
   Endpoint gc_;
   bool fallen_ = false;
-  std::array<uint64_t, 5> reject_log_{};
 };
 
 }  // namespace naostack::gamecontroller
