@@ -19,6 +19,44 @@ uint64_t absdiff(uint64_t a, uint64_t b)
 }
 }  // namespace
 
+std::vector<std::pair<Control, int32_t>> Controls::list() const
+{
+  return {{Control::AutoExposure, auto_exposure},
+          {Control::Exposure, exposure},
+          {Control::Gain, gain},
+          {Control::AutoWhiteBalance, auto_white_balance},
+          {Control::WhiteBalanceTemperature, white_balance_temperature}};
+}
+
+const runtime::ParamTable<CaptureConfig>& capture_table()
+{
+  using runtime::any_number;
+  using runtime::at_least;
+  static const auto controls =
+      runtime::ParamTable<Controls>()
+          .number(
+              "auto_exposure", &Controls::auto_exposure, any_number(), "",
+              "V4L2 exposure mode; 1 (manual): fixed exposure, so field colours stay stable for the green classifier")
+          .number("exposure", &Controls::exposure, any_number(), "100 us",
+                  "exposure time (100: 10 ms, short enough against motion blur)")
+          .number("gain", &Controls::gain, any_number(), "", "sensor gain")
+          .number("auto_white_balance", &Controls::auto_white_balance, any_number(), "",
+                  "automatic white balance; 0: off, white balance from white_balance_temperature")
+          .number("white_balance_temperature", &Controls::white_balance_temperature, any_number(), "K",
+                  "white balance temperature (hall lighting)");
+  static const auto t = runtime::ParamTable<CaptureConfig>()
+                            .number("width", &CaptureConfig::width, at_least(1), "px", "image width, YUYV")
+                            .number("height", &CaptureConfig::height, at_least(1), "px", "image height")
+                            .number("fps", &CaptureConfig::fps, runtime::Limits{0, 60, true, false}, "Hz",
+                                    "frame rate asked of the driver (NAO V6 cameras: 30 Hz each, DESIGN §6)")
+                            .number("buffers", &CaptureConfig::buffers, runtime::in(2, 32), "buffers",
+                                    "mmap buffers per camera; the service holds at most one at a time")
+                            .number("timestamp_offset_ms", &CaptureConfig::timestamp_offset_ms, any_number(), "ms",
+                                    "added to the kernel capture stamp (e.g. to the exposure midpoint)")
+                            .nested("controls.", &CaptureConfig::controls, controls);
+  return t;
+}
+
 std::string fourcc_name(uint32_t f)
 {
   std::string s(4, ' ');
@@ -94,7 +132,7 @@ void Capture::start()
                       std::to_string(format_.size_image) + " bytes per image: too small for YUYV");
   }
   fps_ = dev_.set_frame_rate(cfg_.fps);
-  for (const auto& [c, v] : cfg_.controls) dev_.set_control(c, v);
+  for (const auto& [c, v] : cfg_.controls.list()) dev_.set_control(c, v);
   buffers_ = dev_.request_buffers(cfg_.buffers);
   if (buffers_ < 2) {
     dev_.close();

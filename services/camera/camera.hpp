@@ -11,17 +11,30 @@
 
 #include "services/camera/device.hpp"
 #include "services/common/geometry/geometry.hpp"
+#include "services/runtime/param_table.hpp"
 
 namespace naostack::camera {
 
-struct CaptureConfig {
-  uint32_t width = 640, height = 480;
-  double fps = 30.0;
-  size_t buffers = 4;
-  // Controls applied in this order after the format (manual exposure needs auto off first).
-  std::vector<std::pair<Control, int32_t>> controls;
-  int64_t timestamp_offset_ns = 0;  // added to the mapped stamp (e.g. to the exposure midpoint)
+// V4L2 controls, applied after the format in the order of list() (manual exposure and white
+// balance need the automatic modes off first).
+struct Controls {
+  int32_t auto_exposure;
+  int32_t exposure;  // 100 us units
+  int32_t gain;
+  int32_t auto_white_balance;
+  int32_t white_balance_temperature;  // K
+  std::vector<std::pair<Control, int32_t>> list() const;
 };
+
+// Keys, limits, units and meaning: capture_table(); values: config/camera.yaml.
+struct CaptureConfig {
+  uint32_t width, height;
+  double fps;
+  size_t buffers;
+  Controls controls;
+  double timestamp_offset_ms;  // added to the mapped stamp (e.g. to the exposure midpoint)
+};
+const runtime::ParamTable<CaptureConfig>& capture_table();
 
 // Kernel buffer timestamps -> robot clock (CLOCK_MONOTONIC, the stamp of every header).
 // Monotonic stamps pass through; realtime stamps are shifted by the measured clock offset;
@@ -62,7 +75,9 @@ struct CaptureStats {
 // to the driver. Holding at most buffers - 1 keeps the driver filling; nothing allocates per frame.
 class Capture {
 public:
-  Capture(CameraDevice& dev, CaptureConfig cfg) : dev_(dev), cfg_(std::move(cfg)), mapper_(cfg_.timestamp_offset_ns) {}
+  Capture(CameraDevice& dev, CaptureConfig cfg)
+      : dev_(dev), cfg_(std::move(cfg)), mapper_(static_cast<int64_t>(cfg_.timestamp_offset_ms * 1e6))
+  {}
   ~Capture();
   // Opens, negotiates YUYV at the configured size (error naming the device and what the driver
   // offered instead), sets frame rate and controls, maps and queues the buffers, starts streaming.

@@ -1,59 +1,70 @@
 #include "services/camera/node.hpp"
 
 #include <cstring>
-#include <iostream>
 
 #include "services/camera/fake_device.hpp"
 #include "services/camera/v4l2_device.hpp"
 
 namespace naostack::camera {
 
-CameraNode::CameraNode(runtime::NodeContext& ctx) : Node(ctx)
+const runtime::ParamTable<NodeParams>& node_table()
 {
-  const std::string driver = param<std::string>("driver");
-  capture_cfg_.width = static_cast<uint32_t>(param<int>("width"));
-  capture_cfg_.height = static_cast<uint32_t>(param<int>("height"));
-  capture_cfg_.fps = param<double>("fps");
-  capture_cfg_.buffers = static_cast<size_t>(param<int>("buffers"));
-  capture_cfg_.timestamp_offset_ns = static_cast<int64_t>(param<double>("timestamp_offset_ms") * 1e6);
-  max_gap_ns_ = static_cast<uint64_t>(param<double>("sensor_max_gap_ms") * 1e6);
-  retry_s_ = param<double>("retry_s");
-  status_period_s_ = param<double>("status_period_s");
-  stall_ns_ = static_cast<uint64_t>(param<double>("stall_s") * 1e9);
-  const int fake_drop_every = param<int>("fake_drop_every");
-  const int fake_stall_after = param<int>("fake_stall_after");
-  // Manual exposure and white balance need the automatic modes off first (V4L2 order).
-  capture_cfg_.controls = {{Control::AutoExposure, param<int>("controls.auto_exposure")},
-                           {Control::Exposure, param<int>("controls.exposure")},
-                           {Control::Gain, param<int>("controls.gain")},
-                           {Control::AutoWhiteBalance, param<int>("controls.auto_white_balance")},
-                           {Control::WhiteBalanceTemperature, param<int>("controls.white_balance_temperature")}};
-  const std::string origin = params().origin();
-  if (static_cast<size_t>(capture_cfg_.width) * capture_cfg_.height * 2 != nao::IMAGE_BYTES)
-    throw runtime::ParamError(origin, "width", "width x height x 2 must be nao::IMAGE_BYTES (640x480 YUYV)");
-  if (capture_cfg_.fps <= 0 || capture_cfg_.fps > 60) throw runtime::ParamError(origin, "fps", "must be in (0, 60]");
-  if (capture_cfg_.buffers < 2 || capture_cfg_.buffers > 32)
-    throw runtime::ParamError(origin, "buffers", "must be 2..32");
-  if (retry_s_ <= 0) throw runtime::ParamError(origin, "retry_s", "must be > 0");
-  // Health takes a camera status older than its status_timeout_s (3 s) as the node gone, and keeps
-  // 120 statuses for its drop window (10 s).
-  if (!(status_period_s_ >= 0.1 && status_period_s_ <= 1.5))
-    throw runtime::ParamError(origin, "status_period_s", "must be in [0.1, 1.5] s (health's timeout is 3 s)");
-  if (!(stall_ns_ >= 100'000'000 && stall_ns_ <= 10'000'000'000))
-    throw runtime::ParamError(origin, "stall_s", "must be in [0.1, 10] s");
-  if (fake_drop_every < 0 || fake_drop_every == 1)
-    throw runtime::ParamError(origin, "fake_drop_every", "must be 0 (no drops) or at least 2");
-  if (fake_stall_after < 0) throw runtime::ParamError(origin, "fake_stall_after", "must be >= 0 (0: never)");
-  if (fake_stall_after != 0 && driver != "fake")
-    throw runtime::ParamError(origin, "fake_stall_after", "only with driver fake");
-  if (fake_drop_every != 0 && driver != "fake")
-    throw runtime::ParamError(origin, "fake_drop_every",
-                              "only with driver fake (a V4L2 driver loses frames by itself)");
-  if (driver != "v4l2" && driver != "fake") throw runtime::ParamError(origin, "driver", "must be v4l2 or fake");
+  using runtime::at_least;
+  using runtime::in;
+  static const auto camera =
+      runtime::ParamTable<CameraParams>()
+          .flag("enabled", &CameraParams::enabled, "capture this camera (false: reported as disabled)")
+          .text("device", &CameraParams::device, {}, "V4L2 device (NAO V6: /dev/video0 upper, /dev/video1 lower)",
+                true);
+  auto only_fake = [](const char* what) {
+    return [what](int v, const std::string& driver) -> std::string {
+      return v == 0 || driver == "fake" ? "" : std::string("only with driver fake") + what;
+    };
+  };
+  static const auto t =
+      runtime::ParamTable<NodeParams>()
+          .nested("", &NodeParams::capture, capture_table())
+          .text("driver", &NodeParams::driver, {"v4l2", "fake"},
+                "v4l2, or fake: a paced test-pattern camera, for machines without one")
+          .number("sensor_max_gap_ms", &NodeParams::sensor_max_gap_ms, at_least(0), "ms",
+                  "camera matrix from a nao/sensors frame at most this far from the image")
+          .number("retry_s", &NodeParams::retry_s, runtime::above(0), "s", "reopen a failed camera this often")
+          // Health takes a camera status older than its status_timeout_s (3 s) as the node gone,
+          // and keeps 120 statuses for its drop window (10 s).
+          .number("status_period_s", &NodeParams::status_period_s, in(0.1, 1.5), "s",
+                  "nao/camera_status period (health's timeout is 3 s)")
+          .number("stall_s", &NodeParams::stall_s, in(0.1, 10), "s",
+                  "a camera open but without a frame this long is not streaming (health: camera)")
+          .number("fake_drop_every", &NodeParams::fake_drop_every, at_least(0), "frames",
+                  "driver fake only: lose every Nth frame in the driver (fault injection); 0: none")
+          .number("fake_stall_after", &NodeParams::fake_stall_after, at_least(0), "frames",
+                  "driver fake only: freeze after this many frames, open but silent (fault injection); 0: never")
+          .nested("upper.", &NodeParams::upper, camera)
+          .nested("lower.", &NodeParams::lower, camera)
+          .rule("width",
+                [](const NodeParams& p) {
+                  return static_cast<size_t>(p.capture.width) * p.capture.height * 2 == nao::IMAGE_BYTES
+                             ? ""
+                             : "width x height x 2 must be nao::IMAGE_BYTES (640x480 YUYV)";
+                })
+          .rule("fake_drop_every",
+                [only_fake](const NodeParams& p) {
+                  if (p.fake_drop_every == 1) return std::string("must be 0 (no drops) or at least 2");
+                  return only_fake(" (a V4L2 driver loses frames by itself)")(p.fake_drop_every, p.driver);
+                })
+          .rule("fake_stall_after",
+                [only_fake](const NodeParams& p) { return only_fake("")(p.fake_stall_after, p.driver); });
+  return t;
+}
+
+CameraNode::CameraNode(runtime::NodeContext& ctx) : Node(ctx), p_(declare(node_table()))
+{
+  max_gap_ns_ = static_cast<uint64_t>(p_.sensor_max_gap_ms * 1e6);
+  stall_ns_ = static_cast<uint64_t>(p_.stall_s * 1e9);
   intrinsics_ =
       geometry::Intrinsics::nao_v6(static_cast<int>(capture_cfg_.width), static_cast<int>(capture_cfg_.height));
 
-  subscribe<nao::SensorFrame>(topics::sensors, [this](const nao::SensorFrame& s) {
+  subscribe(topics::sensors, [this](const nao::SensorFrame& s) {
     PoseSample p;
     p.stamp_ns = s.header().stamp_ns();
     for (size_t i = 0; i < p.joints.size(); ++i) p.joints[i] = s.position_rad()[i];
@@ -63,41 +74,43 @@ CameraNode::CameraNode(runtime::NodeContext& ctx) : Node(ctx)
     poses_.add(p);
   });
 
-  for (const char* which : {"upper", "lower"}) {
-    const std::string base = std::string(which);
-    const bool enabled = param<bool>(base + ".enabled");
-    const std::string path = param<std::string>(base + ".device");
-    const geometry::CameraId id = base == "upper" ? geometry::CameraId::Upper : geometry::CameraId::Lower;
-    if (!enabled) {
-      disabled_.emplace_back(id, path);
+  for (const geometry::CameraId id : {geometry::CameraId::Upper, geometry::CameraId::Lower}) {
+    const bool upper = id == geometry::CameraId::Upper;
+    const CameraParams& cp = upper ? p_.upper : p_.lower;
+    const auto& topic = upper ? topics::camera_upper : topics::camera_lower;
+    if (!cp.enabled) {
+      disabled_.emplace_back(id, cp.device);
       continue;
     }
     auto c = std::make_unique<Cam>();
     c->id = id;
-    c->topic = base == "upper" ? topics::camera_upper : topics::camera_lower;
-    if (driver == "v4l2") {
-      c->device = std::make_unique<V4l2Device>(path);
+    c->topic = topic.name;
+    c->pub = &publish(topic);
+    if (describing()) continue;  // no device, no capture thread
+    if (p_.driver == "v4l2") {
+      c->device = std::make_unique<V4l2Device>(cp.device);
     } else {
       FakeDeviceOptions fo;
       fo.paced = true;
-      fo.drop_every = static_cast<uint32_t>(fake_drop_every);
-      fo.stall_after = static_cast<uint32_t>(fake_stall_after);
-      c->device = std::make_unique<FakeDevice>(path, fo);
+      fo.drop_every = static_cast<uint32_t>(p_.fake_drop_every);
+      fo.stall_after = static_cast<uint32_t>(p_.fake_stall_after);
+      c->device = std::make_unique<FakeDevice>(cp.device, fo);
     }
     c->capture = std::make_unique<Capture>(*c->device, capture_cfg_);
-    c->pub = &publish<nao::CameraImage>(c->topic);
     c->image = std::make_unique<nao::CameraImage>();
     cams_.push_back(std::move(c));
   }
-  status_pub_ = &publish<nao::CameraStatus>(topics::camera_status);
+  status_pub_ = &publish(topics::camera_status);
   for (auto& c : cams_) c->thread = std::thread([this, cp = c.get()] { run(*cp); });
-  every(std::chrono::nanoseconds(static_cast<int64_t>(status_period_s_ * 1e9)), [this] { publish_status(); });
+  every(
+      std::chrono::nanoseconds(static_cast<int64_t>(p_.status_period_s * 1e9)), [this] { publish_status(); },
+      "nao/camera_status: frames, drops, restarts and the last error per camera");
 }
 
 void CameraNode::publish_status()
 {
   const uint64_t now = runtime::now_ns();
-  const double elapsed_s = status_ns_ ? static_cast<double>(now - status_ns_) * 1e-9 : status_period_s_;
+  const double elapsed_s = status_ns_ ? static_cast<double>(now - status_ns_) * 1e-9 : p_.status_period_s;
   status_ns_ = now;
   auto& cams = status_.cameras();
   cams.clear();
@@ -155,7 +168,11 @@ void CameraNode::run(Cam& c)
   std::string last_error;
   bool failed_before = false;  // the next start is a restart
   auto report = [&](const std::string& e) {
-    if (e != last_error) std::cerr << "camera " << c.topic << ": " << e << " (retrying every " << retry_s_ << " s)\n";
+    // Said once per change (the retry repeats it every retry_s).
+    if (e != last_error) {
+      diag(runtime::Severity::error, c.topic + ": error",
+           c.topic + ": " + e + " (retrying every " + runtime::Limits::show(p_.retry_s) + " s)");
+    }
     last_error = e;
     std::lock_guard lock(c.state_mu);
     c.open = false;
@@ -171,9 +188,10 @@ void CameraNode::run(Cam& c)
     try {
       if (!c.capture->running()) {
         c.capture->start();
-        std::cerr << "camera " << c.topic << ": streaming " << c.device->name() << " YUYV " << capture_cfg_.width << "x"
-                  << capture_cfg_.height << " at " << c.capture->frame_rate() << " Hz, " << c.capture->buffers()
-                  << " buffers\n";
+        diag(runtime::Severity::info, c.topic + ": streaming",
+             c.topic + ": streaming " + c.device->name() + " YUYV " + std::to_string(capture_cfg_.width) + "x" +
+                 std::to_string(capture_cfg_.height) + " at " + runtime::Limits::show(c.capture->frame_rate()) +
+                 " Hz, " + std::to_string(c.capture->buffers()) + " buffers");
         last_error.clear();
         std::lock_guard lock(c.state_mu);
         c.open = true;
@@ -209,13 +227,13 @@ void CameraNode::run(Cam& c)
         c.capture->stop();
       } catch (const DeviceError&) {
       }
-      sleep_interruptible(retry_s_);
+      sleep_interruptible(p_.retry_s);
     }
   }
   try {
     c.capture->stop();
   } catch (const DeviceError& e) {
-    std::cerr << "camera " << c.topic << ": " << e.what() << "\n";
+    diag(runtime::Severity::error, c.topic + ": stop", c.topic + ": " + e.what());
   }
 }
 

@@ -1,10 +1,7 @@
-// Node "camera": the robot's two cameras. Inputs: nao/sensors (joint and torso angles, for the
-// camera matrix). Outputs: nao/camera/upper, nao/camera/lower (nao::CameraImage, image profile),
-// 640x480 YUYV at 30 Hz each, stamped with the kernel capture time on the robot clock and carrying
-// the camera matrix of the nearest sensor frame. Parameters: config/camera.yaml. A camera that
-// cannot be opened is retried every retry_s with a clear message; the other keeps running.
-// nao/camera_status (nao::CameraStatus, logging, every status_period_s): per camera frames,
-// driver drops, short frames, timeouts, bad stamps, restarts, rate and the last error.
+// Node "camera": the robot's two cameras, each image stamped with the kernel capture time on the
+// robot clock and carrying the camera matrix of the nearest nao/sensors frame; a camera that cannot
+// be opened is retried every retry_s while the other keeps running, and nao/camera_status says per
+// camera what it delivered, lost and why it stopped.
 #pragma once
 
 #include <atomic>
@@ -16,6 +13,26 @@
 #include "services/runtime/node.hpp"
 
 namespace naostack::camera {
+
+// One camera's parameters (upper.*, lower.*).
+struct CameraParams {
+  bool enabled;
+  std::string device;  // V4L2 device (or the fake camera's name)
+};
+
+// The node's parameters: the capture's (capture_table(), same keys) and the node's own.
+struct NodeParams {
+  CaptureConfig capture;
+  std::string driver;        // v4l2 | fake
+  double sensor_max_gap_ms;  // camera matrix from a nao/sensors frame at most this far from the image
+  double retry_s;            // reopen a failed camera this often
+  double status_period_s;    // nao/camera_status period
+  double stall_s;            // open but without a frame this long: not streaming
+  int fake_drop_every;       // driver fake: lose every Nth frame; 0: none
+  int fake_stall_after;      // driver fake: freeze after this many frames; 0: never
+  CameraParams upper, lower;
+};
+const runtime::ParamTable<NodeParams>& node_table();
 
 class CameraNode : public runtime::Node {
 public:
@@ -47,8 +64,8 @@ private:
   void publish_status();
   void sleep_interruptible(double seconds);
 
-  CaptureConfig capture_cfg_;
-  double retry_s_ = 1.0;
+  NodeParams p_;
+  const CaptureConfig& capture_cfg_ = p_.capture;
   uint64_t max_gap_ns_ = 0;
   geometry::Intrinsics intrinsics_;
   std::mutex pose_mu_;
@@ -57,9 +74,8 @@ private:
   std::vector<std::pair<geometry::CameraId, std::string>> disabled_;  // reported as enabled: false
   runtime::Publication<nao::CameraStatus>* status_pub_ = nullptr;
   nao::CameraStatus status_;
-  double status_period_s_ = 1.0;
   uint64_t status_ns_ = 0;  // when the last status went out
-  uint64_t stall_ns_ = 1'000'000'000;
+  uint64_t stall_ns_ = 0;
   std::atomic<bool> stop_{false};
 };
 

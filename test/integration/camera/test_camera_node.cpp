@@ -17,7 +17,7 @@ using namespace std::chrono_literals;
 namespace {
 class Probe : public runtime::Node {
 public:
-  explicit Probe(runtime::NodeContext& ctx) : Node(ctx), sensors(publish<nao::SensorFrame>(topics::sensors))
+  explicit Probe(runtime::NodeContext& ctx) : Node(ctx), sensors(publish(topics::sensors))
   {
     auto on = [this](const nao::CameraImage& i) {
       std::lock_guard lock(mu);
@@ -26,9 +26,9 @@ public:
       seen.push_back({i.camera(), i.header().stamp_ns(), geometry::from_msg(i.camera_matrix()), i.data()[0],
                       i.driver_sequence(), in_data});
     };
-    subscribe<nao::CameraImage>(topics::camera_upper, on);
-    subscribe<nao::CameraImage>(topics::camera_lower, on);
-    subscribe<nao::CameraStatus>(topics::camera_status, [this](const nao::CameraStatus& s) {
+    subscribe(topics::camera_upper, on);
+    subscribe(topics::camera_lower, on);
+    subscribe(topics::camera_status, [this](const nao::CameraStatus& s) {
       std::lock_guard lock(mu);
       statuses.push_back(s);
     });

@@ -7,11 +7,18 @@
 
 #include "services/camera/camera.hpp"
 #include "services/camera/fake_device.hpp"
+#include "services/runtime/params.hpp"
 
 using namespace naostack;
 using namespace naostack::camera;
 
 namespace {
+// What the robot runs: config/camera.yaml (640x480 YUYV at 30 Hz, 4 buffers, manual exposure).
+CaptureConfig capture_config()
+{
+  return capture_table().read(runtime::Params::load(runtime::config_dir() / "camera.yaml"));
+}
+
 uint64_t clock_ns(clockid_t id)
 {
   timespec ts{};
@@ -19,7 +26,7 @@ uint64_t clock_ns(clockid_t id)
   return static_cast<uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<uint64_t>(ts.tv_nsec);
 }
 
-std::string start_error(FakeDeviceOptions o, CaptureConfig cfg = {})
+std::string start_error(FakeDeviceOptions o, CaptureConfig cfg = capture_config())
 {
   FakeDevice dev("/dev/video9", std::move(o));
   Capture cap(dev, cfg);
@@ -36,7 +43,7 @@ std::string start_error(FakeDeviceOptions o, CaptureConfig cfg = {})
 TEST(CameraCapture, NegotiatesYuyvAtTheConfiguredSize)
 {
   FakeDevice dev("/dev/video0");
-  CaptureConfig cfg;
+  CaptureConfig cfg = capture_config();
   cfg.fps = 30;
   Capture cap(dev, cfg);
   cap.start();
@@ -74,19 +81,15 @@ TEST(CameraCapture, FrameRateIsWhatTheDriverGrants)
   FakeDeviceOptions o;
   o.max_fps = 15;
   FakeDevice dev("d", o);
-  Capture cap(dev, {});
+  Capture cap(dev, capture_config());
   cap.start();
   EXPECT_DOUBLE_EQ(cap.frame_rate(), 15.0);
 }
 
 TEST(CameraCapture, ControlsAreAppliedAndMissingOnesNamed)
 {
-  CaptureConfig cfg;
-  cfg.controls = {{Control::AutoExposure, 1},
-                  {Control::Exposure, 100},
-                  {Control::Gain, 32},
-                  {Control::AutoWhiteBalance, 0},
-                  {Control::WhiteBalanceTemperature, 4500}};
+  // config/camera.yaml's controls: manual exposure 100, gain 32, white balance 4500 K.
+  CaptureConfig cfg = capture_config();
   FakeDevice dev("d");
   Capture cap(dev, cfg);
   cap.start();
@@ -102,7 +105,7 @@ TEST(CameraCapture, ControlsAreAppliedAndMissingOnesNamed)
 TEST(CameraCapture, BuffersAreRecycled)
 {
   FakeDevice dev("d");
-  CaptureConfig cfg;
+  CaptureConfig cfg = capture_config();
   cfg.buffers = 4;
   Capture cap(dev, cfg);
   cap.start();
@@ -151,7 +154,7 @@ TEST(CameraCapture, CountsDroppedAndRequeuesShortFrames)
   o.drop_sequences = {3, 4, 9};
   o.short_frame_every = 5;  // sequences 4 (dropped anyway), 9 (dropped), 14, ...
   FakeDevice dev("d", o);
-  Capture cap(dev, {});
+  Capture cap(dev, capture_config());
   cap.start();
   int delivered = 0;
   for (int i = 0; i < 20; ++i) {
@@ -194,7 +197,7 @@ TEST(CameraTimestamps, RealtimeDriverStampsLandOnTheRobotClock)
   o.clock = TimestampClock::Realtime;
   o.clock_offset_ns = static_cast<int64_t>(clock_ns(CLOCK_REALTIME)) - static_cast<int64_t>(clock_ns(CLOCK_MONOTONIC));
   FakeDevice dev("d", o);
-  Capture cap(dev, {});
+  Capture cap(dev, capture_config());
   cap.start();
   Frame f;
   ASSERT_TRUE(cap.grab(f, 100));
