@@ -2,7 +2,7 @@
 naostack_library(naostack_logger_core
   SOURCES crc32c.cpp thumbnail.cpp ring_buffer.cpp log_format.cpp log_writer.cpp log_reader.cpp
           cdr_image.cpp logger_core.cpp
-  LIBS Snappy::snappy naostack_realtime Threads::Threads)
+  LIBS Snappy::snappy naostack_realtime naostack_params Threads::Threads)
 # The portable thumbnail rows are plain loops over 16-bit lanes meant to be vectorized by the
 # compiler (NEON on ARM): GCC's -O2 cost model does not, -O3's does.
 set_source_files_properties(thumbnail.cpp PROPERTIES COMPILE_OPTIONS "-O3")

@@ -18,13 +18,37 @@ std::string lower_priority(bool idle)
 
 }  // namespace
 
+const runtime::ParamTable<LoggerOptions>& options_table()
+{
+  using runtime::at_least;
+  static const auto t =
+      runtime::ParamTable<LoggerOptions>()
+          .number("buffer_mb", &LoggerOptions::buffer_mb, at_least(1.0 / 16), "MiB",
+                  "in-memory buffer (§4.1: \"a large buffer (600MB)\"); at least 64 KiB")
+          .number("block_kb", &LoggerOptions::block_kb, at_least(1), "KiB",
+                  "uncompressed record bytes per Snappy block (§4.1 compresses before writing)")
+          .number("max_record_kb", &LoggerOptions::max_record_kb, at_least(0), "KiB",
+                  "larger samples are dropped and counted (a full image is 600 KiB)")
+          .number("flush_interval_s", &LoggerOptions::flush_interval_s, at_least(0), "s",
+                  "a partly filled block is written after this long: at most this much lost on a crash")
+          .number("sync_interval_s", &LoggerOptions::sync_interval_s, at_least(0), "s",
+                  "fdatasync period, for power loss (SIGKILL loses nothing written); 0: never")
+          .number("stats_interval_s", &LoggerOptions::stats_interval_s, at_least(0), "s",
+                  "per-topic received/dropped/logged counters into the log; 0: never")
+          .number("throttle_mbps", &LoggerOptions::throttle_mbps, at_least(0), "MB/s",
+                  "deliberately slow writer (tests, benchmarks); 0: as fast as the disk")
+          .flag("idle_priority", &LoggerOptions::idle_priority,
+                "§4.1 writer \"non-real time\": SCHED_IDLE, else nice 19");
+  return t;
+}
+
 LoggerCore::LoggerCore(const LoggerOptions& options, FileHeader header)
-    : opt_(options), header_(std::move(header)), ntopics_(header_.topics.size()),
-      counters_(new Counters[header_.topics.size() + 1]), ring_(options.buffer_bytes),
-      writer_(options.block_bytes, options.max_record_bytes + kRecordHeaderBytes)
+    : opt_(options), max_record_bytes_(options.max_record_bytes()), header_(std::move(header)),
+      ntopics_(header_.topics.size()), counters_(new Counters[header_.topics.size() + 1]),
+      ring_(options.buffer_bytes()), writer_(options.block_bytes(), max_record_bytes_ + kRecordHeaderBytes)
 {
   if (ntopics_ >= kEventTopic) throw std::runtime_error("logger: too many topics");
-  writer_.set_throttle(opt_.throttle_bytes_per_s);
+  writer_.set_throttle(opt_.throttle_bytes_per_s());
 }
 
 LoggerCore::~LoggerCore()
@@ -65,7 +89,7 @@ bool LoggerCore::begin(uint16_t topic, uint32_t cdr_bytes, uint16_t flags, uint6
   if (!accepting_.load(std::memory_order_relaxed) || !enabled_.load(std::memory_order_relaxed)) return false;
   Counters& c = counters_[topic < ntopics_ ? topic : ntopics_];
   c.received.fetch_add(1, std::memory_order_relaxed);
-  if (cdr_bytes > opt_.max_record_bytes || !ring_.reserve(kRecordHeaderBytes + cdr_bytes, p.slot)) {
+  if (cdr_bytes > max_record_bytes_ || !ring_.reserve(kRecordHeaderBytes + cdr_bytes, p.slot)) {
     c.dropped.fetch_add(1, std::memory_order_relaxed);
     return false;
   }

@@ -15,20 +15,28 @@
 #include "services/logger/log_format.hpp"
 #include "services/logger/log_writer.hpp"
 #include "services/logger/ring_buffer.hpp"
+#include "services/runtime/param_table.hpp"
 
 namespace naostack::logger {
 
+// In the units of config/logger.yaml; keys, limits and meaning: options_table().
 struct LoggerOptions {
-  std::string file;                    // log file path
-  size_t buffer_bytes = 600ull << 20;  // §4.1: "a large buffer (600MB)"
-  size_t block_bytes = 1u << 20;       // uncompressed bytes per Snappy block
-  size_t max_record_bytes = 1u << 20;  // larger samples are dropped (and counted)
-  double flush_interval_s = 1.0;       // a partly filled block is written after this long
-  double sync_interval_s = 5.0;        // fdatasync period (power-loss safety); 0 = never
-  double stats_interval_s = 1.0;       // per-topic counters into the log
-  double throttle_bytes_per_s = 0;     // deliberately slow writer (tests, benchmarks); 0 = off
-  bool idle_priority = true;           // SCHED_IDLE, else nice 19
+  std::string file;         // log file path (not a parameter: the node makes it from directory and file)
+  double buffer_mb;         // in-memory ring, MiB
+  double block_kb;          // uncompressed bytes per Snappy block, KiB
+  double max_record_kb;     // larger samples are dropped (and counted), KiB
+  double flush_interval_s;  // a partly filled block is written after this long
+  double sync_interval_s;   // fdatasync period (power-loss safety); 0 = never
+  double stats_interval_s;  // per-topic counters into the log; 0 = never
+  double throttle_mbps;     // deliberately slow writer (tests, benchmarks), MB/s; 0 = off
+  bool idle_priority;       // SCHED_IDLE, else nice 19
+
+  size_t buffer_bytes() const { return static_cast<size_t>(buffer_mb * 1024 * 1024); }
+  size_t block_bytes() const { return static_cast<size_t>(block_kb * 1024); }
+  size_t max_record_bytes() const { return static_cast<size_t>(max_record_kb * 1024); }
+  double throttle_bytes_per_s() const { return throttle_mbps * 1e6; }
 };
+const runtime::ParamTable<LoggerOptions>& options_table();
 
 struct LoggerStats {
   bool logging = false;  // file open, no error, enabled
@@ -99,6 +107,7 @@ private:
   };
 
   LoggerOptions opt_;
+  size_t max_record_bytes_;
   FileHeader header_;
   size_t ntopics_;
   std::unique_ptr<Counters[]> counters_;  // ntopics_ + 1 (the last: the logger's own records)

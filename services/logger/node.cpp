@@ -156,115 +156,160 @@ uint64_t wall_ns()
   return static_cast<uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<uint64_t>(ts.tv_nsec);
 }
 
+// The index of a game state name in kStateNames, -1 if it is none.
+int state_index(const std::string& name)
+{
+  const auto* it =
+      std::find_if(std::begin(kStateNames), std::end(kStateNames), [&](const char* n) { return name == n; });
+  return it == std::end(kStateNames) ? -1 : static_cast<int>(it - std::begin(kStateNames));
+}
+
+bool is_camera_topic(const std::string& name)
+{
+  const auto* spec = topics::find(name);
+  return spec && std::string(spec->type) == "nao::CameraImage";
+}
+
 }  // namespace
 
-LoggerNode::LoggerNode(runtime::NodeContext& ctx) : Node(ctx)
+const runtime::ParamTable<NodeParams>& node_table()
 {
-  const std::string origin = params().origin();
-  auto bad = [&](const std::string& key, const std::string& what) { return runtime::ParamError(origin, key, what); };
+  using runtime::at_least;
+  using runtime::in;
+  static const auto thumbnail =
+      runtime::ParamTable<ThumbnailParams>()
+          .number("block_x", &ThumbnailParams::block_x, in(1, 257), "macro-pixels",
+                  "thumbnail block width (§4.2: blocks of 8x8 macro-pixels, 16x8 camera pixels)")
+          .number("block_y", &ThumbnailParams::block_y, in(1, 257), "macro-pixels", "thumbnail block height")
+          .number("publish_hz", &ThumbnailParams::publish_hz, at_least(0), "Hz",
+                  "nao/thumbnail for the monitor (DESIGN.md §4: 2-10 Hz); 0: off")
+          .rule("block_x", [](const ThumbnailParams& t) {
+            return t.block_x * t.block_y * 255 <= 65535 ? "" : "thumbnail blocks must be 1..257 macro-pixels in all";
+          });
+  static const auto t =
+      runtime::ParamTable<NodeParams>()
+          .nested("", &NodeParams::core, options_table())
+          .text("directory", &NodeParams::directory, {}, "where log files go (on the robot: the data partition)")
+          .text("file", &NodeParams::file, {},
+                "fixed file name (absolute, or inside directory); \"\": <robot>_<UTC time>.nlog")
+          .text("reader_profile", &NodeParams::reader_profile, {},
+                "QoS profile of the logged topics' readers: best effort, matches every writer (DESIGN.md §5)", true)
+          .texts("topics", &NodeParams::topics, 0, 64,
+                 "topics logged as they arrive (DESIGN.md §4); nao/thumbnail and nao/logger_status are skipped")
+          .texts("cameras", &NodeParams::cameras, 0, 2, "camera topics, logged as thumbnails (§4.2)")
+          .nested("thumbnail.", &NodeParams::thumbnail, thumbnail)
+          .number("full_image_hz", &NodeParams::full_image_hz, at_least(0), "Hz",
+                  "full camera images as well, per camera; 0: thumbnails only")
+          .flag("game_state.gate", &NodeParams::gate, "once game/state is heard, log only in game_state.log_states")
+          .texts("game_state.log_states", &NodeParams::log_states, 0, 6,
+                 "game states logged in: initial, ready, set, playing, finished, standby")
+          .rule("game_state.log_states",
+                [](const NodeParams& p) -> std::string {
+                  for (const auto& s : p.log_states) {
+                    if (state_index(s) < 0) {
+                      return "unknown state '" + s + "' (initial, ready, set, playing, finished, standby)";
+                    }
+                  }
+                  return "";
+                })
+          .rule("max_record_kb",
+                [](const NodeParams& p) {
+                  return p.core.max_record_bytes() >= kCameraImageCdrBytes || p.full_image_hz <= 0
+                             ? ""
+                             : "full images (" + std::to_string(kCameraImageCdrBytes) + " bytes) do not fit";
+                })
+          .rule("topics",
+                [](const NodeParams& p) -> std::string {
+                  for (const auto& t : p.topics) {
+                    if (t == topics::thumbnail.name || t == topics::logger_status.name) continue;
+                    if (!topics::find(t)) {
+                      return "topic '" + t + "' is not in the topic table (services/runtime/topics.hpp)";
+                    }
+                    if (is_camera_topic(t)) return "camera topic " + t + " belongs in 'cameras' (logged as thumbnails)";
+                  }
+                  return "";
+                })
+          .rule("cameras", [](const NodeParams& p) -> std::string {
+            for (const auto& c : p.cameras) {
+              if (!is_camera_topic(c)) return "'" + c + "' is not a camera topic";
+            }
+            return "";
+          });
+  return t;
+}
 
-  LoggerOptions o;
-  const auto directory = param<std::string>("directory");
-  const auto file = param<std::string>("file");
-  o.buffer_bytes = static_cast<size_t>(param<double>("buffer_mb") * 1024 * 1024);
-  o.block_bytes = static_cast<size_t>(param<double>("block_kb") * 1024);
-  o.max_record_bytes = static_cast<size_t>(param<double>("max_record_kb") * 1024);
-  o.flush_interval_s = param<double>("flush_interval_s");
-  o.sync_interval_s = param<double>("sync_interval_s");
-  o.stats_interval_s = param<double>("stats_interval_s");
-  o.throttle_bytes_per_s = param<double>("throttle_mbps") * 1e6;
-  o.idle_priority = param<bool>("idle_priority");
-  const auto reader_profile = param<std::string>("reader_profile");
-  const auto topic_names = param<std::vector<std::string>>("topics");
-  const auto cameras = param<std::vector<std::string>>("cameras");
-  const int block_x = param<int>("thumbnail.block_x");
-  const int block_y = param<int>("thumbnail.block_y");
-  const double publish_hz = param<double>("thumbnail.publish_hz");
-  const double full_hz = param<double>("full_image_hz");
-  gate_ = param<bool>("game_state.gate");
-  for (const auto& s : param<std::vector<std::string>>("game_state.log_states")) {
-    const auto* it =
-        std::find_if(std::begin(kStateNames), std::end(kStateNames), [&](const char* n) { return s == n; });
-    if (it == std::end(kStateNames)) {
-      throw bad("game_state.log_states", "unknown state '" + s + "' (initial, ready, set, playing, finished, standby)");
-    }
-    log_states_.push_back(static_cast<int>(it - std::begin(kStateNames)));
-  }
-  if (o.buffer_bytes < (1u << 16)) throw bad("buffer_mb", "buffer must be at least 64 KiB");
-  if (o.block_bytes < 1024) throw bad("block_kb", "blocks must be at least 1 KiB");
-  if (o.max_record_bytes < kCameraImageCdrBytes && full_hz > 0) {
-    throw bad("max_record_kb", "full images (" + std::to_string(kCameraImageCdrBytes) + " bytes) do not fit");
-  }
-  if (block_x <= 0 || block_y <= 0 || block_x * block_y * 255 > 65535) {
-    throw bad("thumbnail.block_x", "thumbnail blocks must be 1..257 macro-pixels in all");
-  }
-  thumb_period_ns_ = publish_hz > 0 ? static_cast<uint64_t>(1e9 / publish_hz) : 0;
+LoggerNode::LoggerNode(runtime::NodeContext& ctx) : Node(ctx), p_(declare(node_table()))
+{
+  for (const auto& s : p_.log_states) log_states_.push_back(state_index(s));
+  thumb_period_ns_ = p_.thumbnail.publish_hz > 0 ? static_cast<uint64_t>(1e9 / p_.thumbnail.publish_hz) : 0;
 
   // The topic table of the log: configured topics, the cameras, and nao/thumbnail.
   FileHeader h;
-  h.robot = robot();
-  h.build = NAOSTACK_GIT_HASH;
-  h.config_hash = params().hash();
-  h.idl_hash = idl_sha256();
-  h.idl_text = idl_text();
-  h.start_wall_ns = wall_ns();
-  h.start_mono_ns = now_ns();
-  auto add_topic = [&](const std::string& name, const char* key) -> uint16_t {
-    for (size_t i = 0; i < h.topics.size(); ++i) {
-      if (h.topics[i].name == name) return static_cast<uint16_t>(i);
-    }
-    const auto* spec = topics::find(name);
-    if (!spec) throw bad(key, "topic '" + name + "' is not in the topic table (services/runtime/topics.hpp)");
-    h.topics.push_back({spec->name, spec->type, reader_profile});
-    return static_cast<uint16_t>(h.topics.size() - 1);
-  };
   std::vector<uint16_t> plain_ids, camera_ids;
-  for (const auto& t : topic_names) {
-    // Our own outputs are logged from the inside (thumbnails of every frame), not read back.
-    if (t == topics::thumbnail || t == topics::logger_status) continue;
-    if (topics::find(t) && std::string(topics::find(t)->type) == "nao::CameraImage") {
-      throw bad("topics", "camera topic " + t + " belongs in 'cameras' (logged as thumbnails)");
+  uint16_t thumb_id = 0;
+  // The log's file, core and writer thread first: game/state (latched) may arrive at once.
+  if (!describing()) {
+    h.robot = robot();
+    h.build = NAOSTACK_GIT_HASH;
+    h.config_hash = params().hash();
+    h.idl_hash = idl_sha256();
+    h.idl_text = idl_text();
+    h.start_wall_ns = wall_ns();
+    h.start_mono_ns = now_ns();
+    auto add_topic = [&](const std::string& name) -> uint16_t {
+      for (size_t i = 0; i < h.topics.size(); ++i) {
+        if (h.topics[i].name == name) return static_cast<uint16_t>(i);
+      }
+      const auto* spec = topics::find(name);  // node_table() checked that it is in the table
+      h.topics.push_back({spec->name, spec->type, p_.reader_profile});
+      return static_cast<uint16_t>(h.topics.size() - 1);
+    };
+    for (const auto& t : p_.topics) {
+      // Our own outputs are logged from the inside (thumbnails of every frame), not read back.
+      if (t == topics::thumbnail.name || t == topics::logger_status.name) continue;
+      plain_ids.push_back(add_topic(t));
     }
-    plain_ids.push_back(add_topic(t, "topics"));
-  }
-  for (const auto& c : cameras) {
-    const auto* spec = topics::find(c);
-    if (!spec || std::string(spec->type) != "nao::CameraImage")
-      throw bad("cameras", "'" + c + "' is not a camera topic");
-    camera_ids.push_back(add_topic(c, "cameras"));
-  }
-  const uint16_t thumb_id = cameras.empty() ? 0 : add_topic(topics::thumbnail, "cameras");
+    for (const auto& c : p_.cameras) camera_ids.push_back(add_topic(c));
+    thumb_id = p_.cameras.empty() ? 0 : add_topic(topics::thumbnail.name);
 
-  file_ = file.empty()
-              ? (std::filesystem::path(directory) / (robot() + "_" + utc_stamp() + ".nlog")).string()
-              : (std::filesystem::path(file).is_absolute() ? file : (std::filesystem::path(directory) / file).string());
-  o.file = file_;
-  std::error_code ec;
-  std::filesystem::create_directories(std::filesystem::path(file_).parent_path(), ec);
+    const std::string& directory = p_.directory;
+    const std::string& file = p_.file;
+    file_ =
+        file.empty()
+            ? (std::filesystem::path(directory) / (robot() + "_" + utc_stamp() + ".nlog")).string()
+            : (std::filesystem::path(file).is_absolute() ? file : (std::filesystem::path(directory) / file).string());
+    LoggerOptions o = p_.core;
+    o.file = file_;
+    std::error_code ec;
+    std::filesystem::create_directories(std::filesystem::path(file_).parent_path(), ec);
 
-  core_ = std::make_unique<LoggerCore>(o, h);
-  if (!core_->start()) {
-    participant().events().report("logger: not logging: " + core_->stats().error);
+    core_ = std::make_unique<LoggerCore>(o, h);
+    if (!core_->start()) diag(runtime::Severity::error, "not_logging", "not logging: " + core_->stats().error);
+    core_->log_event("logging started: " + file_, now_ns());
   }
-  core_->log_event("logging started: " + file_, now_ns());
 
   thumb_msg_.pixels().reserve(kMaxThumbnailPixels);
-  if (!cameras.empty()) thumb_pub_ = &publish<nao::Thumbnail>(topics::thumbnail);
-  status_pub_ = &publish<nao::LoggerStatus>(topics::logger_status);
-  if (gate_) subscribe<nao::GameState>(topics::game_state, [this](const nao::GameState& gs) { on_game_state(gs); });
+  if (!p_.cameras.empty()) thumb_pub_ = &publish(topics::thumbnail);
+  status_pub_ = &publish(topics::logger_status);
+  if (p_.gate) subscribe(topics::game_state, [this](const nao::GameState& gs) { on_game_state(gs); });
+  every(
+      std::chrono::seconds(1), [this] { publish_status(); }, "nao/logger_status: buffer, bytes, drops, file");
+  // The logged topics are read by raw readers on a participant of the logger's own (raw_dds.hpp),
+  // not through Node endpoints.
+  if (describing()) return;  // no file, no writer thread, no raw participant
 
   raw_ = std::make_unique<RawParticipant>(participant().dds(), "logger-raw@" + robot(), robot());
   for (size_t k = 0; k < plain_ids.size(); ++k) {
     auto tap = std::make_unique<TopicTap>(*core_, plain_ids[k]);
-    raw_->add_reader(h.topics[plain_ids[k]].name, h.topics[plain_ids[k]].type, reader_profile, *tap);
+    raw_->add_reader(h.topics[plain_ids[k]].name, h.topics[plain_ids[k]].type, p_.reader_profile, *tap);
     taps_.push_back(std::move(tap));
   }
   for (size_t k = 0; k < camera_ids.size(); ++k) {
-    auto tap = std::make_unique<CameraTap>(*this, *core_, camera_ids[k], thumb_id, block_x, block_y, full_hz);
-    raw_->add_reader(h.topics[camera_ids[k]].name, h.topics[camera_ids[k]].type, reader_profile, *tap);
+    auto tap = std::make_unique<CameraTap>(*this, *core_, camera_ids[k], thumb_id, p_.thumbnail.block_x,
+                                           p_.thumbnail.block_y, p_.full_image_hz);
+    raw_->add_reader(h.topics[camera_ids[k]].name, h.topics[camera_ids[k]].type, p_.reader_profile, *tap);
     taps_.push_back(std::move(tap));
   }
-  every(std::chrono::seconds(1), [this] { publish_status(); });
 }
 
 LoggerNode::~LoggerNode()
@@ -283,6 +328,7 @@ void LoggerNode::on_shutdown()
 
 void LoggerNode::on_game_state(const nao::GameState& gs)
 {
+  if (!core_) return;  // describing: no log
   const int state = gs.state();
   const bool on = std::find(log_states_.begin(), log_states_.end(), state) != log_states_.end();
   if (state != last_state_) {

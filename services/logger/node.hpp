@@ -1,12 +1,7 @@
 // logger node (paper §4): logs every configured topic, as the CDR bytes that arrived, into the
 // in-memory ring (no deserialization, no allocation, no blocking in the DDS threads), and both
-// cameras as thumbnails (§4.2). An idle-priority writer thread compresses and writes.
-//
-// inputs   every topic of `topics` (raw, profile `reader_profile`: best effort, matches every
-//          writer), the `cameras` (thumbnails; full images at full_image_hz), game/state (typed,
-//          latched) for logging on/off by game state
-// outputs  nao/thumbnail (logging profile, thumbnail.publish_hz), nao/logger_status (1 Hz)
-// params   config/logger.yaml
+// cameras as thumbnails (§4.2), in the game states game/state names; an idle-priority writer
+// thread compresses and writes.
 #pragma once
 
 #include <memory>
@@ -20,6 +15,26 @@
 #include "services/runtime/node.hpp"
 
 namespace naostack::logger {
+
+struct ThumbnailParams {
+  int block_x, block_y;  // §4.2: blocks of macro-pixels
+  double publish_hz;     // nao/thumbnail for the monitor; 0: off
+};
+
+// The node's parameters: the core's (options_table(), same keys) and the node's own.
+struct NodeParams {
+  LoggerOptions core;  // .file not read: made from directory and file
+  std::string directory;
+  std::string file;  // "": <robot>_<UTC time>.nlog
+  std::string reader_profile;
+  std::vector<std::string> topics;   // logged as they arrive
+  std::vector<std::string> cameras;  // logged as thumbnails
+  ThumbnailParams thumbnail;
+  double full_image_hz;  // full camera images as well; 0: none
+  bool gate;             // log only in log_states once game/state is heard
+  std::vector<std::string> log_states;
+};
+const runtime::ParamTable<NodeParams>& node_table();
 
 class LoggerNode : public runtime::Node {
 public:
@@ -39,6 +54,7 @@ private:
   void on_game_state(const nao::GameState& gs);
   void publish_thumbnail(const ThumbnailMeta& meta, const uint16_t* px, size_t n);
 
+  NodeParams p_;
   std::string file_;
   std::unique_ptr<LoggerCore> core_;
   std::unique_ptr<RawParticipant> raw_;
@@ -49,7 +65,6 @@ private:
   nao::Thumbnail thumb_msg_;
   uint64_t thumb_period_ns_ = 0;
   uint64_t last_thumb_ns_ = 0;
-  bool gate_ = true;
   std::vector<int> log_states_;
   int last_state_ = -1;
 };

@@ -25,6 +25,7 @@
 #include "services/logger/logger_core.hpp"
 #include "services/logger/thumbnail.hpp"
 #include "services/runtime/clock.hpp"
+#include "services/runtime/params.hpp"
 
 using namespace naostack::logger;
 using naostack::runtime::now_ns;
@@ -64,6 +65,12 @@ void set_percentiles(benchmark::State& state, std::vector<double>& us, const cha
   state.counters[max] = us.back();
 }
 
+// config/logger.yaml's options (what the robot runs); each benchmark sets its file and buffer.
+LoggerOptions options()
+{
+  return options_table().read(naostack::runtime::Params::load(naostack::runtime::config_dir() / "logger.yaml"));
+}
+
 FileHeader header(size_t topics)
 {
   FileHeader h;
@@ -75,9 +82,9 @@ FileHeader header(size_t topics)
 // Enqueue latency of one record of range(0) bytes while the writer thread compresses and writes.
 void BM_Enqueue(benchmark::State& state)
 {
-  LoggerOptions o;
+  LoggerOptions o = options();
   o.file = tmp_file("enqueue.nlog");
-  o.buffer_bytes = 256u << 20;
+  o.buffer_mb = 256;
   LoggerCore core(o, header(1));
   core.start();
   const auto payload = sample_cdr<nao::SensorFrame, nao::SensorFramePubSubType>(1);
@@ -175,10 +182,10 @@ void BM_ThrottledRobotRun(benchmark::State& state)
   };
   const uint16_t thumb_topic = 12;
   FileHeader h = header(13);
-  LoggerOptions o;
+  LoggerOptions o = options();
   o.file = tmp_file("throttled.nlog");
-  o.buffer_bytes = 600ull << 20;  // §4.1
-  o.throttle_bytes_per_s = 5e6;
+  o.buffer_mb = 600;    // §4.1
+  o.throttle_mbps = 5;  // 5 MB/s
   // Two camera frames that look like the field, with noise (thumbnails vary frame to frame).
   std::vector<std::vector<uint8_t>> frames(8, std::vector<uint8_t>(614400));
   std::mt19937 rng(1);

@@ -43,14 +43,15 @@ std::string make_log(const test::TempDir& dir)
   logger::FileHeader h;
   h.robot = "replaybot";
   h.build = "test";
-  h.topics = {{topics::sensors, "nao::SensorFrame", "logging"},
-              {topics::thumbnail, "nao::Thumbnail", "logging"},
-              {topics::field_boundary, "nao::FieldBoundary", "logging"},
-              {topics::visual_obstacles, "nao::VisualObstacles", "logging"}};
-  logger::LoggerOptions o;
+  h.topics = {{topics::sensors.name, "nao::SensorFrame", "logging"},
+              {topics::thumbnail.name, "nao::Thumbnail", "logging"},
+              {topics::field_boundary.name, "nao::FieldBoundary", "logging"},
+              {topics::visual_obstacles.name, "nao::VisualObstacles", "logging"}};
+  // config/logger.yaml's options, with a smaller buffer and blocks (a short log, several blocks).
+  logger::LoggerOptions o = logger::options_table().read(runtime::Params::load(runtime::config_dir() / "logger.yaml"));
   o.file = (dir / "tool.nlog").string();
-  o.buffer_bytes = 8 << 20;
-  o.block_bytes = 32 * 1024;
+  o.buffer_mb = 8;
+  o.block_kb = 32;
   logger::LoggerCore core(o, h);
   EXPECT_TRUE(core.start());
   const uint64_t t0 = 1'000'000'000;

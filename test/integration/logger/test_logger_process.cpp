@@ -70,7 +70,8 @@ struct LoggerRun {
 template <class T> struct Writer {
   runtime::TopicCounter counter;
   runtime::Publication<T> pub;
-  Writer(runtime::Participant& p, const char* topic, const char* profile) : pub(p, topic, profile, counter) {}
+  Writer(runtime::Participant& p, const topics::Topic<T>& topic, const char* profile) : pub(p, topic, profile, counter)
+  {}
 };
 
 }  // namespace
@@ -150,22 +151,23 @@ TEST(LoggerProcess, EveryPublishedSampleReadsBackIntactAndCamerasAsThumbnails)
   EXPECT_NE(r.header().idl_text.find("struct SensorFrame"), std::string::npos);
   std::map<std::string, uint16_t> ids;
   for (size_t i = 0; i < r.header().topics.size(); ++i) ids[r.header().topics[i].name] = static_cast<uint16_t>(i);
-  ASSERT_TRUE(ids.count(topics::sensors) && ids.count(topics::thumbnail) && ids.count(topics::field_boundary));
+  ASSERT_TRUE(ids.count(topics::sensors.name) && ids.count(topics::thumbnail.name) &&
+              ids.count(topics::field_boundary.name));
   uint32_t got_sensors = 0, got_boundary = 0, got_thumbs[2] = {0, 0}, full_images = 0;
   r.for_each([&](const Record& rec) {
     const auto& name = r.topic_name(rec.header.topic);
-    if (name == topics::sensors) {
+    if (name == topics::sensors.name) {
       auto v = decode("nao::SensorFrame", rec);
       const auto& s = *static_cast<nao::SensorFrame*>(v.get());
       ASSERT_TRUE(sent_sensors.count(s.header().seq()));
       EXPECT_TRUE(s == sent_sensors[s.header().seq()]) << "sensor frame " << s.header().seq() << " differs";
       got_sensors++;
-    } else if (name == topics::field_boundary) {
+    } else if (name == topics::field_boundary.name) {
       auto v = decode("nao::FieldBoundary", rec);
       const auto& b = *static_cast<nao::FieldBoundary*>(v.get());
       EXPECT_TRUE(b == sent_boundary[b.header().seq()]);
       got_boundary++;
-    } else if (name == topics::thumbnail) {
+    } else if (name == topics::thumbnail.name) {
       auto v = decode("nao::Thumbnail", rec);
       const auto& t = *static_cast<nao::Thumbnail*>(v.get());
       const auto key = std::make_pair(static_cast<int>(t.camera()), t.image_stamp_ns());
@@ -173,7 +175,7 @@ TEST(LoggerProcess, EveryPublishedSampleReadsBackIntactAndCamerasAsThumbnails)
       EXPECT_EQ(t.pixels(), expected_thumbs[key]);
       EXPECT_EQ(t.pixels().size() * 2 * 128, 614400u);
       got_thumbs[t.camera()]++;
-    } else if (name == topics::camera_upper || name == topics::camera_lower) {
+    } else if (name == topics::camera_upper.name || name == topics::camera_lower.name) {
       full_images++;
     }
   });
@@ -205,7 +207,7 @@ TEST(LoggerProcess, SigkillMidRunLeavesAReadableFile)
   LogReader r(run.file);  // must not throw
   uint32_t n = 0;
   r.for_each([&](const Record& rec) {
-    if (r.topic_name(rec.header.topic) != topics::sensors) return;
+    if (r.topic_name(rec.header.topic) != topics::sensors.name) return;
     auto v = decode("nao::SensorFrame", rec);
     const auto& s = *static_cast<nao::SensorFrame*>(v.get());
     EXPECT_TRUE(s == sent[s.header().seq()]);
@@ -256,8 +258,8 @@ TEST(LoggerProcess, ThrottledWriterDropsWithExactCountersAndTheDdsSideKeepsUp)
   const auto& names = r.header().topics;
   size_t cam = 0, thumb = 0;
   for (size_t i = 0; i < names.size(); ++i) {
-    if (names[i].name == topics::camera_upper) cam = i;
-    if (names[i].name == topics::thumbnail) thumb = i;
+    if (names[i].name == topics::camera_upper.name) cam = i;
+    if (names[i].name == topics::thumbnail.name) thumb = i;
   }
   EXPECT_GT(last[cam].dropped, 0u) << "the slow disk never filled the buffer";
   EXPECT_GT(last[cam].logged, 0u);
@@ -352,7 +354,7 @@ TEST(LoggerProcess, GameStateSwitchesLoggingOffAndOn)
   r.for_each([&](const Record& rec) {
     if (rec.header.topic == logger::kEventTopic) {
       events.emplace_back(reinterpret_cast<const char*>(rec.cdr), rec.header.length);
-    } else if (r.topic_name(rec.header.topic) == topics::sensors) {
+    } else if (r.topic_name(rec.header.topic) == topics::sensors.name) {
       auto v = decode("nao::SensorFrame", rec);
       const float c = static_cast<nao::SensorFrame*>(v.get())->battery_charge();
       if (c >= 2000 && c < 2030)

@@ -9,6 +9,7 @@
 
 #include "services/logger/log_reader.hpp"
 #include "services/logger/logger_core.hpp"
+#include "services/runtime/params.hpp"
 #include "test/support/process.hpp"
 
 using namespace naostack::logger;
@@ -17,6 +18,12 @@ namespace fs = std::filesystem;
 using naostack::test::TempDir;
 
 namespace {
+
+// What the robot runs (config/logger.yaml); each test sets the file and the sizes it needs.
+LoggerOptions options()
+{
+  return options_table().read(naostack::runtime::Params::load(naostack::runtime::config_dir() / "logger.yaml"));
+}
 
 FileHeader header2()
 {
@@ -31,10 +38,10 @@ FileHeader header2()
 TEST(LoggerCore, RecordsReachTheFileInOrderWithStatsAndEvents)
 {
   TempDir d;
-  LoggerOptions o;
+  LoggerOptions o = options();
   o.file = (d.path() / "x.nlog").string();
-  o.buffer_bytes = 1 << 20;
-  o.block_bytes = 4096;
+  o.buffer_mb = 1;  // small, not the robot's 600 MiB
+  o.block_kb = 4;   // small blocks: many of them
   o.stats_interval_s = 0.05;
   LoggerCore core(o, header2());
   ASSERT_TRUE(core.start());
@@ -86,11 +93,11 @@ TEST(LoggerCore, RecordsReachTheFileInOrderWithStatsAndEvents)
 TEST(LoggerCore, ThrottledDiskDropsAreCountedExactlyAndTheProducerNeverWaits)
 {
   TempDir d;
-  LoggerOptions o;
+  LoggerOptions o = options();
   o.file = (d.path() / "slow.nlog").string();
-  o.buffer_bytes = 256 * 1024;
-  o.block_bytes = 64 * 1024;
-  o.throttle_bytes_per_s = 200 * 1024;  // far slower than what is offered
+  o.buffer_mb = 0.25;  // 256 KiB: fills under the slow disk
+  o.block_kb = 64;
+  o.throttle_mbps = 0.2048;  // 200 KiB/s: far slower than what is offered
   o.flush_interval_s = 0.05;
   LoggerCore core(o, header2());
   ASSERT_TRUE(core.start());
@@ -135,9 +142,9 @@ TEST(LoggerCore, ThrottledDiskDropsAreCountedExactlyAndTheProducerNeverWaits)
 
 TEST(LoggerCore, DiskFullStopsLoggingCleanlyAndSaysWhy)
 {
-  LoggerOptions o;
+  LoggerOptions o = options();
   o.file = "/dev/full";
-  o.buffer_bytes = 1 << 16;
+  o.buffer_mb = 1.0 / 16;  // 64 KiB, the least allowed
   LoggerCore core(o, header2());
   EXPECT_FALSE(core.start());
   const uint8_t p[8] = {};
@@ -152,9 +159,9 @@ TEST(LoggerCore, DiskFullStopsLoggingCleanlyAndSaysWhy)
 TEST(LoggerCore, DisabledByGameStateLogsNothingAndCountsNoDrops)
 {
   TempDir d;
-  LoggerOptions o;
+  LoggerOptions o = options();
   o.file = (d.path() / "g.nlog").string();
-  o.buffer_bytes = 1 << 16;
+  o.buffer_mb = 1.0 / 16;  // 64 KiB, the least allowed
   LoggerCore core(o, header2());
   ASSERT_TRUE(core.start());
   const uint8_t p[8] = {};
