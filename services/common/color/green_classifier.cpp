@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 #include <vector>
 
@@ -9,30 +10,40 @@ namespace naostack::color {
 
 namespace {
 
-void check_bound(const char* name, int v)
+// The rule "lo <= hi" of one pair of bounds, named by the lower one's key.
+std::function<std::string(const GreenBox&)> ordered(int GreenBox::*lo, int GreenBox::*hi, const char* hi_name)
 {
-  if (v < 0 || v > 255) {
-    throw std::invalid_argument(std::string("green box: ") + name + " = " + std::to_string(v) + " is outside 0..255");
-  }
-}
-
-void check_pair(const char* lo_name, int lo, const char* hi_name, int hi)
-{
-  check_bound(lo_name, lo);
-  check_bound(hi_name, hi);
-  if (lo > hi) {
-    throw std::invalid_argument(std::string("green box: ") + lo_name + " = " + std::to_string(lo) + " > " + hi_name +
-                                " = " + std::to_string(hi));
-  }
+  return [lo, hi, hi_name](const GreenBox& b) {
+    return b.*lo <= b.*hi ? std::string()
+                          : "must not exceed " + std::string(hi_name) + " (" + std::to_string(b.*hi) + ")";
+  };
 }
 
 }  // namespace
 
+const runtime::ParamTable<GreenBox>& green_box_table()
+{
+  using runtime::in;
+  static const auto t =
+      runtime::ParamTable<GreenBox>()
+          .number("y_min", &GreenBox::y_min, in(0, 255), "", "lowest luma that is green (inclusive)")
+          .number("y_max", &GreenBox::y_max, in(0, 255), "", "highest luma that is green (inclusive)")
+          .number("cb_min", &GreenBox::cb_min, in(0, 255), "", "lowest Cb that is green (neutral 128)")
+          .number("cb_max", &GreenBox::cb_max, in(0, 255), "", "highest Cb that is green (carpet: below neutral)")
+          .number("cr_min", &GreenBox::cr_min, in(0, 255), "", "lowest Cr that is green (neutral 128)")
+          .number("cr_max", &GreenBox::cr_max, in(0, 255), "", "highest Cr that is green (carpet: below neutral)")
+          .rule("y_min", ordered(&GreenBox::y_min, &GreenBox::y_max, "y_max"))
+          .rule("cb_min", ordered(&GreenBox::cb_min, &GreenBox::cb_max, "cb_max"))
+          .rule("cr_min", ordered(&GreenBox::cr_min, &GreenBox::cr_max, "cr_max"));
+  return t;
+}
+
 GreenClassifier::GreenClassifier(const GreenBox& box) : bounds_(box)
 {
-  check_pair("y_min", box.y_min, "y_max", box.y_max);
-  check_pair("cb_min", box.cb_min, "cb_max", box.cb_max);
-  check_pair("cr_min", box.cr_min, "cr_max", box.cr_max);
+  // The table's limits and rules, also on a box built in code.
+  if (const std::string what = green_box_table().check(box); !what.empty()) {
+    throw std::invalid_argument("green box: " + what);
+  }
   auto t = std::make_shared<Table>();
   for (int cb = box.cb_min; cb <= box.cb_max; ++cb) {
     for (int cr = box.cr_min; cr <= box.cr_max; ++cr) {

@@ -14,12 +14,14 @@
 #include <string>
 
 #include "services/common/color/yuyv.hpp"
+#include "services/runtime/param_table.hpp"
 
 namespace naostack::color {
 
-// Inclusive YCbCr box of field green. Defaults: the green of a lit SPL carpet as the NAO V6
-// camera (and naostack's sim) sees it: chroma clearly below neutral 128 on both axes, luma
-// neither black nor saturated.
+// Inclusive YCbCr box of field green. A node reads it from its config/<node>.yaml through
+// green_box_table(). The defaults here are only GreenClassifier()'s (the same values as the
+// services' YAML files): the green of a lit SPL carpet as the NAO V6 camera (and naostack's sim)
+// sees it: chroma clearly below neutral 128 on both axes, luma neither black nor saturated.
 struct GreenBox {
   int y_min = 40;
   int y_max = 220;
@@ -100,18 +102,17 @@ private:
   bool calibrated_ = false;
 };
 
-// Reads a GreenBox from a node's parameters under `prefix` ("green" -> green.y_min, ...).
-// Header-only and templated on the params type so this library needs no DDS runtime.
+// Keys (relative: a node nests them, e.g. under "green."), limits and meaning of a GreenBox.
+const runtime::ParamTable<GreenBox>& green_box_table();
+
+// Reads a GreenBox from a node's parameters under `prefix` ("green" -> green.y_min, ...), through
+// green_box_table(): range errors name the file and the key.
 template <class ParamsT> GreenBox read_green_box(const ParamsT& params, const std::string& prefix)
 {
-  GreenBox b;
-  b.y_min = params.template get<int>(prefix + ".y_min");
-  b.y_max = params.template get<int>(prefix + ".y_max");
-  b.cb_min = params.template get<int>(prefix + ".cb_min");
-  b.cb_max = params.template get<int>(prefix + ".cb_max");
-  b.cr_min = params.template get<int>(prefix + ".cr_min");
-  b.cr_max = params.template get<int>(prefix + ".cr_max");
-  return b;
+  return runtime::ParamTable<GreenBox>()
+      .nested(
+          prefix + ".", [](GreenBox& b) -> GreenBox& { return b; }, green_box_table())
+      .read(params);
 }
 
 }  // namespace naostack::color
