@@ -17,9 +17,7 @@
 #include <vector>
 
 #include "services/field_boundary/field_boundary.hpp"
-#include "services/field_boundary/node.hpp"
 #include "services/runtime/params.hpp"
-#include "services/runtime/participant.hpp"
 #include "sim/render/render.hpp"
 
 namespace fb = naostack::field_boundary;
@@ -141,7 +139,8 @@ int main(int argc, char** argv)
 
   try {
     const auto params = naostack::runtime::Params::load(config_dir / "field_boundary.yaml");
-    const fb::Params p = fb::read_params(params);
+    // The node's keys, limits and green box, read as on the robot.
+    const fb::Params p = fb::params_table().read(params);
     const naostack::color::GreenClassifier green(naostack::color::read_green_box(params, "green"));
 
     std::string out = "{\"step_s\":" + std::to_string(step_s) + ",\"scenarios\":[";

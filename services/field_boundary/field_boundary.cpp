@@ -11,11 +11,6 @@ namespace {
 // Most scanlines per image: the message holds at most 160 points (nao.idl MAX_BOUNDARY_POINTS).
 constexpr int kMaxScanlines = 160;
 
-void require(bool ok, const char* name, const std::string& what)
-{
-  if (!ok) throw std::invalid_argument(std::string("field_boundary parameter ") + name + ": " + what);
-}
-
 // (b - a) x (c - a) in image coordinates (y down): < 0 when c lies above the line a->b (for a
 // left of b), > 0 below, 0 on it.
 inline float cross(const Point& a, const Point& b, const Point& c)
@@ -25,21 +20,48 @@ inline float cross(const Point& a, const Point& b, const Point& c)
 
 }  // namespace
 
+const runtime::ParamTable<Params>& params_table()
+{
+  using runtime::above;
+  using runtime::at_least;
+  using runtime::in;
+  static const auto t =
+      runtime::ParamTable<Params>()
+          .number("scan_spacing_px", &Params::scan_spacing_px, at_least(1), "px",
+                  "horizontal distance of the bottom-up scanlines (§3)")
+          .number("green_reward", &Params::green_reward, at_least(1), "", "score per green pixel (§3: 1)")
+          .number("non_green_penalty", &Params::non_green_penalty, at_least(0), "",
+                  "score lost per non-green pixel up to far_distance_m (§3: 1)")
+          .number("far_non_green_penalty", &Params::far_non_green_penalty, at_least(0), "",
+                  "score lost per non-green pixel projecting beyond far_distance_m (§3: higher, B-Human 2)")
+          .number("far_distance_m", &Params::far_distance_m, above(0), "m",
+                  "pixels projecting beyond this cost far_non_green_penalty (§3: 3.5)")
+          .number("horizon_margin_px", &Params::horizon_margin_px, at_least(0), "px",
+                  "scanlines end this many rows below the horizon (§3: below the horizon only)")
+          .number("max_hull_iterations", &Params::max_hull_iterations, in(1, kMaxScanlines), "",
+                  "hulls computed, each without the previous worst point (§3, Reinhardt 3.5.4)")
+          .number("hull_above_px", &Params::hull_above_px, at_least(0), "px",
+                  "a spot this far above a hull counts as near it (best hull, §3)")
+          .number("hull_below_px", &Params::hull_below_px, at_least(0), "px",
+                  "a spot this far below a hull counts as near it (best hull, §3)")
+          .number("min_spots", &Params::min_spots, at_least(2), "spots",
+                  "fewer boundary spots: the boundary is invalid")
+          .number("lower_min_green_below", &Params::lower_min_green_below, at_least(0), "px",
+                  "green pixels needed in the 1.5x run under a lower-camera spot or a kept carried one (B-Human 2013)")
+          .flag("use_lower_camera", &Params::use_lower_camera,
+                "carry lower-camera boundaries into the next upper image through odometry (§3)")
+          .number("carry_max_age_s", &Params::carry_max_age_s, at_least(0), "s",
+                  "a carried lower-camera boundary older than this is dropped")
+          .number("naive_min_green_run", &Params::naive_min_green_run, at_least(1), "px",
+                  "baseline only (eval, perceive --naive): first run of this many green pixels from the top");
+  return t;
+}
+
 void validate(const Params& p)
 {
-  require(p.scan_spacing_px >= 1, "scan_spacing_px", "must be >= 1");
-  require(p.green_reward >= 1, "green_reward", "must be >= 1");
-  require(p.non_green_penalty >= 0, "non_green_penalty", "must be >= 0");
-  require(p.far_non_green_penalty >= 0, "far_non_green_penalty", "must be >= 0");
-  require(p.far_distance_m > 0, "far_distance_m", "must be > 0");
-  require(p.horizon_margin_px >= 0, "horizon_margin_px", "must be >= 0");
-  require(p.max_hull_iterations >= 1 && p.max_hull_iterations <= 160, "max_hull_iterations", "must be 1..160");
-  require(p.hull_above_px >= 0, "hull_above_px", "must be >= 0");
-  require(p.hull_below_px >= 0, "hull_below_px", "must be >= 0");
-  require(p.min_spots >= 2, "min_spots", "must be >= 2");
-  require(p.lower_min_green_below >= 0, "lower_min_green_below", "must be >= 0");
-  require(p.carry_max_age_s >= 0, "carry_max_age_s", "must be >= 0");
-  require(p.naive_min_green_run >= 1, "naive_min_green_run", "must be >= 1");
+  if (const std::string what = params_table().check(p); !what.empty()) {
+    throw std::invalid_argument("field_boundary parameter " + what);
+  }
 }
 
 ColumnScore score_column(const uint8_t* green, int n, int start_row, int far_row, int initial_score, const Params& p)

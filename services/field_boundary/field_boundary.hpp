@@ -31,30 +31,35 @@
 #include "services/common/color/green_classifier.hpp"
 #include "services/common/color/yuyv.hpp"
 #include "services/common/geometry/geometry.hpp"
+#include "services/runtime/param_table.hpp"
 
 namespace naostack::field_boundary {
 
-// Defaults: the paper's and B-Human 2013's values (DESIGN.md §6 "Vision"; B-Human's
-// FieldBoundaryProvider: reward 1, penalty 1, penalty 2 beyond 3500 mm, hull band 2 px above /
-// 5 px below, 20 iterations, 5 green pixels under a lower-camera spot).
+// The detector's parameters; their keys, limits, units and meaning are params_table(), their
+// values config/field_boundary.yaml (the paper's and B-Human 2013's: reward 1, penalty 1, penalty
+// 2 beyond 3.5 m, hull band 2 px above / 5 px below, 20 iterations).
 struct Params {
-  int scan_spacing_px = 8;        // horizontal distance of the scanlines
-  int green_reward = 1;           // score per green pixel
-  int non_green_penalty = 1;      // score lost per non-green pixel up to far_distance_m
-  int far_non_green_penalty = 2;  // ... and beyond it
-  double far_distance_m = 3.5;    // §3: higher penalty for pixels projecting beyond 3.5 m
-  int horizon_margin_px = 0;      // scan stops this many rows below the horizon
-  int max_hull_iterations = 20;   // hulls computed, each without the previous worst point
-  int hull_above_px = 2;          // a spot this far above a hull counts as near it
-  int hull_below_px = 5;          // ... and this far below
-  int min_spots = 3;              // fewer spots (after dropping empty edge columns): invalid
-  int lower_min_green_below = 5;  // green pixels needed in the 1.5x run under a lower-camera spot or a kept carried one
-  bool use_lower_camera = true;   // carry lower-camera boundaries into the upper image
-  double carry_max_age_s = 0.1;   // a carried lower-camera boundary older than this is dropped
-  int naive_min_green_run = 5;    // baseline: first vertical run of this many green pixels
+  int scan_spacing_px;        // horizontal distance of the scanlines
+  int green_reward;           // score per green pixel
+  int non_green_penalty;      // score lost per non-green pixel up to far_distance_m
+  int far_non_green_penalty;  // ... and beyond it
+  double far_distance_m;      // higher penalty for pixels projecting beyond this
+  int horizon_margin_px;      // scan stops this many rows below the horizon
+  int max_hull_iterations;    // hulls computed, each without the previous worst point
+  int hull_above_px;          // a spot this far above a hull counts as near it
+  int hull_below_px;          // ... and this far below
+  int min_spots;              // fewer spots (after dropping empty edge columns): invalid
+  int lower_min_green_below;  // green pixels needed in the 1.5x run under a lower-camera spot or a kept carried one
+  bool use_lower_camera;      // carry lower-camera boundaries into the upper image
+  double carry_max_age_s;     // a carried lower-camera boundary older than this is dropped
+  int naive_min_green_run;    // baseline: first vertical run of this many green pixels
 };
 
-// Throws std::invalid_argument naming the parameter when a value is out of range.
+// Keys (top level of config/field_boundary.yaml), limits, units and meaning of Params; the
+// green box is color::green_box_table() under "green.".
+const runtime::ParamTable<Params>& params_table();
+
+// Throws std::invalid_argument naming the key when a value is outside params_table()'s limits.
 void validate(const Params& p);
 
 using Point = Eigen::Vector2f;  // image: x column, y row (pixel indices); field: x, y metres
@@ -130,7 +135,8 @@ private:
 
 class FieldBoundaryDetector {
 public:
-  explicit FieldBoundaryDetector(const Params& p, const color::GreenClassifier& green = color::GreenClassifier());
+  // `green`: the classifier of config/field_boundary.yaml's green box (or a calibrated one).
+  FieldBoundaryDetector(const Params& p, const color::GreenClassifier& green);
 
   // Detects the boundary in one image. carried: lower-camera boundary points in the robot frame
   // now (from LowerCameraMemory), used for upper images only; may be null. The result is owned

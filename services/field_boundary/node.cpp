@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <iostream>
 
 namespace naostack::field_boundary {
 
@@ -20,33 +19,23 @@ template <class Seq> void copy_points(const std::vector<Point>& from, Seq& to)
   }
 }
 
-color::GreenBox read_box(const runtime::Params& params)
-{
-  try {
-    const color::GreenBox box = color::read_green_box(params, "green");
-    color::GreenClassifier check(box);  // validates the bounds
-    return box;
-  } catch (const std::invalid_argument& e) {
-    throw runtime::ParamError(params.origin(), "green", e.what());
-  }
-}
-
-Params checked_params(const runtime::Params& c)
-{
-  Params p = read_params(c);
-  try {
-    validate(p);
-  } catch (const std::invalid_argument& e) {
-    // "field_boundary parameter <key>: ..." -> the key for the error.
-    std::string what = e.what();
-    const std::string prefix = "field_boundary parameter ";
-    std::string key = what.substr(prefix.size(), what.find(':') - prefix.size());
-    throw runtime::ParamError(c.origin(), key, what);
-  }
-  return p;
-}
-
 }  // namespace
+
+const runtime::ParamTable<NodeParams>& node_table()
+{
+  using runtime::above;
+  using runtime::in;
+  static const auto t = runtime::ParamTable<NodeParams>()
+                            .nested("", &NodeParams::detector, params_table())
+                            .nested("green.", &NodeParams::green, color::green_box_table())
+                            .flag("green.auto_calibrate", &NodeParams::auto_calibrate,
+                                  "re-derive the green table from lower-camera images on a thread of its own")
+                            .number("green.calibrate_period_s", &NodeParams::calibrate_period_s, above(0), "s",
+                                    "at most one calibration per period")
+                            .number("green.calibrate_min_share", &NodeParams::calibrate_min_share, in(0, 1), "",
+                                    "the dominant chroma must cover this share of the lower image below the horizon");
+  return t;
+}
 
 void to_msg(const Boundary& b, nao::FieldBoundary& m)
 {
@@ -58,28 +47,23 @@ void to_msg(const Boundary& b, nao::FieldBoundary& m)
 }
 
 FieldBoundaryNode::FieldBoundaryNode(runtime::NodeContext& ctx)
-    : Node(ctx), detector_(checked_params(params()), color::GreenClassifier(read_box(params()))),
-      pub_(publish<nao::FieldBoundary>(topics::field_boundary))
+    : Node(ctx), p_(declare(node_table())), detector_(p_.detector, color::GreenClassifier(p_.green)),
+      pub_(publish(topics::field_boundary))
 {
-  auto_calibrate_ = param<bool>("green.auto_calibrate");
-  const double period_s = param<double>("green.calibrate_period_s");
-  if (!(period_s > 0)) {
-    throw runtime::ParamError(params().origin(), "green.calibrate_period_s", "must be > 0");
-  }
-  calibrate_period_ns_ = static_cast<uint64_t>(period_s * 1e9);
-  calibration_.min_share = param<double>("green.calibrate_min_share");
+  calibrate_period_ns_ = static_cast<uint64_t>(p_.calibrate_period_s * 1e9);
+  calibration_.min_share = p_.calibrate_min_share;
 
   msg_.spots_image().reserve(nao::MAX_BOUNDARY_POINTS);
   msg_.hull_image().reserve(nao::MAX_BOUNDARY_POINTS);
   msg_.hull_field_m().reserve(nao::MAX_BOUNDARY_POINTS);
-  if (auto_calibrate_) {
+  if (p_.auto_calibrate && !describing()) {
     cal_image_.resize(nao::IMAGE_BYTES);
     cal_thread_ = std::thread([this] { calibration_loop(); });
   }
 
-  subscribe<nao::Odometry>(topics::odometry, [this](const nao::Odometry& o) { on_odometry(o); });
-  subscribe<nao::CameraImage>(topics::camera_upper, [this](const nao::CameraImage& i) { on_image(i); });
-  subscribe<nao::CameraImage>(topics::camera_lower, [this](const nao::CameraImage& i) { on_image(i); });
+  subscribe(topics::odometry, [this](const nao::Odometry& o) { on_odometry(o); });
+  subscribe(topics::camera_upper, [this](const nao::CameraImage& i) { on_image(i); });
+  subscribe(topics::camera_lower, [this](const nao::CameraImage& i) { on_image(i); });
 }
 
 FieldBoundaryNode::~FieldBoundaryNode()
@@ -124,13 +108,13 @@ geometry::Pose2 FieldBoundaryNode::odometry_at(uint64_t stamp_ns) const
 
 void FieldBoundaryNode::report_bad_image(const nao::CameraImage& img, const std::string& what)
 {
-  // Said for the first bad image and then every 100th, so a broken camera cannot flood the log;
-  // the node keeps running and publishes an invalid boundary for it.
+  // At most a line a second (diag's limit per key), so a broken camera cannot flood the log; the
+  // node keeps running and publishes an invalid boundary for it.
   ++bad_images_;
-  if (bad_images_ == 1 || bad_images_ % 100 == 0) {
-    std::cerr << "[field_boundary] camera " << img.camera() << " image seq " << img.header().seq() << ": " << what
-              << " (" << bad_images_ << " bad images so far)\n";
-  }
+  diag(runtime::Severity::warning, "bad_image", [&] {
+    return "camera " + std::to_string(img.camera()) + " image seq " + std::to_string(img.header().seq()) + ": " + what +
+           " (" + std::to_string(bad_images_) + " bad images so far)";
+  });
 }
 
 void FieldBoundaryNode::on_image(const nao::CameraImage& img)
@@ -183,7 +167,7 @@ void FieldBoundaryNode::on_image(const nao::CameraImage& img)
 
   // Hand a lower image (mostly own field) to the calibration thread, at most once per period
   // and only when it is idle: a memcpy, never a wait.
-  if (auto_calibrate_ && camera == geometry::CameraId::Lower &&
+  if (p_.auto_calibrate && camera == geometry::CameraId::Lower &&
       stamp >= last_calibration_copy_ns_ + calibrate_period_ns_) {
     std::unique_lock lock(cal_mu_, std::try_to_lock);
     if (lock.owns_lock() && !cal_pending_ && view.bytes() <= cal_image_.size()) {
@@ -219,7 +203,7 @@ void FieldBoundaryNode::calibration_loop()
       ++calibrations_;
     } else if (why != last_cal_error_) {
       // Once per new reason, not every period.
-      std::cerr << "[field_boundary] green calibration kept the previous table: " << why << "\n";
+      diag(runtime::Severity::warning, "calibration", "green calibration kept the previous table: " + why);
       last_cal_error_ = why;
     }
   }

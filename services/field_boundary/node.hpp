@@ -1,12 +1,8 @@
-// field_boundary node: the §3 detector on both cameras over DDS.
-//   inputs:  nao/camera/upper, nao/camera/lower (nao::CameraImage, profile image)
-//            nao/odometry (nao::Odometry, realtime): carries lower-camera boundaries into the
-//            next upper image
-//   output:  nao/field_boundary (nao::FieldBoundary, realtime), one per image, valid or not
-//   params:  config/field_boundary.yaml (detector parameters, green box, auto-calibration)
-// Optional auto-calibration of the green classifier runs on a thread of its own from a copy of
-// a lower-camera image (the image handler only copies, at most once per period, and swaps in
-// the new table), so the image handler never waits for it.
+// field_boundary node: the §3 detector on every upper and lower camera image, one
+// nao/field_boundary per image (valid or not), lower-camera boundaries carried into the next upper
+// image through odometry, and optionally the green classifier re-calibrated from lower-camera
+// images on a thread of its own (the image handler only copies an image, at most once a period,
+// and swaps in the new table, so it never waits for it).
 #pragma once
 
 #include <array>
@@ -24,27 +20,16 @@
 
 namespace naostack::field_boundary {
 
-// Reads the detector parameters from a node's params (keys of config/field_boundary.yaml);
-// templated so the eval tool and naostack-perceive read the same file without DDS.
-template <class ParamsT> Params read_params(const ParamsT& c)
-{
-  Params p;
-  p.scan_spacing_px = c.template get<int>("scan_spacing_px");
-  p.green_reward = c.template get<int>("green_reward");
-  p.non_green_penalty = c.template get<int>("non_green_penalty");
-  p.far_non_green_penalty = c.template get<int>("far_non_green_penalty");
-  p.far_distance_m = c.template get<double>("far_distance_m");
-  p.horizon_margin_px = c.template get<int>("horizon_margin_px");
-  p.max_hull_iterations = c.template get<int>("max_hull_iterations");
-  p.hull_above_px = c.template get<int>("hull_above_px");
-  p.hull_below_px = c.template get<int>("hull_below_px");
-  p.min_spots = c.template get<int>("min_spots");
-  p.lower_min_green_below = c.template get<int>("lower_min_green_below");
-  p.use_lower_camera = c.template get<bool>("use_lower_camera");
-  p.carry_max_age_s = c.template get<double>("carry_max_age_s");
-  p.naive_min_green_run = c.template get<int>("naive_min_green_run");
-  return p;
-}
+// The node's parameters: the detector's (params_table()), its green box (green.*) and the
+// auto-calibration settings.
+struct NodeParams {
+  Params detector;
+  color::GreenBox green;
+  bool auto_calibrate;         // re-derive the green table from lower-camera images
+  double calibrate_period_s;   // at most one calibration per period
+  double calibrate_min_share;  // the dominant chroma must cover this share of the image below the horizon
+};
+const runtime::ParamTable<NodeParams>& node_table();
 
 // Copies a Boundary into the message (at most MAX_BOUNDARY_POINTS points per list).
 void to_msg(const Boundary& b, nao::FieldBoundary& m);
@@ -57,6 +42,8 @@ public:
   uint64_t images() const { return images_; }
   uint64_t bad_images() const { return bad_images_; }
   uint64_t calibrations() const { return calibrations_.load(); }
+  // The auto-calibration thread runs (green.auto_calibrate, not while describing()).
+  bool calibration_thread() const { return cal_thread_.joinable(); }
 
 private:
   void on_image(const nao::CameraImage& img);
@@ -66,6 +53,7 @@ private:
   void calibration_loop();
   void on_shutdown() override;
 
+  NodeParams p_;
   FieldBoundaryDetector detector_;
   LowerCameraMemory lower_memory_;
   runtime::Publication<nao::FieldBoundary>& pub_;
@@ -84,7 +72,6 @@ private:
   uint64_t bad_images_ = 0;
 
   // Auto-calibration (green.auto_calibrate).
-  bool auto_calibrate_ = false;
   uint64_t calibrate_period_ns_ = 0;
   uint64_t last_calibration_copy_ns_ = 0;
   color::CalibrationParams calibration_;

@@ -22,7 +22,6 @@
 #include "services/common/color/green_classifier.hpp"
 #include "services/common/geometry/geometry.hpp"
 #include "services/field_boundary/field_boundary.hpp"
-#include "services/field_boundary/node.hpp"
 #include "services/runtime/params.hpp"
 #include "services/runtime/participant.hpp"
 #include "services/visual_obstacles/config.hpp"
@@ -138,7 +137,7 @@ naostack::color::GreenClassifier green_for(Input& in, const naostack::runtime::P
 std::string field_boundary_section(Input& in, std::vector<fb::Point>* hull_out, std::vector<fb::Point>* spots_out)
 {
   const auto params = naostack::runtime::Params::load(in.config_dir / "field_boundary.yaml");
-  const fb::Params p = fb::read_params(params);
+  const fb::Params p = fb::params_table().read(params);
   fb::FieldBoundaryDetector det(p, green_for(in, params));
   const fb::Boundary& b = det.detect(in.view, in.cm, in.camera);
   if (hull_out) *hull_out = b.hull;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "services/field_boundary/field_boundary.hpp"
+#include "services/runtime/params.hpp"
 #include "sim/render/render.hpp"
 
 namespace fb = naostack::field_boundary;
@@ -47,6 +48,21 @@ const Frames& frames()
   return f;
 }
 
+// config/field_boundary.yaml: the detector's parameters and green box the robot runs.
+const naostack::runtime::Params& yaml()
+{
+  static const auto p = naostack::runtime::Params::load(naostack::runtime::config_dir() / "field_boundary.yaml");
+  return p;
+}
+naostack::color::GreenClassifier yaml_green()
+{
+  return naostack::color::GreenClassifier(naostack::color::read_green_box(yaml(), "green"));
+}
+fb::FieldBoundaryDetector detector()
+{
+  return fb::FieldBoundaryDetector(fb::params_table().read(yaml()), yaml_green());
+}
+
 template <class Fn> void timed(benchmark::State& state, Fn&& fn)
 {
   std::vector<double> us;
@@ -68,7 +84,7 @@ template <class Fn> void timed(benchmark::State& state, Fn&& fn)
 void BM_FieldBoundary(benchmark::State& state, geo::CameraId cam)
 {
   const auto& fs = cam == geo::CameraId::Upper ? frames().upper : frames().lower;
-  fb::FieldBoundaryDetector det(fb::Params{});
+  fb::FieldBoundaryDetector det = detector();
   size_t i = 0;
   int spots = 0;
   timed(state, [&] {
@@ -84,7 +100,7 @@ void BM_FieldBoundary(benchmark::State& state, geo::CameraId cam)
 void BM_NaiveBaseline(benchmark::State& state, geo::CameraId cam)
 {
   const auto& fs = cam == geo::CameraId::Upper ? frames().upper : frames().lower;
-  fb::FieldBoundaryDetector det(fb::Params{});
+  fb::FieldBoundaryDetector det = detector();
   size_t i = 0;
   timed(state, [&] {
     const auto& f = fs[i++ % fs.size()];
@@ -97,7 +113,7 @@ void BM_NaiveBaseline(benchmark::State& state, geo::CameraId cam)
 void BM_GreenClassifyImage(benchmark::State& state)
 {
   const auto& f = frames().upper.front();
-  naostack::color::GreenClassifier g;
+  const naostack::color::GreenClassifier g = yaml_green();
   std::vector<uint8_t> mask(640);
   const naostack::color::YuyvView v(f.data.data(), 640, 480);
   timed(state, [&] {

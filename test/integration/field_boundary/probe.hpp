@@ -24,10 +24,10 @@ struct Seen {
 class Probe : public runtime::Node {
 public:
   explicit Probe(runtime::NodeContext& ctx)
-      : Node(ctx), upper_(publish<nao::CameraImage>(topics::camera_upper)),
-        lower_(publish<nao::CameraImage>(topics::camera_lower)), odo_(publish<nao::Odometry>(topics::odometry))
+      : Node(ctx), upper_(publish(topics::camera_upper)), lower_(publish(topics::camera_lower)),
+        odo_(publish(topics::odometry))
   {
-    subscribe<nao::FieldBoundary>(topics::field_boundary, [this](const nao::FieldBoundary& b) {
+    subscribe(topics::field_boundary, [this](const nao::FieldBoundary& b) {
       Seen s{b.image_stamp_ns(), b.camera(), b.valid(), {}};
       for (const auto& p : b.hull_image()) s.hull.emplace_back(p.x(), p.y());
       std::lock_guard lock(mu);
@@ -41,9 +41,9 @@ public:
       std::lock_guard lock(mu);
       images.emplace_back(i.header().stamp_ns(), i.camera());
     };
-    subscribe<nao::CameraImage>(topics::camera_upper, on_img);
-    subscribe<nao::CameraImage>(topics::camera_lower, on_img);
-    subscribe<nao::GroundTruth>(topics::ground_truth, [this](const nao::GroundTruth& g) {
+    subscribe(topics::camera_upper, on_img);
+    subscribe(topics::camera_lower, on_img);
+    subscribe(topics::ground_truth, [this](const nao::GroundTruth& g) {
       if (g.camera() > 1) return;
       std::lock_guard lock(mu);
       truth[{g.image_stamp_ns(), g.camera()}] = std::vector<int16_t>(g.boundary_row().begin(), g.boundary_row().end());

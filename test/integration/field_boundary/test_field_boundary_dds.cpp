@@ -25,6 +25,15 @@ runtime::HostOptions options(const std::string& node)
   return fbtest::host_options("fbtest", node);
 }
 
+// The field_boundary node's options with config/field_boundary.yaml overlaid by `yaml` (in dir).
+runtime::HostOptions overlaid(test::TempDir& dir, const std::string& yaml)
+{
+  dir.write("overlay/field_boundary.yaml", yaml);
+  auto o = options("field_boundary");
+  o.overlay_dirs = {dir / "overlay"};
+  return o;
+}
+
 const fbtest::Seen* find(fbtest::Probe& p, uint64_t stamp, uint8_t cam)
 {
   for (const auto& s : p.boundaries)
@@ -160,14 +169,12 @@ TEST(FieldBoundaryDds, AutoCalibrationRecoversAShiftedGreen)
   // with the box alone the upper boundary is invalid; green.auto_calibrate re-derives the table
   // from lower images on the node's calibration thread and the boundary comes back.
   test::TempDir dir;
-  dir.write("overlay/field_boundary.yaml", "green:\n  auto_calibrate: true\n  calibrate_period_s: 0.05\n");
   const auto reg = fbtest::registry();
-  auto o = options("field_boundary");
-  o.overlay_dirs = {dir / "overlay"};
-  runtime::Host node_host(reg, o);
+  runtime::Host node_host(reg, overlaid(dir, "green:\n  auto_calibrate: true\n  calibrate_period_s: 0.05\n"));
   runtime::Host probe_host(reg, options("fb_probe"));
   auto& probe = dynamic_cast<fbtest::Probe&>(probe_host.node(0));
   auto& fbnode = dynamic_cast<field_boundary::FieldBoundaryNode&>(node_host.node(0));
+  EXPECT_TRUE(fbnode.calibration_thread());
   ASSERT_TRUE(test::wait_until([&] { return probe.upper_.matched() > 0 && probe.lower_.matched() > 0; }, 10s));
 
   auto sc = sim::load_scenario(std::string(NAOSTACK_CONFIG) + "/scenarios/empty_field.yaml");
@@ -190,7 +197,9 @@ TEST(FieldBoundaryDds, AutoCalibrationRecoversAShiftedGreen)
   fill(*lower, geometry::CameraId::Lower);
   // The configured box does not see this carpet as green.
   {
-    const naostack::color::GreenClassifier box;
+    const naostack::color::GreenClassifier box(
+        naostack::color::read_green_box(runtime::Params::load(std::string(NAOSTACK_CONFIG) + "/field_boundary.yaml"),
+                                        "green"));
     EXPECT_FALSE(box.is_green(upper->data()[(400 * 640 + 320) * 2], upper->data()[(400 * 640 + 320) * 2 + 1],
                               upper->data()[(400 * 640 + 320) * 2 + 3]));
   }
@@ -237,11 +246,8 @@ TEST(FieldBoundaryDds, BadParametersFailAtStartNamingFileAndKey)
   const auto reg = fbtest::registry();
   auto expect_error = [&](const std::string& yaml, const std::string& key) {
     test::TempDir dir;
-    dir.write("overlay/field_boundary.yaml", yaml);
-    auto o = options("field_boundary");
-    o.overlay_dirs = {dir / "overlay"};
     try {
-      runtime::Host h(reg, o);
+      runtime::Host h(reg, overlaid(dir, yaml));
       ADD_FAILURE() << "no error for " << yaml;
     } catch (const runtime::ParamError& e) {
       EXPECT_EQ(e.key(), key) << e.what();
@@ -250,6 +256,34 @@ TEST(FieldBoundaryDds, BadParametersFailAtStartNamingFileAndKey)
   };
   expect_error("scan_spacing_px: 0\n", "scan_spacing_px");
   expect_error("min_spots: 1\n", "min_spots");
-  expect_error("green:\n  cb_min: 200\n", "green");
+  expect_error("green:\n  cb_min: 200\n", "green.cb_min");  // above cb_max: the key itself is named
   expect_error("green:\n  calibrate_period_s: 0\n", "green.calibrate_period_s");
+}
+
+TEST(FieldBoundaryDds, DescribeRecordsEndpointsAndEveryParameter)
+{
+  // naostack-node --describe constructs the node with describe_only: with auto-calibration on
+  // it still declares everything, and starts no calibration thread (the node must not fail or
+  // hang on shutdown).
+  test::TempDir dir;
+  const auto reg = fbtest::registry();
+  auto o = overlaid(dir, "green:\n  auto_calibrate: true\n");
+  o.describe_only = true;
+  runtime::Host h(reg, o);
+  const auto& d = h.node(0).description();
+  std::vector<std::string> inputs, outputs, keys;
+  for (const auto& e : d.inputs) inputs.push_back(e.topic + " " + e.type + " " + e.profile);
+  for (const auto& e : d.outputs) outputs.push_back(e.topic + " " + e.type + " " + e.profile);
+  for (const auto& p : d.params) keys.push_back(p.key);
+  std::sort(inputs.begin(), inputs.end());
+  EXPECT_EQ(inputs, (std::vector<std::string>{"nao/camera/lower nao::CameraImage image",
+                                              "nao/camera/upper nao::CameraImage image",
+                                              "nao/odometry nao::Odometry realtime"}));
+  EXPECT_EQ(outputs, (std::vector<std::string>{"nao/field_boundary nao::FieldBoundary realtime"}));
+  // Every key of config/field_boundary.yaml, each once.
+  const auto yaml = runtime::Params::load(std::string(NAOSTACK_CONFIG) + "/field_boundary.yaml").keys();
+  std::sort(keys.begin(), keys.end());
+  EXPECT_EQ(keys, (std::vector<std::string>(yaml.begin(), yaml.end())));
+  for (const auto& p : d.params) EXPECT_FALSE(p.doc.empty()) << p.key;
+  EXPECT_FALSE(dynamic_cast<field_boundary::FieldBoundaryNode&>(h.node(0)).calibration_thread());
 }

@@ -3,20 +3,46 @@
 // rendered through the real camera geometry (own field, gap, neighbouring field, a robot).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <random>
 #include <stdexcept>
 #include <vector>
 
 #include "services/field_boundary/field_boundary.hpp"
+#include "services/runtime/params.hpp"
 
 namespace fb = naostack::field_boundary;
 namespace geo = naostack::geometry;
 using fb::Point;
 
 namespace {
+
+// config/field_boundary.yaml, what the robot runs (ctest sets NAOSTACK_CONFIG_DIR): the detector's
+// parameters (the paper's reward 1, penalty 1, penalty 2 beyond 3.5 m, hull band 2 px above / 5 px
+// below, 20 iterations) and its green box.
+const naostack::runtime::Params& yaml()
+{
+  static const auto p = naostack::runtime::Params::load(naostack::runtime::config_dir() / "field_boundary.yaml");
+  return p;
+}
+fb::Params yaml_params()
+{
+  return fb::params_table().read(yaml());
+}
+naostack::color::GreenClassifier yaml_green()
+{
+  return naostack::color::GreenClassifier(naostack::color::read_green_box(yaml(), "green"));
+}
+fb::FieldBoundaryDetector detector(const fb::Params& p = yaml_params())
+{
+  return fb::FieldBoundaryDetector(p, yaml_green());
+}
 
 constexpr uint8_t kGreen[3] = {100, 100, 95};
 constexpr uint8_t kWhite[3] = {230, 128, 128};
@@ -86,7 +112,7 @@ struct Scene {
 
 TEST(ScoreColumn, SkipsAFieldLineAndStopsAtTheEdge)
 {
-  fb::Params p;
+  const fb::Params p = yaml_params();
   // Bottom-up: 80 green, a 4 px line, 40 green (own field ends), 100 non-green.
   const auto c = column({{80, true}, {4, false}, {40, true}, {100, false}});
   const int start = 400;
@@ -97,7 +123,7 @@ TEST(ScoreColumn, SkipsAFieldLineAndStopsAtTheEdge)
 
 TEST(ScoreColumn, NoGreenMeansNoSpot)
 {
-  fb::Params p;
+  const fb::Params p = yaml_params();
   const auto c = column({{50, false}});
   const auto s = fb::score_column(c.data(), 50, 300, 0, 0, p);
   EXPECT_EQ(s.spot_row, 301);
@@ -108,7 +134,7 @@ TEST(ScoreColumn, NoGreenMeansNoSpot)
 
 TEST(ScoreColumn, InitialDeficitFromCarriedBoundaryHoldsTheSpotBack)
 {
-  fb::Params p;
+  const fb::Params p = yaml_params();
   const auto c = column({{100, true}});
   EXPECT_EQ(fb::score_column(c.data(), 100, 479, 0, 0, p).spot_row, 380);
   // 150 rows of known non-field below the image outweigh 100 green pixels.
@@ -122,7 +148,7 @@ TEST(ScoreColumn, FarPenaltySwitchSeparatesTheNeighbouringField)
   const int start = 400;
   const int own_top = start - 99;
   const int other_top = start - 115;
-  fb::Params p;
+  const fb::Params p = yaml_params();
   // Everything nearer than 3.5 m (far_row at the top): the gap costs 6, the next field pays 10,
   // the spot jumps onto the neighbouring field.
   EXPECT_EQ(fb::score_column(c.data(), static_cast<int>(c.size()), start, 0, 0, p).spot_row, other_top);
@@ -131,7 +157,7 @@ TEST(ScoreColumn, FarPenaltySwitchSeparatesTheNeighbouringField)
   // The switch is the far row: one row too low and the first gap pixel still costs only 1... yet
   // the rest cost 2: 1 + 5*2 = 11 > 10, still own field. Penalty 1 beyond: neighbour again.
   fb::Params flat = p;
-  flat.far_non_green_penalty = 1;
+  flat.far_non_green_penalty = 1;  // the far penalty switched off
   EXPECT_EQ(fb::score_column(c.data(), static_cast<int>(c.size()), start, own_top, 0, flat).spot_row, other_top);
 }
 
@@ -193,7 +219,7 @@ TEST(Hull, IterationsDropBothOutliersAndBestHullIgnoresRobotSpots)
     }
     spots.emplace_back(static_cast<float>(x), y);
   }
-  fb::Params p;
+  const fb::Params p = yaml_params();
   std::vector<Point> work;
   std::vector<std::vector<Point>> hulls;
   const auto c = fb::choose_hull(spots, p, work, hulls);
@@ -245,7 +271,7 @@ TEST(Detector, BestHullIgnoresRobotBelowAndOutlierAbove)
     if (x >= 400 && x < 408 && r >= edge_at_center - 50 && r < edge_at_center) return Px::Green;
     return sc.classify(x, r);
   });
-  fb::FieldBoundaryDetector det(fb::Params{});
+  fb::FieldBoundaryDetector det = detector();
   const auto& b = det.detect(img.view(), sc.cm, geo::CameraId::Upper);
   ASSERT_TRUE(b.valid);
   EXPECT_GT(b.hulls_computed, 1);
@@ -264,7 +290,7 @@ TEST(Detector, NeighbouringFieldBeyondGapFoolsNaiveNotScore)
   sc.own_m = 4.0;
   Image img;
   img.paint([&](int x, int r) { return sc.classify(x, r); });
-  fb::FieldBoundaryDetector det(fb::Params{});
+  fb::FieldBoundaryDetector det = detector();
   const auto& b = det.detect(img.view(), sc.cm, geo::CameraId::Upper);
   ASSERT_TRUE(b.valid);
   for (int x = 0; x < 640; x += 16) EXPECT_NEAR(b.row_at(x, 480), sc.truth(x), 2.0) << "column " << x;
@@ -283,10 +309,10 @@ TEST(Detector, FarPenaltyMattersOnTheImage)
   sc.gap_m = 1.5;
   Image img;
   img.paint([&](int x, int r) { return sc.classify(x, r); });
-  fb::Params flat;
-  flat.far_non_green_penalty = 1;
-  fb::FieldBoundaryDetector with(fb::Params{});
-  fb::FieldBoundaryDetector without(flat);
+  fb::Params flat = yaml_params();
+  flat.far_non_green_penalty = 1;  // the far penalty switched off: no higher cost beyond 3.5 m
+  fb::FieldBoundaryDetector with = detector();
+  fb::FieldBoundaryDetector without = detector(flat);
   const double truth = sc.truth(320);
   EXPECT_NEAR(with.detect(img.view(), sc.cm, geo::CameraId::Upper).row_at(320, 480), truth, 2.0);
   EXPECT_LT(without.detect(img.view(), sc.cm, geo::CameraId::Upper).row_at(320, 480), truth - 5);
@@ -296,7 +322,7 @@ TEST(Detector, AllNonGreenIsInvalid)
 {
   Image img;
   img.paint([](int, int) { return Px::Grey; });
-  fb::FieldBoundaryDetector det(fb::Params{});
+  fb::FieldBoundaryDetector det = detector();
   const auto& b = det.detect(img.view(), geo::standing_camera_matrix(geo::CameraId::Upper), geo::CameraId::Upper);
   EXPECT_FALSE(b.valid);
   EXPECT_TRUE(b.spots.empty());
@@ -312,7 +338,7 @@ TEST(Detector, ScansOnlyBelowTheHorizon)
   const auto h = geo::horizon_row(cm);
   ASSERT_TRUE(h);
   ASSERT_GT(*h, 10);
-  fb::FieldBoundaryDetector det(fb::Params{});
+  fb::FieldBoundaryDetector det = detector();
   const auto& b = det.detect(img.view(), cm, geo::CameraId::Upper);
   ASSERT_TRUE(b.valid);
   for (const auto& s : b.spots) EXPECT_GE(s.y(), *h - 1);
@@ -325,7 +351,7 @@ TEST(Detector, LowerCameraSpotNeedsGreenBelow)
   // green run, so the spot is there, with only 3 green pixels in the 7 below it.
   Image img;
   img.paint([](int, int r) { return r >= 460 || (r >= 454 && r < 457) ? Px::Green : Px::Grey; });
-  fb::FieldBoundaryDetector det(fb::Params{});
+  fb::FieldBoundaryDetector det = detector();
   const auto upper = det.detect(img.view(), geo::standing_camera_matrix(geo::CameraId::Upper), geo::CameraId::Upper);
   ASSERT_FALSE(upper.spots.empty());
   EXPECT_EQ(upper.spots.front().y(), 454);
@@ -367,7 +393,7 @@ TEST(Detector, CarriedLowerBoundaryStopsUpperFromTakingTheNextField)
     const auto g = geo::image_to_field(sc.cm, {x + 0.5, r + 0.5});
     return g && g->x() > 1.0 && g->x() < 7.0 ? Px::Green : Px::Grey;
   });
-  fb::FieldBoundaryDetector det(fb::Params{});
+  fb::FieldBoundaryDetector det = detector();
   EXPECT_TRUE(det.detect(img.view(), sc.cm, geo::CameraId::Upper).valid);  // fooled without memory
   std::vector<Point> lower_hull{{0.4f, 0.6f}, {0.4f, 0.0f}, {0.4f, -0.6f}};
   const auto& b = det.detect(img.view(), sc.cm, geo::CameraId::Upper, &lower_hull);
@@ -404,7 +430,7 @@ TEST(Detector, CarriedBoundaryOnACloseRobotIsNoSpot)
     return sc.classify(x, r);
   });
   std::vector<Point> lower_hull{{1.5f, 2.0f}, {1.5f, 0.0f}, {1.5f, -2.0f}};
-  fb::FieldBoundaryDetector det(fb::Params{});
+  fb::FieldBoundaryDetector det = detector();
   const auto& b = det.detect(img.view(), sc.cm, geo::CameraId::Upper, &lower_hull);
   ASSERT_TRUE(b.valid);
   ASSERT_GE(b.carried_points, 2);
@@ -444,17 +470,42 @@ TEST(Detector, CarriedBoundaryOnACloseRobotIsNoSpot)
 
 TEST(Params, ValidationNamesTheParameter)
 {
-  fb::Params p;
-  p.scan_spacing_px = 0;
+  fb::Params p = yaml_params();
+  p.scan_spacing_px = 0;  // below its limit (>= 1)
   try {
     fb::validate(p);
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("scan_spacing_px"), std::string::npos);
   }
-  p = fb::Params{};
-  p.min_spots = 1;
-  EXPECT_THROW(fb::FieldBoundaryDetector{p}, std::invalid_argument);
+  p = yaml_params();
+  p.min_spots = 1;  // below its limit (>= 2): a hull needs two spots
+  EXPECT_THROW(detector(p), std::invalid_argument);
+}
+
+TEST(Params, OutOfRangeValueInTheFileNamesFileAndKey)
+{
+  // An overlay as a robot's or scenario's would set it: the table's limits apply to the file.
+  const auto dir = std::filesystem::temp_directory_path() / ("test_field_boundary_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto overlay = dir / "field_boundary.yaml";
+  auto expect_error = [&](const std::string& yaml_text, const std::string& key) {
+    std::ofstream(overlay) << yaml_text;
+    const auto params =
+        naostack::runtime::Params::load(naostack::runtime::config_dir() / "field_boundary.yaml", {overlay});
+    try {
+      fb::params_table().read(params);
+      naostack::color::read_green_box(params, "green");
+      ADD_FAILURE() << "no error for " << yaml_text;
+    } catch (const naostack::runtime::ParamError& e) {
+      EXPECT_EQ(e.key(), key) << e.what();
+      EXPECT_NE(std::string(e.what()).find(overlay.string()), std::string::npos) << e.what();
+    }
+  };
+  expect_error("max_hull_iterations: 161\n", "max_hull_iterations");
+  expect_error("far_distance_m: 0\n", "far_distance_m");
+  expect_error("green:\n  cr_min: 200\n", "green.cr_min");
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Detector, DetectorMatchesScoreColumn)
@@ -472,15 +523,15 @@ TEST(Detector, DetectorMatchesScoreColumn)
       return r > 300 - 20 * trial ? (c < 8 ? Px::Green : Px::White) : (c < 3 ? Px::Green : Px::Grey);
     });
     const auto cm = geo::standing_camera_matrix(geo::CameraId::Upper, 0.0, -0.1 + 0.05 * trial);
-    fb::FieldBoundaryDetector det(fb::Params{});
+    fb::FieldBoundaryDetector det = detector();
     const auto& b = det.detect(img.view(), cm, geo::CameraId::Upper);
-    const naostack::color::GreenClassifier g;
+    const naostack::color::GreenClassifier g = yaml_green();
     size_t k = 0;
     for (const auto& l : det.scanlines()) {
       std::vector<uint8_t> col;
       for (int r = l.start_row; r >= l.end_row; --r) col.push_back(g.is_green(img.view(), l.x, r) ? 1 : 0);
       const auto s =
-          fb::score_column(col.data(), static_cast<int>(col.size()), l.start_row, l.far_row, 0, fb::Params{});
+          fb::score_column(col.data(), static_cast<int>(col.size()), l.start_row, l.far_row, 0, yaml_params());
       if (s.spot_row > l.start_row) continue;  // no spot on this scanline
       ASSERT_LT(k, b.spots.size());
       EXPECT_EQ(b.spots[k].x(), l.x);
@@ -501,7 +552,7 @@ TEST(Detector, FarRowIsTheFirstRowWithin3_5mOnEveryScanline)
     const auto cm = geo::camera_matrix(geo::CameraId::Upper, joints, roll, 0.0);
     Image img;
     img.paint([](int, int) { return Px::Green; });
-    fb::FieldBoundaryDetector det(fb::Params{});
+    fb::FieldBoundaryDetector det = detector();
     det.detect(img.view(), cm, geo::CameraId::Upper);
     ASSERT_FALSE(det.scanlines().empty());
     int first = -1, last = -1;
