@@ -1,7 +1,7 @@
 # obstacle_model: sonar, vision, bumpers and arm contact fused into tracked obstacles (paper §2).
 naostack_library(naostack_obstacle_model
   SOURCES obstacle_model.cpp
-  LIBS naostack_geometry Eigen3::Eigen)
+  LIBS naostack_geometry naostack_params Eigen3::Eigen)
 naostack_library(naostack_obstacle_model_node
   SOURCES node.cpp
   LIBS naostack_obstacle_model naostack_runtime)

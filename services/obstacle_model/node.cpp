@@ -4,41 +4,34 @@
 #include <chrono>
 
 #include "hal_nao/lola_layout.hpp"
-#include "services/obstacle_model/config.hpp"
 
 namespace naostack::obstacle_model {
 
-namespace {
-
-Params read_checked(const runtime::Params& params)
+const runtime::ParamTable<NodeParams>& node_table()
 {
-  Params p = read_params(params);
-  try {
-    validate(p);
-  } catch (const std::invalid_argument& e) {
-    throw runtime::ParamError(params.origin(), "obstacle_model", e.what());
-  }
-  return p;
+  static const auto t = runtime::ParamTable<NodeParams>()
+                            .nested("", &NodeParams::model, params_table())
+                            .number("publish_period_ms", &NodeParams::publish_period_ms, runtime::in(1, 10000), "ms",
+                                    "nao/obstacle_model this often (12: the LoLA rate, 83 Hz)");
+  return t;
 }
 
-}  // namespace
-
 ObstacleModelNode::ObstacleModelNode(runtime::NodeContext& ctx)
-    : Node(ctx), model_(read_checked(params())), bumpers_(model_.params()), arms_(model_.params()),
-      pub_(publish<nao::ObstacleModel>(topics::obstacle_model))
+    : Node(ctx), p_(declare(node_table())), model_(p_.model), bumpers_(model_.params()), arms_(model_.params()),
+      pub_(publish(topics::obstacle_model))
 {
-  const int period_ms = param<int>("publish_period_ms");
-  if (period_ms < 1) throw runtime::ParamError(params().origin(), "publish_period_ms", "must be >= 1");
   out_->obstacles().reserve(ObstacleModel::max_tracks);
   batch_.reserve(nao::MAX_OBSTACLES);
-  subscribe<nao::UsObstacles>(topics::us_obstacles, [this](const nao::UsObstacles& m) { on_sonar(m); });
-  subscribe<nao::VisualObstacles>(topics::visual_obstacles, [this](const nao::VisualObstacles& m) { on_vision(m); });
-  subscribe<nao::SensorFrame>(topics::sensors, [this](const nao::SensorFrame& m) { on_sensors(m); });
-  subscribe<nao::JointCommand>(topics::joint_command, [this](const nao::JointCommand& m) { on_command(m); });
-  subscribe<nao::Odometry>(topics::odometry, [this](const nao::Odometry& o) {
+  subscribe(topics::us_obstacles, [this](const nao::UsObstacles& m) { on_sonar(m); });
+  subscribe(topics::visual_obstacles, [this](const nao::VisualObstacles& m) { on_vision(m); });
+  subscribe(topics::sensors, [this](const nao::SensorFrame& m) { on_sensors(m); });
+  subscribe(topics::joint_command, [this](const nao::JointCommand& m) { on_command(m); });
+  subscribe(topics::odometry, [this](const nao::Odometry& o) {
     model_.odometry({o.pose().x_m(), o.pose().y_m(), o.pose().theta_rad()});
   });
-  every(std::chrono::milliseconds(period_ms), [this] { tick(); });
+  every(
+      std::chrono::milliseconds(p_.publish_period_ms), [this] { tick(); },
+      "predict, merge and forget the tracks, publish nao/obstacle_model");
 }
 
 void ObstacleModelNode::on_sonar(const nao::UsObstacles& m)

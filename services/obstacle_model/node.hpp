@@ -1,11 +1,7 @@
-// obstacle_model node: one model of the obstacles around the robot from every sensor (paper §2).
-//   inputs:  nao/us_obstacles (sonar clusters), nao/visual_obstacles (foot points), nao/sensors
-//            (foot bumpers; measured shoulder pitch), nao/joint_command (commanded shoulder pitch
-//            and stiffness), nao/odometry (moves the tracks as the robot walks); all realtime
-//            except joint_command (control)
-//   outputs: nao/obstacle_model (realtime, every publish_period_ms): tracked obstacles with
-//            position, covariance, velocity when known, last-seen time and sources
-//   params:  config/obstacle_model.yaml
+// obstacle_model node: one model of the obstacles around the robot from every sensor (paper §2):
+// sonar clusters, visual foot points, foot bumpers and arm contact (measured against commanded
+// shoulder pitch) join tracks that odometry moves as the robot walks; the tracks are published
+// every publish_period_ms.
 #pragma once
 
 #include <memory>
@@ -14,6 +10,13 @@
 #include "services/runtime/node.hpp"
 
 namespace naostack::obstacle_model {
+
+// The node's parameters: the model's (params_table(), same keys) and the node's own.
+struct NodeParams {
+  Params model;
+  int publish_period_ms;  // nao/obstacle_model this often
+};
+const runtime::ParamTable<NodeParams>& node_table();
 
 class ObstacleModelNode : public runtime::Node {
 public:
@@ -26,6 +29,7 @@ private:
   void on_command(const nao::JointCommand& m);
   void tick();
 
+  NodeParams p_;
   ObstacleModel model_;
   BumperContact bumpers_;
   ArmContact arms_;

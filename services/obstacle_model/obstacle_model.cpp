@@ -12,11 +12,6 @@ namespace naostack::obstacle_model {
 
 namespace {
 
-void require(bool ok, const char* name, const std::string& why)
-{
-  if (!ok) throw std::invalid_argument(std::string("obstacle_model parameter '") + name + "': " + why);
-}
-
 double seconds(uint64_t a, uint64_t b)
 {
   return a > b ? (a - b) * 1e-9 : 0.0;
@@ -45,22 +40,69 @@ Eigen::Matrix2d diag(double sx, double sy)
 
 }  // namespace
 
+const runtime::ParamTable<Params>& params_table()
+{
+  using runtime::above;
+  using runtime::at_least;
+  using runtime::in;
+  static const auto t =
+      runtime::ParamTable<Params>()
+          .number("tracking.association_distance_m", &Params::association_distance_m, above(0), "m",
+                  "a measurement joins the nearest track this close (about a robot's size)")
+          .number("tracking.merge_distance_m", &Params::merge_distance_m, at_least(0), "m",
+                  "tracks closer than this become one (a robot is 0.4 m wide)")
+          .number("tracking.forget_after_s", &Params::forget_after_s, above(0), "s",
+                  "a track unseen this long is forgotten (as the sonar grid forgets, §2.1: 2 s)")
+          .number("tracking.max_position_sigma_m", &Params::max_position_sigma_m, above(0), "m",
+                  "a track more uncertain than this is forgotten")
+          .number("tracking.accel_noise_mps2", &Params::accel_noise_mps2, at_least(0), "m/s^2",
+                  "constant-velocity model: random acceleration (1 sigma)")
+          .number("tracking.initial_velocity_sigma_mps", &Params::initial_velocity_sigma_mps, above(0), "m/s",
+                  "velocity uncertainty of a new track (NAOs walk at most about 0.3-0.5 m/s)")
+          .number("velocity.min_updates", &Params::velocity_min_updates, at_least(2), "updates",
+                  "velocity reported (\"if known\", §2) after this many updates ...")
+          .number("velocity.min_span_s", &Params::velocity_min_span_s, at_least(0), "s",
+                  "... over at least this long ...")
+          .number("velocity.max_sigma_mps", &Params::velocity_max_sigma_mps, above(0), "m/s",
+                  "... and once it is this certain")
+          .number("vision.distance_sigma_ratio", &Params::vision_distance_sigma_ratio, at_least(0), "",
+                  "foot-point distance error as a share of the distance")
+          .number("vision.min_sigma_m", &Params::vision_min_sigma_m, above(0), "m",
+                  "foot-point distance error at least")
+          .number("vision.bearing_sigma_rad", &Params::vision_bearing_sigma_rad, at_least(0), "rad",
+                  "foot-point bearing error (much better than distance in an image)")
+          .number("sonar.min_sigma_m", &Params::sonar_min_sigma_m, above(0), "m",
+                  "added to the cluster covariance of nao/us_obstacles (cell size, echo arc)")
+          .number("bumper.threshold", &Params::bumper_threshold, in(0, 1), "",
+                  "LoLA touch value that counts as pressed (bumpers are 0 or 1)")
+          .number("bumper.min_frames", &Params::bumper_min_frames, at_least(1), "frames",
+                  "pressed in this many consecutive frames (debounce)")
+          .number("bumper.x_m", &Params::bumper_x_m, in(-1, 1), "m",
+                  "obstacle of a pressed bumper: just ahead of the toes (ankle at x 0) ...")
+          .number("bumper.y_m", &Params::bumper_y_m, in(-1, 1), "m", "... of the left (+y) or right (-y) foot")
+          .number("bumper.sigma_m", &Params::bumper_sigma_m, above(0), "m", "position error of a bumper obstacle")
+          .number("arm.delay_s", &Params::arm_delay_s, at_least(0), "s",
+                  "joints follow a command this much later: compare with the command this old")
+          .number("arm.window_frames", &Params::arm_window_frames, in(1, 64), "frames",
+                  "mean shoulder pitch error over this many frames")
+          .number("arm.error_threshold_rad", &Params::arm_error_threshold_rad, above(0), "rad",
+                  "a mean error above this is an arm in contact (more than walking arm swing deviates)")
+          .number("arm.min_stiffness", &Params::arm_min_stiffness, in(0, 1), "",
+                  "below this stiffness an arm is limp: never in contact")
+          .number("arm.command_timeout_s", &Params::arm_command_timeout_s, at_least(0), "s",
+                  "no nao/joint_command for this long: no arm contact")
+          .number("arm.x_m", &Params::arm_x_m, in(-1, 1), "m",
+                  "obstacle of an arm in contact: ahead (arm pushed back) or behind (pushed forward) ...")
+          .number("arm.y_m", &Params::arm_y_m, in(-1, 1), "m", "... beside the left (+y) or right (-y) shoulder")
+          .number("arm.sigma_m", &Params::arm_sigma_m, above(0), "m", "position error of an arm obstacle");
+  return t;
+}
+
 void validate(const Params& p)
 {
-  require(p.association_distance_m > 0, "tracking.association_distance_m", "must be > 0");
-  require(p.merge_distance_m >= 0, "tracking.merge_distance_m", "must be >= 0");
-  require(p.forget_after_s > 0, "tracking.forget_after_s", "must be > 0");
-  require(p.max_position_sigma_m > 0, "tracking.max_position_sigma_m", "must be > 0");
-  require(p.accel_noise_mps2 >= 0, "tracking.accel_noise_mps2", "must be >= 0");
-  require(p.initial_velocity_sigma_mps > 0, "tracking.initial_velocity_sigma_mps", "must be > 0");
-  require(p.velocity_min_updates >= 2, "velocity.min_updates", "must be >= 2");
-  require(p.vision_min_sigma_m > 0, "vision.min_sigma_m", "must be > 0");
-  require(p.sonar_min_sigma_m > 0, "sonar.min_sigma_m", "must be > 0");
-  require(p.bumper_min_frames >= 1, "bumper.min_frames", "must be >= 1");
-  require(p.bumper_sigma_m > 0, "bumper.sigma_m", "must be > 0");
-  require(p.arm_window_frames >= 1 && p.arm_window_frames <= 64, "arm.window_frames", "must be 1..64");
-  require(p.arm_error_threshold_rad > 0, "arm.error_threshold_rad", "must be > 0");
-  require(p.arm_sigma_m > 0, "arm.sigma_m", "must be > 0");
+  if (const std::string what = params_table().check(p); !what.empty()) {
+    throw std::invalid_argument("obstacle_model parameter " + what);
+  }
 }
 
 bool Track::velocity_valid(const Params& p) const

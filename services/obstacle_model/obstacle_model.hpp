@@ -15,47 +15,55 @@
 #include <Eigen/Core>
 
 #include "services/common/geometry/geometry.hpp"
+#include "services/runtime/param_table.hpp"
 
 namespace naostack::obstacle_model {
 
 // Source bits, as nao::SOURCE_* in the IDL.
 enum Source : uint8_t { sonar = 1, vision = 2, bumper = 4, arm = 8 };
 
+// The model's parameters; their keys, limits, units and meaning are params_table(), their values
+// config/obstacle_model.yaml (the paper gives no numbers for the fusion: starting values, each
+// with its reason there).
 struct Params {
   // Tracking.
-  double association_distance_m = 0.5;  // a measurement joins the nearest track within this
-  double merge_distance_m = 0.3;        // tracks this close to each other become one
-  double forget_after_s = 2.0;          // tracks not seen for this long are forgotten
-  double max_position_sigma_m = 1.0;    // tracks more uncertain than this are forgotten
-  double accel_noise_mps2 = 0.5;        // constant-velocity model: random acceleration (1 sigma)
-  double initial_velocity_sigma_mps = 0.5;
-  int velocity_min_updates = 6;          // velocity reported after this many updates ...
-  double velocity_min_span_s = 0.3;      // ... over at least this long ...
-  double velocity_max_sigma_mps = 0.25;  // ... once this certain
+  double association_distance_m;  // a measurement joins the nearest track within this
+  double merge_distance_m;        // tracks this close to each other become one
+  double forget_after_s;          // tracks not seen for this long are forgotten
+  double max_position_sigma_m;    // tracks more uncertain than this are forgotten
+  double accel_noise_mps2;        // constant-velocity model: random acceleration (1 sigma)
+  double initial_velocity_sigma_mps;
+  int velocity_min_updates;       // velocity reported after this many updates ...
+  double velocity_min_span_s;     // ... over at least this long ...
+  double velocity_max_sigma_mps;  // ... once this certain
   // Vision: foot points get a radial error proportional to distance.
-  double vision_distance_sigma_ratio = 0.1;
-  double vision_min_sigma_m = 0.05;
-  double vision_bearing_sigma_rad = 0.05;
+  double vision_distance_sigma_ratio;
+  double vision_min_sigma_m;
+  double vision_bearing_sigma_rad;
   // Sonar: the cluster covariance of nao/us_obstacles, at least this.
-  double sonar_min_sigma_m = 0.1;
+  double sonar_min_sigma_m;
   // Foot bumpers: a press means an obstacle just in front of that foot.
-  double bumper_threshold = 0.5;  // touch value that counts as pressed
-  int bumper_min_frames = 2;      // consecutive pressed frames (debounce)
-  double bumper_x_m = 0.15;       // obstacle position: ahead of the toes ...
-  double bumper_y_m = 0.05;       // ... of the left (+) or right (-) foot
-  double bumper_sigma_m = 0.08;
+  double bumper_threshold;  // touch value that counts as pressed
+  int bumper_min_frames;    // consecutive pressed frames (debounce)
+  double bumper_x_m;        // obstacle position: ahead of the toes ...
+  double bumper_y_m;        // ... of the left (+) or right (-) foot
+  double bumper_sigma_m;
   // Arms: measured shoulder pitch far from the command (a few frames ago) = arm pushed.
-  double arm_delay_s = 0.036;  // joint controller lag: compare with the command this old
-  int arm_window_frames = 8;   // mean error over this many frames
-  double arm_error_threshold_rad = 0.2;
-  double arm_min_stiffness = 0.3;      // a limp arm is never "pushed"
-  double arm_command_timeout_s = 0.1;  // no command this long: no arm contact
-  double arm_x_m = 0.15;               // obstacle ahead (+, arm pushed back) or behind (-) ...
-  double arm_y_m = 0.2;                // ... beside the left (+) or right (-) shoulder
-  double arm_sigma_m = 0.15;
+  double arm_delay_s;     // joint controller lag: compare with the command this old
+  int arm_window_frames;  // mean error over this many frames
+  double arm_error_threshold_rad;
+  double arm_min_stiffness;      // a limp arm is never "pushed"
+  double arm_command_timeout_s;  // no command this long: no arm contact
+  double arm_x_m;                // obstacle ahead (+, arm pushed back) or behind (-) ...
+  double arm_y_m;                // ... beside the left (+) or right (-) shoulder
+  double arm_sigma_m;
 };
 
-// Throws std::invalid_argument naming the parameter when a value is out of range.
+// Keys (config/obstacle_model.yaml: tracking.*, velocity.*, vision.*, sonar.*, bumper.*, arm.*),
+// limits, units and meaning of Params.
+const runtime::ParamTable<Params>& params_table();
+
+// Throws std::invalid_argument naming the key when a value is outside params_table()'s limits.
 void validate(const Params& p);
 
 struct Measurement {

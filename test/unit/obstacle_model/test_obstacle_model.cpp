@@ -5,10 +5,18 @@
 #include <random>
 
 #include "services/obstacle_model/obstacle_model.hpp"
+#include "services/runtime/params.hpp"
 
 namespace om = naostack::obstacle_model;
 
 namespace {
+
+// config/obstacle_model.yaml, what the robot runs (ctest sets NAOSTACK_CONFIG_DIR).
+om::Params yaml_params()
+{
+  static const auto params = naostack::runtime::Params::load(naostack::runtime::config_dir() / "obstacle_model.yaml");
+  return om::params_table().read(params);
+}
 
 constexpr uint64_t kMs = 1'000'000;
 constexpr uint64_t kT0 = 5'000 * kMs;
@@ -23,7 +31,7 @@ om::Measurement sonar(double x, double y, const om::Params& p)
 
 TEST(ObstacleModel, SonarOnlyObstacleGivesOneSonarTrack)
 {
-  om::Params p;
+  om::Params p = yaml_params();
   om::ObstacleModel m(p);
   std::mt19937 rng(1);
   std::normal_distribution<double> n(0, 0.05);
@@ -43,7 +51,7 @@ TEST(ObstacleModel, SonarOnlyObstacleGivesOneSonarTrack)
 
 TEST(ObstacleModel, VisionOnlyObstacleGivesOneVisionTrack)
 {
-  om::Params p;
+  om::Params p = yaml_params();
   om::ObstacleModel m(p);
   std::mt19937 rng(2);
   std::normal_distribution<double> n(0, 0.08);
@@ -61,7 +69,7 @@ TEST(ObstacleModel, VisionOnlyObstacleGivesOneVisionTrack)
 
 TEST(ObstacleModel, ObstacleSeenBySonarAndVisionGivesOneTrackWithBothSources)
 {
-  om::Params p;
+  om::Params p = yaml_params();
   om::ObstacleModel m(p);
   for (int i = 0; i < 30; ++i) {
     const uint64_t t = kT0 + i * 20 * kMs;
@@ -77,7 +85,7 @@ TEST(ObstacleModel, ObstacleSeenBySonarAndVisionGivesOneTrackWithBothSources)
 
 TEST(ObstacleModel, TwoRobotsInOneImageStayTwoTracks)
 {
-  om::Params p;
+  om::Params p = yaml_params();
   om::ObstacleModel m(p);
   for (int i = 0; i < 10; ++i) {
     const uint64_t t = kT0 + i * 33 * kMs;
@@ -91,7 +99,7 @@ TEST(ObstacleModel, TwoRobotsInOneImageStayTwoTracks)
 
 TEST(ObstacleModel, TracksCloserThanTheMergeDistanceBecomeOne)
 {
-  om::Params p;
+  om::Params p = yaml_params();
   om::ObstacleModel m(p);
   const om::Measurement z[2] = {sonar(1.0, 0.0, p), om::vision_measurement({1.0, 0.2}, p)};
   m.add_all(kT0, z);  // forced into two tracks
@@ -105,7 +113,7 @@ TEST(ObstacleModel, TracksCloserThanTheMergeDistanceBecomeOne)
 
 TEST(ObstacleModel, UnseenTracksAreForgotten)
 {
-  om::Params p;
+  om::Params p = yaml_params();
   om::ObstacleModel m(p);
   const om::Measurement z = om::vision_measurement({1.5, 0.0}, p);
   for (int i = 0; i < 30; ++i) m.add(kT0 + i * 33 * kMs, z);  // seen for a second
@@ -118,7 +126,7 @@ TEST(ObstacleModel, UnseenTracksAreForgotten)
 
 TEST(ObstacleModel, OdometryMovesTracksOppositeToTheRobot)
 {
-  om::Params p;
+  om::Params p = yaml_params();
   om::ObstacleModel m(p);
   m.odometry({10.0, 5.0, 0.0});  // first pose: the reference
   m.add(kT0, om::vision_measurement({1.0, 0.0}, p));
@@ -132,7 +140,7 @@ TEST(ObstacleModel, OdometryMovesTracksOppositeToTheRobot)
 
 TEST(ObstacleModel, VelocityIsKnownForAMovingObstacleAfterEnoughUpdates)
 {
-  om::Params p;
+  om::Params p = yaml_params();
   om::ObstacleModel m(p);
   std::mt19937 rng(3);
   std::normal_distribution<double> n(0, 0.03);
@@ -154,7 +162,7 @@ TEST(ObstacleModel, VelocityIsKnownForAMovingObstacleAfterEnoughUpdates)
 
 TEST(BumperContact, APressOfTwoFramesGivesAnObstacleInFrontOfThatFoot)
 {
-  om::Params p;
+  om::Params p = yaml_params();
   om::BumperContact b(p);
   std::array<om::Measurement, 2> out;
   EXPECT_EQ(b.update(0, 0, 0, 0, out), 0);
@@ -200,7 +208,7 @@ int run_arm(om::ArmContact& a, int frames, double cmd, double l_offset, double r
 
 TEST(ArmContact, ArmPushedBackGivesAnObstacleInFrontOfThatShoulder)
 {
-  om::Params p;
+  om::Params p = yaml_params();
   om::ArmContact a(p);
   std::array<om::Measurement, 2> out;
   uint64_t t = kT0;
@@ -216,7 +224,7 @@ TEST(ArmContact, ArmPushedBackGivesAnObstacleInFrontOfThatShoulder)
 
 TEST(ArmContact, ArmFollowingAMovingCommandWithTheJointDelayIsNoContact)
 {
-  om::Params p;
+  om::Params p = yaml_params();
   om::ArmContact a(p);
   std::array<om::Measurement, 2> out;
   uint64_t t = kT0;
@@ -236,7 +244,7 @@ TEST(ArmContact, ArmFollowingAMovingCommandWithTheJointDelayIsNoContact)
 
 TEST(ArmContact, LimpArmOrNoCommandIsNeverContact)
 {
-  om::Params p;
+  om::Params p = yaml_params();
   om::ArmContact a(p);
   std::array<om::Measurement, 2> out;
   uint64_t t = kT0;
@@ -254,8 +262,8 @@ TEST(ArmContact, LimpArmOrNoCommandIsNeverContact)
 
 TEST(Params, OutOfRangeValuesNameTheParameter)
 {
-  om::Params p;
-  p.association_distance_m = 0;
+  om::Params p = yaml_params();
+  p.association_distance_m = 0;  // below its limit (> 0)
   try {
     om::ObstacleModel m(p);
     FAIL();
