@@ -1,5 +1,6 @@
 # visual_obstacles (services/visual_obstacles): obstacles as big non-green areas, paper §2.2.
-# Defaults are the paper's values or DESIGN.md §6 "Vision" starting values.
+# Values are the paper's or DESIGN.md §6 "Vision" starting values; the only place they are set.
+# Keys, limits and units: services/visual_obstacles/params.cpp and node.cpp (naostack-node --describe).
 
 grid:
   row_spacing_m: 0.1         # §2.2: grid rows are ground points exactly 100 mm apart, projected

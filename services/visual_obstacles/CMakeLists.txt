@@ -1,7 +1,7 @@
 # visual_obstacles (paper §2.2): the DDS-free detector library, its node and the sim evaluation.
 naostack_library(naostack_visual_obstacles
-  SOURCES visual_obstacles.cpp
-  LIBS naostack_geometry naostack_color Eigen3::Eigen)
+  SOURCES visual_obstacles.cpp params.cpp
+  LIBS naostack_geometry naostack_color naostack_params Eigen3::Eigen)
 naostack_library(naostack_visual_obstacles_node
   SOURCES node.cpp
   LIBS naostack_visual_obstacles naostack_runtime)

@@ -33,7 +33,6 @@
 #include "services/field_boundary/node.hpp"
 #include "services/runtime/params.hpp"
 #include "services/runtime/participant.hpp"
-#include "services/visual_obstacles/config.hpp"
 #include "services/visual_obstacles/visual_obstacles.hpp"
 #include "sim/render/render.hpp"
 
@@ -488,7 +487,7 @@ int main(int argc, char** argv)
   try {
     const auto dir = opt.config_dir.empty() ? naostack::runtime::config_dir() : opt.config_dir;
     const auto vparams = naostack::runtime::Params::load(dir / "visual_obstacles.yaml");
-    const vo::Params vp = vo::read_params(vparams);
+    const vo::Params vp = vo::params_table().read(vparams);
     const naostack::color::GreenClassifier green(naostack::color::read_green_box(vparams, "green"));
     const fb::Params fp = fb::read_params(naostack::runtime::Params::load(dir / "field_boundary.yaml"));
     Totals all;

@@ -1,11 +1,10 @@
 #include "services/visual_obstacles/node.hpp"
 
+#include <algorithm>
 #include <chrono>
-#include <cstdio>
-#include <cstdlib>
+#include <cstdint>
 
 #include "services/common/color/green_classifier.hpp"
-#include "services/visual_obstacles/config.hpp"
 
 namespace naostack::visual_obstacles {
 
@@ -20,23 +19,21 @@ color::GreenClassifier read_classifier(const runtime::Params& params)
   }
 }
 
-Params read_checked(const runtime::Params& params)
-{
-  Params p = read_params(params);
-  try {
-    validate(p);
-  } catch (const std::invalid_argument& e) {
-    throw runtime::ParamError(params.origin(), "visual_obstacles", e.what());
-  }
-  return p;
-}
-
 }  // namespace
 
+const runtime::ParamTable<NodeParams>& node_table()
+{
+  static const auto t =
+      runtime::ParamTable<NodeParams>()
+          .nested("", &NodeParams::detector, params_table())
+          .number("boundary.wait_ms", &NodeParams::wait_ms, runtime::at_least(0), "ms",
+                  "an image waits this long for its nao/field_boundary before it is processed without it");
+  return t;
+}
+
 VisualObstaclesNode::VisualObstaclesNode(runtime::NodeContext& ctx)
-    : Node(ctx), detector_(read_checked(params()), read_classifier(params())),
-      wait_ns_(static_cast<uint64_t>(std::max(0, param<int>("boundary.wait_ms"))) * 1'000'000ull),
-      pub_(publish<nao::VisualObstacles>(topics::visual_obstacles))
+    : Node(ctx), p_(declare(node_table())), detector_(p_.detector, read_classifier(params())),
+      wait_ns_(static_cast<uint64_t>(p_.wait_ms) * 1'000'000ull), pub_(publish(topics::visual_obstacles))
 {
   out_->obstacles().reserve(Detector::max_obstacles);
   boundary_rows_.reserve(1280);
@@ -46,21 +43,18 @@ VisualObstaclesNode::VisualObstaclesNode(runtime::NodeContext& ctx)
     s.boundary->spots_image().reserve(nao::MAX_BOUNDARY_POINTS);
     s.boundary->hull_field_m().reserve(nao::MAX_BOUNDARY_POINTS);
   }
-  subscribe<nao::CameraImage>(topics::camera_upper, [this](const nao::CameraImage& m) { on_image(0, m); });
-  subscribe<nao::CameraImage>(topics::camera_lower, [this](const nao::CameraImage& m) { on_image(1, m); });
-  subscribe<nao::FieldBoundary>(topics::field_boundary, [this](const nao::FieldBoundary& b) { on_boundary(b); });
-  subscribe<nao::Odometry>(topics::odometry, [this](const nao::Odometry& o) { on_odometry(o); });
-  every(std::chrono::milliseconds(5), [this] { tick(); });
+  subscribe(topics::camera_upper, [this](const nao::CameraImage& m) { on_image(0, m); });
+  subscribe(topics::camera_lower, [this](const nao::CameraImage& m) { on_image(1, m); });
+  subscribe(topics::field_boundary, [this](const nao::FieldBoundary& b) { on_boundary(b); });
+  subscribe(topics::odometry, [this](const nao::Odometry& o) { on_odometry(o); });
+  every(
+      std::chrono::milliseconds(5), [this] { tick(); }, "an image goes without boundary after boundary.wait_ms");
 }
 
-void VisualObstaclesNode::report(const std::string& what)
+void VisualObstaclesNode::reject(std::string_view key, const std::function<std::string()>& what)
 {
   ++rejected_;
-  const uint64_t now = runtime::now_ns();
-  if (now - last_report_ns_ < 1'000'000'000ull && last_report_ns_ != 0) return;  // at most 1/s
-  last_report_ns_ = now;
-  std::fprintf(stderr, "visual_obstacles: %s (%llu rejected so far)\n", what.c_str(),
-               static_cast<unsigned long long>(rejected_));
+  diag(runtime::Severity::warning, key, what);
 }
 
 void VisualObstaclesNode::on_image(int camera, const nao::CameraImage& m)
@@ -68,8 +62,10 @@ void VisualObstaclesNode::on_image(int camera, const nao::CameraImage& m)
   const char* topic = camera == 0 ? topics::camera_upper : topics::camera_lower;
   const size_t bytes = static_cast<size_t>(m.width()) * m.height() * 2;
   if (m.width() == 0 || m.height() == 0 || (m.width() % 2) != 0 || bytes > m.data().size()) {
-    report(std::string(topic) + ": image " + std::to_string(m.width()) + "x" + std::to_string(m.height()) +
-           " does not fit the " + std::to_string(m.data().size()) + "-byte YUYV payload; skipped");
+    reject("image", [&] {
+      return std::string(topic) + ": image " + std::to_string(m.width()) + "x" + std::to_string(m.height()) +
+             " does not fit the " + std::to_string(m.data().size()) + "-byte YUYV payload; skipped";
+    });
     return;
   }
   Slot& s = slots_[static_cast<size_t>(camera)];
@@ -84,7 +80,10 @@ void VisualObstaclesNode::on_image(int camera, const nao::CameraImage& m)
 void VisualObstaclesNode::on_boundary(const nao::FieldBoundary& b)
 {
   if (b.camera() > 1) {
-    report("nao/field_boundary: camera " + std::to_string(b.camera()) + " is neither 0 (upper) nor 1 (lower)");
+    reject("boundary", [&] {
+      return std::string(topics::field_boundary.name) + ": camera " + std::to_string(b.camera()) +
+             " is neither 0 (upper) nor 1 (lower)";
+    });
     return;
   }
   Slot& s = slots_[b.camera()];
@@ -167,7 +166,8 @@ void VisualObstaclesNode::process(Slot& s, int camera, const nao::FieldBoundary*
     pub_.publish(out);
     ++processed_;
   } catch (const std::exception& e) {
-    report(std::string(camera == 0 ? topics::camera_upper : topics::camera_lower) + ": " + e.what());
+    reject("process",
+           [&] { return std::string(camera == 0 ? topics::camera_upper : topics::camera_lower) + ": " + e.what(); });
   }
 }
 

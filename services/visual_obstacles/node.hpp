@@ -1,21 +1,26 @@
-// visual_obstacles node: obstacles seen in the camera images (paper §2.2).
-//   inputs:  nao/camera/upper, nao/camera/lower (image), nao/field_boundary (realtime; each image
-//            is processed when its boundary arrives, or after boundary.wait_ms without it),
-//            nao/odometry (realtime; moves buffered lower-image obstacles for stitching)
-//   outputs: nao/visual_obstacles (realtime): one message per processed image, foot point in
-//            image and field, width, height, camera, stitched
-//   params:  config/visual_obstacles.yaml
+// visual_obstacles node: the obstacles of paper §2.2 in each camera image, detected below that
+// image's field boundary (or without it after boundary.wait_ms), lower-image obstacles moved by
+// odometry and stitched into the next upper image, published one message per processed image.
 #pragma once
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "services/runtime/node.hpp"
 #include "services/visual_obstacles/visual_obstacles.hpp"
 
 namespace naostack::visual_obstacles {
+
+// The node's parameters: the detector's (params_table(), same keys) and the node's own.
+struct NodeParams {
+  Params detector;
+  int wait_ms;  // an image waits this long for its field boundary
+};
+const runtime::ParamTable<NodeParams>& node_table();
 
 class VisualObstaclesNode : public runtime::Node {
 public:
@@ -45,8 +50,10 @@ private:
   void tick();
   void process(Slot& s, int camera, const nao::FieldBoundary* boundary);
   geometry::Pose2 odometry_at(uint64_t stamp_ns) const;
-  void report(const std::string& what);
+  // A rejected input or a failed image: counted, and said under `key` (diag()).
+  void reject(std::string_view key, const std::function<std::string()>& what);
 
+  NodeParams p_;
   Detector detector_;
   uint64_t wait_ns_;
   runtime::Publication<nao::VisualObstacles>& pub_;
@@ -57,7 +64,6 @@ private:
   std::vector<float> boundary_rows_;
   std::vector<Eigen::Vector2f> hull_;
   uint64_t processed_ = 0, without_boundary_ = 0, rejected_ = 0;
-  uint64_t last_report_ns_ = 0;
 };
 
 }  // namespace naostack::visual_obstacles

@@ -12,11 +12,6 @@ namespace {
 
 using geometry::CameraMatrix;
 
-void require(bool ok, const char* name, const std::string& why)
-{
-  if (!ok) throw std::invalid_argument(std::string("visual_obstacles parameter '") + name + "': " + why);
-}
-
 // Depth on the ground of the band beside an obstacle's feet that must be green (four field-line
 // widths: a line under the feet cannot fill it).
 constexpr double kFootBandDepthM = 0.2;
@@ -75,33 +70,6 @@ double ground_width(const CameraMatrix& cm, double u0, double u1, double v)
 }
 
 }  // namespace
-
-void validate(const Params& p)
-{
-  require(p.row_spacing_m > 0, "grid.row_spacing_m", "must be > 0");
-  require(p.column_spacing_px >= 1, "grid.column_spacing_px", "must be >= 1");
-  require(p.min_row_spacing_px >= 2, "grid.min_row_spacing_px", "must be >= 2 (n >= 1)");
-  require(p.max_distance_m > 0, "grid.max_distance_m", "must be > 0");
-  require(p.non_green_share > 0 && p.non_green_share < 1, "detection.non_green_share", "must be in (0, 1)");
-  require(p.horizontal_arm_line_widths >= 0, "detection.horizontal_arm_line_widths", "must be >= 0");
-  require(p.line_width_m > 0, "detection.line_width_m", "must be > 0");
-  require(p.min_height_m > 0, "height_check.min_height_m", "must be > 0");
-  require(p.green_patch_min_px >= 1, "height_check.green_patch_min_px", "must be >= 1");
-  require(p.green_patch_n_factor >= 0, "height_check.green_patch_n_factor", "must be >= 0");
-  require(p.robot_height_m > 0, "hand_removal.robot_height_m", "must be > 0");
-  require(p.hand_reach_m >= 0, "hand_removal.hand_reach_m", "must be >= 0");
-  require(p.hand_min_depth_m >= 0, "hand_removal.hand_min_depth_m", "must be >= 0");
-  require(p.hand_bridge_m >= 0, "hand_removal.bridge_m", "must be >= 0");
-  require(p.cluster_distance_m > 0, "clustering.cluster_distance_m", "must be > 0");
-  require(p.min_cluster_spots >= 1, "clustering.min_cluster_spots", "must be >= 1");
-  require(p.foot_green_share >= 0 && p.foot_green_share <= 1, "clustering.foot_green_share", "must be in [0, 1]");
-  require(p.foot_side_m > 0, "clustering.foot_side_m", "must be > 0");
-  require(p.foot_outline_depth_m >= 0, "clustering.foot_outline_depth_m", "must be >= 0");
-  require(p.min_width_m >= 0, "clustering.min_width_m", "must be >= 0");
-  require(p.stitch_max_age_s >= 0, "stitching.max_age_s", "must be >= 0");
-  require(p.stitch_merge_distance_m >= 0, "stitching.merge_distance_m", "must be >= 0");
-  require(p.boundary_foot_margin_px >= 0, "boundary.foot_margin_px", "must be >= 0");
-}
 
 void grid_rows(const CameraMatrix& cm, const Params& p, std::vector<GridRow>& out)
 {

@@ -26,66 +26,70 @@
 #include "services/common/color/green_classifier.hpp"
 #include "services/common/color/yuyv.hpp"
 #include "services/common/geometry/geometry.hpp"
+#include "services/runtime/param_table.hpp"
 
 namespace naostack::visual_obstacles {
 
-// Defaults are the paper's values (§2.2) or DESIGN.md §6 "Vision" starting values; the service
-// reads every one of them from config/visual_obstacles.yaml.
+// The detector's parameters. Their keys, limits, units and meaning are params_table(), their
+// values config/visual_obstacles.yaml (the paper's, §2.2, or DESIGN.md §6 "Vision" starting values).
 struct Params {
   // Initial detection.
-  double row_spacing_m = 0.1;     // grid rows 100 mm apart on the field (§2.2)
-  int column_spacing_px = 8;      // fixed horizontal distance between grid points (§2.2)
-  int min_row_spacing_px = 2;     // far away, rows stay at least this far apart (n >= 1)
-  double max_distance_m = 7.5;    // no grid rows beyond this ground distance
-  double non_green_share = 0.93;  // k: more than this share of the cross is not green (§2.2)
+  double row_spacing_m;    // grid rows this far apart on the field
+  int column_spacing_px;   // horizontal distance between grid points
+  int min_row_spacing_px;  // far away, rows stay at least this far apart (n >= 1)
+  double max_distance_m;   // no grid rows beyond this ground distance
+  double non_green_share;  // k: more than this share of the cross is not green
   // The horizontal arm is at least this many field-line widths (measured along the row) long, so
   // a line pointing at the robot (wider in pixels than 2n beyond ~1 m) never fills it.
-  double horizontal_arm_line_widths = 1.25;
-  double line_width_m = 0.05;  // SPL field line width
+  double horizontal_arm_line_widths;
+  double line_width_m;
   // Height check.
-  double min_height_m = 0.2;          // DESIGN §6 min obstacle height; lower spots are discarded
-  int green_patch_min_px = 3;         // a "continuous patch of green" is at least this long...
-  double green_patch_n_factor = 1.0;  // ...and at least this many neighbourhood sizes n
+  double min_height_m;          // lower spots are discarded
+  int green_patch_min_px;       // a "continuous patch of green" is at least this long...
+  double green_patch_n_factor;  // ...and at least this many neighbourhood sizes n
   // Hand removal.
-  double robot_height_m = 0.6;    // DESIGN §6: top of the ban area above the lowest spot's foot
-  double hand_reach_m = 0.3;      // ban area extends this far left and right of the foot spot
-  double hand_min_depth_m = 0.2;  // banned spots' feet lie at least this much further away
+  double robot_height_m;    // top of the ban area above the lowest spot's foot
+  double hand_reach_m;      // ban area extends this far left and right of the foot spot
+  double hand_min_depth_m;  // banned spots' feet lie at least this much further away
   // A banned spot must be joined to the robot along its row; green gaps up to this wide (at the
   // spot's own foot distance) are bridged: a green jersey between arm and leg.
-  double hand_bridge_m = 0.15;
+  double hand_bridge_m;
   // Clustering.
-  double cluster_distance_m = 0.25;  // spots whose foot points are this close are one obstacle
-  int min_cluster_spots = 1;
-  double foot_depth_offset_m = 0.0;  // added to the foot distance (front of the feet -> obstacle centre)
+  double cluster_distance_m;  // spots whose foot points are this close are one obstacle
+  int min_cluster_spots;
+  double foot_depth_offset_m;  // added to the foot distance (front of the feet -> obstacle centre)
   // The foot point is the mean of the cluster's per-column lowest foot points that lie at most
   // this much further away than the nearest one (the near outline of the feet on the ground).
-  double foot_outline_depth_m = 0.1;
+  double foot_outline_depth_m;
   // A robot stands on the carpet: beside its foot row, on at least one side, this share of a
   // window foot_side_m wide is green. A strip of floor above the carpet's edge has none.
-  double foot_green_share = 0.5;
-  double foot_side_m = 0.1;
+  double foot_green_share;
+  double foot_side_m;
   // Upper images: clusters whose spot columns span less than this at their foot are dropped.
   // A robot within about 3.7 m spans more than one grid column (8 px = 0.05 m there); a single
   // column closer by is the edge of a close robot whose feet are below the image, scanned down
   // to a gap between its legs.
-  double min_width_m = 0.05;
+  double min_width_m;
   // Stitching.
-  double stitch_max_age_s = 0.2;  // buffered lower-image obstacles older than this are dropped
+  double stitch_max_age_s;  // buffered lower-image obstacles older than this are dropped
   // A stitched candidate this close to one of the upper image's own obstacles takes it over (its
   // foot point is the lower image's); further candidates this close join it.
-  double stitch_merge_distance_m = 0.3;
+  double stitch_merge_distance_m;
   // Field boundary: without a valid boundary, scan up to the horizon (false) or skip the image.
-  bool boundary_required = false;
+  bool boundary_required;
   // A foot point must lie this many rows below the field boundary: spots on the background just
   // under it have their "foot" on the carpet's edge (robots do not stand there, §2.2).
-  int boundary_foot_margin_px = 4;
+  int boundary_foot_margin_px;
   // Use the field boundary in lower images too. The lower camera sees the ground 0.3-1.5 m away,
   // where the field's edge rarely is, and a close robot at the image's side pulls the boundary's
   // hull down to its feet there (no field beside it to pass over it).
-  bool boundary_in_lower = false;
+  bool boundary_in_lower;
 };
 
-// Throws std::invalid_argument naming the parameter when a value is out of range.
+// Keys, limits, units and meaning of Params (config/visual_obstacles.yaml, naostack-node --describe).
+const runtime::ParamTable<Params>& params_table();
+
+// Throws std::invalid_argument naming the key when a value is outside params_table()'s limits.
 void validate(const Params& p);
 
 // One row of the scan grid: image row y, neighbourhood half size n (vertical arm) and nh

@@ -25,7 +25,7 @@
 #include "services/field_boundary/node.hpp"
 #include "services/runtime/params.hpp"
 #include "services/runtime/participant.hpp"
-#include "services/visual_obstacles/config.hpp"
+#include "services/visual_obstacles/visual_obstacles.hpp"
 #include "tools/perceive/image_io.hpp"
 
 namespace geo = naostack::geometry;
@@ -158,7 +158,7 @@ std::string visual_obstacles_section(const Input& in, const std::vector<fb::Poin
 {
   namespace vo = naostack::visual_obstacles;
   const auto params = naostack::runtime::Params::load(in.config_dir / "visual_obstacles.yaml");
-  vo::Detector det(vo::read_params(params),
+  vo::Detector det(vo::params_table().read(params),
                    naostack::color::GreenClassifier(naostack::color::read_green_box(params, "green")));
   std::vector<float> rows;
   if (!hull.empty()) vo::boundary_rows_from_hull(hull, in.image.width, rows);

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "services/runtime/params.hpp"
 #include "services/visual_obstacles/visual_obstacles.hpp"
 #include "sim/render/render.hpp"
 
@@ -35,6 +36,23 @@ struct Frames {
 std::filesystem::path scenario(const std::string& name)
 {
   return std::filesystem::path(NAOSTACK_SOURCE_DIR) / "config" / "scenarios" / (name + ".yaml");
+}
+
+// The detector's parameters and green box as the robot runs them (config/visual_obstacles.yaml).
+const naostack::runtime::Params& yaml()
+{
+  static const auto p = naostack::runtime::Params::load(naostack::runtime::config_dir() / "visual_obstacles.yaml");
+  return p;
+}
+const vo::Params& params()
+{
+  static const vo::Params p = vo::params_table().read(yaml());
+  return p;
+}
+const GreenClassifier& green()
+{
+  static const GreenClassifier g(naostack::color::read_green_box(yaml(), "green"));
+  return g;
 }
 
 // Lower and upper images of a scenario, every 0.5 s.
@@ -76,7 +94,7 @@ void report(benchmark::State& state, std::vector<double>& us)
 void BM_Detector(benchmark::State& state, const std::string& name, int camera)
 {
   const Frames& fs = frames(name);
-  vo::Detector det{vo::Params{}};
+  vo::Detector det(params(), green());
   std::vector<double> us;
   us.reserve(100000);
   size_t i = 0;
@@ -106,8 +124,8 @@ void BM_Detector(benchmark::State& state, const std::string& name, int camera)
 void BM_NaiveCrossCounts(benchmark::State& state, const std::string& name, int camera)
 {
   const Frames& fs = frames(name);
-  const GreenClassifier g;
-  vo::Params p;
+  const GreenClassifier& g = green();
+  const vo::Params& p = params();
   std::vector<vo::GridRow> rows;
   rows.reserve(512);
   std::vector<double> us;

@@ -10,6 +10,7 @@
 
 #include "services/runtime/clock.hpp"
 #include "services/runtime/participant.hpp"
+#include "services/runtime/topics.hpp"
 #include "sim/render/render.hpp"
 #include "test/support/dds.hpp"
 #include "test/support/process.hpp"
@@ -80,10 +81,17 @@ struct Frame {
   Eigen::Vector2d truth{0, 0};
 };
 
+// A raw writer of a table topic: its name, type and QoS profile from the topic table.
+template <class T> eprosima::fastdds::dds::DataWriter* writer(runtime::Participant& p, const topics::Topic<T>& t)
+{
+  return p.create_writer(t.name, t.type_name, t.profile);
+}
+
 struct Reader {
   explicit Reader(runtime::Participant& p) : p_(p)
   {
-    reader = p.create_reader("nao/visual_obstacles", "nao::VisualObstacles", "realtime");
+    const auto& t = topics::visual_obstacles;
+    reader = p.create_reader(t.name, t.type_name, t.profile);
   }
   ~Reader() { p_.destroy(reader); }
   void poll()
@@ -111,8 +119,8 @@ TEST(VisualObstaclesDds, RobotInARenderedImageArrivesWithItsFootPointForEveryIma
   Process node({test::bin("naostack-node"), "visual_obstacles"}, env(0));
   runtime::Participant p(participant(0));
   Reader reader(p);
-  auto* images = p.create_writer("nao/camera/upper", "nao::CameraImage", "image");
-  auto* boundaries = p.create_writer("nao/field_boundary", "nao::FieldBoundary", "realtime");
+  auto* images = writer(p, topics::camera_upper);
+  auto* boundaries = writer(p, topics::field_boundary);
   uint32_t seq = 0;
   auto send = [&](bool with_boundary) {
     const uint64_t stamp = runtime::now_ns();
@@ -176,7 +184,7 @@ TEST(VisualObstaclesDds, WithoutFieldBoundaryImagesGoAfterTheWaitAndBadImagesAre
   Process node({test::bin("naostack-node"), "visual_obstacles"}, env(1));
   runtime::Participant p(participant(1));
   Reader reader(p);
-  auto* images = p.create_writer("nao/camera/upper", "nao::CameraImage", "image");
+  auto* images = writer(p, topics::camera_upper);
   ASSERT_TRUE(test::wait_until(
       [&] {
         f.image->header().stamp_ns(runtime::now_ns());
