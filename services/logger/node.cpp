@@ -295,7 +295,12 @@ LoggerNode::LoggerNode(runtime::NodeContext& ctx) : Node(ctx), p_(declare(node_t
   every(
       std::chrono::seconds(1), [this] { publish_status(); }, "nao/logger_status: buffer, bytes, drops, file");
   // The logged topics are read by raw readers on a participant of the logger's own (raw_dds.hpp),
-  // not through Node endpoints.
+  // not through Node endpoints; declared as inputs all the same.
+  for (const auto& t : p_.topics) {
+    if (t == topics::thumbnail.name || t == topics::logger_status.name) continue;
+    declare_input(t, topics::find(t)->type, p_.reader_profile);
+  }
+  for (const auto& c : p_.cameras) declare_input(c, topics::find(c)->type, p_.reader_profile);
   if (describing()) return;  // no file, no writer thread, no raw participant
 
   raw_ = std::make_unique<RawParticipant>(participant().dds(), "logger-raw@" + robot(), robot());

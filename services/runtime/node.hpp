@@ -232,6 +232,13 @@ protected:
     diagnostics_.report(severity, key, make);
   }
   Diagnostics& diagnostics() { return diagnostics_; }
+  // An input the node reads through a reader of its own (the logger's raw readers), for
+  // --describe and the stack check.
+  void declare_input(const std::string& topic, const std::string& type, const std::string& profile,
+                     const std::string& partition = "")
+  {
+    record_input(topic, type, profile, partition);
+  }
   // True while naostack-node --describe constructs the node: leave hardware, sockets, files and
   // threads alone (the endpoints, parameters and timers are recorded as always).
   bool describing() const { return describe_only_; }

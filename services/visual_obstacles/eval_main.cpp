@@ -30,7 +30,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include "services/field_boundary/field_boundary.hpp"
-#include "services/field_boundary/node.hpp"
 #include "services/runtime/params.hpp"
 #include "services/runtime/participant.hpp"
 #include "services/visual_obstacles/visual_obstacles.hpp"
@@ -489,7 +488,7 @@ int main(int argc, char** argv)
     const auto vparams = naostack::runtime::Params::load(dir / "visual_obstacles.yaml");
     const vo::Params vp = vo::params_table().read(vparams);
     const naostack::color::GreenClassifier green(naostack::color::read_green_box(vparams, "green"));
-    const fb::Params fp = fb::read_params(naostack::runtime::Params::load(dir / "field_boundary.yaml"));
+    const fb::Params fp = fb::params_table().read(naostack::runtime::Params::load(dir / "field_boundary.yaml"));
     Totals all;
     std::ostringstream per;
     for (size_t i = 0; i < opt.scenarios.size(); ++i) {

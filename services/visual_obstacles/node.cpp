@@ -8,31 +8,19 @@
 
 namespace naostack::visual_obstacles {
 
-namespace {
-
-color::GreenClassifier read_classifier(const runtime::Params& params)
-{
-  try {
-    return color::GreenClassifier(color::read_green_box(params, "green"));
-  } catch (const std::invalid_argument& e) {
-    throw runtime::ParamError(params.origin(), "green", e.what());
-  }
-}
-
-}  // namespace
-
 const runtime::ParamTable<NodeParams>& node_table()
 {
   static const auto t =
       runtime::ParamTable<NodeParams>()
           .nested("", &NodeParams::detector, params_table())
+          .nested("green.", &NodeParams::green, color::green_box_table())
           .number("boundary.wait_ms", &NodeParams::wait_ms, runtime::at_least(0), "ms",
                   "an image waits this long for its nao/field_boundary before it is processed without it");
   return t;
 }
 
 VisualObstaclesNode::VisualObstaclesNode(runtime::NodeContext& ctx)
-    : Node(ctx), p_(declare(node_table())), detector_(p_.detector, read_classifier(params())),
+    : Node(ctx), p_(declare(node_table())), detector_(p_.detector, color::GreenClassifier(p_.green)),
       wait_ns_(static_cast<uint64_t>(p_.wait_ms) * 1'000'000ull), pub_(publish(topics::visual_obstacles))
 {
   out_->obstacles().reserve(Detector::max_obstacles);

@@ -18,7 +18,8 @@ namespace naostack::visual_obstacles {
 // The node's parameters: the detector's (params_table(), same keys) and the node's own.
 struct NodeParams {
   Params detector;
-  int wait_ms;  // an image waits this long for its field boundary
+  color::GreenBox green;  // the start value of the field colour (green.*)
+  int wait_ms;            // an image waits this long for its field boundary
 };
 const runtime::ParamTable<NodeParams>& node_table();
 
