@@ -1,7 +1,7 @@
 # hal_nao: LoLA codec, cycle, safety sequence (naostack_hal, no DDS) and the node (naostack_hal_node).
 naostack_library(naostack_hal
   SOURCES lola_codec.cpp safety.cpp lola_bridge.cpp
-  LIBS msgpackc-cxx naostack_realtime Threads::Threads)
+  LIBS msgpackc-cxx naostack_realtime naostack_params Threads::Threads)
 naostack_library(naostack_hal_node
   SOURCES node.cpp
   LIBS naostack_hal naostack_runtime)

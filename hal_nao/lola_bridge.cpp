@@ -88,11 +88,58 @@ void LatencyHistogram::reset()
   max_ns_.store(0, std::memory_order_relaxed);
 }
 
+// ---- Parameters --------------------------------------------------------------------------
+
+namespace {
+int64_t ms_to_ns(double ms)
+{
+  return static_cast<int64_t>(ms * 1e6);
+}
+}  // namespace
+
+const runtime::ParamTable<BridgeConfig>& bridge_table()
+{
+  using runtime::above;
+  using runtime::at_least;
+  using runtime::in;
+  static const auto t =
+      runtime::ParamTable<BridgeConfig>()
+          .text("socket_path", &BridgeConfig::socket_path, {}, "LoLA's Unix socket (/tmp/robocup on the NAO V6)", true)
+          .choice("battery_order", &BridgeConfig::battery_order,
+                  {{"charge,status,current,temperature", BatteryOrder::ChargeStatusCurrentTemp},
+                   {"charge,current,status,temperature", BatteryOrder::ChargeCurrentStatusTemp}},
+                  "wire order of LoLA's Battery array: B-Human/HULKs/HTWK, or nao_lola's (DESIGN §6)")
+          .number("cycle_ms", &BridgeConfig::cycle_ms, above(0), "ms", "LoLA's cycle (DESIGN §6: 12 ms, 83 Hz)")
+          .number("lost_frame_gap_cycles", &BridgeConfig::lost_frame_gap_cycles, above(1), "cycles",
+                  "a gap over this many cycles between frames counts as lost frames (DESIGN §6)")
+          .number("body_disconnect_ms", &BridgeConfig::body_disconnect_ms, above(0), "ms",
+                  "no frame for longer than this: the body is disconnected (DESIGN §6)")
+          .number("silence_reconnect_ms", &BridgeConfig::silence_reconnect_ms, above(0), "ms",
+                  "no frame this long: close the socket and reconnect")
+          .number("partial_frame_timeout_ms", &BridgeConfig::partial_frame_timeout_ms, above(0), "ms",
+                  "rest of a started frame missing this long: a truncated frame")
+          .number("backoff_initial_ms", &BridgeConfig::backoff_initial_ms, above(0), "ms",
+                  "first reconnect delay, doubled after each failure")
+          .number("backoff_max_ms", &BridgeConfig::backoff_max_ms, above(0), "ms", "longest reconnect delay")
+          .number("realtime_priority", &BridgeConfig::realtime_priority, in(0, 99), "",
+                  "SCHED_FIFO priority of the cycle thread; 0: normal scheduling")
+          .number("cycle_cpu", &BridgeConfig::cpu, at_least(-1), "", "CPU the cycle thread is pinned to; -1: any")
+          .flag("lock_memory", &BridgeConfig::lock_memory, "mlockall at start, so the cycle never page-faults")
+          .nested("safety.", &BridgeConfig::safety, safety_table())
+          .rule("backoff_max_ms", [](const BridgeConfig& c) {
+            return c.backoff_max_ms >= c.backoff_initial_ms ? "" : "must be at least backoff_initial_ms";
+          });
+  return t;
+}
+
 // ---- LolaBridge -------------------------------------------------------------------------
 
 LolaBridge::LolaBridge(const BridgeConfig& config, FrameSink* sink)
-    : config_(config), sink_(sink), decoder_(config.battery_order), safety_(config.safety),
-      backoff_ns_(config.backoff_initial_ns)
+    : config_(config), cycle_ns_(ms_to_ns(config.cycle_ms)), body_disconnect_ns_(ms_to_ns(config.body_disconnect_ms)),
+      silence_reconnect_ns_(ms_to_ns(config.silence_reconnect_ms)),
+      partial_frame_timeout_ns_(ms_to_ns(config.partial_frame_timeout_ms)),
+      backoff_initial_ns_(ms_to_ns(config.backoff_initial_ms)), backoff_max_ns_(ms_to_ns(config.backoff_max_ms)),
+      sink_(sink), decoder_(config.battery_order), safety_(config.safety), backoff_ns_(backoff_initial_ns_)
 {
   if (config_.socket_path.size() >= sizeof(sockaddr_un::sun_path)) {
     throw std::invalid_argument("hal_nao: socket path '" + config_.socket_path + "' is longer than " +
@@ -230,9 +277,9 @@ bool LolaBridge::connect_once()
     char msg[160];
     std::snprintf(msg, sizeof(msg), "cannot connect to LoLA at %s: %s", config_.socket_path.c_str(),
                   std::strerror(err));
-    if (connect_failures_.load() == 0 || backoff_ns_ == config_.backoff_initial_ns) {
+    if (connect_failures_.load() == 0 || backoff_ns_ == backoff_initial_ns_) {
       std::fprintf(stderr, "hal_nao: %s; retrying with backoff up to %.1f s\n", msg,
-                   static_cast<double>(config_.backoff_max_ns) * 1e-9);
+                   static_cast<double>(backoff_max_ns_) * 1e-9);
     }
     error(msg);
     return false;
@@ -247,7 +294,7 @@ void LolaBridge::on_connected()
   std::fprintf(stderr, "hal_nao: connected to LoLA at %s%s\n", config_.socket_path.c_str(),
                ever_connected_ ? " (reconnected; starting in the safe state)" : "");
   ever_connected_ = true;
-  backoff_ns_ = config_.backoff_initial_ns;
+  backoff_ns_ = backoff_initial_ns_;
   connected_ = true;
   rx_len_ = 0;
   last_frame_ns_ = runtime::now_ns();
@@ -295,11 +342,11 @@ void LolaBridge::handle_frame(const SensorFrame& frame, uint64_t receive_ns)
 {
   if (!first_frame_) {
     const int64_t gap = static_cast<int64_t>(receive_ns - last_frame_ns_);
-    if (static_cast<double>(gap) > config_.lost_frame_gap_cycles * static_cast<double>(config_.cycle_ns)) {
-      const int64_t missing = std::llround(static_cast<double>(gap) / static_cast<double>(config_.cycle_ns)) - 1;
+    if (static_cast<double>(gap) > config_.lost_frame_gap_cycles * static_cast<double>(cycle_ns_)) {
+      const int64_t missing = std::llround(static_cast<double>(gap) / static_cast<double>(cycle_ns_)) - 1;
       lost_frames_.fetch_add(static_cast<uint64_t>(missing > 1 ? missing : 1), std::memory_order_relaxed);
     }
-    if (gap > config_.body_disconnect_ns && !body_disconnected_) {
+    if (gap > body_disconnect_ns_ && !body_disconnected_) {
       body_disconnects_.fetch_add(1, std::memory_order_relaxed);
     }
   }
@@ -342,7 +389,7 @@ void LolaBridge::run()
       if (!connect_once()) {
         connect_failures_.fetch_add(1, std::memory_order_relaxed);
         sleep_interruptible(backoff_ns_);
-        backoff_ns_ = std::min(backoff_ns_ * 2, config_.backoff_max_ns);
+        backoff_ns_ = std::min(backoff_ns_ * 2, backoff_max_ns_);
         continue;
       }
       on_connected();
@@ -354,10 +401,10 @@ void LolaBridge::run()
     int64_t wait = 100'000'000;
     const int64_t since_frame = static_cast<int64_t>(now - last_frame_ns_);
     if (rx_len_ > 0) {
-      wait = std::min<int64_t>(wait, config_.partial_frame_timeout_ns - static_cast<int64_t>(now - partial_since_ns_));
+      wait = std::min<int64_t>(wait, partial_frame_timeout_ns_ - static_cast<int64_t>(now - partial_since_ns_));
     }
-    if (!body_disconnected_) wait = std::min<int64_t>(wait, config_.body_disconnect_ns - since_frame);
-    wait = std::min<int64_t>(wait, config_.silence_reconnect_ns - since_frame);
+    if (!body_disconnected_) wait = std::min<int64_t>(wait, body_disconnect_ns_ - since_frame);
+    wait = std::min<int64_t>(wait, silence_reconnect_ns_ - since_frame);
     if (wait < 0) wait = 0;
     pollfd pfd{fd_, POLLIN, 0};
     timespec ts{static_cast<time_t>(wait / 1000000000), static_cast<long>(wait % 1000000000)};
@@ -415,7 +462,7 @@ void LolaBridge::run()
     }
 
     // Timed out: something is overdue.
-    if (rx_len_ > 0 && static_cast<int64_t>(now - partial_since_ns_) >= config_.partial_frame_timeout_ns) {
+    if (rx_len_ > 0 && static_cast<int64_t>(now - partial_since_ns_) >= partial_frame_timeout_ns_) {
       decode_errors_.fetch_add(1, std::memory_order_relaxed);
       errors_by_kind_[static_cast<size_t>(DecodeError::Incomplete)].fetch_add(1, std::memory_order_relaxed);
       truncated_.fetch_add(1, std::memory_order_relaxed);
@@ -426,15 +473,15 @@ void LolaBridge::run()
       rx_len_ = 0;
     }
     const int64_t silent = static_cast<int64_t>(now - last_frame_ns_);
-    if (!body_disconnected_ && silent >= config_.body_disconnect_ns) {
+    if (!body_disconnected_ && silent >= body_disconnect_ns_) {
       body_disconnected_ = true;
       body_disconnects_.fetch_add(1, std::memory_order_relaxed);
       char msg[96];
       std::snprintf(msg, sizeof(msg), "no LoLA frame for %lld ms: body disconnected",
-                    static_cast<long long>(config_.body_disconnect_ns / 1000000));
+                    static_cast<long long>(body_disconnect_ns_ / 1000000));
       error(msg);
     }
-    if (silent >= config_.silence_reconnect_ns) {
+    if (silent >= silence_reconnect_ns_) {
       char msg[128];
       std::snprintf(msg, sizeof(msg), "LoLA silent for %lld ms", static_cast<long long>(silent / 1000000));
       close_socket(msg);

@@ -21,24 +21,30 @@
 #include "hal_nao/lola_codec.hpp"
 #include "hal_nao/safety.hpp"
 #include "hal_nao/triple_buffer.hpp"
+#include "services/runtime/param_table.hpp"
 
 namespace naostack::lola {
 
+// The bridge's parameters; keys, limits, units and meaning are bridge_table(), the values
+// config/hal_nao.yaml. Durations in the file's milliseconds (the bridge converts them once).
 struct BridgeConfig {
-  std::string socket_path = "/tmp/robocup";
-  BatteryOrder battery_order = BatteryOrder::ChargeStatusCurrentTemp;
+  std::string socket_path;
+  BatteryOrder battery_order;
   SafetyConfig safety;
-  int64_t cycle_ns = kCyclePeriodNs;
-  double lost_frame_gap_cycles = 1.5;            // a gap over 1.5 cycles is a lost frame (DESIGN §6)
-  int64_t body_disconnect_ns = 100'000'000;      // a gap over 100 ms: body disconnected (DESIGN §6)
-  int64_t silence_reconnect_ns = 1'000'000'000;  // silent this long: drop the socket, reconnect
-  int64_t partial_frame_timeout_ns = 3'000'000;  // rest of a frame not there after this: truncated
-  int64_t backoff_initial_ns = 50'000'000;
-  int64_t backoff_max_ns = 2'000'000'000;
-  int realtime_priority = 50;  // SCHED_FIFO priority of the cycle thread, 0: none
-  int cpu = -1;                // CPU the cycle thread is pinned to, -1: none
-  bool lock_memory = true;     // mlockall(MCL_CURRENT | MCL_FUTURE)
+  double cycle_ms;
+  double lost_frame_gap_cycles;     // a gap over this many cycles is a lost frame
+  double body_disconnect_ms;        // a gap over this: body disconnected
+  double silence_reconnect_ms;      // silent this long: drop the socket, reconnect
+  double partial_frame_timeout_ms;  // rest of a frame not there after this: truncated
+  double backoff_initial_ms;
+  double backoff_max_ms;
+  int realtime_priority;  // SCHED_FIFO priority of the cycle thread, 0: none
+  int cpu;                // CPU the cycle thread is pinned to, -1: none
+  bool lock_memory;       // mlockall(MCL_CURRENT | MCL_FUTURE)
 };
+
+// Keys, limits, units and meaning of BridgeConfig (config/hal_nao.yaml, naostack-node --describe).
+const runtime::ParamTable<BridgeConfig>& bridge_table();
 
 // Receives every decoded frame on the cycle thread, before the reply is sent. Must not block.
 class FrameSink {
@@ -123,6 +129,9 @@ private:
   bool sleep_interruptible(int64_t ns);
 
   BridgeConfig config_;
+  // config_'s durations in nanoseconds, converted once.
+  int64_t cycle_ns_, body_disconnect_ns_, silence_reconnect_ns_, partial_frame_timeout_ns_, backoff_initial_ns_,
+      backoff_max_ns_;
   FrameSink* sink_;
   SensorDecoder decoder_;
   Safety safety_;

@@ -1,89 +1,33 @@
 #include "hal_nao/node.hpp"
 
-#include <algorithm>
-#include <stdexcept>
-
 namespace naostack::hal_nao {
 
-using runtime::ParamError;
-
-namespace {
-
-template <size_t N> std::array<float, N> float_array(const runtime::Params& p, const std::string& key)
+const runtime::ParamTable<NodeParams>& node_table()
 {
-  const auto v = p.get<std::vector<double>>(key);
-  if (v.size() != N) {
-    throw ParamError(p.origin(), key, "expected " + std::to_string(N) + " values, got " + std::to_string(v.size()));
-  }
-  std::array<float, N> a{};
-  std::transform(v.begin(), v.end(), a.begin(), [](double d) { return static_cast<float>(d); });
-  return a;
+  static const auto t =
+      runtime::ParamTable<NodeParams>()
+          .nested("", &NodeParams::bridge, lola::bridge_table())
+          .number("status_period_s", &NodeParams::status_period_s, runtime::above(0), "s", "nao/hal_status period");
+  return t;
 }
 
-int64_t ms_to_ns(double ms)
+HalNode::HalNode(runtime::NodeContext& ctx)
+    : Node(ctx), p_(declare(node_table())), sensors_pub_(publish(topics::sensors)),
+      status_pub_(publish(topics::hal_status))
 {
-  return static_cast<int64_t>(ms * 1e6);
-}
+  // Describing: no bridge (it locks memory, opens LoLA's socket and starts the cycle thread).
+  if (!describing()) bridge_ = std::make_unique<lola::LolaBridge>(p_.bridge, static_cast<lola::FrameSink*>(this));
 
-}  // namespace
-
-lola::BridgeConfig bridge_config_from(const runtime::Params& p)
-{
-  lola::BridgeConfig c;
-  c.socket_path = p.get<std::string>("socket_path");
-  const auto order = p.get<std::string>("battery_order");
-  if (order == "charge,status,current,temperature") {
-    c.battery_order = lola::BatteryOrder::ChargeStatusCurrentTemp;
-  } else if (order == "charge,current,status,temperature") {
-    c.battery_order = lola::BatteryOrder::ChargeCurrentStatusTemp;
-  } else {
-    throw ParamError(p.origin(), "battery_order",
-                     "'" + order +
-                         "': expected charge,status,current,temperature or charge,current,status,temperature");
-  }
-  c.cycle_ns = ms_to_ns(p.get<double>("cycle_ms"));
-  c.lost_frame_gap_cycles = p.get<double>("lost_frame_gap_cycles");
-  c.body_disconnect_ns = ms_to_ns(p.get<double>("body_disconnect_ms"));
-  c.silence_reconnect_ns = ms_to_ns(p.get<double>("silence_reconnect_ms"));
-  c.partial_frame_timeout_ns = ms_to_ns(p.get<double>("partial_frame_timeout_ms"));
-  c.backoff_initial_ns = ms_to_ns(p.get<double>("backoff_initial_ms"));
-  c.backoff_max_ns = ms_to_ns(p.get<double>("backoff_max_ms"));
-  c.realtime_priority = p.get<int>("realtime_priority");
-  c.cpu = p.get<int>("cycle_cpu");
-  c.lock_memory = p.get<bool>("lock_memory");
-  const int hold = p.get<int>("safety.hold_after_cycles");
-  if (hold < 1) throw ParamError(p.origin(), "safety.hold_after_cycles", "must be at least 1");
-  c.safety.hold_after_cycles = static_cast<uint32_t>(hold);
-  c.safety.sit_after_s = p.get<double>("safety.sit_after_s");
-  c.safety.sit_duration_s = p.get<double>("safety.sit_duration_s");
-  c.safety.hold_stiffness = static_cast<float>(p.get<double>("safety.hold_stiffness"));
-  c.safety.sit_stiffness = static_cast<float>(p.get<double>("safety.sit_stiffness"));
-  c.safety.sit_pose = float_array<lola::kJointCount>(p, "safety.sit_pose_rad");
-  c.safety.eye_rgb = float_array<3>(p, "safety.eye_rgb");
-  if (c.cycle_ns <= 0) throw ParamError(p.origin(), "cycle_ms", "must be positive");
-  if (c.safety.sit_after_s <= 0) throw ParamError(p.origin(), "safety.sit_after_s", "must be positive");
-  if (c.backoff_initial_ns <= 0 || c.backoff_max_ns < c.backoff_initial_ns) {
-    throw ParamError(p.origin(), "backoff_max_ms", "must be at least backoff_initial_ms (> 0)");
-  }
-  return c;
-}
-
-HalNode::HalNode(runtime::NodeContext& ctx) : Node(ctx)
-{
-  const auto config = bridge_config_from(params());
-  const double status_period_s = param<double>("status_period_s");
-  sensors_pub_ = &publish<nao::SensorFrame>(topics::sensors);
-  status_pub_ = &publish<nao::HalStatus>(topics::hal_status);
-  bridge_ = std::make_unique<lola::LolaBridge>(config, static_cast<lola::FrameSink*>(this));
-
-  subscribe<nao::JointCommand>(topics::joint_command, [this](const nao::JointCommand& c) {
+  subscribe(topics::joint_command, [this](const nao::JointCommand& c) {
+    if (!bridge_) return;
     lola::JointTargets t;
     t.position_rad = c.position_rad();
     t.stiffness = c.stiffness();
     t.sonar_enable = c.sonar_enable();
     bridge_->set_joint_targets(t);  // rejects (and counts) non-finite values
   });
-  subscribe<nao::LedCommand>(topics::leds, [this](const nao::LedCommand& c) {
+  subscribe(topics::leds, [this](const nao::LedCommand& c) {
+    if (!bridge_) return;
     lola::ActuatorCommand a;
     a.chest = c.chest();
     a.l_ear = c.l_ear();
@@ -95,8 +39,10 @@ HalNode::HalNode(runtime::NodeContext& ctx) : Node(ctx)
     a.skull = c.skull();
     bridge_->set_leds(a);
   });
-  every(std::chrono::nanoseconds(static_cast<int64_t>(status_period_s * 1e9)), [this] { publish_status(); });
-  bridge_->start();
+  every(
+      std::chrono::nanoseconds(static_cast<int64_t>(p_.status_period_s * 1e9)), [this] { publish_status(); },
+      "nao/hal_status: the bridge's frame statistics");
+  if (bridge_) bridge_->start();
 }
 
 HalNode::~HalNode()
@@ -134,7 +80,7 @@ void HalNode::on_frame(const lola::SensorFrame& f, uint64_t receive_ns, uint64_t
   s.head_version(f.head_version.chars.data());
   s.receive_ns(receive_ns);
   // Best effort, keep last 1: write() does not wait for readers.
-  sensors_pub_->publish(s);
+  sensors_pub_.publish(s);
 }
 
 void HalNode::publish_status()
@@ -155,7 +101,7 @@ void HalNode::publish_status()
   s.reply_latency_p99_us(static_cast<float>(p99));
   s.safety_state(static_cast<uint8_t>(st.safety_state));
   s.last_error(st.last_error.substr(0, 128).c_str());
-  status_pub_->publish(s);
+  status_pub_.publish(s);
 }
 
 }  // namespace naostack::hal_nao

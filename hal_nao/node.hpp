@@ -1,9 +1,6 @@
-// hal_nao node: the thin DDS side of the LoLA bridge (issue 3).
-//   outputs: nao/sensors     (nao::SensorFrame, sensors)   every LoLA frame, from the cycle thread
-//            nao/hal_status  (nao::HalStatus, logging)     1 Hz frame statistics for health
-//   inputs:  nao/joint_command (nao::JointCommand, control) -> triple buffer -> cycle
-//            nao/leds          (nao::LedCommand, control)   -> triple buffer -> cycle
-//   params:  config/hal_nao.yaml (socket path, battery order, safety sequence, timing)
+// hal_nao node: the thin DDS side of the LoLA bridge (issue 3). It publishes every LoLA frame on
+// nao/sensors from the cycle thread and frame statistics on nao/hal_status for health, and hands
+// nao/joint_command and nao/leds to the cycle through triple buffers.
 #pragma once
 
 #include <memory>
@@ -13,8 +10,12 @@
 
 namespace naostack::hal_nao {
 
-// Reads the bridge configuration from params (every key of config/hal_nao.yaml).
-lola::BridgeConfig bridge_config_from(const runtime::Params& params);
+// The node's parameters: the bridge's (lola::bridge_table(), same keys) and the node's own.
+struct NodeParams {
+  lola::BridgeConfig bridge;
+  double status_period_s;  // nao/hal_status period
+};
+const runtime::ParamTable<NodeParams>& node_table();
 
 class HalNode : public runtime::Node, private lola::FrameSink {
 public:
@@ -30,10 +31,11 @@ private:
   void on_frame(const lola::SensorFrame& frame, uint64_t receive_ns, uint64_t seq) override;
   void publish_status();
 
-  runtime::Publication<nao::SensorFrame>* sensors_pub_ = nullptr;
-  runtime::Publication<nao::HalStatus>* status_pub_ = nullptr;
-  std::unique_ptr<lola::LolaBridge> bridge_;
-  nao::SensorFrame sample_;  // reused every frame: the cycle path allocates nothing
+  NodeParams p_;
+  runtime::Publication<nao::SensorFrame>& sensors_pub_;
+  runtime::Publication<nao::HalStatus>& status_pub_;
+  std::unique_ptr<lola::LolaBridge> bridge_;  // none while describing()
+  nao::SensorFrame sample_;                   // reused every frame: the cycle path allocates nothing
   nao::HalStatus status_;
   lola::LatencyHistogram::Window reply_window_;  // HalStatus latency: the last status period
 };

@@ -1,6 +1,9 @@
 #include "hal_nao/safety.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace naostack::lola {
 
@@ -28,29 +31,35 @@ bool valid(const JointTargets& t)
   return true;
 }
 
-std::array<float, kJointCount> default_sit_pose()
+const runtime::ParamTable<SafetyConfig>& safety_table()
 {
-  std::array<float, kJointCount> p{};
-  // Arms resting forward on the thighs, legs folded (hip -50 deg, knee 121 deg, ankle -69 deg).
-  p[LShoulderPitch] = 0.9f;
-  p[LShoulderRoll] = 0.1f;
-  p[LElbowYaw] = -1.4f;
-  p[LElbowRoll] = -0.9f;
-  p[RShoulderPitch] = 0.9f;
-  p[RShoulderRoll] = -0.1f;
-  p[RElbowYaw] = 1.4f;
-  p[RElbowRoll] = 0.9f;
-  p[LHipPitch] = -0.87f;
-  p[LKneePitch] = 2.11f;
-  p[LAnklePitch] = -1.2f;
-  p[RHipPitch] = -0.87f;
-  p[RKneePitch] = 2.11f;
-  p[RAnklePitch] = -1.2f;
-  return p;
+  using runtime::at_least;
+  using runtime::in;
+  static const auto t =
+      runtime::ParamTable<SafetyConfig>()
+          .number("hold_after_cycles", &SafetyConfig::hold_after_cycles, in(1, 1000), "frames",
+                  "frames without a fresh joint command before holding the measured positions")
+          .number("sit_after_s", &SafetyConfig::sit_after_s, runtime::above(0), "s",
+                  "commanding side gone this long: sit down")
+          .number("sit_duration_s", &SafetyConfig::sit_duration_s, at_least(0), "s",
+                  "interpolation to the sitting pose (\"about 2 s\")")
+          .number("hold_stiffness", &SafetyConfig::hold_stiffness, in(0, 1), "",
+                  "low stiffness while holding the measured positions")
+          .number("sit_stiffness", &SafetyConfig::sit_stiffness, in(0, 1), "",
+                  "stiffness while moving to the sitting pose")
+          .numbers("sit_pose_rad", &SafetyConfig::sit_pose, runtime::any_number(), kJointCount, kJointCount, "rad",
+                   "sitting pose, LoLA joint order (HeadYaw .. RHand): arms on the thighs, legs folded")
+          .numbers("eye_rgb", &SafetyConfig::eye_rgb, in(0, 1), 3, 3, "",
+                   "both eyes (red, green, blue) while sitting down and limp");
+  return t;
 }
 
 Safety::Safety(const SafetyConfig& config) : config_(config)
-{}
+{
+  if (const std::string what = safety_table().check(config_); !what.empty()) {
+    throw std::invalid_argument("hal_nao safety config: " + what);
+  }
+}
 
 void Safety::reset()
 {
@@ -134,7 +143,7 @@ SafetyState Safety::step(uint64_t t_ns, const std::array<float, kJointCount>& me
       break;
     }
     case SafetyState::Limp:
-      out.position_rad = config_.sit_pose;
+      std::copy(config_.sit_pose.begin(), config_.sit_pose.end(), out.position_rad.begin());
       out.stiffness.fill(0.0f);
       break;
   }

@@ -13,23 +13,30 @@
 
 #include <array>
 #include <cstdint>
+#include <vector>
 
 #include "hal_nao/lola_codec.hpp"
+#include "services/runtime/param_table.hpp"
 
 namespace naostack::lola {
 
 enum class SafetyState : uint8_t { Commanded = 0, Holding = 1, SittingDown = 2, Limp = 3 };
 const char* to_string(SafetyState s);
 
+// The sequence's parameters; keys, limits, units and meaning are safety_table(), the values
+// config/hal_nao.yaml (safety.*).
 struct SafetyConfig {
-  uint32_t hold_after_cycles = 3;  // frames without a fresh command before holding
-  double sit_after_s = 1.0;        // commanding side gone this long: sit down
-  double sit_duration_s = 2.0;     // interpolation to the sitting pose
-  float hold_stiffness = 0.3f;     // low stiffness while holding
-  float sit_stiffness = 0.6f;      // enough to move the legs while sitting down
-  std::array<float, kJointCount> sit_pose{};
-  std::array<float, 3> eye_rgb{1.0f, 0.0f, 0.0f};  // both eyes while sitting down and limp
+  uint32_t hold_after_cycles;   // frames without a fresh command before holding
+  double sit_after_s;           // commanding side gone this long: sit down
+  double sit_duration_s;        // interpolation to the sitting pose
+  float hold_stiffness;         // low stiffness while holding
+  float sit_stiffness;          // enough to move the legs while sitting down
+  std::vector<float> sit_pose;  // kJointCount values, LoLA joint order
+  std::vector<float> eye_rgb;   // 3 values: both eyes while sitting down and limp
 };
+
+// Keys (under safety.), limits, units and meaning of SafetyConfig.
+const runtime::ParamTable<SafetyConfig>& safety_table();
 
 // The joint part of a command, as it reaches the cycle (from nao/joint_command).
 struct JointTargets {
@@ -44,6 +51,7 @@ bool valid(const JointTargets& t);
 
 class Safety {
 public:
+  // Throws std::invalid_argument naming the key when a value is outside safety_table()'s limits.
   explicit Safety(const SafetyConfig& config);
 
   // One LoLA frame at t_ns with the measured joint positions; fresh is the command received
@@ -71,8 +79,5 @@ private:
   uint64_t state_since_ns_ = 0;
   std::array<float, kJointCount> latched_{};
 };
-
-// A plausible NAO sitting pose (radians, LoLA joint order): the safety sequence's default.
-std::array<float, kJointCount> default_sit_pose();
 
 }  // namespace naostack::lola

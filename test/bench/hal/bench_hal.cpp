@@ -136,8 +136,9 @@ void BM_PublishSensorFrame(benchmark::State& state)
     }
   } listener;
   listener.n = &received;
-  auto* reader = reader_p.create_reader(topics::sensors, "nao::SensorFrame", "sensors", &listener);
-  auto* writer = writer_p.create_writer(topics::sensors, "nao::SensorFrame", "sensors");
+  auto* reader =
+      reader_p.create_reader(topics::sensors.name, topics::sensors.type_name, topics::sensors.profile, &listener);
+  auto* writer = writer_p.create_writer(topics::sensors.name, topics::sensors.type_name, topics::sensors.profile);
   for (int i = 0; i < 300; ++i) {
     eprosima::fastdds::dds::PublicationMatchedStatus m;
     writer->get_publication_matched_status(m);
@@ -197,7 +198,7 @@ void BM_CycleAgainstSimulator(benchmark::State& state)
     std::atomic<uint64_t> received{0};
     explicit Reader(runtime::NodeContext& c) : Node(c)
     {
-      subscribe<nao::SensorFrame>(topics::sensors, [this](const nao::SensorFrame&) { ++received; });
+      subscribe(topics::sensors, [this](const nao::SensorFrame&) { ++received; });
     }
   };
   struct ReaderProcess {

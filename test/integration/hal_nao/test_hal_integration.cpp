@@ -36,15 +36,15 @@ class Probe : public runtime::Node {
 public:
   explicit Probe(runtime::NodeContext& ctx) : Node(ctx)
   {
-    command_pub_ = &publish<nao::JointCommand>(topics::joint_command);
-    subscribe<nao::SensorFrame>(topics::sensors, [this](const nao::SensorFrame& s) {
+    command_pub_ = &publish(topics::joint_command);
+    subscribe(topics::sensors, [this](const nao::SensorFrame& s) {
       std::lock_guard lock(mu);
       last_sensors = s;
       stamps.push_back(s.header().stamp_ns());
       seqs.push_back(s.header().seq());
       ++sensor_count;
     });
-    subscribe<nao::HalStatus>(topics::hal_status, [this](const nao::HalStatus& s) {
+    subscribe(topics::hal_status, [this](const nao::HalStatus& s) {
       std::lock_guard lock(mu);
       last_status = s;
       ++status_count;

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "hal_nao/lola_bridge.hpp"
+#include "services/runtime/params.hpp"
 #include "sim/lola/lola_simulator.hpp"
 #include "test/support/process.hpp"
 
@@ -31,18 +32,17 @@ struct CountingSink : lola::FrameSink {
   }
 };
 
+// What the robot runs (config/hal_nao.yaml: real-time cycle at priority 50, which matters here:
+// with builds saturating this machine, normal-priority threads see gaps of hundreds of
+// milliseconds), with the changes the test needs.
 lola::BridgeConfig bridge_config(const std::string& socket)
 {
-  lola::BridgeConfig c;
-  c.socket_path = socket;
-  // Real-time cycle and simulator (as on the robot): with builds saturating this machine,
-  // normal-priority threads see gaps of hundreds of milliseconds.
-  c.realtime_priority = 50;
-  c.lock_memory = false;
-  c.silence_reconnect_ns = 400'000'000;
-  c.backoff_initial_ns = 20'000'000;
-  c.backoff_max_ns = 200'000'000;
-  c.safety.sit_pose = lola::default_sit_pose();
+  auto c = lola::bridge_table().read(runtime::Params::load(runtime::config_dir() / "hal_nao.yaml"));
+  c.socket_path = socket;        // the simulator's, in the test's folder
+  c.lock_memory = false;         // a test process may not mlockall
+  c.silence_reconnect_ms = 400;  // reconnect cases finish in well under the robot's 1 s
+  c.backoff_initial_ms = 20;
+  c.backoff_max_ms = 200;
   return c;
 }
 

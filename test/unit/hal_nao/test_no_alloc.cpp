@@ -164,14 +164,18 @@ TEST(NoAlloc, CounterSeesMallocAndNew)
   EXPECT_GE(g_allocs_here.load(), in_this_binary + 1) << "an allocation inside a shared library was not counted";
 }
 
+// The bridge as the robot runs it (config/hal_nao.yaml).
+lola::BridgeConfig robot_config()
+{
+  return lola::bridge_table().read(runtime::Params::load(runtime::config_dir() / "hal_nao.yaml"));
+}
+
 TEST(NoAlloc, DecodeEncodeAndSafetyStepAllocateNothing)
 {
   const auto frame = lola_bytes::sensor_frame();
   lola::SensorDecoder d;
   lola::SensorFrame f;
-  lola::SafetyConfig sc;
-  sc.sit_pose = lola::default_sit_pose();
-  lola::Safety safety(sc);
+  lola::Safety safety(robot_config().safety);
   lola::ActuatorCommand out;
   std::array<uint8_t, lola::kMaxActuatorBytes> buf{};
   lola::TripleBuffer<lola::JointTargets> in;
@@ -218,13 +222,12 @@ TEST(NoAlloc, TheCycleThreadAllocatesNothingInSteadyState)
     std::atomic<uint64_t> frames{0};
     void on_frame(const lola::SensorFrame&, uint64_t, uint64_t) override { ++frames; }
   } sink;
-  lola::BridgeConfig bc;
-  bc.socket_path = lola.socket;
-  bc.realtime_priority = 0;
-  bc.lock_memory = false;
-  bc.safety.sit_after_s = 0.3;  // go through holding, sitting and limp while counting
+  lola::BridgeConfig bc = robot_config();
+  bc.socket_path = lola.socket;  // the simulator's, in the test's folder
+  bc.realtime_priority = 0;      // a test process may not have SCHED_FIFO
+  bc.lock_memory = false;        // nor mlockall
+  bc.safety.sit_after_s = 0.3;   // go through holding, sitting and limp while counting
   bc.safety.sit_duration_s = 0.3;
-  bc.safety.sit_pose = lola::default_sit_pose();
   lola::LolaBridge bridge(bc, &sink);
   bridge.start();
   for (int i = 0; i < 300 && sink.frames < 5; ++i) std::this_thread::sleep_for(10ms);
@@ -267,8 +270,8 @@ TEST(NoAlloc, TheNodesCycleWithDdsAllocatesNothingInSteadyState)
     runtime::Publication<nao::JointCommand>* commands = nullptr;
     explicit Peer(runtime::NodeContext& c) : Node(c)
     {
-      subscribe<nao::SensorFrame>(topics::sensors, [this](const nao::SensorFrame&) { ++received; });
-      commands = &publish<nao::JointCommand>(topics::joint_command);
+      subscribe(topics::sensors, [this](const nao::SensorFrame&) { ++received; });
+      commands = &publish(topics::joint_command);
     }
   };
   runtime::Participant peer_participant(test::participant_options("noalloc", "peer"));

@@ -5,6 +5,7 @@
 #include "hal_nao/lola_bridge.hpp"
 #include "hal_nao/safety.hpp"
 #include "hal_nao/triple_buffer.hpp"
+#include "services/runtime/params.hpp"
 
 using namespace naostack::lola;
 
@@ -12,17 +13,12 @@ namespace {
 
 constexpr uint64_t kCycle = 12'000'000;
 
+// The robot's safety sequence (config/hal_nao.yaml safety.*): hold after 3 frames, sit down after
+// 1 s over 2 s, stiffness 0.3 holding and 0.6 sitting down, red eyes; the cases below assert these.
 SafetyConfig config()
 {
-  SafetyConfig c;
-  c.hold_after_cycles = 3;
-  c.sit_after_s = 1.0;
-  c.sit_duration_s = 2.0;
-  c.hold_stiffness = 0.3f;
-  c.sit_stiffness = 0.6f;
-  c.sit_pose = default_sit_pose();
-  c.eye_rgb = {1.0f, 0.0f, 0.0f};
-  return c;
+  namespace rt = naostack::runtime;
+  return bridge_table().read(rt::Params::load(rt::config_dir() / "hal_nao.yaml")).safety;
 }
 
 JointTargets command(float pos, float stiffness)
@@ -98,9 +94,9 @@ TEST(Safety, SitsDownOverTheConfiguredTimeThenGoesLimpWithRedEyes)
   EXPECT_FLOAT_EQ(out.l_eye[8], 0.0f);  // green
   // Halfway: halfway between the held pose and the sitting pose (cosine ramp).
   s.step(sit_start + 1'000'000'000ull, measured(0.0f), nullptr, out);
-  EXPECT_NEAR(out.position_rad[LKneePitch], default_sit_pose()[LKneePitch] / 2, 1e-3);
+  EXPECT_NEAR(out.position_rad[LKneePitch], config().sit_pose[LKneePitch] / 2, 1e-3);
   s.step(sit_start + 1'990'000'000ull, measured(0.0f), nullptr, out);
-  EXPECT_NEAR(out.position_rad[LKneePitch], default_sit_pose()[LKneePitch], 1e-2);
+  EXPECT_NEAR(out.position_rad[LKneePitch], config().sit_pose[LKneePitch], 1e-2);
   EXPECT_EQ(s.step(sit_start + 2'000'000'000ull, measured(1.0f), nullptr, out), SafetyState::Limp);
   EXPECT_FLOAT_EQ(out.stiffness[LKneePitch], 0.0f);
   EXPECT_FLOAT_EQ(out.r_eye[7], 1.0f);
