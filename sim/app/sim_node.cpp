@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <iostream>
 
 namespace naostack::sim {
 
@@ -76,49 +75,73 @@ void WorldLola::update(uint64_t t_ns, const lola_sim::JointState&, lola_sim::Sen
   out.sonar_m = {d[0], d[1]};
 }
 
-SimNode::SimNode(runtime::NodeContext& ctx) : Node(ctx)
+const runtime::ParamTable<SimParams>& node_table()
 {
-  const std::string scenario = param<std::string>("scenario");
-  loop_ = param<bool>("loop");
-  camera_rate_hz_ = param<double>("camera.rate_hz");
-  cameras_[0] = param<bool>("camera.upper");
-  cameras_[1] = param<bool>("camera.lower");
-  publish_truth_ = param<bool>("ground_truth");
-  const double odom_rate = param<double>("odometry.rate_hz");
-  OdometryDrift drift;
-  drift.scale_x = param<double>("odometry.drift_scale_x");
-  drift.scale_y = param<double>("odometry.drift_scale_y");
-  drift.scale_theta = param<double>("odometry.drift_scale_theta");
-  drift.theta_per_m = param<double>("odometry.drift_theta_per_m");
-  SonarConfig sonar;
-  auto cone = [&](const std::string& side, SonarCone& c) {
-    c.x_m = param<double>("sonar." + side + ".x_m");
-    c.y_m = param<double>("sonar." + side + ".y_m");
-    c.heading_rad = param<double>("sonar." + side + ".heading_deg") * kPi / 180;
-    c.opening_rad = param<double>("sonar." + side + ".opening_deg") * kPi / 180;
-  };
-  cone("left", sonar.left);
-  cone("right", sonar.right);
-  sonar.min_m = param<double>("sonar.min_m");
-  sonar.max_m = param<double>("sonar.max_m");
-  sonar.noise_sigma_m = param<double>("sonar.noise_sigma_m");
-  const bool lola_enabled = param<bool>("lola.enabled");
-  const std::string lola_socket = param<std::string>("lola.socket");
-  const int lola_priority = param<int>("lola.realtime_priority");
-  if (camera_rate_hz_ <= 0 || camera_rate_hz_ > 120)
-    throw runtime::ParamError(params().origin(), "camera.rate_hz", "must be in (0, 120]");
-  if (odom_rate <= 0 || odom_rate > 1000)
-    throw runtime::ParamError(params().origin(), "odometry.rate_hz", "must be in (0, 1000]");
-  if (lola_priority < 0 || lola_priority > 99)
-    throw runtime::ParamError(params().origin(), "lola.realtime_priority", "must be 0..99 (0: normal scheduling)");
+  using runtime::in;
+  using runtime::Limits;
+  static const auto t =
+      runtime::ParamTable<SimParams>()
+          .text("scenario", &SimParams::scenario, {}, "config/scenarios/<name>.yaml, or a path to a scenario file",
+                true)
+          .flag("loop", &SimParams::loop, "restart the scenario after its duration_s")
+          .flag("ground_truth", &SimParams::ground_truth, "publish sim/ground_truth per image and odometry cycle")
+          .number("camera.rate_hz", &SimParams::camera_rate_hz, Limits{0, 120, true, false}, "Hz",
+                  "per camera (DESIGN §6: NAO V6 cameras run 30 Hz)")
+          .flag(
+              "camera.upper", [](SimParams& p) -> bool& { return p.camera[0]; }, "publish nao/camera/upper")
+          .flag(
+              "camera.lower", [](SimParams& p) -> bool& { return p.camera[1]; }, "publish nao/camera/lower")
+          .number("odometry.rate_hz", &SimParams::odometry_rate_hz, Limits{0, 1000, true, false}, "Hz",
+                  "nao/odometry rate (DESIGN §6: one per 12 ms LoLA cycle)")
+          .number(
+              "odometry.drift_scale_x", [](SimParams& p) -> double& { return p.drift.scale_x; }, in(-1, 1), "",
+              "relative error of the measured forward motion")
+          .number(
+              "odometry.drift_scale_y", [](SimParams& p) -> double& { return p.drift.scale_y; }, in(-1, 1), "",
+              "relative error of the measured sideways motion")
+          .number(
+              "odometry.drift_scale_theta", [](SimParams& p) -> double& { return p.drift.scale_theta; }, in(-1, 1), "",
+              "relative error of the measured rotation")
+          .number(
+              "odometry.drift_theta_per_m", [](SimParams& p) -> double& { return p.drift.theta_per_m; }, in(-1, 1),
+              "rad/m", "heading drift per metre walked")
+          .nested("sonar.", &SimParams::sonar, sonar_table())
+          .flag("lola.enabled", &SimParams::lola_enabled, "serve a LoLA socket with the embedded LoLA simulator")
+          .text("lola.socket", &SimParams::lola_socket, {}, "the LoLA socket to serve (/tmp/robocup on the NAO)", true)
+          .number("lola.realtime_priority", &SimParams::lola_realtime_priority, in(0, 99), "",
+                  "SCHED_FIFO priority of the serving thread (above hal_nao's cycle); 0: normal scheduling");
+  return t;
+}
 
+SimNode::SimNode(runtime::NodeContext& ctx) : Node(ctx), p_(declare(node_table()))
+{
+  if (p_.camera[0]) pub_image_[0] = &publish(topics::camera_upper);
+  if (p_.camera[1]) pub_image_[1] = &publish(topics::camera_lower);
+  if (p_.ground_truth) pub_truth_ = &publish(topics::ground_truth);
+  pub_odom_ = &publish(topics::odometry);
+  pub_camera_status_ = &publish(topics::camera_status);
+  // Describing: no scenario file, no renderers, no LoLA socket, no threads.
+  if (!describing()) start();
+  every(
+      std::chrono::nanoseconds(static_cast<int64_t>(1e9 / p_.odometry_rate_hz)), [this] { publish_odometry(); },
+      "nao/odometry and sim/ground_truth (camera 255) from the world");
+  if (!describing()) {
+    for (auto& p : pipes_) p->thread = std::thread([this, raw = p.get()] { camera_loop(*raw); });
+  }
+  every(
+      std::chrono::seconds(1), [this] { publish_camera_status(); }, "nao/camera_status of the rendering threads");
+}
+
+void SimNode::start()
+{
   try {
-    world_ = std::make_unique<World>(load_scenario(scenario_file(scenario, params().origin())));
+    // A bare name is next to the base file (config/), wherever an overlay set it.
+    world_ = std::make_unique<World>(load_scenario(scenario_file(p_.scenario, params().origin())));
   } catch (const ScenarioError& e) {
-    throw runtime::ParamError(params().origin(), "scenario", e.what());
+    throw runtime::ParamError(params().file_of("scenario"), "scenario", e.what());
   }
   for (int cam = 0; cam < 2; ++cam) {
-    if (!cameras_[cam]) continue;
+    if (!p_.camera[cam]) continue;
     auto p = std::make_unique<CameraPipe>();
     p->cam = cam;
     p->renderer = std::make_unique<Renderer>(*world_);
@@ -130,29 +153,20 @@ SimNode::SimNode(runtime::NodeContext& ctx) : Node(ctx)
     pipes_.push_back(std::move(p));
   }
   odom_state_.obstacles.reserve(world_->scenario().robots.size());
-  odometry_ = std::make_unique<DriftingOdometry>(drift);
-
-  if (cameras_[0]) pub_image_[0] = &publish<nao::CameraImage>(topics::camera_upper);
-  if (cameras_[1]) pub_image_[1] = &publish<nao::CameraImage>(topics::camera_lower);
-  if (publish_truth_) pub_truth_ = &publish<nao::GroundTruth>(topics::ground_truth);
-  pub_odom_ = &publish<nao::Odometry>(topics::odometry);
-  pub_camera_status_ = &publish<nao::CameraStatus>(topics::camera_status);
+  odometry_ = std::make_unique<DriftingOdometry>(p_.drift);
+  cycle_truth_ = std::make_unique<nao::GroundTruth>();
+  cycle_truth_->obstacles().reserve(32);
 
   start_ns_ = runtime::now_ns();
-  if (lola_enabled) {
-    lola_world_ = std::make_unique<WorldLola>(*world_, start_ns_, loop_, sonar);
+  if (p_.lola_enabled) {
+    lola_world_ = std::make_unique<WorldLola>(*world_, start_ns_, p_.loop, p_.sonar);
     lola_sim::LolaSimOptions opt;
-    opt.socket_path = lola_socket;
+    opt.socket_path = p_.lola_socket;
     opt.seed = static_cast<uint32_t>(world_->scenario().seed);
-    opt.realtime_priority = lola_priority;
+    opt.realtime_priority = p_.lola_realtime_priority;
     lola_ = std::make_unique<lola_sim::LolaSimulator>(opt, lola_world_.get());
     lola_->start();
   }
-  cycle_truth_ = std::make_unique<nao::GroundTruth>();
-  cycle_truth_->obstacles().reserve(32);
-  every(std::chrono::nanoseconds(static_cast<int64_t>(1e9 / odom_rate)), [this] { publish_odometry(); });
-  for (auto& p : pipes_) p->thread = std::thread([this, raw = p.get()] { camera_loop(*raw); });
-  every(std::chrono::seconds(1), [this] { publish_camera_status(); });
 }
 
 void SimNode::publish_camera_status()
@@ -167,7 +181,7 @@ void SimNode::publish_camera_status()
   for (int cam = 0; cam < 2; ++cam) {
     nao::CameraState st;
     st.camera(static_cast<uint8_t>(cam));
-    st.enabled(cameras_[cam]);
+    st.enabled(p_.camera[cam]);
     st.device(cam == 0 ? "sim-upper" : "sim-lower");
     for (auto& p : pipes_) {
       if (p->cam != cam) continue;
@@ -198,7 +212,7 @@ void SimNode::on_shutdown()
 void SimNode::publish_odometry()
 {
   const uint64_t now = runtime::now_ns();
-  world_->at(scenario_time(world_->scenario(), start_ns_, now, loop_), odom_state_);
+  world_->at(scenario_time(world_->scenario(), start_ns_, now, p_.loop), odom_state_);
   const Pose2& p = odometry_->update(odom_state_.robot);
   odom_msg_.header().stamp_ns(now);
   odom_msg_.pose().x_m(static_cast<float>(p.x));
@@ -243,7 +257,7 @@ void SimNode::camera_loop(CameraPipe& p)
   // the load is spread when both share a core. Overloaded: a frame less than a period late is
   // rendered at once, the next on its deadline again; whole periods behind are skipped and
   // counted as dropped, as a camera driver loses the frames nobody took (never a burst).
-  const auto period = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / camera_rate_hz_));
+  const auto period = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / p_.camera_rate_hz));
   auto next = std::chrono::steady_clock::now() + (p.cam == 1 ? period / 2 : std::chrono::nanoseconds(0));
   const auto id = p.cam == 0 ? geometry::CameraId::Upper : geometry::CameraId::Lower;
   uint64_t frame = 0;  // rendered frames (the noise seed)
@@ -253,7 +267,7 @@ void SimNode::camera_loop(CameraPipe& p)
       std::this_thread::sleep_until(std::min(next, std::chrono::steady_clock::now() + std::chrono::milliseconds(50)));
     if (stop_) break;
     const uint64_t stamp = runtime::now_ns();
-    world_->at(scenario_time(world_->scenario(), start_ns_, stamp, loop_), p.state);
+    world_->at(scenario_time(world_->scenario(), start_ns_, stamp, p_.loop), p.state);
     const geometry::CameraMatrix cm = world_->camera_matrix(p.state, id);
     nao::CameraImage& img = *p.image;
     img.header().stamp_ns(stamp);

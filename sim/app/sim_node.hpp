@@ -1,12 +1,9 @@
-// The sim node: the simulated NAO on the simulated field. Renders both cameras from the world
-// (nao/camera/upper, nao/camera/lower, 30 Hz each, each image with its camera matrix), publishes
-// nao/odometry (true motion with configurable drift) and sim/ground_truth (per image, and per
-// odometry cycle with camera 255), and serves
-// the LoLA socket through the embedded LoLA simulator (sim/lola), whose sonar, IMU and head joint
-// angles come from the same world as the images.
-//
-// Inputs: config/sim.yaml and the scenario it names (config/scenarios/<name>.yaml).
-// Outputs: the topics above; the LoLA socket (lola.socket).
+// The sim node: the simulated NAO on the simulated field. It renders both cameras from the world
+// (30 Hz each, each image with its camera matrix), publishes odometry (true motion with
+// configurable drift) and ground truth (per image, and per odometry cycle with camera 255), and
+// serves the LoLA socket through the embedded LoLA simulator (sim/lola), whose sonar, IMU and
+// head joint angles come from the same world as the images; the world is the scenario
+// config/sim.yaml names (config/scenarios/<name>.yaml).
 #pragma once
 
 #include <atomic>
@@ -22,8 +19,8 @@ namespace naostack::sim {
 
 // Odometry drift (systematic errors of a walking robot's odometry).
 struct OdometryDrift {
-  double scale_x = 0, scale_y = 0, scale_theta = 0;  // relative errors of the measured motion
-  double theta_per_m = 0;                            // heading drift per metre walked, rad
+  double scale_x, scale_y, scale_theta;  // relative errors of the measured motion
+  double theta_per_m;                    // heading drift per metre walked, rad
 };
 
 // Integrates true robot motion into drifting odometry (robot frame at start = origin). Plain C++.
@@ -61,6 +58,22 @@ private:
 // Scenario time from the robot clock (looping after duration_s when loop).
 double scenario_time(const Scenario& s, uint64_t start_ns, uint64_t now_ns, bool loop);
 
+// The node's parameters (config/sim.yaml); keys, limits, units and meaning are node_table().
+struct SimParams {
+  std::string scenario;  // config/scenarios/<name>.yaml, or a path
+  bool loop;
+  bool ground_truth;
+  double camera_rate_hz;
+  bool camera[2];  // upper, lower
+  double odometry_rate_hz;
+  OdometryDrift drift;
+  SonarConfig sonar;
+  bool lola_enabled;
+  std::string lola_socket;
+  int lola_realtime_priority;
+};
+const runtime::ParamTable<SimParams>& node_table();
+
 class SimNode : public runtime::Node {
 public:
   explicit SimNode(runtime::NodeContext& ctx);
@@ -72,15 +85,14 @@ protected:
 
 private:
   struct CameraPipe;
+  // The world, the renderers and the LoLA simulator (not while describing()).
+  void start();
   void camera_loop(CameraPipe& p);
   void publish_odometry();
   void publish_camera_status();
 
-  std::unique_ptr<World> world_;
-  bool loop_ = true;
-  double camera_rate_hz_ = 30;
-  bool cameras_[2] = {true, true};
-  bool publish_truth_ = true;
+  SimParams p_;
+  std::unique_ptr<World> world_;  // none while describing()
   uint64_t start_ns_ = 0;
 
   runtime::Publication<nao::CameraImage>* pub_image_[2] = {nullptr, nullptr};

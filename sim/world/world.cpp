@@ -620,4 +620,28 @@ double hash_gauss(uint64_t seed, uint64_t index)
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2 * kPi * u2);
 }
 
+const runtime::ParamTable<SonarConfig>& sonar_table()
+{
+  using runtime::in;
+  constexpr double kDeg = 3.14159265358979323846 / 180;
+  static const auto cone =
+      runtime::ParamTable<SonarCone>()
+          .number("x_m", &SonarCone::x_m, in(-0.3, 0.3), "m", "transducer pair, forward of the torso")
+          .number("y_m", &SonarCone::y_m, in(-0.3, 0.3), "m", "transducer pair, to the left")
+          .number("heading_deg", &SonarCone::heading_rad, in(-180, 180), "deg",
+                  "cone axis, left positive (DESIGN §6: B-Human 2013, +-22.5 deg)", kDeg)
+          .number("opening_deg", &SonarCone::opening_rad, runtime::Limits{0, 180, true, false}, "deg",
+                  "full opening angle (DESIGN §6: 90 deg)", kDeg);
+  static const auto t =
+      runtime::ParamTable<SonarConfig>()
+          .number("min_m", &SonarConfig::min_m, runtime::at_least(0), "m", "nearer echoes read as this")
+          .number("max_m", &SonarConfig::max_m, runtime::above(0), "m", "no echo reads as this")
+          .number("noise_sigma_m", &SonarConfig::noise_sigma_m, runtime::at_least(0), "m",
+                  "measurement noise (standard deviation)")
+          .nested("left.", &SonarConfig::left, cone)
+          .nested("right.", &SonarConfig::right, cone)
+          .rule("max_m", [](const SonarConfig& c) { return c.max_m > c.min_m ? "" : "must be greater than min_m"; });
+  return t;
+}
+
 }  // namespace naostack::sim

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include "services/common/geometry/geometry.hpp"
+#include "services/runtime/param_table.hpp"
 
 namespace naostack::sim {
 
@@ -171,11 +172,17 @@ struct Solid {
 struct SonarCone {
   double x_m = 0.0507, y_m = 0.03785, heading_rad = 0.3927, opening_rad = 1.5708;
 };
+// The sim node reads these from config/sim.yaml (sonar.*) through sonar_table(). The defaults here
+// are still what naostack-eval-us models (services/us_obstacles/eval.cpp builds a SonarConfig
+// without a file), and drift slightly from the YAML's 22.5 / 90 deg (0.3927 / 1.5708 rad); they
+// go when the eval reads sim.yaml's sonar.* through sonar_table().
 struct SonarConfig {
   SonarCone left{0.0507, 0.03785, 0.3927, 1.5708};
   SonarCone right{0.0507, -0.03785, -0.3927, 1.5708};
   double min_m = 0.2, max_m = 5.0, noise_sigma_m = 0.01;
 };
+// Keys (under sonar. in config/sim.yaml), limits, units and meaning of SonarConfig.
+const runtime::ParamTable<SonarConfig>& sonar_table();
 
 class World {
 public:

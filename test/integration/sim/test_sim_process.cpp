@@ -47,17 +47,17 @@ public:
       std::lock_guard lock(mu);
       images.push_back(s);
     };
-    subscribe<nao::CameraImage>(topics::camera_upper, on_img);
-    subscribe<nao::CameraImage>(topics::camera_lower, on_img);
-    subscribe<nao::GroundTruth>(topics::ground_truth, [this](const nao::GroundTruth& g) {
+    subscribe(topics::camera_upper, on_img);
+    subscribe(topics::camera_lower, on_img);
+    subscribe(topics::ground_truth, [this](const nao::GroundTruth& g) {
       std::lock_guard lock(mu);
       truth[{g.image_stamp_ns(), g.camera()}] = g;
     });
-    subscribe<nao::Odometry>(topics::odometry, [this](const nao::Odometry& o) {
+    subscribe(topics::odometry, [this](const nao::Odometry& o) {
       std::lock_guard lock(mu);
       odometry.push_back(o);
     });
-    subscribe<nao::CameraStatus>(topics::camera_status, [this](const nao::CameraStatus& s) {
+    subscribe(topics::camera_status, [this](const nao::CameraStatus& s) {
       std::lock_guard lock(mu);
       camera_status = s;
       ++camera_statuses;

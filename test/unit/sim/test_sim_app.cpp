@@ -10,7 +10,7 @@ using namespace naostack::sim;
 
 TEST(SimOdometry, DriftScalesMotionAndBendsTheHeading)
 {
-  OdometryDrift d;
+  OdometryDrift d{};  // only the two drifts this case checks, the others zero
   d.scale_x = 0.05;
   d.theta_per_m = 0.02;
   DriftingOdometry odo(d);
