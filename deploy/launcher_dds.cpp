@@ -14,7 +14,7 @@ LauncherDds::LauncherDds(const ParticipantOptions& options, const std::set<std::
   wake_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   participant_ = std::make_unique<Participant>(options);
   status_sub_ = std::make_unique<Subscription<nao::ServiceStatus>>(
-      *participant_, topics::service_status, topics::find(topics::service_status)->profile, status_counter_, node_mu_,
+      *participant_, topics::service_status, topics::service_status.profile, status_counter_, node_mu_,
       [this](const nao::ServiceStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
         ReadyEvent e;
         e.status = true;
@@ -42,9 +42,8 @@ LauncherDds::LauncherDds(const ParticipantOptions& options, const std::set<std::
         "", &node_mu_, topic_counters_.back().get());
     topic_subs_.push_back(sub);
   }
-  pub_ =
-      std::make_unique<Publication<nao::LauncherStatus>>(*participant_, topics::launcher_status,
-                                                         topics::find(topics::launcher_status)->profile, out_counter_);
+  pub_ = std::make_unique<Publication<nao::LauncherStatus>>(*participant_, topics::launcher_status,
+                                                            topics::launcher_status.profile, out_counter_);
 }
 
 LauncherDds::~LauncherDds()

@@ -230,7 +230,7 @@ int cmd_preflight(const Args& a)
     std::map<std::string, std::pair<HealthReport, uint64_t>> got;
     rt::TopicCounter counter;
     rt::Subscription<nao::RobotHealth> sub(
-        p, naostack::topics::health, naostack::topics::find(naostack::topics::health)->profile, counter, node_mu,
+        p, naostack::topics::health, naostack::topics::health.profile, counter, node_mu,
         [&](const nao::RobotHealth& h, const eprosima::fastdds::dds::SampleInfo&) {
           HealthReport r;
           r.robot_name = h.robot_name();

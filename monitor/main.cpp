@@ -46,7 +46,7 @@ std::string handle_text(const fdds::InstanceHandle_t& h)
 class HealthListener : public naostack::runtime::EventReaderListener {
 public:
   HealthListener(naostack::runtime::Participant& p, MonitorState& state)
-      : EventReaderListener(p.events(), naostack::topics::health), state_(state)
+      : EventReaderListener(p.events(), naostack::topics::health.name), state_(state)
   {}
   void on_data_available(fdds::DataReader* reader) override
   {
@@ -79,8 +79,9 @@ private:
 // A reader of one perception topic; hands each valid sample to fn.
 template <class T> class TopicListener : public naostack::runtime::EventReaderListener {
 public:
-  TopicListener(naostack::runtime::Participant& p, const std::string& topic, std::function<void(const T&)> fn)
-      : EventReaderListener(p.events(), topic), fn_(std::move(fn)), sample_(std::make_unique<T>())
+  TopicListener(naostack::runtime::Participant& p, const naostack::topics::Topic<T>& topic,
+                std::type_identity_t<std::function<void(const T&)>> fn)
+      : EventReaderListener(p.events(), topic.name), fn_(std::move(fn)), sample_(std::make_unique<T>())
   {}
   void on_data_available(fdds::DataReader* reader) override
   {
@@ -100,16 +101,14 @@ class Perception {
 public:
   Perception(naostack::runtime::Participant& p, MonitorState& s, const std::string& robot) : p_(p)
   {
-    add<nao::Thumbnail>(naostack::topics::thumbnail, robot,
-                        [&s](const nao::Thumbnail& t) { s.on_thumbnail(t, now_ns()); });
-    add<nao::FieldBoundary>(naostack::topics::field_boundary, robot,
-                            [&s](const nao::FieldBoundary& b) { s.on_field_boundary(b, now_ns()); });
-    add<nao::VisualObstacles>(naostack::topics::visual_obstacles, robot,
-                              [&s](const nao::VisualObstacles& v) { s.on_visual_obstacles(v, now_ns()); });
-    add<nao::UsObstacles>(naostack::topics::us_obstacles, robot,
-                          [&s](const nao::UsObstacles& u) { s.on_us_obstacles(u, now_ns()); });
-    add<nao::ObstacleModel>(naostack::topics::obstacle_model, robot,
-                            [&s](const nao::ObstacleModel& m) { s.on_obstacle_model(m, now_ns()); });
+    add(naostack::topics::thumbnail, robot, [&s](const nao::Thumbnail& t) { s.on_thumbnail(t, now_ns()); });
+    add(naostack::topics::field_boundary, robot,
+        [&s](const nao::FieldBoundary& b) { s.on_field_boundary(b, now_ns()); });
+    add(naostack::topics::visual_obstacles, robot,
+        [&s](const nao::VisualObstacles& v) { s.on_visual_obstacles(v, now_ns()); });
+    add(naostack::topics::us_obstacles, robot, [&s](const nao::UsObstacles& u) { s.on_us_obstacles(u, now_ns()); });
+    add(naostack::topics::obstacle_model, robot,
+        [&s](const nao::ObstacleModel& m) { s.on_obstacle_model(m, now_ns()); });
   }
   ~Perception()
   {
@@ -117,11 +116,12 @@ public:
   }
 
 private:
-  template <class T> void add(const char* topic, const std::string& robot, std::function<void(const T&)> fn)
+  template <class T>
+  void add(const naostack::topics::Topic<T>& topic, const std::string& robot,
+           std::type_identity_t<std::function<void(const T&)>> fn)
   {
     auto l = std::make_shared<TopicListener<T>>(p_, topic, std::move(fn));
-    readers_.push_back(p_.create_reader(topic, naostack::runtime::type_name_of<T>(),
-                                        naostack::topics::find(topic)->profile, l.get(), robot));
+    readers_.push_back(p_.create_reader(topic.name, topic.type_name, topic.profile, l.get(), robot));
     listeners_.push_back(l);
   }
   naostack::runtime::Participant& p_;
@@ -214,12 +214,13 @@ int main(int argc, char** argv)
     MonitorState state(mc);
     runtime::Participant participant(popt);
     HealthListener health_listener(participant, state);
-    auto* health_reader =
-        participant.create_reader(topics::health, "nao::RobotHealth", "health", &health_listener, "*");
+    auto* health_reader = participant.create_reader(topics::health.name, topics::health.type_name,
+                                                    topics::health.profile, &health_listener, "*");
     TopicListener<nao::GameState> game_listener(participant, topics::game_state, [&state](const nao::GameState& g) {
       state.on_game_state(g, now_ns());
     });
-    auto* game_reader = participant.create_reader(topics::game_state, "nao::GameState", "latched", &game_listener, "*");
+    auto* game_reader = participant.create_reader(topics::game_state.name, topics::game_state.type_name,
+                                                  topics::game_state.profile, &game_listener, "*");
     std::unique_ptr<Perception> perception;
     std::string perception_robot;
 

@@ -29,25 +29,47 @@ const nao::reflect::TypeInfo& type_of(const topics::TopicSpec& spec)
 }
 }  // namespace
 
-TopicPubNode::TopicPubNode(runtime::NodeContext& ctx)
-    : Node(ctx), seed_(param<uint32_t>("seed")), count_(param<int64_t>("count"))
+const runtime::ParamTable<TopicPubParams>& pub_table()
 {
-  const auto rate = param<double>("rate_hz");
-  if (rate <= 0 || rate > 10000) {
-    throw runtime::ParamError(params().origin(), "rate_hz", "must be in (0, 10000]");
-  }
-  for (const auto* spec : resolve_topics(param<std::vector<std::string>>("topics"))) {
+  static const auto t =
+      runtime::ParamTable<TopicPubParams>()
+          .texts("topics", &TopicPubParams::topics, 1, 100, "topic names of services/runtime/topics.hpp, or \"all\"")
+          .number("seed", &TopicPubParams::seed, runtime::any_number(), "",
+                  "pattern seed; topic_check must use the same")
+          .number("rate_hz", &TopicPubParams::rate_hz, runtime::Limits{0, 10000, true, false}, "Hz",
+                  "rounds per second, one sample per topic each round")
+          .number("count", &TopicPubParams::count, runtime::at_least(0), "rounds",
+                  "rounds to publish; 0: until stopped");
+  return t;
+}
+
+const runtime::ParamTable<TopicCheckParams>& check_table()
+{
+  static const auto t =
+      runtime::ParamTable<TopicCheckParams>()
+          .texts("topics", &TopicCheckParams::topics, 1, 100, "topic names, or \"all\"")
+          .number("seed", &TopicCheckParams::seed, runtime::any_number(), "", "pattern seed of the publisher")
+          .text("report_file", &TopicCheckParams::report_file, {},
+                "JSON report written 5x per second and at shutdown; empty: none");
+  return t;
+}
+
+TopicPubNode::TopicPubNode(runtime::NodeContext& ctx) : Node(ctx), p_(declare(pub_table()))
+{
+  for (const auto* spec : resolve_topics(p_.topics)) {
     const auto& type = type_of(*spec);
     Out o{spec, &publish_any(spec->name, type), {type.create(), type.destroy}};
-    type.fill(o.sample.get(), seed_);
+    type.fill(o.sample.get(), p_.seed);
     outs_.push_back(std::move(o));
   }
-  every(std::chrono::nanoseconds(static_cast<int64_t>(1e9 / rate)), [this] { tick(); });
+  every(
+      std::chrono::nanoseconds(static_cast<int64_t>(1e9 / p_.rate_hz)), [this] { tick(); },
+      "one pattern sample on every topic");
 }
 
 void TopicPubNode::tick()
 {
-  if (count_ > 0 && sent_ >= count_) return;
+  if (p_.count > 0 && sent_ >= p_.count) return;
   ++sent_;
   for (auto& o : outs_) {
     // Stamp 0: the publication stamps it now, so receivers can measure latency.
@@ -56,18 +78,20 @@ void TopicPubNode::tick()
   }
 }
 
-TopicCheckNode::TopicCheckNode(runtime::NodeContext& ctx)
-    : Node(ctx), seed_(param<uint32_t>("seed")), report_file_(param<std::string>("report_file"))
+TopicCheckNode::TopicCheckNode(runtime::NodeContext& ctx) : Node(ctx), p_(declare(check_table()))
 {
-  for (const auto* spec : resolve_topics(param<std::vector<std::string>>("topics"))) {
+  for (const auto* spec : resolve_topics(p_.topics)) {
     const auto& type = type_of(*spec);
     std::unique_ptr<void, void (*)(void*)> expected(type.create(), type.destroy);
-    type.fill(expected.get(), seed_);
+    type.fill(expected.get(), p_.seed);
     expected_.emplace(spec->name, std::move(expected));
     results_[spec->name];
     subscribe_any(spec->name, type, [this, spec](const void* s, const auto&) { on_sample(*spec, s); });
   }
-  if (!report_file_.empty()) every(std::chrono::milliseconds(200), [this] { write_report(); });
+  if (!p_.report_file.empty()) {
+    every(
+        std::chrono::milliseconds(200), [this] { write_report(); }, "the JSON report to report_file");
+  }
 }
 
 TopicCheckNode::~TopicCheckNode()
@@ -126,13 +150,13 @@ std::string TopicCheckNode::report_json()
 
 void TopicCheckNode::write_report()
 {
-  if (report_file_.empty()) return;
-  const std::string tmp = report_file_ + ".tmp";
+  if (p_.report_file.empty() || describing()) return;
+  const std::string tmp = p_.report_file + ".tmp";
   {
     std::ofstream out(tmp);
     out << report_json() << "\n";
   }
-  std::rename(tmp.c_str(), report_file_.c_str());
+  std::rename(tmp.c_str(), p_.report_file.c_str());
 }
 
 }  // namespace naostack::topic_tool

@@ -17,6 +17,15 @@ namespace naostack::topic_tool {
 // The topics a `topics` parameter names: a list of names, or ["all"] for the whole table.
 std::vector<const topics::TopicSpec*> resolve_topics(const std::vector<std::string>& names);
 
+// topic_pub's parameters (config/topic_pub.yaml); keys, limits and meaning: pub_table().
+struct TopicPubParams {
+  std::vector<std::string> topics;  // names, or ["all"]
+  uint32_t seed;
+  double rate_hz;
+  int64_t count;  // rounds; 0: until stopped
+};
+const runtime::ParamTable<TopicPubParams>& pub_table();
+
 class TopicPubNode : public runtime::Node {
 public:
   explicit TopicPubNode(runtime::NodeContext& ctx);
@@ -28,9 +37,8 @@ private:
     runtime::AnyPublication* pub;
     std::unique_ptr<void, void (*)(void*)> sample;
   };
+  TopicPubParams p_;
   std::vector<Out> outs_;
-  uint32_t seed_;
-  int64_t count_;
   int64_t sent_ = 0;
 };
 
@@ -40,6 +48,14 @@ struct CheckResult {
   uint64_t matched = 0;
   std::string first_mismatch;
 };
+
+// topic_check's parameters (config/topic_check.yaml); keys, limits and meaning: check_table().
+struct TopicCheckParams {
+  std::vector<std::string> topics;  // names, or ["all"]
+  uint32_t seed;                    // the publisher's
+  std::string report_file;          // empty: none
+};
+const runtime::ParamTable<TopicCheckParams>& check_table();
 
 class TopicCheckNode : public runtime::Node {
 public:
@@ -52,8 +68,7 @@ private:
   void on_sample(const topics::TopicSpec& spec, const void* sample);
   void write_report();
   void on_shutdown() override;
-  uint32_t seed_;
-  std::string report_file_;
+  TopicCheckParams p_;
   std::mutex results_mu_;
   std::map<std::string, CheckResult> results_;
   std::map<std::string, std::unique_ptr<void, void (*)(void*)>> expected_;

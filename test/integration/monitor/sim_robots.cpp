@@ -78,19 +78,18 @@ std::string garbage_text(std::mt19937& rng, size_t n)
 class SimRobot : public runtime::Node {
 public:
   SimRobot(runtime::NodeContext& ctx, const Options& o, int index)
-      : Node(ctx), o_(o), index_(index), rng_(static_cast<unsigned>(index * 7919 + 1)),
-        health_(publish<nao::RobotHealth>(topics::health))
+      : Node(ctx), o_(o), index_(index), rng_(static_cast<unsigned>(index * 7919 + 1)), health_(publish(topics::health))
   {
     if (o.perception) {
-      thumb_ = &publish<nao::Thumbnail>(topics::thumbnail);
-      boundary_ = &publish<nao::FieldBoundary>(topics::field_boundary);
-      visual_ = &publish<nao::VisualObstacles>(topics::visual_obstacles);
-      us_ = &publish<nao::UsObstacles>(topics::us_obstacles);
-      model_ = &publish<nao::ObstacleModel>(topics::obstacle_model);
+      thumb_ = &publish(topics::thumbnail);
+      boundary_ = &publish(topics::field_boundary);
+      visual_ = &publish(topics::visual_obstacles);
+      us_ = &publish(topics::us_obstacles);
+      model_ = &publish(topics::obstacle_model);
       every(std::chrono::milliseconds(100), [this] { perception(); });
     }
     if (o.game) {
-      game_ = &publish<nao::GameState>(topics::game_state);
+      game_ = &publish(topics::game_state);
       every(std::chrono::milliseconds(500), [this] { game(); });
     }
     every(std::chrono::seconds(1), [this] { tick(); });

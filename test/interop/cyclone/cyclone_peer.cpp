@@ -106,7 +106,7 @@ int run_joint(const Options& o)
   if (o.joint < 0 || o.joint >= 25) throw std::runtime_error("--joint must be 0..24 (LoLA joint order)");
   const dds_entity_t participant = dds_create_participant(static_cast<dds_domainid_t>(o.domain), nullptr, nullptr);
   if (participant < 0) throw std::runtime_error(std::string("dds_create_participant: ") + dds_strretcode(participant));
-  const auto* spec = naostack::topics::find(naostack::topics::joint_command);
+  const auto* spec = naostack::topics::find(naostack::topics::joint_command.name);
   const dds_entity_t topic = dds_create_topic(participant, &nao_JointCommand_desc, spec->name, nullptr, nullptr);
   dds_qos_t* qos = qos_from_profile(o.qos_file, spec->profile, true, o.robot);
   const dds_entity_t writer = dds_create_writer(participant, topic, qos, nullptr);
