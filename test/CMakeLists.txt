@@ -1,6 +1,10 @@
 # Tests mirror the source tree: unit/<area>, integration/<area>, interop/<area>, bench/<area>,
 # fuzz/<area>. Each folder with a CMakeLists.txt adds itself. support/ is shared by all.
 add_subdirectory(support)
+# Negative-compile tests: not a kind of its own, one folder.
+if(NAOSTACK_TESTS)
+  add_subdirectory(compile)
+endif()
 foreach(kind unit integration interop bench fuzz)
   file(GLOB dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*)
   list(SORT dirs)
