@@ -257,6 +257,14 @@ private:
   struct ContourPoint {
     int cluster, x, foot_y;
   };
+  // The steps of cluster() (clustering.cpp).
+  int cluster_root(int i);
+  void join_spots();
+  void accumulate_clusters(const geometry::CameraMatrix& cm);
+  void add_stitch_sides(ClusterAcc& a, int i, const geometry::CameraMatrix& cm) const;
+  void foot_outlines(const geometry::CameraMatrix& cm);
+  size_t lower_hull(size_t k);
+  void report_clusters(const color::YuyvView& img, const geometry::CameraMatrix& cm, int camera);
   std::vector<ClusterAcc> acc_;
   std::vector<ContourPoint> contour_, hull_;  // clustering: the columns' lowest feet, their lower hull
   std::vector<Eigen::Vector2d> outline_;
