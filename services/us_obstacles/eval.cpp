@@ -1,5 +1,7 @@
 #include "services/us_obstacles/eval.hpp"
 
+#include <stdexcept>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -81,7 +83,13 @@ std::string escape(const std::string& s)
 EvalResult evaluate(const sim::Scenario& scenario, const Config& config, const EvalOptions& options)
 {
   const sim::World world(scenario);
-  const sim::SonarConfig sonar_cfg;  // the sim's cones and sensor limits
+  if (options.frames_per_measurement < 1) {
+    throw std::invalid_argument("us eval: frames_per_measurement not set (us_obstacles' sonar.frames_per_measurement)");
+  }
+  if (const auto what = sim::sonar_table().check(options.sonar); !what.empty()) {
+    throw std::invalid_argument("us eval: sonar (config/sim.yaml sonar.*): " + what);
+  }
+  const sim::SonarConfig& sonar_cfg = options.sonar;  // the sim's cones and sensor limits
   UsObstacleModel model(config);
   const double duration = options.duration_s >= 0 ? options.duration_s : scenario.duration_s;
   const double period = options.frames_per_measurement * 0.012;

@@ -13,9 +13,11 @@
 namespace naostack::us_obstacles {
 
 struct EvalOptions {
-  double match_m = 0.3;            // a reported obstacle this close to a true one is that one
-  int frames_per_measurement = 8;  // LoLA frames (12 ms) per sonar update
-  double duration_s = -1;          // < 0: the scenario's duration
+  double match_m = 0.3;    // a reported obstacle this close to a true one is that one
+  double duration_s = -1;  // < 0: the scenario's duration
+  // What the robot runs, from the config files (evaluate() refuses them unset):
+  int frames_per_measurement = 0;  // LoLA frames (12 ms) per sonar update: us_obstacles' sonar.frames_per_measurement
+  sim::SonarConfig sonar{};        // the simulated sonar: config/sim.yaml sonar.* (sim::sim_sonar)
 };
 
 struct ObstacleEval {

@@ -94,6 +94,7 @@ int main(int argc, char** argv)
     const us_obstacles::NodeParams node = us_obstacles::node_table().read(params);
     const us_obstacles::Config& config = node.grid;
     opt.frames_per_measurement = node.frames_per_measurement;
+    opt.sonar = sim::sim_sonar(config_dir);
     if (names.size() > 1) std::cout << "[\n";
     for (size_t i = 0; i < names.size(); ++i) {
       const auto scenario = sim::load_scenario(find_scenario(names[i], config_dir));

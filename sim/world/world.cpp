@@ -644,4 +644,11 @@ const runtime::ParamTable<SonarConfig>& sonar_table()
   return t;
 }
 
+SonarConfig sim_sonar(const std::filesystem::path& config_dir)
+{
+  return runtime::ParamTable<SonarConfig>()
+      .nested("sonar.", [](SonarConfig& c) -> SonarConfig& { return c; }, sonar_table())
+      .read(runtime::Params::load(config_dir / "sim.yaml"));
+}
+
 }  // namespace naostack::sim

@@ -170,19 +170,18 @@ struct Solid {
 
 // Sonar cone (DESIGN.md §6, B-Human 2013): position on the torso, heading, opening angle.
 struct SonarCone {
-  double x_m = 0.0507, y_m = 0.03785, heading_rad = 0.3927, opening_rad = 1.5708;
+  double x_m, y_m, heading_rad, opening_rad;
 };
-// The sim node reads these from config/sim.yaml (sonar.*) through sonar_table(). The defaults here
-// are still what naostack-eval-us models (services/us_obstacles/eval.cpp builds a SonarConfig
-// without a file), and drift slightly from the YAML's 22.5 / 90 deg (0.3927 / 1.5708 rad); they
-// go when the eval reads sim.yaml's sonar.* through sonar_table().
+// The simulated sonar; its values are config/sim.yaml's sonar.* (read through sonar_table() by the
+// sim node, naostack-eval-us and the tests, sim_sonar()).
 struct SonarConfig {
-  SonarCone left{0.0507, 0.03785, 0.3927, 1.5708};
-  SonarCone right{0.0507, -0.03785, -0.3927, 1.5708};
-  double min_m = 0.2, max_m = 5.0, noise_sigma_m = 0.01;
+  SonarCone left, right;
+  double min_m, max_m, noise_sigma_m;
 };
 // Keys (under sonar. in config/sim.yaml), limits, units and meaning of SonarConfig.
 const runtime::ParamTable<SonarConfig>& sonar_table();
+// sonar.* of <config_dir>/sim.yaml through sonar_table().
+SonarConfig sim_sonar(const std::filesystem::path& config_dir);
 
 class World {
 public:
@@ -204,7 +203,7 @@ public:
   static Eigen::Isometry3d camera_to_world(const WorldState& s, const geometry::CameraMatrix& cm);
   // Sonar distances (left, right) in m from the same world: nearest robot or goal post inside each
   // cone, min..max, seeded noise per sample index.
-  std::array<float, 2> sonar(const WorldState& s, uint64_t sample, const SonarConfig& cfg = {}) const;
+  std::array<float, 2> sonar(const WorldState& s, uint64_t sample, const SonarConfig& cfg) const;
 
   // Ground label map (1 cm cells over the venue floor), used by the renderer.
   enum Label : uint8_t { Floor = 0, Carpet, Line, NeighbourCarpet, NeighbourLine };

@@ -22,6 +22,7 @@
 #include "services/common/color/green_classifier.hpp"
 #include "services/common/geometry/geometry.hpp"
 #include "services/field_boundary/field_boundary.hpp"
+#include "services/field_boundary/node.hpp"
 #include "services/runtime/params.hpp"
 #include "services/runtime/participant.hpp"
 #include "services/visual_obstacles/visual_obstacles.hpp"
@@ -115,14 +116,18 @@ std::string boundary_json(const fb::Boundary& b, int width, int height)
   return s + "]}";
 }
 
-naostack::color::GreenClassifier green_for(Input& in, const naostack::runtime::Params& params)
+// The field_boundary node's green box, or with --calibrate the box calibrated on this image with
+// the node's calibration settings.
+naostack::color::GreenClassifier green_for(Input& in, const fb::NodeParams& node)
 {
-  naostack::color::GreenClassifier g(naostack::color::read_green_box(params, "green"));
+  naostack::color::GreenClassifier g(node.green);
   if (!in.calibrate) return g;
   const auto h = geo::horizon_row(in.cm);
   const int row = h ? std::clamp(static_cast<int>(*h) + 1, 0, in.image.height) : 0;
   std::string why;
-  if (auto c = naostack::color::GreenClassifier::calibrate(in.view, row, {}, &why)) {
+  naostack::color::CalibrationParams cp;
+  cp.min_share = node.calibrate_min_share;
+  if (auto c = naostack::color::GreenClassifier::calibrate(in.view, row, cp, &why)) {
     const auto& b = c->bounds();
     in.calibration_note = "calibrated: y " + std::to_string(b.y_min) + ".." + std::to_string(b.y_max) + ", cb " +
                           std::to_string(b.cb_min) + ".." + std::to_string(b.cb_max) + ", cr " +
@@ -136,9 +141,9 @@ naostack::color::GreenClassifier green_for(Input& in, const naostack::runtime::P
 // Section "field_boundary" (paper §3), plus "field_boundary_naive" with --naive.
 std::string field_boundary_section(Input& in, std::vector<fb::Point>* hull_out, std::vector<fb::Point>* spots_out)
 {
-  const auto params = naostack::runtime::Params::load(in.config_dir / "field_boundary.yaml");
-  const fb::Params p = fb::params_table().read(params);
-  fb::FieldBoundaryDetector det(p, green_for(in, params));
+  const fb::NodeParams node =
+      fb::node_table().read(naostack::runtime::Params::load(in.config_dir / "field_boundary.yaml"));
+  fb::FieldBoundaryDetector det(node.detector, green_for(in, node));
   const fb::Boundary& b = det.detect(in.view, in.cm, in.camera);
   if (hull_out) *hull_out = b.hull;
   if (spots_out) *spots_out = b.spots;

@@ -51,7 +51,7 @@ robots: [{id: 1, path: [{t: 0, x: 1.5, y: 0.0}]}]
 )",
                                     "inline");
   World w(s);
-  WorldLola hook(w, 1'000'000'000, false, SonarConfig{});
+  WorldLola hook(w, 1'000'000'000, false, sim_sonar(naostack::runtime::config_dir()));
   lola_sim::JointState joints;
   lola_sim::SensorValues out;
   hook.update(1'000'000'000 + 1'125'000'000, joints, out);  // t = 1.125 s

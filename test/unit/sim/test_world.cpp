@@ -10,6 +10,12 @@ using namespace naostack;
 using namespace naostack::sim;
 
 namespace {
+
+// The sim's sonar as config/sim.yaml says.
+SonarConfig yaml_sonar()
+{
+  return naostack::sim::sim_sonar(naostack::runtime::config_dir());
+}
 std::filesystem::path scenarios_dir()
 {
   const char* c = std::getenv("NAOSTACK_CONFIG_DIR");
@@ -147,7 +153,7 @@ TEST(SimWorld, SonarHearsWhatIsInItsCone)
   {
     World w = world_with("robots: [{id: 1, path: [{x: 1.0, y: 0.0}]}]\n");
     w.at(0, st);
-    const auto d = w.sonar(st, 0, SonarConfig{});
+    const auto d = w.sonar(st, 0, yaml_sonar());
     // Both cones overlap straight ahead: the robot's front is 1.0 - 0.15 from the torso, the
     // sensors sit 0.05 m in front of it.
     EXPECT_NEAR(d[0], 1.0 - World::kRobotRadius - 0.0507, 0.05);
@@ -156,7 +162,7 @@ TEST(SimWorld, SonarHearsWhatIsInItsCone)
   {
     World w = world_with("robots: [{id: 1, path: [{x: 0.7, y: 0.8}]}]\n");  // 49 deg left
     w.at(0, st);
-    SonarConfig near;
+    SonarConfig near = yaml_sonar();
     near.max_m = 3.0;  // beyond the goal posts 4.5 m ahead
     const auto d = w.sonar(st, 0, near);
     EXPECT_LT(d[0], 1.2f);
@@ -166,11 +172,11 @@ TEST(SimWorld, SonarHearsWhatIsInItsCone)
     World w = world_with("");
     w.at(0, st);
     // No robots: the opponent goal's posts (4.55 m ahead, 0.8 m to each side) echo.
-    const auto d = w.sonar(st, 0, SonarConfig{});
+    const auto d = w.sonar(st, 0, yaml_sonar());
     const double post = std::hypot(4.55 - 0.0507, 0.8 - 0.03785) - 0.05;  // nearer post, its radius
     EXPECT_NEAR(d[0], post, 0.05);
     EXPECT_NEAR(d[1], post, 0.05);
-    SonarConfig near;
+    SonarConfig near = yaml_sonar();
     near.max_m = 3.0;
     EXPECT_FLOAT_EQ(w.sonar(st, 0, near)[0], 3.0f);  // nothing within range: the no-echo value
   }
@@ -178,7 +184,7 @@ TEST(SimWorld, SonarHearsWhatIsInItsCone)
     // Too close: clamped to the minimum distance.
     World w = world_with("robots: [{id: 1, path: [{x: 0.3, y: 0.0}]}]\n");
     w.at(0, st);
-    EXPECT_FLOAT_EQ(w.sonar(st, 3, SonarConfig{})[0], 0.2f);
+    EXPECT_FLOAT_EQ(w.sonar(st, 3, yaml_sonar())[0], 0.2f);
   }
   // Seeded: same sample index, same value.
   World w = world_with("robots: [{id: 1, path: [{x: 1.0, y: 0.0}]}]\n");

@@ -16,7 +16,17 @@ us::Config shipped_config()
   return us::config_table().read(Params::load(std::string(NAOSTACK_SOURCE_CONFIG) + "/us_obstacles.yaml"));
 }
 
-us::EvalResult run(const std::string& name, us::EvalOptions opt = {})
+// What the robot and the sim run: us_obstacles' sonar rate, the sim's sonar (config files).
+us::EvalOptions robot_options()
+{
+  us::EvalOptions opt;
+  opt.frames_per_measurement =
+      us::node_table().read(Params::load(std::string(NAOSTACK_SOURCE_CONFIG) + "/us_obstacles.yaml")).frames_per_measurement;
+  opt.sonar = naostack::sim::sim_sonar(NAOSTACK_SOURCE_CONFIG);
+  return opt;
+}
+
+us::EvalResult run(const std::string& name, us::EvalOptions opt = robot_options())
 {
   const std::string dir = name.rfind("us_", 0) == 0 ? NAOSTACK_US_SCENARIOS : NAOSTACK_SOURCE_CONFIG "/scenarios";
   return us::evaluate(naostack::sim::load_scenario(dir + "/" + name + ".yaml"), shipped_config(), opt);
@@ -52,7 +62,7 @@ TEST(UsEval, TwoRobotsHalfAMetreApartAreReportedAsTwo)
 {
   // The farther robot is placed by its range; its bearing is only known to the right cone's
   // width, so it matches within 0.6 m, not 0.3 m (README.md).
-  us::EvalOptions opt;
+  us::EvalOptions opt = robot_options();
   opt.match_m = 0.6;
   const auto r = run("us_two_robots", opt);
   SCOPED_TRACE(r.to_json());
