@@ -16,7 +16,7 @@ find_path(HTTPLIB_INCLUDE_DIR httplib.h REQUIRED)
 find_library(HTTPLIB_LIBRARY cpp-httplib REQUIRED)
 
 naostack_library(naostack_monitor_core
-  SOURCES monitor_state.cpp
+  SOURCES monitor_state.cpp format.cpp
   LIBS naostack_idl)
 naostack_executable(naostack-monitor
   SOURCES main.cpp ${CMAKE_BINARY_DIR}/generated/monitor_index_html.cpp
