@@ -13,11 +13,15 @@ add_custom_command(
   DEPENDS ${IDL_FILE}
   COMMENT "fastddsgen nao.idl")
 
+# idlgen.py and its modules beside it.
+set(IDLGEN ${CMAKE_CURRENT_SOURCE_DIR}/idlgen.py)
+set(IDLGEN_SOURCES ${IDLGEN} ${CMAKE_CURRENT_SOURCE_DIR}/idlgen_parse.py ${CMAKE_CURRENT_SOURCE_DIR}/idlgen_cpp.py
+    ${CMAKE_CURRENT_SOURCE_DIR}/idlgen_c.py)
 set(REFLECT_OUT ${GEN_DIR}/nao_reflect.hpp ${GEN_DIR}/nao_reflect.cpp)
 add_custom_command(
   OUTPUT ${REFLECT_OUT}
-  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/idlgen.py ${IDL_FILE} ${GEN_DIR}
-  DEPENDS ${IDL_FILE} ${CMAKE_CURRENT_SOURCE_DIR}/idlgen.py
+  COMMAND ${Python3_EXECUTABLE} ${IDLGEN} ${IDL_FILE} ${GEN_DIR}
+  DEPENDS ${IDL_FILE} ${IDLGEN_SOURCES}
   COMMENT "idlgen nao.idl")
 
 add_library(naostack_idl STATIC ${FASTDDS_OUT} ${REFLECT_OUT})
@@ -39,8 +43,8 @@ if(NAOSTACK_INTEROP)
     COMMENT "idlc nao.idl")
   add_custom_command(
     OUTPUT ${CYC_DIR}/nao_reflect_c.h ${CYC_DIR}/nao_reflect_c.c
-    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/idlgen.py ${IDL_FILE} ${CYC_DIR} --c
-    DEPENDS ${IDL_FILE} ${CMAKE_CURRENT_SOURCE_DIR}/idlgen.py
+    COMMAND ${Python3_EXECUTABLE} ${IDLGEN} ${IDL_FILE} ${CYC_DIR} --c
+    DEPENDS ${IDL_FILE} ${IDLGEN_SOURCES}
     COMMENT "idlgen nao.idl (C)")
   add_library(naostack_idl_cyclone STATIC ${CYC_DIR}/nao.c ${CYC_DIR}/nao_reflect_c.c)
   target_include_directories(naostack_idl_cyclone PUBLIC ${CMAKE_BINARY_DIR}/generated/idl_cyclone)
