@@ -34,3 +34,12 @@ processes:
   - name: gamecontroller
     nodes: [gamecontroller]
     overlays: ["robots/${robot}", "${config}/../identity"]
+
+# Inputs that no process of this stack writes, and where they come from (describe_test checks
+# that every other input of every node has a producer here).
+from_outside:
+  nao/joint_command: "motion control, not part of naostack yet: hal_nao holds its safety pose without it"
+  nao/leds: "behaviour, not part of naostack yet (health writes it only with leds.enabled)"
+  nao/odometry: "the walking engine, not part of naostack yet (the simulator writes it in the sim stack)"
+  nao/launcher_status: "the launcher that runs this stack (naostack run, the naostack.service unit)"
+  sim/ground_truth: "the simulator only: logged when the stack runs against it"

@@ -39,3 +39,10 @@ processes:
     exec: naostack-monitor
     ready: started
     optional: true
+
+# Inputs that no process of this stack writes, and where they come from (describe_test checks
+# that every other input of every node has a producer here).
+from_outside:
+  nao/joint_command: "motion control, not part of naostack yet: hal_nao holds its safety pose without it"
+  nao/leds: "behaviour, not part of naostack yet (health writes it only with leds.enabled)"
+  nao/launcher_status: "the launcher that runs this stack (naostack sim / naostack run)"

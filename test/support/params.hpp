@@ -9,8 +9,7 @@
 
 namespace naostack::test {
 
-template <class S>
-S service_params(const runtime::ParamTable<S>& table, const std::string& service)
+template <class S> S service_params(const runtime::ParamTable<S>& table, const std::string& service)
 {
   return table.read(runtime::Params::load(runtime::config_dir() / (service + ".yaml")));
 }

@@ -224,7 +224,7 @@ int export_images(const ExportOptions& o, std::ostream& out, std::ostream& err)
   if (!o.out_dir.empty()) std::filesystem::create_directories(o.out_dir, ec);
   std::map<std::string, uint16_t> ids;
   for (size_t i = 0; i < r->header().topics.size(); ++i) ids[r->header().topics[i].name] = static_cast<uint16_t>(i);
-  if (!ids.count(topics::thumbnail)) {
+  if (!ids.count(topics::thumbnail.name)) {
     err << "naostack-log export: " << o.file << " has no thumbnails\n";
     return 1;
   }
@@ -237,12 +237,12 @@ int export_images(const ExportOptions& o, std::ostream& out, std::ostream& err)
     while (r->next_block()) {
       for (const auto& rec : r->records()) {
         const auto& name = r->topic_name(rec.header.topic);
-        if (name == topics::field_boundary && decode("nao::FieldBoundary", rec, *fb)) {
+        if (name == topics::field_boundary.name && decode("nao::FieldBoundary", rec, *fb)) {
           auto& p = seen[{fb->camera(), fb->image_stamp_ns()}];
           p.has_boundary = fb->valid();
           p.hull.clear();
           for (const auto& q : fb->hull_image()) p.hull.emplace_back(q.x(), q.y());
-        } else if (name == topics::visual_obstacles && decode("nao::VisualObstacles", rec, *vo)) {
+        } else if (name == topics::visual_obstacles.name && decode("nao::VisualObstacles", rec, *vo)) {
           auto& p = seen[{vo->camera(), vo->image_stamp_ns()}];
           p.has_obstacles = true;
           p.obstacles.clear();
@@ -266,7 +266,7 @@ int export_images(const ExportOptions& o, std::ostream& out, std::ostream& err)
       return 1;
     }
   }
-  const uint16_t thumb_id = ids[topics::thumbnail];
+  const uint16_t thumb_id = ids[topics::thumbnail.name];
   size_t frames = 0, with_overlay = 0;
   Progress bar("export", r->file_size());
   bool stop = false;

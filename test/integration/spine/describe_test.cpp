@@ -116,10 +116,9 @@ TEST(Describe, EveryNodeDescribesItselfTheSameInProcessAndThroughNaostackNode)
       EXPECT_FALSE(p.type.empty()) << p.key;
     }
 
-    test::Process p({test::bin("naostack-node"), "--describe", "--json", name},
-                    test::dds_env(0, "describe_test"));
+    test::Process p({test::bin("naostack-node"), "--describe", "--json", name}, test::dds_env(0, "describe_test"));
     ASSERT_EQ(p.wait(std::chrono::seconds(60)), 0) << p.err();
-    EXPECT_EQ(p.out(), rt::to_json(d) + "\n") << p.err();
+    EXPECT_EQ(p.out(), rt::to_json(d)) << p.err();
   }
 }
 
@@ -133,7 +132,8 @@ TEST(Describe, EveryKeyOfANodesConfigFileIsADeclaredParameter)
       for (const auto& k : rt::Params::load(file).keys()) in_file.insert(k);
     }
     std::set<std::string> declared;
-    for (const auto& p : describe({name})[0].params) {
+    const auto d = describe({name});
+    for (const auto& p : d[0].params) {
       EXPECT_TRUE(declared.insert(p.key).second) << p.key << " is declared twice";
     }
     EXPECT_EQ(in_file, declared) << file << " and the node's declarations differ";
@@ -178,8 +178,8 @@ TEST(Describe, EveryStackHasAProducerForEachInputOrSaysWhereItComesFrom)
       }
     }
     for (const auto& [topic, why] : stack.from_outside) {
-      EXPECT_FALSE(producer.count(topic)) << "from_outside: " << topic << " is written by " << producer[topic]
-                                          << " in this stack";
+      EXPECT_FALSE(producer.count(topic))
+          << "from_outside: " << topic << " is written by " << producer[topic] << " in this stack";
       EXPECT_TRUE(used_outside.count(topic)) << "from_outside: no node of the stack reads " << topic;
     }
   }

@@ -189,8 +189,8 @@ TEST(SimWorld, SonarHearsWhatIsInItsCone)
   // Seeded: same sample index, same value.
   World w = world_with("robots: [{id: 1, path: [{x: 1.0, y: 0.0}]}]\n");
   w.at(0, st);
-  EXPECT_EQ(w.sonar(st, 42)[0], w.sonar(st, 42)[0]);
-  EXPECT_NE(w.sonar(st, 42)[0], w.sonar(st, 43)[0]);
+  EXPECT_EQ(w.sonar(st, 42, yaml_sonar())[0], w.sonar(st, 42, yaml_sonar())[0]);
+  EXPECT_NE(w.sonar(st, 42, yaml_sonar())[0], w.sonar(st, 43, yaml_sonar())[0]);
 }
 
 TEST(SimWorld, CameraMatrixFollowsHead)

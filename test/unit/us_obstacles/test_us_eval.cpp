@@ -20,8 +20,9 @@ us::Config shipped_config()
 us::EvalOptions robot_options()
 {
   us::EvalOptions opt;
-  opt.frames_per_measurement =
-      us::node_table().read(Params::load(std::string(NAOSTACK_SOURCE_CONFIG) + "/us_obstacles.yaml")).frames_per_measurement;
+  opt.frames_per_measurement = us::node_table()
+                                   .read(Params::load(std::string(NAOSTACK_SOURCE_CONFIG) + "/us_obstacles.yaml"))
+                                   .frames_per_measurement;
   opt.sonar = naostack::sim::sim_sonar(NAOSTACK_SOURCE_CONFIG);
   return opt;
 }
