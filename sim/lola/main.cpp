@@ -10,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include "services/runtime/param_table.hpp"
 #include "services/runtime/params.hpp"
 #include "services/runtime/participant.hpp"
 #include "sim/lola/lola_simulator.hpp"
@@ -70,6 +71,45 @@ Fault parse_fault(const std::string& text)
   }
   if (f.kind != "drop" && f.arg <= 0) throw std::invalid_argument("--fault '" + text + "': needs :ARG > 0");
   return f;
+}
+
+// config/lola_sim.yaml, declared once: key, limits, unit, meaning.
+struct FileParams {
+  std::string socket_path;
+  double period_ms;
+  std::string battery_order;
+  double sonar_max_m, battery_start, battery_drain_per_s, ambient_c, joint_response, heat_c_per_a2s, cool_per_s;
+  double noise;
+  int seed, cpu, realtime_priority;
+};
+
+const naostack::runtime::ParamTable<FileParams>& file_table()
+{
+  using naostack::runtime::at_least;
+  using naostack::runtime::in;
+  static const auto t =
+      naostack::runtime::ParamTable<FileParams>()
+          .text("socket_path", &FileParams::socket_path, {}, "LoLA's Unix socket (NAO V6: /tmp/robocup)", true)
+          .number("period_ms", &FileParams::period_ms, in(1, 1000), "ms", "one sensor frame this often (LoLA: 12)")
+          .text("battery_order", &FileParams::battery_order,
+                {"charge,status,current,temperature", "charge,current,status,temperature"},
+                "wire order of the Battery values")
+          .number("sonar_max_m", &FileParams::sonar_max_m, naostack::runtime::above(0), "m",
+                  "what the sonar reports without an echo")
+          .number("battery_start", &FileParams::battery_start, in(0, 1), "", "charge at start")
+          .number("battery_drain_per_s", &FileParams::battery_drain_per_s, at_least(0), "1/s",
+                  "charge fraction lost per second at rest")
+          .number("ambient_c", &FileParams::ambient_c, in(-20, 80), "degC", "joint and battery start temperature")
+          .number("joint_response", &FileParams::joint_response, in(0, 1), "",
+                  "share of the position error a joint removes per cycle at stiffness 1")
+          .number("heat_c_per_a2s", &FileParams::heat_c_per_a2s, at_least(0), "degC/(A^2 s)", "joint heating (I^2 R)")
+          .number("cool_per_s", &FileParams::cool_per_s, at_least(0), "1/s", "Newton cooling towards ambient")
+          .number("noise", &FileParams::noise, at_least(0), "", "sensor noise scale, 0: deterministic frames")
+          .number("seed", &FileParams::seed, at_least(0), "", "noise seed")
+          .number("cpu", &FileParams::cpu, at_least(-1), "", "pin the serving thread to this CPU, -1: any")
+          .number("realtime_priority", &FileParams::realtime_priority, in(0, 99), "",
+                  "SCHED_FIFO priority of the serving thread, 0: normal scheduling");
+  return t;
 }
 
 lola::BatteryOrder parse_order(const std::string& s, const std::string& where)
@@ -166,26 +206,24 @@ int main(int argc, char** argv)
 
     const std::filesystem::path dir = config_dir.empty() ? runtime::config_dir() : std::filesystem::path(config_dir);
     const auto params = runtime::Params::load(dir / "lola_sim.yaml");
-    lola_sim::LolaSimOptions opt;
-    const std::string config_socket = params.get<std::string>("socket_path");
-    opt.socket_path = socket_override.empty() ? config_socket : socket_override;
-    opt.period = std::chrono::nanoseconds(static_cast<int64_t>(params.get<double>("period_ms") * 1e6));
-    const std::string order = params.get<std::string>("battery_order");
-    opt.battery_order = parse_order(order_override.empty() ? order : order_override,
-                                    order_override.empty() ? params.origin() : "--battery-order");
-    opt.sonar_max_m = params.get<double>("sonar_max_m");
-    opt.battery_start = params.get<double>("battery_start");
-    opt.battery_drain_per_s = params.get<double>("battery_drain_per_s");
-    opt.ambient_c = params.get<double>("ambient_c");
-    opt.joint_response = params.get<double>("joint_response");
-    opt.heat_c_per_a2s = params.get<double>("heat_c_per_a2s");
-    opt.cool_per_s = params.get<double>("cool_per_s");
-    opt.noise = params.get<double>("noise");
-    opt.seed = static_cast<uint32_t>(params.get<int>("seed"));
-    const int config_priority = params.get<int>("realtime_priority");
-    opt.realtime_priority = priority_override >= 0 ? priority_override : config_priority;
-    opt.cpu = cpu_override >= -1 ? cpu_override : params.get<int>("cpu");
+    const FileParams f = file_table().read(params);
     params.check_all_used();
+    lola_sim::LolaSimOptions opt;
+    opt.socket_path = socket_override.empty() ? f.socket_path : socket_override;
+    opt.period = std::chrono::nanoseconds(static_cast<int64_t>(f.period_ms * 1e6));
+    opt.battery_order = parse_order(order_override.empty() ? f.battery_order : order_override,
+                                    order_override.empty() ? params.origin() : "--battery-order");
+    opt.sonar_max_m = f.sonar_max_m;
+    opt.battery_start = f.battery_start;
+    opt.battery_drain_per_s = f.battery_drain_per_s;
+    opt.ambient_c = f.ambient_c;
+    opt.joint_response = f.joint_response;
+    opt.heat_c_per_a2s = f.heat_c_per_a2s;
+    opt.cool_per_s = f.cool_per_s;
+    opt.noise = f.noise;
+    opt.seed = static_cast<uint32_t>(f.seed);
+    opt.realtime_priority = priority_override >= 0 ? priority_override : f.realtime_priority;
+    opt.cpu = cpu_override >= -1 ? cpu_override : f.cpu;
     opt.obstacles = obstacles;
 
     std::signal(SIGINT, on_signal);
