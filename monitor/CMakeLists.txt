@@ -17,7 +17,7 @@ find_library(HTTPLIB_LIBRARY cpp-httplib REQUIRED)
 
 naostack_library(naostack_monitor_core
   SOURCES monitor_state.cpp format.cpp
-  LIBS naostack_idl)
+  LIBS naostack_idl naostack_params)
 naostack_executable(naostack-monitor
   SOURCES main.cpp ${CMAKE_BINARY_DIR}/generated/monitor_index_html.cpp
   LIBS naostack_monitor_core naostack_runtime ${HTTPLIB_LIBRARY} Threads::Threads)

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "nao.h"
+#include "services/runtime/description.hpp"
 
 namespace naostack::monitor {
 
@@ -59,45 +60,7 @@ std::string sanitize(const std::string& in, size_t max_bytes)
 
 void json_string(std::string& out, const std::string& s)
 {
-  out += '"';
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      case '<':
-        out += "\\u003c";
-        break;
-      case '>':
-        out += "\\u003e";
-        break;
-      case '&':
-        out += "\\u0026";
-        break;
-      default:
-        if (c < 0x20 || c == 0x7f) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += ch;
-        }
-    }
-  }
-  out += '"';
+  runtime::append_json_string(out, s, true);  // the page embeds it
 }
 
 void json_number(std::string& out, double v)

@@ -7,32 +7,9 @@ namespace {
 
 std::string quoted(const std::string& s)
 {
-  std::string out = "\"";
-  for (const char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
+  std::string out;
+  append_json_string(out, s);
+  return out;
 }
 
 std::string endpoints_json(const std::vector<EndpointInfo>& es)
@@ -74,6 +51,61 @@ std::string endpoints_markdown(const std::vector<EndpointInfo>& es)
 }
 
 }  // namespace
+
+void append_json_string(std::string& out, std::string_view s, bool html_safe)
+{
+  out += '"';
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '<':
+        if (html_safe) {
+          out += "\\u003c";
+        } else {
+          out += ch;
+        }
+        break;
+      case '>':
+        if (html_safe) {
+          out += "\\u003e";
+        } else {
+          out += ch;
+        }
+        break;
+      case '&':
+        if (html_safe) {
+          out += "\\u0026";
+        } else {
+          out += ch;
+        }
+        break;
+      default:
+        if (c < 0x20 || c == 0x7f) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out += ch;
+        }
+    }
+  }
+  out += '"';
+}
 
 std::string to_json(const NodeDescription& d)
 {

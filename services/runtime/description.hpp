@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "services/runtime/param_table.hpp"
@@ -34,6 +35,9 @@ struct NodeDescription {
 // {"node": ..., "inputs": [{"topic", "type", "profile", "partition"}], "outputs": [...],
 //  "timers": [{"period_s", "what"}], "params": [{"key", "type", "limits", "unit", "doc", "value"}]}
 std::string to_json(const NodeDescription& d);
+// `s` as a JSON string, quotes included; `html_safe` escapes <, > and & too (JSON inside a web
+// page). The one JSON string writer of naostack's JSON (descriptions, the monitor).
+void append_json_string(std::string& out, std::string_view s, bool html_safe = false);
 std::string to_json(const std::vector<NodeDescription>& ds);
 // The README section: inputs, outputs, timers and a parameter table, as Markdown.
 std::string to_markdown(const NodeDescription& d);
