@@ -177,11 +177,12 @@ struct HealthConfig {
   BatteryParams battery;
   FallParams fall;
   LauncherParams launcher;
+  bool insecure = false;  // the health node's participant runs without DDS Security
 };
 
 // Names of the warning bits, in bit order (nao::WARN_*); kLastWarning is the highest bit.
 const char* warning_name(uint32_t bit);
-inline constexpr uint32_t kLastWarning = nao::WARN_CAMERA;
+inline constexpr uint32_t kLastWarning = nao::WARN_INSECURE;
 
 class HealthAggregator {
 public:

@@ -27,6 +27,8 @@ HealthConfig HealthNode::read_config()
   c.software_version = NAOSTACK_GIT_HASH;
   // The whole config folder this node was started from (its health.yaml's folder).
   c.config_hash = hash_config_dir(std::filesystem::path(params().origin()).parent_path().string());
+  // The robot's processes share one security setting (robot.env): this node's stands for all.
+  c.insecure = !participant().secure();
 
   auto& t = c.thresholds;
   t.battery_low = param<double>("thresholds.battery_low");
