@@ -7,4 +7,4 @@ add_dependencies(interop_two_hosts_test naostack-topic naostack-node naostack-mo
 naostack_test(interop_secure_deploy_test SOURCES secure_deploy_test.cpp LIBS naostack_test_support
               LABELS interop DOMAIN 200 TIMEOUT 900)
 add_dependencies(interop_secure_deploy_test naostack naostack-node naostack-topic naostack-monitor naostack-sim
-                 naostack-log)
+                 naostack-log naostack-cyclone-peer)

@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -93,8 +94,9 @@ long long last_number(const std::string& out, const std::string& key)
   return v;
 }
 
-// Resident memory (kB) of every process whose executable lies under `prefix`.
-std::map<pid_t, long> rss_under(const fs::path& prefix)
+// Resident memory (kB) of every process whose executable lies under `prefix`, by pid; `names`
+// gets each one's command line (arguments joined by spaces).
+std::map<pid_t, long> rss_under(const fs::path& prefix, std::map<pid_t, std::string>* names = nullptr)
 {
   std::map<pid_t, long> out;
   for (const auto& e : fs::directory_iterator("/proc")) {
@@ -103,6 +105,12 @@ std::map<pid_t, long> rss_under(const fs::path& prefix)
     std::error_code ec;
     const auto exe = fs::read_symlink(e.path() / "exe", ec);
     if (ec || exe.string().rfind(prefix.string(), 0) != 0) continue;
+    if (names) {
+      std::string cmd = test::read_file(e.path() / "cmdline");
+      std::replace(cmd.begin(), cmd.end(), '\0', ' ');
+      while (!cmd.empty() && cmd.back() == ' ') cmd.pop_back();
+      (*names)[std::stoi(name)] = cmd;
+    }
     std::ifstream status(e.path() / "status");
     std::string line;
     while (std::getline(status, line)) {
@@ -110,6 +118,56 @@ std::map<pid_t, long> rss_under(const fs::path& prefix)
     }
   }
   return out;
+}
+
+// A Cyclone DDS configuration like config/qos/cyclone-loopback.xml on interface `dev` with the
+// unicast peer `peer`, and DDS Security with identity `identity` of `pki` when given (Debian's
+// Cyclone security plugins). Written to `path`; returns its URI.
+std::string cyclone_config(const fs::path& path, const std::string& dev, const std::string& peer, const fs::path& pki,
+                           const std::string& identity)
+{
+  std::string xml = test::read_file(std::string(std::getenv("NAOSTACK_CONFIG_DIR")) + "/qos/cyclone-loopback.xml");
+  xml.replace(xml.find("name=\"lo\""), 9, "name=\"" + dev + "\"");
+  xml.replace(xml.find("Address=\"127.0.0.1\""), 19, "Address=\"" + peer + "\"");
+  if (!pki.empty()) {
+    const std::string lib = "/usr/lib/x86_64-linux-gnu/libddsc0debian/";
+    const auto f = [&](const std::string& n) { return "file:" + (pki / n).string(); };
+    const std::string sec =
+        "    <Security>\n      <Authentication>\n        <Library path=\"" + lib +
+        "libdds_security_auth.so\" initFunction=\"init_authentication\" "
+        "finalizeFunction=\"finalize_authentication\"/>\n        <IdentityCA>" +
+        f("ca.pem") + "</IdentityCA>\n        <IdentityCertificate>" + f(identity + ".pem") +
+        "</IdentityCertificate>\n        <PrivateKey>" + f(identity + "_key.pem") +
+        "</PrivateKey>\n      </Authentication>\n      <AccessControl>\n        <Library path=\"" + lib +
+        "libdds_security_ac.so\" initFunction=\"init_access_control\" "
+        "finalizeFunction=\"finalize_access_control\"/>\n        <Governance>" +
+        f("governance.p7s") + "</Governance>\n        <PermissionsCA>" + f("ca.pem") +
+        "</PermissionsCA>\n        <Permissions>" + f(identity + "_permissions.p7s") +
+        "</Permissions>\n      </AccessControl>\n      <Cryptographic>\n        <Library path=\"" + lib +
+        "libdds_security_crypto.so\" initFunction=\"init_crypto\" "
+        "finalizeFunction=\"finalize_crypto\"/>\n      </Cryptographic>\n    </Security>\n";
+    xml.replace(xml.find("  </Domain>"), 0, sec);
+  }
+  std::ofstream(path) << xml;
+  return "file://" + path.string();
+}
+
+// A valid joint command (stiffness within 0..1, which hal_nao requires) for the left shoulder
+// pitch: naostack-cyclone-peer's joint mode, at 100 Hz.
+std::vector<std::string> shoulder_command(double position_rad)
+{
+  return {test::bin("naostack-cyclone-peer"),
+          "joint",
+          "--joint",
+          "2",
+          "--position",
+          std::to_string(position_rad),
+          "--stiffness",
+          "0.9",
+          "--rate",
+          "100",
+          "--duration",
+          "60"};
 }
 
 class SecureDeploy : public ::testing::Test {
@@ -309,10 +367,16 @@ protected:
       SCOPED_TRACE(certs ? "intruder with another team's certificates" : "intruder without certificates");
       const auto topic = test::bin("naostack-topic");
       Process cmd(in(intruder_, {topic, "pub", "nao/joint_command", "--rate", "50", "--profile", "robot"}), env);
+      // And a command hal_nao would carry out (the pattern above has stiffness beyond 0..1), from
+      // Cyclone DDS: LShoulderPitch to 1.2 rad.
+      auto cenv = env;
+      cenv["CYCLONEDDS_URI"] = cyclone_config(tmp_ / (certs ? "cyc-rogue.xml" : "cyc-plain.xml"), intruder_.dev,
+                                              robot_.ip, certs ? tmp_ / "rogue" : fs::path(), robot_name_);
+      Process valid(in(intruder_, shoulder_command(1.2)), cenv);
       Process leds(in(intruder_, {topic, "pub", "nao/leds", "--rate", "20", "--profile", "robot"}), env);
       // Long enough for discovery (initial announcements, and a handshake where there is one).
       std::this_thread::sleep_for(12s);
-      EXPECT_TRUE(cmd.running() && leds.running()) << cmd.err() << leds.err();
+      EXPECT_TRUE(cmd.running() && leds.running() && valid.running()) << cmd.err() << leds.err() << valid.err();
       const auto [joints, led] = hal_counts();
       EXPECT_EQ(joints, 0) << "hal_nao counted the intruder's joint commands";
       EXPECT_EQ(led, 0) << "hal_nao counted the intruder's LED commands";
@@ -335,19 +399,23 @@ protected:
   {
     const auto rest = joint_positions();
     ASSERT_EQ(rest.size(), 25u);
-    auto cmd = on_robot({"pub", "nao/joint_command", "--rate", "50"});
+    auto env = robot_env_;
+    const bool secured = robot_env_.count("NAOSTACK_SECURITY_DIR") > 0;
+    env["CYCLONEDDS_URI"] =
+        cyclone_config(tmp_ / "cyc-robot.xml", "lo", "127.0.0.1",
+                       secured ? fs::path(robot_env_.at("NAOSTACK_SECURITY_DIR")) : fs::path(), robot_name_);
+    Process cmd(in(robot_, shoulder_command(rest[2] + 0.8)), env);
     std::vector<double> now;
     const bool moved = test::wait_until(
         [&] {
           now = joint_positions();
           if (now.size() != 25) return false;
-          for (size_t j : kCommandedJoints) {
-            if (std::abs(now[j] - rest[j]) > 0.2) return true;
-          }
-          return false;
+          return std::abs(now[2] - (rest[2] + 0.8)) < 0.1;
         },
         30s);
-    EXPECT_TRUE(moved) << "the robot's own joint command did not move the simulated joints";
+    EXPECT_TRUE(moved) << "the robot's own joint command did not move LShoulderPitch to " << rest[2] + 0.8 << ": "
+                       << (now.size() == 25 ? now[2] : -1) << "\n"
+                       << cmd.err();
     EXPECT_GT(hal_counts().first, 0) << "hal_nao counted none of the robot's own commands";
   }
 
@@ -368,6 +436,11 @@ protected:
                       "--target", robot_.ip, "--domain", std::to_string(domain_), "--ids", "16", "--seconds", "30",
                       "--rate", "1000", "--locator", intruder_.ip}),
                   {});
+    // Halfway: by now far more fake participants than the profile's 128 have arrived; from here on
+    // a bounded process does not grow with them.
+    std::this_thread::sleep_for(15s);
+    std::map<pid_t, std::string> names;
+    const auto half = rss_under(prefix_, &names);
     ASSERT_EQ(flood.wait(60s), 0) << flood.err();
     std::cout << "flood: " << flood.out();
     // Far beyond the profile's 128 (how many this machine sends in 30 s depends on its load).
@@ -378,9 +451,20 @@ protected:
     std::cout << "robot processes: " << procs0.size() << " -> " << procs1.size() << ", resident " << rss0 / 1024
               << " -> " << rss1 / 1024 << " MB" << std::endl;
     EXPECT_EQ(procs1.size(), procs0.size()) << "a robot process died or restarted during the flood";
-    // Thousands of unbounded participant proxies (kB each, in every team-facing process) would
-    // be far more; the profile's limit (128 participants) keeps it to a few MB.
     EXPECT_LT(rss1 - rss0, 64 * 1024) << "robot memory grew by " << (rss1 - rss0) / 1024 << " MB during the flood";
+    // Per process over the second half, per fake participant sent then (the rate is constant):
+    // unbounded, each team-facing process keeps a proxy per fake participant (measured with the
+    // limits removed: about 500 B each); bounded, about 70 B each remain (Fast DDS bookkeeping
+    // the limits do not cover, docs/deploy.md). The logger is left out: its log buffer fills by
+    // design.
+    const double second_half = std::max<long long>(last_number(flood.out(), "participants"), 2) / 2.0;
+    for (const auto& [pid, kb] : procs1) {
+      if (!half.count(pid) || names[pid].find(" logger") != std::string::npos) continue;
+      const double per = (kb - half.at(pid)) * 1024.0 / second_half;
+      std::cout << "  " << names[pid].substr(names[pid].rfind(' ') + 1) << ": " << per
+                << " B per fake participant in the second half\n";
+      EXPECT_LT(per, 200) << names[pid] << " grew with the fake participants";
+    }
     const auto after = hal_frames();
     EXPECT_GT(after.first, before.first) << "hal_nao answered no frame during the flood";
     EXPECT_EQ(after.second, before.second) << "hal_nao missed LoLA replies during the flood";
@@ -463,14 +547,20 @@ TEST_F(SecureDeploy, DiscoveryFloodMissesNoLolaReplyAndMemoryStaysBounded)
 {
   deploy(false);
   start_robot();
-  // The stack has settled (hal_nao answering, everyone discovered) before the flood.
+  // The stack has settled (hal_nao answering, everyone discovered) before the flood, and the
+  // team's laptop is watching health, as during a game.
   ASSERT_TRUE(test::wait_until([&] { return hal_frames().first > 200; }, 30s));
-  flood_is_bounded();
-  // Still the team's: the laptop sees health after the flood.
-  Process health(in(laptop_, {test::bin("naostack-topic"), "echo", "team/health", "--all-robots", "--count", "1",
-                              "--timeout", "40", "--profile", "robot"}),
+  Process health(in(laptop_, {test::bin("naostack-topic"), "echo", "team/health", "--all-robots", "--timeout", "300",
+                              "--profile", "robot"}),
                  laptop_env(true));
-  EXPECT_EQ(health.wait(45s), 0) << "no team/health after the flood: " << health.err();
+  ASSERT_GE(health.wait_for("\"robot_name\":\"sec1\"", 60s), 0) << "the laptop got no team/health before the flood";
+  flood_is_bounded();
+  // Still the team's: the laptop that was there keeps receiving health after the flood. (A
+  // participant that joins while the flood's fake participants fill the table is not discovered
+  // until their lease ends: docs/deploy.md.)
+  const size_t after_flood = health.line_count();
+  EXPECT_GE(health.wait_for("\"robot_name\":\"sec1\"", 30s, after_flood), 0)
+      << "the laptop's health stopped with the flood";
 }
 
 TEST_F(SecureDeploy, InsecureDeployWarnsIsNoGoAndStillKeepsTheActuatorsLocal)
