@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -28,7 +29,10 @@ HealthConfig HealthNode::read_config()
   // The whole config folder this node was started from (its health.yaml's folder).
   c.config_hash = hash_config_dir(std::filesystem::path(params().origin()).parent_path().string());
   // The robot's processes share one security setting (robot.env): this node's stands for all.
-  c.insecure = !participant().secure();
+  // Insecure where it matters: deployed --insecure, or reachable from the network without
+  // security (a robot-local health node of the sim or a test is not).
+  const char* lab = std::getenv("NAOSTACK_INSECURE");
+  c.insecure = !participant().secure() && ((lab && std::string(lab) == "1") || participant().profile() != "loopback");
 
   auto& t = c.thresholds;
   t.battery_low = param<double>("thresholds.battery_low");

@@ -140,6 +140,7 @@ Participant::Participant(const ParticipantOptions& options)
     throw std::runtime_error("DDS domain id must be 0..232, got " + std::to_string(domain_));
   }
   robot_ = options.robot.empty() ? default_robot() : options.robot;
+  profile_ = options.profile;
 
   fdds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(options.profile, qos) != ReturnCode_t::RETCODE_OK) {

@@ -68,6 +68,8 @@ public:
   EndpointEvents& events() { return events_; }
   // Whether DDS Security (authentication, access control, encryption) is on for this participant.
   bool secure() const { return secure_; }
+  // The participant profile it was made from (loopback: robot-local; robot: network).
+  const std::string& profile() const { return profile_; }
 
   // The topic of that name, creating it (and registering its type, guarded against malformed
   // payloads) on first use. Throws std::runtime_error for an unknown type name.
@@ -94,6 +96,7 @@ private:
   std::string robot_;
   int domain_ = 0;
   bool secure_ = false;
+  std::string profile_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::map<std::string, eprosima::fastdds::dds::Publisher*> publishers_;
   std::map<std::string, eprosima::fastdds::dds::Subscriber*> subscribers_;
