@@ -105,9 +105,7 @@ const runtime::ParamTable<BridgeConfig>& bridge_table()
   static const auto t =
       runtime::ParamTable<BridgeConfig>()
           .text("socket_path", &BridgeConfig::socket_path, {}, "LoLA's Unix socket (/tmp/robocup on the NAO V6)", true)
-          .choice("battery_order", &BridgeConfig::battery_order,
-                  {{"charge,status,current,temperature", BatteryOrder::ChargeStatusCurrentTemp},
-                   {"charge,current,status,temperature", BatteryOrder::ChargeCurrentStatusTemp}},
+          .choice("battery_order", &BridgeConfig::battery_order, battery_order_names(),
                   "wire order of LoLA's Battery array: B-Human/HULKs/HTWK, or nao_lola's (DESIGN §6)")
           .number("cycle_ms", &BridgeConfig::cycle_ms, above(0), "ms", "LoLA's cycle (DESIGN §6: 12 ms, 83 Hz)")
           .number("lost_frame_gap_cycles", &BridgeConfig::lost_frame_gap_cycles, above(1), "cycles",

@@ -6,7 +6,10 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace naostack::lola {
 
@@ -81,6 +84,15 @@ enum class BatteryOrder : uint8_t {
   ChargeStatusCurrentTemp,  // default
   ChargeCurrentStatusTemp,
 };
+// The config names of the orders (hal_nao's and naostack-lola-sim's battery_order).
+inline const std::vector<std::pair<std::string, BatteryOrder>>& battery_order_names()
+{
+  static const std::vector<std::pair<std::string, BatteryOrder>> names = {{"charge,status,current,temperature",
+                                                                           BatteryOrder::ChargeStatusCurrentTemp},
+                                                                          {"charge,current,status,temperature",
+                                                                           BatteryOrder::ChargeCurrentStatusTemp}};
+  return names;
+}
 struct BatteryIndex {
   uint8_t charge, status, current, temperature;
 };

@@ -318,14 +318,15 @@ public:
   }
 
   // Reads every declared key (each checked against its limits), then the rules; throws ParamError
-  // naming the file the value came from and the key.
-  S read(const Params& p) const
+  // naming the file the value came from and the key. `prefix`: the keys stand under it in the
+  // file ("sonar." -> sonar.min_m, ...).
+  S read(const Params& p, const std::string& prefix = "") const
   {
     S s{};
-    for (const auto& e : entries_) e.read(p, e.key, s);
+    for (const auto& e : entries_) e.read(p, prefix + e.key, s);
     for (const auto& r : rules_) {
       const std::string what = r.check(s);
-      if (!what.empty()) throw ParamError(p.file_of(r.key), r.key, what);
+      if (!what.empty()) throw ParamError(p.file_of(prefix + r.key), prefix + r.key, what);
     }
     return s;
   }

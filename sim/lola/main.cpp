@@ -77,7 +77,7 @@ Fault parse_fault(const std::string& text)
 struct FileParams {
   std::string socket_path;
   double period_ms;
-  std::string battery_order;
+  lola::BatteryOrder battery_order;
   double sonar_max_m, battery_start, battery_drain_per_s, ambient_c, joint_response, heat_c_per_a2s, cool_per_s;
   double noise;
   int seed, cpu, realtime_priority;
@@ -91,9 +91,8 @@ const naostack::runtime::ParamTable<FileParams>& file_table()
       naostack::runtime::ParamTable<FileParams>()
           .text("socket_path", &FileParams::socket_path, {}, "LoLA's Unix socket (NAO V6: /tmp/robocup)", true)
           .number("period_ms", &FileParams::period_ms, in(1, 1000), "ms", "one sensor frame this often (LoLA: 12)")
-          .text("battery_order", &FileParams::battery_order,
-                {"charge,status,current,temperature", "charge,current,status,temperature"},
-                "wire order of the Battery values")
+          .choice("battery_order", &FileParams::battery_order, lola::battery_order_names(),
+                  "wire order of the Battery values")
           .number("sonar_max_m", &FileParams::sonar_max_m, naostack::runtime::above(0), "m",
                   "what the sonar reports without an echo")
           .number("battery_start", &FileParams::battery_start, in(0, 1), "", "charge at start")
@@ -112,12 +111,15 @@ const naostack::runtime::ParamTable<FileParams>& file_table()
   return t;
 }
 
-lola::BatteryOrder parse_order(const std::string& s, const std::string& where)
+// --battery-order: one of the names the config file takes.
+lola::BatteryOrder parse_order(const std::string& s)
 {
-  if (s == "charge,status,current,temperature") return lola::BatteryOrder::ChargeStatusCurrentTemp;
-  if (s == "charge,current,status,temperature") return lola::BatteryOrder::ChargeCurrentStatusTemp;
-  throw std::invalid_argument(where + ": battery order '" + s +
-                              "': expected charge,status,current,temperature or charge,current,status,temperature");
+  std::string known;
+  for (const auto& [name, order] : lola::battery_order_names()) {
+    if (name == s) return order;
+    known += (known.empty() ? "" : " or ") + name;
+  }
+  throw std::invalid_argument("--battery-order: battery order '" + s + "': expected " + known);
 }
 
 template <size_t N> void json_array(std::ostream& o, const char* name, const std::array<float, N>& a)
@@ -211,8 +213,7 @@ int main(int argc, char** argv)
     lola_sim::LolaSimOptions opt;
     opt.socket_path = socket_override.empty() ? f.socket_path : socket_override;
     opt.period = std::chrono::nanoseconds(static_cast<int64_t>(f.period_ms * 1e6));
-    opt.battery_order = parse_order(order_override.empty() ? f.battery_order : order_override,
-                                    order_override.empty() ? params.origin() : "--battery-order");
+    opt.battery_order = order_override.empty() ? f.battery_order : parse_order(order_override);
     opt.sonar_max_m = f.sonar_max_m;
     opt.battery_start = f.battery_start;
     opt.battery_drain_per_s = f.battery_drain_per_s;

@@ -646,10 +646,7 @@ const runtime::ParamTable<SonarConfig>& sonar_table()
 
 SonarConfig sim_sonar(const std::filesystem::path& config_dir)
 {
-  return runtime::ParamTable<SonarConfig>()
-      .nested(
-          "sonar.", [](SonarConfig& c) -> SonarConfig& { return c; }, sonar_table())
-      .read(runtime::Params::load(config_dir / "sim.yaml"));
+  return sonar_table().read(runtime::Params::load(config_dir / "sim.yaml"), "sonar.");
 }
 
 }  // namespace naostack::sim

@@ -109,10 +109,7 @@ const runtime::ParamTable<GreenBox>& green_box_table();
 // green_box_table(): range errors name the file and the key.
 template <class ParamsT> GreenBox read_green_box(const ParamsT& params, const std::string& prefix)
 {
-  return runtime::ParamTable<GreenBox>()
-      .nested(
-          prefix + ".", [](GreenBox& b) -> GreenBox& { return b; }, green_box_table())
-      .read(params);
+  return green_box_table().read(params, prefix + ".");
 }
 
 }  // namespace naostack::color
