@@ -52,15 +52,21 @@ void usage(std::ostream& o)
        "  played VERSION    record VERSION as having played a test game (preflight accepts it)\n"
        "  version           print this build's version\n\n"
        "run/sim options:\n"
-       "  --robot NAME  --domain N  --profile loopback|robot  --config-dir DIR  --bin-dir DIR\n"
+       "  --robot NAME  --domain N  --config-dir DIR  --bin-dir DIR\n"
+       "  --profile loopback|robot  the stack's default profile (a process naming its own keeps it)\n"
        "  --until-ready     exit (stopping everything) once all are ready: 0, or 1 on timeout\n"
        "  --ready-timeout S override the stack's ready_timeout_s\n"
        "preflight options:\n"
        "  --robots FILE  --domain N  --wait S  --target-dir DIR (manifests from a local deploy\n"
-       "  target instead of ssh)\n"
+       "  target instead of ssh)  --security-dir DIR (the team's, as for deploy; listens with the\n"
+       "  laptop's identity there and without security, to hear insecure robots too)\n"
        "deploy options:\n"
        "  --robots FILE  --build-dir DIR  --target-dir DIR (install locally into DIR/<robot>)\n"
-       "  --no-build  --no-restart  --dry-run\n";
+       "  --no-build  --no-restart  --dry-run\n"
+       "  --security-dir DIR  the team's DDS Security material (made or completed with\n"
+       "                    scripts/make-team-certs.sh; default ~/.config/naostack/team<N>-security)\n"
+       "  --insecure        no DDS Security (a lab without certificates): every start warns, health\n"
+       "                    carries it, preflight says no-go\n";
 }
 
 fs::path self_dir()
@@ -144,6 +150,16 @@ int cmd_run(const fs::path& stack_file, const Args& a)
   lo.domain = dds.participant().domain();
   Supervisor running(stack, lo, std::cout);
   running.resolve(known_nodes(lo.bin_dir));
+  {
+    bool network = false;
+    for (const auto& p : stack.processes) network = network || network_profile(process_profile(p, lo.profile));
+    const char* sec = std::getenv("NAOSTACK_SECURITY_DIR");
+    if (network && !(sec && *sec)) {
+      std::cout << "naostack: WARNING: DDS Security is off"
+                << (std::getenv("NAOSTACK_INSECURE") ? " (deployed --insecure)" : " (no NAOSTACK_SECURITY_DIR)")
+                << ": the team-facing processes can be read and fed by anyone on the network; not for a game\n";
+    }
+  }
   std::cout << "naostack: stack '" << stack.name << "' (" << stack_file.string() << "), robot " << lo.robot
             << ", domain " << lo.domain << ", profile " << lo.profile << "\n";
   std::cout.flush();
@@ -225,28 +241,55 @@ int cmd_preflight(const Args& a)
     po.name = "naostack-preflight";
     po.config_dir = config;
     if (a.values.count("--profile")) po.profile = a.values.at("--profile");
+    // Secured robots are heard with the laptop's identity (NAOSTACK_SECURITY_DIR, else the team's
+    // material deploy made), insecure ones only by a participant without security: both listen.
+    rt::ParticipantOptions secured = po;
+    const char* env_dir = std::getenv("NAOSTACK_SECURITY_DIR");
+    if (!(env_dir && *env_dir)) {
+      const fs::path dir =
+          a.values.count("--security-dir") ? fs::path(a.values.at("--security-dir")) : default_security_dir(rf);
+      if (fs::exists(dir / (std::string(kLaptopIdentity) + ".pem"))) {
+        secured.security_dir = dir;
+        secured.security_identity = kLaptopIdentity;
+      }
+    }
+    const bool from_env = env_dir && *env_dir;  // then `p` below is the secured one, and the only one
+    if (!from_env && secured.security_dir.empty()) {
+      std::cout << "preflight: no laptop identity (naostack deploy makes it): secured robots are not heard\n";
+    }
     rt::Participant p(po);
+    std::unique_ptr<rt::Participant> ps;
+    if (!from_env && !secured.security_dir.empty()) ps = std::make_unique<rt::Participant>(secured);
     std::mutex mu, node_mu;
     std::map<std::string, std::pair<HealthReport, uint64_t>> got;
-    rt::TopicCounter counter;
+    rt::TopicCounter counter, counter_s;
+    // `p` (plain) only hears robots without DDS Security: whatever they claim, they are insecure.
+    auto on_health = [&](const nao::RobotHealth& h, bool heard_plain) {
+      HealthReport r;
+      r.robot_name = h.robot_name();
+      r.player = h.player_number();
+      r.team = h.team_number();
+      r.battery_charge = h.battery_charge();
+      r.battery_charging = h.battery_charging();
+      for (int j = 0; j < 25; ++j) r.joint_temperature_c[j] = h.joint_temperature_c()[j];
+      r.software_version = h.software_version();
+      r.config_hash = h.config_hash();
+      r.warnings = h.warnings();
+      r.insecure = h.insecure() || heard_plain;
+      for (const auto& w : h.warning_names()) r.warning_names.push_back(w.to_string());
+      std::lock_guard lock(mu);
+      got[r.robot_name] = {r, rt::now_ns()};
+    };
+    // Without a laptop identity NAOSTACK_SECURITY_DIR may still have made `p` secure.
     rt::Subscription<nao::RobotHealth> sub(
         p, naostack::topics::health, naostack::topics::health.profile, counter, node_mu,
-        [&](const nao::RobotHealth& h, const eprosima::fastdds::dds::SampleInfo&) {
-          HealthReport r;
-          r.robot_name = h.robot_name();
-          r.player = h.player_number();
-          r.team = h.team_number();
-          r.battery_charge = h.battery_charge();
-          r.battery_charging = h.battery_charging();
-          for (int j = 0; j < 25; ++j) r.joint_temperature_c[j] = h.joint_temperature_c()[j];
-          r.software_version = h.software_version();
-          r.config_hash = h.config_hash();
-          r.warnings = h.warnings();
-          for (const auto& w : h.warning_names()) r.warning_names.push_back(w.to_string());
-          std::lock_guard lock(mu);
-          got[r.robot_name] = {r, rt::now_ns()};
-        },
-        "*");
+        [&](const nao::RobotHealth& h, const eprosima::fastdds::dds::SampleInfo&) { on_health(h, !p.secure()); }, "*");
+    std::unique_ptr<rt::Subscription<nao::RobotHealth>> sub_s;
+    if (ps) {
+      sub_s = std::make_unique<rt::Subscription<nao::RobotHealth>>(
+          *ps, naostack::topics::health, naostack::topics::health.profile, counter_s, node_mu,
+          [&](const nao::RobotHealth& h, const eprosima::fastdds::dds::SampleInfo&) { on_health(h, false); }, "*");
+    }
     std::this_thread::sleep_for(std::chrono::duration<double>(wait));
     std::lock_guard lock(mu);
     const uint64_t now = rt::now_ns();
@@ -295,6 +338,8 @@ int cmd_deploy(const Args& a)
   o.build = !a.flags.count("--no-build");
   o.restart = !a.flags.count("--no-restart");
   o.dry_run = a.flags.count("--dry-run") > 0;
+  o.insecure = a.flags.count("--insecure") > 0;
+  if (a.values.count("--security-dir")) o.security_dir = a.values.at("--security-dir");
   o.version = NAOSTACK_VERSION;
   o.deployed_at = utc_now();
   const RobotsFile rf =
@@ -325,8 +370,8 @@ int main(int argc, char** argv)
   const std::string cmd = argv[1];
   const std::set<std::string> common = {"--robot",      "--domain",        "--profile", "--config-dir",
                                         "--bin-dir",    "--ready-timeout", "--robots",  "--wait",
-                                        "--target-dir", "--build-dir",     "--note"};
-  const std::set<std::string> flags = {"--until-ready", "--no-build", "--no-restart", "--dry-run"};
+                                        "--target-dir", "--build-dir",     "--note",    "--security-dir"};
+  const std::set<std::string> flags = {"--until-ready", "--no-build", "--no-restart", "--dry-run", "--insecure"};
   try {
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {
       usage(std::cout);

@@ -107,6 +107,7 @@ std::optional<Manifest> parse_manifest(const std::string& yaml)
     m.config_hash = s("config_hash");
     m.calibration_hash = s("calibration_hash");
     m.deployed_at = s("deployed_at");
+    m.insecure = s("security") == "insecure";
     if (m.robot.empty() || m.version.empty()) return std::nullopt;
     return m;
   } catch (const YAML::Exception&) {
@@ -126,6 +127,7 @@ std::string manifest_yaml(const Manifest& m)
   e << YAML::Key << "config_hash" << YAML::Value << YAML::DoubleQuoted << m.config_hash;
   e << YAML::Key << "calibration_hash" << YAML::Value << YAML::DoubleQuoted << m.calibration_hash;
   e << YAML::Key << "deployed_at" << YAML::Value << YAML::DoubleQuoted << m.deployed_at;
+  e << YAML::Key << "security" << YAML::Value << (m.insecure ? "insecure" : "dds-security");
   e << YAML::EndMap;
   return std::string("# Written by `naostack deploy`; read by `naostack preflight`.\n") + e.c_str() + "\n";
 }
@@ -205,6 +207,9 @@ std::vector<Verdict> evaluate(const PreflightInput& in)
              rf.played_builds.filename().string() + ")");
         }
       }
+      if (hr.insecure) {
+        no("runs without DDS Security (deployed --insecure): anyone on the network can read and inject its topics");
+      }
       for (const auto& w : hr.warning_names) v.notes.push_back("health warning: " + w);
     }
 
@@ -226,6 +231,7 @@ std::vector<Verdict> evaluate(const PreflightInput& in)
         no("deployed as player " + std::to_string(mf.player) + ", robots.yaml says " + std::to_string(r.player));
       if (mf.team != rf.team_number) no("deployed for team " + std::to_string(mf.team));
       if (mf.domain != rf.domain) no("deployed for DDS domain " + std::to_string(mf.domain));
+      if (mf.insecure) no("deployed with --insecure (no DDS Security): deploy again without it for a game");
       if (h != in.health.end() && !h->second.software_version.empty() && mf.version != h->second.software_version) {
         no("runs build " + h->second.software_version + " but " + mf.version + " was deployed (not restarted?)");
       }

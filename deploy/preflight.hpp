@@ -28,7 +28,8 @@ struct HealthReport {
   std::string config_hash;
   uint32_t warnings = 0;
   std::vector<std::string> warning_names;
-  double age_s = 0;  // since it was received
+  bool insecure = false;  // the robot runs without DDS Security
+  double age_s = 0;       // since it was received
 };
 
 // What `naostack deploy` wrote to the robot (PREFIX/manifest.yaml).
@@ -41,6 +42,7 @@ struct Manifest {
   std::string config_hash;
   std::string calibration_hash;
   std::string deployed_at;
+  bool insecure = false;  // deployed with --insecure (no DDS Security)
 };
 std::optional<Manifest> parse_manifest(const std::string& yaml);
 std::string manifest_yaml(const Manifest& m);

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -102,6 +103,37 @@ Step build_step(const DeployOptions& o)
   return {"build", {"cmake", "--build", o.build_dir.string(), "-j2", "--target", "naostack", "naostack-node"}, {}};
 }
 
+fs::path default_security_dir(const RobotsFile& rf)
+{
+  fs::path base;
+  if (const char* x = std::getenv("XDG_CONFIG_HOME"); x && *x) {
+    base = x;
+  } else if (const char* h = std::getenv("HOME"); h && *h) {
+    base = fs::path(h) / ".config";
+  } else {
+    throw RobotsError("neither HOME nor XDG_CONFIG_HOME is set: give --security-dir");
+  }
+  return base / "naostack" / ("team" + std::to_string(rf.team_number) + "-security");
+}
+
+namespace {
+fs::path security_dir_of(const RobotsFile& rf, const DeployOptions& o)
+{
+  return o.security_dir.empty() ? default_security_dir(rf) : fs::absolute(o.security_dir);
+}
+}  // namespace
+
+Step certificates_step(const RobotsFile& rf, const DeployOptions& o)
+{
+  // Every robot of the file, not only those deployed now: the team's material stays complete.
+  Step s{"certificates",
+         {"bash", (o.source_dir / "scripts" / "make-team-certs.sh").string(), "--laptop", kLaptopIdentity,
+          security_dir_of(rf, o).string(), "team" + std::to_string(rf.team_number)},
+         {}};
+  for (const auto& r : rf.robots) s.argv.push_back(r.name);
+  return s;
+}
+
 std::vector<RobotPlan> plan_deploy(const RobotsFile& rf, const DeployOptions& o)
 {
   std::vector<const RobotEntry*> chosen;
@@ -132,6 +164,7 @@ std::vector<RobotPlan> plan_deploy(const RobotsFile& rf, const DeployOptions& o)
     p.manifest.config_hash = config_hash;
     p.manifest.calibration_hash = hash_tree(o.config_dir / "robots" / r->name);
     p.manifest.deployed_at = o.deployed_at;
+    p.manifest.insecure = o.insecure;
     // Discovery peers: every other robot (the robot profile has no multicast, DESIGN.md §7).
     std::string peers;
     for (const auto& other : rf.robots) {
@@ -145,6 +178,12 @@ std::vector<RobotPlan> plan_deploy(const RobotsFile& rf, const DeployOptions& o)
              {"NAOSTACK_PREFIX", p.prefix},
              {"NAOSTACK_INSTALL", rf.install},
              {"NAOSTACK_STACK", p.prefix + "/share/naostack/config/" + rf.stack}};
+    if (o.insecure) {
+      p.env["NAOSTACK_INSECURE"] = "1";  // every process warns at start; health carries it
+    } else {
+      p.env["NAOSTACK_SECURITY_DIR"] = p.prefix + "/share/naostack/security";
+      p.env["NAOSTACK_SECURITY_IDENTITY"] = r->name;
+    }
     const std::string stage_src = p.stage.string() + "/";
     const std::string install = p.prefix + "/share/naostack/deploy/robot-install.sh";
     if (local) {
@@ -204,6 +243,22 @@ void stage(const RobotPlan& p, const RobotsFile& rf, const DeployOptions& o)
       << "# file and robot-install.sh.\n";
   for (const auto& [k, v] : p.env) env << k << "=" << v << "\n";
   write_file(share / "identity" / "robot.env", env.str());
+  if (!o.insecure) {
+    // The robot's own identity only (never the CA key or another robot's key), owner-only.
+    const fs::path from = security_dir_of(rf, o);
+    const fs::path to = share / "security";
+    fs::create_directories(to);
+    fs::permissions(to, fs::perms::owner_all, fs::perm_options::replace);
+    const std::string n = p.robot.name;
+    for (const std::string& f :
+         {std::string("ca.pem"), std::string("governance.p7s"), n + ".pem", n + "_key.pem", n + "_permissions.p7s"}) {
+      if (!fs::exists(from / f)) {
+        throw RobotsError("DDS Security: " + (from / f).string() + " is missing (scripts/make-team-certs.sh makes it)");
+      }
+      fs::copy_file(from / f, to / f, fs::copy_options::overwrite_existing);
+      fs::permissions(to / f, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
+    }
+  }
   write_file(p.stage / "manifest.yaml", manifest_yaml(p.manifest));
 }
 
@@ -215,6 +270,26 @@ int run_deploy(const RobotsFile& rf, const DeployOptions& o, std::ostream& log)
     if (!o.dry_run && run_command(b.argv) != 0) {
       log << "deploy: build failed, nothing deployed\n";
       return 1;
+    }
+  }
+  if (o.insecure) {
+    log << "deploy: WARNING: --insecure: DDS Security off on the robots; anyone on their network can read and inject "
+           "their topics. For a lab only: preflight says no-go\n";
+  } else {
+    const Step c = certificates_step(rf, o);
+    log << "deploy: " << shell_quote(c.argv) << "\n";
+    if (!o.dry_run && run_command(c.argv) != 0) {
+      log << "deploy: the team's certificates could not be made, nothing deployed\n";
+      return 1;
+    }
+    const fs::path dir = security_dir_of(rf, o);
+    log << "deploy: DDS Security on; the laptop's tools: NAOSTACK_SECURITY_DIR=" << dir.string()
+        << " NAOSTACK_SECURITY_IDENTITY=" << kLaptopIdentity << " (" << (dir / "laptop.env").string() << ")\n";
+    if (!o.dry_run) {
+      write_file(dir / "laptop.env",
+                 "# Written by `naostack deploy`: the team laptop's DDS Security identity.\n"
+                 "NAOSTACK_SECURITY_DIR=" +
+                     dir.string() + "\nNAOSTACK_SECURITY_IDENTITY=" + kLaptopIdentity + "\n");
     }
   }
   const auto plans = plan_deploy(rf, o);

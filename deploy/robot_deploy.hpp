@@ -24,6 +24,12 @@ struct DeployOptions {
   bool build = true;
   bool restart = true;
   bool dry_run = false;
+  // DDS Security (issue 23): on unless insecure. The team's material (CA, governance, every
+  // robot's and the laptop's identity and permissions) lives in security_dir, made or completed
+  // by scripts/make-team-certs.sh; each robot gets its own identity only. Empty: the default,
+  // default_security_dir().
+  bool insecure = false;
+  std::filesystem::path security_dir;
   std::string version;      // the build's version (NAOSTACK_GIT_HASH)
   std::string deployed_at;  // UTC time stamp, for the manifest
 };
@@ -46,6 +52,14 @@ struct RobotPlan {
 
 // The build step shared by all robots.
 Step build_step(const DeployOptions& o);
+// Where the team's security material is kept on the laptop:
+// ${XDG_CONFIG_HOME:-$HOME/.config}/naostack/team<N>-security.
+std::filesystem::path default_security_dir(const RobotsFile& robots);
+// The laptop's identity name in it.
+inline constexpr const char* kLaptopIdentity = "laptop";
+// Makes or completes the team's material (scripts/make-team-certs.sh: the CA and existing
+// identities are kept). Not with insecure.
+Step certificates_step(const RobotsFile& robots, const DeployOptions& o);
 // Per robot: what is staged and the commands to copy and install it. Throws RobotsError for an
 // unknown robot name.
 std::vector<RobotPlan> plan_deploy(const RobotsFile& robots, const DeployOptions& o);

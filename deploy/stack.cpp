@@ -97,6 +97,21 @@ void parse_restart(const YAML::Node& n, RestartPolicy& r, const Ctx& c)
 
 }  // namespace
 
+bool known_profile(const std::string& profile)
+{
+  return profile == "loopback" || profile == "robot";
+}
+
+bool network_profile(const std::string& profile)
+{
+  return profile != "loopback";
+}
+
+std::string process_profile(const ProcessSpec& p, const std::string& stack_default)
+{
+  return p.profile.empty() ? stack_default : p.profile;
+}
+
 std::string substitute(const std::string& s, const std::string& robot, const std::string& config_dir)
 {
   std::string out = s;
@@ -130,7 +145,7 @@ Stack parse_stack(const std::string& yaml, const std::string& origin)
   opt(root, "profile", s.profile, c);
   opt(root, "domain", s.domain, c);
   opt(root, "ready_timeout_s", s.ready_timeout_s, c);
-  if (s.profile != "loopback" && s.profile != "robot") c.fail("profile", "must be loopback or robot");
+  if (!known_profile(s.profile)) c.fail("profile", "must be loopback or robot");
   if (s.domain < -1 || s.domain > 232) c.fail("domain", "must be 0..232");
   if (const auto fo = root["from_outside"]; fo && !fo.IsNull()) {
     if (!fo.IsMap()) c.fail("from_outside", "expected a map topic: where it comes from");
@@ -162,7 +177,7 @@ Stack parse_stack(const std::string& yaml, const std::string& origin)
     pc.where += " (" + ps.name + ")";
     check_keys(p,
                {"name", "nodes", "exec", "args", "env", "optional", "wait_ready", "ready", "ready_topic", "cpus",
-                "nice", "realtime_priority", "overlays", "restart", "stop_timeout_s", "services"},
+                "nice", "realtime_priority", "overlays", "restart", "stop_timeout_s", "services", "profile"},
                pc);
     if (ps.nodes.empty() == ps.exec.empty()) pc.fail("", "give exactly one of 'nodes' (naostack-node) or 'exec'");
     if (ps.name.empty() || ps.name.size() > 31) pc.fail("name", "must be 1..31 characters");
@@ -207,6 +222,11 @@ Stack parse_stack(const std::string& yaml, const std::string& origin)
     if (ps.nice < -20 || ps.nice > 19) pc.fail("nice", "must be -20..19");
     if (ps.realtime_priority < 0 || ps.realtime_priority > 99) pc.fail("realtime_priority", "must be 0..99");
     ps.overlays = string_list(p["overlays"], "overlays", pc);
+    opt(p, "profile", ps.profile, pc);
+    if (!ps.profile.empty() && !known_profile(ps.profile)) pc.fail("profile", "must be loopback or robot");
+    if (!ps.profile.empty() && ps.nodes.empty()) {
+      pc.fail("profile", "only for naostack-node processes ('nodes'); an executable takes its own options");
+    }
     parse_restart(p["restart"], ps.restart, pc);
     opt(p, "stop_timeout_s", ps.stop_timeout_s, pc);
     if (ps.stop_timeout_s <= 0) pc.fail("stop_timeout_s", "must be > 0");

@@ -52,6 +52,9 @@ struct ProcessSpec {
   int nice = 0;                       // used when realtime_priority is 0
   int realtime_priority = 0;          // SCHED_FIFO 1..99 (needs CAP_SYS_NICE / rtprio limit)
   std::vector<std::string> overlays;  // parameter overlay dirs, ${robot} substituted
+  // Participant profile of a naostack-node process: loopback (robot-local) or robot (network,
+  // team-facing). Empty: the stack's profile.
+  std::string profile;
   RestartPolicy restart;
   double stop_timeout_s = 3.0;  // SIGTERM, then SIGKILL after this
 };
@@ -59,9 +62,9 @@ struct ProcessSpec {
 struct Stack {
   std::string name;
   std::filesystem::path file;
-  std::string robot;  // DDS partition; empty: NAOSTACK_ROBOT or host name
-  std::string profile = "loopback";
-  int domain = -1;  // -1: NAOSTACK_DOMAIN or 0
+  std::string robot;                 // DDS partition; empty: NAOSTACK_ROBOT or host name
+  std::string profile = "loopback";  // the launcher's and every process's that names none
+  int domain = -1;                   // -1: NAOSTACK_DOMAIN or 0
   double ready_timeout_s = 10.0;
   std::vector<ProcessSpec> processes;
   // Inputs that no process of the stack produces, each with where it comes from (topic -> why):
@@ -73,6 +76,12 @@ struct Stack {
 // Loads and validates a stack file; every error names the file, the entry and the key.
 Stack load_stack(const std::filesystem::path& file);
 Stack parse_stack(const std::string& yaml, const std::string& origin);
+
+// The participant profiles a stack may name, and whether one reaches beyond the machine.
+bool known_profile(const std::string& profile);
+bool network_profile(const std::string& profile);
+// The profile a process runs with: its own, else `stack_default`.
+std::string process_profile(const ProcessSpec& p, const std::string& stack_default);
 
 // "${robot}" and "${config}" replaced.
 std::string substitute(const std::string& s, const std::string& robot, const std::string& config_dir);

@@ -163,7 +163,7 @@ void Supervisor::resolve(const std::set<std::string>& known_nodes)
     p.argv.push_back(exe.string());
     if (!nodes.empty()) {
       p.argv.insert(p.argv.end(), {"--robot", options_.robot, "--domain", std::to_string(options_.domain), "--profile",
-                                   options_.profile});
+                                   process_profile(s, options_.profile)});
       if (!cfg.empty()) p.argv.insert(p.argv.end(), {"--config-dir", cfg});
       for (const auto& o : s.overlays) {
         std::filesystem::path dir = substitute(o, options_.robot, cfg);

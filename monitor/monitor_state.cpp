@@ -369,6 +369,7 @@ std::string MonitorState::json(uint64_t now_ns) const
     num(o, "penalties", r.penalties);
     num(o, "replacements", r.replacements);
     num(o, "uptime_s", h.uptime_s());
+    boolean(o, "insecure", h.insecure());  // no DDS Security on the robot: not for a game
     num(o, "warnings", h.warnings());
     key(o, "warning_names");
     o += '[';

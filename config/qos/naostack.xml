@@ -2,8 +2,13 @@
 <!--
   naostack QoS and participant profiles (DESIGN.md §5, §7). Code chooses profiles by name;
   values live only here.
-  Participants:  loopback (tests, tools, sim: never leaves 127.0.0.1)
-                 robot    (on the NAO: SHM between services, UDP to the peers named in config)
+  Participants:  loopback (robot-local: SHM and 127.0.0.1 only, its sockets bound to 127.0.0.1;
+                           on the NAO every process that needs no one off the robot, hal_nao
+                           and the camera first; tests, tools and the sim everywhere)
+                 robot    (network, team-facing: SHM between services, UDP to the peers named in
+                           config; only the processes whose output the laptop shows)
+  A stack file names the profile per process (config/stacks/robot.yaml); test_stack_profiles
+  checks that no reader of an actuator topic (nao/joint_command, nao/leds) is on a network profile.
   Endpoints:     realtime, image, control, logging, health, latched (each a writer and a reader)
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
@@ -91,6 +96,23 @@
             <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
           </initialPeersList>
         </builtin>
+        <!-- Resource limits (issue 23): a flood of foreign participants cannot grow this
+             process without bound. A team is 6 robots x 7 participants plus the laptop's tools
+             (under 60); beyond 128 a new participant is ignored until one leaves. Each remote
+             participant holds at most 64 readers and 64 writers (the logger has 20), at most 4
+             unicast locators, and small user data, partitions and properties. -->
+        <allocation>
+          <remote_locators>
+            <max_unicast_locators>4</max_unicast_locators>
+            <max_multicast_locators>1</max_multicast_locators>
+          </remote_locators>
+          <total_participants><initial>16</initial><maximum>128</maximum><increment>16</increment></total_participants>
+          <total_readers><initial>8</initial><maximum>64</maximum><increment>8</increment></total_readers>
+          <total_writers><initial>8</initial><maximum>64</maximum><increment>8</increment></total_writers>
+          <max_partitions>256</max_partitions>
+          <max_user_data>256</max_user_data>
+          <max_properties>2048</max_properties>
+        </allocation>
       </rtps>
     </participant>
 

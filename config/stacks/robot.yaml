@@ -1,8 +1,19 @@
 # The stack a NAO runs (installed by `naostack deploy`, started by the naostack.service user unit).
 # Per-robot overlays: config/robots/<robot>/ (calibration) and the identity deploy writes
 # (team and player number).
+#
+# Each process has the narrowest DDS participant profile that serves it (issue 23):
+#   loopback  robot-local: SHM and 127.0.0.1 only (sockets bound to 127.0.0.1), unreachable from
+#             the network. hal_nao (the only reader of the actuator topics nao/joint_command and
+#             nao/leds), the camera, the launcher and whatever the laptop does not show.
+#   robot     network, team-facing: UDP to the team's peers as well. Only processes whose output
+#             the laptop shows (health, thumbnails, field boundary, obstacles seen, game state);
+#             none of them reads an actuator topic (test_stack_profiles checks every stack file:
+#             it found obstacle_model reading nao/joint_command, so that one is robot-local).
+# With DDS Security (the default of `naostack deploy`) every process is authenticated with the
+# robot's identity, whatever its profile.
 stack: robot
-profile: robot              # SHM between services, UDP to the peers of NAOSTACK_PEERS
+profile: loopback           # the default for processes that name none, and the launcher's own
 ready_timeout_s: 10.0
 restart:
   initial_backoff_s: 0.1
@@ -14,25 +25,42 @@ restart:
 processes:
   - name: hal_nao           # the 12 ms LoLA cycle: highest priority, its own core
     nodes: [hal_nao]
+    profile: loopback       # reads nao/joint_command and nao/leds: never on the network
     realtime_priority: 50
     cpus: [3]
     overlays: ["robots/${robot}", "${config}/../identity"]
-  - name: perception        # cameras and their consumers composed: images stay in one process
-    nodes: [camera, field_boundary, visual_obstacles]
+  - name: camera            # both cameras; images reach perception over shared memory
+    nodes: [camera]
+    profile: loopback
     cpus: [0, 1, 2]
     overlays: ["robots/${robot}", "${config}/../identity"]
-  - name: obstacles
-    nodes: [us_obstacles, obstacle_model]
+  - name: perception        # field boundary and obstacles from the images, shown by the monitor
+    nodes: [field_boundary, visual_obstacles]
+    profile: robot
+    cpus: [0, 1, 2]
     overlays: ["robots/${robot}", "${config}/../identity"]
-  - name: logger
+  - name: us_obstacles      # the ultrasound grid, shown by the monitor
+    nodes: [us_obstacles]
+    profile: robot
+    overlays: ["robots/${robot}", "${config}/../identity"]
+  - name: obstacle_model    # reads nao/joint_command (commanded arm pitch): robot-local, so the
+    nodes: [obstacle_model] # monitor does not get the fused model from a deployed robot
+    profile: loopback
+    overlays: ["robots/${robot}", "${config}/../identity"]
+  - name: logger            # thumbnails for the monitor
     nodes: [logger]
+    profile: robot
     nice: 19                # §4.1: the writer runs at idle priority
-    overlays: ["robots/${robot}", "${config}/../identity"]
-  - name: health
+    # stacks/robot-logger: the logged topics without the actuator topics (a reader of them on
+    # the network profile could be fed by anyone who can reach it).
+    overlays: ["robots/${robot}", "${config}/../identity", "stacks/robot-logger"]
+  - name: health            # team/health for the laptop
     nodes: [health]
+    profile: robot
     overlays: ["robots/${robot}", "${config}/../identity"]
-  - name: gamecontroller
+  - name: gamecontroller    # game/state: the monitor shows what each robot believes
     nodes: [gamecontroller]
+    profile: robot
     overlays: ["robots/${robot}", "${config}/../identity"]
 
 # Inputs that no process of this stack writes, and where they come from (describe_test checks

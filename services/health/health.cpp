@@ -406,6 +406,8 @@ const char* warning_name(uint32_t bit)
       return "launcher_lost";
     case nao::WARN_CAMERA:
       return "camera";
+    case nao::WARN_INSECURE:
+      return "insecure";
     default:
       return "unknown";
   }
@@ -602,6 +604,9 @@ void HealthAggregator::make(nao::RobotHealth& h, uint64_t now_ns, double uptime_
 
   // Launcher: restarts and processes not ready (nothing, and no warning, without a launcher).
   warn |= launcher_.fill(h, now_ns);
+
+  h.insecure(cfg_.insecure);
+  if (cfg_.insecure) warn |= nao::WARN_INSECURE;
 
   h.warnings(warn);
   h.warning_names().clear();

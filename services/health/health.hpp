@@ -189,6 +189,7 @@ struct HealthConfig {
   BatteryParams battery;
   FallParams fall;
   LauncherParams launcher;
+  bool insecure = false;  // the health node's participant runs without DDS Security
 };
 // The parameters of HealthConfig (player and team number, thresholds.*, battery.*, fall.*,
 // launcher.*), as config/health.yaml has them.
@@ -196,7 +197,7 @@ const runtime::ParamTable<HealthConfig>& health_table();
 
 // Names of the warning bits, in bit order (nao::WARN_*); kLastWarning is the highest bit.
 const char* warning_name(uint32_t bit);
-inline constexpr uint32_t kLastWarning = nao::WARN_CAMERA;
+inline constexpr uint32_t kLastWarning = nao::WARN_INSECURE;
 
 class HealthAggregator {
 public:

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 
 #ifndef NAOSTACK_GIT_HASH
@@ -22,13 +23,18 @@ const runtime::ParamTable<NodeParams>& node_table()
   return t;
 }
 
-HealthConfig HealthNode::aggregator_config() const
+HealthConfig HealthNode::aggregator_config()
 {
   HealthConfig c = p_.health;
   c.robot_name = robot();
   c.software_version = NAOSTACK_GIT_HASH;
   // The whole config folder this node was started from (its health.yaml's folder).
   c.config_hash = hash_config_dir(std::filesystem::path(params().origin()).parent_path().string());
+  // The robot's processes share one security setting (robot.env): this node's stands for all.
+  // Insecure where it matters: deployed --insecure, or reachable from the network without
+  // security (a robot-local health node of the sim or a test is not).
+  const char* lab = std::getenv("NAOSTACK_INSECURE");
+  c.insecure = !participant().secure() && ((lab && std::string(lab) == "1") || participant().profile() != "loopback");
   return c;
 }
 

@@ -25,7 +25,7 @@ public:
   explicit HealthNode(runtime::NodeContext& ctx);
 
 private:
-  HealthConfig aggregator_config() const;
+  HealthConfig aggregator_config();
   void tick();
   void show_on_leds(const nao::RobotHealth& h);
 

@@ -121,6 +121,7 @@ Participant::Participant(const ParticipantOptions& options)
     throw std::runtime_error("DDS domain id must be 0..232, got " + std::to_string(domain_));
   }
   robot_ = options.robot.empty() ? default_robot() : options.robot;
+  profile_ = options.profile;
 
   fdds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(options.profile, qos) != ReturnCode_t::RETCODE_OK) {
@@ -167,6 +168,11 @@ Participant::Participant(const ParticipantOptions& options)
     props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file("governance.p7s"));
     props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file(id + "_permissions.p7s"));
     props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+    secure_ = true;
+  } else if (const char* insecure = std::getenv("NAOSTACK_INSECURE"); insecure && std::string(insecure) == "1") {
+    // `naostack deploy --insecure` (a lab without certificates): said at every start of every process.
+    std::cerr << "[naostack] WARNING: DDS Security is off (deployed --insecure): anyone on the network can read and "
+                 "inject this robot's team topics; not for a game\n";
   }
   std::string server = options.discovery_server;
   if (const char* env = std::getenv("NAOSTACK_DISCOVERY_SERVER"); server.empty() && env && *env) server = env;

@@ -64,6 +64,10 @@ public:
   const std::string& robot() const { return robot_; }
   int domain() const { return domain_; }
   EndpointEvents& events() { return events_; }
+  // Whether DDS Security (authentication, access control, encryption) is on for this participant.
+  bool secure() const { return secure_; }
+  // The participant profile it was made from (loopback: robot-local; robot: network).
+  const std::string& profile() const { return profile_; }
 
   // The topic of that name, creating it (and registering its type, guarded against malformed
   // payloads) on first use. Throws std::runtime_error for an unknown type name.
@@ -89,6 +93,8 @@ private:
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   std::string robot_;
   int domain_ = 0;
+  bool secure_ = false;
+  std::string profile_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::map<std::string, eprosima::fastdds::dds::Publisher*> publishers_;
   std::map<std::string, eprosima::fastdds::dds::Subscriber*> subscribers_;

@@ -11,3 +11,8 @@ add_dependencies(test_deploy_preflight naostack naostack-node)
 add_test(NAME deploy_validate COMMAND sh ${CMAKE_SOURCE_DIR}/deploy/validate.sh)
 set_tests_properties(deploy_validate PROPERTIES LABELS integration TIMEOUT 60 SKIP_RETURN_CODE 77
                      ENVIRONMENT "NAOSTACK_VALIDATE_SKIP_MISSING=1")
+# Every stack file: no actuator topic reader on a network profile (issue 23), from the readers
+# each process really creates.
+naostack_test(test_stack_profiles SOURCES test_stack_profiles.cpp LIBS naostack_deploy naostack_runtime
+              naostack_test_support LABELS integration DOMAIN 164 TIMEOUT 120)
+add_dependencies(test_stack_profiles naostack-node)

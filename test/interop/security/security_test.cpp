@@ -1,7 +1,8 @@
 // DDS Security for what crosses the network (builtin PKI-DH, Access-Permissions, AES-GCM-GMAC),
 // with a team's material made by scripts/make-team-certs.sh: members interoperate (Fast DDS and
 // Cyclone DDS), a participant without the team's certificate (none, or another CA's) can neither
-// read team/health nor publish a joint command.
+// read team/health nor publish a joint command; within the team, the permissions let only the
+// robot itself write its actuator topics (issue 23): not the laptop, not another robot.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -22,7 +23,8 @@ protected:
   {
     dir_ = new TempDir("naostack-pki");
     const std::string script = std::string(std::getenv("NAOSTACK_CONFIG_DIR")) + "/../scripts/make-team-certs.sh";
-    ASSERT_EQ(std::system(("bash " + script + " " + (*dir_ / "team").string() + " team7 nao1 laptop cyclone >/dev/null")
+    ASSERT_EQ(std::system(("bash " + script + " --laptop laptop " + (*dir_ / "team").string() +
+                           " team7 nao1 nao2 cyclone >/dev/null")
                               .c_str()),
               0);
     ASSERT_EQ(std::system(("bash " + script + " " + (*dir_ / "rogue").string() + " rogue intruder >/dev/null").c_str()),
@@ -130,11 +132,30 @@ TEST_F(Security, OnlyTeamMembersPublishJointCommands)
   Process rogue(topic_cmd({"pub", "nao/joint_command", "--rate", "20"}), env(1, "intruder", "rogue"));
   EXPECT_EQ(robot.wait(20s), 1) << "an unauthorised writer's joint command arrived:\n" << robot.out().substr(0, 300);
   EXPECT_TRUE(robot.out().empty());
-  // The same reader setup does receive the team laptop's commands.
+  // The same reader setup does receive the robot's own commands (its motion process).
   Process robot2(topic_cmd({"echo", "nao/joint_command", "--count", "3", "--timeout", "30"}), env(1, "nao1"));
-  Process laptop(topic_cmd({"pub", "nao/joint_command", "--rate", "20"}), env(1, "laptop"));
+  Process own(topic_cmd({"pub", "nao/joint_command", "--rate", "20"}), env(1, "nao1"));
   EXPECT_EQ(robot2.wait(35s), 0) << robot2.err();
   EXPECT_NE(robot2.out().find("\"position_rad\""), std::string::npos);
+}
+
+TEST_F(Security, NeitherTheLaptopNorAnotherRobotWritesARobotsActuatorTopics)
+{
+  // Team members, authenticated, but their permissions grant no write of nao1's commands.
+  Process robot(topic_cmd({"echo", "nao/joint_command", "--timeout", "15"}), env(3, "nao1"));
+  Process leds(topic_cmd({"echo", "nao/leds", "--timeout", "15"}), env(3, "nao1"));
+  Process laptop(topic_cmd({"pub", "nao/joint_command", "--rate", "20"}), env(3, "laptop"));
+  Process laptop_leds(topic_cmd({"pub", "nao/leds", "--rate", "20"}), env(3, "laptop"));
+  Process other(topic_cmd({"pub", "nao/joint_command", "--rate", "20"}), env(3, "nao2"));
+  // ... while the laptop still reads what the robot publishes (team/health).
+  Process pub(topic_cmd({"pub", "team/health", "--rate", "10"}), env(3, "nao1"));
+  Process member(topic_cmd({"echo", "team/health", "--all-robots", "--count", "3", "--timeout", "30"}),
+                 env(3, "laptop"));
+  EXPECT_EQ(robot.wait(25s), 1) << "a team member's joint command reached nao1:\n" << robot.out().substr(0, 300);
+  EXPECT_TRUE(robot.out().empty());
+  EXPECT_EQ(leds.wait(25s), 1) << "the laptop's LED command reached nao1:\n" << leds.out().substr(0, 300);
+  EXPECT_TRUE(leds.out().empty());
+  EXPECT_EQ(member.wait(35s), 0) << "the laptop read no team/health: " << member.err();
 }
 
 TEST_F(Security, CycloneWithTeamCertificatesInteroperatesSecurely)
