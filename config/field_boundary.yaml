@@ -13,13 +13,12 @@ lower_min_green_below: 5    # a lower-camera spot, or an upper one kept at a car
 use_lower_camera: true      # carry lower-camera boundaries into the next upper image through odometry (§3)
 carry_max_age_s: 0.1        # a carried lower-camera boundary older than this is dropped (3 frames at 30 Hz)
 naive_min_green_run: 5      # baseline only (eval, perceive --naive): first run of this many green pixels from the top
-green:                      # the shared YCbCr green classifier (services/common/color), inclusive bounds
+min_field_share: 0.3        # (issue 17) less green than 30 % among the scanned pixels below the best hull: no field, no boundary
+green:                      # start value of the green classifier (services/common/color), inclusive bounds, until the
+                            # camera's field-colour model (nao/field_color) is confident
   y_min: 40
   y_max: 220
   cb_min: 0
   cb_max: 118
   cr_min: 0
   cr_max: 118
-  auto_calibrate: false     # re-derive the green table from lower-camera images on a thread of its own
-  calibrate_period_s: 2.0   # at most one calibration per period
-  calibrate_min_share: 0.25 # the dominant chroma must cover this share of the lower image below the horizon

@@ -12,7 +12,7 @@ idle_priority: true             # §4.1 writer "non-real time": SCHED_IDLE, else
 reader_profile: logging         # best effort, matches every writer and never slows one (DESIGN.md §5)
 # Topics logged as they arrive (DESIGN.md §4). nao/thumbnail and nao/logger_status are the
 # logger's own outputs: thumbnails of every frame are logged from the inside.
-topics: [nao/sensors, nao/joint_command, nao/leds, nao/odometry, nao/field_boundary, nao/visual_obstacles,
+topics: [nao/sensors, nao/joint_command, nao/leds, nao/odometry, nao/field_boundary, nao/field_color, nao/visual_obstacles,
          nao/us_obstacles, nao/obstacle_model, nao/hal_status, nao/camera_status, nao/service_status, team/health, game/state,
          sim/ground_truth]
 cameras: [nao/camera/upper, nao/camera/lower]  # logged as thumbnails (§4.2)

@@ -276,6 +276,7 @@ int cmd_preflight(const Args& a)
       r.config_hash = h.config_hash();
       r.warnings = h.warnings();
       r.insecure = h.insecure() || heard_plain;
+      for (size_t c = 0; c < 2; ++c) r.field_color_confidence[c] = h.field_color_confidence()[c];
       for (const auto& w : h.warning_names()) r.warning_names.push_back(w.to_string());
       std::lock_guard lock(mu);
       got[r.robot_name] = {r, rt::now_ns()};

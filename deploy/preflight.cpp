@@ -210,6 +210,12 @@ std::vector<Verdict> evaluate(const PreflightInput& in)
       if (hr.insecure) {
         no("runs without DDS Security (deployed --insecure): anyone on the network can read and inject its topics");
       }
+      if (std::find(hr.warning_names.begin(), hr.warning_names.end(), "field_color") != hr.warning_names.end()) {
+        // Paper §5: a wrong colour calibration is the first of the mistakes that make all robots blind.
+        auto pct = [](float c) { return std::isfinite(c) ? std::to_string(std::lround(c * 100)) + " %" : "none"; };
+        no("field-colour model not confident (upper " + pct(hr.field_color_confidence[0]) + ", lower " +
+           pct(hr.field_color_confidence[1]) + "): it cannot tell the field from the rest");
+      }
       for (const auto& w : hr.warning_names) v.notes.push_back("health warning: " + w);
     }
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -29,6 +30,8 @@ struct HealthReport {
   uint32_t warnings = 0;
   std::vector<std::string> warning_names;
   bool insecure = false;  // the robot runs without DDS Security
+  // Field-colour model confidence per camera (upper, lower), NaN where no model reports.
+  std::array<float, 2> field_color_confidence{NAN, NAN};
   double age_s = 0;       // since it was received
 };
 

@@ -370,6 +370,11 @@ std::string MonitorState::json(uint64_t now_ns) const
     num(o, "replacements", r.replacements);
     num(o, "uptime_s", h.uptime_s());
     boolean(o, "insecure", h.insecure());  // no DDS Security on the robot: not for a game
+    // Field-colour model confidence and valid-boundary share per camera (upper, lower), null unknown.
+    num(o, "field_color_upper", h.field_color_confidence()[0]);
+    num(o, "field_color_lower", h.field_color_confidence()[1]);
+    num(o, "boundary_valid_upper", h.boundary_valid_share()[0]);
+    num(o, "boundary_valid_lower", h.boundary_valid_share()[1]);
     num(o, "warnings", h.warnings());
     key(o, "warning_names");
     o += '[';
@@ -538,8 +543,9 @@ std::string MonitorState::text(uint64_t now_ns) const
   };
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof line, "%-20s %-7s %3s %5s %6s %8s %6s %5s %6s %7s %9s %5s %s\n", "robot", "state", "pl",
-                "batt", "cpu", "hot_c", "load", "falls", "lost", "cameras", "restarts", "age", "warnings");
+  std::snprintf(line, sizeof line, "%-20s %-7s %3s %5s %6s %8s %6s %5s %6s %7s %7s %9s %5s %s\n", "robot", "state",
+                "pl", "batt", "cpu", "hot_c", "load", "falls", "lost", "cameras", "field", "restarts", "age",
+                "warnings");
   out += line;
   for (const auto& [name, r] : robots_) {
     const auto& h = r.health;
@@ -554,12 +560,16 @@ std::string MonitorState::text(uint64_t now_ns) const
     const std::string cameras = h.cameras_enabled() == 0
                                     ? "-"
                                     : std::to_string(h.cameras_streaming()) + "/" + std::to_string(h.cameras_enabled());
-    std::snprintf(line, sizeof line, "%-20s %-7s %3d %5s %6s %8s %6s %5u %6llu %7s %9s %5s %s", name.c_str(),
+    // Field colour: the model's confidence in % per camera, upper/lower, "-" where none reports.
+    const std::string field = f(h.field_color_confidence()[0] * 100.0, "%.0f") + "/" +
+                              f(h.field_color_confidence()[1] * 100.0, "%.0f");
+    std::snprintf(line, sizeof line, "%-20s %-7s %3d %5s %6s %8s %6s %5u %6llu %7s %7s %9s %5s %s", name.c_str(),
                   r.online ? "online" : "OFFLINE", int(h.player_number()),
                   f(h.battery_charge() * 100.0, "%.0f%%").c_str(), f(h.cpu_temperature_c(), "%.1f").c_str(),
                   f(hj < nao::JOINT_COUNT ? h.joint_temperature_c()[hj] : NAN, "%.1f").c_str(),
                   f(h.load_1min(), "%.2f").c_str(), r.falls, static_cast<unsigned long long>(h.lost_frames()),
-                  cameras.c_str(), restarts.c_str(), f(age_s(now_ns, r.last_seen_ns), "%.1f").c_str(), warn.c_str());
+                  cameras.c_str(), field.c_str(), restarts.c_str(), f(age_s(now_ns, r.last_seen_ns), "%.1f").c_str(),
+                  warn.c_str());
     out += line;
     if (!r.not_ready.empty()) {
       out += " not ready:";

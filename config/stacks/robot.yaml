@@ -35,7 +35,7 @@ processes:
     cpus: [0, 1, 2]
     overlays: ["robots/${robot}", "${config}/../identity"]
   - name: perception        # field boundary and obstacles from the images, shown by the monitor
-    nodes: [field_boundary, visual_obstacles]
+    nodes: [field_color, field_boundary, visual_obstacles]
     profile: robot
     cpus: [0, 1, 2]
     overlays: ["robots/${robot}", "${config}/../identity"]

@@ -20,7 +20,7 @@ processes:
     nodes: [hal_nao]
     optional: true
   - name: perception        # both image consumers composed: one participant, shared memory
-    nodes: [field_boundary, visual_obstacles]
+    nodes: [field_color, field_boundary, visual_obstacles]
     optional: true
   - name: obstacles
     nodes: [us_obstacles, obstacle_model]

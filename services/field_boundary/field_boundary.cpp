@@ -53,7 +53,9 @@ const runtime::ParamTable<Params>& params_table()
           .number("carry_max_age_s", &Params::carry_max_age_s, at_least(0), "s",
                   "a carried lower-camera boundary older than this is dropped")
           .number("naive_min_green_run", &Params::naive_min_green_run, at_least(1), "px",
-                  "baseline only (eval, perceive --naive): first run of this many green pixels from the top");
+                  "baseline only (eval, perceive --naive): first run of this many green pixels from the top")
+          .number("min_field_share", &Params::min_field_share, in(0, 1), "",
+                  "less green than this among the scanned pixels below the best hull: no field, no boundary");
   return t;
 }
 
@@ -146,14 +148,19 @@ int hull_score(const std::vector<Point>& hull, const std::vector<Point>& spots, 
   return n;
 }
 
-double Boundary::row_at(double x, int height) const
+double hull_row(const std::vector<Point>& hull, double x)
 {
-  if (!valid || hull.empty()) return height;
   // Beyond the outermost spots nothing was measured: hold the end row rather than follow a
   // possibly steep end segment out of the image.
   if (x <= hull.front().x()) return hull.front().y();
   if (x >= hull.back().x()) return hull.back().y();
   return polyline_row(hull, x);
+}
+
+double Boundary::row_at(double x, int height) const
+{
+  if (!valid || hull.empty()) return height;
+  return hull_row(hull, x);
 }
 
 void LowerCameraMemory::remember(const std::vector<Point>& hull_field_m, const geometry::Pose2& odometry,
@@ -288,6 +295,7 @@ void FieldBoundaryDetector::start_result(geometry::CameraId camera)
   out_.best_hull = -1;
   out_.best_hull_score = 0;
   out_.carried_points = 0;
+  out_.field_share = 0;
 }
 
 const Boundary& FieldBoundaryDetector::detect(const color::YuyvView& img, const geometry::CameraMatrix& cm,
@@ -366,7 +374,6 @@ HullChoice choose_hull(const std::vector<Point>& spots, const Params& p, std::ve
 
 void FieldBoundaryDetector::fit_hull(const color::YuyvView& img, const geometry::CameraMatrix& cm)
 {
-  (void)img;
   if (static_cast<int>(out_.spots.size()) < p_.min_spots) return;
   const HullChoice c = choose_hull(out_.spots, p_, work_, hulls_);
   out_.hulls_computed = c.computed;
@@ -375,6 +382,16 @@ void FieldBoundaryDetector::fit_hull(const color::YuyvView& img, const geometry:
   if (c.best < 0) return;
   const auto& best = hulls_[static_cast<size_t>(c.best)];
   out_.hull.assign(best.begin(), best.end());
+  // Field under the hull: every scanline's scanned pixels below it.
+  long green = 0, total = 0;
+  for (const ScanLine& l : lines_) {
+    const int top = std::max(l.end_row, static_cast<int>(std::lround(hull_row(out_.hull, l.x))));
+    if (top > l.start_row) continue;
+    green += green_.count_green_column(img, l.x, top, l.start_row + 1);
+    total += l.start_row + 1 - top;
+  }
+  out_.field_share = total > 0 ? static_cast<double>(green) / static_cast<double>(total) : 0.0;
+  if (out_.field_share < p_.min_field_share) return;
   for (const Point& q : out_.hull) {
     const auto f = geometry::image_to_field(cm, {q.x() + 0.5, q.y() + 0.5});
     if (f) out_.hull_field_m.emplace_back(f->cast<float>());
@@ -410,6 +427,35 @@ const Boundary& FieldBoundaryDetector::detect_naive(const color::YuyvView& img, 
   }
   out_.valid = true;
   return out_;
+}
+
+ModelledBoundary detect_with_field_color(FieldBoundaryDetector& detector, color::FieldColorEstimator& estimator,
+                                         const color::YuyvView& img, const geometry::CameraMatrix& cm,
+                                         geometry::CameraId camera)
+{
+  ModelledBoundary out;
+  out.boundary.camera = camera;
+  auto below_horizon = [&](int x) {
+    const auto h = geometry::horizon_row(cm, x + 0.5);
+    return h ? static_cast<int>(std::ceil(*h)) + 1 : img.height;
+  };
+  out.field_color = estimator.estimate(img, below_horizon, &out.why);
+  if (!out.field_color.field) return out;
+  detector.set_classifier(color::classifier_from(out.field_color));
+  const Boundary& first = detector.detect(img, cm, camera);
+  if (first.valid) {
+    // As the node does: the region below the boundary, a few rows of margin.
+    std::vector<Point> hull = first.hull;
+    auto below_boundary = [&](int x) { return static_cast<int>(std::ceil(hull_row(hull, x + 0.5))) + 3; };
+    std::string why;
+    const color::FieldColor again = estimator.estimate(img, below_boundary, &why);
+    if (again.field) {
+      out.field_color = again;
+      detector.set_classifier(color::classifier_from(again));
+    }
+  }
+  out.boundary = detector.detect(img, cm, camera);
+  return out;
 }
 
 }  // namespace naostack::field_boundary

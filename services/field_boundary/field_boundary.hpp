@@ -28,6 +28,7 @@
 
 #include <Eigen/Core>
 
+#include "services/common/color/field_color.hpp"
 #include "services/common/color/green_classifier.hpp"
 #include "services/common/color/yuyv.hpp"
 #include "services/common/geometry/geometry.hpp"
@@ -53,6 +54,7 @@ struct Params {
   bool use_lower_camera;      // carry lower-camera boundaries into the upper image
   double carry_max_age_s;     // a carried lower-camera boundary older than this is dropped
   int naive_min_green_run;    // baseline: first vertical run of this many green pixels
+  double min_field_share;     // less green than this below the best hull (all scanlines): no field, invalid
 };
 
 // Keys (top level of config/field_boundary.yaml), limits, units and meaning of Params; the
@@ -74,6 +76,7 @@ struct Boundary {
   int best_hull = -1;       // index among the computed hulls
   int best_hull_score = 0;  // spots near the best hull
   int carried_points = 0;   // lower-camera points used to start the upper scanlines
+  double field_share = 0;   // green share of the scanned pixels below the best hull (no field: low)
 
   // Boundary row at column x: linear between hull points, extended along the first/last
   // segment beyond the ends. height (no field) when invalid.
@@ -101,8 +104,14 @@ void upper_hull(const std::vector<Point>& sorted, std::vector<Point>& hull);
 int worst_hull_point(const std::vector<Point>& hull);
 // Row of a polyline (left to right) at column x, extended beyond the ends along the end segments.
 double polyline_row(const std::vector<Point>& hull, double x);
+// The same, but held at the end rows beyond the ends (nothing was measured there); hull not empty.
+double hull_row(const std::vector<Point>& hull, double x);
 // Spots within above_px above or below_px below the hull (on it counts too).
 int hull_score(const std::vector<Point>& hull, const std::vector<Point>& spots, int above_px, int below_px);
+
+// Step 5 (not in the paper; issue 17): an image without field (a hall, a ceiling, people) still has
+// stray green pixels and so spots. The best hull is only a boundary when at least min_field_share
+// of the scanned pixels below it, over all scanlines, are green; otherwise the image has no field.
 
 // Steps 2 and 3 on a list of spots sorted by x: hulls[0..computed) are the successive upper
 // hulls (each without the previous hull's worst point), best the index of the one with the most
@@ -181,5 +190,19 @@ private:
   std::vector<Point> work_;
   std::vector<std::vector<Point>> hulls_;
 };
+
+// One image without history (offline tools: naostack-perceive, naostack-eval-real): what the
+// field_color and field_boundary nodes converge to on a still image. The field-colour model is
+// estimated below the horizon, the boundary detected with it, the model estimated again below that
+// boundary and the boundary detected again. No field in the image (the estimate finds none): the
+// boundary is invalid and `why` says why. The detector keeps the classifier used last.
+struct ModelledBoundary {
+  color::FieldColor field_color;  // the last estimate (field false: none)
+  std::string why;                // why there is no field colour, when there is none
+  Boundary boundary;
+};
+ModelledBoundary detect_with_field_color(FieldBoundaryDetector& detector, color::FieldColorEstimator& estimator,
+                                         const color::YuyvView& img, const geometry::CameraMatrix& cm,
+                                         geometry::CameraId camera);
 
 }  // namespace naostack::field_boundary

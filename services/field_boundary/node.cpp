@@ -1,7 +1,6 @@
 #include "services/field_boundary/node.hpp"
 
 #include <algorithm>
-#include <cstring>
 
 namespace naostack::field_boundary {
 
@@ -23,17 +22,9 @@ template <class Seq> void copy_points(const std::vector<Point>& from, Seq& to)
 
 const runtime::ParamTable<NodeParams>& node_table()
 {
-  using runtime::above;
-  using runtime::in;
   static const auto t = runtime::ParamTable<NodeParams>()
                             .nested("", &NodeParams::detector, params_table())
-                            .nested("green.", &NodeParams::green, color::green_box_table())
-                            .flag("green.auto_calibrate", &NodeParams::auto_calibrate,
-                                  "re-derive the green table from lower-camera images on a thread of its own")
-                            .number("green.calibrate_period_s", &NodeParams::calibrate_period_s, above(0), "s",
-                                    "at most one calibration per period")
-                            .number("green.calibrate_min_share", &NodeParams::calibrate_min_share, in(0, 1), "",
-                                    "the dominant chroma must cover this share of the lower image below the horizon");
+                            .nested("green.", &NodeParams::green, color::green_box_table());
   return t;
 }
 
@@ -48,37 +39,22 @@ void to_msg(const Boundary& b, nao::FieldBoundary& m)
 
 FieldBoundaryNode::FieldBoundaryNode(runtime::NodeContext& ctx)
     : Node(ctx), p_(declare(node_table())), detector_(p_.detector, color::GreenClassifier(p_.green)),
-      pub_(publish(topics::field_boundary))
+      classifiers_(color::GreenClassifier(p_.green)), pub_(publish(topics::field_boundary))
 {
-  calibrate_period_ns_ = static_cast<uint64_t>(p_.calibrate_period_s * 1e9);
-  calibration_.min_share = p_.calibrate_min_share;
-
   msg_.spots_image().reserve(nao::MAX_BOUNDARY_POINTS);
   msg_.hull_image().reserve(nao::MAX_BOUNDARY_POINTS);
   msg_.hull_field_m().reserve(nao::MAX_BOUNDARY_POINTS);
-  if (p_.auto_calibrate && !describing()) {
-    cal_image_.resize(nao::IMAGE_BYTES);
-    cal_thread_ = std::thread([this] { calibration_loop(); });
-  }
-
   subscribe(topics::odometry, [this](const nao::Odometry& o) { on_odometry(o); });
   subscribe(topics::camera_upper, [this](const nao::CameraImage& i) { on_image(i); });
   subscribe(topics::camera_lower, [this](const nao::CameraImage& i) { on_image(i); });
+  subscribe(topics::field_color, [this](const nao::FieldColor& m) {
+    if (m.camera() <= 1) classifiers_.update(m.camera(), color::from_msg(m), m.confident());
+  });
 }
 
 FieldBoundaryNode::~FieldBoundaryNode()
 {
   shutdown();
-}
-
-void FieldBoundaryNode::on_shutdown()
-{
-  {
-    std::lock_guard lock(cal_mu_);
-    cal_stop_ = true;
-  }
-  cal_cv_.notify_all();
-  if (cal_thread_.joinable()) cal_thread_.join();
 }
 
 void FieldBoundaryNode::on_odometry(const nao::Odometry& o)
@@ -142,12 +118,8 @@ void FieldBoundaryNode::on_image(const nao::CameraImage& img)
   const int w = static_cast<int>(width);
   const int h = static_cast<int>(height);
 
-  if (cal_ready_.exchange(false)) {
-    std::lock_guard lock(cal_mu_);
-    if (cal_result_) detector_.set_classifier(*cal_result_);
-  }
-
   const auto camera = static_cast<geometry::CameraId>(img.camera());
+  detector_.set_classifier(classifiers_.classifier(img.camera()));
   const color::YuyvView view(img.data().data(), w, h);
   const geometry::CameraMatrix cm = geometry::from_msg(img.camera_matrix(), w, h);
   const uint64_t stamp = img.header().stamp_ns();
@@ -164,49 +136,6 @@ void FieldBoundaryNode::on_image(const nao::CameraImage& img)
   }
   to_msg(b, msg_);
   pub_.publish(msg_);
-
-  // Hand a lower image (mostly own field) to the calibration thread, at most once per period
-  // and only when it is idle: a memcpy, never a wait.
-  if (p_.auto_calibrate && camera == geometry::CameraId::Lower &&
-      stamp >= last_calibration_copy_ns_ + calibrate_period_ns_) {
-    std::unique_lock lock(cal_mu_, std::try_to_lock);
-    if (lock.owns_lock() && !cal_pending_ && view.bytes() <= cal_image_.size()) {
-      std::memcpy(cal_image_.data(), view.data, view.bytes());
-      cal_width_ = w;
-      cal_height_ = h;
-      const auto hz = geometry::horizon_row(cm);
-      cal_row_begin_ = hz ? std::clamp(static_cast<int>(*hz) + 1, 0, h) : 0;
-      cal_pending_ = true;
-      last_calibration_copy_ns_ = stamp;
-      lock.unlock();
-      cal_cv_.notify_one();
-    }
-  }
-}
-
-void FieldBoundaryNode::calibration_loop()
-{
-  std::unique_lock lock(cal_mu_);
-  while (true) {
-    cal_cv_.wait(lock, [this] { return cal_stop_ || cal_pending_; });
-    if (cal_stop_) return;
-    const color::YuyvView view(cal_image_.data(), cal_width_, cal_height_);
-    const int row_begin = cal_row_begin_;
-    lock.unlock();
-    std::string why;
-    auto g = color::GreenClassifier::calibrate(view, row_begin, calibration_, &why);
-    lock.lock();
-    cal_pending_ = false;
-    if (g) {
-      cal_result_ = std::make_shared<const color::GreenClassifier>(*g);
-      cal_ready_ = true;
-      ++calibrations_;
-    } else if (why != last_cal_error_) {
-      // Once per new reason, not every period.
-      diag(runtime::Severity::warning, "calibration", "green calibration kept the previous table: " + why);
-      last_cal_error_ = why;
-    }
-  }
 }
 
 }  // namespace naostack::field_boundary

@@ -408,6 +408,8 @@ const char* warning_name(uint32_t bit)
       return "camera";
     case nao::WARN_INSECURE:
       return "insecure";
+    case nao::WARN_FIELD_COLOR:
+      return "field_color";
     default:
       return "unknown";
   }
@@ -473,6 +475,17 @@ void HealthAggregator::on_camera_status(const nao::CameraStatus& s, uint64_t now
   }
   camera_dropped_ = dropped;
   camera_drop_window_.add(now_ns, dropped);
+}
+
+void HealthAggregator::on_field_color(const nao::FieldColor& m, uint64_t now_ns)
+{
+  if (m.camera() > 1) return;
+  FieldColorSeen& f = field_color_[m.camera()];
+  f.heard = true;
+  f.ns = now_ns;
+  f.confident = m.confident();
+  f.confidence = m.confidence();
+  f.boundary_valid_share = m.boundary_valid_share();
 }
 
 void HealthAggregator::on_service_status(const nao::ServiceStatus& s, uint64_t now_ns)
@@ -587,6 +600,16 @@ void HealthAggregator::make(nao::RobotHealth& h, uint64_t now_ns, double uptime_
   if (have_camera_ && (!camera_fresh || cameras_streaming_ < cameras_enabled_ ||
                        camera_drop_window_.growth(now_ns, window_ns) > th.camera_dropped_max)) {
     warn |= nao::WARN_CAMERA;
+  }
+
+  // Field colour (issue 17, paper §5: a wrong colour calibration makes robots blind): every camera
+  // whose model reported must be confident and still reporting.
+  for (size_t c = 0; c < 2; ++c) {
+    const FieldColorSeen& f = field_color_[c];
+    const bool fresh = f.heard && age_s(f.ns) <= th.status_timeout_s;
+    h.field_color_confidence()[c] = fresh ? f.confidence : kNaN;
+    h.boundary_valid_share()[c] = fresh ? f.boundary_valid_share : kNaN;
+    if (f.heard && (!fresh || !f.confident)) warn |= nao::WARN_FIELD_COLOR;
   }
 
   // Logger.

@@ -197,7 +197,7 @@ const runtime::ParamTable<HealthConfig>& health_table();
 
 // Names of the warning bits, in bit order (nao::WARN_*); kLastWarning is the highest bit.
 const char* warning_name(uint32_t bit);
-inline constexpr uint32_t kLastWarning = nao::WARN_INSECURE;
+inline constexpr uint32_t kLastWarning = nao::WARN_FIELD_COLOR;
 
 class HealthAggregator {
 public:
@@ -210,6 +210,7 @@ public:
   void on_service_status(const nao::ServiceStatus& s, uint64_t now_ns);
   void on_logger_status(const nao::LoggerStatus& s, uint64_t now_ns);
   void on_camera_status(const nao::CameraStatus& s, uint64_t now_ns);
+  void on_field_color(const nao::FieldColor& m, uint64_t now_ns);
   void on_launcher_status(const nao::LauncherStatus& s, uint64_t now_ns) { launcher_.update(s, now_ns); }
   void set_system(const SystemSample& s) { system_ = s; }
 
@@ -243,6 +244,15 @@ private:
   uint8_t cameras_enabled_ = 0;
   uint8_t cameras_streaming_ = 0;
   CounterWindow camera_drop_window_;
+
+  struct FieldColorSeen {
+    bool heard = false;
+    uint64_t ns = 0;
+    bool confident = false;
+    float confidence = kNaN;
+    float boundary_valid_share = kNaN;
+  };
+  std::array<FieldColorSeen, 2> field_color_{};
 
   bool have_logger_ = false;
   uint64_t logger_ns_ = 0;

@@ -48,6 +48,7 @@ HealthNode::HealthNode(runtime::NodeContext& ctx)
             [this](const nao::ServiceStatus& s) { agg_.on_service_status(s, runtime::now_ns()); });
   subscribe(topics::logger_status, [this](const nao::LoggerStatus& s) { agg_.on_logger_status(s, runtime::now_ns()); });
   subscribe(topics::camera_status, [this](const nao::CameraStatus& s) { agg_.on_camera_status(s, runtime::now_ns()); });
+  subscribe(topics::field_color, [this](const nao::FieldColor& m) { agg_.on_field_color(m, runtime::now_ns()); });
   subscribe(topics::launcher_status,
             [this](const nao::LauncherStatus& s) { agg_.on_launcher_status(s, runtime::now_ns()); });
   every(

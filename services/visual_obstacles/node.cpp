@@ -21,6 +21,7 @@ const runtime::ParamTable<NodeParams>& node_table()
 
 VisualObstaclesNode::VisualObstaclesNode(runtime::NodeContext& ctx)
     : Node(ctx), p_(declare(node_table())), detector_(p_.detector, color::GreenClassifier(p_.green)),
+      classifiers_(color::GreenClassifier(p_.green)),
       wait_ns_(static_cast<uint64_t>(p_.wait_ms) * 1'000'000ull), pub_(publish(topics::visual_obstacles))
 {
   out_->obstacles().reserve(Detector::max_obstacles);
@@ -35,6 +36,9 @@ VisualObstaclesNode::VisualObstaclesNode(runtime::NodeContext& ctx)
   subscribe(topics::camera_lower, [this](const nao::CameraImage& m) { on_image(1, m); });
   subscribe(topics::field_boundary, [this](const nao::FieldBoundary& b) { on_boundary(b); });
   subscribe(topics::odometry, [this](const nao::Odometry& o) { on_odometry(o); });
+  subscribe(topics::field_color, [this](const nao::FieldColor& m) {
+    if (m.camera() <= 1) classifiers_.update(m.camera(), color::from_msg(m), m.confident());
+  });
   every(
       std::chrono::milliseconds(5), [this] { tick(); }, "an image goes without boundary after boundary.wait_ms");
 }
@@ -127,11 +131,18 @@ void VisualObstaclesNode::process(Slot& s, int camera, const nao::FieldBoundary*
     for (const auto& p : boundary->hull_image()) hull_.emplace_back(p.x(), p.y());
     boundary_rows_from_hull(hull_, img.width(), boundary_rows_);
     rows = boundary_rows_;
+  } else if (boundary) {
+    // The image has no field (field_boundary found none): nothing stands on it. The boundary at
+    // the image's bottom leaves no row to scan.
+    ++without_field_;
+    boundary_rows_.assign(img.width(), static_cast<float>(img.height()));
+    rows = boundary_rows_;
   } else {
     ++without_boundary_;
   }
   try {
     const color::YuyvView view(img.data().data(), img.width(), img.height());
+    detector_.set_classifier(classifiers_.classifier(camera));
     const Result& r =
         detector_.process(view, cm, camera, rows, odometry_at(img.header().stamp_ns()), img.header().stamp_ns());
     nao::VisualObstacles& out = *out_;

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "services/common/color/field_color.hpp"
 #include "services/runtime/node.hpp"
 #include "services/visual_obstacles/visual_obstacles.hpp"
 
@@ -29,6 +30,8 @@ public:
 
   uint64_t processed() const { return processed_; }
   uint64_t without_boundary() const { return without_boundary_; }
+  // Images whose boundary said "no field": no obstacles searched.
+  uint64_t without_field() const { return without_field_; }
   uint64_t rejected() const { return rejected_; }
 
 private:
@@ -56,6 +59,7 @@ private:
 
   NodeParams p_;
   Detector detector_;
+  color::FieldColorClassifiers classifiers_;  // per camera: the green box until the field-colour model is confident
   uint64_t wait_ns_;
   runtime::Publication<nao::VisualObstacles>& pub_;
   std::array<Slot, 2> slots_;
@@ -64,7 +68,7 @@ private:
   std::unique_ptr<nao::VisualObstacles> out_ = std::make_unique<nao::VisualObstacles>();
   std::vector<float> boundary_rows_;
   std::vector<Eigen::Vector2f> hull_;
-  uint64_t processed_ = 0, without_boundary_ = 0, rejected_ = 0;
+  uint64_t processed_ = 0, without_boundary_ = 0, without_field_ = 0, rejected_ = 0;
 };
 
 }  // namespace naostack::visual_obstacles

@@ -19,6 +19,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "services/common/color/field_color.hpp"
 #include "services/common/color/green_classifier.hpp"
 #include "services/common/geometry/geometry.hpp"
 #include "services/field_boundary/field_boundary.hpp"
@@ -116,25 +117,29 @@ std::string boundary_json(const fb::Boundary& b, int width, int height)
   return s + "]}";
 }
 
-// The field_boundary node's green box, or with --calibrate the box calibrated on this image with
-// the node's calibration settings.
+// The field_boundary node's green box, or with --calibrate the field-colour model estimated on
+// this image below the horizon (config/field_color.yaml), as the field_color node would.
 naostack::color::GreenClassifier green_for(Input& in, const fb::NodeParams& node)
 {
   naostack::color::GreenClassifier g(node.green);
   if (!in.calibrate) return g;
-  const auto h = geo::horizon_row(in.cm);
-  const int row = h ? std::clamp(static_cast<int>(*h) + 1, 0, in.image.height) : 0;
+  naostack::color::FieldColorEstimator est(naostack::color::field_color_table().read(
+      naostack::runtime::Params::load(in.config_dir / "field_color.yaml")));
   std::string why;
-  naostack::color::CalibrationParams cp;
-  cp.min_share = node.calibrate_min_share;
-  if (auto c = naostack::color::GreenClassifier::calibrate(in.view, row, cp, &why)) {
-    const auto& b = c->bounds();
-    in.calibration_note = "calibrated: y " + std::to_string(b.y_min) + ".." + std::to_string(b.y_max) + ", cb " +
-                          std::to_string(b.cb_min) + ".." + std::to_string(b.cb_max) + ", cr " +
-                          std::to_string(b.cr_min) + ".." + std::to_string(b.cr_max);
-    return *c;
+  const auto fc = est.estimate(
+      in.view,
+      [&](int x) {
+        const auto h = geo::horizon_row(in.cm, x + 0.5);
+        return h ? static_cast<int>(std::ceil(*h)) + 1 : in.image.height;
+      },
+      &why);
+  if (fc.field) {
+    in.calibration_note = "field colour: hue " + num(fc.hue_deg) + " +- " + num(fc.hue_half_width_deg) +
+                          " deg, chroma ratio " + num(fc.chroma_ratio) + " up to luma " + num(fc.luma_ref) +
+                          ", luma from " + num(fc.luma_min) + ", share " + num(fc.share);
+    return naostack::color::classifier_from(fc);
   }
-  in.calibration_note = "calibration failed, configured box used: " + why;
+  in.calibration_note = "no field colour found, configured box used: " + why;
   return g;
 }
 

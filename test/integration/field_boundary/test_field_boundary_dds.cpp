@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "services/field_boundary/node.hpp"
+#include "services/field_color/node.hpp"
 #include "services/runtime/host.hpp"
 #include "sim/render/render.hpp"
 #include "test/integration/field_boundary/probe.hpp"
@@ -163,18 +164,22 @@ TEST(FieldBoundaryDds, BadImageGetsInvalidBoundaryAndNodeKeepsRunning)
   EXPECT_EQ(fbnode.bad_images(), 1u);
 }
 
-TEST(FieldBoundaryDds, AutoCalibrationRecoversAShiftedGreen)
+TEST(FieldBoundaryDds, FieldColorModelRecoversFromAWrongStartColour)
 {
-  // A warm white balance shifts the carpet's Cb to ~129, outside the configured box (cb_max 118):
-  // with the box alone the upper boundary is invalid; green.auto_calibrate re-derives the table
-  // from lower images on the node's calibration thread and the boundary comes back.
+  // Issue 17: a robot whose configured green is wrong (a box around magenta, nothing like any
+  // carpet) on a field seen through a warm white balance (the carpet's Cb shifted to ~129).
+  // With the box alone no boundary is valid; the field_color node (in the same process, as in
+  // the stacks) estimates the carpet from the images and field_boundary takes the model's table
+  // once it is confident: the boundary comes back within seconds.
   test::TempDir dir;
-  const auto reg = fbtest::registry();
-  runtime::Host node_host(reg, overlaid(dir, "green:\n  auto_calibrate: true\n  calibrate_period_s: 0.05\n"));
+  auto reg = fbtest::registry();
+  reg.add<field_color::FieldColorNode>("field_color");
+  auto o = overlaid(dir, "green:\n  y_min: 40\n  y_max: 220\n  cb_min: 200\n  cb_max: 255\n  cr_min: 200\n  cr_max: 255\n");
+  o.nodes = {"field_color", "field_boundary"};
+  runtime::Host node_host(reg, o);
   runtime::Host probe_host(reg, options("fb_probe"));
   auto& probe = dynamic_cast<fbtest::Probe&>(probe_host.node(0));
-  auto& fbnode = dynamic_cast<field_boundary::FieldBoundaryNode&>(node_host.node(0));
-  EXPECT_TRUE(fbnode.calibration_thread());
+  auto& fbnode = dynamic_cast<field_boundary::FieldBoundaryNode&>(node_host.node(1));
   ASSERT_TRUE(test::wait_until([&] { return probe.upper_.matched() > 0 && probe.lower_.matched() > 0; }, 10s));
 
   auto sc = sim::load_scenario(std::string(NAOSTACK_CONFIG) + "/scenarios/empty_field.yaml");
@@ -195,21 +200,13 @@ TEST(FieldBoundaryDds, AutoCalibrationRecoversAShiftedGreen)
   };
   fill(*upper, geometry::CameraId::Upper);
   fill(*lower, geometry::CameraId::Lower);
-  // The configured box does not see this carpet as green.
-  {
-    const naostack::color::GreenClassifier box(
-        naostack::color::read_green_box(runtime::Params::load(std::string(NAOSTACK_CONFIG) + "/field_boundary.yaml"),
-                                        "green"));
-    EXPECT_FALSE(box.is_green(upper->data()[(400 * 640 + 320) * 2], upper->data()[(400 * 640 + 320) * 2 + 1],
-                              upper->data()[(400 * 640 + 320) * 2 + 3]));
-  }
   uint64_t stamp = 1'000'000;
-  auto send_upper = [&] {
-    upper->header().stamp_ns(++stamp);
-    probe.upper_.publish(*upper);
+  auto send = [&](nao::CameraImage& img) {
+    img.header().stamp_ns(stamp += 33'000'000);
+    (img.camera() == 0 ? probe.upper_ : probe.lower_).publish(img);
     return stamp;
   };
-  const uint64_t first = send_upper();
+  const uint64_t first = send(*upper);
   ASSERT_TRUE(test::wait_until(
       [&] {
         std::lock_guard l(probe.mu);
@@ -218,19 +215,23 @@ TEST(FieldBoundaryDds, AutoCalibrationRecoversAShiftedGreen)
       10s));
   {
     std::lock_guard l(probe.mu);
-    EXPECT_FALSE(find(probe, first, 0)->valid);
+    EXPECT_FALSE(find(probe, first, 0)->valid) << "the wrong start box found a boundary";
   }
-  // Lower images until a calibration has been taken.
+  EXPECT_FALSE(fbnode.using_model(0));
+  // Both cameras at camera pace until field_boundary uses the model for the upper camera.
+  const auto t0 = std::chrono::steady_clock::now();
   ASSERT_TRUE(test::wait_until(
       [&] {
-        lower->header().stamp_ns(stamp += 100'000'000);
-        probe.lower_.publish(*lower);
-        std::this_thread::sleep_for(30ms);
-        return fbnode.calibrations() > 0;
+        send(*upper);
+        send(*lower);
+        std::this_thread::sleep_for(33ms);
+        return fbnode.using_model(0) && fbnode.using_model(1);
       },
-      20s));
+      10s));
+  const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(took_s, 5.0) << "the model took " << took_s << " s";  // about 0.3 s: three estimates per camera
   std::this_thread::sleep_for(50ms);
-  const uint64_t after = send_upper();
+  const uint64_t after = send(*upper);
   ASSERT_TRUE(test::wait_until(
       [&] {
         std::lock_guard l(probe.mu);
@@ -257,17 +258,16 @@ TEST(FieldBoundaryDds, BadParametersFailAtStartNamingFileAndKey)
   expect_error("scan_spacing_px: 0\n", "scan_spacing_px");
   expect_error("min_spots: 1\n", "min_spots");
   expect_error("green:\n  cb_min: 200\n", "green.cb_min");  // above cb_max: the key itself is named
-  expect_error("green:\n  calibrate_period_s: 0\n", "green.calibrate_period_s");
+  expect_error("min_field_share: 1.5\n", "min_field_share");
 }
 
 TEST(FieldBoundaryDds, DescribeRecordsEndpointsAndEveryParameter)
 {
-  // naostack-node --describe constructs the node with describe_only: with auto-calibration on
-  // it still declares everything, and starts no calibration thread (the node must not fail or
-  // hang on shutdown).
+  // naostack-node --describe constructs the node with describe_only: it declares everything
+  // (the node must not fail or hang on shutdown).
   test::TempDir dir;
   const auto reg = fbtest::registry();
-  auto o = overlaid(dir, "green:\n  auto_calibrate: true\n");
+  auto o = overlaid(dir, "");
   o.describe_only = true;
   runtime::Host h(reg, o);
   const auto& d = h.node(0).description();
@@ -278,6 +278,7 @@ TEST(FieldBoundaryDds, DescribeRecordsEndpointsAndEveryParameter)
   std::sort(inputs.begin(), inputs.end());
   EXPECT_EQ(inputs, (std::vector<std::string>{"nao/camera/lower nao::CameraImage image",
                                               "nao/camera/upper nao::CameraImage image",
+                                              "nao/field_color nao::FieldColor realtime",
                                               "nao/odometry nao::Odometry realtime"}));
   EXPECT_EQ(outputs, (std::vector<std::string>{"nao/field_boundary nao::FieldBoundary realtime"}));
   // Every key of config/field_boundary.yaml, each once.
@@ -285,5 +286,4 @@ TEST(FieldBoundaryDds, DescribeRecordsEndpointsAndEveryParameter)
   std::sort(keys.begin(), keys.end());
   EXPECT_EQ(keys, (std::vector<std::string>(yaml.begin(), yaml.end())));
   for (const auto& p : d.params) EXPECT_FALSE(p.doc.empty()) << p.key;
-  EXPECT_FALSE(dynamic_cast<field_boundary::FieldBoundaryNode&>(h.node(0)).calibration_thread());
 }
