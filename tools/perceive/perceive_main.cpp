@@ -1,8 +1,9 @@
 // naostack-perceive: runs the perception libraries on one image and prints JSON.
 //   naostack-perceive [options] IMAGE
 // IMAGE is a PNG/JPEG (converted to YUYV as the camera delivers it) or raw YUYV (--raw WxH).
-// The camera pose defaults to the standing robot with the head straight (geometry's default
-// standing pose); --head-yaw/--head-pitch/--torso-roll/--torso-pitch change it.
+// The camera pose comes from --pose FILE or --head-yaw/--head-pitch/--torso-roll/--torso-pitch
+// (these override the file's values); with neither, a warning and the documented fallback of
+// tools/perceive/pose.hpp (horizon above the image: the whole image is scanned, nothing clipped).
 //
 // Output: one JSON object, one member per perception section. Each section is a function
 // below taking the same Input; to add one (e.g. visual obstacles), write a function like
@@ -27,6 +28,7 @@
 #include "services/runtime/participant.hpp"
 #include "services/visual_obstacles/visual_obstacles.hpp"
 #include "tools/perceive/image_io.hpp"
+#include "tools/perceive/pose.hpp"
 
 namespace geo = naostack::geometry;
 namespace fb = naostack::field_boundary;
@@ -41,10 +43,14 @@ void usage(std::ostream& o)
        "options:\n"
        "  --raw WxH            IMAGE is raw YUYV of this size (e.g. 640x480)\n"
        "  --camera upper|lower camera the image came from (default upper)\n"
-       "  --head-yaw RAD       head yaw (default 0)\n"
-       "  --head-pitch RAD     head pitch, positive looks down (default 0)\n"
-       "  --torso-roll RAD     torso angle X from the IMU (default 0)\n"
-       "  --torso-pitch RAD    torso angle Y from the IMU (default 0)\n"
+       "  --pose FILE          camera pose file (YAML/JSON: head_yaw, head_pitch, torso_angle_x,\n"
+       "                       torso_angle_y in rad; optional x, y, heading on the field)\n"
+       "  --head-yaw RAD       head yaw (overrides the pose file; otherwise 0)\n"
+       "  --head-pitch RAD     head pitch, positive looks down (same)\n"
+       "  --torso-roll RAD     torso angle X from the IMU (same)\n"
+       "  --torso-pitch RAD    torso angle Y from the IMU (same)\n"
+       "  Without --pose and angles: a warning, and the fallback pose (horizon above the image,\n"
+       "  the whole image scanned; see tools/perceive/README.md)\n"
        "  --config-dir DIR     config folder (field_boundary.yaml); default $NAOSTACK_CONFIG_DIR\n"
        "  --calibrate          auto-calibrate the green classifier on this image first\n"
        "  --naive              also print the naive baseline (first green from the top)\n"
@@ -192,9 +198,9 @@ std::string visual_obstacles_section(const Input& in, const std::vector<fb::Poin
 
 int main(int argc, char** argv)
 {
-  std::string path, overlay;
+  std::string path, overlay, pose_file;
   int raw_w = 0, raw_h = 0;
-  double head_yaw = 0, head_pitch = 0, torso_roll = 0, torso_pitch = 0;
+  std::optional<double> head_yaw, head_pitch, torso_roll, torso_pitch;
   Input in;
   in.config_dir = naostack::runtime::config_dir();
   for (int i = 1; i < argc; ++i) {
@@ -235,6 +241,8 @@ int main(int argc, char** argv)
         std::cerr << "naostack-perceive: --camera expects upper or lower, got " << v << "\n";
         return 2;
       }
+    } else if (a == "--pose") {
+      pose_file = value();
     } else if (a == "--head-yaw") {
       head_yaw = number();
     } else if (a == "--head-pitch") {
@@ -270,16 +278,31 @@ int main(int argc, char** argv)
   try {
     in.image = naostack::perceive::load_image(path, raw_w, raw_h);
     in.view = naostack::color::YuyvView(in.image.data.data(), in.image.width, in.image.height);
-    auto joints = geo::standing_joint_angles();
-    joints[geo::HeadYaw] = static_cast<float>(head_yaw);
-    joints[geo::HeadPitch] = static_cast<float>(head_pitch);
-    in.cm = geo::camera_matrix(in.camera, joints, torso_roll, torso_pitch,
-                               geo::Intrinsics::nao_v6(in.image.width, in.image.height));
+    namespace pc = naostack::perceive;
+    pc::CameraPose pose;
+    pc::PoseSource source = pc::PoseSource::Options;
+    if (!pose_file.empty()) {
+      pose = pc::read_pose_file(pose_file);
+      source = pc::PoseSource::File;
+    } else if (!head_yaw && !head_pitch && !torso_roll && !torso_pitch) {
+      pose = pc::fallback_pose(in.camera, in.image.width, in.image.height);
+      source = pc::PoseSource::Fallback;
+      std::cerr << "naostack-perceive: warning: no camera pose given (--pose FILE or --head-pitch etc.): using the "
+                   "fallback pose (head pitch "
+                << num(pose.head_pitch_rad)
+                << " rad, horizon above the image, the whole image scanned); distances are guesses\n";
+    }
+    if (head_yaw) pose.head_yaw_rad = *head_yaw;
+    if (head_pitch) pose.head_pitch_rad = *head_pitch;
+    if (torso_roll) pose.torso_angle_x_rad = *torso_roll;
+    if (torso_pitch) pose.torso_angle_y_rad = *torso_pitch;
+    in.cm = pc::camera_matrix(pose, in.camera, in.image.width, in.image.height);
 
     std::vector<fb::Point> hull, spots;
     std::string out = "{\"image\":" + json_string(path) + ",\"width\":" + std::to_string(in.image.width) +
                       ",\"height\":" + std::to_string(in.image.height) + ",\"camera\":\"" +
                       (in.camera == geo::CameraId::Upper ? "upper" : "lower") + "\"";
+    out += std::string(",\"pose\":\"") + pc::to_string(source) + "\",\"camera_pose\":" + pc::pose_json(pose, source);
     const auto horizon = geo::horizon_row(in.cm);
     out += ",\"horizon_row\":" + (horizon ? num(*horizon) : std::string("null"));
     out += "," + field_boundary_section(in, &hull, &spots);
