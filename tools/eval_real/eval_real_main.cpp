@@ -55,7 +55,10 @@ std::string num(double v)
   std::snprintf(b, sizeof b, "%.4g", v);
   return b;
 }
-std::string boolean(bool b) { return b ? "true" : "false"; }
+std::string boolean(bool b)
+{
+  return b ? "true" : "false";
+}
 std::string str(const std::string& s)
 {
   std::string o = "\"";
@@ -127,8 +130,9 @@ std::string obstacles_json(const ObstacleFigures& f)
 {
   std::string s = "{\"detections\":" + std::to_string(f.detections);
   if (!f.scored) return s + ",\"scored\":false}";
-  s += ",\"scored\":true,\"robots_visible_feet\":" + std::to_string(f.robots) + ",\"matched\":" +
-       std::to_string(f.matched) + ",\"recall\":" + (f.robots ? num(double(f.matched) / f.robots) : "null") +
+  s += ",\"scored\":true,\"robots_visible_feet\":" + std::to_string(f.robots) +
+       ",\"matched\":" + std::to_string(f.matched) +
+       ",\"recall\":" + (f.robots ? num(double(f.matched) / f.robots) : "null") +
        ",\"foot_row_error_median_px\":" + num(median(f.foot_errors)) +
        ",\"false_obstacles\":" + std::to_string(f.false_obstacles) + ",\"neutral\":" + std::to_string(f.neutral);
   if (f.images > 1) s += ",\"false_per_image\":" + num(double(f.false_obstacles) / f.images);
@@ -219,9 +223,10 @@ std::string image_json(const std::string& set, const std::string& image, const B
                        const BoundaryFigures& n, bool reported, bool naive_reported, bool expected,
                        const ObstacleFigures& o, const std::string& extra)
 {
-  return "{\"set\":" + str(set) + ",\"image\":" + str(image) + ",\"boundary\":" + boundary_json(b, true, reported, expected) +
-         ",\"naive\":" + boundary_json(n, true, naive_reported, expected) + ",\"obstacles\":" + obstacles_json(o) + extra +
-         "}";
+  return "{\"set\":" + str(set) + ",\"image\":" + str(image) +
+         ",\"boundary\":" + boundary_json(b, true, reported, expected) +
+         ",\"naive\":" + boundary_json(n, true, naive_reported, expected) + ",\"obstacles\":" + obstacles_json(o) +
+         extra + "}";
 }
 
 void check_size(const pc::YuyvImage& img, const fs::path& p, int w, int h)
@@ -280,12 +285,12 @@ SetResult run_hulks_labelled(const Config& c, const fs::path& dir, const std::op
     sr.obstacles.add(o);
     int bridged = 0;
     for (const auto v : t.bridged) bridged += v;
-    images.push_back(image_json("hulks_labelled", p.filename().string(), b, n, d.boundary.valid, d.naive.valid,
-                                t.has_field, o,
-                                ",\"truth\":{\"pose\":\"fallback\",\"columns_known\":" +
-                                    std::to_string(std::count_if(t.row.begin(), t.row.end(), [](float r) { return r >= 0; })) +
-                                    ",\"columns_bridged\":" + std::to_string(bridged) +
-                                    ",\"rows_outside_image\":" + std::to_string(truth_rows_out) + "}"));
+    images.push_back(
+        image_json("hulks_labelled", p.filename().string(), b, n, d.boundary.valid, d.naive.valid, t.has_field, o,
+                   ",\"truth\":{\"pose\":\"fallback\",\"columns_known\":" +
+                       std::to_string(std::count_if(t.row.begin(), t.row.end(), [](float r) { return r >= 0; })) +
+                       ",\"columns_bridged\":" + std::to_string(bridged) +
+                       ",\"rows_outside_image\":" + std::to_string(truth_rows_out) + "}"));
     if (overlay) draw_overlay(*overlay / "hulks_labelled" / p.filename(), img, d, &t, {});
   }
   return sr;
@@ -299,12 +304,13 @@ SetResult run_hulks_unlabelled(const Config& c, const fs::path& dir, const fs::p
   const er::LabelsFile labels = er::read_labels(labels_path);
   for (const auto& li : labels.images) {
     const fs::path p = dir / li.image;
-    if (!fs::exists(p)) throw std::runtime_error(labels_path.string() + ": images." + li.image + ": no such image " + p.string());
+    if (!fs::exists(p))
+      throw std::runtime_error(labels_path.string() + ": images." + li.image + ": no such image " + p.string());
     const pc::YuyvImage img = pc::load_image(p);
     check_size(img, p, labels.width, labels.height);
-    const er::BoundaryTruth t = li.has_field ? er::boundary_from_polyline(li.boundary, img.width, img.height)
-                                             : er::BoundaryTruth{img.width, img.height, false,
-                                                                 std::vector<float>(img.width, -1.f), {}, {}, {}};
+    const er::BoundaryTruth t =
+        li.has_field ? er::boundary_from_polyline(li.boundary, img.width, img.height)
+                     : er::BoundaryTruth{img.width, img.height, false, std::vector<float>(img.width, -1.f), {}, {}, {}};
     const pc::CameraPose pose = pc::fallback_pose(geo::CameraId::Upper, img.width, img.height);
     const auto cm = pc::camera_matrix(pose, geo::CameraId::Upper, img.width, img.height);
     const Detection d = detect(c, img, cm, geo::CameraId::Upper);
@@ -322,14 +328,16 @@ SetResult run_hulks_unlabelled(const Config& c, const fs::path& dir, const fs::p
     sr.boundary.add(b);
     sr.naive.add(n);
     sr.obstacles.add(o);
-    images.push_back(image_json("hulks_unlabelled", li.image, b, n, d.boundary.valid, d.naive.valid, t.has_field, o,
-                                ",\"truth\":{\"pose\":\"fallback\",\"robots\":" + std::to_string(li.robots.size()) + "}"));
+    images.push_back(
+        image_json("hulks_unlabelled", li.image, b, n, d.boundary.valid, d.naive.valid, t.has_field, o,
+                   ",\"truth\":{\"pose\":\"fallback\",\"robots\":" + std::to_string(li.robots.size()) + "}"));
     std::vector<std::array<double, 2>> tf;
     for (const auto& r : li.robots)
       if (r.feet_visible) tf.push_back({r.foot_x, r.foot_row});
     if (overlay) draw_overlay(*overlay / "hulks_unlabelled" / li.image, img, d, &t, tf);
   }
-  sr.extra = ",\"labels\":" + str(labels_path.filename().string()) + ",\"labels_precision_px\":" + num(labels.precision_px);
+  sr.extra =
+      ",\"labels\":" + str(labels_path.filename().string()) + ",\"labels_precision_px\":" + num(labels.precision_px);
   return sr;
 }
 
@@ -346,6 +354,11 @@ namespace {
 constexpr double kTruncatePx = 15.0;
 constexpr double kTrustResidualPx = 3.0;
 constexpr int kMinSamples = 150;
+// The fit refines a convention's place only locally: a free search over the whole field finds
+// places that see few line samples, all on white pixels (residual near 0 over 20-70 samples,
+// headings 40-90 deg from the given ones), which are not the robot's place.
+constexpr double kFitRadiusM = 0.3;
+constexpr double kFitHeadingRad = 10.0 * M_PI / 180;
 
 SetResult run_uva(const Config& c, const fs::path& dir, const std::optional<fs::path>& overlay,
                   std::vector<std::string>& images)
@@ -366,7 +379,8 @@ SetResult run_uva(const Config& c, const fs::path& dir, const std::optional<fs::
       cv::Mat dist;
     };
     std::vector<Cam> cams;
-    for (const auto& [suffix, id] : {std::pair{"_top.jpg", geo::CameraId::Upper}, std::pair{"_bottom.jpg", geo::CameraId::Lower}}) {
+    for (const auto& [suffix, id] :
+         {std::pair{"_top.jpg", geo::CameraId::Upper}, std::pair{"_bottom.jpg", geo::CameraId::Lower}}) {
       Cam k{suffix, id, {}, {}, {}, {}};
       const fs::path p = dir / (name + suffix);
       k.img = pc::load_image(p);
@@ -380,18 +394,20 @@ SetResult run_uva(const Config& c, const fs::path& dir, const std::optional<fs::
     // README's note); the heading is searched in full for each (the field is symmetric under a
     // half turn, so (x, y) and (-x, -y) are the same fit).
     const double h = given.heading_deg * M_PI / 180;
-    const std::vector<std::pair<std::string, geo::Pose2>> conventions{
-        {"as_given", {given.x_m, given.y_m, h}}, {"mirrored_y", {given.x_m, -given.y_m, -h}}};
+    const std::vector<std::pair<std::string, geo::Pose2>> conventions{{"as_given", {given.x_m, given.y_m, h}},
+                                                                      {"mirrored_y", {given.x_m, -given.y_m, -h}}};
     std::string conv_json;
     er::PlaceFit best;
     best.residual_px = 1e9;
     std::string best_conv;
     for (const auto& [cname, start] : conventions) {
       const double at_start = er::line_residual(field, cams[0].cm, start, cams[0].dist, kTruncatePx);
-      const er::PlaceFit fit = er::fit_place(field, cams[0].cm, cams[0].dist, start, 0.6, M_PI, kTruncatePx);
-      conv_json += std::string(conv_json.empty() ? "" : ",") + "\"" + cname + "\":{\"residual_at_given_px\":" +
-                   num(at_start) + ",\"fitted\":[" + num(fit.place.x) + "," + num(fit.place.y) + "," +
-                   num(fit.place.theta * 180 / M_PI) + "],\"residual_px\":" + num(fit.residual_px) +
+      const er::PlaceFit fit =
+          er::fit_place(field, cams[0].cm, cams[0].dist, start, kFitRadiusM, kFitHeadingRad, kTruncatePx);
+      conv_json += std::string(conv_json.empty() ? "" : ",") + "\"" + cname +
+                   "\":{\"residual_at_given_px\":" + num(at_start) + ",\"fitted\":[" + num(fit.place.x) + "," +
+                   num(fit.place.y) + "," + num(fit.place.theta * 180 / M_PI) +
+                   "],\"residual_px\":" + num(fit.residual_px) +
                    ",\"moved_m\":" + num(std::hypot(fit.place.x - start.x, fit.place.y - start.y)) + "}";
       if (fit.residual_px < best.residual_px) {
         best = fit;
@@ -406,8 +422,9 @@ SetResult run_uva(const Config& c, const fs::path& dir, const std::optional<fs::
     places_json += std::string(places_json.empty() ? "" : ",") + "\"" + name + "\":{\"conventions\":{" + conv_json +
                    "},\"best\":\"" + best_conv + "\",\"place\":[" + num(best.place.x) + "," + num(best.place.y) + "," +
                    num(best.place.theta * 180 / M_PI) + "],\"residual_top_px\":" + num(best.residual_px) +
-                   ",\"samples_top\":" + std::to_string(best.samples) + ",\"residual_bottom_px\":" +
-                   num(bottom_residual) + ",\"samples_bottom\":" + std::to_string(bottom_samples) +
+                   ",\"samples_top\":" + std::to_string(best.samples) +
+                   ",\"residual_bottom_px\":" + num(bottom_residual) +
+                   ",\"samples_bottom\":" + std::to_string(bottom_samples) +
                    ",\"camera_height_top_m\":" + num(cams[0].cm.height_m()) + ",\"trusted\":" + boolean(trusted) + "}";
     for (const auto& k : cams) {
       const Detection d = detect(c, k.img, k.cm, k.id);
@@ -439,10 +456,13 @@ SetResult run_uva(const Config& c, const fs::path& dir, const std::optional<fs::
                                   ",\"truth\":{\"pose\":\"record\",\"scored\":" + boolean(trusted) +
                                       ",\"horizon_row\":" + (hz ? num(*hz) : "null") + "}"));
       if (overlay) {
-        draw_overlay(*overlay / "uva" / (name + std::string(k.suffix).replace(std::string(k.suffix).find(".jpg"), 4, ".png")),
+        draw_overlay(*overlay / "uva" /
+                         (name + std::string(k.suffix).replace(std::string(k.suffix).find(".jpg"), 4, ".png")),
                      k.img, d, trusted ? &t : nullptr, {});
         // The fitted field lines, for checking the fit by eye.
-        cv::Mat o2 = cv::imread((*overlay / "uva" / (name + std::string(k.suffix).replace(std::string(k.suffix).find(".jpg"), 4, ".png"))).string());
+        cv::Mat o2 = cv::imread(
+            (*overlay / "uva" / (name + std::string(k.suffix).replace(std::string(k.suffix).find(".jpg"), 4, ".png")))
+                .string());
         for (const auto& [a, b2] : field.lines) {
           for (int i = 0; i < 20; ++i) {
             const Eigen::Vector2d p0 = best.place.to_robot(a + (b2 - a) * (i / 20.0));
@@ -452,12 +472,17 @@ SetResult run_uva(const Config& c, const fs::path& dir, const std::optional<fs::
             if (q0 && q1) cv::line(o2, {int(q0->x()), int(q0->y())}, {int(q1->x()), int(q1->y())}, {255, 0, 255}, 1);
           }
         }
-        cv::imwrite((*overlay / "uva" / (name + std::string(k.suffix).replace(std::string(k.suffix).find(".jpg"), 4, ".png"))).string(), o2);
+        cv::imwrite((*overlay / "uva" /
+                     (name + std::string(k.suffix).replace(std::string(k.suffix).find(".jpg"), 4, ".png")))
+                        .string(),
+                    o2);
       }
     }
   }
   sr.extra = ",\"places\":{" + places_json + "},\"trusted_places\":" + std::to_string(trusted_places) +
-             ",\"trust_rule\":{\"residual_px_at_most\":" + num(kTrustResidualPx) + ",\"truncate_px\":" + num(kTruncatePx) +
+             ",\"trust_rule\":{\"residual_px_at_most\":" + num(kTrustResidualPx) +
+             ",\"truncate_px\":" + num(kTruncatePx) + ",\"fit_radius_m\":" + num(kFitRadiusM) +
+             ",\"fit_heading_deg\":" + num(kFitHeadingRad * 180 / M_PI) +
              ",\"min_samples\":" + std::to_string(kMinSamples) + "}";
   return sr;
 }
@@ -527,7 +552,9 @@ int main(int argc, char** argv)
       return 2;
     }
   }
-  auto wanted = [&](const std::string& s) { return only.empty() || std::find(only.begin(), only.end(), s) != only.end(); };
+  auto wanted = [&](const std::string& s) {
+    return only.empty() || std::find(only.begin(), only.end(), s) != only.end();
+  };
   try {
     if (!fs::is_directory(data)) throw std::runtime_error(data.string() + ": no such folder (give --data DIR)");
     Config c;
@@ -540,14 +567,15 @@ int main(int argc, char** argv)
 
     std::vector<std::string> images;
     std::map<std::string, SetResult> sets;
-    if (wanted("hulks_labelled")) sets["hulks_labelled"] = run_hulks_labelled(c, data / "hulks" / "labelled", overlay, images);
+    if (wanted("hulks_labelled"))
+      sets["hulks_labelled"] = run_hulks_labelled(c, data / "hulks" / "labelled", overlay, images);
     if (wanted("hulks_unlabelled"))
       sets["hulks_unlabelled"] = run_hulks_unlabelled(c, data / "hulks" / "unlabelled", labels, overlay, images);
     if (wanted("uva")) sets["uva"] = run_uva(c, data / "uva", overlay, images);
 
     SetResult all;
-    std::string out = "{\"data\":" + str(data.lexically_normal().string()) + ",\"config\":" +
-                      str((config_dir).lexically_normal().string()) + ",\"sets\":{";
+    std::string out = "{\"data\":" + str(data.lexically_normal().string()) +
+                      ",\"config\":" + str((config_dir).lexically_normal().string()) + ",\"sets\":{";
     bool first = true;
     for (const auto& [k, s] : sets) {
       out += std::string(first ? "" : ",") + "\"" + k + "\":" + set_json(s);

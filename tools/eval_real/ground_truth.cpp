@@ -12,10 +12,10 @@ std::optional<MaskClass> mask_class(uint8_t r, uint8_t g, uint8_t b)
     uint8_t r, g, b;
     MaskClass c;
   };
-  static constexpr Entry table[] = {
-      {245, 41, 5, MaskClass::Field},  {70, 199, 10, MaskClass::Line},  {199, 92, 10, MaskClass::Ball},
-      {199, 10, 193, MaskClass::Goal}, {10, 193, 199, MaskClass::Robot}, {45, 10, 199, MaskClass::Other},
-      {0, 0, 0, MaskClass::Uncertain}};
+  static constexpr Entry table[] = {{245, 41, 5, MaskClass::Field},   {70, 199, 10, MaskClass::Line},
+                                    {199, 92, 10, MaskClass::Ball},   {199, 10, 193, MaskClass::Goal},
+                                    {10, 193, 199, MaskClass::Robot}, {45, 10, 199, MaskClass::Other},
+                                    {0, 0, 0, MaskClass::Uncertain}};
   for (const auto& e : table)
     if (e.r == r && e.g == g && e.b == b) return e.c;
   return std::nullopt;
@@ -36,8 +36,10 @@ std::vector<float> upper_hull_rows(const std::vector<std::pair<int, int>>& pts)
   for (const auto& p : pts) {
     // Keep only the upper point of equal columns.
     if (!h.empty() && h.back().first == p.first) {
-      if (p.second < h.back().second) h.pop_back();
-      else continue;
+      if (p.second < h.back().second)
+        h.pop_back();
+      else
+        continue;
     }
     while (h.size() >= 2) {
       const auto& a = h[h.size() - 2];
@@ -45,8 +47,10 @@ std::vector<float> upper_hull_rows(const std::vector<std::pair<int, int>>& pts)
       // b lies on or below the line a -> p (rows grow downwards): drop it.
       const long cross = static_cast<long>(b.first - a.first) * (p.second - a.second) -
                          static_cast<long>(b.second - a.second) * (p.first - a.first);
-      if (cross <= 0) h.pop_back();
-      else break;
+      if (cross <= 0)
+        h.pop_back();
+      else
+        break;
     }
     h.push_back(p);
   }

@@ -38,11 +38,11 @@ struct TruthRules {
 struct BoundaryTruth {
   int width = 0;
   int height = 0;
-  bool has_field = false;         // some column has a boundary
-  std::vector<float> row;         // boundary row per column; < 0: no field in this column
-  std::vector<float> band_top;    // a detection in [band_top, band_bottom] is error 0
+  bool has_field = false;       // some column has a boundary
+  std::vector<float> row;       // boundary row per column; < 0: no field in this column
+  std::vector<float> band_top;  // a detection in [band_top, band_bottom] is error 0
   std::vector<float> band_bottom;
-  std::vector<uint8_t> bridged;   // 1: column occluded, row interpolated by the hull
+  std::vector<uint8_t> bridged;  // 1: column occluded, row interpolated by the hull
   bool known(int x) const { return x >= 0 && x < width && row[static_cast<size_t>(x)] >= 0; }
   // Distance of a detected row to the tolerance band at column x (0 inside); column must be known().
   double error(int x, double detected_row) const;

@@ -30,7 +30,8 @@ struct Ctx {
   }
   std::vector<double> numbers(const YAML::Node& n, size_t count, const std::string& where) const
   {
-    if (!n || !n.IsSequence() || n.size() != count) fail(where, "expected a list of " + std::to_string(count) + " numbers");
+    if (!n || !n.IsSequence() || n.size() != count)
+      fail(where, "expected a list of " + std::to_string(count) + " numbers");
     std::vector<double> v;
     for (size_t i = 0; i < count; ++i) v.push_back(number(n[i], where + "[" + std::to_string(i) + "]"));
     return v;
@@ -39,7 +40,8 @@ struct Ctx {
   {
     for (const auto& kv : n) {
       const auto k = kv.first.as<std::string>();
-      if (std::none_of(keys.begin(), keys.end(), [&](const char* a) { return k == a; })) fail(where, "unknown key '" + k + "'");
+      if (std::none_of(keys.begin(), keys.end(), [&](const char* a) { return k == a; }))
+        fail(where, "unknown key '" + k + "'");
     }
   }
 };
@@ -104,7 +106,8 @@ LabelsFile read_labels(const std::filesystem::path& path)
         const auto foot = c.numbers(r[i]["foot"], 2, wi + ".foot");
         rb.foot_x = foot[0];
         rb.foot_row = foot[1];
-        if (!r[i]["feet_visible"] || !r[i]["feet_visible"].IsScalar()) c.fail(wi + ".feet_visible", "missing (true/false)");
+        if (!r[i]["feet_visible"] || !r[i]["feet_visible"].IsScalar())
+          c.fail(wi + ".feet_visible", "missing (true/false)");
         try {
           rb.feet_visible = r[i]["feet_visible"].as<bool>();
         } catch (const YAML::Exception&) {
@@ -167,8 +170,8 @@ ObstacleScore score_obstacles(const LabelledImage& labels, const std::vector<std
       neutral = neutral || (near_box(rb.box, feet[d][0]) && feet[d][1] >= rb.box[1] - rules.match_row_px &&
                             feet[d][1] <= rb.box[3] + rules.match_row_px);
     for (const auto& b : labels.others)
-      neutral = neutral ||
-                (near_box(b, feet[d][0]) && feet[d][1] >= b[1] - rules.match_row_px && feet[d][1] <= b[3] + rules.match_row_px);
+      neutral = neutral || (near_box(b, feet[d][0]) && feet[d][1] >= b[1] - rules.match_row_px &&
+                            feet[d][1] <= b[3] + rules.match_row_px);
     (neutral ? s.neutral : s.false_obstacles) += 1;
   }
   return s;

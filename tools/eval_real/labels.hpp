@@ -28,7 +28,7 @@ struct LabelledImage {
 };
 
 struct LabelsFile {
-  std::string set;        // e.g. "hulks/unlabelled"
+  std::string set;  // e.g. "hulks/unlabelled"
   int width = 0, height = 0;
   double precision_px = 0;
   std::vector<LabelledImage> images;

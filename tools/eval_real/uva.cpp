@@ -18,7 +18,8 @@ perceive::CameraPose read_uva_record(const std::filesystem::path& csv)
   std::ifstream f(csv);
   if (!f) throw std::runtime_error(name + ": cannot open record");
   std::string header, row;
-  if (!std::getline(f, header) || !std::getline(f, row)) throw std::runtime_error(name + ": expected a header and one row");
+  if (!std::getline(f, header) || !std::getline(f, row))
+    throw std::runtime_error(name + ": expected a header and one row");
   auto split = [](const std::string& s) {
     std::vector<std::string> v;
     std::stringstream ss(s);
@@ -134,8 +135,8 @@ cv::Mat line_distance(const cv::Mat& bgr, const geo::CameraMatrix& cm)
   return dist;
 }
 
-double line_residual(const FieldModel& f, const geo::CameraMatrix& cm, const geo::Pose2& place,
-                     const cv::Mat& distance, double truncate_px, int* samples, double max_range_m)
+double line_residual(const FieldModel& f, const geo::CameraMatrix& cm, const geo::Pose2& place, const cv::Mat& distance,
+                     double truncate_px, int* samples, double max_range_m)
 {
   double sum = 0;
   int n = 0;

@@ -14,9 +14,12 @@ namespace geo = naostack::geometry;
 const char* to_string(PoseSource s)
 {
   switch (s) {
-    case PoseSource::File: return "file";
-    case PoseSource::Options: return "options";
-    case PoseSource::Fallback: return "fallback";
+    case PoseSource::File:
+      return "file";
+    case PoseSource::Options:
+      return "options";
+    case PoseSource::Fallback:
+      return "fallback";
   }
   return "?";
 }
@@ -33,8 +36,8 @@ CameraPose read_pose_file(const std::filesystem::path& path)
     throw std::runtime_error(name + ": not a YAML/JSON pose file: " + e.what());
   }
   if (!root.IsMap()) throw std::runtime_error(name + ": a pose file is a map of head_yaw, head_pitch, ...");
-  static const std::set<std::string> known{"head_yaw",      "head_pitch", "torso_angle_x", "torso_angle_y",
-                                           "x",             "y",          "heading"};
+  static const std::set<std::string> known{"head_yaw", "head_pitch", "torso_angle_x", "torso_angle_y",
+                                           "x",        "y",          "heading"};
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     if (!known.count(key)) throw std::runtime_error(name + ": unknown key '" + key + "'");

@@ -1,5 +1,6 @@
 // naostack-perceive as a process: a PNG and the same picture as raw YUYV give the boundary
-// where the picture's green ends; --naive adds the baseline; bad input fails naming the file.
+// where the picture's green ends; --naive adds the baseline; without a pose it warns and scans
+// the whole image (the fallback), --pose FILE sets the pose; bad input fails naming the file.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -102,6 +103,45 @@ TEST(PerceiveCli, CameraPoseOptionsMoveTheHorizon)
   ASSERT_TRUE(std::regex_search(up, b, re));
   // Head up (negative pitch) moves the horizon down the image.
   EXPECT_GT(std::stod(b[1]), std::stod(a[1]) + 50);
+}
+
+TEST(PerceiveCli, WithoutAPoseItWarnsAndScansTheWholeImage)
+{
+  test::TempDir dir;
+  // The edge high up in the image, above the standing robot's horizon (row 227).
+  ASSERT_TRUE(cv::imwrite((dir / "f.png").string(), picture(60)));
+  std::string out, err;
+  ASSERT_EQ(run({(dir / "f.png").string()}, &out, &err), 0);
+  EXPECT_NE(err.find("warning: no camera pose"), std::string::npos) << err;
+  EXPECT_NE(out.find("\"pose\":\"fallback\""), std::string::npos) << out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(out, m, std::regex("\"horizon_row\":([-0-9.e]+)")));
+  EXPECT_LT(std::stod(m[1]), 0);  // above the image
+  const auto rows = rows_every_32(out, "field_boundary");
+  ASSERT_EQ(rows.size(), 20u) << out;
+  for (double r : rows) EXPECT_NEAR(r, 60, 1.0);  // not clipped to a horizon
+}
+
+TEST(PerceiveCli, PoseFileSetsTheCameraPose)
+{
+  test::TempDir dir;
+  ASSERT_TRUE(cv::imwrite((dir / "f.png").string(), picture(300)));
+  dir.write("pose.yaml", "head_yaw: 0\nhead_pitch: -0.2\ntorso_angle_x: 0\ntorso_angle_y: 0\n");
+  std::string file_out, opt_out, err;
+  ASSERT_EQ(run({"--pose", (dir / "pose.yaml").string(), (dir / "f.png").string()}, &file_out, &err), 0) << err;
+  EXPECT_EQ(err.find("warning"), std::string::npos) << err;
+  EXPECT_NE(file_out.find("\"pose\":\"file\""), std::string::npos) << file_out;
+  ASSERT_EQ(run({"--head-pitch", "-0.2", (dir / "f.png").string()}, &opt_out, &err), 0);
+  EXPECT_NE(opt_out.find("\"pose\":\"options\""), std::string::npos) << opt_out;
+  const std::regex re("\"horizon_row\":([-0-9.e]+)");
+  std::smatch a, b;
+  ASSERT_TRUE(std::regex_search(file_out, a, re));
+  ASSERT_TRUE(std::regex_search(opt_out, b, re));
+  EXPECT_EQ(a[1], b[1]);
+  dir.write("bad.yaml", "head_yaw: 0\nhead_pitch: x\ntorso_angle_x: 0\ntorso_angle_y: 0\n");
+  EXPECT_EQ(run({"--pose", (dir / "bad.yaml").string(), (dir / "f.png").string()}, &file_out, &err), 1);
+  EXPECT_NE(err.find("bad.yaml"), std::string::npos) << err;
+  EXPECT_NE(err.find("head_pitch"), std::string::npos) << err;
 }
 
 TEST(PerceiveCli, BadInputFailsNamingIt)
