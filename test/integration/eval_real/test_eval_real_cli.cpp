@@ -43,7 +43,8 @@ TEST(EvalRealCli, EveryImageOfEverySetIsReportedWithSaneTruth)
     const YAML::Node s = j["sets"][set];
     ASSERT_TRUE(s.IsMap()) << set;
     for (const char* k : {"boundary", "naive", "obstacles"}) EXPECT_TRUE(s[k].IsMap()) << set << "." << k;
-    for (const char* k : {"median_px", "within4_share", "columns", "images"}) EXPECT_TRUE(s["boundary"][k]) << set << "." << k;
+    for (const char* k : {"median_px", "within4_share", "columns", "images"})
+      EXPECT_TRUE(s["boundary"][k]) << set << "." << k;
   }
   for (const char* k : {"boundary", "naive", "obstacles"}) EXPECT_TRUE(j["overall"][k].IsMap()) << k;
   EXPECT_EQ(j["sets"]["hulks_unlabelled"]["obstacles"]["scored"].as<bool>(), true);
@@ -103,11 +104,14 @@ TEST(EvalRealCli, BadInputFailsNamingIt)
   EXPECT_NE(err.find("nowhere"), std::string::npos) << err;
   if (!fs::is_directory(kData)) GTEST_SKIP() << "real images not found at " << kData;
   dir.write("l.yaml", "set: s\nwidth: 640\nheight: 480\nprecision_px: 3\nimages:\n  nosuch.png:\n    boundary: none\n");
-  EXPECT_EQ(run({"--data", kData.string(), "--set", "hulks_unlabelled", "--labels", (dir / "l.yaml").string()}, &out, &err),
+  EXPECT_EQ(run({"--data", kData.string(), "--set", "hulks_unlabelled", "--labels", (dir / "l.yaml").string()}, &out,
+                &err),
             1);
   EXPECT_NE(err.find("nosuch.png"), std::string::npos) << err;
-  dir.write("w.yaml", "set: s\nwidth: 320\nheight: 240\nprecision_px: 3\nimages:\n  00189_RGB.png:\n    boundary: none\n");
-  EXPECT_EQ(run({"--data", kData.string(), "--set", "hulks_unlabelled", "--labels", (dir / "w.yaml").string()}, &out, &err),
+  dir.write("w.yaml",
+            "set: s\nwidth: 320\nheight: 240\nprecision_px: 3\nimages:\n  00189_RGB.png:\n    boundary: none\n");
+  EXPECT_EQ(run({"--data", kData.string(), "--set", "hulks_unlabelled", "--labels", (dir / "w.yaml").string()}, &out,
+                &err),
             1);
   EXPECT_NE(err.find("expected 320x240"), std::string::npos) << err;
   EXPECT_EQ(run({"--set", "moon"}, &out, &err), 2);

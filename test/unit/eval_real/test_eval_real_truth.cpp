@@ -93,7 +93,7 @@ TEST(EvalRealTruth, UncertainOutlinesDoNotCutTheFieldApart)
 
 TEST(EvalRealTruth, NoFieldGivesNoBoundary)
 {
-  auto m = field_mask(100, 100, 100);  // background everywhere
+  auto m = field_mask(100, 100, 100);         // background everywhere
   paint(m, 10, 10, 20, 20, er_class::Field);  // a green patch in the air, not connected to the bottom
   const auto t = eval_real::boundary_from_mask(m);
   EXPECT_FALSE(t.has_field);
@@ -166,8 +166,9 @@ TEST(EvalRealLabels, LabelsFileParsesAndNamesOnlyExistingImages)
 TEST(EvalRealLabels, MalformedLabelsNameTheFileAndTheEntry)
 {
   test::TempDir dir;
-  dir.write("l.yaml",
-            "set: s\nwidth: 640\nheight: 480\nprecision_px: 3\nimages:\n  a.png:\n    boundary: [[0, 10], [700, 20]]\n");
+  dir.write(
+      "l.yaml",
+      "set: s\nwidth: 640\nheight: 480\nprecision_px: 3\nimages:\n  a.png:\n    boundary: [[0, 10], [700, 20]]\n");
   try {
     eval_real::read_labels(dir / "l.yaml");
     FAIL() << "no error";
@@ -190,7 +191,8 @@ TEST(EvalRealLabels, MalformedLabelsNameTheFileAndTheEntry)
 TEST(PerceivePose, PoseFileAndFallback)
 {
   test::TempDir dir;
-  dir.write("p.yaml", "head_yaw: 0.1\nhead_pitch: 0.3\ntorso_angle_x: 0\ntorso_angle_y: -0.05\nx: 1\ny: 2\nheading: 0.5\n");
+  dir.write("p.yaml",
+            "head_yaw: 0.1\nhead_pitch: 0.3\ntorso_angle_x: 0\ntorso_angle_y: -0.05\nx: 1\ny: 2\nheading: 0.5\n");
   const auto p = perceive::read_pose_file(dir / "p.yaml");
   EXPECT_DOUBLE_EQ(p.head_pitch_rad, 0.3);
   ASSERT_TRUE(p.field_place.has_value());
