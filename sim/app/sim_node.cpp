@@ -46,9 +46,15 @@ WorldLola::WorldLola(const World& world, uint64_t start_ns, bool loop, SonarConf
   state_.obstacles.reserve(world.scenario().robots.size());
 }
 
-void WorldLola::update(uint64_t t_ns, const lola_sim::JointState&, lola_sim::SensorValues& out)
+void WorldLola::update(uint64_t t_ns, const lola_sim::JointState& joints, lola_sim::SensorValues& out)
 {
   world_.at(scenario_time(world_.scenario(), start_ns_, t_ns, loop_), state_);
+  // The arms are where the simulator's joint model has them (they follow the client's commands):
+  // the sonar hears them there.
+  using geometry::Joint;
+  for (Joint j : {Joint::LShoulderPitch, Joint::LShoulderRoll, Joint::LElbowYaw, Joint::LElbowRoll,
+                  Joint::RShoulderPitch, Joint::RShoulderRoll, Joint::RElbowYaw, Joint::RElbowRoll})
+    state_.joints[static_cast<size_t>(j)] = joints.position_rad[static_cast<size_t>(j)];
   // Head and leg joints follow the world: the images are rendered with these angles, so a camera
   // matrix computed from nao/sensors matches the one in the images. Arms stay with the
   // simulator's joint model (they follow the client's commands).
@@ -70,9 +76,11 @@ void WorldLola::update(uint64_t t_ns, const lola_sim::JointState&, lola_sim::Sen
   last_t_ns_ = t_ns;
   last_angle_x_ = state_.torso_angle_x;
   last_angle_y_ = state_.torso_angle_y;
-  // Sonar from the same world as the images.
-  const auto d = world_.sonar(state_, frames_++, sonar_);
-  out.sonar_m = {d[0], d[1]};
+  // Sonar from the same world as the images: one measurement every update_frames frames, which
+  // LoLA repeats until the next.
+  if (frames_ % static_cast<uint64_t>(sonar_.update_frames) == 0) sonar_m_ = world_.sonar(state_, frames_, sonar_);
+  ++frames_;
+  out.sonar_m = sonar_m_;
 }
 
 const runtime::ParamTable<SimParams>& node_table()

@@ -51,6 +51,7 @@ private:
   SonarConfig sonar_;
   WorldState state_;
   uint64_t frames_ = 0;
+  std::array<float, 2> sonar_m_{};
   double last_angle_x_ = 0, last_angle_y_ = 0;
   uint64_t last_t_ns_ = 0;
 };

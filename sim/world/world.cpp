@@ -207,6 +207,42 @@ double cone_distance(const Eigen::Vector2d& c, double r, double half)
   }
   return best;
 }
+// Our robot's arm joints for a posture (LoLA joint order; the left arm's roll is positive outwards).
+void set_arms(ArmPosture a, geometry::JointAngles& j)
+{
+  using namespace geometry;
+  float pitch = 1.50f, roll = 0.15f;  // down: standing_joint_angles()
+  switch (a) {
+    case ArmPosture::Down:
+      break;
+    case ArmPosture::Forward:  // held in front of the chest (goalkeeper, carrying, arm in front)
+      pitch = 0.35f, roll = 0.05f;
+      break;
+    case ArmPosture::Back:
+      pitch = 2.0f, roll = 0.10f;
+      break;
+    case ArmPosture::Wide:
+      pitch = 1.40f, roll = 1.20f;
+      break;
+  }
+  j[LShoulderPitch] = j[RShoulderPitch] = pitch;
+  j[LShoulderRoll] = roll;
+  j[RShoulderRoll] = -roll;
+}
+
+// Torso-frame points along one arm (straight from the shoulder to the hand; the elbow is not
+// modelled), NAO V6 dimensions: shoulder 98 mm to the side, 100 mm above the torso origin, upper
+// arm 105 mm, lower arm and hand 114 mm.
+constexpr int kArmPoints = 6;
+void arm_points(const geometry::JointAngles& j, bool left, std::array<Eigen::Vector3d, kArmPoints>& out)
+{
+  const double pitch = j[left ? geometry::LShoulderPitch : geometry::RShoulderPitch];
+  const double roll = j[left ? geometry::LShoulderRoll : geometry::RShoulderRoll];
+  const Eigen::Vector3d shoulder(0, left ? 0.098 : -0.098, 0.100);
+  const Eigen::Vector3d dir(std::cos(pitch) * std::cos(roll), std::sin(roll), -std::sin(pitch) * std::cos(roll));
+  for (int k = 0; k < kArmPoints; ++k) out[static_cast<size_t>(k)] = shoulder + (0.07 + 0.03 * k) * dir;
+}
+
 }  // namespace
 
 Yuv yuv_from_rgb(int r, int g, int b)
@@ -325,10 +361,27 @@ Scenario parse_scenario(const std::string& yaml, const std::string& origin)
   s.motion_blur = top.get<bool>("motion_blur", false);
   s.exposure_s = positive(top, "exposure_s", 0.01);
   const Node r = top.child("robot");
-  r.allow({"path", "loop", "head", "sway_rad"});
+  r.allow({"path", "loop", "head", "sway_rad", "pitch_rad", "pitch_sway_rad", "arms", "fall"});
   s.robot_path = parse_path(r, "path", true);
   s.robot_path.loop = r.get<bool>("loop", false);
   s.sway_rad = r.get<double>("sway_rad", 0.0);
+  s.pitch_rad = r.get<double>("pitch_rad", 0.0);
+  if (std::abs(s.pitch_rad) > 0.5) r.child("pitch_rad").fail("a standing or walking torso pitch within +-0.5 rad");
+  s.pitch_sway_rad = r.get<double>("pitch_sway_rad", 0.0);
+  if (std::abs(s.pitch_sway_rad) > 0.2) r.child("pitch_sway_rad").fail("must be within +-0.2 rad");
+  s.arms = parse_arms(r);
+  if (r.has("fall")) {
+    const Node f = r.child("fall");
+    f.allow({"t", "direction", "duration_s"});
+    s.fall.enabled = true;
+    s.fall.t = f.get<double>("t");
+    if (s.fall.t < 0) f.child("t").fail("must be >= 0");
+    const std::string dir = f.get<std::string>("direction");
+    if (dir != "forward" && dir != "backward" && dir != "left" && dir != "right")
+      f.child("direction").fail("expected forward, backward, left or right");
+    s.fall.direction = dir[0];
+    s.fall.duration_s = positive(f, "duration_s", 0.8);
+  }
   if (r.has("head")) {
     const Node h = r.child("head");
     h.allow(
@@ -476,7 +529,16 @@ void World::at(double t, WorldState& out) const
   // Walking: the torso sways sideways at the step frequency (2 Hz, one step per 0.25 s each side).
   const double speed = std::hypot(out.robot_velocity.x, out.robot_velocity.y);
   out.torso_angle_x = speed > 0.01 ? s.sway_rad * std::sin(2 * kPi * 2.0 * t) : 0.0;
-  out.torso_angle_y = 0.0;
+  out.torso_angle_y = s.pitch_rad + (speed > 0.01 ? s.pitch_sway_rad * std::cos(2 * kPi * 2.0 * t) : 0.0);
+  set_arms(s.arms, out.joints);
+  if (s.fall.enabled && t > s.fall.t) {
+    // Tipping over: eased from the posture at t to lying (+-pi/2), as a fall speeds up.
+    const double p = std::min(1.0, (t - s.fall.t) / s.fall.duration_s);
+    const double w = (1 - std::cos(kPi * p)) / 2;
+    double& a = s.fall.direction == 'f' || s.fall.direction == 'b' ? out.torso_angle_y : out.torso_angle_x;
+    const double target = s.fall.direction == 'f' || s.fall.direction == 'r' ? kPi / 2 : -kPi / 2;
+    a += w * (target - a);
+  }
   out.obstacles.resize(s.robots.size());
   for (size_t i = 0; i < s.robots.size(); ++i) {
     const RobotSpec& r = s.robots[i];
@@ -570,10 +632,32 @@ Eigen::Isometry3d World::camera_to_world(const WorldState& s, const geometry::Ca
 
 std::array<float, 2> World::sonar(const WorldState& s, uint64_t sample, const SonarConfig& cfg) const
 {
-  std::array<float, 2> out{};
+  const auto e = sonar_echoes(s, sample, cfg);
+  return {e[0].distance_m, e[1].distance_m};
+}
+
+std::array<SonarEcho, 2> World::sonar_echoes(const WorldState& s, uint64_t sample, const SonarConfig& cfg) const
+{
   const SonarCone* cones[2] = {&cfg.left, &cfg.right};
+  const uint64_t seed = scenario_.seed;
+  auto chance = [&](uint64_t salt, int side) {
+    return hash_uniform(seed ^ salt, sample * 2 + static_cast<uint64_t>(side));
+  };
+  const Eigen::Matrix3d torso = geometry::torso_rotation(s.torso_angle_x, s.torso_angle_y);
+  const double torso_h = geometry::torso_height_m(s.joints, s.torso_angle_x, s.torso_angle_y);
+  std::array<Eigen::Vector3d, kArmPoints> arms[2];
+  arm_points(s.joints, true, arms[0]);
+  arm_points(s.joints, false, arms[1]);
+
+  // Robots and goal posts: 2-D cones in the ground plane, heard while the cone's axis is within
+  // its vertical opening of the horizontal (a fallen robot's sonar looks at the floor or the sky).
+  double object[2] = {-1, -1};
   for (int side = 0; side < 2; ++side) {
     const SonarCone& c = *cones[side];
+    const Eigen::Vector3d axis =
+        torso * Eigen::Vector3d(std::cos(c.heading_rad) * std::cos(cfg.tilt_rad),
+                                std::sin(c.heading_rad) * std::cos(cfg.tilt_rad), -std::sin(cfg.tilt_rad));
+    if (std::abs(std::asin(std::clamp(axis.z(), -1.0, 1.0))) > cfg.vertical_opening_rad / 2) continue;
     const Pose2 sensor = s.robot * Pose2{c.x_m, c.y_m, c.heading_rad};
     double best = -1;
     auto consider = [&](const Eigen::Vector2d& world, double r) {
@@ -589,12 +673,69 @@ std::array<float, 2> World::sonar(const WorldState& s, uint64_t sample, const So
                                     sy * (d.goal_width / 2 + d.goal_post_diameter / 2)}),
                    d.goal_post_diameter / 2);
     }
-    double v = cfg.max_m;
-    if (best >= 0 && best < cfg.max_m) {
-      v = best + cfg.noise_sigma_m * hash_gauss(scenario_.seed ^ 0x50a0a0ULL, sample * 2 + static_cast<uint64_t>(side));
-      v = std::clamp(v, cfg.min_m, cfg.max_m);
+    object[side] = best;
+  }
+
+  std::array<SonarEcho, 2> out{};
+  for (int side = 0; side < 2; ++side) {
+    const SonarCone& c = *cones[side];
+    double first = -1;
+    EchoSource source = EchoSource::None;
+    auto echo = [&](double d, EchoSource from) {
+      if (d >= 0 && (first < 0 || d < first)) first = d, source = from;
+    };
+    if (object[side] >= 0)
+      echo(object[side] + cfg.noise_sigma_m * hash_gauss(seed ^ 0x50a0a0ULL, sample * 2 + static_cast<uint64_t>(side)),
+           EchoSource::Obstacle);
+    // Cross-talk: this receiver hears the other transmitter's echo off what the other cone
+    // hears, over the path between the two transducer pairs.
+    const int other = 1 - side;
+    if (object[other] >= 0 && chance(0xc7055ULL, side) < cfg.crosstalk_probability) {
+      const double baseline = std::hypot(cones[other]->x_m - c.x_m, cones[other]->y_m - c.y_m);
+      echo(object[other] + baseline / 2 +
+               cfg.noise_sigma_m * hash_gauss(seed ^ 0xc7056ULL, sample * 2 + static_cast<uint64_t>(side)),
+           EchoSource::Crosstalk);
     }
-    out[static_cast<size_t>(side)] = static_cast<float>(v);
+    // The floor, where the direction edge_rad below the cone axis meets it (slant range: the
+    // sonar measures time of flight).
+    {
+      const double dep = cfg.tilt_rad + cfg.floor.edge_rad;
+      const Eigen::Vector3d e = torso * Eigen::Vector3d(std::cos(c.heading_rad) * std::cos(dep),
+                                                        std::sin(c.heading_rad) * std::cos(dep), -std::sin(dep));
+      const double h = std::max(0.02, torso_h + (torso * Eigen::Vector3d(c.x_m, c.y_m, cfg.z_m)).z());
+      if (e.z() < -1e-3) {
+        const double slant = h / -e.z();
+        if (slant <= cfg.floor.max_range_m && chance(0xf100aULL, side) < cfg.floor.probability)
+          echo(slant +
+                   cfg.floor.noise_sigma_m * hash_gauss(seed ^ 0xf100bULL, sample * 2 + static_cast<uint64_t>(side)),
+               EchoSource::Floor);
+      }
+    }
+    // The own arms inside the cone (torso frame: the arms move with it).
+    {
+      const Eigen::Vector3d o(c.x_m, c.y_m, cfg.z_m);
+      double nearest = -1;
+      for (const auto& arm : arms) {
+        for (const Eigen::Vector3d& p : arm) {
+          const Eigen::Vector3d v = p - o;
+          const double bearing = geometry::normalize_angle(std::atan2(v.y(), v.x()) - c.heading_rad);
+          const double elevation = std::atan2(v.z(), std::hypot(v.x(), v.y())) + cfg.tilt_rad;
+          if (v.x() <= 0 || std::abs(bearing) > c.opening_rad / 2 || std::abs(elevation) > cfg.vertical_opening_rad / 2)
+            continue;
+          if (nearest < 0 || v.norm() < nearest) nearest = v.norm();
+        }
+      }
+      if (nearest >= 0 && chance(0xa4a5ULL, side) < cfg.arm_probability)
+        echo(nearest + cfg.noise_sigma_m * hash_gauss(seed ^ 0xa4a6ULL, sample * 2 + static_cast<uint64_t>(side)),
+             EchoSource::Arm);
+    }
+    double v = cfg.max_m;
+    if (first >= 0 && first < cfg.max_m)
+      v = std::clamp(first, cfg.min_m, cfg.max_m);
+    else
+      source = EchoSource::None;
+    if (chance(0xd209ULL, side) < cfg.dropout_probability) v = cfg.max_m, source = EchoSource::Dropout;
+    out[static_cast<size_t>(side)] = {static_cast<float>(v), source};
   }
   return out;
 }
@@ -632,12 +773,36 @@ const runtime::ParamTable<SonarConfig>& sonar_table()
                   "cone axis, left positive (DESIGN §6: B-Human 2013, +-22.5 deg)", kDeg)
           .number("opening_deg", &SonarCone::opening_rad, runtime::Limits{0, 180, true, false}, "deg",
                   "full opening angle (DESIGN §6: 90 deg)", kDeg);
+  static const auto floor =
+      runtime::ParamTable<SonarFloor>()
+          .number("probability", &SonarFloor::probability, in(0, 1), "", "per measurement, when nothing nearer echoes")
+          .number("edge_deg", &SonarFloor::edge_rad, in(0, 90), "deg",
+                  "the floor echoes from this far below the cone axis", kDeg)
+          .number("noise_sigma_m", &SonarFloor::noise_sigma_m, runtime::at_least(0), "m",
+                  "range spread of floor echoes (standard deviation)")
+          .number("max_range_m", &SonarFloor::max_range_m, runtime::above(0), "m",
+                  "floor hits farther than this return nothing");
   static const auto t =
       runtime::ParamTable<SonarConfig>()
           .number("min_m", &SonarConfig::min_m, runtime::at_least(0), "m", "nearer echoes read as this")
           .number("max_m", &SonarConfig::max_m, runtime::above(0), "m", "no echo reads as this")
           .number("noise_sigma_m", &SonarConfig::noise_sigma_m, runtime::at_least(0), "m",
                   "measurement noise (standard deviation)")
+          .number("z_m", &SonarConfig::z_m, in(-0.3, 0.3), "m",
+                  "cone origins above the torso origin (Aldebaran: transducers at 50.9 and 69.8 mm)")
+          .number("tilt_deg", &SonarConfig::tilt_rad, in(-90, 90), "deg",
+                  "cone axes below the torso's x-y plane (Aldebaran: transducers tilted +15 and -10 deg)", kDeg)
+          .number("vertical_opening_deg", &SonarConfig::vertical_opening_rad, runtime::Limits{0, 180, true, false},
+                  "deg", "full vertical opening: what is heard above and below the axis (Aldebaran: 60 deg)", kDeg)
+          .number("update_frames", &SonarConfig::update_frames, in(1, 100), "frames",
+                  "one measurement every this many LoLA frames, LoLA repeats it in between")
+          .number("dropout_probability", &SonarConfig::dropout_probability, in(0, 1), "",
+                  "per measurement: no echo, the no-echo value max_m")
+          .number("crosstalk_probability", &SonarConfig::crosstalk_probability, in(0, 1), "",
+                  "per measurement: the receiver hears the other transmitter's echo")
+          .number("arm_probability", &SonarConfig::arm_probability, in(0, 1), "",
+                  "per measurement: an own arm inside the cone echoes")
+          .nested("floor.", &SonarConfig::floor, floor)
           .nested("left.", &SonarConfig::left, cone)
           .nested("right.", &SonarConfig::right, cone)
           .rule("max_m", [](const SonarConfig& c) { return c.max_m > c.min_m ? "" : "must be greater than min_m"; });

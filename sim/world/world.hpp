@@ -82,6 +82,15 @@ struct RobotSpec {
   ArmPosture arms = ArmPosture::Down;
 };
 
+// A fall of our robot: from t on, the torso tips over in duration_s to lie on its front (forward),
+// back, left or right side (LoLA torso angle Y +-pi/2 or X -+pi/2).
+struct Fall {
+  bool enabled = false;
+  double t = 0;
+  char direction = 'f';  // f, b, l, r
+  double duration_s = 0.8;
+};
+
 // Head motion of our robot: yaw sweep and pitch (HeadPitch positive looks down).
 struct HeadMotion {
   double yaw_offset_rad = 0, yaw_amplitude_rad = 0, yaw_period_s = 4;
@@ -125,7 +134,11 @@ struct Scenario {
   double exposure_s = 0.01;  // for motion blur
   Path robot_path;
   HeadMotion head;
-  double sway_rad = 0.0;  // torso roll amplitude while walking
+  double sway_rad = 0.0;               // torso roll amplitude while walking
+  double pitch_rad = 0.0;              // torso pitch (LoLA angle Y, forward positive) standing and walking
+  double pitch_sway_rad = 0.0;         // torso pitch amplitude at 2 Hz while walking
+  ArmPosture arms = ArmPosture::Down;  // our robot's arms (joint angles, the sonar's own-arm echoes)
+  Fall fall;
   std::vector<RobotSpec> robots;
   Path ball_path;
   std::vector<Board> boards;
@@ -172,11 +185,34 @@ struct Solid {
 struct SonarCone {
   double x_m, y_m, heading_rad, opening_rad;
 };
-// The simulated sonar; its values are config/sim.yaml's sonar.* (read through sonar_table() by the
-// sim node, naostack-eval-us and the tests, sim_sonar()).
+// Floor echoes: the floor returns an echo from the direction edge_rad below the cone axis (the
+// cone's lower edge as far as the floor is concerned), at the slant distance where that direction
+// meets the floor; it depends on the sonar's height and the torso pitch and roll.
+struct SonarFloor {
+  double probability;    // per measurement, when no nearer echo
+  double edge_rad;       // below the cone axis
+  double noise_sigma_m;  // range spread of the floor echo
+  double max_range_m;    // farther floor hits return nothing
+};
+// The simulated sonar as a NAO V6 behaves through LoLA; its values are config/sim.yaml's sonar.*
+// (read through sonar_table() by the sim node, naostack-eval-us and the tests, sim_sonar()).
 struct SonarConfig {
   SonarCone left, right;
   double min_m, max_m, noise_sigma_m;
+  double z_m;                    // cone origins above the torso origin
+  double tilt_rad;               // cone axes below the torso's x-y plane
+  double vertical_opening_rad;   // full vertical opening (which obstacles and own arms are heard)
+  int update_frames;             // one measurement every this many LoLA frames, repeated in between
+  double dropout_probability;    // no echo at all: the no-echo value max_m
+  double crosstalk_probability;  // a receiver hears the other transmitter's echo
+  double arm_probability;        // an own arm inside a cone echoes
+  SonarFloor floor;
+};
+// Where a sonar value came from (tests and evaluation; LoLA only gives the distance).
+enum class EchoSource : uint8_t { None, Obstacle, Floor, Arm, Crosstalk, Dropout };
+struct SonarEcho {
+  float distance_m = 0;
+  EchoSource source = EchoSource::None;
 };
 // Keys (under sonar. in config/sim.yaml), limits, units and meaning of SonarConfig.
 const runtime::ParamTable<SonarConfig>& sonar_table();
@@ -201,9 +237,13 @@ public:
                                        const geometry::Intrinsics& intr = geometry::Intrinsics::nao_v6()) const;
   // Camera pose in world coordinates.
   static Eigen::Isometry3d camera_to_world(const WorldState& s, const geometry::CameraMatrix& cm);
-  // Sonar distances (left, right) in m from the same world: nearest robot or goal post inside each
-  // cone, min..max, seeded noise per sample index.
+  // Sonar distances (left, right) in m from the same world, the first echo of each receiver as
+  // LoLA gives it on a NAO V6: the nearest of the robots and goal posts inside the cone, the floor
+  // (torso pitch and roll), the own arms, the other transmitter's echo (cross-talk); dropouts
+  // read max_m; min..max; seeded noise and events per sample index (the LoLA frame).
   std::array<float, 2> sonar(const WorldState& s, uint64_t sample, const SonarConfig& cfg) const;
+  // The same with each value's source.
+  std::array<SonarEcho, 2> sonar_echoes(const WorldState& s, uint64_t sample, const SonarConfig& cfg) const;
 
   // Ground label map (1 cm cells over the venue floor), used by the renderer.
   enum Label : uint8_t { Floor = 0, Carpet, Line, NeighbourCarpet, NeighbourLine };

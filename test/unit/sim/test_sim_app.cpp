@@ -53,6 +53,8 @@ robots: [{id: 1, path: [{t: 0, x: 1.5, y: 0.0}]}]
   World w(s);
   WorldLola hook(w, 1'000'000'000, false, sim_sonar(naostack::runtime::config_dir()));
   lola_sim::JointState joints;
+  // The arms where the LoLA simulator starts them (hanging): the sonar hears them where they are.
+  for (size_t i = 0; i < joints.position_rad.size(); ++i) joints.position_rad[i] = geometry::standing_joint_angles()[i];
   lola_sim::SensorValues out;
   hook.update(1'000'000'000 + 1'125'000'000, joints, out);  // t = 1.125 s
   WorldState st;
@@ -76,4 +78,44 @@ robots: [{id: 1, path: [{t: 0, x: 1.5, y: 0.0}]}]
   // The robot walked 0.225 m towards the obstacle at 1.5 m: echo at 1.5 - 0.225 - 0.15 - 0.05.
   EXPECT_NEAR(out.sonar_m[0], 1.5 - 0.225 - World::kRobotRadius - 0.0507, 0.05);
   EXPECT_NEAR(out.sonar_m[1], out.sonar_m[0], 0.06);
+}
+
+TEST(SimLola, SonarHoldsEachMeasurementAndHearsTheArmsWhereTheJointModelHasThem)
+{
+  const Scenario s = parse_scenario(R"(
+name: t
+seed: 4
+robot:
+  path: [{t: 0, x: 0, y: 0, theta: 0}]
+robots: [{id: 1, path: [{t: 0, x: 1.0, y: 0.0}]}]
+)",
+                                    "inline");
+  World w(s);
+  SonarConfig cfg = sim_sonar(naostack::runtime::config_dir());
+  ASSERT_GT(cfg.update_frames, 1);
+  ASSERT_GT(cfg.arm_probability, 0.5);
+  WorldLola hook(w, 0, false, cfg);
+  lola_sim::JointState joints;
+  for (size_t i = 0; i < joints.position_rad.size(); ++i) joints.position_rad[i] = geometry::standing_joint_angles()[i];
+  lola_sim::SensorValues out;
+  auto run = [&](int measurements, int& arm_echoes) {
+    arm_echoes = 0;
+    for (int m = 0; m < measurements; ++m) {
+      std::array<float, 2> first{};
+      for (int f = 0; f < cfg.update_frames; ++f) {
+        hook.update(static_cast<uint64_t>(m * cfg.update_frames + f + 1) * 12'000'000ull, joints, out);
+        if (f == 0) first = out.sonar_m;
+        EXPECT_EQ(out.sonar_m, first);  // LoLA repeats the measurement between updates
+      }
+      arm_echoes += out.sonar_m[0] < 0.3f;
+    }
+  };
+  int arm = 0;
+  run(40, arm);
+  EXPECT_EQ(arm, 0);  // hanging arms are out of the cones
+  // The client holds the arms in front (shoulder pitch 0.3 rad): most measurements are the arm.
+  joints.position_rad[geometry::LShoulderPitch] = joints.position_rad[geometry::RShoulderPitch] = 0.3f;
+  run(40, arm);
+  EXPECT_GT(arm, 24);
+  EXPECT_LT(arm, 40);
 }

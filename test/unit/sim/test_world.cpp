@@ -16,6 +16,27 @@ SonarConfig yaml_sonar()
 {
   return naostack::sim::sim_sonar(naostack::runtime::config_dir());
 }
+// The cone geometry alone: no floor, dropouts, cross-talk or arm echoes.
+SonarConfig ideal_sonar()
+{
+  SonarConfig c = yaml_sonar();
+  c.floor.probability = c.dropout_probability = c.crosstalk_probability = c.arm_probability = 0;
+  return c;
+}
+// Our robot standing at the origin with extra keys under robot: and at the top.
+Scenario robot_scenario(const std::string& robot_extra, const std::string& top = "")
+{
+  return parse_scenario("name: t\nseed: 7\nrobot:\n  path: [{t: 0, x: 0, y: 0, theta: 0}]\n" + robot_extra + top,
+                        "inline");
+}
+// Fraction of n samples whose left (side 0) value comes from `source`.
+double share(const World& w, const WorldState& st, const SonarConfig& c, EchoSource source, int side = 0, int n = 2000)
+{
+  int k = 0;
+  for (int i = 0; i < n; ++i)
+    k += w.sonar_echoes(st, static_cast<uint64_t>(i) * 8, c)[static_cast<size_t>(side)].source == source;
+  return static_cast<double>(k) / n;
+}
 std::filesystem::path scenarios_dir()
 {
   const char* c = std::getenv("NAOSTACK_CONFIG_DIR");
@@ -153,7 +174,7 @@ TEST(SimWorld, SonarHearsWhatIsInItsCone)
   {
     World w = world_with("robots: [{id: 1, path: [{x: 1.0, y: 0.0}]}]\n");
     w.at(0, st);
-    const auto d = w.sonar(st, 0, yaml_sonar());
+    const auto d = w.sonar(st, 0, ideal_sonar());
     // Both cones overlap straight ahead: the robot's front is 1.0 - 0.15 from the torso, the
     // sensors sit 0.05 m in front of it.
     EXPECT_NEAR(d[0], 1.0 - World::kRobotRadius - 0.0507, 0.05);
@@ -162,7 +183,7 @@ TEST(SimWorld, SonarHearsWhatIsInItsCone)
   {
     World w = world_with("robots: [{id: 1, path: [{x: 0.7, y: 0.8}]}]\n");  // 49 deg left
     w.at(0, st);
-    SonarConfig near = yaml_sonar();
+    SonarConfig near = ideal_sonar();
     near.max_m = 3.0;  // beyond the goal posts 4.5 m ahead
     const auto d = w.sonar(st, 0, near);
     EXPECT_LT(d[0], 1.2f);
@@ -172,11 +193,11 @@ TEST(SimWorld, SonarHearsWhatIsInItsCone)
     World w = world_with("");
     w.at(0, st);
     // No robots: the opponent goal's posts (4.55 m ahead, 0.8 m to each side) echo.
-    const auto d = w.sonar(st, 0, yaml_sonar());
+    const auto d = w.sonar(st, 0, ideal_sonar());
     const double post = std::hypot(4.55 - 0.0507, 0.8 - 0.03785) - 0.05;  // nearer post, its radius
     EXPECT_NEAR(d[0], post, 0.05);
     EXPECT_NEAR(d[1], post, 0.05);
-    SonarConfig near = yaml_sonar();
+    SonarConfig near = ideal_sonar();
     near.max_m = 3.0;
     EXPECT_FLOAT_EQ(w.sonar(st, 0, near)[0], 3.0f);  // nothing within range: the no-echo value
   }
@@ -184,13 +205,158 @@ TEST(SimWorld, SonarHearsWhatIsInItsCone)
     // Too close: clamped to the minimum distance.
     World w = world_with("robots: [{id: 1, path: [{x: 0.3, y: 0.0}]}]\n");
     w.at(0, st);
-    EXPECT_FLOAT_EQ(w.sonar(st, 3, yaml_sonar())[0], 0.2f);
+    EXPECT_FLOAT_EQ(w.sonar(st, 3, ideal_sonar())[0], 0.2f);
   }
   // Seeded: same sample index, same value.
   World w = world_with("robots: [{id: 1, path: [{x: 1.0, y: 0.0}]}]\n");
   w.at(0, st);
-  EXPECT_EQ(w.sonar(st, 42, yaml_sonar())[0], w.sonar(st, 42, yaml_sonar())[0]);
-  EXPECT_NE(w.sonar(st, 42, yaml_sonar())[0], w.sonar(st, 43, yaml_sonar())[0]);
+  EXPECT_EQ(w.sonar(st, 42, ideal_sonar())[0], w.sonar(st, 42, ideal_sonar())[0]);
+  EXPECT_NE(w.sonar(st, 42, ideal_sonar())[0], w.sonar(st, 43, ideal_sonar())[0]);
+}
+
+TEST(SimWorld, FloorEchoComesNearerAsTheTorsoPitchesForward)
+{
+  SonarConfig c = yaml_sonar();
+  c.floor.probability = 1;
+  c.floor.noise_sigma_m = 0;
+  c.dropout_probability = c.crosstalk_probability = 0;
+  WorldState st;
+  auto floor_at = [&](const std::string& robot_extra) {
+    World w(robot_scenario(robot_extra));
+    w.at(0, st);
+    const auto e = w.sonar_echoes(st, 0, c);
+    EXPECT_EQ(e[0].source, EchoSource::Floor) << robot_extra;
+    EXPECT_FLOAT_EQ(e[0].distance_m, e[1].distance_m);  // upright: both sides alike
+    return static_cast<double>(e[0].distance_m);
+  };
+  // Upright: sonar (z_m above the torso) over the floor, 17 deg down (tilt + edge): ~1.3 m,
+  // beyond §2.1's 1.2 m cap.
+  const double upright = floor_at("");
+  const double h = geometry::torso_height_m(st.joints, 0, 0) + c.z_m;
+  EXPECT_NEAR(upright, h / std::sin(c.tilt_rad + c.floor.edge_rad), 0.005);
+  EXPECT_GT(upright, 1.2);
+  EXPECT_LT(upright, 1.4);
+  // Leaning 3 deg forward (a walk): inside the grid's range.
+  const double lean = floor_at("  pitch_rad: 0.0524\n");
+  EXPECT_LT(lean, 1.15);
+  EXPECT_GT(lean, 1.0);
+  // Leaning back: the cones' lower edge no longer meets the floor within max_range_m.
+  World w(robot_scenario("  pitch_rad: -0.3\n"));
+  w.at(0, st);
+  const auto e = w.sonar_echoes(st, 0, c);
+  EXPECT_NE(e[0].source, EchoSource::Floor);
+}
+
+TEST(SimWorld, FloorEchoesAreRandomAtTheConfiguredRate)
+{
+  SonarConfig c = yaml_sonar();
+  c.dropout_probability = c.crosstalk_probability = 0;
+  World w(robot_scenario(""));
+  WorldState st;
+  w.at(0, st);
+  EXPECT_NEAR(share(w, st, c, EchoSource::Floor), c.floor.probability, 0.03);
+  EXPECT_GT(c.floor.probability, 0.1);  // the shipped model has floor echoes
+}
+
+TEST(SimWorld, DropoutsReadTheNoEchoValue)
+{
+  SonarConfig c = ideal_sonar();
+  c.dropout_probability = 0.05;
+  World w(robot_scenario("", "robots: [{id: 1, path: [{x: 1.0, y: 0.0}]}]\n"));
+  WorldState st;
+  w.at(0, st);
+  EXPECT_NEAR(share(w, st, c, EchoSource::Dropout), 0.05, 0.015);
+  EXPECT_NEAR(share(w, st, c, EchoSource::Obstacle), 0.95, 0.015);
+  for (uint64_t i = 0; i < 400; ++i) {
+    const auto e = w.sonar_echoes(st, i, c)[0];
+    if (e.source == EchoSource::Dropout) {
+      EXPECT_FLOAT_EQ(e.distance_m, static_cast<float>(c.max_m));
+    }
+  }
+}
+
+TEST(SimWorld, CrosstalkGivesTheOtherSidesEcho)
+{
+  // A robot heard by the right cone only (45 deg right, 0.9 m): the left receiver hears nothing
+  // but, at the cross-talk rate, the right transmitter's echo off it.
+  SonarConfig c = ideal_sonar();
+  c.max_m = 3.0;  // the goal posts 4.5 m ahead stay out of range
+  c.crosstalk_probability = 0.1;
+  World w(robot_scenario("", "robots: [{id: 1, path: [{x: 0.65, y: -0.65}]}]\n"));
+  WorldState st;
+  w.at(0, st);
+  EXPECT_NEAR(share(w, st, c, EchoSource::Crosstalk, 0), 0.1, 0.02);
+  EXPECT_EQ(share(w, st, c, EchoSource::Crosstalk, 1), 0.0);  // the left cone hears nothing to give
+  for (uint64_t i = 0; i < 400; ++i) {
+    const auto e = w.sonar_echoes(st, i, c);
+    if (e[0].source != EchoSource::Crosstalk) {
+      EXPECT_FLOAT_EQ(e[0].distance_m, 3.0f);
+      continue;
+    }
+    EXPECT_EQ(e[1].source, EchoSource::Obstacle);
+    EXPECT_NEAR(e[0].distance_m, e[1].distance_m + 0.03785, 0.05);  // half the way between the pairs longer
+  }
+}
+
+TEST(SimWorld, ArmsHeldInFrontEchoAndHangingArmsDoNot)
+{
+  SonarConfig c = ideal_sonar();
+  c.arm_probability = 0.8;
+  WorldState st;
+  World down(robot_scenario(""));
+  down.at(0, st);
+  EXPECT_EQ(share(down, st, c, EchoSource::Arm, 0), 0.0);
+  EXPECT_EQ(share(down, st, c, EchoSource::Arm, 1), 0.0);
+  World forward(robot_scenario("  arms: forward\n", "robots: [{id: 1, path: [{x: 1.0, y: 0.0}]}]\n"));
+  forward.at(0, st);
+  EXPECT_LT(st.joints[geometry::LShoulderPitch], 0.5f);  // the joint angles say so
+  for (int side = 0; side < 2; ++side) {
+    EXPECT_NEAR(share(forward, st, c, EchoSource::Arm, side), 0.8, 0.03);
+    for (uint64_t i = 0; i < 200; ++i) {
+      const auto e = forward.sonar_echoes(st, i, c)[static_cast<size_t>(side)];
+      if (e.source == EchoSource::Arm) {
+        // First echo only: the arm, a hand's length ahead, hides the robot at 1 m.
+        EXPECT_GE(e.distance_m, static_cast<float>(c.min_m));
+        EXPECT_LT(e.distance_m, 0.3f);
+      } else {
+        EXPECT_NEAR(e.distance_m, 1.0 - World::kRobotRadius - 0.0507, 0.05);
+      }
+    }
+  }
+}
+
+TEST(SimWorld, FallenForwardTheSonarHearsTheFloorUnderItsChest)
+{
+  SonarConfig c = yaml_sonar();
+  c.floor.probability = 1;
+  c.dropout_probability = c.crosstalk_probability = 0;
+  World w(robot_scenario("  fall: {t: 1.0, direction: forward, duration_s: 0.8}\n",
+                         "robots: [{id: 1, path: [{x: 1.0, y: 0.0}]}]\n"));
+  WorldState st;
+  w.at(0.5, st);
+  EXPECT_EQ(st.torso_angle_y, 0.0);
+  EXPECT_EQ(w.sonar_echoes(st, 0, c)[0].source, EchoSource::Obstacle);
+  w.at(1.4, st);  // half-way down: the floor about half a metre ahead
+  EXPECT_NEAR(st.torso_angle_y, 3.14159265 / 4, 1e-6);
+  const auto mid = w.sonar_echoes(st, 0, c);
+  EXPECT_EQ(mid[0].source, EchoSource::Floor);
+  EXPECT_LT(mid[0].distance_m, 0.6f);
+  w.at(3.0, st);
+  EXPECT_NEAR(st.torso_angle_y, 3.14159265 / 2, 1e-6);
+  const auto lying = w.sonar_echoes(st, 0, c);
+  EXPECT_EQ(lying[0].source, EchoSource::Floor);
+  EXPECT_FLOAT_EQ(lying[0].distance_m, static_cast<float>(c.min_m));
+  // Fallen backwards it looks at the ceiling: no echo.
+  World back(
+      robot_scenario("  fall: {t: 0.0, direction: backward}\n", "robots: [{id: 1, path: [{x: 1.0, y: 0.0}]}]\n"));
+  back.at(2.0, st);
+  EXPECT_NEAR(st.torso_angle_y, -3.14159265 / 2, 1e-6);
+  EXPECT_EQ(back.sonar_echoes(st, 0, c)[0].source, EchoSource::None);
+  const std::string robot = "name: t\nseed: 1\nrobot:\n  path: [{t: 0, x: 0, y: 0}]\n";
+  expect_error(robot + "  fall: {t: 1, direction: up}\n", "robot.fall.direction: expected forward");
+  expect_error(robot + "  fall: {direction: left}\n", "robot.fall: missing key 't'");
+  expect_error(robot + "  pitch_rad: 1.2\n", "robot.pitch_rad");
+  expect_error(robot + "  arms: up\n", "robot.arms: unknown arm posture");
 }
 
 TEST(SimWorld, CameraMatrixFollowsHead)
