@@ -11,8 +11,36 @@ min_distance_m: 0.27         # at or below: a "close" measurement that only stre
 arc_thickness_m: 0.1         # §2.1: an arc 100 mm thick is marked occupied at the measured distance
 forget_period_s: 2.0         # §2.1: an empty measurement is added to every cell every two seconds
 further_echoes_occupied: false  # §2.1: further echoes only free the area up to themselves (B-Human 2013)
-min_cluster_cells: 1         # §2.1 reports every cluster; raise to drop single-cell specks
+# Not in the paper: one obstacle's cells can fall apart into neighbouring clusters (part of its
+# arc freed by the other cone, a dropout); clusters with centres nearer than this are reported as
+# one obstacle (a NAO is about 0.3 m across). 0: never merged.
+merge_distance_m: 0.3
+min_cluster_cells: 4         # §2.1 reports every cluster; smaller ones are arc fragments (narrowing) and specks
+# Not in the paper: a single cone's echo lies somewhere on a 90 deg arc. Its arc marks only the
+# cells within this many occupied entries of the arc's best-supported cell, so arcs from other
+# cones and robot positions intersect down to the obstacle instead of leaving the cone's width
+# marked (false obstacles beside it). -1: every cell of the arc (§2.1 as written).
+arc_narrowing_slack: 4
 centre_depth_m: 0.125        # not in the paper: reported centre this far behind the heard front (0.05 = plain weighted mean)
+
+# §2.1 assumes an upright torso (the model is 2-D): above this tilt from vertical (LoLA torso
+# angles; a fall, getting up) no measurement is entered. A walk tilts the torso a few degrees.
+max_tilt_rad: 0.26           # 15 deg (estimate: well above walking, below falling)
+
+# Floor echoes (§2.1: "larger measurements sometimes result from the floor"): the cones' lower
+# edge meets the floor at a slant distance that shrinks as the torso pitches forward (or rolls to
+# a side). Echoes from (expected floor - margin) on are entered as "free up to there".
+floor:
+  sonar_height_m: 0.377      # torso in the walking stand (0.317 m) + transducers 0.06 m above it
+  depression_deg: 17.0       # upright, the floor echoes from 17 deg below horizontal: ~1.29 m (estimate, as config/sim.yaml)
+  margin_m: 0.15             # floor echoes spread (carpet, sway); nearer ones are obstacles
+
+# Own arms held in front (goalkeeper, carrying, arm motions) echo at a hand's length; while one is
+# in front, nearer echoes are not entered (neither free nor occupied: what is behind is hidden).
+arms:
+  max_shoulder_pitch_rad: 1.0  # hanging arms: ~1.5 rad; held in front: ~0-0.6 rad
+  max_shoulder_roll_rad: 0.8   # held out sideways is not in front
+  echo_within_m: 0.35          # the arm is within ~0.3 m of the transducers
 
 # §2.1 measuring cones, one per transmitter/receiver pair: origin between transmitter and
 # receiver (robot frame, m), axis angle and opening (deg). B-Human 2013 values (DESIGN.md §6).

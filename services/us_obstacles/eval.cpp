@@ -150,6 +150,14 @@ EvalResult evaluate(const sim::Scenario& scenario, const Config& config, const E
       m[i].echoes_m[0] = sonar[i];
     }
     model.set_odometry({state.robot.x, state.robot.y, state.robot.theta});
+    Posture posture;  // what nao/sensors carries: LoLA Angles, shoulder joints
+    posture.angle_x_rad = state.torso_angle_x;
+    posture.angle_y_rad = state.torso_angle_y;
+    posture.shoulder_pitch_rad = {state.joints[naostack::geometry::LShoulderPitch],
+                                  state.joints[naostack::geometry::RShoulderPitch]};
+    posture.shoulder_roll_rad = {state.joints[naostack::geometry::LShoulderRoll],
+                                 state.joints[naostack::geometry::RShoulderRoll]};
+    model.set_posture(posture);
     const auto obs = model.update(static_cast<uint64_t>(std::llround(t * 1e9)), m);
     ++updates;
     reported_counts.push_back(static_cast<double>(obs.size()));
@@ -243,6 +251,9 @@ EvalResult evaluate(const sim::Scenario& scenario, const Config& config, const E
   r.mean_false = updates ? static_cast<double>(false_total) / updates : 0;
   r.median_reported = percentile(reported_counts, 0.5);
   r.median_error_m = percentile(all_errors, 0.5);
+  r.tilted = model.tilted();
+  r.floor_echoes = model.floor_echoes();
+  r.arm_echoes = model.arm_echoes();
   return r;
 }
 
@@ -264,7 +275,9 @@ std::string EvalResult::to_json() const
   }
   s += "],\"false_obstacles_per_min\":" + num(false_per_min) + ",\"mean_false_obstacles\":" + num(mean_false) +
        ",\"median_reported\":" + num(median_reported) +
-       ",\"median_error_m\":" + (median_error_m >= 0 ? num(median_error_m) : "null") + "}";
+       ",\"median_error_m\":" + (median_error_m >= 0 ? num(median_error_m) : "null") +
+       ",\"tilted\":" + std::to_string(tilted) + ",\"floor_echoes\":" + std::to_string(floor_echoes) +
+       ",\"arm_echoes\":" + std::to_string(arm_echoes) + "}";
   return s;
 }
 

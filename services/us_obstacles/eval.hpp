@@ -42,6 +42,9 @@ struct EvalResult {
   double mean_false = 0;                // unmatched reported obstacles per update
   double median_reported = 0;           // reported obstacles per update
   double median_error_m = -1;           // over every obstacle's matched, heard updates
+  uint64_t tilted = 0;                  // measurements not entered: torso beyond max_tilt_rad
+  uint64_t floor_echoes = 0;            // echoes entered as the floor
+  uint64_t arm_echoes = 0;              // echoes ignored as the own arms
   std::string to_json() const;
 };
 

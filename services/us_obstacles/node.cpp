@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "hal_nao/lola_layout.hpp"
+
 namespace naostack::us_obstacles {
 
 const runtime::ParamTable<NodeParams>& node_table()
@@ -61,6 +63,15 @@ void UsObstaclesNode::on_game_state(const nao::GameState& g)
 void UsObstaclesNode::on_sensors(const nao::SensorFrame& s)
 {
   if (frames_++ % static_cast<uint64_t>(p_.frames_per_measurement) != 0) return;
+  // The posture the sonar measured in: torso angles (tilt limit, floor distance) and shoulders
+  // (own arms in front).
+  Posture posture;
+  posture.angle_x_rad = s.angles_rad()[0];
+  posture.angle_y_rad = s.angles_rad()[1];
+  posture.shoulder_pitch_rad = {s.position_rad()[lola::LShoulderPitch], s.position_rad()[lola::RShoulderPitch]};
+  posture.shoulder_roll_rad = {s.position_rad()[lola::LShoulderRoll], s.position_rad()[lola::RShoulderRoll]};
+  model_.set_posture(posture);
+  const uint64_t tilted_before = model_.tilted();
   std::array<Measurement, 2> m{};
   for (size_t i = 0; i < 2; ++i) {
     m[i].pair = i == 0 ? Pair::LeftToLeft : Pair::RightToRight;
@@ -78,6 +89,13 @@ void UsObstaclesNode::on_sensors(const nao::SensorFrame& s)
     });
   }
 
+  if (model_.tilted() != tilted_before) {
+    diag(runtime::Severity::info, "tilted", [&] {
+      return "torso tilted " + std::to_string(torso_tilt_rad(posture.angle_x_rad, posture.angle_y_rad)) +
+             " rad (max_tilt_rad " + std::to_string(p_.grid.max_tilt_rad) + "): sonar not entered, " +
+             std::to_string(model_.tilted()) + " measurements so far";
+    });
+  }
   msg_.header().stamp_ns(stamp);
   auto& out = msg_.obstacles();
   out.clear();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 namespace naostack::us_obstacles {
@@ -78,8 +79,28 @@ const runtime::ParamTable<Config>& config_table()
               "later echoes occupy too (false: they only free the area up to themselves, §2.1)")
         .number("min_cluster_cells", &Config::min_cluster_cells, at_least(1), "cells",
                 "smaller clusters are not reported")
+        .number("arc_narrowing_slack", &Config::arc_narrowing_slack, in(-1, static_cast<double>(kMaxHistory)),
+                "entries",
+                "an echo's arc marks only cells within this many occupied entries of its best-supported cell; -1: "
+                "the whole arc (§2.1)")
+        .number("merge_distance_m", &Config::merge_distance_m, at_least(0), "m",
+                "clusters whose centres are nearer than this are reported as one obstacle; 0: never merged")
         .number("centre_depth_m", &Config::centre_depth_m, at_least(0), "m",
                 "reported centre this far behind the heard front (arc_thickness_m / 2: the plain weighted mean)");
+    t.number("max_tilt_rad", &Config::max_tilt_rad, in(0, kPi), "rad",
+             "torso tilt from vertical (LoLA Angles) above which nothing is entered (§2.1 assumes an upright torso)")
+        .number("floor.sonar_height_m", &Config::floor_sonar_height_m, above(0), "m",
+                "sonar above the floor with the torso upright (walking stand)")
+        .number("floor.depression_deg", &Config::floor_depression_rad, in(0, 90), "deg",
+                "below horizontal, upright: the direction the floor echoes from", kPi / 180)
+        .number("floor.margin_m", &Config::floor_margin_m, at_least(0), "m",
+                "echoes this much nearer than the expected floor (torso pitch and roll) count as floor")
+        .number("arms.max_shoulder_pitch_rad", &Config::arm_max_shoulder_pitch_rad, in(-kPi, kPi), "rad",
+                "an arm is in front of the sonar below this shoulder pitch ...")
+        .number("arms.max_shoulder_roll_rad", &Config::arm_max_shoulder_roll_rad, in(0, kPi), "rad",
+                "... and within this shoulder roll (not held out sideways)")
+        .number("arms.echo_within_m", &Config::arm_echo_within_m, at_least(0), "m",
+                "echoes nearer than this are the arm while one is in front: not entered");
     for (size_t i = 0; i < kPairs; ++i) {
       t.nested(
           std::string("cones.") + pair_name(static_cast<Pair>(i)) + ".", [i](Config& c) -> Cone& { return c.cones[i]; },
@@ -219,6 +240,7 @@ void UsGrid::cell_center(int gx, int gy, double& x, double& y) const
 const char* UsGrid::check(const Measurement& m) const
 {
   if (static_cast<size_t>(m.pair) >= kPairs) return "unknown transmitter/receiver pair";
+  if (!(m.range_m >= 0)) return "range is negative or not a number";
   if (m.echo_count > kMaxEchoes) return "more than 10 echoes";
   for (size_t i = 0; i < m.echo_count; ++i) {
     const float d = m.echoes_m[i];
@@ -237,7 +259,7 @@ void UsGrid::add(const Measurement& m)
   // Distance intervals along the cone and what each does to its cells (§2.1).
   std::array<Segment, 2 * kMaxEchoes + 2> segs;
   size_t n = 0;
-  const double max_d = config_.max_distance_m;
+  const double max_d = m.range_m > 0 ? std::min<double>(m.range_m, config_.max_distance_m) : config_.max_distance_m;
   const double t = config_.arc_thickness_m;
   auto seg = [&](double r0, double r1, Action a) {
     if (r1 > r0) segs[n++] = {r0 * r0, r1 * r1, a};
@@ -274,11 +296,21 @@ void UsGrid::add(const Measurement& m)
   }
   if (first || in_range_end) seg(end, max_d, Action::Free);
   if (n == 0) return;
-  apply_cone(config_.cones[static_cast<size_t>(m.pair)], segs.data(), n);
+  const Cone& cone = config_.cones[static_cast<size_t>(m.pair)];
+  int occupy_min = 0;
+  if (config_.arc_narrowing_slack >= 0 && !first) {
+    // The echo comes from somewhere on its arc. Where the arc already crosses cells that earlier
+    // arcs (other cones, other robot positions) marked, the obstacle is there: only the arc's
+    // best-supported cells are marked again, and its other cells are left alone, so that arcs
+    // intersect down to the obstacle instead of piling up along the cone's whole width.
+    occupy_min = apply_cone(cone, segs.data(), n, true, 0) - config_.arc_narrowing_slack;
+  }
+  apply_cone(cone, segs.data(), n, false, occupy_min);
 }
 
-void UsGrid::apply_cone(const Cone& cone, const Segment* segs, size_t n_segs)
+int UsGrid::apply_cone(const Cone& cone, const Segment* segs, size_t n_segs, bool scan, int occupy_min)
 {
+  int max_count = 0;
   const double ct = std::cos(robot_.theta_rad), st = std::sin(robot_.theta_rad);
   const double sx = robot_.x_m + ct * cone.x_m - st * cone.y_m;
   const double sy = robot_.y_m + st * cone.x_m + ct * cone.y_m;
@@ -311,7 +343,7 @@ void UsGrid::apply_cone(const Cone& cone, const Segment* segs, size_t n_segs)
   const int gx1 = std::min(hi, static_cast<int>(std::floor(max_x / cell_m_)));
   const int gy0 = std::max(lo, static_cast<int>(std::ceil(min_y / cell_m_)));
   const int gy1 = std::min(hi, static_cast<int>(std::floor(max_y / cell_m_)));
-  if (gx0 > gx1 || gy0 > gy1) return;
+  if (gx0 > gx1 || gy0 > gy1) return 0;
 
   const int thr = config_.occupied_threshold;
   for (int gy = gy0; gy <= gy1; ++gy) {
@@ -333,12 +365,16 @@ void UsGrid::apply_cone(const Cone& cone, const Segment* segs, size_t n_segs)
         if (d2 < segs[s].r1_sq) {
           if (d2 >= segs[s].r0_sq) {
             Cell& c = row[col[gx]];
+            if (scan) {
+              if (segs[s].action == Action::Occupy) max_count = std::max<int>(max_count, c.count);
+              break;
+            }
             switch (segs[s].action) {
               case Action::Free:
                 push(c, false);
                 break;
               case Action::Occupy:
-                push(c, true);
+                if (c.count >= occupy_min) push(c, true);
                 break;
               case Action::Support:
                 if (c.count >= thr) push(c, true);  // counts as measured occupied again
@@ -350,6 +386,7 @@ void UsGrid::apply_cone(const Cone& cone, const Segment* segs, size_t n_segs)
       }
     }
   }
+  return max_count;
 }
 
 std::span<const Obstacle> UsGrid::cluster()
@@ -431,7 +468,42 @@ std::span<const Obstacle> UsGrid::cluster()
       o.weight = static_cast<int>(w_sum);
     }
   }
+  merge_near();
   return {obstacles_.data(), n_obstacles_};
+}
+
+void UsGrid::merge_near()
+{
+  // One obstacle's cells can fall apart into neighbouring clusters (an arc partly freed by the
+  // other cone, a dropout); clusters whose centres are nearer than a robot's size are one
+  // obstacle: their weighted mean, with the spread of both (mixture moments).
+  const double m2 = config_.merge_distance_m * config_.merge_distance_m;
+  if (m2 <= 0) return;
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (size_t i = 0; i < n_obstacles_ && !merged; ++i) {
+      for (size_t j = i + 1; j < n_obstacles_ && !merged; ++j) {
+        Obstacle& a = obstacles_[i];
+        const Obstacle& b = obstacles_[j];
+        const double dx = a.x_m - b.x_m, dy = a.y_m - b.y_m;
+        if (dx * dx + dy * dy >= m2) continue;
+        const double wa = a.weight, wb = b.weight, w = std::max(1.0, wa + wb);
+        const double x = (wa * a.x_m + wb * b.x_m) / w, y = (wa * a.y_m + wb * b.y_m) / w;
+        auto moment = [&](double ca, double cb, double pa, double qa, double pb, double qb, double p, double q) {
+          return (wa * (ca + (pa - p) * (qa - q)) + wb * (cb + (pb - p) * (qb - q))) / w;
+        };
+        a.cov_xx = moment(a.cov_xx, b.cov_xx, a.x_m, a.x_m, b.x_m, b.x_m, x, x);
+        a.cov_yy = moment(a.cov_yy, b.cov_yy, a.y_m, a.y_m, b.y_m, b.y_m, y, y);
+        a.cov_xy = moment(a.cov_xy, b.cov_xy, a.x_m, a.y_m, b.x_m, b.y_m, x, y);
+        a.x_m = x;
+        a.y_m = y;
+        a.cells += b.cells;
+        a.weight += b.weight;
+        obstacles_[j] = obstacles_[--n_obstacles_];
+        merged = true;
+      }
+    }
+  }
 }
 
 void UsGrid::snapshot(uint8_t* out, size_t size) const
@@ -447,6 +519,57 @@ void UsGrid::snapshot(uint8_t* out, size_t size) const
 }
 
 // ---------------------------------------------------------------------------------------------
+double torso_tilt_rad(double angle_x_rad, double angle_y_rad)
+{
+  // The torso's z axis against gravity: cos(tilt) = cos(roll) cos(pitch) for LoLA's angles.
+  return std::acos(std::clamp(std::cos(angle_x_rad) * std::cos(angle_y_rad), -1.0, 1.0));
+}
+
+double expected_floor_m(const Config& c, double cone_angle_rad, const Posture& p)
+{
+  // The upright floor direction (depression below the cone's axis), turned by the torso's
+  // pitch and roll (LoLA: rot_y(pitch) * rot_x(roll)); where it meets the floor from the sonar's
+  // height is the floor echo's slant distance.
+  const double cd = std::cos(c.floor_depression_rad), sd = std::sin(c.floor_depression_rad);
+  const double a = std::cos(cone_angle_rad) * cd, b = std::sin(cone_angle_rad) * cd, z = -sd;
+  const double r = std::isfinite(p.angle_x_rad) ? p.angle_x_rad : 0.0;
+  const double q = std::isfinite(p.angle_y_rad) ? p.angle_y_rad : 0.0;
+  const double ez = -a * std::sin(q) + (b * std::sin(r) + z * std::cos(r)) * std::cos(q);
+  if (ez > -1e-3) return std::numeric_limits<double>::infinity();
+  return c.floor_sonar_height_m / -ez;
+}
+
+bool arm_in_front(const Config& c, const Posture& p, int side)
+{
+  const size_t i = side == 0 ? 0 : 1;
+  return p.shoulder_pitch_rad[i] < c.arm_max_shoulder_pitch_rad &&
+         std::abs(p.shoulder_roll_rad[i]) <= c.arm_max_shoulder_roll_rad;
+}
+
+bool UsObstacleModel::gate(const Measurement& in, Measurement& out)
+{
+  const Config& c = grid_.config();
+  out = in;
+  if (in.echo_count > 0 && in.echoes_m[0] < c.arm_echo_within_m &&
+      (arm_in_front(c, posture_, 0) || arm_in_front(c, posture_, 1))) {
+    // The first echo is (probably) the own arm; whatever is behind it is hidden.
+    ++arm_;
+    return false;
+  }
+  const double floor =
+      expected_floor_m(c, c.cones[static_cast<size_t>(in.pair)].angle_rad, posture_) - c.floor_margin_m;
+  if (floor < c.max_distance_m) {
+    // Echoes from the expected floor on are the floor: the measurement covers the cone up to there.
+    size_t n = 0;
+    while (n < in.echo_count && in.echoes_m[n] < floor) ++n;
+    if (n < in.echo_count && in.echoes_m[n] < floor + 2 * c.floor_margin_m) ++floor_;  // not a no-echo value
+    out.echo_count = static_cast<uint8_t>(n);
+    out.range_m = static_cast<float>(std::max(floor, 1e-3));
+    if (in.range_m > 0) out.range_m = std::min(out.range_m, in.range_m);
+  }
+  return true;
+}
+
 UsObstacleModel::UsObstacleModel(const Config& config) : grid_(config)
 {}
 
@@ -481,7 +604,14 @@ std::span<const Obstacle> UsObstacleModel::update(uint64_t stamp_ns, std::span<c
     ++forgets_;
     last_forget_ns_ += period_ns * ((stamp_ns - last_forget_ns_) / period_ns);
   }
+  const double tilt = torso_tilt_rad(posture_.angle_x_rad, posture_.angle_y_rad);
+  const bool tilted = std::isfinite(tilt) && tilt > grid_.config().max_tilt_rad;
   for (const auto& m : measurements) {
+    if (tilted) {
+      // Fallen or strongly tilted: the cones see the floor or the sky, not obstacles (§2.1 is 2-D).
+      ++tilted_;
+      continue;
+    }
     if (const char* why = grid_.check(m)) {
       ++invalid_;
       if (errors) {
@@ -492,7 +622,8 @@ std::span<const Obstacle> UsObstacleModel::update(uint64_t stamp_ns, std::span<c
       }
       continue;
     }
-    grid_.add(m);
+    Measurement gated;
+    if (gate(m, gated)) grid_.add(gated);
   }
   const auto obs = grid_.cluster();
   n_obstacles_ = obs.size();

@@ -56,12 +56,29 @@ struct Config {
   double forget_period_s;        // a free pass over every cell this often
   bool further_echoes_occupied;  // later echoes occupy too (else they only free up to themselves)
   int min_cluster_cells;         // smaller clusters are not reported
+  double merge_distance_m;       // clusters with centres nearer than this are one obstacle (0: never)
+  // An echo's arc marks only the cells within this many occupied entries of its best-supported
+  // cell (arcs intersect down to the obstacle); -1: the whole arc, as §2.1.
+  int arc_narrowing_slack;
   // The sonar hears the front of an obstacle, and the weighted centre of its cells lies half an
   // arc behind that front; consumers want the obstacle's centre. The reported centre is moved
   // back by centre_depth_m - arc_thickness_m / 2 along its direction (no move when the depth is
   // half the arc: the paper's plain weighted mean; B-Human 2013 moves its centres back as well).
   double centre_depth_m;
   std::array<Cone, kPairs> cones;  // indexed by Pair
+  // §2.1 models in 2-D because the torso is upright whenever the sonar is relied on: above this
+  // tilt of the torso from vertical (a fall, getting up) nothing is entered.
+  double max_tilt_rad;
+  // Floor echoes: a cone's lower edge meets the floor at a slant distance that shrinks as the
+  // torso pitches forward (or rolls to that side). Echoes from there on are entered as "nothing
+  // up to the floor" instead of as obstacles.
+  double floor_sonar_height_m;  // sonar above the floor, upright
+  double floor_depression_rad;  // the direction below horizontal the floor echoes from, upright
+  double floor_margin_m;        // echoes this much before the expected floor count as floor too
+  // Own arms held in front are heard by the cones; near echoes then are the arm, not an obstacle.
+  double arm_max_shoulder_pitch_rad;  // an arm is in front below this shoulder pitch ...
+  double arm_max_shoulder_roll_rad;   // ... and within this shoulder roll
+  double arm_echo_within_m;           // echoes nearer than this are ignored while an arm is in front
 
   // Throws std::invalid_argument naming the key when a value is outside config_table()'s limits.
   void validate() const;
@@ -76,7 +93,25 @@ struct Measurement {
   Pair pair = Pair::LeftToLeft;
   uint8_t echo_count = 0;
   std::array<float, kMaxEchoes> echoes_m{};
+  // > 0: the measurement says nothing beyond this distance (the floor's echo, UsObstacleModel::
+  // gate()); "no echo" then frees the cone up to here only. 0: up to max_distance_m.
+  float range_m = 0;
 };
+
+// What the body does while a measurement is taken (nao/sensors: LoLA Angles and joint positions).
+struct Posture {
+  double angle_x_rad = 0;                              // torso roll, LoLA Angles[0]
+  double angle_y_rad = 0;                              // torso pitch (forward positive), LoLA Angles[1]
+  std::array<double, 2> shoulder_pitch_rad{1.5, 1.5};  // left, right
+  std::array<double, 2> shoulder_roll_rad{0.15, -0.15};
+};
+// Torso tilt from vertical (rad) for LoLA's torso angles; NaN when they are not finite.
+double torso_tilt_rad(double angle_x_rad, double angle_y_rad);
+// Expected slant distance of the floor echo of a cone (axis angle_rad in the robot frame) at a
+// posture, or +inf when its lower edge does not meet the floor (leaning back).
+double expected_floor_m(const Config& c, double cone_angle_rad, const Posture& p);
+// Whether an arm is held where the cones hear it (left: 0, right: 1).
+bool arm_in_front(const Config& c, const Posture& p, int side);
 
 struct Cell {
   uint16_t history = 0;  // bit 0 newest; 1 = occupied
@@ -146,7 +181,10 @@ private:
   size_t index(int gx, int gy) const { return row_[gy + n_ / 2] + col_[gx + n_ / 2]; }
   void update_tables();
   void push(Cell& c, bool occupied);
-  void apply_cone(const Cone& cone, const Segment* segs, size_t n_segs);
+  // Applies the segments to the cone's cells (scan: changes nothing and returns the highest count
+  // among the Occupy segments' cells); Occupy marks only cells with at least occupy_min entries.
+  int apply_cone(const Cone& cone, const Segment* segs, size_t n_segs, bool scan, int occupy_min);
+  void merge_near();
   void clear_column(int wx);
   void clear_row(int wy);
 
@@ -175,6 +213,8 @@ public:
   explicit UsObstacleModel(const Config& config);
 
   void set_odometry(const Pose2& odom);
+  // The posture of the measurements that follow (floor gating, tilt limit, own arms).
+  void set_posture(const Posture& p) { posture_ = p; }
   // §2.1: the grid is cleared while the robot is penalized and takes no measurements then.
   void set_penalized(bool penalized);
   bool penalized() const { return penalized_; }
@@ -190,6 +230,12 @@ public:
   std::span<const Obstacle> obstacles() const { return {obstacles_.data(), n_obstacles_}; }
   uint64_t forgets() const { return forgets_; }
   uint64_t invalid() const { return invalid_; }
+  uint64_t tilted() const { return tilted_; }       // measurements not entered: torso beyond max_tilt_rad
+  uint64_t floor_echoes() const { return floor_; }  // echoes entered as floor, not as obstacles
+  uint64_t arm_echoes() const { return arm_; }      // echoes ignored as the own arm
+  // Applies the posture to one valid measurement: the measurement to enter (floor echoes become
+  // "free up to the floor"), or false when nothing is to be entered (own arm).
+  bool gate(const Measurement& in, Measurement& out);
 
 private:
   UsGrid grid_;
@@ -198,6 +244,8 @@ private:
   uint64_t last_forget_ns_ = 0;
   uint64_t forgets_ = 0;
   uint64_t invalid_ = 0;
+  uint64_t tilted_ = 0, floor_ = 0, arm_ = 0;
+  Posture posture_;
   std::array<Obstacle, kMaxObstacles> obstacles_{};
   size_t n_obstacles_ = 0;
 };

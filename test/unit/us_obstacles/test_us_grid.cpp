@@ -22,6 +22,10 @@ us::Config axis_config()
   us::Config c = naostack::test::service_params(us::config_table(), "us_obstacles");
   c.cones[0] = {0, 0, 0, kPi / 2};
   c.centre_depth_m = c.arc_thickness_m / 2;  // the paper's plain weighted mean
+  // §2.1 as written: whole arcs, every cluster, none merged (the additions have their own tests).
+  c.arc_narrowing_slack = -1;
+  c.min_cluster_cells = 1;
+  c.merge_distance_m = 0;
   return c;
 }
 
