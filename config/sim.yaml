@@ -27,7 +27,8 @@ sonar:                       # a NAO V6 through LoLA: one distance (the first ec
     # The floor echoes from 14.5 deg below the axis (17 deg below horizontal with the tilt): a
     # robot in the walking stand (torso 0.317 m up) hears it at 1.29 m, "larger than 1.2 m" (§2.1);
     # each degree of forward torso pitch brings it about 7 cm nearer. Estimates.
-    probability: 0.3         # per measurement when nothing nearer echoes (§2.1: "sometimes")
+    probability: 0.3         # per measurement when nothing nearer echoes, upright (§2.1: "sometimes")
+    certain_deg: 25.0        # the steeper the floor is hit, the stronger its echo: always from 25 deg down on
     edge_deg: 14.5
     noise_sigma_m: 0.05      # carpet: a diffuse, spread-out echo
     max_range_m: 3.0         # farther floor hits are too weak to be heard

@@ -33,7 +33,7 @@ max_tilt_rad: 0.26           # 15 deg (estimate: well above walking, below falli
 floor:
   sonar_height_m: 0.377      # torso in the walking stand (0.317 m) + transducers 0.06 m above it
   depression_deg: 17.0       # upright, the floor echoes from 17 deg below horizontal: ~1.29 m (estimate, as config/sim.yaml)
-  margin_m: 0.15             # floor echoes spread (carpet, sway); nearer ones are obstacles
+  margin_m: 0.1              # 2 sigma of the floor echo's spread (config/sim.yaml: 0.05 m); nearer ones are obstacles
 
 # Own arms held in front (goalkeeper, carrying, arm motions) echo at a hand's length; while one is
 # in front, nearer echoes are not entered (neither free nor occupied: what is behind is hidden).

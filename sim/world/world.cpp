@@ -705,7 +705,14 @@ std::array<SonarEcho, 2> World::sonar_echoes(const WorldState& s, uint64_t sampl
       const double h = std::max(0.02, torso_h + (torso * Eigen::Vector3d(c.x_m, c.y_m, cfg.z_m)).z());
       if (e.z() < -1e-3) {
         const double slant = h / -e.z();
-        if (slant <= cfg.floor.max_range_m && chance(0xf100aULL, side) < cfg.floor.probability)
+        // Steeper incidence, stronger echo: the probability rises from its upright value to 1
+        // at certain_rad below horizontal.
+        const double upright = cfg.tilt_rad + cfg.floor.edge_rad, depression = std::asin(std::min(1.0, -e.z()));
+        const double rise = cfg.floor.certain_rad > upright
+                                ? std::clamp((depression - upright) / (cfg.floor.certain_rad - upright), 0.0, 1.0)
+                                : 1.0;
+        const double p = cfg.floor.probability + (1 - cfg.floor.probability) * rise;
+        if (slant <= cfg.floor.max_range_m && chance(0xf100aULL, side) < p)
           echo(slant +
                    cfg.floor.noise_sigma_m * hash_gauss(seed ^ 0xf100bULL, sample * 2 + static_cast<uint64_t>(side)),
                EchoSource::Floor);
@@ -775,7 +782,10 @@ const runtime::ParamTable<SonarConfig>& sonar_table()
                   "full opening angle (DESIGN §6: 90 deg)", kDeg);
   static const auto floor =
       runtime::ParamTable<SonarFloor>()
-          .number("probability", &SonarFloor::probability, in(0, 1), "", "per measurement, when nothing nearer echoes")
+          .number("probability", &SonarFloor::probability, in(0, 1), "",
+                  "per measurement, when nothing nearer echoes, torso upright")
+          .number("certain_deg", &SonarFloor::certain_rad, in(0, 90), "deg",
+                  "from this depression below horizontal on (torso pitched, falling) the floor always echoes", kDeg)
           .number("edge_deg", &SonarFloor::edge_rad, in(0, 90), "deg",
                   "the floor echoes from this far below the cone axis", kDeg)
           .number("noise_sigma_m", &SonarFloor::noise_sigma_m, runtime::at_least(0), "m",

@@ -189,7 +189,8 @@ struct SonarCone {
 // cone's lower edge as far as the floor is concerned), at the slant distance where that direction
 // meets the floor; it depends on the sonar's height and the torso pitch and roll.
 struct SonarFloor {
-  double probability;    // per measurement, when no nearer echo
+  double probability;    // per measurement, when no nearer echo, upright
+  double certain_rad;    // from this depression below horizontal on, the floor always echoes
   double edge_rad;       // below the cone axis
   double noise_sigma_m;  // range spread of the floor echo
   double max_range_m;    // farther floor hits return nothing

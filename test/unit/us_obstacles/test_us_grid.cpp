@@ -466,3 +466,178 @@ TEST(UsSnapshot, RowMajorRobotAtTheCentre)
   EXPECT_EQ(nonzero, 1u);
   EXPECT_THROW(g.snapshot(snap.data(), 100), std::invalid_argument);
 }
+
+// ---- additions to §2.1 for the NAO V6's sonar (issue 22) ----------------------------------------
+
+TEST(UsPosture, TiltAndExpectedFloorFollowTheTorsoAngles)
+{
+  const us::Config c = axis_config();
+  EXPECT_NEAR(us::torso_tilt_rad(0, 0), 0.0, 1e-9);
+  EXPECT_NEAR(us::torso_tilt_rad(0.3, 0), 0.3, 1e-9);
+  EXPECT_NEAR(us::torso_tilt_rad(0, -0.4), 0.4, 1e-9);
+  EXPECT_NEAR(us::torso_tilt_rad(0.3, 0.4), std::acos(std::cos(0.3) * std::cos(0.4)), 1e-9);
+  us::Posture p;
+  // Upright: sonar height over the sine of the depression (config: 0.377 m, 17 deg: 1.289 m).
+  EXPECT_NEAR(us::expected_floor_m(c, 0, p), c.floor_sonar_height_m / std::sin(c.floor_depression_rad), 1e-9);
+  EXPECT_NEAR(us::expected_floor_m(c, 0, p), 1.289, 0.002);
+  // Pitched 3 deg forward: the straight-ahead floor is 3 deg steeper; a cone to the side less so.
+  p.angle_y_rad = 3 * kPi / 180;
+  EXPECT_NEAR(us::expected_floor_m(c, 0, p), c.floor_sonar_height_m / std::sin(c.floor_depression_rad + p.angle_y_rad),
+              1e-6);
+  EXPECT_LT(us::expected_floor_m(c, 0, p), us::expected_floor_m(c, 22.5 * kPi / 180, p));
+  // Rolled to the right (LoLA angle X > 0): the right cone's floor comes nearer, the left's recedes.
+  us::Posture r;
+  r.angle_x_rad = 0.05;
+  EXPECT_LT(us::expected_floor_m(c, -kPi / 8, r), us::expected_floor_m(c, 0, r));
+  EXPECT_GT(us::expected_floor_m(c, kPi / 8, r), us::expected_floor_m(c, 0, r));
+  // Leaning back by more than the depression: no floor.
+  us::Posture back;
+  back.angle_y_rad = -0.4;
+  EXPECT_TRUE(std::isinf(us::expected_floor_m(c, 0, back)));
+  // Bad IMU values: taken as upright.
+  us::Posture nan;
+  nan.angle_y_rad = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NEAR(us::expected_floor_m(c, 0, nan), us::expected_floor_m(c, 0, us::Posture{}), 1e-12);
+}
+
+TEST(UsObstacleModel, NothingIsEnteredWhileTheTorsoIsTiltedBeyondTheLimit)
+{
+  us::UsObstacleModel model(axis_config());
+  model.set_odometry({0, 0, 0});
+  const std::array<us::Measurement, 1> m{meas({0.6f})};
+  us::Posture fallen;
+  fallen.angle_y_rad = model.grid().config().max_tilt_rad + 0.01;  // just beyond the limit, forward
+  model.set_posture(fallen);
+  for (int i = 0; i < 12; ++i) model.update(static_cast<uint64_t>(i) * 96'000'000ull, m);
+  EXPECT_EQ(model.tilted(), 12u);
+  EXPECT_EQ(model.grid().cell(19, 0).history, 0);  // the arc's cell: not a single entry
+  EXPECT_EQ(model.grid().cell(10, 0).history, 0);  // nor the free part
+  EXPECT_TRUE(model.obstacles().empty());
+  // Sideways (roll) counts as well; within the limit the same measurement is entered.
+  us::Posture side;
+  side.angle_x_rad = -(model.grid().config().max_tilt_rad + 0.01);
+  model.set_posture(side);
+  model.update(12 * 96'000'000ull, m);
+  EXPECT_EQ(model.tilted(), 13u);
+  us::Posture walking;
+  walking.angle_y_rad = model.grid().config().max_tilt_rad - 0.01;
+  walking.angle_x_rad = 0.0;
+  model.set_posture(walking);
+  for (int i = 0; i < 10; ++i) model.update((13 + static_cast<uint64_t>(i)) * 96'000'000ull, m);
+  EXPECT_EQ(model.tilted(), 13u);
+  EXPECT_TRUE(model.grid().occupied(19, 0));
+  ASSERT_EQ(model.obstacles().size(), 1u);
+}
+
+TEST(UsObstacleModel, FloorEchoesAreEnteredAsFreeUpToTheExpectedFloor)
+{
+  us::Config c = axis_config();
+  us::UsObstacleModel model(c);
+  model.set_odometry({0, 0, 0});
+  us::Posture lean;
+  lean.angle_y_rad = 0.07;  // 4 deg forward: floor straight ahead at ~1.07 m
+  const double floor = us::expected_floor_m(c, 0, lean);
+  ASSERT_GT(floor, 1.0);
+  ASSERT_LT(floor, 1.12);
+  model.set_posture(lean);
+  const float echo = static_cast<float>(floor - 0.02);  // the floor, within the margin
+  const std::array<us::Measurement, 1> m{meas({echo})};
+  for (int i = 0; i < 12; ++i) model.update(static_cast<uint64_t>(i) * 96'000'000ull, m);
+  EXPECT_EQ(model.floor_echoes(), 12u);
+  EXPECT_TRUE(model.obstacles().empty());
+  int gx = 0, gy = 0;
+  model.grid().cell_of(echo + 0.03, 0, gx, gy);
+  EXPECT_EQ(model.grid().cell(gx, gy).count, 0);  // no arc at the echo
+  model.grid().cell_of(0.8, 0, gx, gy);
+  EXPECT_EQ(model.grid().cell(gx, gy).history, 0);  // nothing but free entries before the floor
+  model.grid().cell_of(floor - c.floor_margin_m - 0.03, 0, gx, gy);
+  EXPECT_EQ(model.grid().cell(gx, gy).history, 0);
+  // Upright, the same distance is nearer than the floor: an obstacle.
+  us::UsObstacleModel upright(c);
+  upright.set_odometry({0, 0, 0});
+  for (int i = 0; i < 12; ++i) upright.update(static_cast<uint64_t>(i) * 96'000'000ull, m);
+  EXPECT_EQ(upright.floor_echoes(), 0u);
+  EXPECT_EQ(upright.obstacles().size(), 1u);
+}
+
+TEST(UsObstacleModel, NearEchoesAreTheOwnArmWhileAnArmIsInFront)
+{
+  us::Config c = axis_config();
+  const std::array<us::Measurement, 1> arm{meas({0.25f})}, far{meas({0.6f})};
+  us::Posture front;
+  front.shoulder_pitch_rad = {0.3, 1.5};  // left arm held in front
+  front.shoulder_roll_rad = {0.05, -0.15};
+  EXPECT_TRUE(us::arm_in_front(c, front, 0));
+  EXPECT_FALSE(us::arm_in_front(c, front, 1));
+  us::Posture wide = front;
+  wide.shoulder_roll_rad = {1.2, -0.15};  // held out sideways
+  EXPECT_FALSE(us::arm_in_front(c, wide, 0));
+
+  us::UsObstacleModel model(c);
+  model.set_odometry({0, 0, 0});
+  model.grid().push(5, 0, true);  // something in the arm's range: a close measurement would touch it
+  model.set_posture(front);
+  for (int i = 0; i < 12; ++i) model.update(static_cast<uint64_t>(i) * 96'000'000ull, arm);
+  EXPECT_EQ(model.arm_echoes(), 12u);
+  EXPECT_EQ(model.grid().cell(5, 0).history, 1);  // untouched: neither freed nor strengthened
+  EXPECT_EQ(model.grid().cell(8, 0).history, 0);
+  // Beyond echo_within_m the echo is an obstacle, arm or not.
+  for (int i = 0; i < 10; ++i) model.update((12 + static_cast<uint64_t>(i)) * 96'000'000ull, far);
+  EXPECT_EQ(model.arm_echoes(), 12u);
+  EXPECT_TRUE(model.grid().occupied(19, 0));
+  // Arms down: the near echo is a measurement (free up to it, arc at it).
+  us::UsObstacleModel down(c);
+  down.set_odometry({0, 0, 0});
+  down.update(0, arm);
+  EXPECT_EQ(down.arm_echoes(), 0u);
+  EXPECT_EQ(down.grid().cell(8, 0).count, 1);  // 0.27 m: inside the arc [0.25, 0.35)
+}
+
+TEST(UsGridNarrowing, AnArcMarksOnlyCellsNearItsBestSupportedOnes)
+{
+  us::Config c = axis_config();
+  c.arc_narrowing_slack = 2;
+  auto g = placed_grid(c);
+  // An obstacle already seen 40 deg left at 0.65 m (cell (15, 13)): 8 occupied entries.
+  fill(g, 15, 13, 8);
+  g.add(meas({0.6f}));
+  // The arc [0.6, 0.7) crosses it: only cells with at least 8 - 2 entries get one more.
+  EXPECT_EQ(g.cell(15, 13).count, 9);
+  EXPECT_EQ(g.cell(19, 0).count, 0);  // on the arc, straight ahead: left alone ...
+  EXPECT_EQ(g.cell(19, 0).history, 0);
+  EXPECT_EQ(g.cell(10, 0).history, 0);  // ... the free part is still free: (10, 0) got a free entry
+  EXPECT_EQ(g.cell(10, 0).count, 0);
+  // A fresh arc (nothing marked on it yet) marks all of it, as §2.1.
+  auto h = placed_grid(c);
+  h.add(meas({0.6f}));
+  EXPECT_EQ(h.cell(19, 0).count, 1);
+  EXPECT_EQ(h.cell(15, 13).count, 1);
+  // Slack -1: the whole arc whatever is on it.
+  c.arc_narrowing_slack = -1;
+  auto p = placed_grid(c);
+  fill(p, 15, 13, 8);
+  p.add(meas({0.6f}));
+  EXPECT_EQ(p.cell(19, 0).count, 1);
+}
+
+TEST(UsGridCluster, ClustersNearerThanTheMergeDistanceAreOneObstacle)
+{
+  us::Config c = axis_config();
+  c.merge_distance_m = 0.3;
+  auto g = placed_grid(c);
+  fill(g, 20, 0, 16);    // (0.675, 0)
+  fill(g, 20, 5, 12);    // (0.675, 0.169): 0.169 m apart, not neighbours
+  fill(g, 20, -20, 10);  // (0.675, -0.675): far from both
+  const auto obs = g.cluster();
+  ASSERT_EQ(obs.size(), 2u);
+  const us::Obstacle& merged = obs[0].cells == 2 ? obs[0] : obs[1];
+  ASSERT_EQ(merged.cells, 2);
+  EXPECT_EQ(merged.weight, 28);
+  EXPECT_NEAR(merged.y_m, 12.0 / 28 * 5 * kCell, 0.01);       // weighted by the counts
+  EXPECT_GT(merged.cov_yy, (5 * kCell) * (5 * kCell) * 0.2);  // the spread of both
+  c.merge_distance_m = 0;
+  auto h = placed_grid(c);
+  fill(h, 20, 0, 16);
+  fill(h, 20, 5, 12);
+  EXPECT_EQ(h.cluster().size(), 2u);
+}
