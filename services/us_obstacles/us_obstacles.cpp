@@ -455,8 +455,14 @@ std::span<const Obstacle> UsGrid::cluster()
       // Spread along and across the direction, plus a cell's own extent (a single cell is not a
       // point), rotated into the robot frame.
       const double cell_var = cell_m_ * cell_m_ / 12.0;
-      const double var_r = std::max(0.0, d2_sum / w_sum - d_mean * d_mean) + cell_var;
-      const double var_t = std::max(0.0, a2_sum / w_sum - a_mean * a_mean) * d_mean * d_mean + cell_var;
+      // An arc bends away from its mean's tangent: a point da off the mean direction lies
+      // d (1 - cos da) ~ d da^2 / 2 nearer, which a Gaussian along the tangent does not cover.
+      // Its variance (d^2 var_a^2 / 2 for a Gaussian da) is added along the direction, so that a
+      // wide arc's covariance covers its ends (a single cone's echo: the obstacle is anywhere on it).
+      const double var_a = std::max(0.0, a2_sum / w_sum - a_mean * a_mean);
+      const double var_r =
+          std::max(0.0, d2_sum / w_sum - d_mean * d_mean) + cell_var + d_mean * d_mean * var_a * var_a / 2;
+      const double var_t = var_a * d_mean * d_mean + cell_var;
       const double c = std::cos(a_mean), s = std::sin(a_mean);
       Obstacle& o = obstacles_[n_obstacles_++];
       o.x_m = d_centre * c;

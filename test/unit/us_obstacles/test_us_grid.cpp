@@ -359,6 +359,31 @@ TEST(UsGridCluster, CovarianceFollowsTheSpreadOfTheCells)
   EXPECT_NEAR(o[0].cov_xx, o[0].cov_yy, 1e-4);
 }
 
+TEST(UsGridCluster, CovarianceOfAWideArcCoversItsEnds)
+{
+  // A single cone's echo: an arc over the whole 90 deg cone at 0.9 m. The obstacle may be at
+  // either end; the reported Gaussian must not put those ends beyond 2.5 standard deviations.
+  auto g = placed_grid();
+  const double d = 0.9;
+  for (int k = -45; k <= 45; ++k) {
+    int gx = 0, gy = 0;
+    g.cell_of(d * std::cos(k * kPi / 180), d * std::sin(k * kPi / 180), gx, gy);
+    if (g.cell(gx, gy).count == 0) fill(g, gx, gy, 16);
+  }
+  const auto obs = g.cluster();
+  ASSERT_EQ(obs.size(), 1u);
+  const auto& o = obs[0];
+  auto mahalanobis = [&](double x, double y) {
+    const double dx = x - o.x_m, dy = y - o.y_m, det = o.cov_xx * o.cov_yy - o.cov_xy * o.cov_xy;
+    return std::sqrt((o.cov_yy * dx * dx - 2 * o.cov_xy * dx * dy + o.cov_xx * dy * dy) / det);
+  };
+  for (double a : {-40.0, -20.0, 0.0, 20.0, 40.0}) {
+    EXPECT_LT(mahalanobis(d * std::cos(a * kPi / 180), d * std::sin(a * kPi / 180)), 2.5) << a << " deg";
+  }
+  // Still tight across a narrow cluster's range: two cells along x keep their radial variance
+  // (CovarianceFollowsTheSpreadOfTheCells).
+}
+
 TEST(UsGridCluster, RobotRelativeWhenTurnedAndClustersBehindStayConnected)
 {
   auto g = placed_grid();
