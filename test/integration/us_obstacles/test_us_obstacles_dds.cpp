@@ -4,6 +4,7 @@
 // processes, the obstacle the simulator's sonar hears shows up on nao/us_obstacles.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -95,6 +96,8 @@ struct Reader {
       ++n;
       ++count;
       if (!s.grid().empty()) ++snapshots, last_grid_size = s.grid().size();
+      max_obstacles = std::max(max_obstacles, s.obstacles().size());
+      for (uint8_t c : s.grid()) max_cell = std::max<int>(max_cell, c);
       last = s;
     }
     return n;
@@ -111,6 +114,8 @@ struct Reader {
   nao::UsObstacles last;
   long count = 0, snapshots = 0;
   size_t last_grid_size = 0;
+  size_t max_obstacles = 0;  // over every sample taken
+  int max_cell = 0;          // highest occupied count in any snapshot
 };
 
 }  // namespace
@@ -285,6 +290,41 @@ TEST(UsObstaclesDds, ScenarioObstaclesOfTheSimShowOnUsObstacles)
   EXPECT_TRUE(found) << reader.last.obstacles().size() << " obstacles in the last sample; node stderr:\n"
                      << node.err() << "\nsim stderr:\n"
                      << sim.err();
+  EXPECT_EQ(node.stop(), 0);
+  sim.stop();
+}
+
+TEST(UsObstaclesDds, FallenSimRobotsGridStaysFreeOfTheFloor)
+{
+  // naostack-sim: our robot walks, falls forward at t = 4 s and lies on its front; nothing is in
+  // the sonar's range, so every echo is the floor (config/sim.yaml). Through LoLA's torso angles
+  // hal_nao and us_obstacles see the fall: nothing enters the grid, and the node says why.
+  TempDir dir;
+  const std::string socket = (dir / "lola.sock").string();
+  dir.write("overlay/hal_nao.yaml", "socket_path: " + socket + "\nrealtime_priority: 0\nlock_memory: false\n");
+  dir.write("overlay/sim.yaml", "camera:\n  upper: false\n  lower: false\nloop: false\n");
+  const std::string scenario = std::string(NAOSTACK_US_SCENARIOS) + "/us_fall_forward.yaml";
+  Process sim({test::bin("naostack-sim"), "--scenario", scenario, "--lola-socket", socket, "--overlay",
+               (dir / "overlay").string()},
+              env(5));
+  ASSERT_TRUE(test::wait_until([&] { return std::filesystem::exists(socket); }, 15s)) << sim.err();
+  Process node({test::bin("naostack-node"), "--overlay", (dir / "overlay").string(), "hal_nao,us_obstacles"}, env(5));
+  runtime::Participant p(participant(5));
+  Reader reader(p);
+  // Until the robot has lain for several seconds (the scenario's t >= 10 s).
+  const auto start = std::chrono::steady_clock::now();
+  bool said = false;
+  while (std::chrono::steady_clock::now() - start < 11s) {
+    reader.poll();
+    said = said || node.err().find("sonar not entered") != std::string::npos;
+    std::this_thread::sleep_for(100ms);
+  }
+  reader.poll();
+  EXPECT_GT(reader.count, 50) << node.err();
+  EXPECT_GT(reader.snapshots, 10);
+  EXPECT_EQ(reader.max_obstacles, 0u) << node.err();
+  EXPECT_LT(reader.max_cell, 10);  // no cell reached the threshold (10 of 16) at any snapshot
+  EXPECT_TRUE(said) << "node stderr:\n" << node.err();
   EXPECT_EQ(node.stop(), 0);
   sim.stop();
 }
