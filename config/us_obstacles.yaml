@@ -38,7 +38,7 @@ floor:
 # Own arms held in front (goalkeeper, carrying, arm motions) echo at a hand's length; while one is
 # in front, nearer echoes are not entered (neither free nor occupied: what is behind is hidden).
 arms:
-  max_shoulder_pitch_rad: 1.0  # hanging arms: ~1.5 rad; held in front: ~0-0.6 rad
+  max_shoulder_pitch_rad: 0.8  # hanging: ~1.5 rad, on the thighs sitting (hal_nao): 0.9, held in front: ~0-0.7 (the cones hear them below ~0.75)
   max_shoulder_roll_rad: 0.8   # held out sideways is not in front
   echo_within_m: 0.35          # the arm is within ~0.3 m of the transducers
 

@@ -218,7 +218,7 @@ TEST(UsParams, ShippedConfigIsThePapersAndBadValuesNameTheKey)
       "min_distance_m: 0.27\narc_thickness_m: 0.1\nforget_period_s: 2.0\nfurther_echoes_occupied: false\n"
       "min_cluster_cells: 1\nmerge_distance_m: 0.3\narc_narrowing_slack: 4\ncentre_depth_m: 0.125\n"
       "max_tilt_rad: 0.26\nfloor: {sonar_height_m: 0.377, depression_deg: 17.0, margin_m: 0.1}\n"
-      "arms: {max_shoulder_pitch_rad: 1.0, max_shoulder_roll_rad: 0.8, echo_within_m: 0.35}\ncones:\n";
+      "arms: {max_shoulder_pitch_rad: 0.8, max_shoulder_roll_rad: 0.8, echo_within_m: 0.35}\ncones:\n";
   for (const char* p : {"left_to_left", "right_to_right", "left_to_right", "right_to_left"}) {
     base += std::string("  ") + p + ": {x_m: 0.05, y_m: 0.0, angle_deg: 0.0, opening_deg: " +
             (std::string(p) == "left_to_right" ? "200.0" : "90.0") + "}\n";
