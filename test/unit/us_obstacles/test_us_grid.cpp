@@ -552,6 +552,17 @@ TEST(UsObstacleModel, NothingIsEnteredWhileTheTorsoIsTiltedBeyondTheLimit)
   EXPECT_EQ(model.tilted(), 13u);
   EXPECT_TRUE(model.grid().occupied(19, 0));
   ASSERT_EQ(model.obstacles().size(), 1u);
+  // Torso angles that are not numbers (a bad IMU frame) leave the posture unknown: the
+  // measurement is entered as before the limit existed, nothing is counted as tilted.
+  us::Posture bad;
+  bad.angle_x_rad = std::numeric_limits<double>::quiet_NaN();
+  bad.angle_y_rad = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(std::isnan(us::torso_tilt_rad(bad.angle_x_rad, bad.angle_y_rad)));
+  model.set_posture(bad);
+  const uint16_t before = model.grid().cell(19, 0).history;
+  model.update(23 * 96'000'000ull, m);
+  EXPECT_EQ(model.tilted(), 13u);
+  EXPECT_EQ(model.grid().cell(19, 0).history, static_cast<uint16_t>(((before << 1) | 1u) & 0xFFFF));
 }
 
 TEST(UsObstacleModel, FloorEchoesAreEnteredAsFreeUpToTheExpectedFloor)
