@@ -32,7 +32,7 @@ struct HealthReport {
   bool insecure = false;  // the robot runs without DDS Security
   // Field-colour model confidence per camera (upper, lower), NaN where no model reports.
   std::array<float, 2> field_color_confidence{NAN, NAN};
-  double age_s = 0;       // since it was received
+  double age_s = 0;  // since it was received
 };
 
 // What `naostack deploy` wrote to the robot (PREFIX/manifest.yaml).

@@ -561,8 +561,8 @@ std::string MonitorState::text(uint64_t now_ns) const
                                     ? "-"
                                     : std::to_string(h.cameras_streaming()) + "/" + std::to_string(h.cameras_enabled());
     // Field colour: the model's confidence in % per camera, upper/lower, "-" where none reports.
-    const std::string field = f(h.field_color_confidence()[0] * 100.0, "%.0f") + "/" +
-                              f(h.field_color_confidence()[1] * 100.0, "%.0f");
+    const std::string field =
+        f(h.field_color_confidence()[0] * 100.0, "%.0f") + "/" + f(h.field_color_confidence()[1] * 100.0, "%.0f");
     std::snprintf(line, sizeof line, "%-20s %-7s %3d %5s %6s %8s %6s %5u %6llu %7s %7s %9s %5s %s", name.c_str(),
                   r.online ? "online" : "OFFLINE", int(h.player_number()),
                   f(h.battery_charge() * 100.0, "%.0f%%").c_str(), f(h.cpu_temperature_c(), "%.1f").c_str(),

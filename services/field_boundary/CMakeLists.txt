@@ -9,4 +9,4 @@ naostack_node(NAME field_boundary CLASS naostack::field_boundary::FieldBoundaryN
               HEADER services/field_boundary/node.hpp LIBRARY naostack_field_boundary_node)
 naostack_executable(naostack-eval-field-boundary
   SOURCES eval_main.cpp
-  LIBS naostack_field_boundary naostack_sim_render)
+  LIBS naostack_field_boundary naostack_field_color naostack_sim_render)

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "services/field_boundary/field_boundary.hpp"
+#include "services/field_color/tracker.hpp"
 #include "services/runtime/params.hpp"
 #include "sim/render/render.hpp"
 
@@ -142,6 +143,11 @@ int main(int argc, char** argv)
     // The node's keys, limits and green box, read as on the robot.
     const fb::Params p = fb::params_table().read(params);
     const naostack::color::GreenClassifier green(naostack::color::read_green_box(params, "green"));
+    // The field-colour model as the field_color node keeps it (config/field_color.yaml): the §3
+    // detector uses each camera's model once it is confident, the box before (as on the robot).
+    const auto fc_params = naostack::runtime::Params::load(config_dir / "field_color.yaml");
+    const auto fcp = naostack::color::field_color_table().read(fc_params);
+    const double fc_max_age = fc_params.get<double>("boundary_max_age_s");
 
     std::string out = "{\"step_s\":" + std::to_string(step_s) + ",\"scenarios\":[";
     bool first = true;
@@ -150,6 +156,8 @@ int main(int argc, char** argv)
       sim::Renderer renderer(world);
       fb::FieldBoundaryDetector det(p, green);
       fb::FieldBoundaryDetector naive(p, green);
+      naostack::field_color::FieldColorTracker trackers[2] = {{fcp, fc_max_age + step_s}, {fcp, fc_max_age + step_s}};
+      naostack::color::FieldColorClassifiers classifiers(green);
       fb::LowerCameraMemory memory;
       sim::WorldState s;
       sim::GroundTruthFrame gt;
@@ -171,8 +179,12 @@ int main(int argc, char** argv)
           const uint64_t stamp = static_cast<uint64_t>(t * 1e9);
           const auto* carried =
               cam == geo::CameraId::Upper ? &memory.carried(s.robot, stamp, p.carry_max_age_s + step_s) : nullptr;
+          det.set_classifier(classifiers.classifier(ci));
           const fb::Boundary& b = det.detect(view, cm, cam, carried);
           const auto t1 = std::chrono::steady_clock::now();
+          trackers[ci].on_boundary(b.hull, b.valid, stamp);
+          trackers[ci].on_image(view, cm, stamp);
+          classifiers.update(ci, trackers[ci].model().state(), trackers[ci].model().confident());
           e[ci].ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
           e[ci].add(b, gt.boundary_row, view, green);
           if (cam == geo::CameraId::Lower) {

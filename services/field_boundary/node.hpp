@@ -61,7 +61,6 @@ private:
 
   uint64_t images_ = 0;
   uint64_t bad_images_ = 0;
-
 };
 
 }  // namespace naostack::field_boundary

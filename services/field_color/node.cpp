@@ -8,20 +8,20 @@ namespace naostack::field_color {
 const runtime::ParamTable<NodeParams>& node_table()
 {
   using runtime::above;
-  static const auto t =
-      runtime::ParamTable<NodeParams>()
-          .nested("", &NodeParams::model, color::field_color_table())
-          .number("update_period_s", &NodeParams::update_period_s, above(0), "s",
-                  "at most one estimate per camera per period")
-          .number("boundary_max_age_s", &NodeParams::boundary_max_age_s, above(0), "s",
-                  "the region is below the camera's last valid boundary when it is younger than this")
-          .number("boundary_window_s", &NodeParams::boundary_window_s, above(0), "s",
-                  "share of the camera's images with a valid boundary, over this window");
+  static const auto t = runtime::ParamTable<NodeParams>()
+                            .nested("", &NodeParams::model, color::field_color_table())
+                            .number("update_period_s", &NodeParams::update_period_s, above(0), "s",
+                                    "at most one estimate per camera per period")
+                            .number("boundary_max_age_s", &NodeParams::boundary_max_age_s, above(0), "s",
+                                    "the region is below the camera's last valid boundary when it is younger than this")
+                            .number("boundary_window_s", &NodeParams::boundary_window_s, above(0), "s",
+                                    "share of the camera's images with a valid boundary, over this window");
   return t;
 }
 
 FieldColorNode::FieldColorNode(runtime::NodeContext& ctx)
-    : Node(ctx), p_(declare(node_table())), estimator_(p_.model), cams_{Camera(p_.model), Camera(p_.model)},
+    : Node(ctx), p_(declare(node_table())), cams_{Camera(p_.model, p_.boundary_max_age_s),
+                                                  Camera(p_.model, p_.boundary_max_age_s)},
       pub_(publish(topics::field_color))
 {
   subscribe(topics::camera_upper, [this](const nao::CameraImage& i) { on_image(i); });
@@ -47,9 +47,9 @@ void FieldColorNode::on_boundary(const nao::FieldBoundary& b)
     c.boundaries.pop_front();
   }
   if (b.valid() && b.hull_image().size() >= 2) {
-    c.hull.clear();
-    for (const auto& q : b.hull_image()) c.hull.emplace_back(q.x(), q.y());
-    c.hull_ns = stamp;
+    hull_.clear();
+    for (const auto& q : b.hull_image()) hull_.emplace_back(q.x(), q.y());
+    c.tracker.on_boundary(hull_, true, stamp);
   }
 }
 
@@ -61,8 +61,9 @@ void FieldColorNode::on_image(const nao::CameraImage& img)
     ++bad_images_;
     diag(runtime::Severity::warning, "bad_image", [&] {
       return "camera " + std::to_string(img.camera()) + " image seq " + std::to_string(img.header().seq()) +
-             (!size_ok ? ": bad size " + std::to_string(width) + "x" + std::to_string(height)
-                       : img.camera() > 1 ? ": unknown camera id" : ": invalid camera matrix") +
+             (!size_ok           ? ": bad size " + std::to_string(width) + "x" + std::to_string(height)
+              : img.camera() > 1 ? ": unknown camera id"
+                                 : ": invalid camera matrix") +
              " (" + std::to_string(bad_images_) + " bad images so far)";
     });
     return;
@@ -78,17 +79,8 @@ void FieldColorNode::on_image(const nao::CameraImage& img)
   const int w = static_cast<int>(width), h = static_cast<int>(height);
   const color::YuyvView view(img.data().data(), w, h);
   const geometry::CameraMatrix cm = geometry::from_msg(img.camera_matrix(), w, h);
-  const bool below_boundary = !c.hull.empty() && c.hull_ns + static_cast<uint64_t>(p_.boundary_max_age_s * 1e9) >= stamp;
-  // Below the boundary (a few rows of margin: the edge itself is mixed), else below the horizon.
-  auto first_row = [&](int x) {
-    if (below_boundary) return static_cast<int>(std::ceil(field_boundary::hull_row(c.hull, x + 0.5))) + 3;
-    const auto hz = geometry::horizon_row(cm, x + 0.5);
-    return hz ? static_cast<int>(std::ceil(*hz)) + 1 : h;
-  };
   std::string why;
-  const color::FieldColor e = estimator_.estimate(view, first_row, &why);
-  c.model.add(e);
-  c.image_field = e.field;
+  const color::FieldColor& e = c.tracker.on_image(view, cm, stamp, &why);
   c.image_stamp_ns = stamp;
   if (!e.field) diag(runtime::Severity::info, cam == 0 ? "no_field_upper" : "no_field_lower", why);
   publish_model(cam);
@@ -97,13 +89,14 @@ void FieldColorNode::on_image(const nao::CameraImage& img)
 void FieldColorNode::publish_model(int camera)
 {
   const Camera& c = cams_[static_cast<size_t>(camera)];
-  color::to_msg(c.model.state(), msg_);
+  const color::FieldColorModel& model = c.tracker.model();
+  color::to_msg(model.state(), msg_);
   msg_.header().stamp_ns(runtime::now_ns());
   msg_.image_stamp_ns(c.image_stamp_ns);
   msg_.camera(static_cast<uint8_t>(camera));
-  msg_.image_field(c.image_field);
-  msg_.confident(c.model.confident());
-  msg_.estimates(c.model.estimates());
+  msg_.image_field(c.tracker.last_estimate().field);
+  msg_.confident(model.confident());
+  msg_.estimates(model.estimates());
   const auto n = static_cast<uint32_t>(c.boundaries.size());
   msg_.boundaries(n);
   msg_.boundary_valid_share(n ? static_cast<float>(c.valid_in_window) / static_cast<float>(n)

@@ -11,9 +11,7 @@
 #include <deque>
 #include <vector>
 
-#include "services/common/color/field_color.hpp"
-#include "services/common/geometry/geometry.hpp"
-#include "services/field_boundary/field_boundary.hpp"
+#include "services/field_color/tracker.hpp"
 #include "services/runtime/node.hpp"
 
 namespace naostack::field_color {
@@ -31,18 +29,15 @@ public:
   explicit FieldColorNode(runtime::NodeContext& ctx);
   ~FieldColorNode() override;
 
-  const color::FieldColorModel& model(int camera) const { return cams_[camera == 1 ? 1 : 0].model; }
+  const color::FieldColorModel& model(int camera) const { return cams_[camera == 1 ? 1 : 0].tracker.model(); }
 
 private:
   struct Camera {
-    explicit Camera(const color::FieldColorParams& p) : model(p) {}
-    color::FieldColorModel model;
+    Camera(const color::FieldColorParams& p, double boundary_max_age_s) : tracker(p, boundary_max_age_s) {}
+    FieldColorTracker tracker;
     uint64_t last_estimate_ns = 0;
-    std::vector<field_boundary::Point> hull;  // last valid boundary in the image, left to right
-    uint64_t hull_ns = 0;
     std::deque<std::pair<uint64_t, bool>> boundaries;  // (stamp, valid) within boundary_window_s
     uint32_t valid_in_window = 0;
-    bool image_field = false;
     uint64_t image_stamp_ns = 0;
   };
 
@@ -51,10 +46,10 @@ private:
   void publish_model(int camera);
 
   NodeParams p_;
-  color::FieldColorEstimator estimator_;
   std::array<Camera, 2> cams_;
   runtime::Publication<nao::FieldColor>& pub_;
   nao::FieldColor msg_;
+  std::vector<field_boundary::Point> hull_;  // a boundary message's hull, reused
   uint64_t bad_images_ = 0;
 };
 

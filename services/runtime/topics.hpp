@@ -21,7 +21,7 @@
   X(camera_upper, "nao/camera/upper", CameraImage, "image", "upper camera, 640x480 YUYV, 30 Hz")                      \
   X(camera_lower, "nao/camera/lower", CameraImage, "image", "lower camera, 640x480 YUYV, 30 Hz")                      \
   X(field_boundary, "nao/field_boundary", FieldBoundary, "realtime", "field boundary per image")                      \
-  X(field_color, "nao/field_color", FieldColor, "realtime", "field-colour model per camera, 10 Hz each")          \
+  X(field_color, "nao/field_color", FieldColor, "realtime", "field-colour model per camera, 10 Hz each")              \
   X(visual_obstacles, "nao/visual_obstacles", VisualObstacles, "realtime", "obstacles seen in an image")              \
   X(us_obstacles, "nao/us_obstacles", UsObstacles, "realtime", "ultrasound obstacle clusters")                        \
   X(obstacle_model, "nao/obstacle_model", ObstacleModel, "realtime", "fused obstacles")                               \

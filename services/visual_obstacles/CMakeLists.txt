@@ -9,5 +9,5 @@ naostack_node(NAME visual_obstacles CLASS naostack::visual_obstacles::VisualObst
   HEADER services/visual_obstacles/node.hpp LIBRARY naostack_visual_obstacles_node)
 naostack_executable(naostack-eval-obstacles
   SOURCES eval_main.cpp
-  LIBS naostack_visual_obstacles naostack_field_boundary naostack_sim_render naostack_runtime
+  LIBS naostack_visual_obstacles naostack_field_boundary naostack_field_color naostack_sim_render naostack_runtime
        opencv_core opencv_imgproc opencv_imgcodecs)

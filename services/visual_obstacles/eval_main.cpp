@@ -30,6 +30,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "services/field_boundary/field_boundary.hpp"
+#include "services/field_color/tracker.hpp"
 #include "services/runtime/params.hpp"
 #include "services/runtime/participant.hpp"
 #include "services/visual_obstacles/visual_obstacles.hpp"
@@ -241,9 +242,19 @@ void trace(const std::string& file, int k, const vo::Result& r, const vo::Detect
             << st.stitch_tried << " stitched " << st.stitched << "\n";
 }
 
+// The field-colour model's settings (config/field_color.yaml), as the field_color node keeps it.
+struct FieldColorSetup {
+  naostack::color::FieldColorParams params;
+  double boundary_max_age_s;
+};
+
 Totals run(const std::string& file, const Options& opt, const vo::Params& vp,
-           const naostack::color::GreenClassifier& green, const fb::Params& fp)
+           const naostack::color::GreenClassifier& green, const fb::Params& fp, const FieldColorSetup& fcs)
 {
+  // Both detectors use each camera's field-colour model once it is confident, the box before.
+  naostack::field_color::FieldColorTracker trackers[2] = {{fcs.params, fcs.boundary_max_age_s + opt.step_s},
+                                                          {fcs.params, fcs.boundary_max_age_s + opt.step_s}};
+  naostack::color::FieldColorClassifiers classifiers(green);
   sim::World world(sim::load_scenario(file));
   sim::Renderer renderer(world);
   vo::Detector det(vp, green);
@@ -273,6 +284,8 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp,
       renderer.ground_truth(s, cm, gt[cam]);
       const naostack::color::YuyvView view(img.data(), 640, 480);
       rows.assign(640, -1.0f);
+      boundary.set_classifier(classifiers.classifier(cam));
+      det.set_classifier(classifiers.classifier(cam));
       if (opt.boundary == "truth") {
         for (int x = 0; x < 640; ++x)
           rows[static_cast<size_t>(x)] = gt[cam].boundary_row[static_cast<size_t>(x)] - 0.5f;
@@ -281,11 +294,14 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp,
         if (b.valid) {
           for (int x = 0; x < 640; ++x) rows[static_cast<size_t>(x)] = static_cast<float>(b.row_at(x + 0.5, 480));
         } else {
-          rows.clear();
+          rows.assign(640, 480.0f);  // no field: nothing to scan (the node's rule)
         }
+        trackers[cam].on_boundary(b.hull, b.valid, static_cast<uint64_t>(time * 1e9));
       }
       const uint64_t stamp = 1'000'000'000ull + static_cast<uint64_t>(time * 1e9);
       const vo::Result& r = det.process(view, cm, cam, rows, s.robot, stamp);
+      trackers[cam].on_image(view, cm, static_cast<uint64_t>(time * 1e9));
+      classifiers.update(cam, trackers[cam].model().state(), trackers[cam].model().confident());
       ++t.images;
       per_image[cam] = r.obstacles;
       if (k == opt.trace_pair) {
@@ -489,10 +505,12 @@ int main(int argc, char** argv)
     const vo::Params vp = vo::params_table().read(vparams);
     const naostack::color::GreenClassifier green(naostack::color::read_green_box(vparams, "green"));
     const fb::Params fp = fb::params_table().read(naostack::runtime::Params::load(dir / "field_boundary.yaml"));
+    const auto fcy = naostack::runtime::Params::load(dir / "field_color.yaml");
+    const FieldColorSetup fcs{naostack::color::field_color_table().read(fcy), fcy.get<double>("boundary_max_age_s")};
     Totals all;
     std::ostringstream per;
     for (size_t i = 0; i < opt.scenarios.size(); ++i) {
-      const Totals t = run(opt.scenarios[i], opt, vp, green, fp);
+      const Totals t = run(opt.scenarios[i], opt, vp, green, fp, fcs);
       all.add(t);
       per << (i ? "," : "") << "\"" << std::filesystem::path(opt.scenarios[i]).stem().string() << "\":" << json(t);
     }

@@ -21,8 +21,8 @@ const runtime::ParamTable<NodeParams>& node_table()
 
 VisualObstaclesNode::VisualObstaclesNode(runtime::NodeContext& ctx)
     : Node(ctx), p_(declare(node_table())), detector_(p_.detector, color::GreenClassifier(p_.green)),
-      classifiers_(color::GreenClassifier(p_.green)),
-      wait_ns_(static_cast<uint64_t>(p_.wait_ms) * 1'000'000ull), pub_(publish(topics::visual_obstacles))
+      classifiers_(color::GreenClassifier(p_.green)), wait_ns_(static_cast<uint64_t>(p_.wait_ms) * 1'000'000ull),
+      pub_(publish(topics::visual_obstacles))
 {
   out_->obstacles().reserve(Detector::max_obstacles);
   boundary_rows_.reserve(1280);

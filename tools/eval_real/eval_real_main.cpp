@@ -16,6 +16,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "services/common/color/field_color.hpp"
 #include "services/common/color/green_classifier.hpp"
 #include "services/common/geometry/geometry.hpp"
 #include "services/field_boundary/field_boundary.hpp"
@@ -141,9 +142,9 @@ std::string obstacles_json(const ObstacleFigures& f)
 
 struct Config {
   fb::Params fb;
-  naostack::color::GreenBox fb_green;
+  naostack::color::GreenBox fb_green;  // start values only: the naive baseline's classifier
   vo::Params vo;
-  naostack::color::GreenBox vo_green;
+  naostack::color::FieldColorParams field_color;
 };
 
 // One image through both detectors, as naostack-perceive runs them.
@@ -152,19 +153,26 @@ struct Detection {
   fb::Boundary naive;
   std::vector<int> columns;  // the scanline columns
   std::vector<std::array<double, 2>> feet;
+  naostack::color::FieldColor field_color;  // the model the boundary was detected with
 };
 
 Detection detect(const Config& c, const pc::YuyvImage& img, const geo::CameraMatrix& cm, geo::CameraId cam)
 {
   const naostack::color::YuyvView view(img.data.data(), img.width, img.height);
+  // The baseline with the configured box, as before the field-colour model.
   fb::FieldBoundaryDetector det(c.fb, naostack::color::GreenClassifier(c.fb_green));
   Detection d;
-  d.boundary = det.detect(view, cm, cam);
-  for (const auto& l : det.scanlines()) d.columns.push_back(l.x);
   d.naive = det.detect_naive(view, cm, cam);
-  vo::Detector od(c.vo, naostack::color::GreenClassifier(c.vo_green));
+  // The nodes' way on a still image: the field-colour model, then the boundary with it.
+  naostack::color::FieldColorEstimator est(c.field_color);
+  const fb::ModelledBoundary mb = fb::detect_with_field_color(det, est, view, cm, cam);
+  d.boundary = mb.boundary;
+  d.field_color = mb.field_color;
+  for (const auto& l : det.scanlines()) d.columns.push_back(l.x);
+  if (!d.boundary.valid) return d;  // no field: nothing stands on it (the visual_obstacles node's rule)
+  vo::Detector od(c.vo, det.classifier());
   std::vector<float> rows;
-  if (d.boundary.valid && !d.boundary.hull.empty()) vo::boundary_rows_from_hull(d.boundary.hull, img.width, rows);
+  vo::boundary_rows_from_hull(d.boundary.hull, img.width, rows);
   const auto& r = od.process(view, cm, cam == geo::CameraId::Upper ? 0 : 1, rows, {}, 1);
   for (const auto& o : r.obstacles) d.feet.push_back({o.foot_image.x(), o.foot_image.y()});
   return d;
@@ -220,13 +228,18 @@ struct SetResult {
 };
 
 std::string image_json(const std::string& set, const std::string& image, const BoundaryFigures& b,
-                       const BoundaryFigures& n, bool reported, bool naive_reported, bool expected,
-                       const ObstacleFigures& o, const std::string& extra)
+                       const BoundaryFigures& n, const Detection& d, bool expected, const ObstacleFigures& o,
+                       const std::string& extra)
 {
+  const auto& fc = d.field_color;
+  const std::string field_color =
+      ",\"field_color\":{\"field\":" + std::string(fc.field ? "true" : "false") + ",\"hue_deg\":" + num(fc.hue_deg) +
+      ",\"hue_half_width_deg\":" + num(fc.hue_half_width_deg) + ",\"share\":" + num(fc.share) +
+      ",\"field_share_below_boundary\":" + num(d.boundary.field_share) + "}";
   return "{\"set\":" + str(set) + ",\"image\":" + str(image) +
-         ",\"boundary\":" + boundary_json(b, true, reported, expected) +
-         ",\"naive\":" + boundary_json(n, true, naive_reported, expected) + ",\"obstacles\":" + obstacles_json(o) +
-         extra + "}";
+         ",\"boundary\":" + boundary_json(b, true, d.boundary.valid, expected) +
+         ",\"naive\":" + boundary_json(n, true, d.naive.valid, expected) + ",\"obstacles\":" + obstacles_json(o) +
+         field_color + extra + "}";
 }
 
 void check_size(const pc::YuyvImage& img, const fs::path& p, int w, int h)
@@ -286,7 +299,7 @@ SetResult run_hulks_labelled(const Config& c, const fs::path& dir, const std::op
     int bridged = 0;
     for (const auto v : t.bridged) bridged += v;
     images.push_back(
-        image_json("hulks_labelled", p.filename().string(), b, n, d.boundary.valid, d.naive.valid, t.has_field, o,
+        image_json("hulks_labelled", p.filename().string(), b, n, d, t.has_field, o,
                    ",\"truth\":{\"pose\":\"fallback\",\"columns_known\":" +
                        std::to_string(std::count_if(t.row.begin(), t.row.end(), [](float r) { return r >= 0; })) +
                        ",\"columns_bridged\":" + std::to_string(bridged) +
@@ -329,7 +342,7 @@ SetResult run_hulks_unlabelled(const Config& c, const fs::path& dir, const fs::p
     sr.naive.add(n);
     sr.obstacles.add(o);
     images.push_back(
-        image_json("hulks_unlabelled", li.image, b, n, d.boundary.valid, d.naive.valid, t.has_field, o,
+        image_json("hulks_unlabelled", li.image, b, n, d, t.has_field, o,
                    ",\"truth\":{\"pose\":\"fallback\",\"robots\":" + std::to_string(li.robots.size()) + "}"));
     std::vector<std::array<double, 2>> tf;
     for (const auto& r : li.robots)
@@ -452,7 +465,7 @@ SetResult run_uva(const Config& c, const fs::path& dir, const std::optional<fs::
       sr.obstacles.add(o);
       const auto hz = geo::horizon_row(k.cm);
       const std::string image = name + k.suffix;
-      images.push_back(image_json("uva", image, b, n, d.boundary.valid, d.naive.valid, trusted ? t.has_field : true, o,
+      images.push_back(image_json("uva", image, b, n, d, trusted ? t.has_field : true, o,
                                   ",\"truth\":{\"pose\":\"record\",\"scored\":" + boolean(trusted) +
                                       ",\"horizon_row\":" + (hz ? num(*hz) : "null") + "}"));
       if (overlay) {
@@ -563,7 +576,8 @@ int main(int argc, char** argv)
     c.fb_green = naostack::color::read_green_box(fbp, "green");
     const auto vop = naostack::runtime::Params::load(config_dir / "visual_obstacles.yaml");
     c.vo = vo::params_table().read(vop);
-    c.vo_green = naostack::color::read_green_box(vop, "green");
+    c.field_color =
+        naostack::color::field_color_table().read(naostack::runtime::Params::load(config_dir / "field_color.yaml"));
 
     std::vector<std::string> images;
     std::map<std::string, SetResult> sets;

@@ -129,8 +129,8 @@ naostack::color::GreenClassifier green_for(Input& in, const fb::NodeParams& node
 {
   naostack::color::GreenClassifier g(node.green);
   if (!in.calibrate) return g;
-  naostack::color::FieldColorEstimator est(naostack::color::field_color_table().read(
-      naostack::runtime::Params::load(in.config_dir / "field_color.yaml")));
+  naostack::color::FieldColorEstimator est(
+      naostack::color::field_color_table().read(naostack::runtime::Params::load(in.config_dir / "field_color.yaml")));
   std::string why;
   const auto fc = est.estimate(
       in.view,

@@ -87,6 +87,12 @@ const runtime::ParamTable<FieldColorParams>& field_color_table()
                   "a pixel needs this share of the carpet's median chroma per luma (up to its median luma)")
           .number("luma_margin", &FieldColorParams::luma_margin, in(0, 255), "",
                   "the darkest field luma is the carpet's 1st percentile minus this")
+          .number("min_carpet_chroma", &FieldColorParams::min_carpet_chroma, in(0, 128), "",
+                  "a carpet is clearly coloured: its median chroma reaches this (tinted walls, a hall do not)...")
+          .number("min_carpet_chroma_per_luma", &FieldColorParams::min_carpet_chroma_per_luma, in(0, 4), "",
+                  "...or, a dark carpet, this median chroma per median luma; else the image has no field")
+          .number("luma_min_of_ref", &FieldColorParams::luma_min_of_ref, in(0, 1), "",
+                  "the darkest field luma is at least this share of the carpet's median luma (dark noise is no field)")
           .number("min_share", &FieldColorParams::min_share, in(0, 1), "",
                   "the carpet must cover this share of the region's samples, else the image has no field")
           .number("good_share", &FieldColorParams::good_share, in(0, 1), "",
@@ -250,6 +256,11 @@ FieldColor FieldColorEstimator::estimate(const YuyvView& img, const std::functio
   const double c_med = quantile(chroma_, 0.5);
   const double y_med = std::max(1.0f, quantile(luma_, 0.5));
   const double y_low = quantile(luma_, 0.01);
+  if (c_med < p_.min_carpet_chroma && c_med / y_med < p_.min_carpet_chroma_per_luma) {
+    // Grey or white surfaces under a tinted light (walls, a hall's floor): weakly coloured.
+    return fail("the dominant hue is weakly coloured (median chroma " + std::to_string(c_med) + ", per luma " +
+                std::to_string(c_med / y_med) + "): no carpet, no field");
+  }
 
   out.field = true;
   out.hue_deg = h0;
@@ -257,7 +268,7 @@ FieldColor FieldColorEstimator::estimate(const YuyvView& img, const std::functio
   out.chroma_floor = p_.chroma_floor;
   out.chroma_ratio = p_.chroma_k * c_med / y_med;
   out.luma_ref = y_med;
-  out.luma_min = std::max(0.0, y_low - p_.luma_margin);
+  out.luma_min = std::max({0.0, y_low - p_.luma_margin, p_.luma_min_of_ref * y_med});
   out.quality = std::clamp((out.share - p_.min_share) / (p_.good_share - p_.min_share), 0.0, 1.0);
   out.confidence = out.quality;
   if (why) why->clear();

@@ -35,22 +35,25 @@ namespace naostack::color {
 // Estimation settings; keys, limits and meaning in field_color_table(), values in
 // config/field_color.yaml (the same file for the sim and every real field: nothing per image).
 struct FieldColorParams {
-  int step_px;                // sample every step_px-th pixel of every step_px-th row of the region
-  int min_samples;            // fewer samples in the region: no estimate
-  double chroma_floor;        // chroma below this is grey or white, never field
-  double hue_min_deg;         // the broad green sector where a carpet's hue may lie...
-  double hue_max_deg;         // ...(yellow-green to cyan-green; red and blue jerseys are outside)
-  double hue_bin_deg;         // hue histogram bin width
-  double bin_fraction;        // a bin joins the peak while it holds this share of the peak bin
-  double hue_width_k;         // half width of the field's hue range: this many robust sigmas...
-  double hue_width_min_deg;   // ...at least this...
-  double hue_width_max_deg;   // ...at most this
-  double chroma_k;            // a pixel needs this share of the carpet's chroma-per-luma
-  double luma_margin;         // luma_min is the peak's 1st luma percentile minus this
-  double min_share;           // the peak must hold this share of the region's samples: else no field
-  double good_share;          // a share this high makes a frame's quality 1
-  double smoothing;           // weight of a new frame in the model (exponential average)
-  double confident;           // model confidence from which it replaces the start value
+  int step_px;                        // sample every step_px-th pixel of every step_px-th row of the region
+  int min_samples;                    // fewer samples in the region: no estimate
+  double chroma_floor;                // chroma below this is grey or white, never field
+  double hue_min_deg;                 // the broad green sector where a carpet's hue may lie...
+  double hue_max_deg;                 // ...(yellow-green to cyan-green; red and blue jerseys are outside)
+  double hue_bin_deg;                 // hue histogram bin width
+  double bin_fraction;                // a bin joins the peak while it holds this share of the peak bin
+  double hue_width_k;                 // half width of the field's hue range: this many robust sigmas...
+  double hue_width_min_deg;           // ...at least this...
+  double hue_width_max_deg;           // ...at most this
+  double chroma_k;                    // a pixel needs this share of the carpet's chroma-per-luma
+  double luma_margin;                 // luma_min is the peak's 1st luma percentile minus this...
+  double luma_min_of_ref;             // ...but at least this share of the carpet's median luma (dark noise is no field)
+  double min_carpet_chroma;           // a carpet is clearly coloured: its median chroma reaches this...
+  double min_carpet_chroma_per_luma;  // ...or (a dark carpet) this much chroma per luma; else no field
+  double min_share;                   // the peak must hold this share of the region's samples: else no field
+  double good_share;                  // a share this high makes a frame's quality 1
+  double smoothing;                   // weight of a new frame in the model (exponential average)
+  double confident;                   // model confidence from which it replaces the start value
 };
 const runtime::ParamTable<FieldColorParams>& field_color_table();
 // Throws std::invalid_argument naming the key when a value is outside the table's limits or the
@@ -59,17 +62,17 @@ void validate(const FieldColorParams& p);
 
 // The rule of one camera's carpet (see the top of this file) with what it was made from.
 struct FieldColor {
-  bool field = false;          // the estimate found field (for a model: it has seen field)
-  double hue_deg = 0;          // carpet hue
+  bool field = false;  // the estimate found field (for a model: it has seen field)
+  double hue_deg = 0;  // carpet hue
   double hue_half_width_deg = 0;
   double chroma_floor = 0;
-  double chroma_ratio = 0;     // chroma needed per luma, up to luma_ref
-  double luma_ref = 0;         // the carpet's median luma
+  double chroma_ratio = 0;  // chroma needed per luma, up to luma_ref
+  double luma_ref = 0;      // the carpet's median luma
   double luma_min = 0;
-  double share = 0;            // share of the region's samples that are carpet (last estimate)
-  double quality = 0;          // 0..1 from share (min_share -> 0, good_share -> 1)
-  double confidence = 0;       // model: smoothed quality, 0 until field was seen
-  int samples = 0;             // samples of the region (last estimate)
+  double share = 0;       // share of the region's samples that are carpet (last estimate)
+  double quality = 0;     // 0..1 from share (min_share -> 0, good_share -> 1)
+  double confidence = 0;  // model: smoothed quality, 0 until field was seen
+  int samples = 0;        // samples of the region (last estimate)
 
   // The pixel rule itself (the classifier's table holds the same decision for every pixel).
   bool is_field(uint8_t y, uint8_t cb, uint8_t cr) const;

@@ -174,7 +174,8 @@ TEST(FieldBoundaryDds, FieldColorModelRecoversFromAWrongStartColour)
   test::TempDir dir;
   auto reg = fbtest::registry();
   reg.add<field_color::FieldColorNode>("field_color");
-  auto o = overlaid(dir, "green:\n  y_min: 40\n  y_max: 220\n  cb_min: 200\n  cb_max: 255\n  cr_min: 200\n  cr_max: 255\n");
+  auto o =
+      overlaid(dir, "green:\n  y_min: 40\n  y_max: 220\n  cb_min: 200\n  cb_max: 255\n  cr_min: 200\n  cr_max: 255\n");
   o.nodes = {"field_color", "field_boundary"};
   runtime::Host node_host(reg, o);
   runtime::Host probe_host(reg, options("fb_probe"));

@@ -33,8 +33,8 @@ cv::Mat read_bgr(const fs::path& p)
   return m;
 }
 
-#define NEED_DATA()                                                                                     \
-  if (!fs::exists(kData / "hulks" / "labelled")) {                                                      \
+#define NEED_DATA()                                                                                       \
+  if (!fs::exists(kData / "hulks" / "labelled")) {                                                        \
     GTEST_SKIP() << "real images not found at " << kData << " (../shared/realimages beside the project)"; \
   }
 
@@ -78,7 +78,8 @@ TEST(FieldColor, RealLabelledImagesClassifyTheirField)
 {
   NEED_DATA();
   FieldColorEstimator est(params());
-  const GreenClassifier box(green_box_table().read(runtime::Params::load(runtime::config_dir() / "field_boundary.yaml"), "green."));
+  const GreenClassifier box(
+      green_box_table().read(runtime::Params::load(runtime::config_dir() / "field_boundary.yaml"), "green."));
   for (const char* id : kLabelled) {
     SCOPED_TRACE(id);
     const auto dir = kData / "hulks" / "labelled";
@@ -110,9 +111,9 @@ TEST(FieldColor, RealImagesWithoutFieldHaveNoField)
   };
   const Crop crops[] = {
       {kData / "hulks" / "unlabelled" / "00285_RGB.png", {0, 0, 640, 230}},  // hall, people, banners
-      {kData / "uva" / "red1_punt3_top.jpg", {0, 0, 640, 300}},            // windows, sky, flags
-      {kData / "uva" / "black1_point2_top.jpg", {0, 0, 640, 280}},         // lab, curtains, goal
-      {kData / "hulks" / "labelled" / "00122_RGB.png", {0, 0, 640, 100}},  // over-exposed hall, legs
+      {kData / "uva" / "red1_punt3_top.jpg", {0, 0, 640, 300}},              // windows, sky, flags
+      {kData / "uva" / "black1_point2_top.jpg", {0, 0, 640, 280}},           // lab, curtains, goal
+      {kData / "hulks" / "labelled" / "00122_RGB.png", {0, 0, 640, 100}},    // over-exposed hall, legs
   };
   for (const Crop& c : crops) {
     SCOPED_TRACE(c.file.string());
