@@ -13,7 +13,7 @@ lower_min_green_below: 5    # a lower-camera spot, or an upper one kept at a car
 use_lower_camera: true      # carry lower-camera boundaries into the next upper image through odometry (§3)
 carry_max_age_s: 0.1        # a carried lower-camera boundary older than this is dropped (3 frames at 30 Hz)
 naive_min_green_run: 5      # baseline only (eval, perceive --naive): first run of this many green pixels from the top
-min_field_share: 0.3        # (issue 17) less green than 30 % among the scanned pixels below the best hull: no field, no boundary
+min_field_share: 0.1        # (issue 17) less green than 10 % among the scanned pixels below the best hull: no field, no boundary
 green:                      # start value of the green classifier (services/common/color), inclusive bounds, until the
                             # camera's field-colour model (nao/field_color) is confident
   y_min: 40

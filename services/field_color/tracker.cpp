@@ -6,8 +6,7 @@ namespace naostack::field_color {
 
 FieldColorTracker::FieldColorTracker(const color::FieldColorParams& p, double boundary_max_age_s)
     : estimator_(p), model_(p), max_age_ns_(static_cast<uint64_t>(boundary_max_age_s * 1e9))
-{
-}
+{}
 
 void FieldColorTracker::on_boundary(const std::vector<field_boundary::Point>& hull_image, bool valid,
                                     uint64_t image_stamp_ns)
@@ -20,7 +19,8 @@ void FieldColorTracker::on_boundary(const std::vector<field_boundary::Point>& hu
 const color::FieldColor& FieldColorTracker::on_image(const color::YuyvView& img, const geometry::CameraMatrix& cm,
                                                      uint64_t stamp_ns, std::string* why)
 {
-  const bool below_boundary = !hull_.empty() && hull_ns_ + max_age_ns_ >= stamp_ns && stamp_ns + max_age_ns_ >= hull_ns_;
+  const bool below_boundary =
+      !hull_.empty() && hull_ns_ + max_age_ns_ >= stamp_ns && stamp_ns + max_age_ns_ >= hull_ns_;
   // Below the boundary (3 rows of margin: the edge itself is mixed), else below the horizon.
   auto first_row = [&](int x) {
     if (below_boundary) return static_cast<int>(std::ceil(field_boundary::hull_row(hull_, x + 0.5))) + 3;

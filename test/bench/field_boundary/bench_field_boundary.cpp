@@ -124,6 +124,57 @@ void BM_GreenClassifyImage(benchmark::State& state)
       benchmark::Counter(614400.0, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
 }
 
+// The field-colour model's update (issue 17, target <= 200 us per image): one estimate from the
+// region below the horizon of a rendered lower image. Baseline in the same run: the chroma-box
+// calibration it replaced (GreenClassifier::calibrate, same rows).
+naostack::color::FieldColorParams field_color_params()
+{
+  return naostack::color::field_color_table().read(
+      naostack::runtime::Params::load(naostack::runtime::config_dir() / "field_color.yaml"));
+}
+
+void BM_FieldColorEstimate(benchmark::State& state)
+{
+  const auto& fs = frames().lower;
+  naostack::color::FieldColorEstimator est(field_color_params());
+  size_t i = 0;
+  int field = 0;
+  timed(state, [&] {
+    const auto& f = fs[i++ % fs.size()];
+    const auto fc = est.estimate({f.data.data(), 640, 480}, [&](int x) {
+      const auto h = geo::horizon_row(f.cm, x + 0.5);
+      return h ? static_cast<int>(*h) + 1 : 480;
+    });
+    field += fc.field;
+    benchmark::DoNotOptimize(fc.hue_deg);
+  });
+  state.counters["field_share"] = benchmark::Counter(field, benchmark::Counter::kAvgIterations);
+}
+
+void BM_BoxCalibrationBaseline(benchmark::State& state)
+{
+  const auto& fs = frames().lower;
+  size_t i = 0;
+  timed(state, [&] {
+    const auto& f = fs[i++ % fs.size()];
+    const auto h = geo::horizon_row(f.cm);
+    auto g = naostack::color::GreenClassifier::calibrate({f.data.data(), 640, 480}, h ? static_cast<int>(*h) + 1 : 0);
+    benchmark::DoNotOptimize(g);
+  });
+}
+
+// Making a consumer's table from a model (when the rule moved; not per image).
+void BM_FieldColorTable(benchmark::State& state)
+{
+  const auto& f = frames().lower.front();
+  naostack::color::FieldColorEstimator est(field_color_params());
+  const auto fc = est.estimate({f.data.data(), 640, 480}, [](int) { return 240; });
+  timed(state, [&] {
+    auto g = naostack::color::classifier_from(fc);
+    benchmark::DoNotOptimize(g);
+  });
+}
+
 }  // namespace
 
 BENCHMARK_CAPTURE(BM_FieldBoundary, upper, geo::CameraId::Upper)->Unit(benchmark::kMicrosecond);
@@ -131,4 +182,7 @@ BENCHMARK_CAPTURE(BM_FieldBoundary, lower, geo::CameraId::Lower)->Unit(benchmark
 BENCHMARK_CAPTURE(BM_NaiveBaseline, upper, geo::CameraId::Upper)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_NaiveBaseline, lower, geo::CameraId::Lower)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_GreenClassifyImage)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FieldColorEstimate)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BoxCalibrationBaseline)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FieldColorTable)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

@@ -148,7 +148,14 @@ TEST(FieldBoundaryDds, BadImageGetsInvalidBoundaryAndNodeKeepsRunning)
   img->height(480);
   img->header().stamp_ns(1000);
   probe.upper_.publish(*img);
-  std::this_thread::sleep_for(40ms);
+  // The node's image readers keep the newest image only: the next goes out once this one has its
+  // (invalid) boundary, so a loaded machine cannot drop it (CI at 7e22796: 10 s waited out).
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        std::lock_guard lock(probe.mu);
+        return find(probe, 1000, 0) != nullptr;
+      },
+      10s));
   img->width(640);
   img->header().stamp_ns(2000);
   probe.upper_.publish(*img);

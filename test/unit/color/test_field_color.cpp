@@ -11,8 +11,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "services/common/color/field_color.hpp"
+#include "services/field_boundary/field_boundary.hpp"
 #include "test/support/params.hpp"
 #include "tools/perceive/image_io.hpp"
+#include "tools/perceive/pose.hpp"
 
 namespace naostack::color {
 namespace {
@@ -125,6 +127,46 @@ TEST(FieldColor, RealImagesWithoutFieldHaveNoField)
     const FieldColor fc = est.estimate(YuyvView(img.data.data(), img.width, img.height), rows_from(0), &why);
     EXPECT_FALSE(fc.field) << "share " << fc.share << " hue " << fc.hue_deg;
     EXPECT_FALSE(why.empty());
+  }
+}
+
+// The robot saw its field (the model is confident), then looks at the hall: the detector with the
+// field's model finds no boundary there (min_field_share), and on the field image it does.
+TEST(FieldColor, NoBoundaryOnRealImagesWithoutFieldWithTheFieldsModel)
+{
+  NEED_DATA();
+  FieldColorEstimator est(params());
+  const auto fbp = runtime::Params::load(runtime::config_dir() / "field_boundary.yaml");
+  field_boundary::FieldBoundaryDetector det(field_boundary::params_table().read(fbp),
+                                            GreenClassifier(green_box_table().read(fbp, "green.")));
+  const auto cm = perceive::camera_matrix(perceive::fallback_pose(geometry::CameraId::Upper, 640, 480),
+                                          geometry::CameraId::Upper, 640, 480);
+  struct Case {
+    fs::path file;
+    cv::Rect no_field;  // the part above the field
+  };
+  const Case cases[] = {
+      {kData / "hulks" / "unlabelled" / "00285_RGB.png", {0, 0, 640, 230}},
+      {kData / "uva" / "black1_point2_top.jpg", {0, 0, 640, 280}},
+      // Not here: red1_punt3's window front with trees and green flags outside. Its own estimate
+      // finds no carpet, but with the lab carpet's model 20 % of it is green, above
+      // min_field_share (0.1, which close robots covering the image need): a known limit.
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.file.string());
+    const cv::Mat bgr = read_bgr(c.file);
+    const auto whole = perceive::bgr_to_yuyv(bgr);
+    const YuyvView wv(whole.data.data(), whole.width, whole.height);
+    const FieldColor fc = est.estimate(wv, rows_from(c.no_field.height + 40));
+    ASSERT_TRUE(fc.field);
+    det.set_classifier(classifier_from(fc));
+    EXPECT_TRUE(det.detect(wv, cm, geometry::CameraId::Upper).valid) << "the image with its field";
+    cv::Mat full;
+    cv::resize(bgr(c.no_field), full, cv::Size(640, 480), 0, 0, cv::INTER_LINEAR);
+    const auto hall = perceive::bgr_to_yuyv(full);
+    const auto& b = det.detect(YuyvView(hall.data.data(), 640, 480), cm, geometry::CameraId::Upper);
+    EXPECT_FALSE(b.valid) << "a boundary on the hall: field share " << b.field_share << ", " << b.spots.size()
+                          << " spots, " << b.best_hull_score << " near the hull";
   }
 }
 

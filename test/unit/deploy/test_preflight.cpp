@@ -125,6 +125,20 @@ TEST(Preflight, LowBatteryIsNoGoWithTheValue)
   EXPECT_TRUE(Fixture::has(f.of(evaluate(f.in), "c"), "battery charge unknown"));
 }
 
+TEST(Preflight, FieldColorNotConfidentIsNoGoWithTheConfidences)
+{
+  // Issue 17 / paper §5: a robot that cannot tell its field's colour is blind; caught before kick-off.
+  Fixture f;
+  f.in.health["b"].warning_names = {"field_color"};
+  f.in.health["b"].field_color_confidence = {0.12f, NAN};
+  const auto v = evaluate(f.in);
+  EXPECT_FALSE(f.of(v, "b").go);
+  EXPECT_TRUE(Fixture::has(f.of(v, "b"), "field-colour model not confident (upper 12 %, lower none)")) << format(v);
+  EXPECT_TRUE(f.of(v, "a").go);
+  f.in.health["b"].warning_names.clear();  // confident: no reason left
+  EXPECT_TRUE(f.of(evaluate(f.in), "b").go);
+}
+
 TEST(Preflight, HotJointIsNoGoNamingTheJoint)
 {
   Fixture f;

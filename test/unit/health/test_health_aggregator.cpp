@@ -282,3 +282,41 @@ TEST(HealthAggregator, RejectsMismatchedRateLists)
   c.thresholds.rate_min_hz = {};
   EXPECT_THROW(HealthAggregator{c}, std::invalid_argument);
 }
+
+TEST(HealthAggregator, FieldColorNotConfidentOrSilentWarns)
+{
+  HealthAggregator a(config());
+  nao::RobotHealth h;
+  a.make(h, 500 * kMs, 0);  // no field_color node: nothing to judge
+  EXPECT_FALSE(h.warnings() & nao::WARN_FIELD_COLOR);
+  EXPECT_TRUE(std::isnan(h.field_color_confidence()[0]));
+  nao::FieldColor m;
+  m.camera(0);
+  m.field(true);
+  m.confidence(0.2f);
+  m.confident(false);
+  m.boundary_valid_share(0.1f);
+  a.on_field_color(m, 1000 * kMs);
+  m.camera(1);
+  m.confidence(0.9f);
+  m.confident(true);
+  m.boundary_valid_share(1.0f);
+  a.on_field_color(m, 1000 * kMs);
+  a.make(h, 1000 * kMs, 0);
+  EXPECT_TRUE(h.warnings() & nao::WARN_FIELD_COLOR);  // the upper camera's model is not confident
+  EXPECT_FLOAT_EQ(h.field_color_confidence()[0], 0.2f);
+  EXPECT_FLOAT_EQ(h.field_color_confidence()[1], 0.9f);
+  EXPECT_FLOAT_EQ(h.boundary_valid_share()[0], 0.1f);
+  bool named = false;
+  for (const auto& w : h.warning_names()) named = named || w == "field_color";
+  EXPECT_TRUE(named);
+  m.camera(0);
+  a.on_field_color(m, 2000 * kMs);  // now confident as well
+  m.camera(1);
+  a.on_field_color(m, 2000 * kMs);
+  a.make(h, 2000 * kMs, 0);
+  EXPECT_FALSE(h.warnings() & nao::WARN_FIELD_COLOR);
+  a.make(h, 5500 * kMs, 0);  // silent for longer than status_timeout_s: the model is gone
+  EXPECT_TRUE(h.warnings() & nao::WARN_FIELD_COLOR);
+  EXPECT_TRUE(std::isnan(h.field_color_confidence()[1]));
+}
