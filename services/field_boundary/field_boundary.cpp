@@ -55,7 +55,7 @@ const runtime::ParamTable<Params>& params_table()
           .number("naive_min_green_run", &Params::naive_min_green_run, at_least(1), "px",
                   "baseline only (eval, perceive --naive): first run of this many green pixels from the top")
           .number("min_field_share", &Params::min_field_share, in(0, 1), "",
-                  "less green than this among the scanned pixels below the best hull: no field, no boundary");
+                  "less green than this among the pixels below the best hull (to the bottom): no field, no boundary");
   return t;
 }
 
@@ -382,13 +382,14 @@ void FieldBoundaryDetector::fit_hull(const color::YuyvView& img, const geometry:
   if (c.best < 0) return;
   const auto& best = hulls_[static_cast<size_t>(c.best)];
   out_.hull.assign(best.begin(), best.end());
-  // Field under the hull: every scanline's scanned pixels below it.
+  // Field under the hull: every scanline's pixels from the hull to the image's bottom (also below
+  // a scan that started at a carried lower-camera boundary: that is where the field was seen).
   long green = 0, total = 0;
   for (const ScanLine& l : lines_) {
     const int top = std::max(l.end_row, static_cast<int>(std::lround(hull_row(out_.hull, l.x))));
-    if (top > l.start_row) continue;
-    green += green_.count_green_column(img, l.x, top, l.start_row + 1);
-    total += l.start_row + 1 - top;
+    if (top >= img.height) continue;
+    green += green_.count_green_column(img, l.x, top, img.height);
+    total += img.height - top;
   }
   out_.field_share = total > 0 ? static_cast<double>(green) / static_cast<double>(total) : 0.0;
   if (out_.field_share < p_.min_field_share) return;

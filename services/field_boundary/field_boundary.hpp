@@ -111,7 +111,7 @@ int hull_score(const std::vector<Point>& hull, const std::vector<Point>& spots, 
 
 // Step 5 (not in the paper; issue 17): an image without field (a hall, a ceiling, people) still has
 // stray green pixels and so spots. The best hull is only a boundary when at least min_field_share
-// of the scanned pixels below it, over all scanlines, are green; otherwise the image has no field.
+// of the pixels below it (to the image's bottom, over all scanlines) are green; otherwise no field.
 
 // Steps 2 and 3 on a list of spots sorted by x: hulls[0..computed) are the successive upper
 // hulls (each without the previous hull's worst point), best the index of the one with the most
