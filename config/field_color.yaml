@@ -1,7 +1,7 @@
 # field_color (services/field_color, library services/common/color/field_color.hpp): the one
 # field-colour model of all perception (issue 17), per camera, estimated from the images below the
 # last field boundary (else below the horizon). One configuration for the sim and every real field.
-step_px: 4                  # sample every 4th pixel of every 4th row of the region
+step_px: 8                  # sample every 8th pixel of every 8th row of the region (4800 samples in a whole image)
 min_samples: 200            # fewer samples in the region: no estimate
 chroma_floor: 10            # chroma |(Cb-128, Cr-128)| below this is grey or white, never field
 hue_min_deg: 150            # the broad green sector a carpet's hue may lie in (pure green 232,
