@@ -34,8 +34,13 @@ processes:
     profile: loopback
     cpus: [0, 1, 2]
     overlays: ["robots/${robot}", "${config}/../identity"]
+  - name: field_color       # the field-colour model of both cameras (a process of its own: it and
+    nodes: [field_color]    # field_boundary read each other's output; composed, Fast DDS delivers
+    profile: loopback       # in-process samples synchronously under each node's lock: a deadlock)
+    cpus: [0, 1, 2]
+    overlays: ["robots/${robot}", "${config}/../identity"]
   - name: perception        # field boundary and obstacles from the images, shown by the monitor
-    nodes: [field_color, field_boundary, visual_obstacles]
+    nodes: [field_boundary, visual_obstacles]
     profile: robot
     cpus: [0, 1, 2]
     overlays: ["robots/${robot}", "${config}/../identity"]

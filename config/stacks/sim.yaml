@@ -19,8 +19,11 @@ processes:
   - name: hal_nao           # LoLA bridge to the simulator's socket
     nodes: [hal_nao]
     optional: true
+  - name: field_color       # the field-colour model (a process of its own: it and field_boundary
+    nodes: [field_color]    # read each other's output; composed, Fast DDS delivers in-process
+    optional: true          # samples synchronously under each node's lock: a deadlock)
   - name: perception        # both image consumers composed: one participant, shared memory
-    nodes: [field_color, field_boundary, visual_obstacles]
+    nodes: [field_boundary, visual_obstacles]
     optional: true
   - name: obstacles
     nodes: [us_obstacles, obstacle_model]

@@ -140,6 +140,48 @@ TEST(Describe, EveryKeyOfANodesConfigFileIsADeclaredParameter)
   }
 }
 
+// Nodes composed in one process share Fast DDS's in-process delivery: a sample is handed to the
+// reader's handler in the writer's thread, under the reading node's lock, while the writing node
+// holds its own. Two composed nodes that read each other's outputs (field_color and
+// field_boundary did) lock each other in turn from two threads: a deadlock that stopped the sim's
+// perception seconds after start. A stack must run such nodes in processes of their own.
+TEST(Describe, NoProcessComposesNodesThatReadEachOthersOutputs)
+{
+  size_t composed = 0;
+  for (const auto& e : fs::directory_iterator(rt::config_dir() / "stacks")) {
+    if (e.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(e.path().string());
+    for (const auto& proc : naostack::deploy::load_stack(e.path()).processes) {
+      if (proc.nodes.size() < 2) continue;
+      ++composed;
+      const auto ds = describe(proc.nodes);
+      auto reads_from = [](const rt::NodeDescription& reader, const rt::NodeDescription& writer) {
+        for (const auto& i : reader.inputs) {
+          for (const auto& o : writer.outputs) {
+            if (i.topic == o.topic && i.topic != "nao/service_status") return i.topic;
+          }
+        }
+        return std::string();
+      };
+      for (size_t a = 0; a < ds.size(); ++a) {
+        for (size_t b = a + 1; b < ds.size(); ++b) {
+          const std::string ab = reads_from(ds[a], ds[b]), ba = reads_from(ds[b], ds[a]);
+          EXPECT_TRUE(ab.empty() || ba.empty())
+              << "process '" << proc.name << "' composes " << ds[a].node << " (reads " << ab << ") and " << ds[b].node
+              << " (reads " << ba << "): run them in processes of their own";
+        }
+      }
+    }
+  }
+  EXPECT_GE(composed, 2u);  // the sim stack composes perception and obstacles
+  // The rule sees such a pair: field_color and field_boundary read each other.
+  const auto pair = describe({"field_color", "field_boundary"});
+  bool fc_reads_fb = false, fb_reads_fc = false;
+  for (const auto& i : pair[0].inputs) fc_reads_fb = fc_reads_fb || i.topic == "nao/field_boundary";
+  for (const auto& i : pair[1].inputs) fb_reads_fc = fb_reads_fc || i.topic == "nao/field_color";
+  EXPECT_TRUE(fc_reads_fb && fb_reads_fc);
+}
+
 TEST(Describe, EveryStackHasAProducerForEachInputOrSaysWhereItComesFrom)
 {
   size_t stacks = 0;
