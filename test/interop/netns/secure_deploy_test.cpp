@@ -209,10 +209,15 @@ protected:
   }
   void TearDown() override
   {
-    // Processes first (they hold the namespaces' sockets), then the namespaces.
+    // Processes first (they hold the namespaces' sockets), then the namespaces. Whatever the
+    // launcher left behind (a child that ignored its SIGTERM outlives a killed launcher, parent
+    // 1: seen once, still running half an hour later) is killed with its namespace.
     stack_.reset();
     sim_.reset();
-    for (auto it = made_.rbegin(); it != made_.rend(); ++it) sh(ip_ + " netns del " + *it);
+    for (auto it = made_.rbegin(); it != made_.rend(); ++it) {
+      sh(ip_ + " netns pids " + *it + " | xargs -r kill -9");
+      sh(ip_ + " netns del " + *it);
+    }
   }
 
   struct Host {
