@@ -430,26 +430,34 @@ const Boundary& FieldBoundaryDetector::detect_naive(const color::YuyvView& img, 
   return out_;
 }
 
+int first_row_below_horizon(const geometry::CameraMatrix& cm, int x, int height)
+{
+  const auto h = geometry::horizon_row(cm, x + 0.5);
+  return h ? static_cast<int>(std::ceil(*h)) + 1 : height;
+}
+
+int first_row_below_hull(const std::vector<Point>& hull, int x)
+{
+  return static_cast<int>(std::ceil(hull_row(hull, x + 0.5))) + 3;
+}
+
 ModelledBoundary detect_with_field_color(FieldBoundaryDetector& detector, color::FieldColorEstimator& estimator,
                                          const color::YuyvView& img, const geometry::CameraMatrix& cm,
                                          geometry::CameraId camera)
 {
   ModelledBoundary out;
   out.boundary.camera = camera;
-  auto below_horizon = [&](int x) {
-    const auto h = geometry::horizon_row(cm, x + 0.5);
-    return h ? static_cast<int>(std::ceil(*h)) + 1 : img.height;
-  };
-  out.field_color = estimator.estimate(img, below_horizon, &out.why);
+  out.field_color = estimator.estimate(
+      img, [&](int x) { return first_row_below_horizon(cm, x, img.height); }, &out.why);
   if (!out.field_color.field) return out;
   detector.set_classifier(color::classifier_from(out.field_color));
   const Boundary& first = detector.detect(img, cm, camera);
   if (first.valid) {
-    // As the node does: the region below the boundary, a few rows of margin.
-    std::vector<Point> hull = first.hull;
-    auto below_boundary = [&](int x) { return static_cast<int>(std::ceil(hull_row(hull, x + 0.5))) + 3; };
+    // As the node does: the region below the boundary. `first` stays as it is until the next
+    // detect(): the estimator does not touch the detector, so no copy of the hull.
     std::string why;
-    const color::FieldColor again = estimator.estimate(img, below_boundary, &why);
+    const color::FieldColor again = estimator.estimate(
+        img, [&](int x) { return first_row_below_hull(first.hull, x); }, &why);
     if (again.field) {
       out.field_color = again;
       detector.set_classifier(color::classifier_from(again));

@@ -191,6 +191,14 @@ private:
   std::vector<std::vector<Point>> hulls_;
 };
 
+// The regions the field-colour model is estimated from (issue 17), as the first row of column x
+// that belongs to them: below the horizon (`height`, none of the column, where the column has no
+// horizon), or below a boundary hull with 3 rows of margin (the edge itself is mixed). The
+// field_color node's tracker, the offline detection below, naostack-perceive and the benchmark
+// all take their regions from here.
+int first_row_below_horizon(const geometry::CameraMatrix& cm, int x, int height);
+int first_row_below_hull(const std::vector<Point>& hull, int x);
+
 // One image without history (offline tools: naostack-perceive, naostack-eval-real): what the
 // field_color and field_boundary nodes converge to on a still image. The field-colour model is
 // estimated below the horizon, the boundary detected with it, the model estimated again below that

@@ -1,7 +1,5 @@
 #include "services/field_color/tracker.hpp"
 
-#include <cmath>
-
 namespace naostack::field_color {
 
 FieldColorTracker::FieldColorTracker(const color::FieldColorParams& p, double boundary_max_age_s)
@@ -21,11 +19,10 @@ const color::FieldColor& FieldColorTracker::on_image(const color::YuyvView& img,
 {
   const bool below_boundary =
       !hull_.empty() && hull_ns_ + max_age_ns_ >= stamp_ns && stamp_ns + max_age_ns_ >= hull_ns_;
-  // Below the boundary (3 rows of margin: the edge itself is mixed), else below the horizon.
+  // Below the boundary, else below the horizon.
   auto first_row = [&](int x) {
-    if (below_boundary) return static_cast<int>(std::ceil(field_boundary::hull_row(hull_, x + 0.5))) + 3;
-    const auto hz = geometry::horizon_row(cm, x + 0.5);
-    return hz ? static_cast<int>(std::ceil(*hz)) + 1 : img.height;
+    return below_boundary ? field_boundary::first_row_below_hull(hull_, x)
+                          : field_boundary::first_row_below_horizon(cm, x, img.height);
   };
   last_ = estimator_.estimate(img, first_row, why);
   model_.add(last_);

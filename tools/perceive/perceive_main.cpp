@@ -133,12 +133,7 @@ naostack::color::GreenClassifier green_for(Input& in, const fb::NodeParams& node
       naostack::color::field_color_table().read(naostack::runtime::Params::load(in.config_dir / "field_color.yaml")));
   std::string why;
   const auto fc = est.estimate(
-      in.view,
-      [&](int x) {
-        const auto h = geo::horizon_row(in.cm, x + 0.5);
-        return h ? static_cast<int>(std::ceil(*h)) + 1 : in.image.height;
-      },
-      &why);
+      in.view, [&](int x) { return fb::first_row_below_horizon(in.cm, x, in.image.height); }, &why);
   if (fc.field) {
     in.calibration_note = "field colour: hue " + num(fc.hue_deg) + " +- " + num(fc.hue_half_width_deg) +
                           " deg, chroma ratio " + num(fc.chroma_ratio) + " up to luma " + num(fc.luma_ref) +

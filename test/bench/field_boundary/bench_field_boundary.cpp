@@ -141,10 +141,8 @@ void BM_FieldColorEstimate(benchmark::State& state)
   int field = 0;
   timed(state, [&] {
     const auto& f = fs[i++ % fs.size()];
-    const auto fc = est.estimate({f.data.data(), 640, 480}, [&](int x) {
-      const auto h = geo::horizon_row(f.cm, x + 0.5);
-      return h ? static_cast<int>(*h) + 1 : 480;
-    });
+    const auto fc =
+        est.estimate({f.data.data(), 640, 480}, [&](int x) { return fb::first_row_below_horizon(f.cm, x, 480); });
     field += fc.field;
     benchmark::DoNotOptimize(fc.hue_deg);
   });
