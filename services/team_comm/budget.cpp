@@ -44,8 +44,7 @@ const runtime::ParamTable<BudgetParams>& budget_table()
                   "counted time planned for a penalty shoot-out in a play-off game")
           .number("min_horizon_s", &BudgetParams::min_horizon_s, above(0), "s",
                   "the counted time still to come is never estimated below this")
-          .number("min_period_s", &BudgetParams::min_period_s, above(0), "s",
-                  "never more than one message per this")
+          .number("min_period_s", &BudgetParams::min_period_s, above(0), "s", "never more than one message per this")
           .number("heartbeat_period_s", &BudgetParams::heartbeat_period_s, above(0), "s",
                   "a robot with nothing new sends this often (or at its share of the budget, if slower)")
           .number("uncounted_period_s", &BudgetParams::uncounted_period_s, at_least(0), "s",
@@ -79,7 +78,8 @@ BudgetPlanner::BudgetPlanner(const BudgetParams& params) : p_(params)
 double BudgetPlanner::counted_time_to_come(const GameInput& in, double shootout_elapsed_s) const
 {
   // The packet does not say how far a shoot-out is: the time since it began counts down the plan.
-  if (in.game_phase == kGamePhasePenaltyShoot) return in.playoff ? std::max(0.0, p_.shootout_s - shootout_elapsed_s) : 0.0;
+  if (in.game_phase == kGamePhasePenaltyShoot)
+    return in.playoff ? std::max(0.0, p_.shootout_s - shootout_elapsed_s) : 0.0;
   const bool overtime = in.game_phase == kGamePhaseOvertime;
   // Kick-offs after goals in a half of `len` seconds of which `left` are still on the clock.
   auto goal_kickoffs_s = [&](double left, double len) {

@@ -34,18 +34,18 @@ inline constexpr uint8_t kGamePhaseTimeout = 3;
 bool counted_state(uint8_t state);
 
 struct BudgetParams {
-  int reserve;                 // messages never planned: kept for the estimate's errors
-  double half_s;               // length of a half on the clock
-  double kickoff_s;            // counted time around one kick-off that is not on the clock
-  double goals_per_half;       // kick-offs after goals planned for in a half
-  double overtime_halves;      // extra halves planned for in a play-off game (0: none)
-  double overtime_half_s;      // length of an extra half
-  double shootout_s;           // counted time planned for a penalty shoot-out in a play-off game
-  double min_horizon_s;        // the counted time to come is never estimated below this
-  double min_period_s;         // never more than one message per this
-  double heartbeat_period_s;   // a robot with nothing new sends this often (or at its share, if slower)
-  double uncounted_period_s;   // INITIAL, FINISHED, no GameController: this often (0: silent)
-  double gc_timeout_s;         // no packet for this long: the plan is stale, heartbeats only
+  int reserve;                // messages never planned: kept for the estimate's errors
+  double half_s;              // length of a half on the clock
+  double kickoff_s;           // counted time around one kick-off that is not on the clock
+  double goals_per_half;      // kick-offs after goals planned for in a half
+  double overtime_halves;     // extra halves planned for in a play-off game (0: none)
+  double overtime_half_s;     // length of an extra half
+  double shootout_s;          // counted time planned for a penalty shoot-out in a play-off game
+  double min_horizon_s;       // the counted time to come is never estimated below this
+  double min_period_s;        // never more than one message per this
+  double heartbeat_period_s;  // a robot with nothing new sends this often (or at its share, if slower)
+  double uncounted_period_s;  // INITIAL, FINISHED, no GameController: this often (0: silent)
+  double gc_timeout_s;        // no packet for this long: the plan is stale, heartbeats only
 
   // Throws std::invalid_argument naming the key when a value is outside budget_table()'s limits.
   void validate() const;
@@ -56,10 +56,10 @@ const runtime::ParamTable<BudgetParams>& budget_table();
 
 // The latest GameController packet as the planner needs it.
 struct GameInput {
-  uint16_t budget = 0;        // TeamInfo::message_budget of the own team
-  uint8_t state = 0;          // ControlData::state
-  uint8_t game_phase = 0;     // ControlData::game_phase
-  bool first_half = true;     // ControlData::first_half
+  uint16_t budget = 0;         // TeamInfo::message_budget of the own team
+  uint8_t state = 0;           // ControlData::state
+  uint8_t game_phase = 0;      // ControlData::game_phase
+  bool first_half = true;      // ControlData::first_half
   int16_t secs_remaining = 0;  // in the half (negative: added time)
   int16_t secondary_time = 0;  // READY: seconds left of it
   bool playoff = false;        // overtime and a penalty shoot-out may follow a draw
@@ -69,12 +69,12 @@ struct GameInput {
 
 // The plan made from one packet.
 struct Plan {
-  bool counted = false;        // the state counts messages
-  double horizon_s = 0;        // counted seconds estimated still to come
-  double team_rate_hz = 0;     // messages per second for the whole team
-  double interval_s = 0;       // this robot's interval with news (inf: none)
-  double heartbeat_s = 0;      // this robot's interval without news (inf: none)
-  int spendable = 0;           // remaining budget above the reserve
+  bool counted = false;     // the state counts messages
+  double horizon_s = 0;     // counted seconds estimated still to come
+  double team_rate_hz = 0;  // messages per second for the whole team
+  double interval_s = 0;    // this robot's interval with news (inf: none)
+  double heartbeat_s = 0;   // this robot's interval without news (inf: none)
+  int spendable = 0;        // remaining budget above the reserve
 };
 
 class BudgetPlanner {

@@ -94,13 +94,20 @@ int16_t theta_i16(double theta)
 const char* to_string(UnpackError e)
 {
   switch (e) {
-    case UnpackError::none: return "none";
-    case UnpackError::short_packet: return "short_packet";
-    case UnpackError::oversized: return "oversized";
-    case UnpackError::header: return "header";
-    case UnpackError::version: return "version";
-    case UnpackError::foreign_team: return "foreign_team";
-    case UnpackError::malformed: return "malformed";
+    case UnpackError::none:
+      return "none";
+    case UnpackError::short_packet:
+      return "short_packet";
+    case UnpackError::oversized:
+      return "oversized";
+    case UnpackError::header:
+      return "header";
+    case UnpackError::version:
+      return "version";
+    case UnpackError::foreign_team:
+      return "foreign_team";
+    case UnpackError::malformed:
+      return "malformed";
   }
   return "?";
 }
@@ -167,8 +174,8 @@ UnpackResult unpack(const uint8_t* data, size_t len, uint8_t own_team)
     return r;
   };
   if (len > kMaxPayload) {
-    return reject(UnpackError::oversized, std::to_string(len) + " bytes, more than the SPL's " +
-                                              std::to_string(kMaxPayload));
+    return reject(UnpackError::oversized,
+                  std::to_string(len) + " bytes, more than the SPL's " + std::to_string(kMaxPayload));
   }
   if (data == nullptr || len < 2) return reject(UnpackError::short_packet, std::to_string(len) + " bytes: no header");
   if (data[0] != kMagic0 || data[1] != kMagic1) return reject(UnpackError::header, "magic is not \"NS\"");
@@ -187,8 +194,8 @@ UnpackResult unpack(const uint8_t* data, size_t len, uint8_t own_team)
                   "team " + std::to_string(r.team) + " (this robot is in team " + std::to_string(own_team) + ")");
   }
   if (r.player < 1 || r.player > kMaxPlayerNumber) {
-    return reject(UnpackError::malformed, "player: " + std::to_string(r.player) + " is not 1.." +
-                                              std::to_string(kMaxPlayerNumber));
+    return reject(UnpackError::malformed,
+                  "player: " + std::to_string(r.player) + " is not 1.." + std::to_string(kMaxPlayerNumber));
   }
   if (len < kFixedSize) {
     return reject(UnpackError::short_packet,
@@ -198,17 +205,17 @@ UnpackResult unpack(const uint8_t* data, size_t len, uint8_t own_team)
   if (flags & ~kFlagsKnown) return reject(UnpackError::malformed, "flags: reserved bits set");
   const size_t n = data[kOffObstacleCount];
   if (n > kMaxObstacles) {
-    return reject(UnpackError::malformed, "obstacles.count: " + std::to_string(n) + " is more than " +
-                                              std::to_string(kMaxObstacles));
+    return reject(UnpackError::malformed,
+                  "obstacles.count: " + std::to_string(n) + " is more than " + std::to_string(kMaxObstacles));
   }
   const size_t want = kFixedSize + n * kObstacleSize;
   if (len < want) {
-    return reject(UnpackError::short_packet, std::to_string(len) + " bytes: " + std::to_string(n) +
-                                                 " obstacles need " + std::to_string(want));
+    return reject(UnpackError::short_packet,
+                  std::to_string(len) + " bytes: " + std::to_string(n) + " obstacles need " + std::to_string(want));
   }
   if (len > want) {
-    return reject(UnpackError::malformed, std::to_string(len) + " bytes: " + std::to_string(n) +
-                                              " obstacles make " + std::to_string(want));
+    return reject(UnpackError::malformed,
+                  std::to_string(len) + " bytes: " + std::to_string(n) + " obstacles make " + std::to_string(want));
   }
   TeamMessage& m = r.message;
   m.team = r.team;

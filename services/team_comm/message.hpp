@@ -20,7 +20,7 @@ namespace naostack::team_comm {
 inline constexpr uint8_t kMagic0 = 'N';
 inline constexpr uint8_t kMagic1 = 'S';
 inline constexpr uint8_t kVersion = 1;
-inline constexpr size_t kMaxPayload = 128;  // SPL rules: at most 128 bytes per team message
+inline constexpr size_t kMaxPayload = 128;   // SPL rules: at most 128 bytes per team message
 inline constexpr int kMaxPlayerNumber = 20;  // RoboCupGameControlData MAX_NUM_PLAYERS
 inline constexpr size_t kMaxObstacles = 6;
 inline constexpr uint16_t kTeamPortBase = 10000;  // team messages go to port 10000 + team number
@@ -66,8 +66,8 @@ struct TeamMessage {
   uint8_t player = 0;  // 1..kMaxPlayerNumber
   bool goalkeeper = false;
   bool fallen = false;
-  uint16_t sequence = 0;   // +1 per message sent, wraps: the receiver counts gaps as losses
-  uint32_t time_ms = 0;    // sender's monotonic clock (wraps after 49 days); ages are measured on receipt
+  uint16_t sequence = 0;    // +1 per message sent, wraps: the receiver counts gaps as losses
+  uint32_t time_ms = 0;     // sender's monotonic clock (wraps after 49 days); ages are measured on receipt
   bool pose_known = false;  // false: pose and quality are not sent (zeros on the wire)
   float pose_x_mm = 0;      // field frame (0, 0 centre, +x towards the opponent goal)
   float pose_y_mm = 0;
@@ -76,11 +76,11 @@ struct TeamMessage {
   bool ball_seen = false;  // false: ball position and age are not sent (zeros on the wire)
   float ball_x_mm = 0;     // robot-relative
   float ball_y_mm = 0;
-  float ball_age_s = 0;  // since the ball was last seen, 0..655.35 s in 10 ms (older: 655.35)
-  float battery = 0;     // charge 0..1
-  float hottest_joint_c = 0;  // 0..255 C
-  uint16_t trouble = 0;       // trouble:: bits
-  uint32_t build_id = 0;      // build_id_of(software version)
+  float ball_age_s = 0;        // since the ball was last seen, 0..655.35 s in 10 ms (older: 655.35)
+  float battery = 0;           // charge 0..1
+  float hottest_joint_c = 0;   // 0..255 C
+  uint16_t trouble = 0;        // trouble:: bits
+  uint32_t build_id = 0;       // build_id_of(software version)
   uint8_t obstacle_count = 0;  // 0..kMaxObstacles, nearest first
   std::array<TeamObstacle, kMaxObstacles> obstacles{};
 };

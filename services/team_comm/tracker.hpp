@@ -27,9 +27,9 @@ struct RxStats {
 };
 
 struct Teammate {
-  bool known = false;      // at least one message accepted
-  uint64_t received = 0;   // messages accepted
-  uint64_t lost = 0;       // messages missing in the sequence
+  bool known = false;       // at least one message accepted
+  uint64_t received = 0;    // messages accepted
+  uint64_t lost = 0;        // messages missing in the sequence
   uint64_t duplicates = 0;  // the same sequence number again
   uint64_t late = 0;        // older than the newest (reordered): counted, not taken as newest
   uint64_t restarts = 0;    // a new sequence counter: the sender restarted (or a new robot took the number)

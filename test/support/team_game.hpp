@@ -18,7 +18,7 @@ namespace naostack::test {
 struct TeamGameScript {
   int robots = 5;
   uint64_t seed = 1;
-  int goals_first_half = 2;   // at random times of the half
+  int goals_first_half = 2;  // at random times of the half
   int goals_second_half = 3;
   bool playoff = false;
   bool draw = false;             // with playoff: extra halves (as planned by the params) and a shoot-out follow
@@ -47,10 +47,7 @@ struct TeamGameResult {
   double game_s = 0;
   int penalties = 0;
   std::vector<TeamGameRobot> robots;
-  double msgs_per_robot_min() const
-  {
-    return counted_s > 0 ? counted / (robots.size() * counted_s / 60.0) : 0.0;
-  }
+  double msgs_per_robot_min() const { return counted_s > 0 ? counted / (robots.size() * counted_s / 60.0) : 0.0; }
 };
 
 inline TeamGameResult run_team_game(const team_comm::BudgetParams& params, const TeamGameScript& s)

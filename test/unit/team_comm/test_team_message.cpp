@@ -184,18 +184,18 @@ TEST(TeamMessageFormat, BytesSitAtTheDocumentedOffsetsLittleEndian)
   m.obstacles[0] = {-300, 0x0708, 3};
   const auto b = packed(m);
   const std::vector<uint8_t> want = {
-      'N',  'S',  1,    kTeam, 7,    0x0d,  // magic, version, team, player, flags: goalkeeper 1 | pose 4 | ball 8
-      0x34, 0x12,                          // sequence
-      0x0d, 0x0c, 0x0b, 0x0a,              // time_ms
-      0xfe, 0xff, 0x02, 0x01,              // pose x, y
-      0x00, 0x40, 0xff,                    // theta, quality
-      0x04, 0x03, 0x06, 0x05,              // ball x, y
-      0xfa, 0x00,                          // ball age
-      0xff, 70,                            // battery, hottest joint
-      0x80, 0x08,                          // trouble
-      0x44, 0x33, 0x22, 0x11,              // build id
-      1,                                   // obstacle count
-      0xd4, 0xfe, 0x08, 0x07, 3,           // obstacle 0: x -300, y, sources
+      'N',  'S',  1,    kTeam, 7, 0x0d,  // magic, version, team, player, flags: goalkeeper 1 | pose 4 | ball 8
+      0x34, 0x12,                        // sequence
+      0x0d, 0x0c, 0x0b, 0x0a,            // time_ms
+      0xfe, 0xff, 0x02, 0x01,            // pose x, y
+      0x00, 0x40, 0xff,                  // theta, quality
+      0x04, 0x03, 0x06, 0x05,            // ball x, y
+      0xfa, 0x00,                        // ball age
+      0xff, 70,                          // battery, hottest joint
+      0x80, 0x08,                        // trouble
+      0x44, 0x33, 0x22, 0x11,            // build id
+      1,                                 // obstacle count
+      0xd4, 0xfe, 0x08, 0x07,  3,        // obstacle 0: x -300, y, sources
   };
   EXPECT_EQ(b, want);
 }

@@ -1,0 +1,1 @@
+naostack_benchmark(bench_team_comm SOURCES bench_team_comm.cpp LIBS naostack_team_comm naostack_gc_protocol)
