@@ -61,9 +61,9 @@ struct GameInput {
   uint8_t game_phase = 0;      // ControlData::game_phase
   bool first_half = true;      // ControlData::first_half
   int16_t secs_remaining = 0;  // in the half (negative: added time)
-  int16_t secondary_time = 0;  // READY: seconds left of it
-  bool playoff = false;        // overtime and a penalty shoot-out may follow a draw
-  int active_players = 1;      // own players not penalized (substitutes are penalized)
+  int16_t secondary_time = 0;  // READY: seconds left of it (not used: kickoff_s is the high estimate)
+  bool playoff = false;        // competition_phase PLAYOFF (version 18): overtime and a shoot-out may follow a draw
+  int active_players = 1;      // own players (of players_per_team) with penalty 0; substitutes are penalized
   bool own_penalized = false;
 };
 
