@@ -5,8 +5,7 @@
 # overlays (--overlay DIR with DIR/health.yaml).
 
 period_s: 1.0            # team/health period: 1 Hz (DESIGN.md §4)
-player_number: 0         # 1..20 on the field, 0 = not assigned (set per robot by the overlay)
-team_number: 0           # SPL team number, 0 = not assigned
+# Team and player number: the robot's identity (nao/identity, config/identity.yaml), not here.
 
 system:
   # NAO V6 (Atom E3845): CPU package temperature; a hwmon temp*_input works the same way.

@@ -19,3 +19,15 @@ budget:
 
 rx:
   reorder_window: 64         # a sequence number up to 64 behind a teammate's newest is late, farther behind a restart
+
+# The node (services/team_comm/node.hpp).
+port: 0                          # 0: 10000 + team number (SPL rules); tests may set their own
+listen_address: "0.0.0.0"        # the teammates' broadcast on every interface
+broadcast_address: "255.255.255.255"  # the field network's broadcast (a robot overlay may name its subnet's)
+tick_s: 0.05                     # the planner is asked 20 times a second
+status_period_s: 1.0             # nao/team_messages at 1 Hz
+clock_speedup: 1.0               # 1 on a robot; a GameController simulator's speed-up in tests
+news:
+  battery: 0.05                  # 5 % of charge
+  temperature_c: 3.0             # hottest joint 3 C warmer or cooler
+  obstacle_m: 0.3                # nearest obstacles moved 0.3 m, or one more or fewer

@@ -76,9 +76,5 @@ sonar:
 # Grid snapshot in nao/us_obstacles (occupied count per cell) for the monitor, at a low rate;
 # 0 disables it. Needs grid.cells^2 <= 6400 (the IDL bound).
 snapshot_period_ms: 500
-
-# Cleared while penalized (§2.1): the penalty of this player in game/state. Set per robot by the
-# overlay; team_number 0 ignores game/state.
-game:
-  team_number: 0
-  player_number: 0
+# Cleared while penalized (§2.1): the penalty in game/state of the robot's own player number
+# (its identity, nao/identity; no number: game/state is not applied).

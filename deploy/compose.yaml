@@ -104,4 +104,4 @@ services:
   gamecontroller:
     <<: *naostack
     entrypoint: *team
-    command: ["gamecontroller"]
+    command: ["identity", "gamecontroller", "team_comm"]

@@ -21,11 +21,13 @@
 
 #include "deploy/launcher_dds.hpp"
 #include "deploy/preflight.hpp"
+#include "deploy/replace.hpp"
 #include "deploy/robot_deploy.hpp"
 #include "deploy/robots.hpp"
 #include "deploy/stack.hpp"
 #include "deploy/supervisor.hpp"
 #include "services/runtime/host.hpp"
+#include "services/team_comm/listener.hpp"
 
 #ifndef NAOSTACK_VERSION
 #define NAOSTACK_VERSION "unknown"
@@ -50,6 +52,9 @@ void usage(std::ostream& o)
        "  preflight         go/no-go for every robot of config/robots.yaml (exit 1 if any no-go)\n"
        "  deploy [ROBOT..]  build, copy (rsync/ssh), install systemd units or compose, restart\n"
        "  played VERSION    record VERSION as having played a test game (preflight accepts it)\n"
+       "  replace ROBOT     give a running robot a player number (default: its robots.yaml one) and\n"
+       "                    take it from the robot that has it; prints when health, GameController\n"
+       "                    returns and team messages carry it\n"
        "  version           print this build's version\n\n"
        "run/sim options:\n"
        "  --robot NAME  --domain N  --config-dir DIR  --bin-dir DIR\n"
@@ -60,6 +65,9 @@ void usage(std::ostream& o)
        "  --robots FILE  --domain N  --wait S  --target-dir DIR (manifests from a local deploy\n"
        "  target instead of ssh)  --security-dir DIR (the team's, as for deploy; listens with the\n"
        "  laptop's identity there and without security, to hear insecure robots too)\n"
+       "replace options:\n"
+       "  --player N  --goalkeeper | --field-player  --robots FILE  --domain N  --wait S (give up\n"
+       "  after, default 10)  --listen S (team/health round first, default 1.2)  --security-dir DIR\n"
        "deploy options:\n"
        "  --robots FILE  --build-dir DIR  --target-dir DIR (install locally into DIR/<robot>)\n"
        "  --no-build  --no-restart  --dry-run\n"
@@ -220,6 +228,46 @@ fs::path default_robots(const fs::path& config)
   return config / "robots.yaml";
 }
 
+// The laptop's participants on the team's domain: `plain` (secure only when NAOSTACK_SECURITY_DIR
+// says so) hears robots without DDS Security, `secured` (the laptop's identity from the team's
+// material deploy made, where there is one) the secured robots. preflight and replace use both.
+struct LaptopParticipants {
+  std::unique_ptr<rt::Participant> plain;
+  std::unique_ptr<rt::Participant> secured;
+
+  LaptopParticipants(const RobotsFile& rf, const Args& a, const fs::path& config, int domain, const std::string& name)
+  {
+    rt::ParticipantOptions po;
+    po.domain = domain;
+    po.name = name;
+    po.robot = "laptop";
+    po.config_dir = config;
+    if (a.values.count("--profile")) po.profile = a.values.at("--profile");
+    rt::ParticipantOptions sec = po;
+    const char* env_dir = std::getenv("NAOSTACK_SECURITY_DIR");
+    const bool from_env = env_dir && *env_dir;  // then `plain` is the secured one, and the only one
+    if (!from_env) {
+      const fs::path dir =
+          a.values.count("--security-dir") ? fs::path(a.values.at("--security-dir")) : default_security_dir(rf);
+      if (fs::exists(dir / (std::string(kLaptopIdentity) + ".pem"))) {
+        sec.security_dir = dir;
+        sec.security_identity = kLaptopIdentity;
+      }
+    }
+    if (!from_env && sec.security_dir.empty()) {
+      std::cout << name << ": no laptop identity (naostack deploy makes it): secured robots are not heard\n";
+    }
+    plain = std::make_unique<rt::Participant>(po);
+    if (!from_env && !sec.security_dir.empty()) secured = std::make_unique<rt::Participant>(sec);
+  }
+  std::vector<rt::Participant*> all()
+  {
+    std::vector<rt::Participant*> out{plain.get()};
+    if (secured) out.push_back(secured.get());
+    return out;
+  }
+};
+
 int cmd_preflight(const Args& a)
 {
   const fs::path config = a.values.count("--config-dir") ? fs::path(a.values.at("--config-dir")) : rt::config_dir();
@@ -236,30 +284,9 @@ int cmd_preflight(const Args& a)
   // Health from every robot's partition, for `wait` seconds (health publishes at 1 Hz).
   rt::Host::block_signals();
   {
-    rt::ParticipantOptions po;
-    po.domain = in.domain;
-    po.name = "naostack-preflight";
-    po.config_dir = config;
-    if (a.values.count("--profile")) po.profile = a.values.at("--profile");
-    // Secured robots are heard with the laptop's identity (NAOSTACK_SECURITY_DIR, else the team's
-    // material deploy made), insecure ones only by a participant without security: both listen.
-    rt::ParticipantOptions secured = po;
-    const char* env_dir = std::getenv("NAOSTACK_SECURITY_DIR");
-    if (!(env_dir && *env_dir)) {
-      const fs::path dir =
-          a.values.count("--security-dir") ? fs::path(a.values.at("--security-dir")) : default_security_dir(rf);
-      if (fs::exists(dir / (std::string(kLaptopIdentity) + ".pem"))) {
-        secured.security_dir = dir;
-        secured.security_identity = kLaptopIdentity;
-      }
-    }
-    const bool from_env = env_dir && *env_dir;  // then `p` below is the secured one, and the only one
-    if (!from_env && secured.security_dir.empty()) {
-      std::cout << "preflight: no laptop identity (naostack deploy makes it): secured robots are not heard\n";
-    }
-    rt::Participant p(po);
-    std::unique_ptr<rt::Participant> ps;
-    if (!from_env && !secured.security_dir.empty()) ps = std::make_unique<rt::Participant>(secured);
+    LaptopParticipants lp(rf, a, config, in.domain, "naostack-preflight");
+    rt::Participant& p = *lp.plain;
+    rt::Participant* ps = lp.secured.get();
     std::mutex mu, node_mu;
     std::map<std::string, std::pair<HealthReport, uint64_t>> got;
     rt::TopicCounter counter, counter_s;
@@ -328,6 +355,170 @@ int cmd_preflight(const Args& a)
   return 0;
 }
 
+// Waits for a team message of one player from one address (the robot's, from robots.yaml; any
+// address when the robot runs on this machine). Only listens.
+class TeamMessageWatch {
+public:
+  explicit TeamMessageWatch(int team) : listener_(static_cast<uint8_t>(team)) {}
+  void expect(int player, const std::string& address)
+  {
+    player_ = player;
+    address_ = address;
+  }
+  // True when such a message arrived within timeout_ms.
+  bool poll(int timeout_ms)
+  {
+    const auto h = listener_.poll(timeout_ms, rt::now_ns() * 1e-9);
+    if (!h) return false;
+    ++heard_;
+    if (!h->result.ok()) return false;
+    const bool local = address_.rfind("127.", 0) == 0 || h->address.rfind("127.", 0) == 0;
+    return h->result.message.player == player_ && (local || h->address == address_);
+  }
+  std::string status() const { return std::to_string(heard_) + " heard on port " + std::to_string(listener_.port()); }
+
+private:
+  naostack::team_comm::TeamListener listener_;
+  int player_ = 0;
+  std::string address_;
+  uint64_t heard_ = 0;
+};
+
+// naostack replace ROBOT [--player N]: the robot takes the number (and keeps goal if the one it
+// replaces did), every other robot reporting that number gives it up; then waits until the
+// robot's team/health, its GameController returns (game/state's return_player_number with a
+// return sent since) and its team messages carry the number, and prints each time.
+int cmd_replace(const Args& a)
+{
+  const uint64_t t0 = rt::now_ns();
+  if (a.positional.size() != 1) throw std::runtime_error("replace needs one robot name (naostack replace ROBOT)");
+  const fs::path config = a.values.count("--config-dir") ? fs::path(a.values.at("--config-dir")) : rt::config_dir();
+  const RobotsFile rf =
+      load_robots(a.values.count("--robots") ? fs::path(a.values.at("--robots")) : default_robots(config));
+  ReplaceRequest req;
+  req.robot = a.positional[0];
+  if (a.values.count("--player")) req.player = std::stoi(a.values.at("--player"));
+  if (a.flags.count("--goalkeeper")) req.goalkeeper = true;
+  if (a.flags.count("--field-player")) req.goalkeeper = false;
+  if (!rf.find(req.robot)) throw std::runtime_error(rf.file.string() + ": no robot '" + req.robot + "'");
+  const int domain = a.values.count("--domain") ? std::stoi(a.values.at("--domain")) : rf.domain;
+  const double timeout_s = a.values.count("--wait") ? std::stod(a.values.at("--wait")) : 10.0;
+
+  rt::Host::block_signals();
+  LaptopParticipants lp(rf, a, config, domain, "naostack-replace");
+  std::mutex mu, node_mu;
+  std::map<std::string, ReportedIdentity> reported;
+  std::map<std::string, uint32_t> revision;  // of each robot's identity in its health
+  IdentityChange want;
+  bool sent = false;
+  uint32_t revision_before = 0;
+  uint64_t t_health = 0, t_returns = 0, t_team = 0;
+  bool heard_gc = false;
+  uint32_t returns_at_number = 0;
+  bool saw_number_in_state = false;
+  std::vector<std::unique_ptr<rt::TopicCounter>> counters;
+  std::vector<std::unique_ptr<rt::Subscription<nao::RobotHealth>>> health_subs;
+  std::vector<std::unique_ptr<rt::Subscription<nao::GameState>>> state_subs;
+  std::vector<std::unique_ptr<rt::Publication<nao::IdentityRequest>>> writers;
+  for (rt::Participant* p : lp.all()) {
+    counters.push_back(std::make_unique<rt::TopicCounter>());
+    health_subs.push_back(std::make_unique<rt::Subscription<nao::RobotHealth>>(
+        *p, naostack::topics::health, naostack::topics::health.profile, *counters.back(), node_mu,
+        [&](const nao::RobotHealth& h, const eprosima::fastdds::dds::SampleInfo&) {
+          std::lock_guard lock(mu);
+          const std::string name = h.robot_name().to_string();
+          reported[name] = {h.team_number(), h.player_number(), h.goalkeeper()};
+          revision[name] = h.identity_revision();
+          if (sent && name == want.robot && !t_health && h.team_number() == want.team &&
+              h.player_number() == want.player && h.identity_revision() != revision_before)
+            t_health = rt::now_ns();
+        },
+        "*"));
+    counters.push_back(std::make_unique<rt::TopicCounter>());
+    state_subs.push_back(std::make_unique<rt::Subscription<nao::GameState>>(
+        *p, naostack::topics::game_state, naostack::topics::game_state.profile, *counters.back(), node_mu,
+        [&](const nao::GameState& s, const eprosima::fastdds::dds::SampleInfo&) {
+          std::lock_guard lock(mu);
+          heard_gc = true;
+          if (!sent || t_returns) return;
+          if (s.return_team_number() != want.team || s.return_player_number() != want.player) return;
+          if (!saw_number_in_state) {
+            saw_number_in_state = true;
+            returns_at_number = s.returns_sent();
+          } else if (s.returns_sent() > returns_at_number) {
+            t_returns = rt::now_ns();
+          }
+        },
+        req.robot));
+    counters.push_back(std::make_unique<rt::TopicCounter>());
+    writers.push_back(std::make_unique<rt::Publication<nao::IdentityRequest>>(*p, naostack::topics::identity_request,
+                                                                              "", *counters.back()));
+  }
+  TeamMessageWatch team_watch(rf.team_number);
+  uint32_t next_id = static_cast<uint32_t>(rt::now_ns() / 1000000);
+  auto request = [&](const IdentityChange& c) {
+    nao::IdentityRequest r;
+    r.robot_name(c.robot);
+    r.team_number(static_cast<uint8_t>(c.team));
+    r.player_number(static_cast<uint8_t>(c.player));
+    r.goalkeeper(c.goalkeeper);
+    r.request_id(++next_id);
+    r.requested_by("naostack replace");
+    for (auto& w : writers) w->publish(r);
+    std::cout << "replace: " << c.robot << " -> " << (c.player ? "player " + std::to_string(c.player) : "no number")
+              << (c.goalkeeper ? " (goalkeeper)" : "") << ", team " << c.team << "\n";
+  };
+  // One round of team/health (1 Hz) to know who holds the number now.
+  const double listen_s = a.values.count("--listen") ? std::stod(a.values.at("--listen")) : 1.2;
+  std::this_thread::sleep_for(std::chrono::duration<double>(listen_s));
+  std::set<std::string> given_up;
+  {
+    std::lock_guard lock(mu);
+    want = replacement_for(rf, req, reported);
+    revision_before = revision.count(want.robot) ? revision[want.robot] : 0;
+    if (!reported.count(want.robot))
+      std::cout << "replace: no team/health from " << want.robot << " yet (not running, or another domain?)\n";
+    sent = true;
+  }
+  request(want);
+  team_watch.expect(want.player, rf.find(want.robot)->address);
+  const uint64_t deadline = rt::now_ns() + static_cast<uint64_t>(timeout_s * 1e9);
+  while (rt::now_ns() < deadline) {
+    std::vector<IdentityChange> ups;
+    {
+      std::lock_guard lock(mu);
+      for (auto& g : give_ups(want, reported)) {
+        if (given_up.insert(g.robot).second) ups.push_back(g);
+      }
+    }
+    for (const auto& g : ups) request(g);
+    if (!t_team && team_watch.poll(50)) t_team = rt::now_ns();
+    if (t_team) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::lock_guard lock(mu);
+    // Without any game/state from the robot within 3 s there is no GameController to wait for.
+    const bool no_gc = !heard_gc && rt::now_ns() - t0 > static_cast<uint64_t>((listen_s + 3.0) * 1e9);
+    if (t_health && t_team && (t_returns || no_gc)) break;
+  }
+  std::lock_guard lock(mu);
+  auto show = [&](const char* what, uint64_t t, const std::string& missing) {
+    std::cout << "  " << std::left << std::setw(22) << what;
+    if (t)
+      std::cout << std::fixed << std::setprecision(2) << (t - t0) * 1e-9 << " s\n";
+    else
+      std::cout << missing << "\n";
+  };
+  std::cout << "replace: " << want.robot << " is player " << want.player << " of team " << want.team
+            << "; times from the command:\n";
+  show("team/health", t_health, "not within " + std::to_string(timeout_s) + " s");
+  show("GameController returns", t_returns,
+       heard_gc ? "not within the wait" : "no GameController heard (game/state of " + want.robot + ")");
+  show("team messages", t_team, "not within the wait (" + team_watch.status() + ")");
+  const uint64_t all = std::max({t_health, t_returns, t_team});
+  const bool ok = t_health && t_team && (t_returns || !heard_gc);
+  if (ok) std::cout << "  all                   " << std::fixed << std::setprecision(2) << (all - t0) * 1e-9 << " s\n";
+  return ok ? 0 : 1;
+}
+
 int cmd_deploy(const Args& a)
 {
   DeployOptions o;
@@ -369,10 +560,11 @@ int main(int argc, char** argv)
     return 2;
   }
   const std::string cmd = argv[1];
-  const std::set<std::string> common = {"--robot",      "--domain",        "--profile", "--config-dir",
-                                        "--bin-dir",    "--ready-timeout", "--robots",  "--wait",
-                                        "--target-dir", "--build-dir",     "--note",    "--security-dir"};
-  const std::set<std::string> flags = {"--until-ready", "--no-build", "--no-restart", "--dry-run", "--insecure"};
+  const std::set<std::string> common = {"--robot",         "--domain",       "--profile", "--config-dir", "--bin-dir",
+                                        "--ready-timeout", "--robots",       "--wait",    "--target-dir", "--build-dir",
+                                        "--note",          "--security-dir", "--player",  "--listen"};
+  const std::set<std::string> flags = {"--until-ready", "--no-build",   "--no-restart",  "--dry-run",
+                                       "--insecure",    "--goalkeeper", "--field-player"};
   try {
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {
       usage(std::cout);
@@ -394,6 +586,7 @@ int main(int argc, char** argv)
     if (cmd == "preflight") return cmd_preflight(a);
     if (cmd == "deploy") return cmd_deploy(a);
     if (cmd == "played") return cmd_played(a);
+    if (cmd == "replace") return cmd_replace(a);
     std::cerr << "naostack: unknown command '" << cmd << "'\n";
     usage(std::cerr);
     return 2;

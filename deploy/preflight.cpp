@@ -174,7 +174,9 @@ std::vector<Verdict> evaluate(const PreflightInput& in)
       if (hr.team != rf.team_number) {
         no("reports team " + std::to_string(hr.team) + ", robots.yaml says " + std::to_string(rf.team_number));
       }
-      if (hr.player != r.player) {
+      // A substitute is ready without a number (naostack replace gives it one) or with the one of
+      // the robot it replaced.
+      if (hr.player != r.player && !(r.substitute && hr.player == 0)) {
         no("reports player " + std::to_string(hr.player) + ", robots.yaml says " + std::to_string(r.player));
       }
       if (!std::isfinite(hr.battery_charge)) {

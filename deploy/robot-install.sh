@@ -16,6 +16,9 @@ identity="$prefix/share/naostack/identity"
 # shellcheck disable=SC1091
 . "$identity/robot.env"
 systemctl=${NAOSTACK_SYSTEMCTL:-systemctl}
+# A deploy returns the robot to the numbers it was deployed with: a number `naostack replace`
+# gave it at run time (kept by the identity node) is forgotten.
+rm -f "$prefix/var/identity-kept.yaml"
 
 if [ "${NAOSTACK_SET_HOSTNAME:-0}" = 1 ]; then
   hostnamectl set-hostname "$NAOSTACK_ROBOT"

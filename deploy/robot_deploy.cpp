@@ -232,12 +232,17 @@ void stage(const RobotPlan& p, const RobotsFile& rf, const DeployOptions& o)
   for (const auto& e : fs::directory_iterator(dep / "systemd")) {
     fs::copy_file(e.path(), share / "deploy" / "systemd" / e.path().filename(), fs::copy_options::overwrite_existing);
   }
-  // Identity: a parameter overlay with the keys the base config has (runtime params rule), and
-  // the environment every naostack process reads.
-  std::ostringstream gc;
-  gc << "# Written by `naostack deploy` from " << rf.file.filename().string() << " for " << p.robot.name << ".\n"
-     << "team_number: " << rf.team_number << "\nplayer_number: " << p.robot.player << "\n";
-  write_file(share / "identity" / "gamecontroller.yaml", gc.str());
+  // Identity: the identity node's overlay (config/identity.yaml's keys; every node follows
+  // nao/identity, none has the numbers of its own), and the environment every naostack process
+  // reads. A substitute has no number until `naostack replace`; a number given at run time is kept
+  // in var/identity-kept.yaml, which robot-install.sh removes: a deploy returns to these numbers.
+  std::ostringstream id;
+  id << "# Written by `naostack deploy` from " << rf.file.filename().string() << " for " << p.robot.name
+     << (p.robot.substitute ? " (substitute: no number until `naostack replace`)" : "") << ".\n"
+     << "team_number: " << rf.team_number << "\nplayer_number: " << p.robot.deployed_player()
+     << "\ngoalkeeper: " << (p.robot.goalkeeper ? "true" : "false") << "\nkept_file: \"" << p.prefix
+     << "/var/identity-kept.yaml\"\n";
+  write_file(share / "identity" / "identity.yaml", id.str());
   std::ostringstream env;
   env << "# Written by `naostack deploy` for " << p.robot.name << ": read by the systemd units, the compose\n"
       << "# file and robot-install.sh.\n";

@@ -98,12 +98,16 @@ RobotsFile parse_robots(const std::string& yaml, const std::filesystem::path& or
   std::set<std::string> names;
   for (size_t i = 0; i < rs.size(); ++i) {
     const std::string where = "robots[" + std::to_string(i) + "]";
-    check_keys(rs[i], {"name", "address", "player", "substitute"}, origin, where);
+    check_keys(rs[i], {"name", "address", "player", "substitute", "goalkeeper"}, origin, where);
     RobotEntry r;
     get(rs[i], "name", r.name, origin, where);
     get(rs[i], "address", r.address, origin, where);
     get(rs[i], "player", r.player, origin, where);
     get(rs[i], "substitute", r.substitute, origin, where);
+    r.goalkeeper = r.player == 1 && !r.substitute;
+    get(rs[i], "goalkeeper", r.goalkeeper, origin, where);
+    if (r.goalkeeper && r.substitute)
+      fail(origin, where + " (" + r.name + ")", "a substitute has no number to keep goal with (goalkeeper: false)");
     if (r.name.empty() || r.name.size() > 31) fail(origin, where, "name must be 1..31 characters");
     if (!names.insert(r.name).second) fail(origin, where, "robot name '" + r.name + "' is used twice");
     if (r.player < 1 || r.player > 20) fail(origin, where + " (" + r.name + ")", "player must be 1..20");

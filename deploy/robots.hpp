@@ -21,6 +21,10 @@ struct RobotEntry {
   std::string address;
   int player = 0;
   bool substitute = false;  // the booted replacement robot at the field (§5.2)
+  bool goalkeeper = false;  // robots.yaml `goalkeeper`; default: player 1 that is no substitute
+  // The player number the robot is deployed with: a substitute has none (0) until
+  // `naostack replace` gives it the number of the robot it replaces (issue 18).
+  int deployed_player() const { return substitute ? 0 : player; }
 };
 
 struct PreflightLimits {

@@ -1,6 +1,7 @@
 # The stack a NAO runs (installed by `naostack deploy`, started by the naostack.service user unit).
 # Per-robot overlays: config/robots/<robot>/ (calibration) and the identity deploy writes
-# (team and player number).
+# (identity/identity.yaml: team and player number, goalkeeper; the identity node publishes it on
+# nao/identity and every other node follows that).
 #
 # Each process has the narrowest DDS participant profile that serves it (issue 23):
 #   loopback  robot-local: SHM and 127.0.0.1 only (sockets bound to 127.0.0.1), unreachable from
@@ -63,8 +64,8 @@ processes:
     nodes: [health]
     profile: robot
     overlays: ["robots/${robot}", "${config}/../identity"]
-  - name: gamecontroller    # game/state: the monitor shows what each robot believes
-    nodes: [gamecontroller]
+  - name: gamecontroller    # nao/identity (the robot's numbers, changed by `naostack replace`),
+    nodes: [identity, gamecontroller, team_comm]  # game/state and the SPL team messages
     profile: robot
     overlays: ["robots/${robot}", "${config}/../identity"]
 
@@ -76,3 +77,4 @@ from_outside:
   nao/odometry: "the walking engine, not part of naostack yet (the simulator writes it in the sim stack)"
   nao/launcher_status: "the launcher that runs this stack (naostack run, the naostack.service unit)"
   sim/ground_truth: "the simulator only: logged when the stack runs against it"
+  team/identity_request: "the team laptop: naostack replace ROBOT gives a robot another number"

@@ -35,8 +35,9 @@ processes:
   - name: health
     nodes: [health]
     optional: true
-  - name: gamecontroller
-    nodes: [gamecontroller]
+  - name: gamecontroller    # the robot's identity (team and player number), the GameController bridge
+    nodes: [identity, gamecontroller, team_comm]  # and the SPL team messages (on 127.0.0.0/8 only)
+    overlays: ["stacks/sim-identity"]
     optional: true
   - name: monitor           # the laptop's web page, http://127.0.0.1:8088
     exec: naostack-monitor
@@ -49,3 +50,4 @@ from_outside:
   nao/joint_command: "motion control, not part of naostack yet: hal_nao holds its safety pose without it"
   nao/leds: "behaviour, not part of naostack yet (health writes it only with leds.enabled)"
   nao/launcher_status: "the launcher that runs this stack (naostack sim / naostack run)"
+  team/identity_request: "the team laptop: naostack replace ROBOT gives a robot another number"

@@ -9,10 +9,6 @@ const naostack::runtime::ParamTable<NodeParams>& node_table()
       naostack::runtime::ParamTable<NodeParams>()
           .number("version", &NodeParams::version, in(0, 255), "",
                   "RoboCupGameControlData version accepted: 18 (SPL 2024/2025) or 20 (2026); others rejected, counted")
-          .number("team_number", &NodeParams::team_number, in(1, 255), "",
-                  "our SPL team number: packets in which neither team is ours are rejected (set per robot)")
-          .number("player_number", &NodeParams::player_number, in(1, kMaxPlayers), "",
-                  "our player number (1-based), sent in the return packet (set per robot)")
           .text("listen_address", &NodeParams::listen_address, {},
                 "address to receive on; 0.0.0.0: the broadcast on every interface", true)
           .number("port", &NodeParams::port, in(0, 65535), "",
@@ -73,9 +69,18 @@ void copy_to_idl(const ControlData& d, const PenaltyCounter& pc, nao::GameState&
 
 GameControllerNode::GameControllerNode(naostack::runtime::NodeContext& ctx)
     : Node(ctx), p_(declare(node_table())), version_(static_cast<uint8_t>(p_.version)),
-      team_(static_cast<uint8_t>(p_.team_number)), player_(static_cast<uint8_t>(p_.player_number)),
       state_pub_(publish(topics::game_state))
 {
+  // Team and player number: the robot's identity. Packets in which neither team is ours are
+  // rejected; until an identity with a team arrives every packet is (nothing to compare with).
+  follow_identity([this] {
+    team_ = static_cast<uint8_t>(identity().team_number);
+    player_ = static_cast<uint8_t>(identity().player_number);
+    state_.return_team_number(team_);
+    state_.return_player_number(player_);
+    diag(naostack::runtime::Severity::info, "identity",
+         "team " + std::to_string(team_) + ", player " + std::to_string(player_) + " (" + identity().source + ")");
+  });
   subscribe(topics::health, [this](const nao::RobotHealth& h) { fallen_ = (h.warnings() & nao::WARN_FALLEN) != 0; });
   every(
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(p_.return_period_s)),
@@ -84,7 +89,7 @@ GameControllerNode::GameControllerNode(naostack::runtime::NodeContext& ctx)
   socket_.bind(make_endpoint(p_.listen_address, static_cast<uint16_t>(p_.port), "listen_address"));
   diag(naostack::runtime::Severity::info, "listening",
        "listening on " + std::to_string(socket_.local_port()) + " for version " + std::to_string(p_.version) +
-           ", team " + std::to_string(p_.team_number) + ", player " + std::to_string(p_.player_number));
+           "; team and player number from nao/identity");
   thread_ = std::thread([this] { receive_loop(); });
 }
 
@@ -120,7 +125,9 @@ void GameControllerNode::handle(const uint8_t* data, long len, const Endpoint& f
   // len is the datagram's real size (MSG_TRUNC): an oversized one was cut to the buffer and is
   // rejected by size; -2 is an empty datagram.
   const size_t size = len < 0 ? 0 : static_cast<size_t>(len);
-  const ParseResult r = parse(data, std::min(size, kMaxDatagram), version_, team_);
+  // team_ 0 (no identity yet) would make parse() accept any game: reject it as another team's.
+  ParseResult r = parse(data, std::min(size, kMaxDatagram), version_, team_ == 0 ? 255 : team_);
+  if (team_ == 0 && r.error == ParseError::team) r.message = "no team number yet (nao/identity has not arrived)";
   const ParseError error = size > kMaxDatagram ? ParseError::size : r.error;
   uint64_t rejected = 0;  // of this reason, this one included
   switch (error) {
@@ -161,7 +168,8 @@ void GameControllerNode::handle(const uint8_t* data, long len, const Endpoint& f
 
 void GameControllerNode::send_return()
 {
-  if (!p_.send_returns || !have_gc_) return;
+  // No return without a number: a substitute (player 0) must not speak for a player.
+  if (!p_.send_returns || !have_gc_ || team_ == 0 || player_ == 0) return;
   ReturnData r;
   r.player_number = player_;
   r.team_number = team_;

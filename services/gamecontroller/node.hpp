@@ -17,8 +17,6 @@ namespace naostack::gamecontroller {
 // The node's parameters (config/gamecontroller.yaml; keys, limits and meaning: node_table()).
 struct NodeParams {
   int version;                 // RoboCupGameControlData version accepted
-  int team_number;             // our team
-  int player_number;           // our player number, 1-based
   std::string listen_address;  // address to receive on
   int port;                    // GameController data port
   int return_port;             // GameController return port
@@ -33,6 +31,12 @@ public:
   explicit GameControllerNode(naostack::runtime::NodeContext& ctx);
   ~GameControllerNode() override;
   uint16_t port() const { return socket_.local_port(); }
+  // The team number packets are compared with now (the identity's; 0 until it arrived).
+  int team_number()
+  {
+    std::lock_guard lock(mutex());
+    return team_;
+  }
 
 protected:
   void on_shutdown() override;
@@ -44,8 +48,8 @@ private:
 
   NodeParams p_;
   uint8_t version_;
-  uint8_t team_;
-  uint8_t player_;
+  uint8_t team_ = 0;  // from nao/identity, under the node mutex
+  uint8_t player_ = 0;
 
   naostack::runtime::Publication<nao::GameState>& state_pub_;
   UdpSocket socket_;

@@ -125,10 +125,6 @@ const runtime::ParamTable<BatteryParams>& battery_table()
 const runtime::ParamTable<HealthConfig>& health_table()
 {
   static const auto t = runtime::ParamTable<HealthConfig>()
-                            .number("player_number", &HealthConfig::player_number, runtime::in(0, 20), "",
-                                    "1..20 on the field, 0: not assigned (set per robot by the overlay)")
-                            .number("team_number", &HealthConfig::team_number, runtime::in(0, 255), "",
-                                    "SPL team number, 0: not assigned")
                             .nested("thresholds.", &HealthConfig::thresholds, thresholds_table())
                             .nested("battery.", &HealthConfig::battery, battery_table())
                             .nested("fall.", &HealthConfig::fall, fall_table())
@@ -514,8 +510,10 @@ void HealthAggregator::make(nao::RobotHealth& h, uint64_t now_ns, double uptime_
   uint32_t warn = 0;
 
   h.robot_name(cfg_.robot_name);
-  h.player_number(cfg_.player_number);
-  h.team_number(cfg_.team_number);
+  h.player_number(static_cast<uint8_t>(identity_.player_number));
+  h.team_number(static_cast<uint8_t>(identity_.team_number));
+  h.goalkeeper(identity_.goalkeeper);
+  h.identity_revision(identity_.revision);
   h.software_version(cfg_.software_version);
   h.config_hash(cfg_.config_hash);
   h.uptime_s(static_cast<float>(uptime_s));

@@ -16,6 +16,7 @@
 
 #include "nao.h"
 #include "services/runtime/param_table.hpp"
+#include "services/runtime/robot_identity.hpp"
 
 namespace naostack::health {
 
@@ -180,9 +181,7 @@ struct BatteryParams {
 const runtime::ParamTable<BatteryParams>& battery_table();
 
 struct HealthConfig {
-  std::string robot_name;  // not a parameter: the robot the node runs on
-  uint8_t player_number;
-  uint8_t team_number;
+  std::string robot_name;        // not a parameter: the robot the node runs on
   std::string software_version;  // not a parameter: the build's git hash
   std::string config_hash;       // not a parameter: hash_config_dir() of the config folder
   Thresholds thresholds;
@@ -191,8 +190,9 @@ struct HealthConfig {
   LauncherParams launcher;
   bool insecure = false;  // the health node's participant runs without DDS Security
 };
-// The parameters of HealthConfig (player and team number, thresholds.*, battery.*, fall.*,
-// launcher.*), as config/health.yaml has them.
+// The parameters of HealthConfig (thresholds.*, battery.*, fall.*, launcher.*), as
+// config/health.yaml has them. Team and player number are not among them: they are the robot's
+// identity (nao/identity, set_identity()).
 const runtime::ParamTable<HealthConfig>& health_table();
 
 // Names of the warning bits, in bit order (nao::WARN_*); kLastWarning is the highest bit.
@@ -213,6 +213,8 @@ public:
   void on_field_color(const nao::FieldColor& m, uint64_t now_ns);
   void on_launcher_status(const nao::LauncherStatus& s, uint64_t now_ns) { launcher_.update(s, now_ns); }
   void set_system(const SystemSample& s) { system_ = s; }
+  // The robot's identity (nao/identity): the numbers team/health carries.
+  void set_identity(const runtime::RobotIdentity& id) { identity_ = id; }
 
   // Fills out (every field) for the moment now_ns; called at 1 Hz.
   void make(nao::RobotHealth& out, uint64_t now_ns, double uptime_s);
@@ -268,6 +270,7 @@ private:
   std::map<std::string, ServiceEntry> services_;
 
   SystemSample system_;
+  runtime::RobotIdentity identity_;
   LauncherWatch launcher_;
 };
 

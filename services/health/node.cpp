@@ -42,6 +42,7 @@ HealthNode::HealthNode(runtime::NodeContext& ctx)
     : Node(ctx), p_(declare(node_table())), agg_(aggregator_config()), pub_(publish(topics::health))
 {
   if (p_.leds_enabled) leds_ = &publish(topics::leds);
+  follow_identity([this] { agg_.set_identity(identity()); });
   subscribe(topics::sensors, [this](const nao::SensorFrame& s) { agg_.on_sensors(s, runtime::now_ns()); });
   subscribe(topics::hal_status, [this](const nao::HalStatus& s) { agg_.on_hal_status(s, runtime::now_ns()); });
   subscribe(topics::service_status,

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstring>
+#include <filesystem>
 #include <ctime>
 
 namespace naostack::logger {
@@ -130,6 +131,20 @@ bool LoggerCore::log(uint16_t topic, const void* cdr, uint32_t n, uint16_t flags
   return true;
 }
 
+bool LoggerCore::rename_file(const std::string& to, std::string& error)
+{
+  std::lock_guard lock(mu_);
+  if (to == opt_.file) return true;
+  std::error_code ec;
+  std::filesystem::rename(opt_.file, to, ec);
+  if (ec) {
+    error = "cannot rename " + opt_.file + " to " + to + ": " + ec.message();
+    return false;
+  }
+  opt_.file = to;
+  return true;
+}
+
 void LoggerCore::log_event(const std::string& text, uint64_t receive_ns)
 {
   if (!accepting_.load()) return;
@@ -246,9 +261,9 @@ LoggerStats LoggerCore::stats() const
   s.records_written = records_written_.load();
   const uint64_t data_bytes = s.bytes_written;
   s.compression_ratio = data_bytes ? static_cast<double>(s.raw_bytes_written) / static_cast<double>(data_bytes) : 0.0;
-  s.file = opt_.file;
   {
     std::lock_guard lock(mu_);
+    s.file = opt_.file;
     s.error = error_;
     s.priority = priority_;
   }

@@ -85,6 +85,10 @@ public:
            uint64_t source_ns);
   // A text event into the log (logging paused/resumed, why); not for the real-time side.
   void log_event(const std::string& text, uint64_t receive_ns);
+  // Renames the open log file (the writer keeps writing to it); false and `error` naming both
+  // paths when the rename failed (the file keeps its name). The logger node names its files after
+  // the robot's identity, which can change while it logs (issue 18).
+  bool rename_file(const std::string& to, std::string& error);
 
   // Game state gating (§4: log while playing); samples while disabled are neither logged nor
   // counted as drops.

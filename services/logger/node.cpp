@@ -276,7 +276,7 @@ LoggerNode::LoggerNode(runtime::NodeContext& ctx) : Node(ctx), p_(declare(node_t
     const std::string& file = p_.file;
     file_ =
         file.empty()
-            ? (std::filesystem::path(directory) / (robot() + "_" + utc_stamp() + ".nlog")).string()
+            ? (std::filesystem::path(directory) / (robot() + "_" + (stamp_ = utc_stamp()) + ".nlog")).string()
             : (std::filesystem::path(file).is_absolute() ? file : (std::filesystem::path(directory) / file).string());
     LoggerOptions o = p_.core;
     o.file = file_;
@@ -287,6 +287,9 @@ LoggerNode::LoggerNode(runtime::NodeContext& ctx) : Node(ctx), p_(declare(node_t
     if (!core_->start()) diag(runtime::Severity::error, "not_logging", "not logging: " + core_->stats().error);
     core_->log_event("logging started: " + file_, now_ns());
   }
+  // Files it names itself carry the player number too (<robot>_p<N>_<stamp>.nlog), renamed when
+  // the robot's identity arrives or changes (a replacement mid-game keeps one file).
+  follow_identity([this] { name_after_identity(); });
 
   thumb_msg_.pixels().reserve(kMaxThumbnailPixels);
   if (!p_.cameras.empty()) thumb_pub_ = &publish(topics::thumbnail);
@@ -359,6 +362,23 @@ void LoggerNode::publish_thumbnail(const ThumbnailMeta& meta, const uint16_t* px
   thumb_msg_.height(meta.height);
   thumb_msg_.pixels().assign(px, px + n);  // capacity reserved: no allocation
   thumb_pub_->publish(thumb_msg_);
+}
+
+void LoggerNode::name_after_identity()
+{
+  if (!core_ || stamp_.empty()) return;
+  const int player = identity().player_number;
+  const std::string name =
+      robot() + (player > 0 ? "_p" + std::to_string(player) : std::string()) + "_" + stamp_ + ".nlog";
+  const std::string to = (std::filesystem::path(file_).parent_path() / name).string();
+  if (to == file_) return;
+  std::string error;
+  if (!core_->rename_file(to, error)) {
+    diag(runtime::Severity::error, "rename", error);
+    return;
+  }
+  core_->log_event("identity " + identity().source + ": file renamed from " + file_ + " to " + to, now_ns());
+  file_ = to;
 }
 
 void LoggerNode::publish_status()

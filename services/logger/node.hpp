@@ -51,11 +51,13 @@ private:
   friend struct CameraTap;
   friend struct TopicTap;
   void publish_status();
+  void name_after_identity();
   void on_game_state(const nao::GameState& gs);
   void publish_thumbnail(const ThumbnailMeta& meta, const uint16_t* px, size_t n);
 
   NodeParams p_;
   std::string file_;
+  std::string stamp_;  // of a file it named itself; empty: a configured file name
   std::unique_ptr<LoggerCore> core_;
   std::unique_ptr<RawParticipant> raw_;
   std::vector<std::unique_ptr<RawSink>> taps_;

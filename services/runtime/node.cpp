@@ -67,6 +67,18 @@ void Node::shutdown()
   status_pub_.reset();
 }
 
+void Node::follow_identity(std::function<void()> changed)
+{
+  subscribe(topics::identity, [this, changed = std::move(changed)](const nao::Identity& m) {
+    identity_.team_number = m.team_number();
+    identity_.player_number = m.player_number();
+    identity_.goalkeeper = m.goalkeeper();
+    identity_.revision = m.revision();
+    identity_.source = m.source();
+    if (changed) changed();
+  });
+}
+
 void Node::every(std::chrono::nanoseconds period, std::function<void()> fn, const std::string& what)
 {
   description_.timers.push_back({std::chrono::duration<double>(period).count(), what});

@@ -31,6 +31,7 @@
 #include "services/runtime/param_table.hpp"
 #include "services/runtime/params.hpp"
 #include "services/runtime/participant.hpp"
+#include "services/runtime/robot_identity.hpp"
 #include "services/runtime/topics.hpp"
 
 namespace naostack::runtime {
@@ -204,6 +205,12 @@ protected:
     record_input(topic.name, type_name_of<T>(), prof, partition);
     return ref;
   }
+  // The robot's identity: the one place a node takes its team and player number from
+  // (nao/identity, written by the identity node; no node keeps those keys of its own). Until the
+  // first sample, numbers and revision are 0. `changed` runs under the node's lock after every
+  // new identity; identity() is read under that lock too (in handlers and timers).
+  void follow_identity(std::function<void()> changed = {});
+  const RobotIdentity& identity() const { return identity_; }
   // Endpoints of a type chosen at run time (generic tools, the logger).
   AnyPublication& publish_any(const std::string& topic, const nao::reflect::TypeInfo& type,
                               const std::string& profile = "");
@@ -274,6 +281,7 @@ private:
   std::condition_variable timers_cv_;
   bool stopping_ = false;
 
+  RobotIdentity identity_;
   uint64_t start_ns_ = now_ns();
   uint64_t last_status_ns_ = 0;
   std::unique_ptr<Publication<nao::ServiceStatus>> status_pub_;

@@ -33,7 +33,11 @@
   X(health, "team/health", RobotHealth, "health", "robot health for the team laptop, 1 Hz")                           \
   X(game_state, "game/state", GameState, "latched", "GameController state")                                           \
   X(ground_truth, "sim/ground_truth", GroundTruth, "realtime", "simulator ground truth")                              \
-  X(launcher_status, "nao/launcher_status", LauncherStatus, "logging", "launcher: supervised processes, restarts, 1 Hz")
+  X(launcher_status, "nao/launcher_status", LauncherStatus, "logging",                                                \
+    "launcher: supervised processes, restarts, 1 Hz")                                                                 \
+  X(identity, "nao/identity", Identity, "latched", "the robot's team and player number, goalkeeper (issue 18)")       \
+  X(identity_request, "team/identity_request", IdentityRequest, "latched", "laptop: change a robot's identity")       \
+  X(team_messages, "nao/team_messages", TeamMessages, "logging", "teammates heard in SPL team messages, 1 Hz")
 
 namespace nao {
 #define NAOSTACK_DECLARE_TOPIC_TYPE(id, name, type, profile, what) class type;

@@ -16,9 +16,6 @@ const runtime::ParamTable<NodeParams>& node_table()
                   "one sonar measurement entered every this many nao/sensors frames (LoLA repeats a value ~8x)")
           .number("snapshot_period_ms", &NodeParams::snapshot_period_ms, in(0, 60000), "ms",
                   "grid snapshot in nao/us_obstacles this often for the monitor; 0: none")
-          .number("game.team_number", &NodeParams::team_number, in(0, 255), "",
-                  "team whose penalties in game/state clear the grid (§2.1); 0: game/state ignored")
-          .number("game.player_number", &NodeParams::player_number, in(0, 20), "", "this robot's player number")
           .rule("snapshot_period_ms", [](const NodeParams& p) {
             return p.snapshot_period_ms == 0 || p.grid.cells * p.grid.cells <= 6400
                        ? ""
@@ -45,17 +42,19 @@ UsObstaclesNode::UsObstaclesNode(runtime::NodeContext& ctx)
   subscribe(topics::odometry, [this](const nao::Odometry& o) {
     model_.set_odometry({o.pose().x_m(), o.pose().y_m(), o.pose().theta_rad()});
   });
-  if (p_.team_number != 0) {
-    subscribe(topics::game_state, [this](const nao::GameState& g) { on_game_state(g); });
-  }
+  // Penalties clear the grid (§2.1): those of the robot's own number (its identity).
+  follow_identity();
+  subscribe(topics::game_state, [this](const nao::GameState& g) { on_game_state(g); });
 }
 
 void UsObstaclesNode::on_game_state(const nao::GameState& g)
 {
-  if (p_.player_number < 1) return;
-  for (const auto& team : g.teams()) {
-    if (team.team_number() != p_.team_number) continue;
-    model_.set_penalized(team.players()[static_cast<size_t>(p_.player_number - 1)].penalty() != 0);
+  const int team = identity().team_number;
+  const int player = identity().player_number;
+  if (team == 0 || player < 1 || player > 20) return;
+  for (const auto& t : g.teams()) {
+    if (t.team_number() != team) continue;
+    model_.set_penalized(t.players()[static_cast<size_t>(player - 1)].penalty() != 0);
     return;
   }
 }

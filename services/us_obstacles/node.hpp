@@ -19,8 +19,6 @@ struct NodeParams {
   Config grid;
   int frames_per_measurement;  // one sonar measurement every this many nao/sensors frames
   int snapshot_period_ms;      // grid snapshot period, 0: none
-  int team_number;             // game/state team whose penalty clears the grid; 0: ignore
-  int player_number;
 };
 const runtime::ParamTable<NodeParams>& node_table();
 

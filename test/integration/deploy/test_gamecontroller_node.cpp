@@ -16,6 +16,7 @@
 #include <mutex>
 
 #include "services/gamecontroller/node.hpp"
+#include "services/identity/node.hpp"
 #include "services/runtime/host.hpp"
 
 namespace fs = std::filesystem;
@@ -107,22 +108,29 @@ struct Fixture {
     char t[] = "/tmp/naostack-gc-XXXXXX";
     dir = ::mkdtemp(t);
     std::ofstream(dir / "gamecontroller.yaml") << "version: " << version << "\nport: 0\nlisten_address: \"127.0.0.1\"\n"
-                                               << "return_port: " << gc.port() << "\nreturn_period_s: 0.5\n"
-                                               << "team_number: 5\nplayer_number: 3\n";
+                                               << "return_port: " << gc.port() << "\nreturn_period_s: 0.5\n";
+    // The numbers are the robot's identity (nao/identity from the identity node), not the bridge's.
+    std::ofstream(dir / "identity.yaml") << "team_number: 5\nplayer_number: 3\n";
     rt::NodeRegistry reg;
+    reg.add<naostack::identity::IdentityNode>("identity");
     reg.add<GameControllerNode>("gamecontroller");
     rt::HostOptions o;
-    o.nodes = {"gamecontroller"};
+    o.nodes = {"identity", "gamecontroller"};
     o.overlay_dirs = {dir};
     o.participant.robot = "gc" + std::to_string(::getpid());
     host = std::make_unique<rt::Host>(reg, o);
+    // Packets are compared with the identity's team: wait until it is there.
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (node().team_number() == 0 && std::chrono::steady_clock::now() < end)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
+  GameControllerNode& node() { return static_cast<GameControllerNode&>(host->node(1)); }
   ~Fixture()
   {
     host.reset();
     fs::remove_all(dir);
   }
-  uint16_t port() { return static_cast<GameControllerNode&>(host->node(0)).port(); }
+  uint16_t port() { return node().port(); }
 };
 
 class Watcher {
@@ -197,7 +205,7 @@ TEST(GameControllerNode, ReturnPacketsGoToTheGameControllerAt2Hz)
   ASSERT_EQ(first.size(), 32u);
   EXPECT_EQ(std::memcmp(first.data(), "RGrt", 4), 0);
   EXPECT_EQ(first[4], 4);  // version
-  EXPECT_EQ(first[5], 3);  // player number from config
+  EXPECT_EQ(first[5], 3);  // player number from the identity
   EXPECT_EQ(first[6], 5);  // team number
   EXPECT_EQ(first[7], 0);  // not fallen
   const uint8_t minus_one[4] = {0x00, 0x00, 0x80, 0xBF};
@@ -206,6 +214,42 @@ TEST(GameControllerNode, ReturnPacketsGoToTheGameControllerAt2Hz)
   ASSERT_EQ(f.gc.receive(2.0).size(), 32u);
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_GT(dt, 0.2);  // return_period_s 0.5, not a flood
+}
+
+TEST(GameControllerNode, ReturnsAndGameStateFollowTheIdentityAtRunTime)
+{
+  Fixture f(18);
+  States states;
+  Watcher w(f.host->participant(), states);
+  f.gc.send(f.port(), packet(18, 1, 0));
+  ASSERT_EQ(f.gc.receive(2.0).at(5), 3);
+  // The laptop's `naostack replace`: player 7 for this robot, over DDS.
+  rt::Participant laptop([] {
+    rt::ParticipantOptions po;
+    po.robot = "laptop";
+    return po;
+  }());
+  rt::TopicCounter c;
+  rt::Publication<nao::IdentityRequest> req(laptop, naostack::topics::identity_request, "", c);
+  nao::IdentityRequest r;
+  r.robot_name(f.host->participant().robot());
+  r.team_number(5);
+  r.player_number(7);
+  r.request_id(1);
+  r.requested_by("test");
+  req.publish(r);
+  bool seven = false;
+  for (int i = 0; i < 20 && !seven; ++i) {
+    const auto ret = f.gc.receive(1.0);
+    seven = ret.size() == 32 && ret[5] == 7 && ret[6] == 5;
+  }
+  EXPECT_TRUE(seven) << "no return packet with player 7 after the request";
+  f.gc.send(f.port(), packet(18, 2, 0));
+  ASSERT_TRUE(states.wait(2, 5));
+  std::lock_guard l(states.mu);
+  EXPECT_EQ(states.got.back().return_player_number(), 7);
+  EXPECT_EQ(states.got.back().return_team_number(), 5);
+  // A request for another robot changes nothing here.
 }
 
 TEST(GameControllerNode, Version20WhenConfiguredAndLatchedForLateJoiners)

@@ -133,10 +133,10 @@ TEST(HealthNode, ReportsWhatTheRobotSendsOnTeamHealth)
   const auto temp = tmp.write("temp", "61500\n");
   const auto load = tmp.write("loadavg", "0.42 0.30 0.20 1/234 5678\n");
   const auto mem = tmp.write("meminfo", "MemTotal:  4000000 kB\nMemFree: 1 kB\nMemAvailable: 3000000 kB\n");
+  // The numbers come from the robot's identity (the identity node, composed with health here).
+  tmp.write("overlay/identity.yaml", "player_number: 4\nteam_number: 7\n");
   tmp.write("overlay/health.yaml",
-            "player_number: 4\nteam_number: 7\n"
-            "system:\n  cpu_temperature_path: " +
-                temp + "\n  loadavg_path: " + load + "\n  meminfo_path: " + mem +
+            "system:\n  cpu_temperature_path: " + temp + "\n  loadavg_path: " + load + "\n  meminfo_path: " + mem +
                 "\n"
                 "thresholds:\n  rate_min_hz: [10.0, 25.0, 25.0]\n"  // a loaded CI machine: only a broken rate warns
                 "leds:\n  enabled: true\n");
@@ -150,13 +150,14 @@ TEST(HealthNode, ReportsWhatTheRobotSendsOnTeamHealth)
   FakeHal hal(hal_ctx);
   Listener listener(listen_ctx);
 
-  Process health({naostack::test::bin("naostack-node"), "health", "--robot", kRobot, "--overlay",
+  Process health({naostack::test::bin("naostack-node"), "identity,health", "--robot", kRobot, "--overlay",
                   (tmp.path() / "overlay").string()});
   ASSERT_TRUE(wait_until(
       listener,
       [](const nao::RobotHealth& h) {
         const auto* t = topic(h, "fake_hal:nao/sensors");
-        return t && t->rate_hz() > 0 && h.battery_charge() > 0 && h.logger_fill() > 0 && h.lost_frames() == 2;
+        return t && t->rate_hz() > 0 && h.battery_charge() > 0 && h.logger_fill() > 0 && h.lost_frames() == 2 &&
+               h.identity_revision() > 0;
       },
       20))
       << [&] {
@@ -182,6 +183,7 @@ TEST(HealthNode, ReportsWhatTheRobotSendsOnTeamHealth)
   EXPECT_EQ(h.robot_name().to_string(), kRobot);
   EXPECT_EQ(h.player_number(), 4);
   EXPECT_EQ(h.team_number(), 7);
+  EXPECT_FALSE(h.goalkeeper());
   EXPECT_FLOAT_EQ(h.battery_charge(), 0.64f);
   EXPECT_FLOAT_EQ(h.battery_current_a(), -0.9f);
   EXPECT_FLOAT_EQ(h.battery_temperature_c(), 36.f);

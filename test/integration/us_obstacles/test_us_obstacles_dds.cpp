@@ -167,8 +167,9 @@ TEST(UsObstaclesDds, ObstacleAheadArrivesOnUsObstaclesAtTheSonarRateWithSnapshot
 TEST(UsObstaclesDds, ClearedWhilePenalizedFromGameState)
 {
   TempDir dir;
-  dir.write("overlay/us_obstacles.yaml", "game:\n  team_number: 5\n  player_number: 2\n");
-  Process node({test::bin("naostack-node"), "--overlay", (dir / "overlay").string(), "us_obstacles"}, env(1));
+  // Player 2 of team 5: the robot's identity (the identity node beside it), not a key of its own.
+  dir.write("overlay/identity.yaml", "team_number: 5\nplayer_number: 2\n");
+  Process node({test::bin("naostack-node"), "--overlay", (dir / "overlay").string(), "identity,us_obstacles"}, env(1));
   runtime::Participant p(participant(1));
   Reader reader(p);
   auto* gc = p.create_writer("game/state", "nao::GameState", "latched");

@@ -18,8 +18,6 @@ inline HealthConfig config()
   HealthConfig c =
       health_table().read(naostack::runtime::Params::load(naostack::runtime::config_dir() / "health.yaml"));
   c.robot_name = "nao21";
-  c.player_number = 3;
-  c.team_number = 5;
   c.software_version = "abc123";
   c.config_hash = "0123456789abcdef";
   c.thresholds.rate_topics = {"nao/sensors"};

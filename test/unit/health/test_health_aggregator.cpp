@@ -23,9 +23,17 @@ TEST(HealthAggregator, CopiesBatteryTemperaturesAndIdentity)
   a.set_system(sys);
   nao::RobotHealth h;
   a.make(h, 1100 * kMs, 12.5);
+  // No nao/identity yet: no numbers, revision 0.
+  EXPECT_EQ(h.player_number(), 0);
+  EXPECT_EQ(h.team_number(), 0);
+  EXPECT_EQ(h.identity_revision(), 0u);
+  a.set_identity({5, 3, true, 2, "request 7 from laptop"});
+  a.make(h, 1100 * kMs, 12.5);
   EXPECT_EQ(h.robot_name().to_string(), "nao21");
   EXPECT_EQ(h.player_number(), 3);
   EXPECT_EQ(h.team_number(), 5);
+  EXPECT_TRUE(h.goalkeeper());
+  EXPECT_EQ(h.identity_revision(), 2u);
   EXPECT_FLOAT_EQ(h.battery_charge(), 0.8f);
   EXPECT_FLOAT_EQ(h.battery_current_a(), -1.2f);
   EXPECT_FLOAT_EQ(h.battery_temperature_c(), 31.f);
