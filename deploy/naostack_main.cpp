@@ -60,6 +60,8 @@ void usage(std::ostream& o)
        "  --robot NAME  --domain N  --config-dir DIR  --bin-dir DIR\n"
        "  --profile loopback|robot  the stack's default profile (a process naming its own keeps it)\n"
        "  --until-ready     exit (stopping everything) once all are ready: 0, or 1 on timeout\n"
+       "  --game-mode       no DDS leaves the machine (SPL games): every process on loopback; the\n"
+       "                    monitor shows the robots from their team messages only\n"
        "  --ready-timeout S override the stack's ready_timeout_s\n"
        "preflight options:\n"
        "  --robots FILE  --domain N  --wait S  --target-dir DIR (manifests from a local deploy\n"
@@ -131,6 +133,11 @@ int cmd_run(const fs::path& stack_file, const Args& a)
   lo.config_dir = a.values.count("--config-dir") ? fs::path(a.values.at("--config-dir")) : rt::config_dir();
   lo.config_dir = fs::absolute(lo.config_dir);
   lo.profile = a.values.count("--profile") ? a.values.at("--profile") : stack.profile;
+  // Game mode: the stack says so, --game-mode, or the robot's deploy (NAOSTACK_GAME_MODE=1 in
+  // robot.env, robots.yaml `game_mode: true`).
+  const char* gm = std::getenv("NAOSTACK_GAME_MODE");
+  lo.game_mode = stack.game_mode || a.flags.count("--game-mode") || (gm && std::string(gm) == "1");
+  if (lo.game_mode) lo.profile = "loopback";
   if (a.values.count("--ready-timeout")) stack.ready_timeout_s = std::stod(a.values.at("--ready-timeout"));
 
   rt::ParticipantOptions po;
@@ -501,7 +508,7 @@ int cmd_replace(const Args& a)
   }
   std::lock_guard lock(mu);
   auto show = [&](const char* what, uint64_t t, const std::string& missing) {
-    std::cout << "  " << std::left << std::setw(22) << what;
+    std::cout << "  " << std::left << std::setw(24) << what;
     if (t)
       std::cout << std::fixed << std::setprecision(2) << (t - t0) * 1e-9 << " s\n";
     else
@@ -515,7 +522,8 @@ int cmd_replace(const Args& a)
   show("team messages", t_team, "not within the wait (" + team_watch.status() + ")");
   const uint64_t all = std::max({t_health, t_returns, t_team});
   const bool ok = t_health && t_team && (t_returns || !heard_gc);
-  if (ok) std::cout << "  all                   " << std::fixed << std::setprecision(2) << (all - t0) * 1e-9 << " s\n";
+  if (ok)
+    std::cout << "  all                     " << std::fixed << std::setprecision(2) << (all - t0) * 1e-9 << " s\n";
   return ok ? 0 : 1;
 }
 
@@ -563,8 +571,8 @@ int main(int argc, char** argv)
   const std::set<std::string> common = {"--robot",         "--domain",       "--profile", "--config-dir", "--bin-dir",
                                         "--ready-timeout", "--robots",       "--wait",    "--target-dir", "--build-dir",
                                         "--note",          "--security-dir", "--player",  "--listen"};
-  const std::set<std::string> flags = {"--until-ready", "--no-build",   "--no-restart",  "--dry-run",
-                                       "--insecure",    "--goalkeeper", "--field-player"};
+  const std::set<std::string> flags = {"--until-ready", "--no-build",   "--no-restart",   "--dry-run",
+                                       "--insecure",    "--goalkeeper", "--field-player", "--game-mode"};
   try {
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {
       usage(std::cout);

@@ -135,7 +135,9 @@ Stack parse_stack(const std::string& yaml, const std::string& origin)
     throw StackError(origin + ": YAML error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (!root.IsMap()) c.fail("", "expected a map with 'stack' and 'processes'");
-  check_keys(root, {"stack", "robot", "profile", "domain", "ready_timeout_s", "restart", "processes", "from_outside"},
+  check_keys(root,
+             {"stack", "robot", "profile", "domain", "ready_timeout_s", "game_mode", "restart", "processes",
+              "from_outside"},
              c);
   Stack s;
   s.file = origin;
@@ -145,6 +147,7 @@ Stack parse_stack(const std::string& yaml, const std::string& origin)
   opt(root, "profile", s.profile, c);
   opt(root, "domain", s.domain, c);
   opt(root, "ready_timeout_s", s.ready_timeout_s, c);
+  opt(root, "game_mode", s.game_mode, c);
   if (!known_profile(s.profile)) c.fail("profile", "must be loopback or robot");
   if (s.domain < -1 || s.domain > 232) c.fail("domain", "must be 0..232");
   if (const auto fo = root["from_outside"]; fo && !fo.IsNull()) {

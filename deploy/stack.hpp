@@ -66,6 +66,7 @@ struct Stack {
   std::string profile = "loopback";  // the launcher's and every process's that names none
   int domain = -1;                   // -1: NAOSTACK_DOMAIN or 0
   double ready_timeout_s = 10.0;
+  bool game_mode = false;  // no DDS leaves the machine (LaunchOptions::game_mode)
   std::vector<ProcessSpec> processes;
   // Inputs that no process of the stack produces, each with where it comes from (topic -> why):
   // the stack check (test/integration/spine/stack_check_test) requires every other input of

@@ -162,8 +162,9 @@ void Supervisor::resolve(const std::set<std::string>& known_nodes)
     const std::string cfg = options_.config_dir.string();
     p.argv.push_back(exe.string());
     if (!nodes.empty()) {
-      p.argv.insert(p.argv.end(), {"--robot", options_.robot, "--domain", std::to_string(options_.domain), "--profile",
-                                   process_profile(s, options_.profile)});
+      p.argv.insert(p.argv.end(),
+                    {"--robot", options_.robot, "--domain", std::to_string(options_.domain), "--profile",
+                     options_.game_mode ? std::string("loopback") : process_profile(s, options_.profile)});
       if (!cfg.empty()) p.argv.insert(p.argv.end(), {"--config-dir", cfg});
       for (const auto& o : s.overlays) {
         std::filesystem::path dir = substitute(o, options_.robot, cfg);
@@ -202,6 +203,7 @@ void Supervisor::resolve(const std::set<std::string>& known_nodes)
       }
     }
     env["NAOSTACK_PROCESS"] = s.name;
+    if (options_.game_mode) env["NAOSTACK_GAME_MODE"] = "1";
     for (const auto& [k, v] : s.env) env[k] = substitute(v, options_.robot, cfg);
     for (const auto& [k, v] : env) p.env.push_back(k + "=" + v);
   }

@@ -29,6 +29,10 @@ struct LaunchOptions {
   int domain = 0;
   std::string profile = "loopback";
   bool prefix_output = true;  // children's output as "[name] line" on our stderr
+  // Game mode (issue 18, SPL rules): no DDS leaves the robot. Every naostack-node process runs
+  // on the loopback profile whatever it names, and every child gets NAOSTACK_GAME_MODE=1 (the
+  // monitor then listens to team messages only).
+  bool game_mode = false;
 };
 
 // One supervised process as the status topic shows it.

@@ -17,8 +17,8 @@ find_library(HTTPLIB_LIBRARY cpp-httplib REQUIRED)
 
 naostack_library(naostack_monitor_core
   SOURCES monitor_state.cpp format.cpp
-  LIBS naostack_idl naostack_params)
+  LIBS naostack_idl naostack_params naostack_health_core)
 naostack_executable(naostack-monitor
   SOURCES main.cpp ${CMAKE_BINARY_DIR}/generated/monitor_index_html.cpp
-  LIBS naostack_monitor_core naostack_runtime ${HTTPLIB_LIBRARY} Threads::Threads)
+  LIBS naostack_monitor_core naostack_runtime naostack_team_listener yaml-cpp ${HTTPLIB_LIBRARY} Threads::Threads)
 target_include_directories(naostack-monitor PRIVATE ${HTTPLIB_INCLUDE_DIR})

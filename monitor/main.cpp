@@ -3,21 +3,25 @@
 //   perception topics (thumbnail, field boundary, visual/us obstacles, obstacle model) of the chosen
 //   robot's partition; game/state; a web page with server-sent events on 127.0.0.1 (cpp-httplib),
 //   or a terminal table with --text; the match protocol as CSV.
+#include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <string>
 #include <thread>
 
 #include <httplib.h>
+#include <yaml-cpp/yaml.h>
 #include <unistd.h>
 
 #include "monitor/monitor_state.hpp"
 #include "services/runtime/host.hpp"
 #include "services/runtime/node.hpp"
 #include "services/runtime/params.hpp"
+#include "services/team_comm/listener.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 using naostack::runtime::now_ns;
@@ -141,8 +145,81 @@ void usage(std::ostream& o)
        "  --domain N         DDS domain id (default $NAOSTACK_DOMAIN or 0)\n"
        "  --profile NAME     participant profile: loopback | robot (default loopback)\n"
        "  --peer ADDR        discovery peer, e.g. a robot address (repeatable)\n"
-       "  --config-dir DIR   config folder (default $NAOSTACK_CONFIG_DIR)\n";
+       "  --config-dir DIR   config folder (default $NAOSTACK_CONFIG_DIR)\n"
+       "  --game-mode        SPL game: no DDS at all; the robots from their team messages only\n"
+       "                     (also NAOSTACK_GAME_MODE=1); with --team N (default robots.yaml's),\n"
+       "                     --team-port N (default 10000 + team), --robots FILE (names by address)\n";
 }
+
+// The team and each robot's name by address, from robots.yaml (names for overheard robots).
+struct RobotNames {
+  int team = 0;
+  std::map<std::string, std::string> by_address;
+};
+RobotNames robot_names(const std::filesystem::path& file)
+{
+  RobotNames out;
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) return out;
+  try {
+    const YAML::Node root = YAML::LoadFile(file.string());
+    if (root["team_number"]) out.team = root["team_number"].as<int>();
+    for (const auto& r : root["robots"]) {
+      if (r["address"] && r["name"]) out.by_address[r["address"].as<std::string>()] = r["name"].as<std::string>();
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "naostack-monitor: " << file.string() << ": " << e.what() << " (robots named by player)\n";
+  }
+  return out;
+}
+
+// Game mode: a thread that hears the team port (receive only) and feeds the state.
+class Overhearing {
+public:
+  Overhearing(naostack::monitor::MonitorState& state, uint8_t team, uint16_t port,
+              std::map<std::string, std::string> names)
+      : state_(state), names_(std::move(names)), listener_(team, port)
+  {
+    thread_ = std::thread([this] { run(); });
+  }
+  ~Overhearing()
+  {
+    stop_ = true;
+    thread_.join();
+  }
+  uint16_t port() const { return listener_.port(); }
+
+private:
+  void run()
+  {
+    while (!stop_) {
+      const auto h = listener_.poll(100, naostack::runtime::now_ns() * 1e-9);
+      if (!h || !h->result.ok()) continue;
+      const auto& m = h->result.message;
+      const auto& mate = listener_.tracker().teammate(m.player);
+      naostack::monitor::Overheard o;
+      o.team = m.team;
+      o.player = m.player;
+      o.goalkeeper = m.goalkeeper;
+      o.fallen = m.fallen;
+      o.battery = m.battery;
+      o.hottest_c = m.hottest_joint_c;
+      o.trouble = m.trouble;
+      o.build_id = m.build_id;
+      o.received = mate.received;
+      o.lost = mate.lost;
+      o.from = h->address;
+      const auto it = names_.find(h->address);
+      state_.on_overheard(it != names_.end() ? it->second : "player " + std::to_string(m.player), o,
+                          naostack::runtime::now_ns());
+    }
+  }
+  naostack::monitor::MonitorState& state_;
+  std::map<std::string, std::string> names_;
+  naostack::team_comm::TeamListener listener_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
 
 }  // namespace
 
@@ -152,9 +229,11 @@ int main(int argc, char** argv)
   runtime::ParticipantOptions popt;
   popt.robot = "monitor";
   popt.name = "naostack-monitor";
-  std::string address, robot, protocol_path;
-  int port = -1;
+  std::string address, robot, protocol_path, robots_file;
+  int port = -1, team = 0, team_port = 0;
   bool text = false, have_protocol = false;
+  const char* gm = std::getenv("NAOSTACK_GAME_MODE");
+  bool game_mode = gm && std::string(gm) == "1";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* what) -> std::string {
@@ -186,6 +265,14 @@ int main(int argc, char** argv)
       popt.peers.push_back(value("an address"));
     } else if (a == "--config-dir") {
       popt.config_dir = value("a folder");
+    } else if (a == "--game-mode") {
+      game_mode = true;
+    } else if (a == "--team") {
+      team = std::atoi(value("a team number").c_str());
+    } else if (a == "--team-port") {
+      team_port = std::atoi(value("a port").c_str());
+    } else if (a == "--robots") {
+      robots_file = value("a robots.yaml");
     } else {
       std::cerr << "naostack-monitor: unknown argument " << a << "\n";
       usage(std::cerr);
@@ -198,6 +285,7 @@ int main(int argc, char** argv)
     auto params = runtime::Params::load(dir / "monitor.yaml");
     monitor::MonitorConfig mc;
     mc.offline_after_s = params.get<double>("offline_after_s");
+    mc.overheard_offline_after_s = params.get<double>("overheard_offline_after_s");
     mc.max_robots = params.get<uint32_t>("max_robots");
     const std::string cfg_protocol = params.get<std::string>("protocol_csv");
     mc.protocol_path = have_protocol ? protocol_path : cfg_protocol;
@@ -212,15 +300,36 @@ int main(int argc, char** argv)
       throw runtime::ParamError(params.origin(), "max_event_clients", "expected 1..256");
 
     MonitorState state(mc);
-    runtime::Participant participant(popt);
-    HealthListener health_listener(participant, state);
-    auto* health_reader = participant.create_reader(topics::health.name, topics::health.type_name,
-                                                    topics::health.profile, &health_listener, "*");
-    TopicListener<nao::GameState> game_listener(participant, topics::game_state, [&state](const nao::GameState& g) {
-      state.on_game_state(g, now_ns());
-    });
-    auto* game_reader = participant.create_reader(topics::game_state.name, topics::game_state.type_name,
-                                                  topics::game_state.profile, &game_listener, "*");
+    // Game mode (SPL games): no DDS participant at all, only a receive-only socket on the team
+    // port; every row comes from the robots' team messages.
+    std::unique_ptr<runtime::Participant> participant_ptr;
+    std::unique_ptr<HealthListener> health_listener;
+    std::unique_ptr<TopicListener<nao::GameState>> game_listener;
+    eprosima::fastdds::dds::DataReader* health_reader = nullptr;
+    eprosima::fastdds::dds::DataReader* game_reader = nullptr;
+    std::unique_ptr<Overhearing> overhearing;
+    if (game_mode) {
+      const auto robots = robot_names(robots_file.empty() ? dir / "robots.yaml" : std::filesystem::path(robots_file));
+      if (team == 0) team = robots.team;
+      if (team < 1 || team > 255)
+        throw std::runtime_error("--game-mode needs the team number (--team N or robots.yaml)");
+      overhearing = std::make_unique<Overhearing>(state, static_cast<uint8_t>(team), static_cast<uint16_t>(team_port),
+                                                  robots.by_address);
+      std::cerr << "naostack-monitor: game mode: no DDS; listening to team " << team << "'s messages on port "
+                << overhearing->port() << "\n";
+    } else {
+      participant_ptr = std::make_unique<runtime::Participant>(popt);
+      auto& participant = *participant_ptr;
+      health_listener = std::make_unique<HealthListener>(participant, state);
+      health_reader = participant.create_reader(topics::health.name, topics::health.type_name, topics::health.profile,
+                                                health_listener.get(), "*");
+      game_listener = std::make_unique<TopicListener<nao::GameState>>(participant, topics::game_state,
+                                                                      [&state](const nao::GameState& g) {
+                                                                        state.on_game_state(g, now_ns());
+                                                                      });
+      game_reader = participant.create_reader(topics::game_state.name, topics::game_state.type_name,
+                                              topics::game_state.profile, game_listener.get(), "*");
+    }
     std::unique_ptr<Perception> perception;
     std::string perception_robot;
 
@@ -278,7 +387,8 @@ int main(int argc, char** argv)
         throw std::runtime_error("cannot listen on " + address + ":" + std::to_string(port));
       }
       server_thread = std::thread([&] { server->listen_after_bind(); });
-      std::cerr << "naostack-monitor: http://" << address << ":" << port << "/ (domain " << participant.domain()
+      std::cerr << "naostack-monitor: http://" << address << ":" << port << "/ ("
+                << (participant_ptr ? "domain " + std::to_string(participant_ptr->domain()) : std::string("game mode"))
                 << ")\n";
     }
 
@@ -298,7 +408,7 @@ int main(int argc, char** argv)
       if (want != perception_robot) {
         perception.reset();
         perception_robot = want;
-        if (!want.empty()) perception = std::make_unique<Perception>(participant, state, want);
+        if (!want.empty() && participant_ptr) perception = std::make_unique<Perception>(*participant_ptr, state, want);
       }
       if (text && now - last_text >= 1000000000ull) {
         last_text = now;
@@ -314,8 +424,11 @@ int main(int argc, char** argv)
       if (server_thread.joinable()) server_thread.join();
     }
     perception.reset();
-    participant.destroy(game_reader);
-    participant.destroy(health_reader);
+    overhearing.reset();
+    if (participant_ptr) {
+      participant_ptr->destroy(game_reader);
+      participant_ptr->destroy(health_reader);
+    }
   } catch (const std::exception& e) {
     std::cerr << "naostack-monitor: " << e.what() << "\n";
     return 1;

@@ -1,5 +1,7 @@
 #include "monitor/monitor_state.hpp"
 
+#include "services/health/health.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -185,6 +187,38 @@ void MonitorState::on_health(const nao::RobotHealth& h, const std::string& write
   changed();
 }
 
+void MonitorState::on_overheard(const std::string& raw_name, const Overheard& m, uint64_t now_ns)
+{
+  std::lock_guard lock(mu_);
+  const std::string name = sanitize(raw_name, 32);
+  Robot* r = robot_for(name, now_ns);
+  if (!r) return;
+  const bool was_online = r->online;
+  r->online = true;
+  r->overheard = true;
+  r->heard = m;
+  r->last_seen_ns = now_ns;
+  nao::RobotHealth& h = r->health;
+  h.robot_name(name);
+  h.team_number(static_cast<uint8_t>(m.team));
+  h.player_number(static_cast<uint8_t>(m.player));
+  h.goalkeeper(m.goalkeeper);
+  h.battery_charge(m.battery);
+  h.hottest_joint(255);  // which joint is not in the message; hottest_c comes from `heard`
+  h.warnings(m.trouble | (m.fallen ? nao::WARN_FALLEN : 0u));
+  r->warning_names.clear();
+  for (uint32_t bit = 1; bit != 0 && bit <= 0x8000u; bit <<= 1) {
+    const char* w = health::warning_name(bit);
+    if ((h.warnings() & bit) && w && *w) r->warning_names.push_back(w);
+  }
+  char id[16];
+  std::snprintf(id, sizeof id, "%08x", m.build_id);
+  r->software_version = std::string("build ") + id;
+  if (!was_online) event(now_ns, *r, "online", "team messages from " + m.from);
+  if (selected_.empty()) selected_ = name;
+  changed();
+}
+
 void MonitorState::set_offline(Robot& r, uint64_t now_ns, const char* why)
 {
   if (!r.online) return;
@@ -206,7 +240,9 @@ void MonitorState::tick(uint64_t now_ns)
 {
   std::lock_guard lock(mu_);
   for (auto& [name, r] : robots_) {
-    if (r.online && age_s(now_ns, r.last_seen_ns) > cfg_.offline_after_s) set_offline(r, now_ns, "no health samples");
+    const double limit = r.overheard ? cfg_.overheard_offline_after_s : cfg_.offline_after_s;
+    if (r.online && age_s(now_ns, r.last_seen_ns) > limit)
+      set_offline(r, now_ns, r.overheard ? "no team messages" : "no health samples");
   }
 }
 
@@ -352,7 +388,15 @@ std::string MonitorState::json(uint64_t now_ns) const
     num(o, "battery_temperature_c", h.battery_temperature_c());
     const uint8_t hj = h.hottest_joint();
     str(o, "hottest_joint", hj < nao::JOINT_COUNT ? kJointNames[hj] : "");
-    num(o, "hottest_c", hj < nao::JOINT_COUNT ? h.joint_temperature_c()[hj] : NAN);
+    num(o, "hottest_c", r.overheard ? r.heard.hottest_c : hj < nao::JOINT_COUNT ? h.joint_temperature_c()[hj] : NAN);
+    // Game mode: this row is known only from the robot's team messages (no DDS): what they do not
+    // carry is null.
+    boolean(o, "overheard", r.overheard);
+    if (r.overheard) {
+      str(o, "source", "team messages from " + r.heard.from);
+      num(o, "messages", static_cast<double>(r.heard.received));
+      num(o, "messages_lost", static_cast<double>(r.heard.lost));
+    }
     num(o, "cpu_c", h.cpu_temperature_c());
     num(o, "load", h.load_1min());
     num(o, "mem_used_mb", h.memory_used_mb());

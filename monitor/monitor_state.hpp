@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <condition_variable>
 #include <cstdint>
 #include <fstream>
@@ -23,6 +24,24 @@ struct MonitorConfig {
   double offline_after_s = 2.5;  // no health sample for this long: offline, even without liveliness news
   size_t max_robots = 64;        // rows kept; the oldest offline robot goes first
   std::string protocol_path;     // CSV event log; empty: none
+  // A robot known only from its team messages (game mode) is offline after this long: robots
+  // with nothing new send a heartbeat every 15 s (config/team_comm.yaml).
+  double overheard_offline_after_s = 35.0;
+};
+
+// What the monitor in game mode overhears of one robot: its last team message (issue 18).
+struct Overheard {
+  int team = 0;
+  int player = 0;
+  bool goalkeeper = false;
+  bool fallen = false;
+  float battery = NAN;  // 0..1
+  float hottest_c = NAN;
+  uint32_t trouble = 0;  // the WARN_* bits the robot's health had (low 16)
+  uint32_t build_id = 0;
+  uint64_t received = 0;
+  uint64_t lost = 0;
+  std::string from;  // sender address
 };
 
 class MonitorState {
@@ -40,6 +59,9 @@ public:
   void on_visual_obstacles(const nao::VisualObstacles& v, uint64_t now_ns);
   void on_us_obstacles(const nao::UsObstacles& u, uint64_t now_ns);
   void on_obstacle_model(const nao::ObstacleModel& m, uint64_t now_ns);
+  // A team message heard in game mode; `name` from the sender's address (robots.yaml) or
+  // "player N". The row is marked as known only from team messages.
+  void on_overheard(const std::string& name, const Overheard& m, uint64_t now_ns);
   // Offline by timeout; call often (10 Hz).
   void tick(uint64_t now_ns);
 
@@ -81,6 +103,9 @@ private:
     uint8_t last_penalty = 0;
     uint32_t replacements = 0;
     uint32_t offline_events = 0;
+    // Game mode: known only from its team messages (no DDS).
+    bool overheard = false;
+    Overheard heard;
   };
   struct Live {
     uint64_t thumbnail_ns[2] = {0, 0};
