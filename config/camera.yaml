@@ -17,6 +17,21 @@ upper:
 lower:
   enabled: true
   device: /dev/video1
+# Extrinsic calibration of this robot (issue 17; docs/camera_calibration.md): corrections to the
+# nominal camera mounting and to the IMU's torso angles, used for every camera matrix the node
+# publishes. Zero here; a robot's own values come from config/robots/<robot>/camera.yaml, which
+# `naostack-calibrate --write` writes. Degrees, each within +-10.
+calibration:
+  upper:
+    roll_deg: 0.0            # about the optical axis
+    pitch_deg: 0.0           # positive looks further down
+    yaw_deg: 0.0             # positive turns left
+  lower:
+    roll_deg: 0.0
+    pitch_deg: 0.0
+    yaw_deg: 0.0
+  body_roll_deg: 0.0         # added to the torso angle X (roll) from the IMU
+  body_pitch_deg: 0.0        # added to the torso angle Y (pitch) from the IMU
 controls:                    # V4L2 controls, applied in this order after the format
   auto_exposure: 1           # V4L2_EXPOSURE_MANUAL: fixed exposure, so field colours stay stable for the green classifier
   exposure: 100              # in 100 us units (10 ms: short enough against motion blur)

@@ -204,12 +204,14 @@ bool PoseHistory::nearest(uint64_t stamp, uint64_t max_gap, PoseSample& out) con
 }
 
 geometry::CameraMatrix image_camera_matrix(const PoseHistory& h, uint64_t stamp, uint64_t max_gap,
-                                           geometry::CameraId cam, const geometry::Intrinsics& intr)
+                                           geometry::CameraId cam, const geometry::Intrinsics& intr,
+                                           const geometry::ExtrinsicCalibration& calibration)
 {
   PoseSample p;
   if (h.nearest(stamp, max_gap, p))
-    return geometry::camera_matrix(cam, p.joints, p.torso_angle_x, p.torso_angle_y, intr);
-  geometry::CameraMatrix cm = geometry::standing_camera_matrix(cam, 0, 0, intr);
+    return geometry::camera_matrix(cam, p.joints, p.torso_angle_x, p.torso_angle_y, calibration, intr);
+  geometry::CameraMatrix cm =
+      geometry::camera_matrix(cam, geometry::standing_joint_angles(), 0.0, 0.0, calibration, intr);
   cm.valid = false;
   return cm;
 }

@@ -126,8 +126,10 @@ private:
 };
 
 // Camera matrix for an image: from the nearest pose, or (no pose near enough) the standing pose
-// with valid = false so consumers know it is a guess.
+// with valid = false so consumers know it is a guess. Both with the robot's extrinsic calibration
+// (config/camera.yaml `calibration.*`, per robot from config/robots/<robot>/camera.yaml).
 geometry::CameraMatrix image_camera_matrix(const PoseHistory& h, uint64_t stamp_ns, uint64_t max_gap_ns,
-                                           geometry::CameraId cam, const geometry::Intrinsics& intr);
+                                           geometry::CameraId cam, const geometry::Intrinsics& intr,
+                                           const geometry::ExtrinsicCalibration& calibration = {});
 
 }  // namespace naostack::camera

@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "services/camera/fake_device.hpp"
+#include "services/common/geometry/calibration_table.hpp"
 #include "services/camera/v4l2_device.hpp"
 
 namespace naostack::camera {
@@ -41,6 +42,7 @@ const runtime::ParamTable<NodeParams>& node_table()
                   "driver fake only: freeze after this many frames, open but silent (fault injection); 0: never")
           .nested("upper.", &NodeParams::upper, camera)
           .nested("lower.", &NodeParams::lower, camera)
+          .nested("calibration.", &NodeParams::calibration, geometry::calibration_table())
           .rule("width",
                 [](const NodeParams& p) {
                   return static_cast<size_t>(p.capture.width) * p.capture.height * 2 == nao::IMAGE_BYTES
@@ -216,7 +218,7 @@ void CameraNode::run(Cam& c)
       geometry::CameraMatrix cm;
       {
         std::lock_guard lock(pose_mu_);
-        cm = image_camera_matrix(poses_, f.stamp_ns, max_gap_ns_, c.id, intrinsics_);
+        cm = image_camera_matrix(poses_, f.stamp_ns, max_gap_ns_, c.id, intrinsics_, p_.calibration);
       }
       geometry::to_msg(cm, img.camera_matrix());
       c.pub->publish(img);

@@ -31,6 +31,7 @@ struct NodeParams {
   int fake_drop_every;       // driver fake: lose every Nth frame; 0: none
   int fake_stall_after;      // driver fake: freeze after this many frames; 0: never
   CameraParams upper, lower;
+  geometry::ExtrinsicCalibration calibration;  // calibration.*: this robot's camera and body corrections
 };
 const runtime::ParamTable<NodeParams>& node_table();
 

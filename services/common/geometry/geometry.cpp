@@ -101,24 +101,49 @@ double torso_height_m(const JointAngles& joints, double angle_x_rad, double angl
   return -std::min(zl, zr);  // the lower sole stands on the ground
 }
 
-CameraMatrix camera_matrix(CameraId cam, double head_yaw_rad, double head_pitch_rad, double torso_angle_x_rad,
-                           double torso_angle_y_rad, double torso_height, const Intrinsics& intr,
-                           const RobotDimensions& d)
+Eigen::Isometry3d camera_to_head(CameraId cam, const CameraCorrection& c, const RobotDimensions& d)
+{
+  return camera_to_head(cam, d) * rotate(rot_z(c.yaw_rad) * rot_y(c.pitch_rad) * rot_x(c.roll_rad));
+}
+
+namespace {
+CameraMatrix calibrated_camera_matrix(CameraId cam, double head_yaw_rad, double head_pitch_rad,
+                                      double torso_angle_x_rad, double torso_angle_y_rad, double torso_height,
+                                      const CameraCorrection& correction, const Intrinsics& intr,
+                                      const RobotDimensions& d)
 {
   CameraMatrix cm;
   const Eigen::Isometry3d torso_to_ground =
       translate(0, 0, torso_height) * rotate(torso_rotation(torso_angle_x_rad, torso_angle_y_rad));
-  cm.camera_to_ground = torso_to_ground * head_to_torso(head_yaw_rad, head_pitch_rad, d) * camera_to_head(cam, d);
+  cm.camera_to_ground =
+      torso_to_ground * head_to_torso(head_yaw_rad, head_pitch_rad, d) * camera_to_head(cam, correction, d);
   cm.intrinsics = intr;
   cm.valid = true;
   return cm;
+}
+}  // namespace
+
+CameraMatrix camera_matrix(CameraId cam, double head_yaw_rad, double head_pitch_rad, double torso_angle_x_rad,
+                           double torso_angle_y_rad, double torso_height, const Intrinsics& intr,
+                           const RobotDimensions& d)
+{
+  return calibrated_camera_matrix(cam, head_yaw_rad, head_pitch_rad, torso_angle_x_rad, torso_angle_y_rad, torso_height,
+                                  CameraCorrection{}, intr, d);
 }
 
 CameraMatrix camera_matrix(CameraId cam, const JointAngles& joints, double torso_angle_x_rad, double torso_angle_y_rad,
                            const Intrinsics& intr, const RobotDimensions& d)
 {
-  return camera_matrix(cam, joints[HeadYaw], joints[HeadPitch], torso_angle_x_rad, torso_angle_y_rad,
-                       torso_height_m(joints, torso_angle_x_rad, torso_angle_y_rad, d), intr, d);
+  return camera_matrix(cam, joints, torso_angle_x_rad, torso_angle_y_rad, ExtrinsicCalibration{}, intr, d);
+}
+
+CameraMatrix camera_matrix(CameraId cam, const JointAngles& joints, double torso_angle_x_rad, double torso_angle_y_rad,
+                           const ExtrinsicCalibration& calibration, const Intrinsics& intr, const RobotDimensions& d)
+{
+  const double ax = torso_angle_x_rad + calibration.body_roll_rad;
+  const double ay = torso_angle_y_rad + calibration.body_pitch_rad;
+  return calibrated_camera_matrix(cam, joints[HeadYaw], joints[HeadPitch], ax, ay, torso_height_m(joints, ax, ay, d),
+                                  calibration.camera(cam), intr, d);
 }
 
 JointAngles standing_joint_angles()

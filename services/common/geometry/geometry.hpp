@@ -103,6 +103,28 @@ Eigen::Matrix3d torso_rotation(double angle_x_rad, double angle_y_rad);
 double torso_height_m(const JointAngles& joints, double angle_x_rad, double angle_y_rad,
                       const RobotDimensions& d = nao_v6());
 
+// Per-robot extrinsic calibration (issue 17): what one NAO's cameras and IMU differ from the
+// nominal model by. Each camera's correction is a small rotation in the camera frame, applied
+// after its nominal mounting (camera_to_head): R = R_mount * rot_z(yaw) * rot_y(pitch) * rot_x(roll)
+// (pitch positive looks further down, roll about the optical axis, yaw positive turns left). The
+// body correction is added to the IMU's torso angles (a torso or IMU that is tilted against the
+// model: it moves both cameras alike, and the torso height with them). Values are read from
+// config/camera.yaml `calibration.*` (a robot's overlay config/robots/<robot>/camera.yaml sets
+// them; without one they are zero) through camera_calibration_table(), and fitted by
+// naostack-calibrate (tools/calibrate).
+struct CameraCorrection {
+  double roll_rad = 0, pitch_rad = 0, yaw_rad = 0;
+};
+struct ExtrinsicCalibration {
+  CameraCorrection upper, lower;
+  double body_roll_rad = 0;   // added to the torso angle X (LoLA Angles[0])
+  double body_pitch_rad = 0;  // added to the torso angle Y (LoLA Angles[1])
+  const CameraCorrection& camera(CameraId c) const { return c == CameraId::Upper ? upper : lower; }
+  CameraCorrection& camera(CameraId c) { return c == CameraId::Upper ? upper : lower; }
+};
+// camera_to_head with a camera's correction applied.
+Eigen::Isometry3d camera_to_head(CameraId cam, const CameraCorrection& correction, const RobotDimensions& d = nao_v6());
+
 // Camera matrix from the head joint angles, the torso angles and the torso height (§ "camera
 // matrix": the pose of each camera relative to the ground, computed from the joint angles).
 CameraMatrix camera_matrix(CameraId cam, double head_yaw_rad, double head_pitch_rad, double torso_angle_x_rad,
@@ -111,6 +133,12 @@ CameraMatrix camera_matrix(CameraId cam, double head_yaw_rad, double head_pitch_
 // Same, with the torso height from the leg kinematics of a full joint array.
 CameraMatrix camera_matrix(CameraId cam, const JointAngles& joints, double torso_angle_x_rad, double torso_angle_y_rad,
                            const Intrinsics& intr = Intrinsics::nao_v6(), const RobotDimensions& d = nao_v6());
+// The camera matrix of a calibrated robot: the one function every camera matrix on the robot
+// comes from (the two above are it with a zero calibration). The body correction is added to the
+// torso angles before the torso height and the camera pose are computed.
+CameraMatrix camera_matrix(CameraId cam, const JointAngles& joints, double torso_angle_x_rad, double torso_angle_y_rad,
+                           const ExtrinsicCalibration& calibration, const Intrinsics& intr = Intrinsics::nao_v6(),
+                           const RobotDimensions& d = nao_v6());
 
 // Default standing pose (knees bent as in the walking stand, arms hanging, head straight) and its
 // camera matrices: the pose used when an image comes without one.
