@@ -426,8 +426,10 @@ Result fit(const std::vector<Shot>& shots, const eval_real::FieldModel& field, c
   linearize(x, ms, H, g, &rss);
   res.matched = static_cast<int>(ms.size());
   if (res.matched < o.min_matched)
-    throw std::runtime_error("only " + std::to_string(res.matched) + " projected field points matched seen lines or "
-                             "border within " + num(o.gate_end_px) + " px (at least " + std::to_string(o.min_matched) +
+    throw std::runtime_error("only " + std::to_string(res.matched) +
+                             " projected field points matched seen lines or "
+                             "border within " +
+                             num(o.gate_end_px) + " px (at least " + std::to_string(o.min_matched) +
                              " needed): is the robot's place on the field right, and the pose?");
   {
     std::vector<double> abs_r;
@@ -471,7 +473,8 @@ Result fit(const std::vector<Shot>& shots, const eval_real::FieldModel& field, c
   if (res.residual_after_px > o.max_residual_px)
     throw std::runtime_error("the fit does not explain the images: residual " + num(res.residual_after_px) +
                              " px after the fit (" + num(res.residual_before_px) + " before, at most " +
-                             num(o.max_residual_px) + " accepted): is the robot's place on the field right, and the "
+                             num(o.max_residual_px) +
+                             " accepted): is the robot's place on the field right, and the "
                              "pose?");
   return res;
 }

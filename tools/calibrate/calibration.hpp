@@ -58,11 +58,11 @@ struct Options {
   double sample_spacing_px = 4;  // projected samples at least this far apart in the image
   double max_range_m = 6.0;      // line samples farther than this are not used (too thin to see)
   int max_iterations = 60;
-  double line_luma_margin = 30;   // a line pixel is this much brighter than the carpet's median luma
-  double line_width_factor = 2.5; // a run may be this many times the expected line width (+3 px)
-  int min_line_points = 60;       // fewer seen line points in a shot: an error (no lines found)
-  int min_matched = 40;           // fewer matched samples over all shots after the fit: an error
-  double max_residual_px = 5.0;   // a larger residual after the fit: an error (wrong place or pose)
+  double line_luma_margin = 30;    // a line pixel is this much brighter than the carpet's median luma
+  double line_width_factor = 2.5;  // a run may be this many times the expected line width (+3 px)
+  int min_line_points = 60;        // fewer seen line points in a shot: an error (no lines found)
+  int min_matched = 40;            // fewer matched samples over all shots after the fit: an error
+  double max_residual_px = 5.0;    // a larger residual after the fit: an error (wrong place or pose)
 };
 
 // The detectors' settings, from config/field_color.yaml and config/field_boundary.yaml.

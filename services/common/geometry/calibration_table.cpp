@@ -15,20 +15,18 @@ const runtime::ParamTable<ExtrinsicCalibration>& calibration_table()
   static const auto camera =
       runtime::ParamTable<CameraCorrection>()
           .number("roll_deg", &CameraCorrection::roll_rad, cam, "deg",
-                  "rotation about the optical axis after the nominal mounting (naostack-calibrate fits it)",
-                  kRadPerDeg)
+                  "rotation about the optical axis after the nominal mounting (naostack-calibrate fits it)", kRadPerDeg)
           .number("pitch_deg", &CameraCorrection::pitch_rad, cam, "deg",
                   "pitch after the nominal mounting, positive looks further down", kRadPerDeg)
           .number("yaw_deg", &CameraCorrection::yaw_rad, cam, "deg",
                   "yaw after the nominal mounting, positive turns left", kRadPerDeg);
-  static const auto t =
-      runtime::ParamTable<ExtrinsicCalibration>()
-          .nested("upper.", &ExtrinsicCalibration::upper, camera)
-          .nested("lower.", &ExtrinsicCalibration::lower, camera)
-          .number("body_roll_deg", &ExtrinsicCalibration::body_roll_rad, body, "deg",
-                  "added to the IMU's torso angle X (roll) for both cameras", kRadPerDeg)
-          .number("body_pitch_deg", &ExtrinsicCalibration::body_pitch_rad, body, "deg",
-                  "added to the IMU's torso angle Y (pitch) for both cameras", kRadPerDeg);
+  static const auto t = runtime::ParamTable<ExtrinsicCalibration>()
+                            .nested("upper.", &ExtrinsicCalibration::upper, camera)
+                            .nested("lower.", &ExtrinsicCalibration::lower, camera)
+                            .number("body_roll_deg", &ExtrinsicCalibration::body_roll_rad, body, "deg",
+                                    "added to the IMU's torso angle X (roll) for both cameras", kRadPerDeg)
+                            .number("body_pitch_deg", &ExtrinsicCalibration::body_pitch_rad, body, "deg",
+                                    "added to the IMU's torso angle Y (pitch) for both cameras", kRadPerDeg);
   return t;
 }
 
@@ -52,8 +50,8 @@ std::string calibration_yaml(const ExtrinsicCalibration& c)
     return std::string("  ") + name + ":\n    roll_deg: " + deg(k.roll_rad) + "\n    pitch_deg: " + deg(k.pitch_rad) +
            "\n    yaw_deg: " + deg(k.yaw_rad) + "\n";
   };
-  return "calibration:\n" + cam("upper", c.upper) + cam("lower", c.lower) + "  body_roll_deg: " +
-         deg(c.body_roll_rad) + "\n  body_pitch_deg: " + deg(c.body_pitch_rad) + "\n";
+  return "calibration:\n" + cam("upper", c.upper) + cam("lower", c.lower) + "  body_roll_deg: " + deg(c.body_roll_rad) +
+         "\n  body_pitch_deg: " + deg(c.body_pitch_rad) + "\n";
 }
 
 }  // namespace naostack::geometry

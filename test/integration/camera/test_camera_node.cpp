@@ -135,6 +135,86 @@ TEST(CameraNode, PublishesBothCamerasWithTheNearestCameraMatrix)
   }
 }
 
+TEST(CameraNode, AppliesTheRobotsCalibrationOverlayToEveryCameraMatrix)
+{
+  // A robot's config/robots/<robot>/camera.yaml as naostack-calibrate writes it: the camera
+  // matrices in the images are the calibrated ones (geometry::camera_matrix with the corrections),
+  // not the nominal ones, with and without a nao/sensors frame near the image.
+  CameraAndProbe run(
+      "driver: fake\nupper:\n  device: fake-upper\nlower:\n  device: fake-lower\n"
+      "calibration:\n  upper: {roll_deg: -1.0, pitch_deg: 2.0, yaw_deg: 0.5}\n"
+      "  lower: {roll_deg: 0.5, pitch_deg: -1.5, yaw_deg: 0.0}\n  body_roll_deg: 0.3\n  body_pitch_deg: -0.7\n");
+  Probe& probe = *run.probe;
+  constexpr double kDeg = M_PI / 180.0;
+  geometry::ExtrinsicCalibration calib;
+  calib.upper = {-1.0 * kDeg, 2.0 * kDeg, 0.5 * kDeg};
+  calib.lower = {0.5 * kDeg, -1.5 * kDeg, 0.0};
+  calib.body_roll_rad = 0.3 * kDeg;
+  calib.body_pitch_rad = -0.7 * kDeg;
+
+  // No sensor frame yet: the standing guess (valid false), calibrated too.
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        std::lock_guard lock(probe.mu);
+        return probe.seen.size() >= 4;
+      },
+      15s));
+  {
+    std::lock_guard lock(probe.mu);
+    const auto guess = geometry::camera_matrix(geometry::CameraId::Upper, geometry::standing_joint_angles(), 0.0, 0.0,
+                                               calib, geometry::Intrinsics::nao_v6());
+    bool checked = false;
+    for (const auto& s : probe.seen) {
+      if (s.camera != 0 || s.cm.valid) continue;
+      EXPECT_TRUE(s.cm.camera_to_ground.matrix().isApprox(guess.camera_to_ground.matrix(), 1e-5));
+      checked = true;
+    }
+    EXPECT_TRUE(checked) << "no upper image before the first sensor frame";
+  }
+
+  std::atomic<bool> stop{false};
+  geometry::JointAngles joints = geometry::standing_joint_angles();
+  joints[geometry::HeadYaw] = -0.3f;
+  joints[geometry::HeadPitch] = 0.25f;
+  const float torso_x = 0.02f, torso_y = -0.03f;
+  std::thread sensors([&] {
+    nao::SensorFrame s;
+    for (size_t i = 0; i < joints.size(); ++i) s.position_rad()[i] = joints[i];
+    s.angles_rad()[0] = torso_x;
+    s.angles_rad()[1] = torso_y;
+    while (!stop) {
+      s.header().stamp_ns(runtime::now_ns());
+      probe.sensors.publish(s);
+      std::this_thread::sleep_for(12ms);
+    }
+  });
+  const bool got = test::wait_until(
+      [&] {
+        std::lock_guard lock(probe.mu);
+        size_t valid[2] = {0, 0};
+        for (const auto& s : probe.seen) valid[s.camera] += s.cm.valid ? 1 : 0;
+        return valid[0] >= 3 && valid[1] >= 3;
+      },
+      15s);
+  stop = true;
+  sensors.join();
+  ASSERT_TRUE(got);
+  const auto intr = geometry::Intrinsics::nao_v6();
+  const auto up = geometry::camera_matrix(geometry::CameraId::Upper, joints, torso_x, torso_y, calib, intr);
+  const auto lo = geometry::camera_matrix(geometry::CameraId::Lower, joints, torso_x, torso_y, calib, intr);
+  const auto nominal = geometry::camera_matrix(geometry::CameraId::Upper, joints, torso_x, torso_y, intr);
+  std::lock_guard lock(probe.mu);
+  for (const auto& s : probe.seen) {
+    if (!s.cm.valid) continue;
+    const auto& expect = s.camera == 0 ? up : lo;
+    EXPECT_TRUE(s.cm.camera_to_ground.matrix().isApprox(expect.camera_to_ground.matrix(), 1e-5));
+    if (s.camera == 0) {
+      // And it is not the nominal one: the horizon lies 2 deg of pitch (about 20 px) higher up.
+      EXPECT_LT(*geometry::horizon_row(s.cm), *geometry::horizon_row(nominal) - 15.0);
+    }
+  }
+}
+
 TEST(CameraNode, StatusCountsTheFramesTheDriverLost)
 {
   // The fake driver loses every 5th frame (sequence 4, 9, ...): a quarter as many as it delivers.

@@ -77,7 +77,8 @@ void print(const char* what, const calibrate::Result& r)
   for (const auto& s : r.shots)
     std::printf("  %s: %d line points, %d border points, %d samples, %d matched, %.2f -> %.2f px\n", s.name.c_str(),
                 s.line_points, s.border_points, s.samples, s.matched, s.residual_before_px, s.residual_after_px);
-  for (size_t k = 0; k < r.fitted.size(); ++k) std::printf("  sigma %s %.3f deg\n", r.fitted[k].c_str(), r.sigma_deg[k]);
+  for (size_t k = 0; k < r.fitted.size(); ++k)
+    std::printf("  sigma %s %.3f deg\n", r.fitted[k].c_str(), r.sigma_deg[k]);
   std::printf("  upper roll %.3f pitch %.3f yaw %.3f, lower roll %.3f pitch %.3f yaw %.3f, body %.3f %.3f deg\n",
               r.calibration.upper.roll_rad / kDeg, r.calibration.upper.pitch_rad / kDeg,
               r.calibration.upper.yaw_rad / kDeg, r.calibration.lower.roll_rad / kDeg,
@@ -118,8 +119,7 @@ TEST(Calibration, RecoversAKnownLowerCameraOffsetFromARenderedImage)
   sim::Renderer r(w);
   Rendered a = render(w, r, CameraId::Lower, truth, 2);
   a.shot.image = color::YuyvView(a.yuyv.data(), 640, 480);
-  const auto res =
-      calibrate::fit({a.shot}, eval_real::FieldModel::spl(), calibrate::Detectors::load(config_dir()), {});
+  const auto res = calibrate::fit({a.shot}, eval_real::FieldModel::spl(), calibrate::Detectors::load(config_dir()), {});
   print("lower", res);
   expect_recovered(res.calibration.lower, truth.lower, "lower");
   EXPECT_LT(res.residual_after_px, res.residual_before_px / 2);
