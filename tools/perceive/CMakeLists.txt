@@ -5,4 +5,4 @@ naostack_library(naostack_perceive_pose SOURCES pose.cpp LIBS naostack_geometry 
 naostack_executable(naostack-perceive
   SOURCES perceive_main.cpp
   LIBS naostack_perceive_io naostack_perceive_pose naostack_field_boundary_node naostack_visual_obstacles
-       naostack_runtime)
+       naostack_geometry_params naostack_runtime)

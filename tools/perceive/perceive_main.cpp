@@ -22,6 +22,7 @@
 
 #include "services/common/color/field_color.hpp"
 #include "services/common/color/green_classifier.hpp"
+#include "services/common/geometry/calibration_table.hpp"
 #include "services/common/geometry/geometry.hpp"
 #include "services/field_boundary/field_boundary.hpp"
 #include "services/field_boundary/node.hpp"
@@ -52,6 +53,7 @@ void usage(std::ostream& o)
        "  --torso-pitch RAD    torso angle Y from the IMU (same)\n"
        "  Without --pose and angles: a warning, and the fallback pose (horizon above the image,\n"
        "  the whole image scanned; see tools/perceive/README.md)\n"
+       "  --robot NAME         apply that robot's camera calibration (config/robots/NAME/camera.yaml)\n"
        "  --config-dir DIR     config folder (field_boundary.yaml); default $NAOSTACK_CONFIG_DIR\n"
        "  --calibrate          auto-calibrate the green classifier on this image first\n"
        "  --naive              also print the naive baseline (first green from the top)\n"
@@ -198,7 +200,7 @@ std::string visual_obstacles_section(const Input& in, const std::vector<fb::Poin
 
 int main(int argc, char** argv)
 {
-  std::string path, overlay, pose_file;
+  std::string path, overlay, pose_file, robot;
   int raw_w = 0, raw_h = 0;
   std::optional<double> head_yaw, head_pitch, torso_roll, torso_pitch;
   Input in;
@@ -251,6 +253,8 @@ int main(int argc, char** argv)
       torso_roll = number();
     } else if (a == "--torso-pitch") {
       torso_pitch = number();
+    } else if (a == "--robot") {
+      robot = value();
     } else if (a == "--config-dir") {
       in.config_dir = value();
     } else if (a == "--calibrate") {
@@ -296,12 +300,20 @@ int main(int argc, char** argv)
     if (head_pitch) pose.head_pitch_rad = *head_pitch;
     if (torso_roll) pose.torso_angle_x_rad = *torso_roll;
     if (torso_pitch) pose.torso_angle_y_rad = *torso_pitch;
-    in.cm = pc::camera_matrix(pose, in.camera, in.image.width, in.image.height);
+    geo::ExtrinsicCalibration calibration;
+    if (!robot.empty()) {
+      const auto dir = in.config_dir / "robots" / robot;
+      if (!std::filesystem::exists(dir / "camera.yaml"))
+        throw std::runtime_error((dir / "camera.yaml").string() + ": no calibration for robot " + robot);
+      calibration = geo::read_calibration(in.config_dir, dir);
+    }
+    in.cm = pc::camera_matrix(pose, in.camera, in.image.width, in.image.height, calibration);
 
     std::vector<fb::Point> hull, spots;
     std::string out = "{\"image\":" + json_string(path) + ",\"width\":" + std::to_string(in.image.width) +
                       ",\"height\":" + std::to_string(in.image.height) + ",\"camera\":\"" +
                       (in.camera == geo::CameraId::Upper ? "upper" : "lower") + "\"";
+    out += ",\"robot_calibration\":" + (robot.empty() ? std::string("null") : json_string(robot));
     out += std::string(",\"pose\":\"") + pc::to_string(source) + "\",\"camera_pose\":" + pc::pose_json(pose, source);
     const auto horizon = geo::horizon_row(in.cm);
     out += ",\"horizon_row\":" + (horizon ? num(*horizon) : std::string("null"));

@@ -72,10 +72,16 @@ CameraPose read_pose_file(const std::filesystem::path& path)
 
 geo::CameraMatrix camera_matrix(const CameraPose& pose, geo::CameraId cam, int width, int height)
 {
+  return camera_matrix(pose, cam, width, height, geo::ExtrinsicCalibration{});
+}
+
+geo::CameraMatrix camera_matrix(const CameraPose& pose, geo::CameraId cam, int width, int height,
+                                const geo::ExtrinsicCalibration& calibration)
+{
   auto joints = geo::standing_joint_angles();
   joints[geo::HeadYaw] = static_cast<float>(pose.head_yaw_rad);
   joints[geo::HeadPitch] = static_cast<float>(pose.head_pitch_rad);
-  return geo::camera_matrix(cam, joints, pose.torso_angle_x_rad, pose.torso_angle_y_rad,
+  return geo::camera_matrix(cam, joints, pose.torso_angle_x_rad, pose.torso_angle_y_rad, calibration,
                             geo::Intrinsics::nao_v6(width, height));
 }
 

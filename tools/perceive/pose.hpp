@@ -50,6 +50,9 @@ CameraPose fallback_pose(geometry::CameraId cam, int width, int height);
 
 // Camera matrix of a pose: the standing robot's legs, the pose's head and torso angles.
 geometry::CameraMatrix camera_matrix(const CameraPose& pose, geometry::CameraId cam, int width, int height);
+// The same on a calibrated robot (its config/robots/<robot>/camera.yaml, geometry::read_calibration).
+geometry::CameraMatrix camera_matrix(const CameraPose& pose, geometry::CameraId cam, int width, int height,
+                                     const geometry::ExtrinsicCalibration& calibration);
 
 // One JSON object with the pose's angles (and place when known), for tool output.
 std::string pose_json(const CameraPose& pose, PoseSource source);

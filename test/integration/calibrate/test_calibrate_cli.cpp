@@ -92,8 +92,7 @@ TEST(CalibrateCli, FitsTheOffsetPrintsJsonAndWritesTheOverlay)
   for (const char* f : {"camera.yaml", "field_color.yaml", "field_boundary.yaml"})
     std::filesystem::copy_file(config_dir() / f, cfg / f);
   const std::string overlay = dir.write("config/robots/nao9/camera.yaml", "retry_s: 2.0\n");
-  const CliRun r =
-      calibrate({"--shot", "upper," + png + "," + pose, "--write", overlay, "--config-dir", cfg.string()});
+  const CliRun r = calibrate({"--shot", "upper," + png + "," + pose, "--write", overlay, "--config-dir", cfg.string()});
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_NEAR(json_number(r.out, "\"calibration\":\\{\"upper\":\\{\"roll_deg"), 0.8, 0.2) << r.out;
   EXPECT_NEAR(json_number(r.out, "\"calibration\":\\{\"upper\":\\{\"roll_deg\":[-0-9.e]+,\"pitch_deg"), 1.5, 0.2)
@@ -111,7 +110,8 @@ TEST(CalibrateCli, FitsTheOffsetPrintsJsonAndWritesTheOverlay)
   EXPECT_EQ(params.get<double>("retry_s"), 2.0);
 
   // Starting from the robot's written calibration (--robot), the image is explained before the fit.
-  const CliRun again = calibrate({"--shot", "upper," + png + "," + pose, "--robot", "nao9", "--config-dir", cfg.string()});
+  const CliRun again =
+      calibrate({"--shot", "upper," + png + "," + pose, "--robot", "nao9", "--config-dir", cfg.string()});
   ASSERT_EQ(again.rc, 0) << again.err;
   EXPECT_NEAR(json_number(again.out, "\"start\":\\{\"upper\":\\{\"roll_deg\":[-0-9.e]+,\"pitch_deg"),
               got.upper.pitch_rad / kDeg, 0.01)

@@ -156,3 +156,32 @@ TEST(PerceiveCli, BadInputFailsNamingIt)
   EXPECT_EQ(run({"--camera", "middle", "x.png"}, &out, &err), 2);
   EXPECT_NE(err.find("middle"), std::string::npos) << err;
 }
+
+TEST(PerceiveCli, RobotOptionAppliesThatRobotsCameraCalibration)
+{
+  // A robot whose upper camera looks 2 deg further down than the model: with --robot its
+  // calibration moves the horizon up by f * tan(2 deg), about 21 px at 640x480; no file: an error.
+  test::TempDir dir("naostack-perceive-robot");
+  const std::string png = (dir / "p.png").string();
+  ASSERT_TRUE(cv::imwrite(png, picture(200)));
+  const std::filesystem::path src = std::getenv("NAOSTACK_CONFIG_DIR") ? std::getenv("NAOSTACK_CONFIG_DIR") : "config";
+  const auto cfg = dir / "config";
+  std::filesystem::create_directories(cfg);
+  for (const char* f : {"camera.yaml", "field_boundary.yaml", "field_color.yaml", "visual_obstacles.yaml"})
+    std::filesystem::copy_file(src / f, cfg / f);
+  dir.write("config/robots/nao7/camera.yaml", "calibration:\n  upper:\n    pitch_deg: 2.0\n");
+  const std::string pose = dir.write("pose.yaml", "head_yaw: 0\nhead_pitch: 0.1\ntorso_angle_x: 0\ntorso_angle_y: 0\n");
+  auto horizon = [](const std::string& json) {
+    std::smatch m;
+    if (!std::regex_search(json, m, std::regex("\"horizon_row\":(-?[0-9.e+-]+)"))) return 1e9;
+    return std::stod(m[1]);
+  };
+  std::string plain, calibrated, err;
+  ASSERT_EQ(run({"--config-dir", cfg.string(), "--pose", pose, png}, &plain), 0);
+  ASSERT_EQ(run({"--config-dir", cfg.string(), "--pose", pose, "--robot", "nao7", png}, &calibrated, &err), 0) << err;
+  const double f = 320.0 / std::tan(56.3 / 2 * M_PI / 180);
+  EXPECT_NEAR(horizon(plain) - horizon(calibrated), f * std::tan(2.0 * M_PI / 180), 1.5) << plain << "\n" << calibrated;
+  EXPECT_NE(calibrated.find("\"robot_calibration\":\"nao7\""), std::string::npos);
+  EXPECT_EQ(run({"--config-dir", cfg.string(), "--pose", pose, "--robot", "nao8", png}, nullptr, &err), 1);
+  EXPECT_NE(err.find("nao8/camera.yaml: no calibration for robot nao8"), std::string::npos) << err;
+}

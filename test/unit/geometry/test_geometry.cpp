@@ -219,3 +219,44 @@ TEST(Geometry, MessageConversionRoundTrips)
   EXPECT_NEAR(back.intrinsics.focal_px_x, cm.intrinsics.focal_px_x, 1e-3);
   EXPECT_EQ(back.intrinsics.width, 640);
 }
+
+TEST(Geometry, ExtrinsicCalibrationRotatesTheCameraAfterItsMountingAndTiltsTheBody)
+{
+  JointAngles j = standing_joint_angles();
+  j[HeadYaw] = 0.4f;
+  j[HeadPitch] = 0.2f;
+  const double ax = 0.03, ay = -0.02;
+  const Intrinsics in = Intrinsics::nao_v6();
+  // Zero corrections: the nominal camera matrix, exactly.
+  for (const CameraId cam : {CameraId::Upper, CameraId::Lower}) {
+    EXPECT_TRUE(camera_matrix(cam, j, ax, ay, ExtrinsicCalibration{}, in)
+                    .camera_to_ground.isApprox(camera_matrix(cam, j, ax, ay, in).camera_to_ground, 1e-12));
+  }
+  // A camera's correction is a rotation in the camera frame: same position, the optical axis
+  // turned by the pitch correction (positive: further down), the other camera untouched.
+  ExtrinsicCalibration c;
+  c.upper.pitch_rad = 2.0 * kPi / 180;
+  const CameraMatrix nominal = camera_matrix(CameraId::Upper, j, ax, ay, in);
+  const CameraMatrix corrected = camera_matrix(CameraId::Upper, j, ax, ay, c, in);
+  EXPECT_TRUE(corrected.position().isApprox(nominal.position(), 1e-12));
+  const Eigen::Vector3d axis_n = nominal.camera_to_ground.linear().col(0);
+  const Eigen::Vector3d axis_c = corrected.camera_to_ground.linear().col(0);
+  EXPECT_NEAR(std::acos(axis_n.dot(axis_c)), c.upper.pitch_rad, 1e-9);
+  EXPECT_LT(axis_c.z(), axis_n.z());  // looks further down
+  EXPECT_TRUE(camera_matrix(CameraId::Lower, j, ax, ay, c, in)
+                  .camera_to_ground.isApprox(camera_matrix(CameraId::Lower, j, ax, ay, in).camera_to_ground, 1e-12));
+  // Roll turns about the optical axis: the axis stays, the horizon tilts.
+  ExtrinsicCalibration r;
+  r.upper.roll_rad = 1.0 * kPi / 180;
+  const CameraMatrix rolled = camera_matrix(CameraId::Upper, j, ax, ay, r, in);
+  EXPECT_TRUE(rolled.camera_to_ground.linear().col(0).isApprox(axis_n, 1e-12));
+  // The body correction is the IMU's angles corrected: the same as other torso angles.
+  ExtrinsicCalibration b;
+  b.body_roll_rad = 0.01;
+  b.body_pitch_rad = -0.015;
+  for (const CameraId cam : {CameraId::Upper, CameraId::Lower}) {
+    EXPECT_TRUE(
+        camera_matrix(cam, j, ax, ay, b, in)
+            .camera_to_ground.isApprox(camera_matrix(cam, j, ax + 0.01, ay - 0.015, in).camera_to_ground, 1e-12));
+  }
+}
