@@ -5,4 +5,4 @@ naostack_library(naostack_calibration
   LIBS naostack_eval_real naostack_field_boundary naostack_geometry naostack_geometry_params naostack_params)
 naostack_executable(naostack-calibrate
   SOURCES calibrate_main.cpp
-  LIBS naostack_calibration naostack_perceive_io naostack_perceive_pose yaml-cpp)
+  LIBS naostack_calibration naostack_perceive_io naostack_perceive_pose yaml-cpp opencv_imgcodecs opencv_imgproc)

@@ -12,6 +12,8 @@
 
 #include <unistd.h>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include "services/common/geometry/calibration_table.hpp"
@@ -44,6 +46,8 @@ void usage(std::ostream& o)
        "  --config-dir DIR     config folder (camera.yaml, field_color.yaml, field_boundary.yaml);\n"
        "                       default $NAOSTACK_CONFIG_DIR\n"
        "  --max-residual PX    fail when the residual after the fit is larger (default 5)\n"
+       "  --overlay DIR        write each image with the seen line points (red), border (yellow) and\n"
+       "                       the field projected before (blue) and after the fit (green)\n"
        "  --help               this text\n";
 }
 
@@ -142,7 +146,7 @@ void write_overlay(const std::filesystem::path& file, const geo::ExtrinsicCalibr
 int main(int argc, char** argv)
 {
   std::vector<ShotArg> shots;
-  std::string robot, write;
+  std::string robot, write, overlay_dir;
   int raw_w = 0, raw_h = 0;
   cal::Options opt;
   std::filesystem::path config_dir = naostack::runtime::config_dir();
@@ -176,6 +180,8 @@ int main(int argc, char** argv)
       robot = value();
     } else if (a == "--write") {
       write = value();
+    } else if (a == "--overlay") {
+      overlay_dir = value();
     } else if (a == "--fit-body") {
       opt.fit_body = true;
     } else if (a == "--raw") {
@@ -240,6 +246,34 @@ int main(int argc, char** argv)
     }
     const auto res = cal::fit(in, naostack::eval_real::FieldModel::spl(), cal::Detectors::load(config_dir), opt, start);
 
+    if (!overlay_dir.empty()) {
+      std::filesystem::create_directories(overlay_dir);
+      const auto field = naostack::eval_real::FieldModel::spl();
+      for (size_t i = 0; i < in.size(); ++i) {
+        cv::Mat bgr = pc::yuyv_to_bgr(images[i]);
+        auto draw_field = [&](const geo::ExtrinsicCalibration& c, const cv::Scalar& colour) {
+          const auto cm = cal::shot_camera_matrix(in[i], c);
+          for (const auto* segs : {&field.lines, &field.carpet_edge})
+            for (const auto& [a, b] : *segs)
+              for (int k = 0; k < 400; ++k) {
+                const Eigen::Vector2d p0 = in[i].place.to_robot(a + (b - a) * (k / 400.0));
+                const Eigen::Vector2d p1 = in[i].place.to_robot(a + (b - a) * ((k + 1) / 400.0));
+                if (p0.x() < 0.05 || p1.x() < 0.05) continue;
+                const auto q0 = geo::field_to_image(cm, p0), q1 = geo::field_to_image(cm, p1);
+                if (q0 && q1 && (geo::in_image(cm, *q0) || geo::in_image(cm, *q1)))
+                  cv::line(bgr, {int(q0->x()), int(q0->y())}, {int(q1->x()), int(q1->y())}, colour, 1);
+              }
+        };
+        for (const auto& p : res.shots[i].seen.line_points) cv::circle(bgr, {int(p.x()), int(p.y())}, 1, {0, 0, 255});
+        for (const auto& p : res.shots[i].seen.border_points)
+          cv::circle(bgr, {int(p.x()), int(p.y())}, 2, {0, 255, 255}, cv::FILLED);
+        draw_field(start, {255, 80, 0});
+        draw_field(res.calibration, {0, 255, 0});
+        const auto file = std::filesystem::path(overlay_dir) /
+                          (std::to_string(i) + "_" + std::filesystem::path(shots[i].image).stem().string() + ".png");
+        if (!cv::imwrite(file.string(), bgr)) throw std::runtime_error(file.string() + ": cannot write");
+      }
+    }
     std::string out = "{\"images\":[";
     for (size_t i = 0; i < res.shots.size(); ++i) {
       const auto& s = res.shots[i];

@@ -230,9 +230,13 @@ Seen see(const Shot& shot, const Detectors& d, const Options& o, const geo::Came
   // A candidate is a maximal run of pixels that are not field colour, with field colour just
   // before and after it (not the image edge); it is a line crossing when it is no wider than a
   // line there and mostly bright (a line's texture and blur leave some pixels below the rule).
+  // A line is never narrower than its width along a row or column (oblique ones are wider), so
+  // runs much narrower than that are carpet texture or speckles of sunlight, not a line.
   auto accept = [&](int len, int bright, double expected) {
-    return expected > 0 && len <= max_run(expected) && bright * 10 >= len * 6;
+    return expected > 0 && len <= max_run(expected) && len >= o.line_min_width_factor * expected &&
+           bright * 10 >= len * 6;
   };
+  std::vector<Eigen::Vector2d> row_pts, col_pts;
   // Row scans: lines crossing the row.
   for (int r = 0; r < h; ++r) {
     for (int x = 1; x < w;) {
@@ -245,7 +249,7 @@ Seen see(const Shot& shot, const Detectors& d, const Options& o, const geo::Came
       if (x1 >= w) break;  // runs into the image edge
       const double u = 0.5 * (x + x1);
       if (accept(x1 - x, bright, geo::line_width_px(nominal, r + 0.5, kLineWidthM, u)))
-        seen.line_points.emplace_back(u, r + 0.5);
+        row_pts.emplace_back(u, r + 0.5);
       x = x1;
     }
   }
@@ -263,10 +267,36 @@ Seen see(const Shot& shot, const Detectors& d, const Options& o, const geo::Came
       const auto g0 = geo::image_to_field(nominal, {x + 0.5, v - 0.5});
       const auto g1 = geo::image_to_field(nominal, {x + 0.5, v + 0.5});
       const double ds = g0 && g1 ? (*g0 - *g1).norm() : 0.0;
-      if (accept(r1 - r, bright, ds > 1e-9 ? kLineWidthM / ds : 0.0)) seen.line_points.emplace_back(x + 0.5, v);
+      if (accept(r1 - r, bright, ds > 1e-9 ? kLineWidthM / ds : 0.0)) col_pts.emplace_back(x + 0.5, v);
       r = r1;
     }
   }
+  // A line continues: a row scan's centre has another in the row above or below within 2 px, a
+  // column scan's in the next column. Speckles of sunlight on the carpet pass the run test one
+  // by one but seldom line up.
+  auto keep_continued = [&](const std::vector<Eigen::Vector2d>& pts, bool rows) {
+    std::vector<uint8_t> mark(static_cast<size_t>(w * h), 0);
+    auto idx = [&](const Eigen::Vector2d& p) {
+      return std::make_pair(std::clamp(static_cast<int>(p.x()), 0, w - 1),
+                            std::clamp(static_cast<int>(p.y()), 0, h - 1));
+    };
+    for (const auto& p : pts) {
+      const auto [x, y] = idx(p);
+      mark[static_cast<size_t>(y * w + x)] = 1;
+    }
+    for (const auto& p : pts) {
+      const auto [x, y] = idx(p);
+      bool continued = false;
+      for (const int side : {-1, 1})
+        for (int d = -2; d <= 2 && !continued; ++d) {
+          const int xx = rows ? x + d : x + side, yy = rows ? y + side : y + d;
+          if (xx >= 0 && yy >= 0 && xx < w && yy < h && mark[static_cast<size_t>(yy * w + xx)]) continued = true;
+        }
+      if (continued) seen.line_points.push_back(p);
+    }
+  };
+  keep_continued(row_pts, true);
+  keep_continued(col_pts, false);
   if (static_cast<int>(seen.line_points.size()) < o.min_line_points)
     throw std::runtime_error(shot.name + ": no field lines found (" + std::to_string(seen.line_points.size()) +
                              " line points, at least " + std::to_string(o.min_line_points) +
@@ -462,6 +492,7 @@ Result fit(const std::vector<Shot>& shots, const eval_real::FieldModel& field, c
     for (const auto& m : ms) sr.matched += m.shot == i ? 1 : 0;
     sr.line_points = static_cast<int>(seen[i].line_points.size());
     sr.border_points = static_cast<int>(seen[i].border_points.size());
+    sr.seen = seen[i];
     before += sr.residual_before_px * sb;
     nb += sb;
     after += sr.residual_after_px * sr.samples;

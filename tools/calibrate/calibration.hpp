@@ -7,9 +7,10 @@
 //     config/field_color.yaml) and the field boundary detected with it (field_boundary library,
 //     config/field_boundary.yaml): the boundary hull, sampled every 4 columns, is the seen field
 //     border. Line pixels: runs of bright, uncoloured pixels (luma above the carpet's by
-//     line_luma_margin, not field colour) with field colour on both sides within 3 px, no wider
-//     than line_width_factor times the width a 5 cm line has there; their centres, from row and
-//     column scans, are the seen line points.
+//     line_luma_margin, not field colour) with field colour on both sides, no wider than
+//     line_width_factor times the width a 5 cm line has there and no narrower than
+//     line_min_width_factor times it; their centres, from row and column scans, are the seen
+//     line points when the next row (column) has one within 2 px too (a line continues).
 //  2. What should be seen. The field lines and the carpet's edge (eval_real::FieldModel, the SPL
 //     field of DESIGN.md §6) are sampled on the ground (5 mm steps, kept every sample_spacing_px
 //     in the image) and projected through the camera matrix of the shot's pose with the current
@@ -58,11 +59,12 @@ struct Options {
   double sample_spacing_px = 4;  // projected samples at least this far apart in the image
   double max_range_m = 6.0;      // line samples farther than this are not used (too thin to see)
   int max_iterations = 60;
-  double line_luma_margin = 30;    // a line pixel is this much brighter than the carpet's median luma
-  double line_width_factor = 2.5;  // a run may be this many times the expected line width (+3 px)
-  int min_line_points = 60;        // fewer seen line points in a shot: an error (no lines found)
-  int min_matched = 40;            // fewer matched samples over all shots after the fit: an error
-  double max_residual_px = 5.0;    // a larger residual after the fit: an error (wrong place or pose)
+  double line_luma_margin = 30;        // a line pixel is this much brighter than the carpet's median luma
+  double line_width_factor = 2.5;      // a run may be this many times the expected line width (+3 px)
+  double line_min_width_factor = 0.5;  // ... and must be at least this many times it
+  int min_line_points = 60;            // fewer seen line points in a shot: an error (no lines found)
+  int min_matched = 40;                // fewer matched samples over all shots after the fit: an error
+  double max_residual_px = 5.0;        // a larger residual after the fit: an error (wrong place or pose)
 };
 
 // The detectors' settings, from config/field_color.yaml and config/field_boundary.yaml.
@@ -89,6 +91,7 @@ struct ShotResult {
   int samples = 0;  // projected line samples in view (after the fit)
   int matched = 0;  // samples matched within the last gate (lines and border)
   int line_points = 0, border_points = 0;
+  Seen seen;  // what the image showed (for overlays)
 };
 
 struct Result {
