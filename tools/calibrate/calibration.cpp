@@ -441,7 +441,7 @@ Result fit(const std::vector<Shot>& shots, const eval_real::FieldModel& field, c
     }
     if (accepted) x += step;
     const bool at_end_gate = gate <= o.gate_end_px + 1e-9;
-    if (at_end_gate && (!accepted || step.norm() < 1e-6)) {
+    if (at_end_gate && (!accepted || step.norm() < 1e-5)) {  // 0.0006 deg
       if (++still >= 2) break;
     } else {
       still = 0;
