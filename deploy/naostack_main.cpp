@@ -132,8 +132,7 @@ int cmd_run(const fs::path& stack_file, const Args& a)
   po.name = "naostack-launcher";
   po.config_dir = lo.config_dir;
 
-  // Signals are taken by signalfd in the loop: block them before any thread (DDS) starts.
-  rt::Host::block_signals();
+  // Signals are taken by signalfd in the loop; main() blocked them before anything started.
   sigset_t sigs;
   sigemptyset(&sigs);
   sigaddset(&sigs, SIGINT);
@@ -170,6 +169,12 @@ int cmd_run(const fs::path& stack_file, const Args& a)
   bool ready_reported = false;
   int rc = 0;
   for (;;) {
+    // A stop first: one that came during start-up ends it before anything more is spawned.
+    signalfd_siginfo si{};
+    if (::read(sfd, &si, sizeof si) == static_cast<ssize_t>(sizeof si)) {
+      std::cout << "naostack: " << strsignal(static_cast<int>(si.ssi_signo)) << ": stopping in reverse order\n";
+      break;
+    }
     running.step(rt::now_ns(), 20, dds.wake_fd());
     for (const auto& e : dds.take()) {
       if (e.status)
@@ -181,11 +186,6 @@ int cmd_run(const fs::path& stack_file, const Args& a)
     if (now - last_status >= 1'000'000'000ull) {
       last_status = now;
       dds.publish(stack.name, running.snapshot(now), running.all_ready(), running.all_ready_s());
-    }
-    signalfd_siginfo si{};
-    if (::read(sfd, &si, sizeof si) == static_cast<ssize_t>(sizeof si)) {
-      std::cout << "naostack: " << strsignal(static_cast<int>(si.ssi_signo)) << ": stopping in reverse order\n";
-      break;
     }
     if (a.flags.count("--until-ready")) {
       if (running.all_ready_s() > 0 && !ready_reported) {
@@ -199,10 +199,16 @@ int cmd_run(const fs::path& stack_file, const Args& a)
     }
   }
   const auto t_stop = rt::now_ns();
-  running.stop_all();
+  const int unclean = running.stop_all();
   dds.publish(stack.name, running.snapshot(rt::now_ns()), false, running.all_ready_s());
   std::cout << "naostack: stopped in " << std::fixed << std::setprecision(2) << (rt::now_ns() - t_stop) * 1e-9
-            << " s\n";
+            << " s";
+  if (unclean > 0) {
+    // A crash at shutdown is a crash: the caller (systemd, CI, a test) sees it in the exit code.
+    std::cout << "; " << unclean << " process(es) did not stop cleanly (see above)";
+    rc = 1;
+  }
+  std::cout << "\n";
   ::close(sfd);
   return rc;
 }
@@ -364,6 +370,10 @@ int cmd_played(const Args& a)
 
 int main(int argc, char** argv)
 {
+  // First of all: a SIGINT/SIGTERM from now on waits for `run`/`sim` to collect it (the stop in
+  // reverse order); it never kills the launcher half-started with its children left behind.
+  // Every thread started later inherits the mask.
+  rt::Host::block_signals();
   if (argc < 2) {
     usage(std::cerr);
     return 2;
@@ -383,6 +393,15 @@ int main(int argc, char** argv)
       return 0;
     }
     const Args a = parse_args(argc, argv, 2, common, flags);
+    if (cmd != "run" && cmd != "sim") {
+      // Commands that do not collect the signals stop on them as any program does (a pending one
+      // is delivered now).
+      sigset_t stop;
+      sigemptyset(&stop);
+      sigaddset(&stop, SIGINT);
+      sigaddset(&stop, SIGTERM);
+      pthread_sigmask(SIG_UNBLOCK, &stop, nullptr);
+    }
     if (cmd == "run") {
       if (a.positional.size() != 1) throw std::runtime_error("run needs one stack file");
       return cmd_run(a.positional[0], a);

@@ -177,7 +177,8 @@ Stack parse_stack(const std::string& yaml, const std::string& origin)
     pc.where += " (" + ps.name + ")";
     check_keys(p,
                {"name", "nodes", "exec", "args", "env", "optional", "wait_ready", "ready", "ready_topic", "cpus",
-                "nice", "realtime_priority", "overlays", "restart", "stop_timeout_s", "services", "profile"},
+                "nice", "realtime_priority", "overlays", "restart", "stop_timeout_s", "services", "profile",
+                "hold_stop_signals"},
                pc);
     if (ps.nodes.empty() == ps.exec.empty()) pc.fail("", "give exactly one of 'nodes' (naostack-node) or 'exec'");
     if (ps.name.empty() || ps.name.size() > 31) pc.fail("name", "must be 1..31 characters");
@@ -230,6 +231,11 @@ Stack parse_stack(const std::string& yaml, const std::string& origin)
     parse_restart(p["restart"], ps.restart, pc);
     opt(p, "stop_timeout_s", ps.stop_timeout_s, pc);
     if (ps.stop_timeout_s <= 0) pc.fail("stop_timeout_s", "must be > 0");
+    ps.hold_stop_signals = !ps.nodes.empty();
+    opt(p, "hold_stop_signals", ps.hold_stop_signals, pc);
+    if (!ps.nodes.empty() && !ps.hold_stop_signals) {
+      pc.fail("hold_stop_signals", "naostack-node always collects its stop signals; leave it out or true");
+    }
     s.processes.push_back(std::move(ps));
   }
   return s;

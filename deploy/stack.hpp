@@ -57,6 +57,12 @@ struct ProcessSpec {
   std::string profile;
   RestartPolicy restart;
   double stop_timeout_s = 3.0;  // SIGTERM, then SIGKILL after this
+  // Started with SIGINT and SIGTERM blocked (exec keeps the mask): the program collects them
+  // itself (sigtimedwait/signalfd), so a stop that comes while it is still being loaded or
+  // constructed waits for it instead of killing it half-started. Always for naostack-node
+  // processes; for an executable only with `hold_stop_signals: true` (naostack-sim and
+  // naostack-monitor do that; a program that does not would never see the signal).
+  bool hold_stop_signals = false;
 };
 
 struct Stack {

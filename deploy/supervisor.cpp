@@ -233,6 +233,13 @@ void Supervisor::spawn(Proc& p, uint64_t now_ns)
       "[naostack] warning: " + s.name + ": nice " + std::to_string(s.nice) + " not permitted\n";
   const std::string exec_fail = "[naostack] " + s.name + ": cannot execute " + p.argv[0] + "\n";
 
+  sigset_t child_mask;
+  sigemptyset(&child_mask);
+  if (s.hold_stop_signals) {
+    sigaddset(&child_mask, SIGINT);
+    sigaddset(&child_mask, SIGTERM);
+  }
+
   int pipefd[2] = {-1, -1};
   if (options_.prefix_output && ::pipe2(pipefd, O_CLOEXEC) != 0) pipefd[0] = pipefd[1] = -1;
   const pid_t parent = ::getpid();
@@ -253,9 +260,10 @@ void Supervisor::spawn(Proc& p, uint64_t now_ns)
     ::setpgid(0, 0);
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(1);
-    sigset_t all;
-    sigemptyset(&all);
-    ::sigprocmask(SIG_SETMASK, &all, nullptr);  // the launcher blocks signals; exec keeps masks
+    // The launcher blocks signals and exec keeps the mask: a program that collects SIGINT and
+    // SIGTERM itself keeps them blocked, so one sent while it is still loading stays pending
+    // until it asks (stack.hpp, hold_stop_signals); any other gets them unblocked.
+    ::sigprocmask(SIG_SETMASK, &child_mask, nullptr);
     if (pipefd[1] >= 0) {
       ::dup2(pipefd[1], 1);
       ::dup2(pipefd[1], 2);
@@ -299,8 +307,8 @@ void Supervisor::on_exit(Proc& p, int status, uint64_t now_ns)
   const double ran_s = (now_ns - p.start_ns) * 1e-9;
   p.last_exit = WIFEXITED(status) ? WEXITSTATUS(status) : WIFSIGNALED(status) ? -WTERMSIG(status) : status;
   drain(p, true);
-  log_ << "naostack: '" << p.spec.name << "' (pid " << p.pid << ") " << describe_exit(status) << " after "
-       << secs(ran_s);
+  log_ << "naostack: '" << p.spec.name << "' (pid " << p.pid << ") " << (WIFSIGNALED(status) ? "crashed: " : "")
+       << describe_exit(status) << " after " << secs(ran_s);
   p.pid = 0;
   if (!r.enabled) {
     p.state = ProcState::failed;
@@ -469,9 +477,10 @@ void Supervisor::check_all_ready(uint64_t now_ns)
   }
 }
 
-void Supervisor::stop_all()
+int Supervisor::stop_all()
 {
   stopping_ = true;
+  int unclean = 0;
   for (auto it = procs_.rbegin(); it != procs_.rend(); ++it) {
     Proc& p = *it;
     if (p.pid <= 0) {
@@ -502,11 +511,25 @@ void Supervisor::stop_all()
     drain(p, true);
     log_ << "naostack: stopped '" << p.spec.name << "' (pid " << p.pid << ", "
          << (gone ? describe_exit(status) : "gone") << ") in " << secs((runtime::now_ns() - t0) * 1e-9) << "\n";
+    // Ended by the signal it was sent (a program without a handler), or exit 0: a clean stop.
+    // Anything else is said, not hidden: an abort while stopping loses what the process had not
+    // written yet and is a crash like any other.
+    const bool by_stop_signal = WIFSIGNALED(status) && (WTERMSIG(status) == SIGTERM || WTERMSIG(status) == SIGINT);
+    if (killed) {
+      ++unclean;
+    } else if (gone && WIFSIGNALED(status) && !by_stop_signal) {
+      ++unclean;
+      log_ << "naostack: '" << p.spec.name << "' crashed while stopping: " << describe_exit(status) << "\n";
+    } else if (gone && WIFEXITED(status) && WEXITSTATUS(status) != 0) {
+      ++unclean;
+      log_ << "naostack: '" << p.spec.name << "' did not stop cleanly: " << describe_exit(status) << "\n";
+    }
     log_.flush();
     p.last_exit = WIFEXITED(status) ? WEXITSTATUS(status) : WIFSIGNALED(status) ? -WTERMSIG(status) : 0;
     p.pid = 0;
     p.state = ProcState::stopped;
   }
+  return unclean;
 }
 
 std::vector<ProcessInfo> Supervisor::snapshot(uint64_t now_ns) const

@@ -69,8 +69,10 @@ public:
   // Launch to all ready, 0 until then.
   double all_ready_s() const { return all_ready_s_; }
   // Sends SIGTERM to each running process in reverse start order, waits up to its
-  // stop_timeout_s, then SIGKILL. Blocks until every child is gone.
-  void stop_all();
+  // stop_timeout_s, then SIGKILL. Blocks until every child is gone. Returns how many did not
+  // stop cleanly (SIGKILLed, crashed by another signal such as SIGABRT, or a non-zero exit),
+  // each named in the log.
+  int stop_all();
 
   std::vector<ProcessInfo> snapshot(uint64_t now_ns) const;
   // Topics some process is waiting on (ready: topic).

@@ -149,6 +149,8 @@ void usage(std::ostream& o)
 int main(int argc, char** argv)
 {
   using namespace naostack;
+  // First: a SIGINT/SIGTERM is held from here on until the main loop takes it (see naostack-node).
+  runtime::Host::block_signals();
   runtime::ParticipantOptions popt;
   popt.robot = "monitor";
   popt.name = "naostack-monitor";
@@ -192,7 +194,6 @@ int main(int argc, char** argv)
       return 2;
     }
   }
-  runtime::Host::block_signals();
   try {
     const auto dir = popt.config_dir.empty() ? runtime::config_dir() : popt.config_dir;
     auto params = runtime::Params::load(dir / "monitor.yaml");
@@ -228,6 +229,7 @@ int main(int argc, char** argv)
     std::atomic<uint64_t> next_stream{0};
     std::unique_ptr<httplib::Server> server;
     std::thread server_thread;
+    std::atomic<bool> server_done{false};
     if (!text) {
       server = std::make_unique<httplib::Server>();
       const int threads = max_clients + 8;
@@ -277,7 +279,10 @@ int main(int argc, char** argv)
       if (!server->bind_to_port(address, port)) {
         throw std::runtime_error("cannot listen on " + address + ":" + std::to_string(port));
       }
-      server_thread = std::thread([&] { server->listen_after_bind(); });
+      server_thread = std::thread([&] {
+        server->listen_after_bind();
+        server_done = true;
+      });
       std::cerr << "naostack-monitor: http://" << address << ":" << port << "/ (domain " << participant.domain()
                 << ")\n";
     }
@@ -310,6 +315,9 @@ int main(int argc, char** argv)
     }
     stopping = true;
     if (server) {
+      // httplib's stop() does nothing until the accept loop runs: a stop right after the start
+      // (issue 20) would leave the server thread in accept() for good.
+      while (!server->is_running() && !server_done) std::this_thread::sleep_for(std::chrono::milliseconds(1));
       server->stop();
       if (server_thread.joinable()) server_thread.join();
     }

@@ -56,6 +56,7 @@ processes:
     nodes: [logger]
     profile: robot
     nice: 19                # §4.1: the writer runs at idle priority
+    stop_timeout_s: 10.0    # at nice 19 its stop takes seconds on a busy CPU; SIGKILL loses the buffer
     # stacks/robot-logger: the logged topics without the actuator topics (a reader of them on
     # the network profile could be fed by anyone who can reach it).
     overlays: ["robots/${robot}", "${config}/../identity", "stacks/robot-logger"]

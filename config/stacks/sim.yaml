@@ -16,6 +16,7 @@ processes:
   - name: sim               # simulated NAO: LoLA socket, cameras, odometry, ground truth
     exec: naostack-sim
     services: [sim]         # publishes nao/service_status as node "sim"
+    hold_stop_signals: true # started with SIGINT/SIGTERM blocked: it collects them (a stop during start-up waits)
   - name: hal_nao           # LoLA bridge to the simulator's socket
     nodes: [hal_nao]
     optional: true
@@ -31,7 +32,8 @@ processes:
   - name: logger
     nodes: [logger]
     nice: 10                # logging never competes with perception (§4.1: idle-priority writer)
-    optional: true
+    stop_timeout_s: 10.0    # at nice 10 on a loaded machine its stop (last block, two participants) takes
+    optional: true          # seconds; a SIGKILL at the default 3 s loses what it had buffered
   - name: health
     nodes: [health]
     optional: true
@@ -41,6 +43,7 @@ processes:
   - name: monitor           # the laptop's web page, http://127.0.0.1:8088
     exec: naostack-monitor
     ready: started
+    hold_stop_signals: true
     optional: true
 
 # Inputs that no process of this stack writes, and where they come from (describe_test checks

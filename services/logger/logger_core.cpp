@@ -72,7 +72,39 @@ bool LoggerCore::start()
 void LoggerCore::stop()
 {
   stop_.store(true);
-  if (thread_.joinable()) thread_.join();
+  if (thread_.joinable()) {
+    thread_.join();
+    // The rest is written here, at the priority of whoever stops the logger: the writer runs at
+    // idle priority (§4.1), and on a busy machine a drain left to it took longer than the
+    // launcher's stop timeout (issue 20), so the SIGKILL lost what was buffered.
+    finish_writing();
+  }
+  accepting_.store(false);
+  writer_.close();
+}
+
+void LoggerCore::publish_counts()
+{
+  bytes_written_.store(writer_.bytes_written());
+  raw_written_.store(writer_.raw_bytes());
+  records_written_.store(writer_.records_written());
+}
+
+void LoggerCore::finish_writing()
+{
+  uint32_t n = 0;
+  while (const uint8_t* rec = ring_.peek(n)) {
+    if (!write_failed_ && !writer_.add_raw(rec, n)) {
+      write_failed_ = true;
+      fail(writer_.error());
+    }
+    ring_.pop();
+  }
+  if (!write_failed_) {
+    write_stats(runtime::now_ns());
+    if (!writer_.flush() || !writer_.sync()) fail(writer_.error());
+  }
+  publish_counts();
   accepting_.store(false);
   writer_.close();
 }
@@ -174,14 +206,9 @@ void LoggerCore::writer_loop()
   uint64_t last_stats = runtime::now_ns();
   uint64_t last_sync = last_stats;
   uint64_t block_opened = 0;
-  bool failed = false;
-  auto publish_counts = [&] {
-    bytes_written_.store(writer_.bytes_written());
-    raw_written_.store(writer_.raw_bytes());
-    records_written_.store(writer_.records_written());
-  };
+  bool& failed = write_failed_;
   for (;;) {
-    const bool stopping = stop_.load();
+    if (stop_.load()) break;  // stop() writes the rest
     uint32_t n = 0;
     int burst = 0;
     while (const uint8_t* rec = ring_.peek(n)) {
@@ -222,16 +249,8 @@ void LoggerCore::writer_loop()
         }
       }
     }
-    if (stopping && !ring_.peek(n)) break;
     if (burst < 256) std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  if (!failed) {
-    write_stats(runtime::now_ns());
-    if (!writer_.flush() || !writer_.sync()) fail(writer_.error());
-  }
-  publish_counts();
-  accepting_.store(false);
-  writer_.close();
 }
 
 LoggerStats LoggerCore::stats() const

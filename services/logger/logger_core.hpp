@@ -98,6 +98,9 @@ public:
 
 private:
   void writer_loop();
+  // After the writer thread is gone: what is left in the ring, the last stats, flush, sync.
+  void finish_writing();
+  void publish_counts();
   void write_stats(uint64_t now);
   void fail(const std::string& error);
   struct Counters {
@@ -114,6 +117,7 @@ private:
   RecordRing ring_;
   LogFileWriter writer_;
   std::thread thread_;
+  bool write_failed_ = false;  // the writer thread's, then stop()'s once it is joined
   std::atomic<bool> stop_{false};
   std::atomic<bool> accepting_{false};
   std::atomic<bool> enabled_{true};

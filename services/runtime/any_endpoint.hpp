@@ -44,7 +44,7 @@ private:
   uint32_t seq_ = 0;
 };
 
-class AnySubscription : public EventReaderListener {
+class AnySubscription : public EventReaderListener, public ClosableInput {
 public:
   using Handler = std::function<void(const void* sample, const eprosima::fastdds::dds::SampleInfo&)>;
   AnySubscription(Participant& p, const std::string& topic, const nao::reflect::TypeInfo& type,
@@ -55,16 +55,31 @@ public:
   {
     reader_ = p.create_reader(topic, type.name, profile, this, partition);
   }
-  ~AnySubscription() override { participant_.destroy(reader_); }
+  ~AnySubscription() override
+  {
+    close();
+    participant_.destroy(reader_);
+  }
+  // With a lock: waits for a running handler; without one the handler may still be finishing.
+  void close() override
+  {
+    if (lock_) {
+      std::lock_guard g(*lock_);
+      closed_ = true;
+    } else {
+      closed_ = true;
+    }
+  }
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override
   {
     eprosima::fastdds::dds::SampleInfo info;
-    while (reader->take_next_sample(sample_.get(), &info) == ReturnCode_t::RETCODE_OK) {
+    while (!closed_ && reader->take_next_sample(sample_.get(), &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       if (counter_) counter_->count++;
       const uint64_t t0 = now_ns();
       if (lock_) {
         std::lock_guard g(*lock_);
+        if (closed_) return;
         handler_(sample_.get(), info);
       } else {
         handler_(sample_.get(), info);
@@ -83,6 +98,7 @@ private:
   TopicCounter* counter_;
   std::unique_ptr<void, void (*)(void*)> sample_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  std::atomic<bool> closed_{false};
 };
 
 }  // namespace naostack::runtime

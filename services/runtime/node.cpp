@@ -62,8 +62,12 @@ void Node::shutdown()
   for (auto& t : timers_) {
     if (t->thread.joinable()) t->thread.join();
   }
-  // Readers first (no handler can start after this), then writers.
-  endpoints_.clear();
+  // Inputs first: once every one is closed no handler runs (a running one is waited for) and
+  // none starts, so none can write on an output deleted below. Deleting an output under a
+  // running handler was the abort at shutdown (issue 20): freed memory locked as a mutex.
+  for (auto& r : readers_) r->close();
+  readers_.clear();
+  writers_.clear();
   status_pub_.reset();
 }
 
@@ -118,7 +122,7 @@ AnyPublication& Node::publish_any(const std::string& topic, const nao::reflect::
   const std::string prof = profile_for(topic, profile);
   auto pub = std::make_shared<AnyPublication>(participant_, topic, type, prof, &counter(topic, true));
   auto& ref = *pub;
-  endpoints_.push_back(pub);
+  writers_.push_back(pub);
   record_output(topic, type.name, prof);
   return ref;
 }
@@ -132,7 +136,7 @@ AnySubscription& Node::subscribe_any(
   auto sub = std::make_shared<AnySubscription>(participant_, topic, type, prof, std::move(handler), partition, &mutex_,
                                                &counter(topic, false));
   auto& ref = *sub;
-  endpoints_.push_back(sub);
+  readers_.push_back(sub);
   record_input(topic, type.name, prof, partition);
   return ref;
 }

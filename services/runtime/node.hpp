@@ -38,6 +38,15 @@ namespace naostack::runtime {
 class AnyPublication;
 class AnySubscription;
 
+// An input a node can close: once close() returns, its handler is not running and never runs
+// again (Node::shutdown closes every input before it destroys any endpoint, so no handler can
+// publish on a writer that is being deleted).
+class ClosableInput {
+public:
+  virtual ~ClosableInput() = default;
+  virtual void close() = 0;
+};
+
 // Counters of one topic of one node; written by the endpoint, read by the status timer.
 struct TopicCounter {
   std::string topic;
@@ -111,7 +120,7 @@ private:
 };
 
 // A typed input: the handler is called for every valid sample, with the node's lock held.
-template <class T> class Subscription : public EventReaderListener {
+template <class T> class Subscription : public EventReaderListener, public ClosableInput {
 public:
   using Handler = std::function<void(const T&, const eprosima::fastdds::dds::SampleInfo&)>;
   // `profile` empty: the topic's own; `partition` empty: the robot's own, "*": every robot.
@@ -123,15 +132,26 @@ public:
     reader_ =
         p.create_reader(topic.name, type_name_of<T>(), profile.empty() ? topic.profile : profile, this, partition);
   }
-  ~Subscription() override { participant_.destroy(reader_); }
+  ~Subscription() override
+  {
+    close();
+    participant_.destroy(reader_);
+  }
+  // Waits for a handler that is running (it holds the node's lock) and stops the next ones.
+  void close() override
+  {
+    std::lock_guard lock(node_mutex_);
+    closed_ = true;
+  }
 
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override
   {
     eprosima::fastdds::dds::SampleInfo info;
-    while (reader->take_next_sample(sample_.get(), &info) == ReturnCode_t::RETCODE_OK) {
+    while (!closed_ && reader->take_next_sample(sample_.get(), &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       counter_.count++;
       std::lock_guard lock(node_mutex_);
+      if (closed_) return;
       const uint64_t t0 = now_ns();
       handler_(*sample_, info);
       counter_.add_handler_time(now_ns() - t0);
@@ -146,6 +166,7 @@ private:
   Handler handler_;
   std::unique_ptr<T> sample_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  std::atomic<bool> closed_{false};  // set under node_mutex_
 };
 
 class Node {
@@ -176,7 +197,7 @@ protected:
     const std::string prof = profile_for(topic, profile);
     auto pub = std::make_shared<Publication<T>>(participant_, topic, prof, counter(topic.name, true));
     auto& ref = *pub;
-    endpoints_.push_back(pub);
+    writers_.push_back(pub);
     record_output(topic.name, type_name_of<T>(), prof);
     return ref;
   }
@@ -200,7 +221,7 @@ protected:
     auto sub = std::make_shared<Subscription<T>>(participant_, topic, prof, counter(topic.name, false), mutex_,
                                                  std::move(handler), partition);
     auto& ref = *sub;
-    endpoints_.push_back(sub);
+    readers_.push_back(sub);
     record_input(topic.name, type_name_of<T>(), prof, partition);
     return ref;
   }
@@ -264,7 +285,10 @@ private:
   NodeDescription description_;
   Diagnostics diagnostics_;
   std::mutex mutex_;
-  std::vector<std::shared_ptr<void>> endpoints_;
+  // Inputs and outputs apart: shutdown closes and removes every input before any output, so a
+  // handler running on a DDS thread never publishes on a deleted writer.
+  std::vector<std::shared_ptr<ClosableInput>> readers_;
+  std::vector<std::shared_ptr<void>> writers_;
   std::vector<std::unique_ptr<TopicCounter>> counters_;
   std::mutex counters_mu_;
 

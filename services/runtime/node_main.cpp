@@ -61,6 +61,10 @@ int describe_nodes(const naostack::runtime::NodeRegistry& registry, naostack::ru
 int main(int argc, char** argv)
 {
   using namespace naostack::runtime;
+  // Before anything else: a SIGINT/SIGTERM from here on is held until run() takes it, however
+  // far the participant and the nodes are (the launcher starts us with them blocked already, so
+  // not even one sent during exec is lost). Every DDS thread inherits the mask.
+  Host::block_signals();
   NodeRegistry registry;
   register_all_nodes(registry);
   HostOptions opt;
@@ -123,7 +127,6 @@ int main(int argc, char** argv)
   }
   if (opt.nodes.size() == 1) opt.participant.name = opt.nodes.front();
   if (describe) return describe_nodes(registry, opt, format);
-  Host::block_signals();
   try {
     Host host(registry, opt);
     std::cerr << "naostack-node: running";

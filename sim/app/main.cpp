@@ -30,6 +30,8 @@ void usage(std::ostream& o)
 int main(int argc, char** argv)
 {
   using namespace naostack;
+  // First: a SIGINT/SIGTERM is held from here on until host.run() takes it (see naostack-node).
+  runtime::Host::block_signals();
   runtime::HostOptions opt;
   opt.participant.name = "naostack-sim";
   opt.nodes = {"sim"};
@@ -87,7 +89,6 @@ int main(int argc, char** argv)
   }
   int rc = 0;
   try {
-    runtime::Host::block_signals();
     runtime::NodeRegistry registry;
     registry.add<sim::SimNode>("sim");
     runtime::Host host(registry, opt);

@@ -104,9 +104,18 @@ Process::Process(std::vector<std::string> argv, std::map<std::string, std::strin
     close_pipes();
     throw std::runtime_error("pipe2 failed");
   }
-  sigset_t none;
-  sigemptyset(&none);
+  sigset_t child_mask;
+  sigemptyset(&child_mask);
+  if (io.hold_stop_signals) {
+    sigaddset(&child_mask, SIGINT);
+    sigaddset(&child_mask, SIGTERM);
+  }
+  // Held from the fork on, not only from the child's sigprocmask: a stop sent right after fork()
+  // returns must not find the child with the test's mask.
+  sigset_t before;
+  if (io.hold_stop_signals) pthread_sigmask(SIG_BLOCK, &child_mask, &before);
   pid_ = fork();
+  if (io.hold_stop_signals && pid_ != 0) pthread_sigmask(SIG_SETMASK, &before, nullptr);
   if (pid_ < 0) {
     close_pipes();
     throw std::runtime_error("fork failed");
@@ -119,8 +128,9 @@ Process::Process(std::vector<std::string> argv, std::map<std::string, std::strin
     dup2(out[1], 1);
     dup2(e, 2);
     dup2(stdin_fd, 0);
-    // Unblock what the test may have blocked, so the child gets SIGTERM.
-    sigprocmask(SIG_SETMASK, &none, nullptr);
+    // Unblock what the test may have blocked, so the child gets SIGTERM (or hold the two stop
+    // signals for a program that collects them, as the launcher does).
+    sigprocmask(SIG_SETMASK, &child_mask, nullptr);
     ::signal(SIGPIPE, SIG_DFL);
     execve(args[0], args.data(), envp.data());
     _exit(127);

@@ -45,6 +45,10 @@ private:
 struct Stdio {
   bool merge_stderr = false;  // stderr into the same lines as stdout (else into err())
   bool feed_stdin = false;    // stdin is a pipe for write_line (else /dev/null)
+  // Start it as the launcher starts a program that collects its stop signals itself
+  // (deploy/stack.hpp, hold_stop_signals): SIGINT and SIGTERM blocked across exec, so one sent
+  // while it is still loading stays pending until the program takes it.
+  bool hold_stop_signals = false;
 };
 
 // A real child process in its own process group. Its stdout is read by a thread into lines, each

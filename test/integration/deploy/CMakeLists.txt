@@ -16,3 +16,8 @@ set_tests_properties(deploy_validate PROPERTIES LABELS integration TIMEOUT 60 SK
 naostack_test(test_stack_profiles SOURCES test_stack_profiles.cpp LIBS naostack_deploy naostack_runtime
               naostack_test_support LABELS integration DOMAIN 164 TIMEOUT 120)
 add_dependencies(test_stack_profiles naostack-node)
+# Issue 20: every process of config/stacks/sim.yaml stopped 20 times at seeded random moments of
+# its start-up exits 0; so does `naostack run`, which reports a child's abort as a crash.
+naostack_test(stack_shutdown_test SOURCES test_stack_shutdown.cpp LIBS naostack_deploy naostack_test_support
+              LABELS integration DOMAIN 165 TIMEOUT 300)
+add_dependencies(stack_shutdown_test naostack naostack-node naostack-sim naostack-monitor)
