@@ -195,7 +195,10 @@ void SimNode::publish_camera_status()
       if (p->cam != cam) continue;
       st.streaming(!stop_);
       st.frames(p->frames);
-      st.dropped(p->dropped);
+      // No driver loses a rendered frame: what rendering could not keep up with is the
+      // simulator's own figure, not a camera drop (health would warn "camera" on that).
+      st.dropped(0);
+      st.not_rendered(p->not_rendered);
       st.rate_hz(static_cast<float>(static_cast<double>(st.frames() - p->frames_at_last_status) / elapsed_s));
       p->frames_at_last_status = st.frames();
     }
@@ -263,8 +266,8 @@ void SimNode::camera_loop(CameraPipe& p)
 {
   // Absolute deadlines at the camera rate; the lower camera half a period after the upper, so
   // the load is spread when both share a core. Overloaded: a frame less than a period late is
-  // rendered at once, the next on its deadline again; whole periods behind are skipped and
-  // counted as dropped, as a camera driver loses the frames nobody took (never a burst).
+  // rendered at once, the next on its deadline again; whole periods behind are skipped (never a
+  // burst) and counted as not rendered: the simulator's load, reported apart from camera drops.
   const auto period = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / p_.camera_rate_hz));
   auto next = std::chrono::steady_clock::now() + (p.cam == 1 ? period / 2 : std::chrono::nanoseconds(0));
   const auto id = p.cam == 0 ? geometry::CameraId::Upper : geometry::CameraId::Lower;
@@ -320,12 +323,12 @@ void SimNode::camera_loop(CameraPipe& p)
     ++p.frames;
     next += period;
     ++slot;
-    // Behind by whole periods: those frames are lost, as a driver loses the frames nobody takes
-    // (counted, and their sequence numbers skipped); less than a period late: render at once.
+    // Behind by whole periods: those frames are never rendered (counted, and their sequence
+    // numbers skipped, as a camera's periods go on); less than a period late: render at once.
     const auto now = std::chrono::steady_clock::now();
     if (next < now) {
       const auto behind = static_cast<uint64_t>((now - next) / period);
-      p.dropped += behind;
+      p.not_rendered += behind;
       slot += behind;
       next += behind * period;
     }

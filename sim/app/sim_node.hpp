@@ -112,10 +112,10 @@ private:
     GroundTruthFrame truth;
     WorldState state;
     std::thread thread;
-    // As a camera driver counts: frames published, and camera periods skipped because rendering
-    // fell behind (the driver_sequence numbers that never came).
+    // Frames published, and camera periods skipped because rendering fell behind (the
+    // driver_sequence numbers that never came): CameraState.not_rendered, not `dropped`.
     std::atomic<uint64_t> frames{0};
-    std::atomic<uint64_t> dropped{0};
+    std::atomic<uint64_t> not_rendered{0};
     uint64_t frames_at_last_status = 0;
   };
   std::vector<std::unique_ptr<CameraPipe>> pipes_;

@@ -13,3 +13,8 @@ if(TARGET naostack-lola-sim AND TARGET naostack-hal)
     LABELS integration DOMAIN 143 TIMEOUT 90)
   add_dependencies(test_health_sim naostack-node naostack-lola-sim naostack-hal)
 endif()
+# The `camera` warning (issue 20): the simulator's render lag raises none; a driver losing frames
+# and frozen images do.
+naostack_test(test_health_camera SOURCES test_health_camera.cpp LIBS naostack_runtime naostack_test_support
+  LABELS integration DOMAIN 145 TIMEOUT 120)
+add_dependencies(test_health_camera naostack-node naostack-sim)

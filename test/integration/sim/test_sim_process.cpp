@@ -207,7 +207,8 @@ TEST(SimProcess, StreamsCamerasTruthOdometryAndLola)
   EXPECT_GT(with_truth, images.size() / 2);
   // The simulated cameras report on nao/camera_status as the camera node does: both enabled and
   // streaming; driver_sequence counts camera periods and only grows (a period skipped because
-  // rendering fell behind is a gap, which the status counts as dropped; sim_node.cpp).
+  // rendering fell behind is a gap, which the status counts as not_rendered, never as dropped:
+  // the simulator's load is no camera fault; sim_node.cpp).
   uint64_t last_sequence[2] = {0, 0};
   bool first[2] = {true, true};
   for (const auto& i : images) {
@@ -232,6 +233,7 @@ TEST(SimProcess, StreamsCamerasTruthOdometryAndLola)
     EXPECT_GE(c.frames(), 30u);
     EXPECT_GT(c.rate_hz(), 5.f);
     EXPECT_EQ(c.device().to_string(), cam == 0 ? "sim-upper" : "sim-lower");
+    EXPECT_EQ(c.dropped(), 0u) << "render lag is not_rendered (" << c.not_rendered() << "), not a camera drop";
   }
   // Ground truth of the odometry cycles (camera 255): the obstacles relative to our robot.
   const auto cycle = truth.find({0, 255});
