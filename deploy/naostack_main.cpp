@@ -201,8 +201,7 @@ int cmd_run(const fs::path& stack_file, const Args& a)
   const auto t_stop = rt::now_ns();
   const int unclean = running.stop_all();
   dds.publish(stack.name, running.snapshot(rt::now_ns()), false, running.all_ready_s());
-  std::cout << "naostack: stopped in " << std::fixed << std::setprecision(2) << (rt::now_ns() - t_stop) * 1e-9
-            << " s";
+  std::cout << "naostack: stopped in " << std::fixed << std::setprecision(2) << (rt::now_ns() - t_stop) * 1e-9 << " s";
   if (unclean > 0) {
     // A crash at shutdown is a crash: the caller (systemd, CI, a test) sees it in the exit code.
     std::cout << "; " << unclean << " process(es) did not stop cleanly (see above)";

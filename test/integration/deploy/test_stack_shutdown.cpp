@@ -178,18 +178,20 @@ TEST(StackShutdown, EveryProcessOfTheSimStackExitsZeroOnSigtermOrSigintAtARandom
     // Spawned in stack order, as the launcher does, each stopped on its own schedule.
     for (auto& r : runs) {
       r.spawned = std::chrono::steady_clock::now();
-      r.proc = std::make_unique<Process>(
-          f.argv(*r.spec),
-          std::map<std::string, std::string>{{"NAOSTACK_ROBOT", f.robot},
-                                             {"NAOSTACK_DOMAIN", std::to_string(naostack::test::domain())},
-                                             {"NAOSTACK_PROCESS", r.spec->name}},
-          naostack::test::Stdio{.merge_stderr = false, .feed_stdin = false, .hold_stop_signals = r.spec->hold_stop_signals});
+      r.proc = std::make_unique<Process>(f.argv(*r.spec),
+                                         std::map<std::string, std::string>{{"NAOSTACK_ROBOT", f.robot},
+                                                                            {"NAOSTACK_DOMAIN",
+                                                                             std::to_string(naostack::test::domain())},
+                                                                            {"NAOSTACK_PROCESS", r.spec->name}},
+                                         naostack::test::Stdio{.merge_stderr = false,
+                                                               .feed_stdin = false,
+                                                               .hold_stop_signals = r.spec->hold_stop_signals});
     }
     std::vector<Run*> order;
     for (auto& r : runs) order.push_back(&r);
-    std::sort(order.begin(), order.end(),
-              [](const Run* a, const Run* b) { return a->spawned + std::chrono::milliseconds(a->delay_ms) <
-                                                      b->spawned + std::chrono::milliseconds(b->delay_ms); });
+    std::sort(order.begin(), order.end(), [](const Run* a, const Run* b) {
+      return a->spawned + std::chrono::milliseconds(a->delay_ms) < b->spawned + std::chrono::milliseconds(b->delay_ms);
+    });
     for (Run* r : order) {
       std::this_thread::sleep_until(r->spawned + std::chrono::milliseconds(r->delay_ms));
       r->proc->signal(r->sig);

@@ -126,8 +126,8 @@ TEST(HealthCamera, ARealCameraLosingFramesInItsDriverWarns)
   // The camera node's paced fake driver loses every 5th frame: a sequence gap, as a V4L2 device
   // that misses frames.
   r.dir.write("ov/camera.yaml", "driver: fake\nfake_drop_every: 5\n");
-  Process camera({naostack::test::bin("naostack-node"), "camera", "--overlay", (r.dir / "ov").string(), "--robot",
-                  r.robot});
+  Process camera(
+      {naostack::test::bin("naostack-node"), "camera", "--overlay", (r.dir / "ov").string(), "--robot", r.robot});
   Process health({naostack::test::bin("naostack-node"), "health", "--robot", r.robot});
   const bool warned = naostack::test::wait_until(
       [&] {

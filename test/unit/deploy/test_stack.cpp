@@ -90,6 +90,22 @@ TEST(Stack, ErrorsNameTheEntryAndTheKey)
   EXPECT_EQ(error_of("stack: t\nprocesses:\n  - nodes: [a]\n").size(), 0u);
 }
 
+TEST(Stack, StopSignalsAreHeldForNodeProcessesAndForExecutablesThatSaySo)
+{
+  const auto s = parse_stack(
+      "stack: t\nprocesses:\n  - nodes: [a]\n  - exec: /bin/sleep\n"
+      "  - exec: naostack-sim\n    hold_stop_signals: true\n",
+      "t.yaml");
+  ASSERT_EQ(s.processes.size(), 3u);
+  EXPECT_TRUE(s.processes[0].hold_stop_signals);   // naostack-node collects them
+  EXPECT_FALSE(s.processes[1].hold_stop_signals);  // a program that may not: it must see SIGTERM
+  EXPECT_TRUE(s.processes[2].hold_stop_signals);
+  EXPECT_NE(error_of("stack: t\nprocesses:\n  - nodes: [a]\n    hold_stop_signals: false\n")
+                .find("processes[0] (a): key 'hold_stop_signals': naostack-node always collects"),
+            std::string::npos)
+      << error_of("stack: t\nprocesses:\n  - nodes: [a]\n    hold_stop_signals: false\n");
+}
+
 TEST(Stack, SubstitutesRobotAndConfig)
 {
   EXPECT_EQ(substitute("robots/${robot}/x", "nao3", "/c"), "robots/nao3/x");
