@@ -9,3 +9,6 @@ naostack_test(spine_loan_test SOURCES loan_test.cpp
 naostack_test(describe_test SOURCES describe_test.cpp
               LIBS naostack_nodes naostack_deploy naostack_test_support LABELS integration DOMAIN 208 TIMEOUT 300)
 add_dependencies(describe_test naostack-node)
+# Node::shutdown while handlers that publish are running (issue 20).
+naostack_test(spine_shutdown_test SOURCES shutdown_test.cpp
+              LIBS naostack_runtime naostack_test_support LABELS integration DOMAIN 167 TIMEOUT 120)
