@@ -70,6 +70,7 @@ void usage(std::ostream& o)
        "replace options:\n"
        "  --player N  --goalkeeper | --field-player  --robots FILE  --domain N  --wait S (give up\n"
        "  after, default 10)  --listen S (team/health round first, default 1.2)  --security-dir DIR\n"
+       "  --team-port N (team messages heard on; default 10000 + team)\n"
        "deploy options:\n"
        "  --robots FILE  --build-dir DIR  --target-dir DIR (install locally into DIR/<robot>)\n"
        "  --no-build  --no-restart  --dry-run\n"
@@ -371,7 +372,7 @@ int cmd_preflight(const Args& a)
 // address when the robot runs on this machine). Only listens.
 class TeamMessageWatch {
 public:
-  explicit TeamMessageWatch(int team) : listener_(static_cast<uint8_t>(team)) {}
+  TeamMessageWatch(int team, int port) : listener_(static_cast<uint8_t>(team), static_cast<uint16_t>(port)) {}
   void expect(int player, const std::string& address)
   {
     player_ = player;
@@ -466,7 +467,8 @@ int cmd_replace(const Args& a)
     writers.push_back(std::make_unique<rt::Publication<nao::IdentityRequest>>(*p, naostack::topics::identity_request,
                                                                               "", *counters.back()));
   }
-  TeamMessageWatch team_watch(rf.team_number);
+  TeamMessageWatch team_watch(rf.team_number,
+                              a.values.count("--team-port") ? std::stoi(a.values.at("--team-port")) : 0);
   uint32_t next_id = static_cast<uint32_t>(rt::now_ns() / 1000000);
   auto request = [&](const IdentityChange& c) {
     nao::IdentityRequest r;
@@ -577,9 +579,10 @@ int main(int argc, char** argv)
     return 2;
   }
   const std::string cmd = argv[1];
-  const std::set<std::string> common = {"--robot",         "--domain",       "--profile", "--config-dir", "--bin-dir",
-                                        "--ready-timeout", "--robots",       "--wait",    "--target-dir", "--build-dir",
-                                        "--note",          "--security-dir", "--player",  "--listen"};
+  const std::set<std::string> common = {"--robot",      "--domain",        "--profile",  "--config-dir",
+                                        "--bin-dir",    "--ready-timeout", "--robots",   "--wait",
+                                        "--target-dir", "--build-dir",     "--note",     "--security-dir",
+                                        "--player",     "--listen",        "--team-port"};
   const std::set<std::string> flags = {"--until-ready", "--no-build",   "--no-restart",   "--dry-run",
                                        "--insecure",    "--goalkeeper", "--field-player", "--game-mode"};
   try {

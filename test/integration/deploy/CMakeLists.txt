@@ -21,3 +21,6 @@ add_dependencies(test_stack_profiles naostack-node)
 naostack_test(stack_shutdown_test SOURCES test_stack_shutdown.cpp LIBS naostack_deploy naostack_test_support
               LABELS integration DOMAIN 165 TIMEOUT 300)
 add_dependencies(stack_shutdown_test naostack naostack-node naostack-sim naostack-monitor)
+# Issue 18: a deployed substitute takes a player number at run time (naostack replace).
+naostack_test(test_replace SOURCES test_replace.cpp LIBS naostack_test_support LABELS integration DOMAIN 168 TIMEOUT 300)
+add_dependencies(test_replace naostack naostack-node naostack-topic naostack-gc-sim)

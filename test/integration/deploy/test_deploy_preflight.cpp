@@ -140,9 +140,13 @@ TEST(DeployAndPreflight, DeploysToATargetDirAndPreflightNamesOldBuildAndLowBatte
     const auto manifest = naostack::test::read_file(root / "manifest.yaml");
     EXPECT_NE(manifest.find("robot: " + std::string(r)), std::string::npos) << manifest;
     EXPECT_NE(manifest.find("version: \"" + version + "\""), std::string::npos) << manifest;
-    const auto gc = naostack::test::read_file(root / "share/naostack/identity/gamecontroller.yaml");
-    EXPECT_NE(gc.find("team_number: 5"), std::string::npos);
-    EXPECT_NE(gc.find(std::string("player_number: ") + r[2]), std::string::npos) << gc;
+    // The identity node's overlay: the one place every node takes the numbers from.
+    const auto id = naostack::test::read_file(root / "share/naostack/identity/identity.yaml");
+    EXPECT_NE(id.find("team_number: 5"), std::string::npos);
+    EXPECT_NE(id.find(std::string("player_number: ") + r[2]), std::string::npos) << id;
+    EXPECT_NE(id.find(std::string("goalkeeper: ") + (r[2] == '1' ? "true" : "false")), std::string::npos) << id;
+    EXPECT_NE(id.find("kept_file: \"" + root.string() + "/var/identity-kept.yaml\""), std::string::npos) << id;
+    EXPECT_FALSE(fs::exists(root / "share/naostack/identity/gamecontroller.yaml")) << "no node keeps the numbers";
     const auto renv = naostack::test::read_file(root / "share/naostack/identity/robot.env");
     EXPECT_NE(renv.find(std::string("NAOSTACK_ROBOT=") + r), std::string::npos);
     EXPECT_NE(renv.find("NAOSTACK_DOMAIN=" + domain), std::string::npos);

@@ -62,7 +62,8 @@ TEST(SpineShutdown, NoHandlerRunsOrPublishesOnceANodeIsShutDownWhileSamplesKeepC
   for (int i = 0; i < 40; ++i) {
     runtime::NodeContext ctx{participant, params, "relay", false};
     auto relay = std::make_unique<Relay>(ctx);
-    ASSERT_TRUE(naostack::test::wait_until([&] { return relay->relayed >= 2; }, 5s)) << "round " << i << ": nothing relayed";
+    ASSERT_TRUE(naostack::test::wait_until([&] { return relay->relayed >= 2; }, 5s))
+        << "round " << i << ": nothing relayed";
     // In the middle of a handler, as the stop of a running stack finds one.
     while (!relay->running) std::this_thread::yield();
     shut_mid_handler++;

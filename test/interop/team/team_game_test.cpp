@@ -61,10 +61,11 @@ void play(int players)
                                           std::to_string(i) + "\ngoalkeeper: " + (i == 1 ? "true" : "false") + "\n");
     tmp.write(dir + "/team_comm.yaml",
               "broadcast_address: \"" + lan.broadcast() + "\"\nclock_speedup: " + std::to_string(kSpeed) + "\n");
-    nodes.push_back(std::make_unique<Process>(
-        lan.in(*robots[i - 1], {naostack::test::bin("naostack-node"), "--robot", "nao" + std::to_string(i), "--overlay",
-                                (tmp / dir).string(), "identity,gamecontroller,team_comm"}),
-        std::map<std::string, std::string>{}, naostack::test::Stdio{true, false}));
+    nodes.push_back(
+        std::make_unique<Process>(lan.in(*robots[i - 1],
+                                         {naostack::test::bin("naostack-node"), "--robot", "nao" + std::to_string(i),
+                                          "--overlay", (tmp / dir).string(), "identity,gamecontroller,team_comm"}),
+                                  std::map<std::string, std::string>{}, naostack::test::Stdio{true, false}));
   }
   // The monitor in game mode on the laptop: no DDS, a receive-only socket.
   Process monitor(lan.in(laptop, {naostack::test::bin("naostack-monitor"), "--game-mode", "--text", "--robots",
@@ -82,8 +83,8 @@ void play(int players)
 
   // What each robot heard: its nao/team_messages, read inside its own namespace.
   for (int i = 1; i <= players; ++i) {
-    Process echo(lan.in(*robots[i - 1], {naostack::test::bin("naostack-topic"), "echo", "nao/team_messages",
-                                         "--robot", "nao" + std::to_string(i), "--count", "1", "--timeout", "10"}));
+    Process echo(lan.in(*robots[i - 1], {naostack::test::bin("naostack-topic"), "echo", "nao/team_messages", "--robot",
+                                         "nao" + std::to_string(i), "--count", "1", "--timeout", "10"}));
     ASSERT_EQ(echo.wait(std::chrono::seconds(20)), 0) << "nao" << i << ": no nao/team_messages\n" << echo.err();
     const std::string line = echo.out();
     const auto mates = line.find("\"teammates\":");
@@ -123,7 +124,8 @@ void play(int players)
   // The monitor: every robot from overheard messages, and not one packet sent by the laptop.
   const std::string table = monitor.out();
   for (int i = 1; i <= players; ++i) {
-    EXPECT_TRUE(std::regex_search(table, std::regex("\nnao" + std::to_string(i) + " +online +" + std::to_string(i) + " ")))
+    EXPECT_TRUE(
+        std::regex_search(table, std::regex("\nnao" + std::to_string(i) + " +online +" + std::to_string(i) + " ")))
         << "monitor does not show nao" << i << " online as player " << i << ":\n"
         << table.substr(table.size() > 3000 ? table.size() - 3000 : 0);
   }
