@@ -24,8 +24,8 @@ namespace {
 // The newest team/health line of `robot` (naostack-topic echo, compact JSON).
 std::string health_of(const fs::path& bin, const std::string& robot)
 {
-  Process echo({(bin / "naostack-topic").string(), "echo", "team/health", "--robot", robot, "--count", "1",
-                "--timeout", "6"});
+  Process echo(
+      {(bin / "naostack-topic").string(), "echo", "team/health", "--robot", robot, "--count", "1", "--timeout", "6"});
   echo.wait(10s);
   return echo.out();
 }
@@ -75,7 +75,8 @@ TEST(Replace, ARunningSubstituteTakesTheNumberInSeconds)
                  {{"NAOSTACK_SYSTEMCTL", (tmp / "systemctl").string()}, {"HOME", tmp.path().string()}},
                  {.merge_stderr = true});
   ASSERT_EQ(deploy.wait(180s), 0) << deploy.out();
-  EXPECT_NE(naostack::test::read_file(tmp / "target/nao6/share/naostack/identity/identity.yaml").find("player_number: 0"),
+  EXPECT_NE(naostack::test::read_file(tmp / "target/nao6/share/naostack/identity/identity.yaml")
+                .find("player_number: 0"),
             std::string::npos)
       << "a substitute is deployed without a number";
 
@@ -98,8 +99,8 @@ TEST(Replace, ARunningSubstituteTakesTheNumberInSeconds)
   EXPECT_EQ(number(health_of(bin, "nao5"), "player_number"), 5);
   EXPECT_EQ(number(health_of(bin, "nao6"), "player_number"), 0);
   {
-    Process pf({(bin / "naostack").string(), "preflight", "--robots", robots, "--target-dir",
-                (tmp / "target").string(), "--wait", "2.5"},
+    Process pf({(bin / "naostack").string(), "preflight", "--robots", robots, "--target-dir", (tmp / "target").string(),
+                "--wait", "2.5"},
                {}, {.merge_stderr = true});
     pf.wait(30s);
     EXPECT_EQ(pf.out().find("reports player"), std::string::npos) << pf.out();
@@ -109,8 +110,7 @@ TEST(Replace, ARunningSubstituteTakesTheNumberInSeconds)
   // The replacement: nao6 takes player 5 from nao5, without a restart.
   Process replace({(bin / "naostack").string(), "replace", "nao6", "--robots", robots, "--wait", "15", "--team-port",
                    std::to_string(base + 2)},
-                  {},
-                  {.merge_stderr = true});
+                  {}, {.merge_stderr = true});
   ASSERT_EQ(replace.wait(30s), 0) << replace.out();
   const std::string out = replace.out();
   std::smatch m;
@@ -125,8 +125,8 @@ TEST(Replace, ARunningSubstituteTakesTheNumberInSeconds)
   EXPECT_EQ(number(health_of(bin, "nao6"), "player_number"), 5);
   EXPECT_EQ(number(health_of(bin, "nao5"), "player_number"), 0);
   {
-    Process pf({(bin / "naostack").string(), "preflight", "--robots", robots, "--target-dir",
-                (tmp / "target").string(), "--wait", "2.5"},
+    Process pf({(bin / "naostack").string(), "preflight", "--robots", robots, "--target-dir", (tmp / "target").string(),
+                "--wait", "2.5"},
                {}, {.merge_stderr = true});
     pf.wait(30s);
     EXPECT_NE(pf.out().find("reports player 0, robots.yaml says 5"), std::string::npos) << pf.out();
@@ -135,8 +135,9 @@ TEST(Replace, ARunningSubstituteTakesTheNumberInSeconds)
   stacks[1]->stop(10s);
   const fs::path root6 = tmp / "target/nao6";
   EXPECT_NE(naostack::test::read_file(root6 / "var/identity-kept.yaml").find("player_number: 5"), std::string::npos);
-  Process again({(root6 / "bin/naostack").string(), "run", (root6 / "share/naostack/config/stacks/team-test.yaml").string(),
-                 "--robot", "nao6", "--domain", domain, "--config-dir", (root6 / "share/naostack/config").string()},
+  Process again({(root6 / "bin/naostack").string(), "run",
+                 (root6 / "share/naostack/config/stacks/team-test.yaml").string(), "--robot", "nao6", "--domain",
+                 domain, "--config-dir", (root6 / "share/naostack/config").string()},
                 {{"NAOSTACK_INSECURE", "1"}}, {.merge_stderr = true});
   ASSERT_GE(again.wait_for("all ready", 30s), 0) << again.out();
   EXPECT_EQ(number(health_of(bin, "nao6"), "player_number"), 5);

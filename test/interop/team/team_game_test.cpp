@@ -10,6 +10,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <regex>
 #include <string>
 #include <thread>
@@ -104,6 +105,7 @@ void play(int players)
 
   const std::string r = naostack::test::read_file(report);
   SCOPED_TRACE(r);
+  std::cout << players << " robots, the GameController's report: " << r << "\n";
   EXPECT_NE(r.find("\"finished\": true"), std::string::npos) << "the game did not finish";
   EXPECT_LE(json_number(r, "max_size"), 128);
   EXPECT_EQ(json_number(r, "oversized"), 0);
