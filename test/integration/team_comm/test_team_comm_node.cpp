@@ -93,32 +93,34 @@ TEST(TeamCommNode, SendsHearsATeammateAndCountsEveryBadDatagramByReason)
   ASSERT_TRUE(wait_for([](const nao::TeamMessages& m) { return m.team_number() == 5 && m.player_number() == 2; }));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
 
-  send_to(port, {'N', 'S', 1});                                   // short
-  send_to(port, std::vector<uint8_t>(200, 0x4e));                 // oversized (> 128 B)
+  send_to(port, {'N', 'S', 1});                    // short
+  send_to(port, std::vector<uint8_t>(200, 0x4e));  // oversized (> 128 B)
   auto header = packed(5, 3);
   header[0] = 'X';
-  send_to(port, header);                                          // not our magic
+  send_to(port, header);  // not our magic
   auto version = packed(5, 3);
   version[2] = 7;
-  send_to(port, version);                                         // another version
-  send_to(port, packed(6, 3));                                    // another team's
+  send_to(port, version);       // another version
+  send_to(port, packed(6, 3));  // another team's
   auto malformed = packed(5, 3);
-  malformed[4] = 0;                                               // team 5, player 0 is nobody
+  malformed[4] = 0;  // team 5, player 0 is nobody
   send_to(port, malformed);
-  send_to(port, packed(5, 3));                                    // teammate 3
+  send_to(port, packed(5, 3));  // teammate 3
 
   ASSERT_TRUE(wait_for([](const nao::TeamMessages& m) {
     return m.rejected_short() >= 1 && m.rejected_oversized() >= 1 && m.rejected_header() >= 1 &&
            m.rejected_version() >= 1 && m.rejected_foreign_team() >= 1 && m.rejected_malformed() >= 1 &&
            !m.teammates().empty() && m.sent() > 0 && m.own_echoes() > 0;
-  })) << [&] {
-    std::lock_guard l(mu);
-    return "short " + std::to_string(last.rejected_short()) + ", oversized " + std::to_string(last.rejected_oversized()) +
-           ", header " + std::to_string(last.rejected_header()) + ", version " + std::to_string(last.rejected_version()) +
-           ", foreign " + std::to_string(last.rejected_foreign_team()) + ", malformed " +
-           std::to_string(last.rejected_malformed()) + ", teammates " + std::to_string(last.teammates().size()) +
-           ", sent " + std::to_string(last.sent()) + ", echoes " + std::to_string(last.own_echoes());
-  }();
+  })) <<
+      [&] {
+        std::lock_guard l(mu);
+        return "short " + std::to_string(last.rejected_short()) + ", oversized " +
+               std::to_string(last.rejected_oversized()) + ", header " + std::to_string(last.rejected_header()) +
+               ", version " + std::to_string(last.rejected_version()) + ", foreign " +
+               std::to_string(last.rejected_foreign_team()) + ", malformed " +
+               std::to_string(last.rejected_malformed()) + ", teammates " + std::to_string(last.teammates().size()) +
+               ", sent " + std::to_string(last.sent()) + ", echoes " + std::to_string(last.own_echoes());
+      }();
   std::lock_guard l(mu);
   EXPECT_EQ(last.rejected_short(), 1u);
   EXPECT_EQ(last.rejected_oversized(), 1u);
