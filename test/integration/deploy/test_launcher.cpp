@@ -130,7 +130,10 @@ processes:
   const int again = launcher.wait_for("'gc' ready again", 5s, before_kill);
   ASSERT_GE(again, 0) << launcher.out();
   std::cout << "launcher: SIGKILL to ready again in " << (launcher.line(again).t_ns - t_kill) * 1e-9 << " s\n";
-  // Our reader may get the new pid's status a moment after the launcher's reader did.
+  // The publisher's samples over at least a second after the kill (a quick restart alone is
+  // shorter: 0.4 s, 20 samples, was seen), then our reader may get the new pid's status a moment
+  // after the launcher's reader did.
+  while (now_ns() < t_kill + 1'000'000'000ull) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   for (int i = 0; i < 200; ++i) {
     {
       std::lock_guard l(mu);

@@ -24,7 +24,8 @@ TEST(Replace, TheSubstituteTakesItsNumberAndTheHolderGivesItUp)
   EXPECT_TRUE(rf.find("nao1")->goalkeeper);  // player 1 keeps goal unless robots.yaml says otherwise
   EXPECT_FALSE(rf.find("nao2")->goalkeeper);
   EXPECT_EQ(rf.find("nao6")->deployed_player(), 0);  // a substitute is deployed without a number
-  const std::map<std::string, ReportedIdentity> now{{"nao1", {5, 1, true}}, {"nao2", {5, 2, false}},
+  const std::map<std::string, ReportedIdentity> now{{"nao1", {5, 1, true}},
+                                                    {"nao2", {5, 2, false}},
                                                     {"nao6", {5, 0, false}}};
   const auto c = replacement_for(rf, {"nao6", std::nullopt, std::nullopt}, now);
   EXPECT_EQ(c.robot, "nao6");
