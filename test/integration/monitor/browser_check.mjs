@@ -20,6 +20,7 @@ const [chromium, url, shotDir, robotA, robotB] = process.argv.slice(2);
 const say = (s) => process.stdout.write(s + "\n");
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 const fail = (msg) => { say("FAIL " + msg); cleanup(); process.exit(1); };
+let finished = false;  // DONE said: the browser is being closed
 
 const profile = mkdtempSync(join(tmpdir(), "naostack-chromium-"));
 const browser = spawn(chromium, [
@@ -43,7 +44,9 @@ const wsUrl = await new Promise((resolve) => {
     const m = err.match(/DevTools listening on (ws:\/\/\S+)/);
     if (m) resolve(m[1]);
   });
-  browser.on("exit", () => fail("chromium exited: " + err.slice(-500)));
+  // After DONE the page is closed on purpose: chromium exiting then is no failure (seen in CI:
+  // Browser.close made it exit before process.exit(0) ran, and the test failed after passing).
+  browser.on("exit", () => { if (!finished) fail("chromium exited: " + err.slice(-500)); });
 });
 const port = new URL(wsUrl).port;
 let page = null;
@@ -170,6 +173,7 @@ writeFileSync(liveFile, Buffer.from(live.data, "base64"));
 say("SCREENSHOT " + liveFile);
 say("ERRORS " + exceptions);
 say("DONE");
+finished = true;
 try { await cdp("Browser.close"); } catch (e) { /* closing */ }
 ws.close();
 cleanup();
