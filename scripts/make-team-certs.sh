@@ -11,7 +11,8 @@
 # Permissions (issue 23: nothing off a robot may move it):
 #   robot   the actuator topics nao/joint_command and nao/leds only in its own partition (its
 #           own processes: hal_nao reads them, motion and health write them); every other topic
-#           in every partition.
+#           in every partition, but it never writes team/identity_request (issue 18: only the
+#           laptop gives a robot another number).
 #   laptop  never writes an actuator topic; reads every topic of every robot and writes the rest
 #           (tools, tests).
 # Domains 0..230 (Cyclone rejects a governance beyond its highest domain id, 230).
@@ -76,6 +77,8 @@ now=$(date -u +%Y-%m-%dT%H:%M:%S)
 until=$(date -u -d "+$days days" +%Y-%m-%dT%H:%M:%S)
 domains="<domains><id_range><min>0</min><max>230</max></id_range></domains>"
 actuators="<topics><topic>nao/joint_command</topic><topic>nao/leds</topic></topics>"
+# Only the laptop changes a robot's identity (naostack replace): a robot may read, never write it.
+laptop_only="<topics><topic>team/identity_request</topic></topics>"
 any="<partitions><partition>*</partition></partitions>"
 
 identity() {  # NAME: key and certificate, kept when they exist
@@ -121,6 +124,10 @@ for name in "${robots[@]}"; do
         ${domains}
         <publish>${actuators}${any}</publish>
         <subscribe>${actuators}${any}</subscribe>
+      </deny_rule>
+      <deny_rule>
+        ${domains}
+        <publish>${laptop_only}${any}</publish>
       </deny_rule>
       <allow_rule>
         ${domains}

@@ -139,6 +139,20 @@ TEST_F(Security, OnlyTeamMembersPublishJointCommands)
   EXPECT_NE(robot2.out().find("\"position_rad\""), std::string::npos);
 }
 
+TEST_F(Security, OnlyTheLaptopRequestsAnIdentityChange)
+{
+  // nao1's identity node reads team/identity_request of every partition (naostack replace).
+  Process robot(topic_cmd({"echo", "team/identity_request", "--all-robots", "--timeout", "12"}), env(1, "nao1"));
+  Process other(topic_cmd({"pub", "team/identity_request", "--rate", "20"}), env(1, "nao2"));
+  EXPECT_EQ(robot.wait(20s), 1) << "another robot's identity request arrived:\n" << robot.out().substr(0, 300);
+  EXPECT_TRUE(robot.out().empty());
+  Process robot2(topic_cmd({"echo", "team/identity_request", "--all-robots", "--count", "3", "--timeout", "30"}),
+                 env(1, "nao1"));
+  Process laptop(topic_cmd({"pub", "team/identity_request", "--rate", "20"}), env(1, "laptop"));
+  EXPECT_EQ(robot2.wait(35s), 0) << "the laptop's identity request did not arrive: " << robot2.err();
+  EXPECT_NE(robot2.out().find("\"player_number\""), std::string::npos);
+}
+
 TEST_F(Security, NeitherTheLaptopNorAnotherRobotWritesARobotsActuatorTopics)
 {
   // Team members, authenticated, but their permissions grant no write of nao1's commands.
