@@ -409,18 +409,30 @@ protected:
     env["CYCLONEDDS_URI"] =
         cyclone_config(tmp_ / "cyc-robot.xml", "lo", "127.0.0.1",
                        secured ? fs::path(robot_env_.at("NAOSTACK_SECURITY_DIR")) : fs::path(), robot_name_);
-    Process cmd(in(robot_, shoulder_command(rest[2] + 0.8)), env);
     std::vector<double> now;
-    const bool moved = test::wait_until(
-        [&] {
-          now = joint_positions();
-          if (now.size() != 25) return false;
-          return std::abs(now[2] - (rest[2] + 0.8)) < 0.1;
-        },
-        30s);
+    auto moves = [&](std::chrono::milliseconds within) {
+      return test::wait_until(
+          [&] {
+            now = joint_positions();
+            if (now.size() != 25) return false;
+            return std::abs(now[2] - (rest[2] + 0.8)) < 0.1;
+          },
+          within);
+    };
+    auto cmd = std::make_unique<Process>(in(robot_, shoulder_command(rest[2] + 0.8)), env);
+    bool moved = moves(30s);
+    if (!moved && cmd->err().find("Failed to convert octet sequence to ASN1 integer") != std::string::npos) {
+      // Cyclone 0.10.2 and Fast DDS 2.9 sometimes fail the DH handshake for a participant's key
+      // ("Begin handshake reply failed ... ASN1 integer", seen in CI before and after issue 18,
+      // both libraries' own bug): a new participant has a new key. Said, and tried once more.
+      std::cout << "secure_deploy: the Cyclone peer's handshake failed (ASN1), a new peer\n";
+      cmd = std::make_unique<Process>(in(robot_, shoulder_command(rest[2] + 0.8)), env);
+      moved = moves(30s);
+    }
+    Process& cmdr = *cmd;
     EXPECT_TRUE(moved) << "the robot's own joint command did not move LShoulderPitch to " << rest[2] + 0.8 << ": "
                        << (now.size() == 25 ? now[2] : -1) << "\n"
-                       << cmd.err();
+                       << cmdr.err();
     EXPECT_GT(hal_counts().first, 0) << "hal_nao counted none of the robot's own commands";
   }
 
