@@ -421,7 +421,6 @@ int cmd_replace(const Args& a)
   LaptopParticipants lp(rf, a, config, domain, "naostack-replace");
   std::mutex mu, node_mu;
   std::map<std::string, ReportedIdentity> reported;
-  std::map<std::string, uint32_t> revision;  // of each robot's identity in its health
   IdentityChange want;
   bool sent = false;
   uint32_t revision_before = 0;
@@ -440,8 +439,7 @@ int cmd_replace(const Args& a)
         [&](const nao::RobotHealth& h, const eprosima::fastdds::dds::SampleInfo&) {
           std::lock_guard lock(mu);
           const std::string name = h.robot_name().to_string();
-          reported[name] = {h.team_number(), h.player_number(), h.goalkeeper()};
-          revision[name] = h.identity_revision();
+          reported[name] = {h.team_number(), h.player_number(), h.goalkeeper(), h.identity_revision()};
           if (sent && name == want.robot && !t_health && h.team_number() == want.team &&
               h.player_number() == want.player && h.identity_revision() != revision_before)
             t_health = rt::now_ns();
@@ -489,7 +487,7 @@ int cmd_replace(const Args& a)
   {
     std::lock_guard lock(mu);
     want = replacement_for(rf, req, reported);
-    revision_before = revision.count(want.robot) ? revision[want.robot] : 0;
+    revision_before = reported.count(want.robot) ? reported[want.robot].revision : 0;
     if (!reported.count(want.robot))
       std::cout << "replace: no team/health from " << want.robot << " yet (not running, or another domain?)\n";
     sent = true;

@@ -5,6 +5,7 @@
 // the robot's health, GameController returns and team messages carry the number.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -32,6 +33,7 @@ struct ReportedIdentity {
   int team = 0;
   int player = 0;
   bool goalkeeper = false;
+  uint32_t revision = 0;  // RobotHealth.identity_revision: a change shows as a new revision
 };
 
 // The change for the robot itself. Throws RobotsError naming the problem (unknown robot, number

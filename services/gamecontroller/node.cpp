@@ -125,9 +125,13 @@ void GameControllerNode::handle(const uint8_t* data, long len, const Endpoint& f
   // len is the datagram's real size (MSG_TRUNC): an oversized one was cut to the buffer and is
   // rejected by size; -2 is an empty datagram.
   const size_t size = len < 0 ? 0 : static_cast<size_t>(len);
-  // team_ 0 (no identity yet) would make parse() accept any game: reject it as another team's.
-  ParseResult r = parse(data, std::min(size, kMaxDatagram), version_, team_ == 0 ? 255 : team_);
-  if (team_ == 0 && r.error == ParseError::team) r.message = "no team number yet (nao/identity has not arrived)";
+  ParseResult r = parse(data, std::min(size, kMaxDatagram), version_, team_);
+  // Team 0 (no identity yet) makes parse() accept any game: a packet is not ours until we know
+  // our team, so it is rejected as another team's once it passed every other check.
+  if (team_ == 0 && r.ok()) {
+    r.error = ParseError::team;
+    r.message = "no team number yet (nao/identity has not arrived)";
+  }
   const ParseError error = size > kMaxDatagram ? ParseError::size : r.error;
   uint64_t rejected = 0;  // of this reason, this one included
   switch (error) {

@@ -1,6 +1,7 @@
 #include "services/team_comm/node.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 #include "services/gamecontroller/gc_protocol.hpp"
@@ -36,6 +37,9 @@ TeamCommNode::TeamCommNode(runtime::NodeContext& ctx)
     : Node(ctx), p_(declare(node_table())), planner_(p_.lib.budget),
       tracker_(0, 0, static_cast<uint16_t>(p_.lib.reorder_window)), pub_(publish(topics::team_messages))
 {
+  broadcast_ = gc::make_endpoint(p_.broadcast_address, 0, "team_comm broadcast_address");
+  const char* gm = std::getenv("NAOSTACK_GAME_MODE");
+  game_mode_ = gm && std::string(gm) == "1";
   mine_.battery = std::numeric_limits<float>::quiet_NaN();
   mine_.hottest_joint_c = std::numeric_limits<float>::quiet_NaN();
   msg_.teammates().reserve(kMaxPlayerNumber);
@@ -216,14 +220,9 @@ void TeamCommNode::tick()
   std::array<uint8_t, kMaxPayload> bytes{};
   const size_t n = pack(m, bytes.data(), bytes.size());
   if (n == 0) return;
-  const int port = p_.port != 0 ? p_.port : kTeamPortBase + mine_.team;
-  bool ok = false;
-  try {
-    ok = tx_.send_to(gc::make_endpoint(p_.broadcast_address, static_cast<uint16_t>(port), "broadcast_address"),
-                     bytes.data(), n);
-  } catch (const std::exception& e) {
-    diag(runtime::Severity::error, "send", e.what());
-  }
+  gc::Endpoint to = broadcast_;
+  to.port = static_cast<uint16_t>(p_.port != 0 ? p_.port : kTeamPortBase + mine_.team);
+  const bool ok = tx_.send_to(to, bytes.data(), n);
   planner_.sent(now);  // a failed send may still have gone out: it counts against the budget
   if (!ok) {
     ++send_failed_;
@@ -241,8 +240,7 @@ void TeamCommNode::publish_status()
   const double now = now_s();
   msg_.team_number(mine_.team);
   msg_.player_number(mine_.player);
-  const char* gm = std::getenv("NAOSTACK_GAME_MODE");
-  msg_.game_mode(gm && std::string(gm) == "1");
+  msg_.game_mode(game_mode_);
   msg_.teammates().clear();
   for (int p = 1; p <= kMaxPlayerNumber; ++p) {
     const Teammate& t = tracker_.teammate(static_cast<uint8_t>(p));

@@ -58,8 +58,10 @@ private:
   BudgetPlanner planner_;
   TeammateTracker tracker_;
   runtime::Publication<nao::TeamMessages>& pub_;
-  gamecontroller::UdpSocket tx_;  // unbound: sends from an ephemeral port
-  std::thread thread_;            // owns the receiving socket, bound to want_port_
+  gamecontroller::UdpSocket tx_;        // unbound: sends from an ephemeral port
+  gamecontroller::Endpoint broadcast_;  // broadcast_address, checked at start; the port per send
+  bool game_mode_ = false;              // NAOSTACK_GAME_MODE=1 (the launcher's game mode)
+  std::thread thread_;                  // owns the receiving socket, bound to want_port_
   std::atomic<bool> stop_{false};
   std::atomic<int> want_port_{0};
   std::atomic<int> bound_port_{0};

@@ -10,8 +10,6 @@
 
 namespace naostack::test {
 
-namespace {
-
 std::string ip_tool()
 {
   for (const char* p : {"/usr/sbin/ip", "/sbin/ip", "/usr/bin/ip", "/bin/ip"}) {
@@ -24,6 +22,8 @@ int sh(const std::string& cmd)
 {
   return std::system((cmd + " >/dev/null 2>&1").c_str());
 }
+
+namespace {
 
 std::string capture(const std::string& cmd)
 {
@@ -79,12 +79,12 @@ const Lan::Host& Lan::add_host(const std::string& letter)
   };
   if (sh(ip_ + " netns add " + h.ns) != 0) return fail("netns add " + h.ns);
   made_.push_back(h.ns);
-  sh("ip netns exec " + h.ns + " sysctl -qw net.ipv6.conf.all.disable_ipv6=1");
-  sh("ip netns exec " + h.ns + " sysctl -qw net.ipv6.conf.default.disable_ipv6=1");
+  sh(ip_ + " netns exec " + h.ns + " sysctl -qw net.ipv6.conf.all.disable_ipv6=1");
+  sh(ip_ + " netns exec " + h.ns + " sysctl -qw net.ipv6.conf.default.disable_ipv6=1");
   if (sh(ip_ + " link add " + h.dev + " netns " + h.ns + " type veth peer name " + peer + " netns " + sw_) != 0)
     return fail("veth " + h.dev);
   if (sh(ip_ + " -n " + sw_ + " link set " + peer + " master br0 up") != 0) return fail("bridge port " + peer);
-  sh("ip netns exec " + h.ns + " sysctl -qw net.ipv6.conf." + h.dev + ".disable_ipv6=1");
+  sh(ip_ + " netns exec " + h.ns + " sysctl -qw net.ipv6.conf." + h.dev + ".disable_ipv6=1");
   if (sh(ip_ + " -n " + h.ns + " addr add " + h.ip + "/24 brd + dev " + h.dev) != 0) return fail("address " + h.ip);
   if (sh(ip_ + " -n " + h.ns + " link set " + h.dev + " up") != 0 || sh(ip_ + " -n " + h.ns + " link set lo up") != 0)
     return fail("link up " + h.dev);

@@ -11,6 +11,11 @@
 
 namespace naostack::test {
 
+// The iproute2 `ip` binary, "" when there is none.
+std::string ip_tool();
+// Runs a shell command quietly; its exit status.
+int sh(const std::string& cmd);
+
 class Lan {
 public:
   struct Host {

@@ -17,6 +17,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "services/common/geometry/calibration_table.hpp"
+#include "services/runtime/description.hpp"
 #include "services/runtime/params.hpp"
 #include "tools/calibrate/calibration.hpp"
 #include "tools/perceive/image_io.hpp"
@@ -59,22 +60,12 @@ std::string num(double v)
   return s.str();
 }
 
+// JSON string literal of s (paths and messages may hold quotes, backslashes, control bytes).
 std::string json_string(const std::string& s)
 {
-  std::string o = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      o += buf;
-    } else {
-      o += c;
-    }
-  }
-  return o + "\"";
+  std::string o;
+  naostack::runtime::append_json_string(o, s);
+  return o;
 }
 
 constexpr double kDegPerRad = 180.0 / M_PI;

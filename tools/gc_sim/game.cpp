@@ -30,8 +30,6 @@ std::string Report::json() const
 
 Game::Game(const GameOptions& o) : o_(o), rng_(o.seed), budget_(o.budget)
 {
-  kickoff();
-  state_ = gc::kStateInitial;
   clock_s_ = o_.half_s;
   for (int p = 1; p <= o_.players; ++p) report_.players[p];
 }
@@ -42,9 +40,17 @@ void Game::kickoff()
   phase_left_s_ = o_.ready_s;
 }
 
+void Game::start_half()
+{
+  kickoff();
+  std::uniform_real_distribution<double> at(0, o_.half_s);
+  goals_.clear();
+  for (int g = 0; g < o_.goals_per_half; ++g) goals_.push_back(at(rng_));
+  std::sort(goals_.begin(), goals_.end());
+}
+
 void Game::advance(double dt, double real_s)
 {
-  real_s_ = real_s;
   if (report_.finished) return;
   // Penalties run out on the game clock, in every state but INITIAL.
   if (state_ != gc::kStateInitial) {
@@ -52,13 +58,7 @@ void Game::advance(double dt, double real_s)
   }
   switch (state_) {
     case gc::kStateInitial:
-      if ((initial_left_s_ -= dt) <= 0) {
-        kickoff();
-        std::uniform_real_distribution<double> at(0, o_.half_s);
-        goals_.clear();
-        for (int g = 0; g < o_.goals_per_half; ++g) goals_.push_back(at(rng_));
-        std::sort(goals_.begin(), goals_.end());
-      }
+      if ((initial_left_s_ -= dt) <= 0) start_half();
       break;
     case gc::kStateReady:
       if ((phase_left_s_ -= dt) <= 0) {
@@ -99,15 +99,8 @@ void Game::advance(double dt, double real_s)
       break;
     }
     case gc::kStateFinished:
-      if (!first_half_ && !report_.finished) {
-        if ((phase_left_s_ -= dt) <= 0) {
-          kickoff();
-          std::uniform_real_distribution<double> at(0, o_.half_s);
-          goals_.clear();
-          for (int g = 0; g < o_.goals_per_half; ++g) goals_.push_back(at(rng_));
-          std::sort(goals_.begin(), goals_.end());
-        }
-      }
+      // Half time (the game's end returned above): the second half starts.
+      if ((phase_left_s_ -= dt) <= 0) start_half();
       break;
     default:
       break;

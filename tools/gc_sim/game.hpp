@@ -71,7 +71,8 @@ public:
   uint8_t state() const { return state_; }
 
 private:
-  void kickoff();
+  void kickoff();     // READY before a kick-off
+  void start_half();  // a kick-off and this half's goal times
   GameOptions o_;
   std::mt19937 rng_;
   uint8_t state_ = gamecontroller::kStateInitial;
@@ -87,7 +88,6 @@ private:
     double since_real_s = 0;  // when it started (real)
   };
   std::array<Penalty, gamecontroller::kMaxPlayers> pen_{};
-  double real_s_ = 0;
   Report report_;
 };
 

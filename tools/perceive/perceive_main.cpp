@@ -26,6 +26,7 @@
 #include "services/common/geometry/geometry.hpp"
 #include "services/field_boundary/field_boundary.hpp"
 #include "services/field_boundary/node.hpp"
+#include "services/runtime/description.hpp"
 #include "services/runtime/params.hpp"
 #include "services/runtime/participant.hpp"
 #include "services/visual_obstacles/visual_obstacles.hpp"
@@ -72,20 +73,9 @@ std::string num(double v)
 // JSON string literal of s (paths and messages may hold quotes, backslashes, control bytes).
 std::string json_string(const std::string& s)
 {
-  std::string o = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      o += buf;
-    } else {
-      o += c;
-    }
-  }
-  return o + "\"";
+  std::string o;
+  naostack::runtime::append_json_string(o, s);
+  return o;
 }
 
 std::string points_json(const std::vector<fb::Point>& pts)

@@ -84,27 +84,33 @@ TEST(Replace, ARunningSubstituteTakesTheNumberInSeconds)
   Process gc({(bin / "naostack-gc-sim").string(), "--team", "5", "--players", "5", "--penalties-per-min", "0",
               "--half-s", "3000", "--port", std::to_string(base), "--return-port", std::to_string(base + 1),
               "--team-port", std::to_string(base + 2)});
-  std::vector<std::unique_ptr<Process>> stacks;
-  for (const char* r : {"nao5", "nao6"}) {
+  // A robot's deployed stack, as its naostack.service runs it.
+  auto run_robot = [&](const std::string& r) {
     const fs::path root = tmp / "target" / r;
-    stacks.push_back(std::make_unique<Process>(
+    return std::make_unique<Process>(
         std::vector<std::string>{(root / "bin/naostack").string(), "run",
                                  (root / "share/naostack/config/stacks/team-test.yaml").string(), "--robot", r,
                                  "--domain", domain, "--config-dir", (root / "share/naostack/config").string()},
-        std::map<std::string, std::string>{{"NAOSTACK_INSECURE", "1"}}, naostack::test::Stdio{.merge_stderr = true}));
-  }
+        std::map<std::string, std::string>{{"NAOSTACK_INSECURE", "1"}}, naostack::test::Stdio{.merge_stderr = true});
+  };
+  auto preflight = [&] {
+    Process pf({(bin / "naostack").string(), "preflight", "--robots", robots, "--target-dir", (tmp / "target").string(),
+                "--wait", "2.5"},
+               {}, {.merge_stderr = true});
+    pf.wait(30s);
+    return pf.out();
+  };
+  std::vector<std::unique_ptr<Process>> stacks;
+  for (const char* r : {"nao5", "nao6"}) stacks.push_back(run_robot(r));
   for (auto& s : stacks) ASSERT_GE(s->wait_for("all ready", 30s), 0) << s->out();
 
   // Before: the deployed numbers in health and preflight.
   EXPECT_EQ(number(health_of(bin, "nao5"), "player_number"), 5);
   EXPECT_EQ(number(health_of(bin, "nao6"), "player_number"), 0);
   {
-    Process pf({(bin / "naostack").string(), "preflight", "--robots", robots, "--target-dir", (tmp / "target").string(),
-                "--wait", "2.5"},
-               {}, {.merge_stderr = true});
-    pf.wait(30s);
-    EXPECT_EQ(pf.out().find("reports player"), std::string::npos) << pf.out();
-    EXPECT_EQ(pf.out().find("reports team"), std::string::npos) << pf.out();
+    const std::string pf = preflight();
+    EXPECT_EQ(pf.find("reports player"), std::string::npos) << pf;
+    EXPECT_EQ(pf.find("reports team"), std::string::npos) << pf;
   }
 
   // The replacement: nao6 takes player 5 from nao5, without a restart.
@@ -125,21 +131,15 @@ TEST(Replace, ARunningSubstituteTakesTheNumberInSeconds)
   EXPECT_EQ(number(health_of(bin, "nao6"), "player_number"), 5);
   EXPECT_EQ(number(health_of(bin, "nao5"), "player_number"), 0);
   {
-    Process pf({(bin / "naostack").string(), "preflight", "--robots", robots, "--target-dir", (tmp / "target").string(),
-                "--wait", "2.5"},
-               {}, {.merge_stderr = true});
-    pf.wait(30s);
-    EXPECT_NE(pf.out().find("reports player 0, robots.yaml says 5"), std::string::npos) << pf.out();
+    const std::string pf = preflight();
+    EXPECT_NE(pf.find("reports player 0, robots.yaml says 5"), std::string::npos) << pf;
   }
   // The kept number survives a restart of nao6's stack.
   stacks[1]->stop(10s);
-  const fs::path root6 = tmp / "target/nao6";
-  EXPECT_NE(naostack::test::read_file(root6 / "var/identity-kept.yaml").find("player_number: 5"), std::string::npos);
-  Process again({(root6 / "bin/naostack").string(), "run",
-                 (root6 / "share/naostack/config/stacks/team-test.yaml").string(), "--robot", "nao6", "--domain",
-                 domain, "--config-dir", (root6 / "share/naostack/config").string()},
-                {{"NAOSTACK_INSECURE", "1"}}, {.merge_stderr = true});
-  ASSERT_GE(again.wait_for("all ready", 30s), 0) << again.out();
+  EXPECT_NE(naostack::test::read_file(tmp / "target/nao6/var/identity-kept.yaml").find("player_number: 5"),
+            std::string::npos);
+  stacks[1] = run_robot("nao6");
+  ASSERT_GE(stacks[1]->wait_for("all ready", 30s), 0) << stacks[1]->out();
   EXPECT_EQ(number(health_of(bin, "nao6"), "player_number"), 5);
   gc.stop();
   // The GameController heard returns of player 5 throughout and none without a number.

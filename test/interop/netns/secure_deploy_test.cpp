@@ -22,27 +22,16 @@
 #include <regex>
 #include <sstream>
 
+#include "test/support/netns.hpp"
 #include "test/support/process.hpp"
 
 namespace fs = std::filesystem;
 using namespace naostack;
 using namespace std::chrono_literals;
 using test::Process;
+using test::sh;
 
 namespace {
-
-std::string ip_tool()
-{
-  for (const char* p : {"/usr/sbin/ip", "/sbin/ip", "/usr/bin/ip", "/bin/ip"}) {
-    if (access(p, X_OK) == 0) return p;
-  }
-  return "";
-}
-
-int sh(const std::string& cmd)
-{
-  return std::system((cmd + " >/dev/null 2>&1").c_str());
-}
 
 std::map<std::string, std::string> read_env_file(const fs::path& p)
 {
@@ -174,34 +163,12 @@ class SecureDeploy : public ::testing::Test {
 protected:
   void SetUp() override
   {
-    ip_ = ip_tool();
-    if (ip_.empty()) GTEST_SKIP() << "no ip tool (iproute2): cannot make network namespaces here";
-    const int n = static_cast<int>(getpid() % 200) + 1;
-    tag_ = std::to_string(getpid());
-    sw_ = "nss" + tag_;
-    if (sh(ip_ + " netns add " + sw_) != 0) {
-      GTEST_SKIP() << "cannot create network namespaces here (needs root / CAP_SYS_ADMIN)";
-    }
-    made_.push_back(sw_);
-    ASSERT_EQ(sh(ip_ + " -n " + sw_ + " link add br0 type bridge"), 0);
-    ASSERT_EQ(sh(ip_ + " -n " + sw_ + " link set br0 up"), 0);
-    const std::string net = "10.214." + std::to_string(n) + ".";
-    int host = 1;
-    for (auto* h : {&robot_, &laptop_, &intruder_}) {
-      const std::string letter = h == &robot_ ? "r" : h == &laptop_ ? "l" : "i";
-      h->ns = "ns" + letter + tag_;
-      h->dev = "e" + letter + tag_;
-      h->ip = net + std::to_string(host++);
-      ASSERT_EQ(sh(ip_ + " netns add " + h->ns), 0);
-      made_.push_back(h->ns);
-      const std::string peer = "p" + letter + tag_;
-      ASSERT_EQ(sh(ip_ + " link add " + h->dev + " netns " + h->ns + " type veth peer name " + peer + " netns " + sw_),
-                0);
-      ASSERT_EQ(sh(ip_ + " -n " + sw_ + " link set " + peer + " master br0 up"), 0);
-      ASSERT_EQ(sh(ip_ + " -n " + h->ns + " addr add " + h->ip + "/24 dev " + h->dev), 0);
-      ASSERT_EQ(sh(ip_ + " -n " + h->ns + " link set " + h->dev + " up"), 0);
-      ASSERT_EQ(sh(ip_ + " -n " + h->ns + " link set lo up"), 0);
-    }
+    lan_ = std::make_unique<test::Lan>();
+    if (!lan_->unavailable().empty()) GTEST_SKIP() << lan_->unavailable();
+    robot_ = lan_->add_host("r");
+    laptop_ = lan_->add_host("l");
+    intruder_ = lan_->add_host("i");
+    ASSERT_TRUE(lan_->error().empty()) << lan_->error();
     domain_ = test::domain();
     bin_ = fs::path(test::bin("naostack")).parent_path();
     home_ = tmp_.path();
@@ -209,26 +176,19 @@ protected:
   }
   void TearDown() override
   {
-    // Processes first (they hold the namespaces' sockets), then the namespaces. Whatever the
-    // launcher left behind (a child that ignored its SIGTERM outlives a killed launcher, parent
-    // 1: seen once, still running half an hour later) is killed with its namespace.
+    // Processes first (they hold the namespaces' sockets), then the namespaces: the LAN kills
+    // whatever the launcher left behind (a child that ignored its SIGTERM outlives a killed
+    // launcher, parent 1: seen once, still running half an hour later) with its namespace.
     stack_.reset();
     sim_.reset();
-    for (auto it = made_.rbegin(); it != made_.rend(); ++it) {
-      sh(ip_ + " netns pids " + *it + " | xargs -r kill -9");
-      sh(ip_ + " netns del " + *it);
-    }
+    lan_.reset();
   }
 
-  struct Host {
-    std::string ns, dev, ip;
-  };
+  using Host = test::Lan::Host;
 
   std::vector<std::string> in(const Host& h, std::vector<std::string> argv) const
   {
-    std::vector<std::string> out{ip_, "netns", "exec", h.ns};
-    out.insert(out.end(), argv.begin(), argv.end());
-    return out;
+    return lan_->in(h, std::move(argv));
   }
 
   // The team's config (the repository's, with this test's robots file and calibration overlay)
@@ -491,8 +451,8 @@ protected:
   }
 
   test::TempDir tmp_{"naostack-secdeploy"};
-  std::string ip_, tag_, sw_, socket_;
-  std::vector<std::string> made_;
+  std::unique_ptr<test::Lan> lan_;
+  std::string socket_;
   Host robot_, laptop_, intruder_;
   int domain_ = 0;
   const std::string robot_name_ = "sec1";

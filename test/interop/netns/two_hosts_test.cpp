@@ -13,26 +13,16 @@
 #include <fastdds/dds/topic/TopicDataType.hpp>
 
 #include "nao_reflect.hpp"
+#include "test/support/netns.hpp"
 #include "test/support/process.hpp"
 
 using namespace naostack;
 using namespace std::chrono_literals;
+using test::ip_tool;
 using test::Process;
+using test::sh;
 
 namespace {
-
-std::string ip_tool()
-{
-  for (const char* p : {"/usr/sbin/ip", "/sbin/ip", "/usr/bin/ip", "/bin/ip"}) {
-    if (access(p, X_OK) == 0) return p;
-  }
-  return "";
-}
-
-int sh(const std::string& cmd)
-{
-  return std::system((cmd + " >/dev/null 2>&1").c_str());
-}
 
 // Two namespaces, robot 10.213.<n>.1 and laptop 10.213.<n>.2, joined by veth.
 class TwoHosts : public ::testing::Test {
