@@ -44,9 +44,14 @@ const wsUrl = await new Promise((resolve) => {
     const m = err.match(/DevTools listening on (ws:\/\/\S+)/);
     if (m) resolve(m[1]);
   });
-  // After DONE the page is closed on purpose: chromium exiting then is no failure (seen in CI:
-  // Browser.close made it exit before process.exit(0) ran, and the test failed after passing).
-  browser.on("exit", () => { if (!finished) fail("chromium exited: " + err.slice(-500)); });
+  // After DONE the browser is closed on purpose: chromium exiting then ends the check with
+  // success (seen in CI: Browser.close made it exit before its reply, and the check either failed
+  // after passing or, waiting for the reply, never ended).
+  browser.on("exit", () => {
+    if (!finished) fail("chromium exited: " + err.slice(-500));
+    cleanup();
+    process.exit(0);
+  });
 });
 const port = new URL(wsUrl).port;
 let page = null;
