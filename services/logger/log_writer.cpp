@@ -57,6 +57,7 @@ LogFileWriter::~LogFileWriter()
 
 bool LogFileWriter::fail(const std::string& what, int err)
 {
+  last_errno_ = err;
   error_ = what + " " + path_ + " failed at byte " + std::to_string(bytes_written_) + ": " + std::strerror(err) + " (" +
            errno_name(err) + ")";
   return false;
@@ -75,6 +76,7 @@ bool LogFileWriter::open(const std::string& path, const FileHeader& header)
   close();
   path_ = path;
   error_.clear();
+  pending_ = Pending::none;
   bytes_written_ = raw_total_ = records_total_ = blocks_ = 0;
   raw_used_ = 0;
   raw_records_ = 0;
@@ -122,7 +124,7 @@ bool LogFileWriter::add(const RecordHeader& h, const uint8_t* cdr)
              std::to_string(block_cap_) + ")";
     return false;
   }
-  if (raw_used_ && raw_used_ + need > raw_limit_ && !flush()) return false;
+  if (raw_used_ && raw_used_ + need > raw_limit_ && !flush()) return false;  // the record is not taken
   if (!ok()) return false;
   put_record_header(raw_.get() + raw_used_, h);
   if (h.length) std::memcpy(raw_.get() + raw_used_ + kRecordHeaderBytes, cdr, h.length);
@@ -165,7 +167,26 @@ bool LogFileWriter::flush()
   crc = crc32c(out_.get() + kBlockHeaderBytes, compressed, crc);
   bh.crc = crc;
   put_block_header(out_.get(), bh);
-  if (!write_all(out_.get(), kBlockHeaderBytes + compressed)) return false;
+  out_used_ = kBlockHeaderBytes + compressed;
+  return write_block();
+}
+
+bool LogFileWriter::write_block()
+{
+  const uint64_t start = bytes_written_;
+  if (!write_all(out_.get(), out_used_)) {
+    if (last_errno_ == ENOSPC || last_errno_ == EDQUOT) {
+      // The disk is full: cut what part of the block went out (the file ends on a whole block
+      // again) and keep the block for retry().
+      if (::ftruncate(fd_, static_cast<off_t>(start)) == 0 && ::lseek(fd_, static_cast<off_t>(start), SEEK_SET) >= 0) {
+        bytes_written_ = start;
+        pending_ = Pending::block;
+      } else {
+        fail("cutting back the partial block of", errno);
+      }
+    }
+    return false;
+  }
   raw_total_ += raw_used_;
   records_total_ += raw_records_;
   blocks_++;
@@ -177,8 +198,21 @@ bool LogFileWriter::flush()
 bool LogFileWriter::sync()
 {
   if (fd_ < 0) return false;
-  if (::fdatasync(fd_) != 0 && errno != EINVAL) return fail("fdatasync of", errno);
+  if (::fdatasync(fd_) != 0 && errno != EINVAL) {
+    fail("fdatasync of", errno);
+    if (last_errno_ == ENOSPC || last_errno_ == EDQUOT) pending_ = Pending::sync;
+    return false;
+  }
   return true;
+}
+
+bool LogFileWriter::retry()
+{
+  if (pending_ == Pending::none) return ok();
+  const Pending what = pending_;
+  pending_ = Pending::none;
+  error_.clear();
+  return what == Pending::block ? write_block() : sync();
 }
 
 void LogFileWriter::close()

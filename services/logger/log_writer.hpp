@@ -35,6 +35,12 @@ public:
   void close();
 
   bool ok() const { return error_.empty(); }
+  // The last failure was a full disk (ENOSPC, EDQUOT) while writing a block or syncing: the
+  // file was cut back to its last whole block and the block is kept, so retry() can write it
+  // once there is space again, losing nothing. Any other failure is final.
+  bool retryable() const { return pending_ != Pending::none; }
+  // Tries the failed block (or sync) again: true, and ok() again, once it is written.
+  bool retry();
   const std::string& error() const { return error_; }
   const std::string& path() const { return path_; }
   bool is_open() const { return fd_ >= 0; }
@@ -52,6 +58,10 @@ public:
 private:
   bool write_all(const uint8_t* p, size_t n);
   bool fail(const std::string& what, int err);
+  bool write_block();
+  enum class Pending { none, block, sync };
+  Pending pending_ = Pending::none;
+  int last_errno_ = 0;
 
   int fd_ = -1;
   std::string path_;
@@ -61,6 +71,7 @@ private:
   std::unique_ptr<uint8_t[]> raw_;
   std::unique_ptr<uint8_t[]> out_;
   size_t out_cap_ = 0;
+  size_t out_used_ = 0;  // the compressed block in out_ (kept for retry())
   size_t raw_used_ = 0;
   uint32_t raw_records_ = 0;
   uint64_t first_ns_ = 0, last_ns_ = 0;

@@ -93,6 +93,13 @@ void LoggerCore::publish_counts()
 
 void LoggerCore::finish_writing()
 {
+  // Stopped while the disk was full: one more try, then what cannot be written is lost (and
+  // the error says so).
+  if (waiting_for_space_ && !writer_.retry()) {
+    write_failed_ = true;
+    fail(writer_.error());
+  }
+  waiting_for_space_ = false;
   uint32_t n = 0;
   while (const uint8_t* rec = ring_.peek(n)) {
     if (!write_failed_ && !writer_.add_raw(rec, n)) {
@@ -221,17 +228,49 @@ void LoggerCore::writer_loop()
   uint64_t last_stats = runtime::now_ns();
   uint64_t last_sync = last_stats;
   uint64_t block_opened = 0;
+  uint64_t last_retry = 0;
   bool& failed = write_failed_;
+  // A full disk is no failure: the records wait in the ring (§4.1's buffer is there to ride out
+  // a slow or full disk), the error is reported while it lasts, and writing goes on from the
+  // kept block once there is space. Only when the ring is full are records dropped (counted).
+  bool& waiting = waiting_for_space_;
+  auto write_failure = [&] {
+    if (writer_.retryable()) {
+      waiting = true;
+      std::lock_guard lock(mu_);
+      transient_error_ = writer_.error() + "; retrying, records are kept in the buffer";
+    } else {
+      waiting = false;
+      failed = true;
+      fail(writer_.error());
+    }
+  };
   for (;;) {
     if (stop_.load()) break;  // stop() writes the rest
+    if (waiting) {
+      const uint64_t now = runtime::now_ns();
+      if (now - last_retry < to_ns(kDiskFullRetryS)) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        continue;
+      }
+      last_retry = now;
+      if (!writer_.retry()) {
+        write_failure();
+        continue;
+      }
+      waiting = false;
+      publish_counts();
+      std::lock_guard lock(mu_);
+      transient_error_.clear();
+    }
     uint32_t n = 0;
     int burst = 0;
     while (const uint8_t* rec = ring_.peek(n)) {
       if (!failed) {
         const size_t before = writer_.blocks_written();
         if (!writer_.add_raw(rec, n)) {
-          failed = true;
-          fail(writer_.error());
+          write_failure();
+          if (waiting) break;  // the record stays in the ring
         } else if (writer_.blocks_written() != before) {
           block_opened = 0;
           publish_counts();
@@ -242,26 +281,20 @@ void LoggerCore::writer_loop()
       if (++burst == 256) break;  // look at the clocks now and then
     }
     const uint64_t now = runtime::now_ns();
-    if (!failed) {
+    if (!failed && !waiting) {
       if (opt_.stats_interval_s > 0 && now - last_stats >= to_ns(opt_.stats_interval_s)) {
         last_stats = now;
         write_stats(now);
         if (!block_opened) block_opened = now;
       }
       if (writer_.pending_bytes() && now - block_opened >= to_ns(opt_.flush_interval_s)) {
-        if (!writer_.flush()) {
-          failed = true;
-          fail(writer_.error());
-        }
+        if (!writer_.flush()) write_failure();
         block_opened = 0;
         publish_counts();
       }
       if (!failed && opt_.sync_interval_s > 0 && now - last_sync >= to_ns(opt_.sync_interval_s)) {
         last_sync = now;
-        if (!writer_.sync()) {
-          failed = true;
-          fail(writer_.error());
-        }
+        if (!writer_.sync()) write_failure();
       }
     }
     if (burst < 256) std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -283,7 +316,7 @@ LoggerStats LoggerCore::stats() const
   {
     std::lock_guard lock(mu_);
     s.file = opt_.file;
-    s.error = error_;
+    s.error = error_.empty() ? transient_error_ : error_;
     s.priority = priority_;
   }
   s.logging = accepting_.load() && s.enabled && s.error.empty();

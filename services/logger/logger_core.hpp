@@ -121,7 +121,9 @@ private:
   RecordRing ring_;
   LogFileWriter writer_;
   std::thread thread_;
-  bool write_failed_ = false;  // the writer thread's, then stop()'s once it is joined
+  bool write_failed_ = false;       // the writer thread's, then stop()'s once it is joined
+  bool waiting_for_space_ = false;  // the same: a full disk, a block kept for retry
+  static constexpr double kDiskFullRetryS = 0.5;
   std::atomic<bool> stop_{false};
   std::atomic<bool> accepting_{false};
   std::atomic<bool> enabled_{true};
@@ -129,6 +131,7 @@ private:
   std::atomic<uint64_t> bytes_written_{0}, raw_written_{0}, records_written_{0};
   mutable std::mutex mu_;  // error_, priority_
   std::string error_;
+  std::string transient_error_;  // a full disk while it lasts (writing resumes after it)
   std::string priority_;
   bool started_ = false;
 };

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <thread>
 
+#include <sys/mount.h>
+
 #include "services/logger/log_reader.hpp"
 #include "services/logger/logger_core.hpp"
 #include "services/runtime/params.hpp"
@@ -154,6 +156,92 @@ TEST(LoggerCore, DiskFullStopsLoggingCleanlyAndSaysWhy)
   EXPECT_NE(st.error.find("ENOSPC"), std::string::npos) << st.error;
   EXPECT_EQ(st.dropped, 0u);  // not logging is not dropping
   core.stop();
+}
+
+// A size-limited disk of its own (tmpfs), made larger later: the log disk full, then free again.
+class SmallDisk {
+public:
+  explicit SmallDisk(const fs::path& dir) : dir_(dir)
+  {
+    mounted_ = ::mount("tmpfs", dir.c_str(), "tmpfs", 0, "size=256k") == 0;
+    if (!mounted_) why_ = std::string("cannot mount a 256 KiB tmpfs (needs root): ") + std::strerror(errno);
+  }
+  ~SmallDisk()
+  {
+    if (mounted_) ::umount2(dir_.c_str(), MNT_DETACH);
+  }
+  bool grow() { return ::mount("tmpfs", dir_.c_str(), "tmpfs", MS_REMOUNT, "size=16m") == 0; }
+  const std::string& unavailable() const { return why_; }
+
+private:
+  fs::path dir_;
+  bool mounted_ = false;
+  std::string why_;
+};
+
+TEST(LoggerCore, DiskFullWhileLoggingKeepsTheRecordsAndWritesThemOnceThereIsSpace)
+{
+  TempDir d;
+  SmallDisk disk(d.path());
+  if (!disk.unavailable().empty()) GTEST_SKIP() << disk.unavailable();
+  LoggerOptions o = options();
+  o.file = (d.path() / "full.nlog").string();
+  o.buffer_mb = 4;  // far more than the disk holds
+  o.block_kb = 16;
+  o.flush_interval_s = 0.05;
+  o.sync_interval_s = 0;
+  LoggerCore core(o, header2());
+  ASSERT_TRUE(core.start());
+  std::vector<uint8_t> p(2000);
+  for (size_t i = 0; i < p.size(); ++i) p[i] = static_cast<uint8_t>((i * 2654435761u) >> 13);  // poorly compressible
+  auto log = [&](uint32_t i) {
+    std::memcpy(p.data(), &i, 4);
+    return core.log(static_cast<uint16_t>(i % 2), p.data(), static_cast<uint32_t>(p.size()), 0, i, 0);
+  };
+  // Until the disk is full (256 KiB of ~2 KiB records), then as many again while it is.
+  uint32_t n = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (core.stats().error.empty() && std::chrono::steady_clock::now() < deadline) {
+    ASSERT_TRUE(log(n++));
+    if (n % 20 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  auto st = core.stats();
+  ASSERT_NE(st.error.find("ENOSPC"), std::string::npos) << "the disk never filled: " << st.error;
+  EXPECT_NE(st.error.find("retrying"), std::string::npos) << st.error;
+  EXPECT_FALSE(st.logging);
+  const uint32_t at_full = n;
+  for (uint32_t k = 0; k < at_full; ++k) ASSERT_TRUE(log(n++)) << "record " << n << " refused while the disk is full";
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));  // at least one retry, still full
+  st = core.stats();
+  EXPECT_FALSE(st.error.empty());
+  EXPECT_EQ(st.dropped, 0u);
+
+  ASSERT_TRUE(disk.grow()) << std::strerror(errno);
+  while (!core.stats().error.empty() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  st = core.stats();
+  EXPECT_TRUE(st.error.empty()) << "still failing after space came back: " << st.error;
+  EXPECT_TRUE(st.logging);
+  for (uint32_t k = 0; k < 50; ++k) ASSERT_TRUE(log(n++));
+  core.stop();
+  st = core.stats();
+  EXPECT_TRUE(st.error.empty()) << st.error;
+  EXPECT_EQ(st.dropped, 0u);
+
+  // Every record, in order, and the file whole: no partial block from the full disk.
+  LogReader r(o.file);
+  uint32_t next = 0;
+  r.for_each([&](const Record& rec) {
+    if (rec.header.topic >= 2) return;
+    uint32_t id;
+    std::memcpy(&id, rec.cdr, 4);
+    EXPECT_EQ(id, next);
+    next++;
+  });
+  EXPECT_EQ(next, n);
+  EXPECT_TRUE(r.issues().empty()) << r.issues().front().message;
+  EXPECT_FALSE(r.truncated());
+  EXPECT_EQ(r.skipped_blocks(), 0u);
 }
 
 TEST(LoggerCore, DisabledByGameStateLogsNothingAndCountsNoDrops)
