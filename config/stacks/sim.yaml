@@ -54,3 +54,4 @@ from_outside:
   nao/leds: "behaviour, not part of naostack yet (health writes it only with leds.enabled)"
   nao/launcher_status: "the launcher that runs this stack (naostack sim / naostack run)"
   team/identity_request: "the team laptop: naostack replace ROBOT gives a robot another number"
+  sim/fault: "the chaos runner (naostack-chaos) and tests: faults for the simulated hardware"

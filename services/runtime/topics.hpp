@@ -33,6 +33,7 @@
   X(health, "team/health", RobotHealth, "health", "robot health for the team laptop, 1 Hz")                           \
   X(game_state, "game/state", GameState, "latched", "GameController state")                                           \
   X(ground_truth, "sim/ground_truth", GroundTruth, "realtime", "simulator ground truth")                              \
+  X(sim_fault, "sim/fault", SimFault, "control", "a fault for the simulator to inject (chaos runner, tests)")         \
   X(launcher_status, "nao/launcher_status", LauncherStatus, "logging",                                                \
     "launcher: supervised processes, restarts, 1 Hz")                                                                 \
   X(identity, "nao/identity", Identity, "latched", "the robot's team and player number, goalkeeper (issue 18)")       \

@@ -128,6 +128,7 @@ SimNode::SimNode(runtime::NodeContext& ctx) : Node(ctx), p_(declare(node_table()
   if (p_.ground_truth) pub_truth_ = &publish(topics::ground_truth);
   pub_odom_ = &publish(topics::odometry);
   pub_camera_status_ = &publish(topics::camera_status);
+  subscribe(topics::sim_fault, [this](const nao::SimFault& f) { apply_fault(f); });
   // Describing: no scenario file, no renderers, no LoLA socket, no threads.
   if (!describing()) start();
   every(
@@ -177,6 +178,46 @@ void SimNode::start()
   }
 }
 
+void SimNode::apply_fault(const nao::SimFault& f)
+{
+  // The simulated hardware misbehaves on request (the chaos runner, tests). A fault that cannot
+  // be applied is named with its reason and changes nothing.
+  const std::string kind = f.kind().to_string();
+  const double arg = f.arg();
+  auto refuse = [&](const std::string& why) {
+    diag(runtime::Severity::error, "sim/fault",
+         "sim/fault '" + kind + "' (arg " + std::to_string(arg) + ") ignored: " + why);
+  };
+  const bool lola_kind = kind.rfind("lola_", 0) == 0;
+  if (lola_kind && !lola_) return refuse("the LoLA simulator is off (lola.enabled)");
+  const bool needs_arg = kind != "lola_drop";
+  if (needs_arg && !(std::isfinite(arg) && arg > 0 && arg <= 600000))
+    return refuse("arg must be a number in (0, 600000]");
+  if (kind == "lola_drop") {
+    lola_->drop_client();
+  } else if (kind == "lola_stall") {
+    lola_->stall(std::chrono::nanoseconds(static_cast<int64_t>(arg * 1e6)));
+  } else if (kind == "lola_malformed") {
+    lola_->send_malformed(static_cast<int>(arg));
+  } else if (kind == "lola_truncated") {
+    lola_->send_truncated(static_cast<int>(arg));
+  } else if (kind == "camera_stall") {
+    if (f.camera() > 1 && f.camera() != 255) return refuse("camera must be 0, 1 or 255 (both)");
+    const uint64_t until = runtime::now_ns() + static_cast<uint64_t>(arg * 1e6);
+    bool any = false;
+    for (auto& p : pipes_) {
+      if (f.camera() != 255 && p->cam != f.camera()) continue;
+      p->stall_until_ns = until;
+      any = true;
+    }
+    if (!any) return refuse("that camera is not enabled");
+  } else {
+    return refuse("unknown kind (lola_drop, lola_stall, lola_malformed, lola_truncated, camera_stall)");
+  }
+  diag(runtime::Severity::info, "sim/fault " + kind,
+       "injecting " + kind + (needs_arg ? " " + std::to_string(arg) : ""));
+}
+
 void SimNode::publish_camera_status()
 {
   // The simulated cameras as the camera node reports real ones (nao/camera_status), so health
@@ -193,7 +234,10 @@ void SimNode::publish_camera_status()
     st.device(cam == 0 ? "sim-upper" : "sim-lower");
     for (auto& p : pipes_) {
       if (p->cam != cam) continue;
-      st.streaming(!stop_);
+      // As the camera node: streaming while a frame came within the last second (a stalled
+      // camera is not streaming, and health warns "camera").
+      const uint64_t last = p->last_frame_ns;
+      st.streaming(!stop_ && last != 0 && now - last < 1'000'000'000ull);
       st.frames(p->frames);
       // No driver loses a rendered frame: what rendering could not keep up with is the
       // simulator's own figure, not a camera drop (health would warn "camera" on that).
@@ -277,6 +321,13 @@ void SimNode::camera_loop(CameraPipe& p)
     while (!stop_ && std::chrono::steady_clock::now() < next)
       std::this_thread::sleep_until(std::min(next, std::chrono::steady_clock::now() + std::chrono::milliseconds(50)));
     if (stop_) break;
+    if (runtime::now_ns() < p.stall_until_ns) {
+      // A stalled camera (sim/fault): no frame and no sequence number until it delivers again,
+      // then on the period's grid from there.
+      while (!stop_ && runtime::now_ns() < p.stall_until_ns) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      next = std::chrono::steady_clock::now();
+      continue;
+    }
     const uint64_t stamp = runtime::now_ns();
     world_->at(scenario_time(world_->scenario(), start_ns_, stamp, p_.loop), p.state);
     const geometry::CameraMatrix cm = world_->camera_matrix(p.state, id);
@@ -321,6 +372,7 @@ void SimNode::camera_loop(CameraPipe& p)
       pub_truth_->publish(g);
     }
     ++p.frames;
+    p.last_frame_ns = stamp;
     next += period;
     ++slot;
     // Behind by whole periods: those frames are never rendered (counted, and their sequence

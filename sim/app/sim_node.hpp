@@ -91,6 +91,7 @@ private:
   void camera_loop(CameraPipe& p);
   void publish_odometry();
   void publish_camera_status();
+  void apply_fault(const nao::SimFault& f);
 
   SimParams p_;
   std::unique_ptr<World> world_;  // none while describing()
@@ -117,6 +118,9 @@ private:
     std::atomic<uint64_t> frames{0};
     std::atomic<uint64_t> not_rendered{0};
     uint64_t frames_at_last_status = 0;
+    // sim/fault camera_stall: no frame until then (steady-clock ns); the last frame's time.
+    std::atomic<uint64_t> stall_until_ns{0};
+    std::atomic<uint64_t> last_frame_ns{0};
   };
   std::vector<std::unique_ptr<CameraPipe>> pipes_;
   std::mutex truth_mu_;  // both camera threads publish ground truth
