@@ -465,6 +465,20 @@ void HealthAggregator::on_camera_status(const nao::CameraStatus& s, uint64_t now
   cameras_streaming_ = 0;
   for (const auto& c : s.cameras()) {
     dropped += c.dropped();
+    if (c.camera() <= 1) {
+      // Periods the simulator could not render (0 from a real camera): the rate they cost is
+      // the simulator's, not a low camera rate of the robot's (issue 20).
+      NotRendered& n = not_rendered_[c.camera()];
+      // The larger of the last two periods: the camera status and the publisher's rate are
+      // counted over windows of their own, up to a period apart.
+      if (n.ns && now_ns > n.ns && c.not_rendered() >= n.count) {
+        const double hz = static_cast<double>(c.not_rendered() - n.count) / ((now_ns - n.ns) * 1e-9);
+        n.hz = std::max(hz, n.last_hz);
+        n.last_hz = hz;
+      }
+      n.count = c.not_rendered();
+      n.ns = now_ns;
+    }
     if (!c.enabled()) continue;
     ++cameras_enabled_;
     if (c.streaming()) ++cameras_streaming_;
@@ -573,8 +587,12 @@ void HealthAggregator::make(nao::RobotHealth& h, uint64_t now_ns, double uptime_
   for (size_t i = 0; i < th.rate_topics.size(); ++i) {
     for (const auto& [name, e] : services_) {
       for (const auto& t : e.status.topics()) {
-        if (t.output() && t.topic().to_string() == th.rate_topics[i] &&
-            !(t.rate_hz() >= th.rate_min_hz[i])) {  // NaN counts as low
+        const std::string topic = t.topic().to_string();
+        const int cam = topic == "nao/camera/upper" ? 0 : topic == "nao/camera/lower" ? 1 : -1;
+        const double lag_hz =
+            cam >= 0 && have_camera_ && age_s(camera_ns_) <= th.status_timeout_s ? not_rendered_[cam].hz : 0.0;
+        if (t.output() && topic == th.rate_topics[i] &&
+            !(t.rate_hz() + lag_hz >= th.rate_min_hz[i])) {  // NaN counts as low
           warn |= nao::WARN_FRAME_RATE_LOW;
         }
       }

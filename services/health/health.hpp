@@ -246,6 +246,12 @@ private:
   uint8_t cameras_enabled_ = 0;
   uint8_t cameras_streaming_ = 0;
   CounterWindow camera_drop_window_;
+  struct NotRendered {
+    uint64_t count = 0, ns = 0;
+    double hz = 0;       // the larger of the last two camera status periods
+    double last_hz = 0;  // the last period's
+  };
+  NotRendered not_rendered_[2];
 
   struct FieldColorSeen {
     bool heard = false;

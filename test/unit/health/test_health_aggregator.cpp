@@ -328,3 +328,46 @@ TEST(HealthAggregator, FieldColorNotConfidentOrSilentWarns)
   EXPECT_TRUE(h.warnings() & nao::WARN_FIELD_COLOR);
   EXPECT_TRUE(std::isnan(h.field_color_confidence()[1]));
 }
+
+TEST(HealthAggregator, CameraRateLowOnlyForTheRobotNotForFramesTheSimulatorCouldNotRender)
+{
+  // The sim's camera at 18 Hz (rate minimum 25 Hz) because 12 periods a second were not
+  // rendered: the simulator's load, no frame_rate_low. The same 18 Hz from a real camera (no
+  // not_rendered): frame_rate_low.
+  auto cfg = config();
+  cfg.thresholds.rate_topics = {"nao/sensors", "nao/camera/upper", "nao/camera/lower"};
+  cfg.thresholds.rate_min_hz = {75.0, 25.0, 25.0};
+  HealthAggregator a(cfg);
+  nao::RobotHealth h;
+  auto sim_cameras = [](uint64_t not_rendered) {
+    nao::CameraStatus s = cameras(0, 0);
+    for (auto& c : s.cameras()) c.not_rendered(not_rendered);
+    return s;
+  };
+  uint64_t t = 1000 * kMs;
+  auto feed = [&](float rate, uint64_t not_rendered) {
+    a.on_camera_status(sim_cameras(not_rendered), t);
+    nao::ServiceStatus sim = service("sim", "nao/camera/upper", true, rate);
+    sim.topics().push_back(sim.topics()[0]);
+    sim.topics()[1].topic("nao/camera/lower");
+    a.on_service_status(sim, t);
+    a.on_sensors(frame(t), t);
+    a.on_service_status(service("hal_nao", "nao/sensors", true, 83.f), t);
+    a.make(h, t, 1);
+    t += 1000 * kMs;
+  };
+  feed(30.f, 0);
+  EXPECT_FALSE(h.warnings() & nao::WARN_FRAME_RATE_LOW);
+  feed(18.f, 12);
+  EXPECT_FALSE(h.warnings() & nao::WARN_FRAME_RATE_LOW) << "the simulator's lag is not the robot's frame rate";
+  feed(18.f, 24);
+  EXPECT_FALSE(h.warnings() & nao::WARN_FRAME_RATE_LOW);
+  // Rendering kept up, the camera still slow: the robot's problem, once the period before (its
+  // rate window may lag the camera status by up to a period) is over too.
+  feed(18.f, 24);
+  EXPECT_FALSE(h.warnings() & nao::WARN_FRAME_RATE_LOW);
+  feed(18.f, 24);
+  EXPECT_TRUE(h.warnings() & nao::WARN_FRAME_RATE_LOW);
+  feed(30.f, 24);
+  EXPECT_FALSE(h.warnings() & nao::WARN_FRAME_RATE_LOW);
+}
