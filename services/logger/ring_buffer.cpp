@@ -10,6 +10,14 @@
 namespace naostack::logger {
 namespace {
 
+// MADV_POPULATE_WRITE (Linux 5.14): fault pages in writable without changing what they hold,
+// so it may run while the ring is in use. Debian 12's glibc headers may not name it.
+#ifdef MADV_POPULATE_WRITE
+constexpr int kPopulateWrite = MADV_POPULATE_WRITE;
+#else
+constexpr int kPopulateWrite = 23;
+#endif
+
 uint32_t* state_of(uint8_t* hdr)
 {
   return reinterpret_cast<uint32_t*>(hdr + 4);
@@ -35,16 +43,36 @@ RecordRing::RecordRing(size_t capacity_bytes)
   if (cap_ < 64) {
     throw std::runtime_error("logger buffer of " + std::to_string(capacity_bytes) + " bytes is too small");
   }
-  // MAP_POPULATE: the pages exist (zeroed) before the first sample arrives.
-  void* p = mmap(nullptr, cap_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
-  if (p == MAP_FAILED) {
-    throw std::runtime_error("logger buffer: cannot map " + std::to_string(cap_) + " bytes: " + std::strerror(errno));
+  auto map = [this](int flags) {
+    void* p = mmap(nullptr, cap_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | flags, -1, 0);
+    if (p == MAP_FAILED) {
+      throw std::runtime_error("logger buffer: cannot map " + std::to_string(cap_) + " bytes: " + std::strerror(errno));
+    }
+    return static_cast<uint8_t*>(p);
+  };
+  base_ = map(0);
+  // Populating a first chunk tells whether the kernel can do it in the background.
+  constexpr size_t kChunk = size_t{16} << 20;
+  const size_t first = cap_ < kChunk ? cap_ : kChunk;
+  if (madvise(base_, first, kPopulateWrite) != 0) {
+    // An older kernel: all pages up front (MAP_POPULATE), as before.
+    munmap(base_, cap_);
+    base_ = map(MAP_POPULATE);
+    return;
   }
-  base_ = static_cast<uint8_t*>(p);
+  if (first == cap_) return;
+  populate_ = std::thread([this, first] {
+    for (size_t off = first; off < cap_ && !stop_populate_.load(std::memory_order_relaxed); off += kChunk) {
+      const size_t n = cap_ - off < kChunk ? cap_ - off : kChunk;
+      if (madvise(base_ + off, n, kPopulateWrite) != 0) break;  // the pages fault in on first use instead
+    }
+  });
 }
 
 RecordRing::~RecordRing()
 {
+  stop_populate_ = true;
+  if (populate_.joinable()) populate_.join();
   if (base_) munmap(base_, cap_);
 }
 

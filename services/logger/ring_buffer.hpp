@@ -11,13 +11,18 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <thread>
 
 namespace naostack::logger {
 
 class RecordRing {
 public:
-  // capacity_bytes is rounded up to a multiple of 8; the memory is mapped and touched up front
-  // (no page faults on the real-time side later). Throws std::runtime_error if it cannot be.
+  // capacity_bytes is rounded up to a multiple of 8. The memory is mapped and its pages made
+  // present (no page faults on the real-time side later): by a thread of its own where the
+  // kernel can populate pages without touching their content (MADV_POPULATE_WRITE, Linux 5.14),
+  // so a restarted logger is ready at once and not after 600 MB of page faults (issue 20: a
+  // killed logger back within 2 s); else up front (MAP_POPULATE). Throws std::runtime_error if
+  // it cannot be mapped.
   explicit RecordRing(size_t capacity_bytes);
   ~RecordRing();
   RecordRing(const RecordRing&) = delete;
@@ -58,6 +63,8 @@ private:
 
   uint8_t* base_ = nullptr;
   size_t cap_ = 0;
+  std::thread populate_;
+  std::atomic<bool> stop_populate_{false};
   alignas(64) std::atomic<uint64_t> head_{0};  // next free byte (monotonic)
   alignas(64) std::atomic<uint64_t> tail_{0};  // oldest unconsumed byte (monotonic)
   uint64_t peeked_size_ = 0;
