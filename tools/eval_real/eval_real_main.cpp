@@ -236,10 +236,15 @@ std::string image_json(const std::string& set, const std::string& image, const B
       ",\"field_color\":{\"field\":" + std::string(fc.field ? "true" : "false") + ",\"hue_deg\":" + num(fc.hue_deg) +
       ",\"hue_half_width_deg\":" + num(fc.hue_half_width_deg) + ",\"share\":" + num(fc.share) +
       ",\"field_share_below_boundary\":" + num(d.boundary.field_share) + "}";
+  // What was detected, for checking an image's figures by eye: hull points and foot points [x, row].
+  std::string hull, feet;
+  for (const auto& q : d.boundary.hull) hull += (hull.empty() ? "[" : ",[") + num(q.x()) + "," + num(q.y()) + "]";
+  for (const auto& f : d.feet) feet += (feet.empty() ? "[" : ",[") + num(f[0]) + "," + num(f[1]) + "]";
+  const std::string detected = ",\"detected\":{\"hull\":[" + hull + "],\"feet\":[" + feet + "]}";
   return "{\"set\":" + str(set) + ",\"image\":" + str(image) +
          ",\"boundary\":" + boundary_json(b, true, d.boundary.valid, expected) +
          ",\"naive\":" + boundary_json(n, true, d.naive.valid, expected) + ",\"obstacles\":" + obstacles_json(o) +
-         field_color + extra + "}";
+         field_color + detected + extra + "}";
 }
 
 void check_size(const pc::YuyvImage& img, const fs::path& p, int w, int h)

@@ -16,6 +16,15 @@
 #   point where it touches the field, feet_visible false when the feet are hidden or unsure.
 # others: boxes of other things standing on the field (people's legs, goal posts, boards): a
 #   detection there is neither a hit nor a false obstacle.
+# Revision (issue 17, second pass): three boundaries were checked against the pixels and moved
+#   (00189, 00285, 00341, old values kept beside them). How: the RGB values of every 16th column
+#   were printed over the labelled rows (python3, under /tmp) and the first row from the top
+#   starting 6 rows of carpet green (G at least 20 above R and B) was read off; where that row
+#   and the zoomed crops agreed on a visible carpet edge and the old line lay more than 3 px
+#   inside the carpet, the line was moved to it. Columns behind robots, posts and people were
+#   left out of the reading and bridged as before. The other seven boundaries agree with that
+#   reading within the precision below, or the edge is too dark or shadowed to read so (00256's
+#   left, 00558), and were left as they were.
 # Precision: about 3 px for sharp edges and feet, about 6 px on the blurred (00326) and
 #   shadowed (00558) edges and for the small far robots of 00285.
 set: hulks/unlabelled
@@ -24,7 +33,9 @@ height: 480
 precision_px: 3
 images:
   00189_RGB.png:
-    boundary: [[0, 80], [160, 84], [370, 82], [520, 76], [639, 74]]
+    # revised: was [[0, 80], [160, 84], [370, 82], [520, 76], [639, 74]], 3-6 px inside the carpet
+    # (x 308: rows 72-78 cyan-grey wall, green from 80; the old line was at 83)
+    boundary: [[0, 75], [160, 77], [340, 80], [420, 77], [520, 73], [639, 71]]
     robots:
       - {box: [40, 0, 92, 114], foot: [65, 112], feet_visible: true}
       - {box: [243, 0, 292, 94], foot: [270, 92], feet_visible: true}
@@ -78,7 +89,9 @@ images:
       - [140, 0, 185, 105]   # a person's leg at the field's edge
       - [425, 25, 615, 112]  # advertising board on the carpet
   00285_RGB.png:
-    boundary: [[0, 263], [300, 259], [440, 261], [520, 265], [639, 273]]
+    # revised: was [[0, 263], [300, 259], [440, 261], [520, 265], [639, 273]], 5-9 px inside the
+    # carpet from x 0 to 440 (x 340: row 250 is 93/119/127 grey, 252 is 110/172/106 green)
+    boundary: [[0, 256], [150, 255], [300, 252], [430, 252], [480, 258], [520, 263], [560, 268], [600, 272], [639, 276]]
     robots:
       - {box: [30, 212, 66, 272], foot: [50, 270], feet_visible: true}
       - {box: [95, 215, 118, 268], foot: [105, 267], feet_visible: true}
@@ -96,7 +109,10 @@ images:
       - {box: [0, 0, 100, 130], foot: [60, 128], feet_visible: true}
       - {box: [510, 0, 639, 355], foot: [560, 345], feet_visible: true}
   00341_RGB.png:
-    boundary: [[0, 28], [115, 26], [300, 22], [440, 27], [520, 40], [639, 58]]
+    # revised: was [[0, 28], [115, 26], [300, 22], [440, 27], [520, 40], [639, 58]]: the carpet rises
+    # to row 12 at x 412-436 (the old line 10-14 px below), and behind the legs and the board on the
+    # right the edge is hidden: bridged straight from the last visible edge, as the mask rule does
+    boundary: [[0, 28], [115, 26], [300, 21], [340, 17], [436, 12], [639, 58]]
     robots: []
     others:
       - [440, 0, 560, 50]    # a person's legs
