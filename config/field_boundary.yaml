@@ -14,6 +14,10 @@ use_lower_camera: true      # carry lower-camera boundaries into the next upper 
 carry_max_age_s: 0.1        # a carried lower-camera boundary older than this is dropped (3 frames at 30 Hz)
 naive_min_green_run: 5      # baseline only (eval, perceive --naive): first run of this many green pixels from the top
 min_field_share: 0.1        # (issue 17) less green than 10 % among the scanned pixels below the best hull: no field, no boundary
+end_max_bend: 0.3           # (issue 17) a hull end segment bending more than 0.3 px/px from the hull's course before it...
+end_min_support: 0.5        # ...with fewer than half of the spots in its columns near it (or at most 2) is an occluder at the
+end_baseline_px: 160        # image's side: replaced by the hull's course over the 160 columns before the end...
+end_max_span_px: 200        # ...from a hull point at most 200 px in from the outermost spot (a close robot's width)
 green:                      # start value of the green classifier (services/common/color), inclusive bounds, until the
                             # camera's field-colour model (nao/field_color) is confident
   y_min: 40

@@ -55,7 +55,15 @@ const runtime::ParamTable<Params>& params_table()
           .number("naive_min_green_run", &Params::naive_min_green_run, at_least(1), "px",
                   "baseline only (eval, perceive --naive): first run of this many green pixels from the top")
           .number("min_field_share", &Params::min_field_share, in(0, 1), "",
-                  "less green than this among the pixels below the best hull (to the bottom): no field, no boundary");
+                  "less green than this among the pixels below the best hull (to the bottom): no field, no boundary")
+          .number("end_max_bend", &Params::end_max_bend, at_least(0), "px/px",
+                  "a hull end segment bending more than this from the hull's course before it may be an occluder")
+          .number("end_min_support", &Params::end_min_support, in(0, 1), "",
+                  "...and is one when fewer than this share of the spots in its columns lie near it")
+          .number("end_baseline_px", &Params::end_baseline_px, at_least(1), "px",
+                  "the hull's course before an end: its slope over this many columns")
+          .number("end_max_span_px", &Params::end_max_span_px, at_least(0), "px",
+                  "an end replaced so reaches at most this far in from the outermost spot");
   return t;
 }
 
@@ -155,6 +163,62 @@ double hull_row(const std::vector<Point>& hull, double x)
   if (x <= hull.front().x()) return hull.front().y();
   if (x >= hull.back().x()) return hull.back().y();
   return polyline_row(hull, x);
+}
+
+namespace {
+
+// The right end of straighten_ends on a hull along u (u = x for the right end; for the left end
+// the hull is mirrored, u = -x, and `side` -1 mirrors the spots the same way).
+bool straighten_right_end(std::vector<Point>& hull, const std::vector<Point>& spots, const Params& p, int side)
+{
+  const int n = static_cast<int>(hull.size());
+  if (n < 3) return false;
+  const Point e = hull.back();
+  // Spots in the columns after hull point i, and those near the hull there.
+  auto unsupported = [&](const Point& a) {
+    int under = 0, near = 0;
+    for (const Point& s : spots) {
+      const float u = side * s.x();
+      if (u <= a.x() || u > e.x()) continue;
+      ++under;
+      const double d = s.y() - polyline_row(hull, u);
+      if (d <= p.hull_below_px && -d <= p.hull_above_px) ++near;
+    }
+    return under <= 2 || near < p.end_min_support * under;
+  };
+  // The innermost hull point where the hull bends away from its course and what follows is not
+  // measured; the points after it go, the end column is reached along the course.
+  for (int i = 1; i + 1 < n; ++i) {
+    const Point a = hull[static_cast<size_t>(i)];
+    if (e.x() - a.x() > p.end_max_span_px) continue;
+    const float from = std::max(hull.front().x(), a.x() - static_cast<float>(p.end_baseline_px));
+    if (from >= a.x()) continue;
+    const double course = (a.y() - polyline_row(hull, from)) / (a.x() - from);
+    const Point& next = hull[static_cast<size_t>(i + 1)];
+    const double bend = (next.y() - a.y()) / (next.x() - a.x()) - course;
+    if (bend <= p.end_max_bend || !unsupported(a)) continue;
+    hull.resize(static_cast<size_t>(i + 1));
+    hull.emplace_back(e.x(), static_cast<float>(a.y() + course * (e.x() - a.x())));
+    return true;
+  }
+  return false;
+}
+
+void mirror(std::vector<Point>& hull)
+{
+  std::reverse(hull.begin(), hull.end());
+  for (Point& q : hull) q.x() = -q.x();
+}
+
+}  // namespace
+
+int straighten_ends(std::vector<Point>& hull, const std::vector<Point>& spots, const Params& p)
+{
+  int changed = straighten_right_end(hull, spots, p, 1) ? 1 : 0;
+  mirror(hull);
+  changed += straighten_right_end(hull, spots, p, -1) ? 1 : 0;
+  mirror(hull);
+  return changed;
 }
 
 double Boundary::row_at(double x, int height) const
@@ -295,6 +359,7 @@ void FieldBoundaryDetector::start_result(geometry::CameraId camera)
   out_.best_hull = -1;
   out_.best_hull_score = 0;
   out_.carried_points = 0;
+  out_.straightened_ends = 0;
   out_.field_share = 0;
 }
 
@@ -382,6 +447,7 @@ void FieldBoundaryDetector::fit_hull(const color::YuyvView& img, const geometry:
   if (c.best < 0) return;
   const auto& best = hulls_[static_cast<size_t>(c.best)];
   out_.hull.assign(best.begin(), best.end());
+  out_.straightened_ends = straighten_ends(out_.hull, out_.spots, p_);
   // Field under the hull: every scanline's pixels from the hull to the image's bottom (also below
   // a scan that started at a carried lower-camera boundary: that is where the field was seen).
   long green = 0, total = 0;

@@ -55,6 +55,13 @@ struct Params {
   double carry_max_age_s;     // a carried lower-camera boundary older than this is dropped
   int naive_min_green_run;    // baseline: first vertical run of this many green pixels
   double min_field_share;     // less green than this below the best hull (all scanlines): no field, invalid
+  // Hull ends (issue 17, see straighten_ends): an end segment bending more than end_max_bend (px
+  // per px) away from the hull's course over the end_baseline_px before it, and measured by fewer
+  // than end_min_support of the spots under it, is an occluder at the image's side, not the edge.
+  double end_max_bend;
+  double end_min_support;
+  int end_baseline_px;
+  int end_max_span_px;
 };
 
 // Keys (top level of config/field_boundary.yaml), limits, units and meaning of Params; the
@@ -73,10 +80,11 @@ struct Boundary {
   std::vector<Point> hull;          // image, left to right: the field boundary
   std::vector<Point> hull_field_m;  // the hull points projected to the ground, robot-relative
   int hulls_computed = 0;
-  int best_hull = -1;       // index among the computed hulls
-  int best_hull_score = 0;  // spots near the best hull
-  int carried_points = 0;   // lower-camera points used to start the upper scanlines
-  double field_share = 0;   // green share of the scanned pixels below the best hull (no field: low)
+  int best_hull = -1;         // index among the computed hulls
+  int best_hull_score = 0;    // spots near the best hull
+  int carried_points = 0;     // lower-camera points used to start the upper scanlines
+  int straightened_ends = 0;  // hull ends replaced by the hull's course (straighten_ends)
+  double field_share = 0;     // green share of the scanned pixels below the best hull (no field: low)
 
   // Boundary row at column x: linear between hull points, extended along the first/last
   // segment beyond the ends. height (no field) when invalid.
@@ -108,6 +116,19 @@ double polyline_row(const std::vector<Point>& hull, double x);
 double hull_row(const std::vector<Point>& hull, double x);
 // Spots within above_px above or below_px below the hull (on it counts too).
 int hull_score(const std::vector<Point>& hull, const std::vector<Point>& spots, int above_px, int below_px);
+
+// Step 4 (not in the paper; issue 17): the upper hull must end at the outermost spots, and where a
+// robot or a person stands at the image's side those are its feet, far below the edge hidden behind
+// it: the hull's end segment then drops steeply to them (a robot at the right border pulls the
+// boundary 100-250 px down there). Inside the image the hull bridges such occluders; at the ends
+// nothing lies beyond to bridge to. From the innermost hull point within end_max_span_px of the
+// outermost spot: where the hull bends there by more than end_max_bend px per px away from its
+// course before (the slope over end_baseline_px) and what follows is not measured (at most 2
+// spots in those columns, or fewer than end_min_support of them within the hull band), the hull
+// points after it are replaced by the course carried on to the end column. A true bend of the
+// edge at the image's side (a field corner) has its spots along the hull and stays.
+// Returns how many ends were straightened (0..2).
+int straighten_ends(std::vector<Point>& hull, const std::vector<Point>& spots, const Params& p);
 
 // Step 5 (not in the paper; issue 17): an image without field (a hall, a ceiling, people) still has
 // stray green pixels and so spots. The best hull is only a boundary when at least min_field_share

@@ -154,6 +154,7 @@ struct Detection {
   std::vector<int> columns;  // the scanline columns
   std::vector<std::array<double, 2>> feet;
   naostack::color::FieldColor field_color;  // the model the boundary was detected with
+  vo::Stats obstacle_stats;                 // where the obstacle detector's spots went
 };
 
 Detection detect(const Config& c, const pc::YuyvImage& img, const geo::CameraMatrix& cm, geo::CameraId cam)
@@ -175,6 +176,7 @@ Detection detect(const Config& c, const pc::YuyvImage& img, const geo::CameraMat
   vo::boundary_rows_from_hull(d.boundary.hull, img.width, rows);
   const auto& r = od.process(view, cm, cam == geo::CameraId::Upper ? 0 : 1, rows, {}, 1);
   for (const auto& o : r.obstacles) d.feet.push_back({o.foot_image.x(), o.foot_image.y()});
+  d.obstacle_stats = r.stats;
   return d;
 }
 
@@ -240,7 +242,13 @@ std::string image_json(const std::string& set, const std::string& image, const B
   std::string hull, feet;
   for (const auto& q : d.boundary.hull) hull += (hull.empty() ? "[" : ",[") + num(q.x()) + "," + num(q.y()) + "]";
   for (const auto& f : d.feet) feet += (feet.empty() ? "[" : ",[") + num(f[0]) + "," + num(f[1]) + "]";
-  const std::string detected = ",\"detected\":{\"hull\":[" + hull + "],\"feet\":[" + feet + "]}";
+  const auto& st = d.obstacle_stats;
+  const std::string detected = ",\"detected\":{\"hull\":[" + hull + "],\"feet\":[" + feet +
+                               "],\"obstacle_spots\":{\"spots\":" + std::to_string(st.spots) +
+                               ",\"too_low\":" + std::to_string(st.too_low) +
+                               ",\"no_foot\":" + std::to_string(st.no_foot) + ",\"hands\":" + std::to_string(st.hands) +
+                               ",\"clusters_off_field\":" + std::to_string(st.off_field) +
+                               ",\"clusters_narrow\":" + std::to_string(st.narrow) + "}}";
   return "{\"set\":" + str(set) + ",\"image\":" + str(image) +
          ",\"boundary\":" + boundary_json(b, true, d.boundary.valid, expected) +
          ",\"naive\":" + boundary_json(n, true, d.naive.valid, expected) + ",\"obstacles\":" + obstacles_json(o) +

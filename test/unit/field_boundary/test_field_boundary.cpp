@@ -241,6 +241,64 @@ TEST(Hull, IterationsDropBothOutliersAndBestHullIgnoresRobotSpots)
   EXPECT_LT(fb::hull_score(hulls[1], spots, 2, 5), c.score);
 }
 
+// The best hull of spots, straightened at its ends (what fit_hull does).
+std::vector<Point> best_hull(const std::vector<Point>& spots, const fb::Params& p, int* straightened)
+{
+  std::vector<Point> work;
+  std::vector<std::vector<Point>> hulls;
+  const auto c = fb::choose_hull(spots, p, work, hulls);
+  std::vector<Point> h = hulls[static_cast<size_t>(c.best)];
+  *straightened = fb::straighten_ends(h, spots, p);
+  return h;
+}
+
+TEST(Hull, EndsAtRobotsAtTheImageSidesFollowTheEdgeNotTheirFeet)
+{
+  // The edge slopes gently (row 100 at the left, 90 at the right). A robot fills the last 6
+  // scanlines on the right (its feet, rows 180-260, jagged), a person's leg the first one on the
+  // left (row 300): the upper hull must end at them and drops to them.
+  auto edge = [](double x) { return 100.0 - x / 64.0; };
+  std::vector<Point> spots;
+  for (int x = 4; x < 640; x += 8) {
+    double y = edge(x);
+    if (x == 4) y = 300;
+    if (x >= 596) y = 180 + (x % 24) * 3;
+    spots.emplace_back(static_cast<float>(x), static_cast<float>(std::round(y)));
+  }
+  const fb::Params p = yaml_params();
+  std::vector<Point> work;
+  std::vector<std::vector<Point>> hulls;
+  const auto c = fb::choose_hull(spots, p, work, hulls);
+  const auto& raw = hulls[static_cast<size_t>(c.best)];
+  ASSERT_GT(raw.back().y(), edge(raw.back().x()) + 50) << "the hull alone ends at the robot's feet";
+  ASSERT_GT(raw.front().y(), edge(raw.front().x()) + 50) << "and at the leg";
+  int straightened = 0;
+  const auto h = best_hull(spots, p, &straightened);
+  EXPECT_EQ(straightened, 2);
+  for (int x = 4; x < 640; x += 8) EXPECT_NEAR(fb::polyline_row(h, x), edge(x), 1.5) << x;
+}
+
+TEST(Hull, AMeasuredBendAtTheImageSideStays)
+{
+  // A field corner near the right side: the edge turns down by 0.5 px per px at x 500, and the
+  // spots follow it. Also a bend of only 0.2 px/px over two scanlines stays (below end_max_bend).
+  const fb::Params p = yaml_params();
+  auto corner = [](double x) { return x < 500 ? 100.0 : 100.0 + 0.5 * (x - 500); };
+  std::vector<Point> spots;
+  for (int x = 4; x < 640; x += 8) spots.emplace_back(static_cast<float>(x), static_cast<float>(std::round(corner(x))));
+  int straightened = -1;
+  auto h = best_hull(spots, p, &straightened);
+  EXPECT_EQ(straightened, 0);
+  for (int x = 4; x < 640; x += 8) EXPECT_NEAR(fb::polyline_row(h, x), corner(x), 1.5) << x;
+
+  auto slight = [](double x) { return x < 620 ? 100.0 : 100.0 + 0.2 * (x - 620); };
+  spots.clear();
+  for (int x = 4; x < 640; x += 8) spots.emplace_back(static_cast<float>(x), static_cast<float>(slight(x)));
+  h = best_hull(spots, p, &straightened);
+  EXPECT_EQ(straightened, 0);
+  EXPECT_NEAR(h.back().y(), slight(636), 1e-3);
+}
+
 TEST(Hull, ScoreCountsSpotsInTheBand)
 {
   std::vector<Point> hull{{0, 100}, {100, 100}};
