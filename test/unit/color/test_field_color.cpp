@@ -170,6 +170,43 @@ TEST(FieldColor, NoBoundaryOnRealImagesWithoutFieldWithTheFieldsModel)
   }
 }
 
+// Real images with something standing at the image's side (field_boundary::straighten_ends): a
+// robot at the right border of 00189 (its feet at row 178) and a person's white trouser leg at the
+// left border of 00558. Without the rule the hull's end follows them down; with it the boundary
+// at the outermost scanline stays at the carpet's edge (the rows of
+// tools/eval_real/labels/hulks_unlabelled.yaml there: 00189 71 at x 636, 00558 157 at x 4).
+TEST(FieldColor, RealHullEndsStayAtTheEdgeBesideOccludersAtTheImageSide)
+{
+  NEED_DATA();
+  FieldColorEstimator est(params());
+  const auto fbp =
+      field_boundary::params_table().read(runtime::Params::load(runtime::config_dir() / "field_boundary.yaml"));
+  auto without = fbp;
+  without.end_max_bend = 1e6;
+  const auto cm = perceive::camera_matrix(perceive::fallback_pose(geometry::CameraId::Upper, 640, 480),
+                                          geometry::CameraId::Upper, 640, 480);
+  struct Case {
+    const char* image;
+    int x;        // the outermost scanline, beside the occluder
+    double edge;  // the labelled carpet edge's row there
+  };
+  for (const Case& c : {Case{"00189", 636, 71}, Case{"00558", 4, 157}}) {
+    SCOPED_TRACE(c.image);
+    const auto img =
+        perceive::bgr_to_yuyv(read_bgr(kData / "hulks" / "unlabelled" / (std::string(c.image) + "_RGB.png")));
+    const YuyvView v(img.data.data(), img.width, img.height);
+    field_boundary::FieldBoundaryDetector old_rule(without, GreenClassifier());
+    const auto before = field_boundary::detect_with_field_color(old_rule, est, v, cm, geometry::CameraId::Upper);
+    ASSERT_TRUE(before.boundary.valid);
+    EXPECT_GT(before.boundary.row_at(c.x, img.height), c.edge + 40) << "the hull alone ends at the occluder";
+    field_boundary::FieldBoundaryDetector det(fbp, GreenClassifier());
+    const auto after = field_boundary::detect_with_field_color(det, est, v, cm, geometry::CameraId::Upper);
+    ASSERT_TRUE(after.boundary.valid);
+    EXPECT_GE(after.boundary.straightened_ends, 1);
+    EXPECT_NEAR(after.boundary.row_at(c.x, img.height), c.edge, 15);
+  }
+}
+
 TEST(FieldColor, ShadowsStayFieldWhiteStaysOut)
 {
   NEED_DATA();
