@@ -36,6 +36,8 @@ clustering:
                              # (the near outline of both feet, the gap between the legs bridged)
   min_width_m: 0.05          # (not in the paper) upper images: clusters narrower than this at their foot are
                              # dropped (a single grid column is the edge of a close robot cut off by the image)
+  border_min_width_m: 0.12   # (issue 17) upper images: a cluster cut by the image's left or right side needs this width at
+                             # its foot (both legs of a robot in view; an arm or the gap under a torso beyond the side is less)
   foot_green_share: 0.5      # (not in the paper) upper images: a robot stands on the carpet: beside its foot row, on
   foot_side_m: 0.1           # one side at least, half of a 0.1 m window is green; a strip of venue floor
                              # above the carpet's edge (a boundary detected too high) has none

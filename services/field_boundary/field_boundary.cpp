@@ -56,6 +56,10 @@ const runtime::ParamTable<Params>& params_table()
                   "baseline only (eval, perceive --naive): first run of this many green pixels from the top")
           .number("min_field_share", &Params::min_field_share, in(0, 1), "",
                   "less green than this among the pixels below the best hull (to the bottom): no field, no boundary")
+          .number("spot_solid_green_px", &Params::spot_solid_green_px, at_least(1), "px",
+                  "a scanline's spot moves down to the first row starting this many green pixels (1: never)")
+          .number("spot_solid_max_px", &Params::spot_solid_max_px, at_least(0), "px",
+                  "...at most this far; no such row within it: the spot stays")
           .number("end_max_bend", &Params::end_max_bend, at_least(0), "px/px",
                   "a hull end segment bending more than this from the hull's course before it may be an occluder")
           .number("end_min_support", &Params::end_min_support, in(0, 1), "",
@@ -96,6 +100,19 @@ ColumnScore score_column(const uint8_t* green, int n, int start_row, int far_row
     }
   }
   return best;
+}
+
+int solid_green_index(const uint8_t* green, int i, const Params& p)
+{
+  // green[i] is the spot's pixel, green[i - k] the k-th pixel below it.
+  const int need = p.spot_solid_green_px;
+  if (need <= 1) return i;
+  for (int j = i; j >= need - 1 && i - j <= p.spot_solid_max_px; --j) {
+    int k = 0;
+    while (k < need && green[j - k]) ++k;
+    if (k == need) return j;
+  }
+  return i;
 }
 
 void upper_hull(const std::vector<Point>& sorted, std::vector<Point>& hull)
@@ -401,6 +418,8 @@ const Boundary& FieldBoundaryDetector::detect(const color::YuyvView& img, const 
     // A carried row in the last few image rows has fewer rows under it than the run: the same
     // share of them must be green (lower camera: as before, the full count).
     if ((lower || kept_carried) && !field_under(img, l.x, row, lower)) continue;
+    // A blurred or mixed edge: the spot goes down to where the carpet's green is solid (step 1b).
+    if (!kept_carried) row = l.start_row - solid_green_index(column_.data(), l.start_row - row, p_);
     out_.spots.emplace_back(static_cast<float>(l.x), static_cast<float>(row));
   }
   fit_hull(img, cm);

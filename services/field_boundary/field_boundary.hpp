@@ -55,6 +55,9 @@ struct Params {
   double carry_max_age_s;     // a carried lower-camera boundary older than this is dropped
   int naive_min_green_run;    // baseline: first vertical run of this many green pixels
   double min_field_share;     // less green than this below the best hull (all scanlines): no field, invalid
+  // Spots on a blurred edge (issue 17, see solid_green_index).
+  int spot_solid_green_px;
+  int spot_solid_max_px;
   // Hull ends (issue 17, see straighten_ends): an end segment bending more than end_max_bend (px
   // per px) away from the hull's course over the end_baseline_px before it, and measured by fewer
   // than end_min_support of the spots under it, is an occluder at the image's side, not the edge.
@@ -103,6 +106,15 @@ struct ColumnScore {
   int score;
 };
 ColumnScore score_column(const uint8_t* green, int n, int start_row, int far_row, int initial_score, const Params& p);
+
+// Step 1b (not in the paper; issue 17): the score's best row is the top of the scanline's last
+// green stretch that pays off, and on a blurred or mixed edge (motion blur, a dark background
+// with a tint of the carpet's hue) its top rows are a mix of green and non-green: the spot lands
+// up to 8 px above where the carpet starts. The spot moves down to the first row from which
+// spot_solid_green_px pixels in a row are green, at most spot_solid_max_px; without one the spot
+// stays. On a sharp edge that is the spot itself. green[i] is the spot's pixel (score_column's
+// array, bottom-up), the result the new index (<= i).
+int solid_green_index(const uint8_t* green, int i, const Params& p);
 
 // Upper convex hull (image y down: the hull lies on or above every point) of points sorted by
 // x, Andrew's monotone chain. Points with equal x: the upper one is kept.

@@ -321,7 +321,8 @@ void Detector::report_clusters(const color::YuyvView& img, const CameraMatrix& c
     o.width_m = ground_width(cm, o.center_image.x() - wpx / 2, o.center_image.x() + wpx / 2, o.foot_image.y());
     // Upper images: a robot's leg alone is wider than this at its foot. Narrower clusters are the
     // edge of a close robot whose feet are below the image, seen down to a gap between its legs.
-    if (camera == 0 && o.width_m < p_.min_width_m) {
+    const bool cut_by_side = a.min_x - p_.column_spacing_px < 0 || a.max_x + p_.column_spacing_px >= img.width;
+    if (camera == 0 && (o.width_m < p_.min_width_m || (cut_by_side && o.width_m < p_.border_min_width_m))) {
       ++r_.stats.narrow;
       continue;
     }

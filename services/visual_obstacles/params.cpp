@@ -53,6 +53,8 @@ const runtime::ParamTable<Params>& params_table()
                   "foot point: mean of the columns' foot points at most this far behind the nearest")
           .number("clustering.min_width_m", &Params::min_width_m, at_least(0), "m",
                   "upper images: clusters narrower than this at their foot are dropped (not in the paper)")
+          .number("clustering.border_min_width_m", &Params::border_min_width_m, at_least(0), "m",
+                  "upper images: clusters cut by the image's left or right side need this width at their foot")
           .number("clustering.foot_green_share", &Params::foot_green_share, in(0, 1), "",
                   "upper images: this share of a window beside the foot row is green on one side at least")
           .number("clustering.foot_side_m", &Params::foot_side_m, above(0), "m",

@@ -70,6 +70,11 @@ struct Params {
   // column closer by is the edge of a close robot whose feet are below the image, scanned down
   // to a gap between its legs.
   double min_width_m;
+  // Upper images: a cluster reaching the image's first or last grid column is cut by the image's
+  // side, and what is left of it in view must be at least this wide. A close robot with its body
+  // beyond the side shows only an arm or the gap under its torso there, whose "foot" is not the
+  // robot's; a robot whose feet are in view shows both legs.
+  double border_min_width_m;
   // Stitching.
   double stitch_max_age_s;  // buffered lower-image obstacles older than this are dropped
   // A stitched candidate this close to one of the upper image's own obstacles takes it over (its
@@ -149,7 +154,7 @@ struct Stats {
   int no_foot = 0;
   int hands = 0;
   int off_field = 0;     // clusters without field green beside their foot
-  int narrow = 0;        // upper image: clusters narrower than min_width_m
+  int narrow = 0;        // upper image: clusters narrower than min_width_m (border_min_width_m when cut by the side)
   int buffered = 0;      // lower image: stitch candidates buffered
   int stitch_tried = 0;  // upper image: buffered candidates projected into it
   int stitched = 0;      // upper image: stitched obstacles reported

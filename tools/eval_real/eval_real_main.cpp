@@ -243,12 +243,12 @@ std::string image_json(const std::string& set, const std::string& image, const B
   for (const auto& q : d.boundary.hull) hull += (hull.empty() ? "[" : ",[") + num(q.x()) + "," + num(q.y()) + "]";
   for (const auto& f : d.feet) feet += (feet.empty() ? "[" : ",[") + num(f[0]) + "," + num(f[1]) + "]";
   const auto& st = d.obstacle_stats;
-  const std::string detected = ",\"detected\":{\"hull\":[" + hull + "],\"feet\":[" + feet +
-                               "],\"obstacle_spots\":{\"spots\":" + std::to_string(st.spots) +
-                               ",\"too_low\":" + std::to_string(st.too_low) +
-                               ",\"no_foot\":" + std::to_string(st.no_foot) + ",\"hands\":" + std::to_string(st.hands) +
-                               ",\"clusters_off_field\":" + std::to_string(st.off_field) +
-                               ",\"clusters_narrow\":" + std::to_string(st.narrow) + "}}";
+  const std::string detected =
+      ",\"detected\":{\"hull\":[" + hull + "],\"straightened_ends\":" + std::to_string(d.boundary.straightened_ends) +
+      ",\"feet\":[" + feet + "],\"obstacle_spots\":{\"spots\":" + std::to_string(st.spots) +
+      ",\"too_low\":" + std::to_string(st.too_low) + ",\"no_foot\":" + std::to_string(st.no_foot) +
+      ",\"hands\":" + std::to_string(st.hands) + ",\"clusters_off_field\":" + std::to_string(st.off_field) +
+      ",\"clusters_narrow\":" + std::to_string(st.narrow) + "}}";
   return "{\"set\":" + str(set) + ",\"image\":" + str(image) +
          ",\"boundary\":" + boundary_json(b, true, d.boundary.valid, expected) +
          ",\"naive\":" + boundary_json(n, true, d.naive.valid, expected) + ",\"obstacles\":" + obstacles_json(o) +

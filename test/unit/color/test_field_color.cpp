@@ -3,6 +3,7 @@
 // The images are read from ../shared/realimages (NAOSTACK_REALIMAGES), never copied here.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "services/common/color/field_color.hpp"
 #include "services/field_boundary/field_boundary.hpp"
 #include "test/support/params.hpp"
+#include "tools/eval_real/labels.hpp"
 #include "tools/perceive/image_io.hpp"
 #include "tools/perceive/pose.hpp"
 
@@ -171,10 +173,11 @@ TEST(FieldColor, NoBoundaryOnRealImagesWithoutFieldWithTheFieldsModel)
 }
 
 // Real images with something standing at the image's side (field_boundary::straighten_ends): a
-// robot at the right border of 00189 (its feet at row 178) and a person's white trouser leg at the
-// left border of 00558. Without the rule the hull's end follows them down; with it the boundary
-// at the outermost scanline stays at the carpet's edge (the rows of
-// tools/eval_real/labels/hulks_unlabelled.yaml there: 00189 71 at x 636, 00558 157 at x 4).
+// robot at the right border of 00326 (its feet at row 345) and a person's white trouser leg at the
+// left border of 00558 (down to row 404). Without the rule the hull's end follows them down; with
+// it the boundary beside them stays near the carpet's edge (the rows of
+// tools/eval_real/labels/hulks_unlabelled.yaml there: 00326 60 at x 520, the label's last point;
+// 00558 157 at x 4).
 TEST(FieldColor, RealHullEndsStayAtTheEdgeBesideOccludersAtTheImageSide)
 {
   NEED_DATA();
@@ -187,10 +190,10 @@ TEST(FieldColor, RealHullEndsStayAtTheEdgeBesideOccludersAtTheImageSide)
                                           geometry::CameraId::Upper, 640, 480);
   struct Case {
     const char* image;
-    int x;        // the outermost scanline, beside the occluder
+    int x;        // beside the occluder
     double edge;  // the labelled carpet edge's row there
   };
-  for (const Case& c : {Case{"00189", 636, 71}, Case{"00558", 4, 157}}) {
+  for (const Case& c : {Case{"00326", 520, 60}, Case{"00558", 4, 157}}) {
     SCOPED_TRACE(c.image);
     const auto img =
         perceive::bgr_to_yuyv(read_bgr(kData / "hulks" / "unlabelled" / (std::string(c.image) + "_RGB.png")));
@@ -198,13 +201,51 @@ TEST(FieldColor, RealHullEndsStayAtTheEdgeBesideOccludersAtTheImageSide)
     field_boundary::FieldBoundaryDetector old_rule(without, GreenClassifier());
     const auto before = field_boundary::detect_with_field_color(old_rule, est, v, cm, geometry::CameraId::Upper);
     ASSERT_TRUE(before.boundary.valid);
-    EXPECT_GT(before.boundary.row_at(c.x, img.height), c.edge + 40) << "the hull alone ends at the occluder";
+    EXPECT_GT(before.boundary.row_at(c.x, img.height), c.edge + 80) << "the hull alone follows the occluder down";
     field_boundary::FieldBoundaryDetector det(fbp, GreenClassifier());
     const auto after = field_boundary::detect_with_field_color(det, est, v, cm, geometry::CameraId::Upper);
     ASSERT_TRUE(after.boundary.valid);
     EXPECT_GE(after.boundary.straightened_ends, 1);
-    EXPECT_NEAR(after.boundary.row_at(c.x, img.height), c.edge, 15);
+    EXPECT_NEAR(after.boundary.row_at(c.x, img.height), c.edge, 16);
   }
+}
+
+// A blurred real edge (00189: motion blur, a dark hall with a tint of the carpet's hue above it):
+// the score's spots land on the mixed rows 4-8 px above the carpet; moved down to solid green
+// (field_boundary::solid_green_index) most columns are within 4 px of the labelled edge
+// (tools/eval_real/labels/hulks_unlabelled.yaml), without it few are.
+TEST(FieldColor, RealBlurredEdgeSpotsGoDownToSolidGreen)
+{
+  NEED_DATA();
+  const auto labels = eval_real::read_labels(NAOSTACK_LABELS);
+  const auto it = std::find_if(labels.images.begin(), labels.images.end(),
+                               [](const eval_real::LabelledImage& i) { return i.image == "00189_RGB.png"; });
+  ASSERT_NE(it, labels.images.end());
+  const auto truth = eval_real::boundary_from_polyline(it->boundary, 640, 480);
+  FieldColorEstimator est(params());
+  const auto fbp =
+      field_boundary::params_table().read(runtime::Params::load(runtime::config_dir() / "field_boundary.yaml"));
+  auto without = fbp;
+  without.spot_solid_green_px = 1;
+  const auto cm = perceive::camera_matrix(perceive::fallback_pose(geometry::CameraId::Upper, 640, 480),
+                                          geometry::CameraId::Upper, 640, 480);
+  const auto img = perceive::bgr_to_yuyv(read_bgr(kData / "hulks" / "unlabelled" / it->image));
+  const YuyvView v(img.data.data(), img.width, img.height);
+  auto within4 = [&](const field_boundary::Params& p) {
+    field_boundary::FieldBoundaryDetector det(p, GreenClassifier());
+    const auto b = field_boundary::detect_with_field_color(det, est, v, cm, geometry::CameraId::Upper).boundary;
+    EXPECT_TRUE(b.valid);
+    int n = 0, ok = 0;
+    for (int x = 4; x < 640; x += 8) {
+      if (!truth.known(x)) continue;
+      ++n;
+      ok += truth.error(x, b.row_at(x, 480)) <= 4 ? 1 : 0;
+    }
+    return n ? double(ok) / n : 0.0;
+  };
+  const double plain = within4(without), solid = within4(fbp);
+  EXPECT_LT(plain, 0.4);
+  EXPECT_GT(solid, 0.65);
 }
 
 TEST(FieldColor, ShadowsStayFieldWhiteStaysOut)

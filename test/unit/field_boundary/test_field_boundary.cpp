@@ -299,6 +299,27 @@ TEST(Hull, AMeasuredBendAtTheImageSideStays)
   EXPECT_NEAR(h.back().y(), slight(636), 1e-3);
 }
 
+TEST(ScoreColumn, SolidGreenMovesASpotOffABlurredEdgeOnly)
+{
+  const fb::Params p = yaml_params();  // 4 green in a row, at most 8 px down
+  ASSERT_EQ(p.spot_solid_green_px, 4);
+  ASSERT_EQ(p.spot_solid_max_px, 8);
+  // Bottom-up columns; the spot is the last (top) pixel, index size - 1.
+  auto moved = [&](const std::vector<uint8_t>& c) {
+    return static_cast<int>(c.size()) - 1 - fb::solid_green_index(c.data(), static_cast<int>(c.size()) - 1, p);
+  };
+  // A sharp edge: the spot stays.
+  EXPECT_EQ(moved(column({{30, true}})), 0);
+  // A blurred edge, green and not mixed over 5 rows on top of the carpet: down to where 4 green
+  // rows start (under the mixed rows).
+  EXPECT_EQ(moved(column({{30, true}, {1, false}, {1, true}, {1, false}, {2, true}})), 5);
+  // A field line 3 rows under the spot's 3 green rows: the move would cross the line into the
+  // carpet below (6 rows, within 8), so it does.
+  EXPECT_EQ(moved(column({{30, true}, {3, false}, {3, true}})), 6);
+  // No solid green within 8 rows: the spot stays.
+  EXPECT_EQ(moved(column({{30, true}, {8, false}, {2, true}})), 0);
+}
+
 TEST(Hull, ScoreCountsSpotsInTheBand)
 {
   std::vector<Point> hull{{0, 100}, {100, 100}};
@@ -406,13 +427,21 @@ TEST(Detector, ScansOnlyBelowTheHorizon)
 TEST(Detector, LowerCameraSpotNeedsGreenBelow)
 {
   // Bottom-up: 20 green rows, 3 non-green, 3 green, then non-green. The score ties at the top
-  // green run, so the spot is there, with only 3 green pixels in the 7 below it.
+  // green run, so the score's spot is there, with only 3 green pixels in the 7 below it. An upper
+  // spot moves down to the solid green (spot_solid_green_px 4 in a row: the 3-row strip is not).
   Image img;
   img.paint([](int, int r) { return r >= 460 || (r >= 454 && r < 457) ? Px::Green : Px::Grey; });
   fb::FieldBoundaryDetector det = detector();
   const auto upper = det.detect(img.view(), geo::standing_camera_matrix(geo::CameraId::Upper), geo::CameraId::Upper);
   ASSERT_FALSE(upper.spots.empty());
-  EXPECT_EQ(upper.spots.front().y(), 454);
+  EXPECT_EQ(upper.spots.front().y(), 460);
+  fb::Params no_move = yaml_params();
+  no_move.spot_solid_green_px = 1;
+  fb::FieldBoundaryDetector plain = detector(no_move);
+  EXPECT_EQ(plain.detect(img.view(), geo::standing_camera_matrix(geo::CameraId::Upper), geo::CameraId::Upper)
+                .spots.front()
+                .y(),
+            454);
   // The lower camera sees the robot's own feet and body there: such a spot is rejected.
   const auto& lower = det.detect(img.view(), geo::standing_camera_matrix(geo::CameraId::Lower), geo::CameraId::Lower);
   EXPECT_TRUE(lower.spots.empty());

@@ -93,3 +93,37 @@ TEST(Clustering, UpperImageClusterOfOneGridColumnCloseByIsDropped)
   vo::Detector all = detector(p);
   EXPECT_EQ(run(all, cm, 0, img).obstacles.size(), 1u);
 }
+
+TEST(Clustering, UpperImageClusterCutByTheImageSideNeedsBothLegsInView)
+{
+  const auto cm = upper();
+  // The ground point at the image's right border, 1.6 m ahead.
+  const auto centre = geo::field_to_image(cm, Eigen::Vector2d(1.6, 0.0));
+  ASSERT_TRUE(centre);
+  const auto border = geo::image_to_field(cm, {639.5, centre->y()});
+  ASSERT_TRUE(border);
+  const double yb = border->y();  // right of the image: smaller y
+  auto scene_with = [&](double inside_m) {
+    // A box reaching 0.3 m beyond the right side, inside_m of it in view.
+    Scene s;
+    s.boxes.push_back({{1.6, yb - 0.3, 0.0}, {1.63, yb + inside_m, 0.6}});
+    std::vector<uint8_t> img;
+    render(cm, s, img);
+    return img;
+  };
+  // 0.09 m in view: wider than min_width_m, but what a close robot beyond the side shows of an
+  // arm or of the gap under its torso, not both legs: dropped.
+  const auto narrow = scene_with(0.09);
+  vo::Params p = params();
+  ASSERT_GT(p.border_min_width_m, 0.09 + 0.02);
+  vo::Detector d = detector(p);
+  const auto& r = run(d, cm, 0, narrow);
+  EXPECT_TRUE(r.obstacles.empty());
+  EXPECT_GT(r.stats.narrow, 0);
+  p.border_min_width_m = 0.0;
+  vo::Detector all = detector(p);
+  EXPECT_EQ(run(all, cm, 0, narrow).obstacles.size(), 1u);
+  // 0.25 m in view (a robot's legs): kept.
+  vo::Detector d2 = detector();
+  EXPECT_EQ(run(d2, cm, 0, scene_with(0.25)).obstacles.size(), 1u);
+}
