@@ -30,6 +30,18 @@ FieldColorParams params()
   return test::service_params(field_color_table(), "field_color");
 }
 
+field_boundary::Params boundary_params()
+{
+  return test::service_params(field_boundary::params_table(), "field_boundary");
+}
+
+// The upper camera in naostack-perceive's fallback pose (the hulks images have no pose).
+geometry::CameraMatrix fallback_upper()
+{
+  return perceive::camera_matrix(perceive::fallback_pose(geometry::CameraId::Upper, 640, 480),
+                                 geometry::CameraId::Upper, 640, 480);
+}
+
 cv::Mat read_bgr(const fs::path& p)
 {
   cv::Mat m = cv::imread(p.string(), cv::IMREAD_COLOR);
@@ -141,8 +153,7 @@ TEST(FieldColor, NoBoundaryOnRealImagesWithoutFieldWithTheFieldsModel)
   const auto fbp = runtime::Params::load(runtime::config_dir() / "field_boundary.yaml");
   field_boundary::FieldBoundaryDetector det(field_boundary::params_table().read(fbp),
                                             GreenClassifier(green_box_table().read(fbp, "green.")));
-  const auto cm = perceive::camera_matrix(perceive::fallback_pose(geometry::CameraId::Upper, 640, 480),
-                                          geometry::CameraId::Upper, 640, 480);
+  const auto cm = fallback_upper();
   struct Case {
     fs::path file;
     cv::Rect no_field;  // the part above the field
@@ -182,12 +193,10 @@ TEST(FieldColor, RealHullEndsStayAtTheEdgeBesideOccludersAtTheImageSide)
 {
   NEED_DATA();
   FieldColorEstimator est(params());
-  const auto fbp =
-      field_boundary::params_table().read(runtime::Params::load(runtime::config_dir() / "field_boundary.yaml"));
+  const auto fbp = boundary_params();
   auto without = fbp;
   without.end_max_bend = 1e6;
-  const auto cm = perceive::camera_matrix(perceive::fallback_pose(geometry::CameraId::Upper, 640, 480),
-                                          geometry::CameraId::Upper, 640, 480);
+  const auto cm = fallback_upper();
   struct Case {
     const char* image;
     int x;        // beside the occluder
@@ -223,12 +232,10 @@ TEST(FieldColor, RealBlurredEdgeSpotsGoDownToSolidGreen)
   ASSERT_NE(it, labels.images.end());
   const auto truth = eval_real::boundary_from_polyline(it->boundary, 640, 480);
   FieldColorEstimator est(params());
-  const auto fbp =
-      field_boundary::params_table().read(runtime::Params::load(runtime::config_dir() / "field_boundary.yaml"));
+  const auto fbp = boundary_params();
   auto without = fbp;
   without.spot_solid_green_px = 1;
-  const auto cm = perceive::camera_matrix(perceive::fallback_pose(geometry::CameraId::Upper, 640, 480),
-                                          geometry::CameraId::Upper, 640, 480);
+  const auto cm = fallback_upper();
   const auto img = perceive::bgr_to_yuyv(read_bgr(kData / "hulks" / "unlabelled" / it->image));
   const YuyvView v(img.data.data(), img.width, img.height);
   auto within4 = [&](const field_boundary::Params& p) {

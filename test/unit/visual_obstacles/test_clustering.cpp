@@ -75,6 +75,20 @@ TEST(Clustering, VenueFloorAboveASlantedCarpetEdgeIsNoObstacleButARobotOnAFieldL
   EXPECT_NEAR(r.obstacles[0].foot_field.y(), foot.y(), 0.06);
 }
 
+// The upper image's one cluster is dropped as too narrow by the shipped parameters, and with
+// `width` (a minimum width) set to 0 it is the one obstacle.
+void expect_narrow_unless_zero(const geo::CameraMatrix& cm, const std::vector<uint8_t>& img, double vo::Params::*width)
+{
+  vo::Params p = params();
+  vo::Detector d = detector(p);
+  const auto& r = run(d, cm, 0, img);
+  EXPECT_TRUE(r.obstacles.empty());
+  EXPECT_GT(r.stats.narrow, 0);
+  p.*width = 0.0;
+  vo::Detector all = detector(p);
+  EXPECT_EQ(run(all, cm, 0, img).obstacles.size(), 1u);
+}
+
 TEST(Clustering, UpperImageClusterOfOneGridColumnCloseByIsDropped)
 {
   const auto cm = upper();
@@ -84,14 +98,7 @@ TEST(Clustering, UpperImageClusterOfOneGridColumnCloseByIsDropped)
   // spans less than min_width_m there.
   s.boxes.push_back({{1.6, 0.2, 0.0}, {1.63, 0.265, 0.6}});
   render(cm, s, img);
-  vo::Params p = params();
-  vo::Detector d = detector(p);
-  const auto& r = run(d, cm, 0, img);
-  EXPECT_TRUE(r.obstacles.empty());
-  EXPECT_GT(r.stats.narrow, 0);
-  p.min_width_m = 0.0;
-  vo::Detector all = detector(p);
-  EXPECT_EQ(run(all, cm, 0, img).obstacles.size(), 1u);
+  expect_narrow_unless_zero(cm, img, &vo::Params::min_width_m);
 }
 
 TEST(Clustering, UpperImageClusterCutByTheImageSideNeedsBothLegsInView)
@@ -113,16 +120,8 @@ TEST(Clustering, UpperImageClusterCutByTheImageSideNeedsBothLegsInView)
   };
   // 0.09 m in view: wider than min_width_m, but what a close robot beyond the side shows of an
   // arm or of the gap under its torso, not both legs: dropped.
-  const auto narrow = scene_with(0.09);
-  vo::Params p = params();
-  ASSERT_GT(p.border_min_width_m, 0.09 + 0.02);
-  vo::Detector d = detector(p);
-  const auto& r = run(d, cm, 0, narrow);
-  EXPECT_TRUE(r.obstacles.empty());
-  EXPECT_GT(r.stats.narrow, 0);
-  p.border_min_width_m = 0.0;
-  vo::Detector all = detector(p);
-  EXPECT_EQ(run(all, cm, 0, narrow).obstacles.size(), 1u);
+  ASSERT_GT(params().border_min_width_m, 0.09 + 0.02);
+  expect_narrow_unless_zero(cm, scene_with(0.09), &vo::Params::border_min_width_m);
   // 0.25 m in view (a robot's legs): kept.
   vo::Detector d2 = detector();
   EXPECT_EQ(run(d2, cm, 0, scene_with(0.25)).obstacles.size(), 1u);
