@@ -241,6 +241,85 @@ TEST(Hull, IterationsDropBothOutliersAndBestHullIgnoresRobotSpots)
   EXPECT_LT(fb::hull_score(hulls[1], spots, 2, 5), c.score);
 }
 
+// The best hull of spots, straightened at its ends (what fit_hull does).
+std::vector<Point> best_hull(const std::vector<Point>& spots, const fb::Params& p, int* straightened)
+{
+  std::vector<Point> work;
+  std::vector<std::vector<Point>> hulls;
+  const auto c = fb::choose_hull(spots, p, work, hulls);
+  std::vector<Point> h = hulls[static_cast<size_t>(c.best)];
+  *straightened = fb::straighten_ends(h, spots, p);
+  return h;
+}
+
+TEST(Hull, EndsAtRobotsAtTheImageSidesFollowTheEdgeNotTheirFeet)
+{
+  // The edge slopes gently (row 100 at the left, 90 at the right). A robot fills the last 6
+  // scanlines on the right (its feet, rows 180-260, jagged), a person's leg the first one on the
+  // left (row 300): the upper hull must end at them and drops to them.
+  auto edge = [](double x) { return 100.0 - x / 64.0; };
+  std::vector<Point> spots;
+  for (int x = 4; x < 640; x += 8) {
+    double y = edge(x);
+    if (x == 4) y = 300;
+    if (x >= 596) y = 180 + (x % 24) * 3;
+    spots.emplace_back(static_cast<float>(x), static_cast<float>(std::round(y)));
+  }
+  const fb::Params p = yaml_params();
+  std::vector<Point> work;
+  std::vector<std::vector<Point>> hulls;
+  const auto c = fb::choose_hull(spots, p, work, hulls);
+  const auto& raw = hulls[static_cast<size_t>(c.best)];
+  ASSERT_GT(raw.back().y(), edge(raw.back().x()) + 50) << "the hull alone ends at the robot's feet";
+  ASSERT_GT(raw.front().y(), edge(raw.front().x()) + 50) << "and at the leg";
+  int straightened = 0;
+  const auto h = best_hull(spots, p, &straightened);
+  EXPECT_EQ(straightened, 2);
+  for (int x = 4; x < 640; x += 8) EXPECT_NEAR(fb::polyline_row(h, x), edge(x), 1.5) << x;
+}
+
+TEST(Hull, AMeasuredBendAtTheImageSideStays)
+{
+  // A field corner near the right side: the edge turns down by 0.5 px per px at x 500, and the
+  // spots follow it. Also a bend of only 0.2 px/px over two scanlines stays (below end_max_bend).
+  const fb::Params p = yaml_params();
+  auto corner = [](double x) { return x < 500 ? 100.0 : 100.0 + 0.5 * (x - 500); };
+  std::vector<Point> spots;
+  for (int x = 4; x < 640; x += 8) spots.emplace_back(static_cast<float>(x), static_cast<float>(std::round(corner(x))));
+  int straightened = -1;
+  auto h = best_hull(spots, p, &straightened);
+  EXPECT_EQ(straightened, 0);
+  for (int x = 4; x < 640; x += 8) EXPECT_NEAR(fb::polyline_row(h, x), corner(x), 1.5) << x;
+
+  auto slight = [](double x) { return x < 620 ? 100.0 : 100.0 + 0.2 * (x - 620); };
+  spots.clear();
+  for (int x = 4; x < 640; x += 8) spots.emplace_back(static_cast<float>(x), static_cast<float>(slight(x)));
+  h = best_hull(spots, p, &straightened);
+  EXPECT_EQ(straightened, 0);
+  EXPECT_NEAR(h.back().y(), slight(636), 1e-3);
+}
+
+TEST(ScoreColumn, SolidGreenMovesASpotOffABlurredEdgeOnly)
+{
+  const fb::Params p = yaml_params();  // 4 green in a row, at most 8 px down
+  ASSERT_EQ(p.spot_solid_green_px, 4);
+  ASSERT_EQ(p.spot_solid_max_px, 8);
+  // Bottom-up columns; the spot is the last (top) pixel, index size - 1.
+  auto moved = [&](const std::vector<uint8_t>& c) {
+    return static_cast<int>(c.size()) - 1 - fb::solid_green_index(c.data(), static_cast<int>(c.size()) - 1, p);
+  };
+  // A sharp edge: the spot stays.
+  EXPECT_EQ(moved(column({{30, true}})), 0);
+  // A blurred edge, green and not mixed over 5 rows on top of the carpet: down to where 4 green
+  // rows start (under the mixed rows).
+  EXPECT_EQ(moved(column({{30, true}, {1, false}, {1, true}, {1, false}, {2, true}})), 5);
+  // A field line 3 rows under the spot's 3 green rows: the move would cross the line into the
+  // carpet below (6 rows, within 8), so it does.
+  EXPECT_EQ(moved(column({{30, true}, {3, false}, {3, true}})), 6);
+  // No solid green within 8 rows: the spot stays.
+  EXPECT_EQ(moved(column({{30, true}, {8, false}, {2, true}})), 0);
+}
+
 TEST(Hull, ScoreCountsSpotsInTheBand)
 {
   std::vector<Point> hull{{0, 100}, {100, 100}};
@@ -348,13 +427,21 @@ TEST(Detector, ScansOnlyBelowTheHorizon)
 TEST(Detector, LowerCameraSpotNeedsGreenBelow)
 {
   // Bottom-up: 20 green rows, 3 non-green, 3 green, then non-green. The score ties at the top
-  // green run, so the spot is there, with only 3 green pixels in the 7 below it.
+  // green run, so the score's spot is there, with only 3 green pixels in the 7 below it. An upper
+  // spot moves down to the solid green (spot_solid_green_px 4 in a row: the 3-row strip is not).
   Image img;
   img.paint([](int, int r) { return r >= 460 || (r >= 454 && r < 457) ? Px::Green : Px::Grey; });
   fb::FieldBoundaryDetector det = detector();
   const auto upper = det.detect(img.view(), geo::standing_camera_matrix(geo::CameraId::Upper), geo::CameraId::Upper);
   ASSERT_FALSE(upper.spots.empty());
-  EXPECT_EQ(upper.spots.front().y(), 454);
+  EXPECT_EQ(upper.spots.front().y(), 460);
+  fb::Params no_move = yaml_params();
+  no_move.spot_solid_green_px = 1;
+  fb::FieldBoundaryDetector plain = detector(no_move);
+  EXPECT_EQ(plain.detect(img.view(), geo::standing_camera_matrix(geo::CameraId::Upper), geo::CameraId::Upper)
+                .spots.front()
+                .y(),
+            454);
   // The lower camera sees the robot's own feet and body there: such a spot is rejected.
   const auto& lower = det.detect(img.view(), geo::standing_camera_matrix(geo::CameraId::Lower), geo::CameraId::Lower);
   EXPECT_TRUE(lower.spots.empty());
