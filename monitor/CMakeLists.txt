@@ -22,3 +22,13 @@ naostack_executable(naostack-monitor
   SOURCES main.cpp ${CMAKE_BINARY_DIR}/generated/monitor_index_html.cpp
   LIBS naostack_monitor_core naostack_runtime naostack_team_listener yaml-cpp ${HTTPLIB_LIBRARY} Threads::Threads)
 target_include_directories(naostack-monitor PRIVATE ${HTTPLIB_INCLUDE_DIR})
+
+# The Foxglove WebSocket bridge (monitor/foxglove): Boost.Beast (libboost-dev, header-only) for the
+# WebSocket server, nlohmann-json for the protocol's JSON.
+find_package(Boost 1.74 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+naostack_library(naostack_foxglove
+  SOURCES foxglove/ws_server.cpp foxglove/messages.cpp foxglove/live_bridge.cpp foxglove/log_player.cpp
+  LIBS naostack_monitor_core naostack_logger naostack_logger_core naostack_runtime Boost::headers
+       nlohmann_json::nlohmann_json Threads::Threads)
+naostack_executable(naostack-foxglove SOURCES foxglove/main.cpp LIBS naostack_foxglove)

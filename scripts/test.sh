@@ -17,6 +17,14 @@ if command -v npm >/dev/null 2>&1; then
   (cd deploy/lint && npm ci --no-audit --no-fund --loglevel=error) || echo "test.sh: npm ci in deploy/lint failed: the Containerfile lint will be skipped"
 fi
 
+# Foxglove's own client and decoders for the Foxglove bridge's acceptance test. Without npm (or
+# when npm ci fails) that test fails and says why: it is never skipped.
+if command -v npm >/dev/null 2>&1; then
+  (cd test/integration/foxglove && npm ci --no-audit --no-fund --loglevel=error) || echo "test.sh: npm ci in test/integration/foxglove failed: test_foxglove will fail"
+else
+  echo "test.sh: no npm: test_foxglove will fail (scripts/packages.txt installs nodejs)"
+fi
+
 status=0
 # Code style: every tracked C++ file as .clang-format says.
 bash scripts/check-format.sh || status=1

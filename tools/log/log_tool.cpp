@@ -23,8 +23,10 @@
 #include "services/logger/thumbnail.hpp"
 #include "services/runtime/participant.hpp"
 #include "services/runtime/topics.hpp"
+#include "tools/log/cdr_decode.hpp"
 #include "tools/log/mcap_writer.hpp"
 #include "tools/log/progress.hpp"
+#include "tools/log/schema.hpp"
 
 namespace naostack::logtool {
 
@@ -51,17 +53,7 @@ void report_issues(const LogReader& r, std::ostream& err)
 // Deserializes a record with the generated type; false on malformed CDR.
 template <class T> bool decode(const std::string& type, const Record& rec, T& out)
 {
-  const auto* info = nao::reflect::find_type(type);
-  if (!info) return false;
-  std::unique_ptr<eprosima::fastdds::dds::TopicDataType> ts(info->make_type());
-  eprosima::fastrtps::rtps::SerializedPayload_t p(rec.header.length);
-  std::memcpy(p.data, rec.cdr, rec.header.length);
-  p.length = rec.header.length;
-  try {
-    return ts->deserialize(&p, &out);
-  } catch (const std::exception&) {
-    return false;
-  }
+  return decode_cdr(type, rec.cdr, rec.header.length, out);
 }
 
 std::string human_bytes(double b)
@@ -399,8 +391,12 @@ int to_mcap(const McapOptions& o, std::ostream& out, std::ostream& err)
     std::vector<uint16_t> channel(h.topics.size());
     for (size_t i = 0; i < h.topics.size(); ++i) {
       const auto& t = h.topics[i];
-      if (!schema_of.count(t.type)) schema_of[t.type] = w.add_schema(t.type, "omgidl", h.idl_text);
-      channel[i] = w.add_channel(schema_of[t.type], t.name, "cdr", {{"qos_profile", t.profile}, {"robot", h.robot}});
+      if (!schema_of.count(t.type)) {
+        const auto s = topic_schema(t.type, h.idl_text);
+        schema_of[t.type] = w.add_schema(s.name, s.encoding, s.data);
+      }
+      channel[i] =
+          w.add_channel(schema_of[t.type], t.name, kMessageEncoding, {{"qos_profile", t.profile}, {"robot", h.robot}});
     }
     std::vector<uint32_t> seq(h.topics.size(), 0);
     Progress bar("mcap", r->file_size());
@@ -408,7 +404,7 @@ int to_mcap(const McapOptions& o, std::ostream& out, std::ostream& err)
       for (const auto& rec : r->records()) {
         const auto t = rec.header.topic;
         if (t >= h.topics.size()) continue;  // the logger's own records
-        const uint64_t log_time = h.start_wall_ns + (rec.header.receive_ns - h.start_mono_ns);
+        const uint64_t log_time = log_time_ns(h, rec.header.receive_ns);
         w.write(channel[t], ++seq[t], log_time, rec.header.source_ns ? rec.header.source_ns : log_time, rec.cdr,
                 rec.header.length);
       }
