@@ -18,10 +18,6 @@ find_library(HTTPLIB_LIBRARY cpp-httplib REQUIRED)
 naostack_library(naostack_monitor_core
   SOURCES monitor_state.cpp format.cpp
   LIBS naostack_idl naostack_params naostack_health_core)
-naostack_executable(naostack-monitor
-  SOURCES main.cpp ${CMAKE_BINARY_DIR}/generated/monitor_index_html.cpp
-  LIBS naostack_monitor_core naostack_runtime naostack_team_listener yaml-cpp ${HTTPLIB_LIBRARY} Threads::Threads)
-target_include_directories(naostack-monitor PRIVATE ${HTTPLIB_INCLUDE_DIR})
 
 # The Foxglove WebSocket bridge (monitor/foxglove): Boost.Beast (libboost-dev, header-only) for the
 # WebSocket server, nlohmann-json for the protocol's JSON.
@@ -32,3 +28,8 @@ naostack_library(naostack_foxglove
   LIBS naostack_monitor_core naostack_logger naostack_logger_core naostack_runtime Boost::headers
        nlohmann_json::nlohmann_json Threads::Threads)
 naostack_executable(naostack-foxglove SOURCES foxglove/main.cpp LIBS naostack_foxglove)
+
+naostack_executable(naostack-monitor
+  SOURCES main.cpp ${CMAKE_BINARY_DIR}/generated/monitor_index_html.cpp
+  LIBS naostack_monitor_core naostack_foxglove naostack_runtime naostack_team_listener yaml-cpp ${HTTPLIB_LIBRARY} Threads::Threads)
+target_include_directories(naostack-monitor PRIVATE ${HTTPLIB_INCLUDE_DIR})

@@ -17,7 +17,9 @@
 #include <yaml-cpp/yaml.h>
 #include <unistd.h>
 
+#include "monitor/foxglove/live_bridge.hpp"
 #include "monitor/monitor_state.hpp"
+#include "services/logger/idl_text.hpp"
 #include "services/runtime/host.hpp"
 #include "services/runtime/node.hpp"
 #include "services/runtime/params.hpp"
@@ -141,6 +143,8 @@ void usage(std::ostream& o)
        "  --port N           HTTP port (default from config)\n"
        "  --robot NAME       robot whose perception is shown (default: the first one seen)\n"
        "  --text             terminal table instead of the web page\n"
+       "  --foxglove PORT    also every robot's topics for Foxglove (ws://ADDR:PORT, foxglove.websocket.v1)\n"
+       "  --foxglove-address ADDR  its listen address (default 127.0.0.1)\n"
        "  --protocol FILE    match protocol CSV (events appended; default from config)\n"
        "  --domain N         DDS domain id (default $NAOSTACK_DOMAIN or 0)\n"
        "  --profile NAME     participant profile: loopback | robot (default loopback)\n"
@@ -232,7 +236,8 @@ int main(int argc, char** argv)
   popt.robot = "monitor";
   popt.name = "naostack-monitor";
   std::string address, robot, protocol_path, robots_file;
-  int port = -1, team = 0, team_port = 0;
+  int port = -1, team = 0, team_port = 0, foxglove_port = -1;
+  std::string foxglove_address = "127.0.0.1";
   bool text = false, have_protocol = false;
   const char* gm = std::getenv("NAOSTACK_GAME_MODE");
   bool game_mode = gm && std::string(gm) == "1";
@@ -256,6 +261,14 @@ int main(int argc, char** argv)
       robot = value("a robot name");
     } else if (a == "--text") {
       text = true;
+    } else if (a == "--foxglove") {
+      foxglove_port = std::atoi(value("a port").c_str());
+      if (foxglove_port < 0 || foxglove_port > 65535) {
+        std::cerr << "naostack-monitor: --foxglove " << argv[i] << ": expected a port 0..65535\n";
+        return 2;
+      }
+    } else if (a == "--foxglove-address") {
+      foxglove_address = value("an address");
     } else if (a == "--protocol") {
       protocol_path = value("a file");
       have_protocol = true;
@@ -330,6 +343,19 @@ int main(int argc, char** argv)
                                                                       });
       game_reader = participant.create_reader(topics::game_state.name, topics::game_state.type_name,
                                               topics::game_state.profile, game_listener.get(), "*");
+    }
+    // The Foxglove bridge: every robot's topics, on a server of its own.
+    std::unique_ptr<foxglove::Server> fox_server;
+    std::unique_ptr<foxglove::LiveBridge> fox_bridge;
+    if (foxglove_port >= 0) {
+      if (!participant_ptr) throw std::runtime_error("--foxglove needs DDS: it cannot run with --game-mode");
+      foxglove::ServerOptions fo;
+      fo.address = foxglove_address;
+      fo.port = static_cast<uint16_t>(foxglove_port);
+      fo.name = "naostack-monitor";
+      fox_server = std::make_unique<foxglove::Server>(fo);
+      fox_bridge = std::make_unique<foxglove::LiveBridge>(participant_ptr->dds(), *fox_server, logger::idl_text());
+      std::cerr << "naostack-monitor: foxglove ws://" << foxglove_address << ":" << fox_server->port() << "/\n";
     }
     std::unique_ptr<Perception> perception;
     std::string perception_robot;
@@ -431,6 +457,8 @@ int main(int argc, char** argv)
       server->stop();
       if (server_thread.joinable()) server_thread.join();
     }
+    fox_bridge.reset();
+    fox_server.reset();
     perception.reset();
     overhearing.reset();
     if (participant_ptr) {

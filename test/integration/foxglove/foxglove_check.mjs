@@ -4,6 +4,7 @@
 // the foxglove.* channels.
 //   node foxglove_check.mjs live URL ROBOT SIM_ROBOT
 //   node foxglove_check.mjs replay URL EXPECTED_JSON
+//   node foxglove_check.mjs channels URL TOPIC...
 // Talks to the test on stdout (one line each, "FAIL <why>" and exit 1 on the first failure) and
 // stdin (live: "stopped" once the test stopped ROBOT).
 import wsProtocol from "@foxglove/ws-protocol";
@@ -324,6 +325,18 @@ async function replay() {
   process.exit(0);
 }
 
+// The given topics advertised (naostack-monitor --foxglove).
+async function channels() {
+  const c = connect("M");
+  await c.open;
+  await until(() => args.every((t) => c.channels.has(t)), 30000,
+              `channels missing: ${args.filter((t) => !c.channels.has(t))} (have ${[...c.channels.keys()]})`);
+  say(`HAVE ${JSON.stringify(args)}`);
+  c.client.close();
+  process.exit(0);
+}
+
 if (mode === "live") await live();
+else if (mode === "channels") await channels();
 else if (mode === "replay") await replay();
 else fail(`unknown mode ${mode}`);
