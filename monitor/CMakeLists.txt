@@ -24,7 +24,8 @@ naostack_library(naostack_monitor_core
 find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 naostack_library(naostack_foxglove
-  SOURCES foxglove/ws_server.cpp foxglove/messages.cpp foxglove/live_bridge.cpp foxglove/log_player.cpp
+  SOURCES foxglove/ws_server.cpp foxglove/messages.cpp foxglove/derived.cpp foxglove/live_bridge.cpp
+          foxglove/log_player.cpp
   LIBS naostack_monitor_core naostack_logger naostack_logger_core naostack_runtime Boost::headers
        nlohmann_json::nlohmann_json Threads::Threads)
 naostack_executable(naostack-foxglove SOURCES foxglove/main.cpp LIBS naostack_foxglove)

@@ -13,11 +13,9 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
-#include "monitor/foxglove/messages.hpp"
-#include "nao.h"
+#include "monitor/foxglove/derived.hpp"
 #include "services/logger/raw_dds.hpp"
 #include "services/runtime/topics.hpp"
-#include "tools/log/cdr_decode.hpp"
 #include "tools/log/schema.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
@@ -43,23 +41,6 @@ uint64_t wall_ns()
           .count());
 }
 
-const char* const kCameras[2] = {"upper", "lower"};
-
-// What a topic adds besides its cdr channel.
-enum class Extra { none, thumbnail, camera_upper, camera_lower, boundary, obstacles_vision, obstacle_model, truth };
-
-Extra extra_of(const std::string& topic)
-{
-  if (topic == topics::thumbnail.name) return Extra::thumbnail;
-  if (topic == topics::camera_upper.name) return Extra::camera_upper;
-  if (topic == topics::camera_lower.name) return Extra::camera_lower;
-  if (topic == topics::field_boundary.name) return Extra::boundary;
-  if (topic == topics::visual_obstacles.name) return Extra::obstacles_vision;
-  if (topic == topics::obstacle_model.name) return Extra::obstacle_model;
-  if (topic == topics::ground_truth.name) return Extra::truth;
-  return Extra::none;
-}
-
 size_t topic_index(std::string_view name)
 {
   for (size_t i = 0; i < std::size(topics::table); ++i) {
@@ -73,23 +54,18 @@ size_t topic_index(std::string_view name)
 struct LiveBridge::Impl : public fdds::DomainParticipantListener {
   Server& server;
   std::string idl;
+  Derived derived{server};
 
   // One robot's topic: the writers that publish it and the channels made for it.
   struct Stream {
     int writers = 0;
     ChannelId cdr = 0;
-    std::vector<ChannelId> extra;  // foxglove.* channels, see add_stream
+    std::vector<ChannelId> extra;  // foxglove.* channels (Derived::add)
   };
   struct Writer {
     std::string robot;
     size_t topic;
   };
-  // Per robot, for the annotations: the newest boundary and visual obstacles of each camera.
-  struct RobotView {
-    std::unique_ptr<nao::FieldBoundary> boundary[2];
-    std::unique_ptr<nao::VisualObstacles> obstacles[2];
-  };
-
   mutable std::mutex mu;  // writers, streams, stats
   std::map<Guid, Writer> writers;
   std::map<std::pair<std::string, size_t>, Stream> streams;  // (robot, topic index)
@@ -107,7 +83,6 @@ struct LiveBridge::Impl : public fdds::DomainParticipantListener {
   std::condition_variable conv_cv;
   std::map<std::pair<std::string, size_t>, Pending> pending;
   bool stopping = false;
-  std::map<std::string, RobotView> views;  // converter thread only
   std::thread converter;
 
   // The raw readers' sinks, one per topic.
@@ -154,7 +129,7 @@ struct LiveBridge::Impl : public fdds::DomainParticipantListener {
       writers.erase(it);
       if (st == streams.end() || --st->second.writers > 0) return;
       server.remove_channel(st->second.cdr);
-      for (auto ch : st->second.extra) server.remove_channel(ch);
+      derived.remove(st->first.first, spec(st->first.second).name, st->second.extra);
       streams.erase(st);
       count();
     }
@@ -173,45 +148,13 @@ struct LiveBridge::Impl : public fdds::DomainParticipantListener {
     counters.channels = channels;
   }
 
-  ChannelId json_channel(const std::string& topic, const char* schema)
-  {
-    return server.add_channel({topic, "json", schema, json_schema(schema), "jsonschema"});
-  }
-
   // mu held: the channels of a robot's topic.
   void add_stream(const std::string& robot, size_t i, Stream& s)
   {
     const auto schema = logtool::topic_schema(spec(i).type, idl);
     s.cdr = server.add_channel(
         {robot + "/" + spec(i).name, logtool::kMessageEncoding, schema.name, schema.data, schema.encoding});
-    const std::string base = robot + "/foxglove/";
-    switch (extra_of(spec(i).name)) {
-      case Extra::thumbnail:
-        for (const char* cam : kCameras) s.extra.push_back(json_channel(base + cam + "/thumbnail", kRawImage));
-        break;
-      case Extra::camera_upper:
-        s.extra.push_back(json_channel(base + "upper/image", kRawImage));
-        break;
-      case Extra::camera_lower:
-        s.extra.push_back(json_channel(base + "lower/image", kRawImage));
-        break;
-      case Extra::boundary:
-        // [camera annotations upper, lower, thumbnail annotations upper, lower]
-        for (const char* cam : kCameras)
-          s.extra.push_back(json_channel(base + cam + "/annotations", kImageAnnotations));
-        for (const char* cam : kCameras)
-          s.extra.push_back(json_channel(base + cam + "/thumbnail_annotations", kImageAnnotations));
-        break;
-      case Extra::obstacle_model:
-        s.extra.push_back(json_channel(base + "obstacles", kSceneUpdate));
-        break;
-      case Extra::truth:
-        s.extra.push_back(json_channel(base + "ground_truth", kSceneUpdate));
-        break;
-      case Extra::obstacles_vision:  // drawn with the boundary's annotations
-      case Extra::none:
-        break;
-    }
+    s.extra = derived.add(robot, spec(i).name);
     count();
   }
 
@@ -236,15 +179,8 @@ struct LiveBridge::Impl : public fdds::DomainParticipantListener {
       cdr = st->second.cdr;
       extra = st->second.extra;
       if (server.subscribed(cdr)) counters.samples++;
-      for (auto ch : extra) convert = convert || server.subscribed(ch);
-      // Visual obstacles have no channel of their own but are drawn on the boundary's.
-      if (extra_of(spec(topic).name) == Extra::obstacles_vision) {
-        auto b = streams.find({robot, topic_index(topics::field_boundary.name)});
-        if (b != streams.end()) {
-          for (auto ch : b->second.extra) convert = convert || server.subscribed(ch);
-        }
-      }
     }
+    convert = derived.wanted(robot, spec(topic).name, extra);
     const bool forward = server.subscribed(cdr);
     if (!forward && !convert) return;
     auto payload = std::make_shared<const std::vector<uint8_t>>(bytes);
@@ -261,83 +197,6 @@ struct LiveBridge::Impl : public fdds::DomainParticipantListener {
     }
   }
 
-  template <class T> std::unique_ptr<T> decode(size_t topic, const Payload& p)
-  {
-    auto out = std::make_unique<T>();
-    if (logtool::decode_cdr(spec(topic).type, p->data(), static_cast<uint32_t>(p->size()), *out)) return out;
-    std::lock_guard lock(mu);
-    counters.malformed++;
-    return nullptr;
-  }
-
-  void send(ChannelId ch, const std::string& text)
-  {
-    server.publish(ch, wall_ns(), std::make_shared<const std::vector<uint8_t>>(text.begin(), text.end()));
-    std::lock_guard lock(mu);
-    counters.converted++;
-  }
-
-  // The boundary's channels of the robot (camera annotations upper, lower, thumbnail ones).
-  std::vector<ChannelId> boundary_channels(const std::string& robot)
-  {
-    std::lock_guard lock(mu);
-    auto st = streams.find({robot, topic_index(topics::field_boundary.name)});
-    return st != streams.end() ? st->second.extra : std::vector<ChannelId>{};
-  }
-
-  void annotate(const std::string& robot, unsigned cam, uint64_t stamp_ns)
-  {
-    const auto ch = boundary_channels(robot);
-    if (ch.size() != 4 || cam > 1) return;
-    auto& v = views[robot];
-    const auto* b = v.boundary[cam].get();
-    const auto* o = v.obstacles[cam].get();
-    if (server.subscribed(ch[cam])) send(ch[cam], image_annotations(b, o, 1, 1, stamp_ns));
-    // A thumbnail pixel, shown twice as wide, stands for 16x8 camera pixels: 1/8 in both directions.
-    if (server.subscribed(ch[2 + cam])) send(ch[2 + cam], image_annotations(b, o, 0.125, 0.125, stamp_ns));
-  }
-
-  void convert(const Pending& p)
-  {
-    switch (extra_of(spec(p.topic).name)) {
-      case Extra::thumbnail:
-        if (auto t = decode<nao::Thumbnail>(p.topic, p.cdr); t && t->camera() < 2 && p.channels.size() == 2)
-          send(p.channels[t->camera()], thumbnail_image(*t, p.robot));
-        break;
-      case Extra::camera_upper:
-      case Extra::camera_lower:
-        if (auto i = decode<nao::CameraImage>(p.topic, p.cdr); i && !p.channels.empty())
-          send(p.channels[0], camera_image(*i, p.robot));
-        break;
-      case Extra::boundary:
-        if (auto b = decode<nao::FieldBoundary>(p.topic, p.cdr); b && b->camera() < 2) {
-          const unsigned cam = b->camera();
-          const uint64_t stamp = b->header().stamp_ns();
-          views[p.robot].boundary[cam] = std::move(b);
-          annotate(p.robot, cam, stamp);
-        }
-        break;
-      case Extra::obstacles_vision:
-        if (auto o = decode<nao::VisualObstacles>(p.topic, p.cdr); o && o->camera() < 2) {
-          const unsigned cam = o->camera();
-          const uint64_t stamp = o->header().stamp_ns();
-          views[p.robot].obstacles[cam] = std::move(o);
-          annotate(p.robot, cam, stamp);
-        }
-        break;
-      case Extra::obstacle_model:
-        if (auto m = decode<nao::ObstacleModel>(p.topic, p.cdr); m && !p.channels.empty())
-          send(p.channels[0], obstacle_scene(*m, p.robot));
-        break;
-      case Extra::truth:
-        if (auto g = decode<nao::GroundTruth>(p.topic, p.cdr); g && !p.channels.empty())
-          send(p.channels[0], ground_truth_scene(*g, p.robot));
-        break;
-      case Extra::none:
-        break;
-    }
-  }
-
   void convert_loop()
   {
     std::unique_lock lock(conv_mu);
@@ -349,7 +208,7 @@ struct LiveBridge::Impl : public fdds::DomainParticipantListener {
       Pending p = std::move(pending.begin()->second);
       pending.erase(pending.begin());
       lock.unlock();
-      convert(p);
+      derived.convert(p.robot, spec(p.topic).name, spec(p.topic).type, p.cdr, p.channels, wall_ns());
       lock.lock();
     }
   }
@@ -401,8 +260,12 @@ LiveBridge::~LiveBridge()
 
 LiveStats LiveBridge::stats() const
 {
+  const auto d = impl_->derived.stats();
   std::lock_guard lock(impl_->mu);
-  return impl_->counters;
+  LiveStats s = impl_->counters;
+  s.converted = d.converted;
+  s.malformed = d.malformed;
+  return s;
 }
 
 }  // namespace naostack::foxglove

@@ -1,12 +1,7 @@
 // The live side of the Foxglove bridge: every naostack topic of every robot (DDS partition), read
 // raw from all partitions, as channels of a foxglove::Server.
-//   <robot>/<topic>                       cdr, the IDL as omgidl schema (as naostack-log mcap)
-//   <robot>/foxglove/<camera>/thumbnail   foxglove.RawImage from nao/thumbnail
-//   <robot>/foxglove/<camera>/image       foxglove.RawImage from nao/camera/<camera>
-//   <robot>/foxglove/<camera>/annotations foxglove.ImageAnnotations (field boundary, visual
-//   <robot>/foxglove/<camera>/thumbnail_annotations   obstacles) on the image / the thumbnail
-//   <robot>/foxglove/obstacles            foxglove.SceneUpdate from nao/obstacle_model
-//   <robot>/foxglove/ground_truth         foxglove.SceneUpdate from sim/ground_truth
+//   <robot>/<topic>            cdr, the IDL as omgidl schema (as naostack-log mcap)
+//   <robot>/foxglove/...       the foxglove.* channels of derived.hpp
 // A robot's channels appear when DDS discovers its first writer of the topic and go when its last
 // one is gone (removed, or its participant's lease ran out). A sample is copied only when a client
 // subscribed to one of its channels; the foxglove.* conversions run on a thread of their own with

@@ -8,6 +8,7 @@
 #include <thread>
 #include <vector>
 
+#include "monitor/foxglove/derived.hpp"
 #include "services/logger/log_reader.hpp"
 #include "tools/log/schema.hpp"
 
@@ -39,7 +40,9 @@ struct LogPlayer::Impl {
   Server& server;
   std::string file;
   logger::FileHeader h;
-  std::vector<ChannelId> channel;  // per topic of the header
+  std::vector<ChannelId> channel;             // per topic of the header
+  std::vector<std::vector<ChannelId>> extra;  // its foxglove.* channels
+  Derived derived{server};
 
   std::mutex mu;
   std::condition_variable cv;
@@ -136,9 +139,13 @@ struct LogPlayer::Impl {
         continue;  // a request may have come
       }
       lock.unlock();
-      const ChannelId ch = channel[rec->header.topic];
-      if (server.subscribed(ch)) {
-        server.publish(ch, t, std::make_shared<const std::vector<uint8_t>>(rec->cdr, rec->cdr + rec->header.length));
+      const auto topic = rec->header.topic;
+      const ChannelId ch = channel[topic];
+      const bool convert = derived.wanted(h.robot, h.topics[topic].name, extra[topic]);
+      if (server.subscribed(ch) || convert) {
+        auto p = std::make_shared<const std::vector<uint8_t>>(rec->cdr, rec->cdr + rec->header.length);
+        if (server.subscribed(ch)) server.publish(ch, t, p);
+        if (convert) derived.convert(h.robot, h.topics[topic].name, h.topics[topic].type, p, extra[topic], t);
       }
       server.time(t);
       ++index;
@@ -169,6 +176,7 @@ LogPlayer::LogPlayer(Server& server, const std::string& file) : impl_(std::make_
     const auto s = logtool::topic_schema(t.type, im.h.idl_text);
     im.channel.push_back(
         server.add_channel({im.h.robot + "/" + t.name, logtool::kMessageEncoding, s.name, s.data, s.encoding}));
+    im.extra.push_back(im.derived.add(im.h.robot, t.name));
   }
   server.on_playback([&im](const PlaybackRequest& r) { im.request(r); });
   im.thread = std::thread([&im] { im.run(); });

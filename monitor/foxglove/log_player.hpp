@@ -1,7 +1,8 @@
 // The replay side of the Foxglove bridge: a naostack log file served as channels of a
 // foxglove::Server with the protocol's ranged playback (the data's time range in the server info,
 // play / pause / speed / seek requests answered with the playback state, time messages as it goes).
-//   <robot>/<topic>   cdr, the log's own IDL as omgidl schema: the channels naostack-log mcap writes
+//   <robot>/<topic>        cdr, the log's own IDL as omgidl schema: the channels naostack-log mcap writes
+//   <robot>/foxglove/...   the foxglove.* channels of derived.hpp (thumbnails, annotations, scenes)
 // Message timestamps are the records' wall-clock times as naostack-log mcap gives them
 // (logtool::log_time_ns). A seek restarts reading at the file's start and skips what lies before
 // the seek time (blocks are Snappy-compressed; skipping is decompression speed).

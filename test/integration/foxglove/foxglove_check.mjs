@@ -267,7 +267,8 @@ async function replay() {
   const expected = JSON.parse(args[0]);  // {robot, topics: [..], start_ns, end_ns, records: [[topic, seq, t_ns], ...]}
   const c = connect("R");
   await c.open;
-  await until(() => c.info && c.channels.size === expected.topics.length, 5000, "no serverInfo or channels");
+  const cdrCount = () => [...c.channels.values()].filter((ch) => ch.encoding === "cdr").length;
+  await until(() => c.info && cdrCount() === expected.topics.length, 5000, "no serverInfo or channels");
   const caps = c.info.capabilities;
   if (!caps.includes("rangedPlayback") || !caps.includes("time")) fail(`capabilities ${caps}`);
   const ns = (t) => BigInt(t.sec) * 1000000000n + BigInt(t.nsec);
@@ -275,6 +276,11 @@ async function replay() {
     fail(`data range ${JSON.stringify([c.info.dataStartTime, c.info.dataEndTime])}, expected ${expected.start_ns}..${expected.end_ns}`);
   const subs = new Map();
   for (const t of expected.topics) subs.set(c.subscribe(`${expected.robot}/${t}`), t);
+  // The foxglove.* scene made from the log's obstacle model, as live.
+  const sceneTopic = `${expected.robot}/foxglove/obstacles`;
+  await until(() => c.channels.has(sceneTopic), 3000, `no ${sceneTopic}`);
+  const scene = c.subscribe(sceneTopic);
+  const scenes = c.messages.get(scene);
   await sleep(300);
   // Everything arrived so far, in arrival order across channels: [topic, seq, t].
   const arrived = () => {
@@ -285,7 +291,7 @@ async function replay() {
     }
     return all.sort((x, y) => (x.t < y.t ? -1 : x.t > y.t ? 1 : x.at - y.at));
   };
-  const count = () => [...c.messages.values()].reduce((n, l) => n + l.length, 0);
+  const count = () => [...subs.keys()].reduce((n, id) => n + c.messages.get(id).length, 0);
   if (count() !== 0) fail("records before play (the player starts paused)");
   const n = expected.records.length;
   playbackRequest(c, { play: true, speed: 4, id: "play-1" });
@@ -301,6 +307,8 @@ async function replay() {
   await until(() => c.states.some((s) => s.status === 3), 15000, "playback did not end");
   await sleep(200);
   const first = arrived();
+  const scenesFirst = scenes.length;
+  const sceneMsg = scenes.length ? checkFoxglove(c.channels.get(sceneTopic), scenes.at(-1).data) : null;
   const inOrder = first.every((r, i) => r.topic === expected.records[i]?.[0] && r.seq === expected.records[i][1] &&
                                         r.t === BigInt(expected.records[i][2]));
   // Seek back to the record at 3/4 and play to the end again.
@@ -319,7 +327,8 @@ async function replay() {
     during_pause: afterPause - atPause, time_messages: c.times,
     after_seek: second.length, expected_after_seek: n - k, seek_in_order: seekOk,
     seek_state: seekState && { didSeek: seekState.didSeek, currentNs: String(seekState.currentNs), status: seekState.status },
-    seek_ns: String(seekNs), errors: c.errors })}`);
+    seek_ns: String(seekNs), scenes: scenesFirst,
+    scene_cylinders: sceneMsg ? sceneMsg.entities[0].cylinders.length : -1, errors: c.errors })}`);
   c.client.close();
   say("DONE");
   process.exit(0);

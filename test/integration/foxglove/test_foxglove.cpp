@@ -5,7 +5,7 @@
 //   live:    channels with schemas, health decoded into the values published, foxglove.* messages
 //            valid against Foxglove's schemas, a client that never reads does not slow another,
 //            a robot's channels go when it does; also through naostack-monitor --foxglove.
-//   replay:  a log made here, every record in order, pause, seek.
+//   replay:  a log made here, every record in order, pause, seek, its foxglove.* scene.
 // node and the npm packages (npm ci in this folder, as scripts/test.sh does) are required: without
 // them these tests fail and say so; they never skip.
 #include <gtest/gtest.h>
@@ -46,7 +46,10 @@ std::string missing_node()
   return "";
 }
 
-std::string node() { return fs::exists("/usr/bin/node") ? "/usr/bin/node" : "/usr/local/bin/node"; }
+std::string node()
+{
+  return fs::exists("/usr/bin/node") ? "/usr/bin/node" : "/usr/local/bin/node";
+}
 
 Json json_after(const std::string& line, const std::string& prefix)
 {
@@ -111,7 +114,7 @@ TEST(Foxglove, LiveChannelsDecodeValidateKeepTheirRateBesideAStalledClientAndGoW
   EXPECT_EQ(image["bytes"].num, 614400);
   const Json& ann = f["alice/foxglove/upper/annotations"];
   EXPECT_EQ(ann["schema"].str, "foxglove.ImageAnnotations");
-  EXPECT_GE(ann["circles"].num, 1) << fox;  // the visual obstacles' feet
+  EXPECT_GE(ann["circles"].num, 1) << fox;         // the visual obstacles' feet
   ASSERT_EQ(ann["points"].arr.size(), 2u) << fox;  // hull and spots of the boundary
   EXPECT_GE(ann["points"][0].num, 2) << fox;
   EXPECT_EQ(f["alice/foxglove/obstacles"]["frame"].str, "alice");
@@ -141,7 +144,7 @@ TEST(Foxglove, LiveChannelsDecodeValidateKeepTheirRateBesideAStalledClientAndGoW
   const std::string removed = check.next_line_starting("REMOVED ", 30000ms);
   ASSERT_FALSE(removed.empty()) << check.out();
   const Json rm = json_after(removed, "REMOVED ");
-  EXPECT_GE(rm["removed"].num, 10) << removed;  // every channel of alice
+  EXPECT_GE(rm["removed"].num, 10) << removed;      // every channel of alice
   EXPECT_GE(rm["sim_channels"].num, 5) << removed;  // simbot's stay
   EXPECT_LE(rm["s"].num, 5) << removed;
   EXPECT_EQ(check.next_line_starting("ERRORS ", 5000ms), "ERRORS []");
@@ -222,6 +225,9 @@ TEST(Foxglove, ReplayDeliversEveryRecordInOrderPausesAndSeeks)
     } else {
       nao::ObstacleModel s;
       s.header().seq(static_cast<uint32_t>(i));
+      nao::TrackedObstacle o;
+      o.position_m().x(1.5f);
+      s.obstacles().push_back(o);
       bytes = cdr("nao::ObstacleModel", s);
     }
     rh.length = static_cast<uint32_t>(bytes.size());
@@ -261,6 +267,8 @@ TEST(Foxglove, ReplayDeliversEveryRecordInOrderPausesAndSeeks)
   EXPECT_TRUE(r["seek_in_order"].b) << line;
   EXPECT_TRUE(r["seek_state"]["didSeek"].b) << line;
   EXPECT_EQ(r["seek_state"]["currentNs"].str, r["seek_ns"].str) << line;
+  EXPECT_EQ(r["scenes"].num, n / 2) << line;  // a foxglove.SceneUpdate per obstacle model record
+  EXPECT_EQ(r["scene_cylinders"].num, 1) << line;
   EXPECT_EQ(r["errors"].arr.size(), 0u) << line;
   EXPECT_EQ(check.next_line_starting("DONE", 10000ms), "DONE");
   EXPECT_EQ(check.wait(10s), 0) << check.out();
