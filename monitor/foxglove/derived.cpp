@@ -72,6 +72,22 @@ struct Derived::Impl {
     counters.converted++;
   }
 
+  // Keeps a boundary or visual obstacles sample as the robot's newest of its camera and redraws.
+  template <class T>
+  void keep_and_annotate(const std::string& robot, const std::string& type, const Payload& p, uint64_t ts,
+                         std::unique_ptr<T> (Robot::*slot)[2])
+  {
+    auto sample = decode<T>(type, p);
+    if (!sample || sample->camera() > 1) return;
+    const unsigned cam = sample->camera();
+    const uint64_t stamp = sample->header().stamp_ns();
+    {
+      std::lock_guard lock(mu);
+      (robots[robot].*slot)[cam] = std::move(sample);
+    }
+    annotate(robot, cam, stamp, ts);
+  }
+
   // Draws the robot's newest boundary and obstacles of a camera on its annotation channels.
   void annotate(const std::string& robot, unsigned cam, uint64_t stamp_ns, uint64_t ts)
   {
@@ -93,7 +109,8 @@ struct Derived::Impl {
   }
 };
 
-Derived::Derived(Server& server) : impl_(std::make_unique<Impl>(server)) {}
+Derived::Derived(Server& server) : impl_(std::make_unique<Impl>(server))
+{}
 Derived::~Derived() = default;
 
 std::vector<ChannelId> Derived::add(const std::string& robot, const std::string& topic)
@@ -102,22 +119,32 @@ std::vector<ChannelId> Derived::add(const std::string& robot, const std::string&
   const std::string base = robot + "/foxglove/";
   std::vector<ChannelId> out;
   switch (kind_of(topic)) {
-  case Kind::thumbnail:
-    for (const char* cam : kCameras) out.push_back(im.channel(base + cam + "/thumbnail", kRawImage));
-    break;
-  case Kind::camera_upper: out.push_back(im.channel(base + "upper/image", kRawImage)); break;
-  case Kind::camera_lower: out.push_back(im.channel(base + "lower/image", kRawImage)); break;
-  case Kind::boundary: {
-    for (const char* cam : kCameras) out.push_back(im.channel(base + cam + "/annotations", kImageAnnotations));
-    for (const char* cam : kCameras) out.push_back(im.channel(base + cam + "/thumbnail_annotations", kImageAnnotations));
-    std::lock_guard lock(im.mu);
-    im.robots[robot].annotations = out;
-    break;
-  }
-  case Kind::obstacle_model: out.push_back(im.channel(base + "obstacles", kSceneUpdate)); break;
-  case Kind::truth: out.push_back(im.channel(base + "ground_truth", kSceneUpdate)); break;
-  case Kind::visual_obstacles:  // drawn on the boundary's annotations
-  case Kind::none: break;
+    case Kind::thumbnail:
+      for (const char* cam : kCameras) out.push_back(im.channel(base + cam + "/thumbnail", kRawImage));
+      break;
+    case Kind::camera_upper:
+      out.push_back(im.channel(base + "upper/image", kRawImage));
+      break;
+    case Kind::camera_lower:
+      out.push_back(im.channel(base + "lower/image", kRawImage));
+      break;
+    case Kind::boundary: {
+      for (const char* cam : kCameras) out.push_back(im.channel(base + cam + "/annotations", kImageAnnotations));
+      for (const char* cam : kCameras)
+        out.push_back(im.channel(base + cam + "/thumbnail_annotations", kImageAnnotations));
+      std::lock_guard lock(im.mu);
+      im.robots[robot].annotations = out;
+      break;
+    }
+    case Kind::obstacle_model:
+      out.push_back(im.channel(base + "obstacles", kSceneUpdate));
+      break;
+    case Kind::truth:
+      out.push_back(im.channel(base + "ground_truth", kSceneUpdate));
+      break;
+    case Kind::visual_obstacles:  // drawn on the boundary's annotations
+    case Kind::none:
+      break;
   }
   return out;
 }
@@ -151,46 +178,31 @@ void Derived::convert(const std::string& robot, const std::string& topic, const 
 {
   auto& im = *impl_;
   switch (kind_of(topic)) {
-  case Kind::thumbnail:
-    if (auto t = im.decode<nao::Thumbnail>(type, p); t && t->camera() < 2 && channels.size() == 2)
-      im.send(channels[t->camera()], ts, thumbnail_image(*t, robot));
-    break;
-  case Kind::camera_upper:
-  case Kind::camera_lower:
-    if (auto i = im.decode<nao::CameraImage>(type, p); i && !channels.empty())
-      im.send(channels[0], ts, camera_image(*i, robot));
-    break;
-  case Kind::boundary:
-    if (auto b = im.decode<nao::FieldBoundary>(type, p); b && b->camera() < 2) {
-      const unsigned cam = b->camera();
-      const uint64_t stamp = b->header().stamp_ns();
-      {
-        std::lock_guard lock(im.mu);
-        im.robots[robot].boundary[cam] = std::move(b);
-      }
-      im.annotate(robot, cam, stamp, ts);
-    }
-    break;
-  case Kind::visual_obstacles:
-    if (auto o = im.decode<nao::VisualObstacles>(type, p); o && o->camera() < 2) {
-      const unsigned cam = o->camera();
-      const uint64_t stamp = o->header().stamp_ns();
-      {
-        std::lock_guard lock(im.mu);
-        im.robots[robot].obstacles[cam] = std::move(o);
-      }
-      im.annotate(robot, cam, stamp, ts);
-    }
-    break;
-  case Kind::obstacle_model:
-    if (auto m = im.decode<nao::ObstacleModel>(type, p); m && !channels.empty())
-      im.send(channels[0], ts, obstacle_scene(*m, robot));
-    break;
-  case Kind::truth:
-    if (auto g = im.decode<nao::GroundTruth>(type, p); g && !channels.empty())
-      im.send(channels[0], ts, ground_truth_scene(*g, robot));
-    break;
-  case Kind::none: break;
+    case Kind::thumbnail:
+      if (auto t = im.decode<nao::Thumbnail>(type, p); t && t->camera() < 2 && channels.size() == 2)
+        im.send(channels[t->camera()], ts, thumbnail_image(*t, robot));
+      break;
+    case Kind::camera_upper:
+    case Kind::camera_lower:
+      if (auto i = im.decode<nao::CameraImage>(type, p); i && !channels.empty())
+        im.send(channels[0], ts, camera_image(*i, robot));
+      break;
+    case Kind::boundary:
+      im.keep_and_annotate<nao::FieldBoundary>(robot, type, p, ts, &Impl::Robot::boundary);
+      break;
+    case Kind::visual_obstacles:
+      im.keep_and_annotate<nao::VisualObstacles>(robot, type, p, ts, &Impl::Robot::obstacles);
+      break;
+    case Kind::obstacle_model:
+      if (auto m = im.decode<nao::ObstacleModel>(type, p); m && !channels.empty())
+        im.send(channels[0], ts, obstacle_scene(*m, robot));
+      break;
+    case Kind::truth:
+      if (auto g = im.decode<nao::GroundTruth>(type, p); g && !channels.empty())
+        im.send(channels[0], ts, ground_truth_scene(*g, robot));
+      break;
+    case Kind::none:
+      break;
   }
 }
 

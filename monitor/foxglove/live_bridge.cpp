@@ -83,6 +83,7 @@ struct LiveBridge::Impl : public fdds::DomainParticipantListener {
   std::condition_variable conv_cv;
   std::map<std::pair<std::string, size_t>, Pending> pending;
   bool stopping = false;
+  std::pair<std::string, size_t> last_converted;  // converter thread only
   std::thread converter;
 
   // The raw readers' sinks, one per topic.
@@ -205,8 +206,13 @@ struct LiveBridge::Impl : public fdds::DomainParticipantListener {
         conv_cv.wait(lock);
         continue;
       }
-      Pending p = std::move(pending.begin()->second);
-      pending.erase(pending.begin());
+      // Round robin over the pending channels: a camera image that is always pending (its
+      // conversion is the slowest) must not starve the others.
+      auto it = pending.upper_bound(last_converted);
+      if (it == pending.end()) it = pending.begin();
+      last_converted = it->first;
+      Pending p = std::move(it->second);
+      pending.erase(it);
       lock.unlock();
       derived.convert(p.robot, spec(p.topic).name, spec(p.topic).type, p.cdr, p.channels, wall_ns());
       lock.lock();

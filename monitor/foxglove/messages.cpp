@@ -192,16 +192,19 @@ json obstacle_cylinder(double x, double y, double diameter)
           {"color", color(1.0, 0.3, 0.1, 0.8)}};
 }
 
-json image(const std::string& frame, uint64_t ns, uint32_t w, uint32_t h, const char* encoding, uint32_t step,
-           const uint8_t* data, size_t n)
+// The image's JSON with its pixels as base64 spliced in last: base64 needs no escaping, and a
+// camera image's 819,200 characters are then copied once instead of scanned and copied again.
+std::string image(const std::string& frame, uint64_t ns, uint32_t w, uint32_t h, const char* encoding, uint32_t step,
+                  const uint8_t* data, size_t n)
 {
-  return {{"timestamp", stamp(ns)},
-          {"frame_id", frame},
-          {"width", w},
-          {"height", h},
-          {"encoding", encoding},
-          {"step", step},
-          {"data", monitor::base64(data, n)}};
+  std::string out = json{{"timestamp", stamp(ns)}, {"frame_id", frame}, {"width", w}, {"height", h},
+                         {"encoding", encoding},   {"step", step}}
+                        .dump();
+  out.pop_back();  // the closing brace
+  out += ",\"data\":\"";
+  out += monitor::base64(data, n);
+  out += "\"}";
+  return out;
 }
 
 }  // namespace
@@ -230,8 +233,7 @@ std::string thumbnail_image(const nao::Thumbnail& t, const std::string& robot)
   }
   const uint32_t rows = w ? static_cast<uint32_t>(n / w) : 0;
   return image(camera_frame(robot, t.camera()), t.header().stamp_ns(), 2 * w, rows, "rgb8", 6 * w, rgb.data(),
-               rgb.size())
-      .dump();
+               rgb.size());
 }
 
 std::string camera_image(const nao::CameraImage& i, const std::string& robot)
@@ -239,8 +241,7 @@ std::string camera_image(const nao::CameraImage& i, const std::string& robot)
   const size_t n = std::min(static_cast<size_t>(i.width()) * i.height() * 2, i.data().size());
   const uint32_t rows = i.width() ? static_cast<uint32_t>(n / (2 * i.width())) : 0;
   return image(camera_frame(robot, i.camera()), i.header().stamp_ns(), i.width(), rows, "yuyv", 2 * i.width(),
-               i.data().data(), n)
-      .dump();
+               i.data().data(), n);
 }
 
 std::string image_annotations(const nao::FieldBoundary* boundary, const nao::VisualObstacles* obstacles, double sx,

@@ -11,7 +11,7 @@
 // BridgeCpu/1  one client subscribed to every cdr channel of both robots
 // BridgeCpu/2  ... and to every foxglove.* channel (images, annotations, scenes as JSON)
 //            Counters cpu_pct (the bridge process's user + system time over wall time, 100 = one
-//            core), rx_MBps and rx_frames_per_s at the client, over 5 s.
+//            core), rx_MBps, rx_frames_per_s and rx_foxglove_frames_per_s (json) at the client, 5 s.
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -227,8 +227,9 @@ public:
   explicit Client(int port)
   {
     ws_.next_layer().connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), static_cast<uint16_t>(port)));
-    ws_.set_option(websocket::stream_base::decorator(
-        [](websocket::request_type& r) { r.set(boost::beast::http::field::sec_websocket_protocol, "foxglove.websocket.v1"); }));
+    ws_.set_option(websocket::stream_base::decorator([](websocket::request_type& r) {
+      r.set(boost::beast::http::field::sec_websocket_protocol, "foxglove.websocket.v1");
+    }));
     ws_.handshake("127.0.0.1", "/");
     thread_ = std::thread([this] { run(); });
     std::this_thread::sleep_for(std::chrono::milliseconds(500));  // advertisements
@@ -258,7 +259,7 @@ public:
     ws_.write(net::buffer(m));
     return static_cast<int>(subs.size());
   }
-  std::atomic<uint64_t> bytes{0}, frames{0};
+  std::atomic<uint64_t> bytes{0}, frames{0}, json_frames{0};
   std::mutex lat_mu;
   std::vector<double> latency_us;  // odometry of robot0
   std::atomic<bool> measure{false};
@@ -290,6 +291,7 @@ private:
           std::lock_guard lock(mu_);
           auto it = topic_of_.find(sub);
           odo = it != topic_of_.end() && it->second == "robot0/nao/odometry";
+          if (it != topic_of_.end() && channels_[it->second].second == "json") json_frames++;
         }
         if (odo && measure && d.size() >= 13 + 4 + 8) {
           uint64_t stamp = 0;
@@ -305,7 +307,7 @@ private:
   websocket::stream<tcp::socket> ws_{ioc_};
   std::mutex mu_, write_mu_;
   std::map<std::string, std::pair<uint32_t, std::string>> channels_;  // topic -> id, encoding
-  std::map<uint32_t, std::string> topic_of_;                         // subscription -> topic
+  std::map<uint32_t, std::string> topic_of_;                          // subscription -> topic
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
@@ -320,8 +322,8 @@ public:
     o.robot = "bench-reader";
     o.name = "bench-odometry-reader";
     p_ = std::make_unique<runtime::Participant>(o);
-    reader_ = p_->create_reader(topics::odometry.name, topics::odometry.type_name, topics::odometry.profile, this,
-                                "robot0");
+    reader_ =
+        p_->create_reader(topics::odometry.name, topics::odometry.type_name, topics::odometry.profile, this, "robot0");
   }
   ~OdometryReader() { p_->destroy(reader_); }
   void on_data_available(fdds::DataReader* r) override
@@ -387,7 +389,7 @@ void bridge_cpu(benchmark::State& state)
 {
   robots();
   const int mode = static_cast<int>(state.range(0));
-  double cpu_pct = 0, mbps = 0, fps = 0;
+  double cpu_pct = 0, mbps = 0, fps = 0, json_fps = 0;
   int subscribed = 0;
   for (auto _ : state) {
     Bridge b;
@@ -401,6 +403,7 @@ void bridge_cpu(benchmark::State& state)
     std::this_thread::sleep_for(std::chrono::seconds(1));
     const double cpu0 = b.cpu_s();
     const uint64_t bytes0 = c ? c->bytes.load() : 0, frames0 = c ? c->frames.load() : 0;
+    const uint64_t json0 = c ? c->json_frames.load() : 0;
     const auto t0 = std::chrono::steady_clock::now();
     std::this_thread::sleep_for(std::chrono::seconds(5));
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -408,11 +411,13 @@ void bridge_cpu(benchmark::State& state)
     if (c) {
       mbps = static_cast<double>(c->bytes - bytes0) / wall / 1e6;
       fps = static_cast<double>(c->frames - frames0) / wall;
+      json_fps = static_cast<double>(c->json_frames - json0) / wall;
     }
   }
   state.counters["cpu_pct"] = cpu_pct;
   state.counters["rx_MBps"] = mbps;
   state.counters["rx_frames_per_s"] = fps;
+  state.counters["rx_foxglove_frames_per_s"] = json_fps;
   state.counters["channels"] = subscribed;
   const char* what[] = {"no client (baseline)", "every cdr channel", "every cdr + foxglove.* channel"};
   state.SetLabel(what[mode]);

@@ -127,8 +127,7 @@ TEST(FoxgloveMessages, SchemasAreKnownByNameOnly)
     const json s = json::parse(foxglove::json_schema(name));
     EXPECT_EQ(s["title"], name);
   }
-  EXPECT_EQ(json::parse(foxglove::json_schema(foxglove::kRawImage))["properties"]["data"]["contentEncoding"],
-            "base64");
+  EXPECT_EQ(json::parse(foxglove::json_schema(foxglove::kRawImage))["properties"]["data"]["contentEncoding"], "base64");
   EXPECT_THROW(foxglove::json_schema("foxglove.Nothing"), std::invalid_argument);
 }
 
@@ -152,7 +151,7 @@ TEST(FoxglovePlayback, ARequestParsesAndTruncatedOnesAreRefused)
   EXPECT_EQ(*r->seek_ns, seek);
   EXPECT_EQ(r->request_id, "r-17");
   EXPECT_FALSE(foxglove::parse_playback_request(d.data(), d.size() - 1));  // id cut short
-  EXPECT_FALSE(foxglove::parse_playback_request(d.data(), 17));           // header cut short
+  EXPECT_FALSE(foxglove::parse_playback_request(d.data(), 17));            // header cut short
   d[0] = 7;
   EXPECT_FALSE(foxglove::parse_playback_request(d.data(), d.size()));  // no such command
   d[0] = 0;
