@@ -10,8 +10,8 @@ namespace naostack::chaos {
 
 std::vector<std::string> all_kinds()
 {
-  return {"kill",         "lola_drop", "lola_stall", "lola_malformed", "lola_truncated",
-          "camera_stall", "disk_full", "robot_join"};
+  return {"kill",           "lola_drop",    "lola_stall", "lola_malformed",
+          "lola_truncated", "camera_stall", "disk_full",  "robot_join"};
 }
 
 std::vector<Fault> make_schedule(const ScheduleOptions& o)
@@ -124,8 +124,9 @@ std::vector<Check> evaluate(const Observations& o, const Limits& lim)
     for (const auto& k : o.kills) {
       if (k.ready_again_s < 0 || k.ready_again_s > lim.ready_again_s) {
         c.ok = false;
-        c.detail += (c.detail.empty() ? "" : "; ") + k.process + " killed at " + fmt(k.at_s) + " s: " +
-                    (k.ready_again_s < 0 ? std::string("never ready again") : "ready after " + fmt(k.ready_again_s) + " s");
+        c.detail +=
+            (c.detail.empty() ? "" : "; ") + k.process + " killed at " + fmt(k.at_s) + " s: " +
+            (k.ready_again_s < 0 ? std::string("never ready again") : "ready after " + fmt(k.ready_again_s) + " s");
       }
       worst = std::max(worst, k.ready_again_s);
     }
@@ -202,9 +203,10 @@ std::vector<Check> evaluate(const Observations& o, const Limits& lim)
                     (w.detail.empty() ? "" : " (" + w.detail + ")");
       } else if (until > deadline) {
         c.ok = false;
-        c.detail += (c.detail.empty() ? "" : "; ") + w.name + " raised at " + fmt(w.raised_s) + " s " +
-                    (w.cleared_s < 0 ? std::string("still raised at the end") : "cleared only at " + fmt(w.cleared_s) + " s") +
-                    ", its faults were over by " + fmt(deadline - clear_allowance_s(w.name)) + " s";
+        c.detail +=
+            (c.detail.empty() ? "" : "; ") + w.name + " raised at " + fmt(w.raised_s) + " s " +
+            (w.cleared_s < 0 ? std::string("still raised at the end") : "cleared only at " + fmt(w.cleared_s) + " s") +
+            ", its faults were over by " + fmt(deadline - clear_allowance_s(w.name)) + " s";
       }
     }
     if (c.ok) c.detail = std::to_string(o.warnings.size()) + " warnings, each raised by a fault and cleared after it";
@@ -223,8 +225,8 @@ std::vector<Check> evaluate(const Observations& o, const Limits& lim)
       }
       if (!seen) {
         c.ok = false;
-        c.detail += (c.detail.empty() ? "" : "; ") + f.kind + " at " + fmt(f.at_s) + " s raised no '" +
-                    f.expect_warning + "'";
+        c.detail +=
+            (c.detail.empty() ? "" : "; ") + f.kind + " at " + fmt(f.at_s) + " s raised no '" + f.expect_warning + "'";
       }
     }
     if (c.ok) c.detail = std::to_string(n) + " faults that must warn, each did";

@@ -26,9 +26,9 @@ struct Fault {
 struct ScheduleOptions {
   uint32_t seed = 1;
   double duration_s = 180;
-  double first_s = 15;             // steady state first
+  double first_s = 15;  // steady state first
   double gap_min_s = 5, gap_max_s = 8;
-  double quiet_end_s = 30;         // no new fault this close to the end: every one can clear
+  double quiet_end_s = 30;                // no new fault this close to the end: every one can clear
   std::vector<std::string> kill_targets;  // processes that may be killed
   std::vector<std::string> kinds;         // the kinds to use (all by default)
   std::string join_robot = "chaos2";      // robot_join: the robot that joins and leaves
@@ -59,7 +59,7 @@ struct KillResult {
 struct ProcessSeries {
   std::string name;
   uint32_t pid = 0;
-  double started_s = 0;                              // first seen
+  double started_s = 0;                               // first seen
   std::vector<std::pair<double, double>> rss_mb;      // (t, MB)
   std::vector<std::pair<double, uint32_t>> open_fds;  // (t, count)
 };
@@ -87,7 +87,7 @@ struct Observations {
   std::map<std::string, std::vector<std::pair<double, double>>> monitor_age_s;
   std::map<std::string, std::vector<std::pair<double, bool>>> monitor_online;
   std::map<std::string, uint64_t> drops;  // per topic, as its producer or consumer counts them
-  std::vector<std::string> notes;  // e.g. a fault kind that could not run here, and why
+  std::vector<std::string> notes;         // e.g. a fault kind that could not run here, and why
   int launcher_exit = 0;
 };
 
@@ -97,10 +97,10 @@ struct Check {
   std::string detail;
 };
 struct Limits {
-  double ready_again_s = 2.0;      // a killed service ready again within this
-  double rss_growth_mb = 5.0;      // after the first minute of a process's life
+  double ready_again_s = 2.0;  // a killed service ready again within this
+  double rss_growth_mb = 5.0;  // after the first minute of a process's life
   double rss_after_s = 60.0;
-  double fault_grace_s = 2.0;      // LoLA misses this long after a LoLA fault or a kill of hal/sim
+  double fault_grace_s = 2.0;  // LoLA misses this long after a LoLA fault or a kill of hal/sim
 };
 std::vector<Check> evaluate(const Observations& o, const Limits& limits = {});
 

@@ -67,6 +67,10 @@ void usage(std::ostream& o)
        "  --report FILE          write the JSON report here as well as to stdout\n"
        "  --check                exit 1 if any check of the report failed\n"
        "  --plan                 print the fault schedule (JSON) and exit, running nothing\n"
+       "  --steady               no faults: the steady state, where any warning is a false alarm\n"
+       "  --stack FILE           run this stack file (e.g. config/stacks/sim.yaml, the main job) instead\n"
+       "                         of the sim stack with the run's own sockets and log disk; with --steady\n"
+       "  --browser              the monitor's page open in headless Chromium for the whole run\n"
        "  --kinds a,b            only these faults (kill, lola_drop, lola_stall, lola_malformed,\n"
        "                         lola_truncated, camera_stall, disk_full, robot_join)\n"
        "  --kill-targets a,b     processes a kill may hit (default every one but the simulator)\n"
@@ -204,7 +208,7 @@ public:
   // Full: the tmpfs shrunk to what it holds plus a little, the rest taken by a ballast file.
   bool fill(std::string& error)
   {
-    struct statvfs s{};
+    struct statvfs s {};
     if (::statvfs(dir_.c_str(), &s) != 0) return error = std::strerror(errno), false;
     const uint64_t used = static_cast<uint64_t>(s.f_blocks - s.f_bfree) * s.f_frsize;
     const std::string opt = "size=" + std::to_string(used + (4u << 20));
@@ -265,6 +269,9 @@ struct Args {
   std::string report;
   bool check = false;
   bool plan = false;
+  bool steady = false;
+  bool browser = false;
+  fs::path stack;
   std::vector<std::string> kinds;
   std::vector<std::string> kill_targets;
   int domain = -1;
@@ -302,17 +309,34 @@ int main(int argc, char** argv)
                                       std::to_string(hi) + "]");
         return d;
       };
-      if (k == "--seconds") a.seconds = number(30, 86400);
-      else if (k == "--minutes") a.seconds = number(0.5, 1440) * 60;
-      else if (k == "--seed") a.seed = static_cast<uint32_t>(number(0, 4294967295.0));
-      else if (k == "--report") a.report = value();
-      else if (k == "--check") a.check = true;
-      else if (k == "--plan") a.plan = true;
-      else if (k == "--domain") a.domain = static_cast<int>(number(0, 232));
-      else if (k == "--monitor-port") a.monitor_port = static_cast<int>(number(1024, 65535));
-      else if (k == "--work-dir") a.work = value();
-      else if (k == "--bin-dir") a.bin = value();
-      else if (k == "--config-dir") a.config = value();
+      if (k == "--seconds")
+        a.seconds = number(30, 86400);
+      else if (k == "--minutes")
+        a.seconds = number(0.5, 1440) * 60;
+      else if (k == "--seed")
+        a.seed = static_cast<uint32_t>(number(0, 4294967295.0));
+      else if (k == "--report")
+        a.report = value();
+      else if (k == "--check")
+        a.check = true;
+      else if (k == "--plan")
+        a.plan = true;
+      else if (k == "--steady")
+        a.steady = true;
+      else if (k == "--browser")
+        a.browser = true;
+      else if (k == "--stack")
+        a.stack = value();
+      else if (k == "--domain")
+        a.domain = static_cast<int>(number(0, 232));
+      else if (k == "--monitor-port")
+        a.monitor_port = static_cast<int>(number(1024, 65535));
+      else if (k == "--work-dir")
+        a.work = value();
+      else if (k == "--bin-dir")
+        a.bin = value();
+      else if (k == "--config-dir")
+        a.config = value();
       else if (k == "--kinds") {
         std::stringstream ss(value());
         const auto known = all_kinds();
@@ -361,7 +385,8 @@ int main(int argc, char** argv)
   so.duration_s = a.seconds;
   so.kinds = a.kinds;
   so.join_robot = r2;
-  so.kill_targets = {"hal_nao", "field_color", "perception", "obstacles", "logger", "health", "gamecontroller", "monitor"};
+  so.kill_targets = {"hal_nao", "field_color", "perception",     "obstacles",
+                     "logger",  "health",      "gamecontroller", "monitor"};
   for (const auto& k : a.kill_targets) {
     if (std::find(so.kill_targets.begin(), so.kill_targets.end(), k) == so.kill_targets.end()) {
       std::cerr << "naostack-chaos: --kill-targets: '" << k << "' is not a process of the stack\n";
@@ -375,6 +400,11 @@ int main(int argc, char** argv)
     so.kinds.erase(std::remove(so.kinds.begin(), so.kinds.end(), "disk_full"), so.kinds.end());
   }
   obs.faults = make_schedule(so);
+  if (!a.stack.empty() && !a.steady) {
+    std::cerr << "naostack-chaos: --stack needs --steady (faults need the run's own LoLA sockets and log disk)\n";
+    return 2;
+  }
+  if (a.steady) obs.faults.clear();
   if (a.plan) {
     obs.duration_s = a.seconds;
     std::cout << report_json(obs, {}, a.seed) << "\n";
@@ -434,6 +464,7 @@ int main(int argc, char** argv)
   std::string logger_file_now;
   std::map<int, std::pair<uint64_t, uint64_t>> camera_drops;  // camera -> dropped, not_rendered
   rt::TopicCounter c1, c2, c3, c4, c5;
+  uint64_t health_camera_dropped = 0;
   rt::Subscription<nao::LauncherStatus> s_launcher(
       part, naostack::topics::launcher_status, "", c1, node_mu,
       [&](const nao::LauncherStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
@@ -449,13 +480,15 @@ int main(int argc, char** argv)
         std::lock_guard l(mu);
         std::set<std::string> now;
         for (const auto& w : h.warning_names()) now.insert(w.to_string());
+        health_camera_dropped = std::max<uint64_t>(health_camera_dropped, h.camera_dropped());
         raised = now;
         if (!tracking) return;
         const double t = now_s() - t0;
         std::string rates;
         for (const auto& ts : h.topics()) {
           const std::string name = ts.topic().to_string();
-          if (ts.output() && (name.find(":nao/sensors") != std::string::npos || name.find(":nao/camera/") != std::string::npos))
+          if (ts.output() &&
+              (name.find(":nao/sensors") != std::string::npos || name.find(":nao/camera/") != std::string::npos))
             rates += (rates.empty() ? "" : ", ") + name + " " + std::to_string(ts.rate_hz()) + " Hz";
         }
         for (const auto& w : now) {
@@ -515,7 +548,9 @@ int main(int argc, char** argv)
   rt::TopicCounter c6;
   rt::Publication<nao::SimFault> pub_fault(part, naostack::topics::sim_fault, "", c6);
 
-  Child l1 = spawn(launcher_argv(r1, "stack-1.yaml"), a.work / "launcher-1.log");
+  std::vector<std::string> argv1 = launcher_argv(r1, "stack-1.yaml");
+  if (!a.stack.empty()) argv1[2] = fs::absolute(a.stack).string();
+  Child l1 = spawn(argv1, a.work / "launcher-1.log");
   std::cerr << "naostack-chaos: stack started (pid " << l1.pid << "), work dir " << a.work.string() << "\n";
   // Up: all ready, as the launcher says.
   const double up_deadline = now_s() + 90;
@@ -538,6 +573,15 @@ int main(int argc, char** argv)
     std::lock_guard l(mu);
     t0 = now_s();
     tracking = true;
+  }
+  Child chromium;
+  if (a.browser) {
+    fs::create_directories(a.work / "chromium");
+    chromium = spawn({"/usr/bin/chromium", "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                      "--no-first-run", "--disable-background-networking", "--disable-component-update",
+                      "--disable-sync", "--user-data-dir=" + (a.work / "chromium").string(),
+                      "http://127.0.0.1:" + std::to_string(a.monitor_port) + "/"},
+                     a.work / "chromium.log");
   }
   std::cerr << "naostack-chaos: all ready; " << obs.faults.size() << " faults over " << a.seconds << " s (seed "
             << a.seed << ")\n";
@@ -638,8 +682,10 @@ int main(int argc, char** argv)
             }
           }
         }
-        if (done || t - obs.kills[it->kill_index].at_s > 30) it = pending_kills.erase(it);
-        else ++it;
+        if (done || t - obs.kills[it->kill_index].at_s > 30)
+          it = pending_kills.erase(it);
+        else
+          ++it;
       }
     }
     // Once a second: memory and open files of every process, the monitor's view of each robot.
@@ -676,6 +722,13 @@ int main(int argc, char** argv)
   }
   for (auto& u : undo) u.second();
   undo.clear();
+  if (chromium.pid > 0) {
+    if (::waitpid(chromium.pid, nullptr, WNOHANG) == chromium.pid)
+      obs.notes.push_back("chromium exited during the run (see chromium.log)");
+    else
+      obs.notes.push_back("the monitor's page was open in headless chromium for the whole run");
+    stop_child(chromium, 5);
+  }
   {
     std::lock_guard l(mu);
     obs.duration_s = now_s() - t0;
@@ -695,6 +748,7 @@ int main(int argc, char** argv)
       obs.records_written += wd.first;
       obs.records_dropped += wd.second;
     }
+    obs.drops["camera frames lost by the drivers (team/health camera_dropped)"] = health_camera_dropped;
     for (const auto& [cam, d] : camera_drops) {
       obs.drops[std::string(cam == 0 ? "nao/camera/upper" : "nao/camera/lower") + " (driver drops)"] = d.first;
       obs.drops[std::string(cam == 0 ? "nao/camera/upper" : "nao/camera/lower") + " (not rendered, the sim's load)"] =
@@ -704,10 +758,15 @@ int main(int argc, char** argv)
   std::set<std::string> killed;
   for (const auto& f : obs.log_files) killed.insert(f.file);
   obs.log_files.clear();
-  for (const auto& e : fs::directory_iterator(a.work / "logs")) {
-    if (e.path().extension() != ".nlog") continue;
+  // Every file the logger named in its status, and every log in the run's log disk.
+  std::set<std::string> files;
+  for (const auto& [f, wd] : logger_files) files.insert(f);
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(a.work / "logs", ec))
+    if (e.path().extension() == ".nlog") files.insert(e.path().string());
+  for (const auto& file : files) {
     Observations::LogFile lf;
-    lf.file = e.path().string();
+    lf.file = file;
     lf.killed_run = killed.count(lf.file) > 0;
     try {
       naostack::logger::LogReader r(lf.file);
