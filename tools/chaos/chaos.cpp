@@ -264,223 +264,143 @@ std::vector<Check> evaluate(const Observations& o, const Limits& lim)
   return out;
 }
 
+namespace {
+
+// A JSON text written in order: values and keys get their commas themselves.
+class JsonOut {
+public:
+  JsonOut& open(char c)
+  {
+    sep();
+    s_ += c;
+    first_ = true;
+    return *this;
+  }
+  JsonOut& close(char c)
+  {
+    s_ += c;
+    first_ = false;
+    return *this;
+  }
+  JsonOut& key(const std::string& k)
+  {
+    sep();
+    runtime::append_json_string(s_, k);
+    s_ += ':';
+    first_ = true;
+    return *this;
+  }
+  JsonOut& value(const std::string& v)
+  {
+    sep();
+    runtime::append_json_string(s_, v);
+    return *this;
+  }
+  JsonOut& value(const char* v) { return value(std::string(v)); }
+  JsonOut& value(double v)
+  {
+    sep();
+    s_ += std::isfinite(v) ? fmt(v) : std::string("null");
+    return *this;
+  }
+  JsonOut& value(uint64_t v)
+  {
+    sep();
+    s_ += std::to_string(v);
+    return *this;
+  }
+  JsonOut& value(bool v)
+  {
+    sep();
+    s_ += v ? "true" : "false";
+    return *this;
+  }
+  template <class T> JsonOut& field(const std::string& k, const T& v) { return key(k).value(v); }
+  // A time series as [[t, v], ...], every `step`th point.
+  template <class V> JsonOut& series(const std::string& k, const std::vector<std::pair<double, V>>& xs, size_t step)
+  {
+    key(k).open('[');
+    for (size_t i = 0; i < xs.size(); i += step)
+      open('[').value(xs[i].first).value(static_cast<double>(xs[i].second)).close(']');
+    return close(']');
+  }
+  const std::string& str() const { return s_; }
+
+private:
+  void sep()
+  {
+    if (!first_) s_ += ',';
+    first_ = false;
+  }
+  std::string s_;
+  bool first_ = true;
+};
+
+}  // namespace
+
 std::string report_json(const Observations& o, const std::vector<Check>& checks, uint32_t seed)
 {
-  using runtime::append_json_string;
-  std::string s;
-  auto num = [&s](double v) { s += std::isfinite(v) ? fmt(v) : std::string("null"); };
-  auto key = [&s](const char* k) {
-    append_json_string(s, k);
-    s += ':';
-  };
   bool all = true;
   for (const auto& c : checks) all = all && c.ok;
-  s += '{';
-  key("ok");
-  s += all ? "true" : "false";
-  s += ",";
-  key("seed");
-  s += std::to_string(seed) + ",";
-  key("duration_s");
-  num(o.duration_s);
-  s += ",";
-  key("checks");
-  s += '[';
-  for (size_t i = 0; i < checks.size(); ++i) {
-    if (i) s += ',';
-    s += '{';
-    key("name");
-    append_json_string(s, checks[i].name);
-    s += ',';
-    key("ok");
-    s += checks[i].ok ? "true" : "false";
-    s += ',';
-    key("detail");
-    append_json_string(s, checks[i].detail);
-    s += '}';
+  JsonOut j;
+  j.open('{').field("ok", all).field("seed", uint64_t{seed}).field("duration_s", o.duration_s);
+  j.key("checks").open('[');
+  for (const auto& c : checks) j.open('{').field("name", c.name).field("ok", c.ok).field("detail", c.detail).close('}');
+  j.close(']');
+  j.key("faults").open('[');
+  for (const Fault& f : o.faults) {
+    j.open('{').field("at_s", f.at_s).field("kind", f.kind).field("target", f.target).field("arg", f.arg);
+    j.field("end_s", f.end_s).field("expect_warning", f.expect_warning).close('}');
   }
-  s += "],";
-  key("faults");
-  s += '[';
-  for (size_t i = 0; i < o.faults.size(); ++i) {
-    const Fault& f = o.faults[i];
-    if (i) s += ',';
-    s += '{';
-    key("at_s");
-    num(f.at_s);
-    s += ',';
-    key("kind");
-    append_json_string(s, f.kind);
-    s += ',';
-    key("target");
-    append_json_string(s, f.target);
-    s += ',';
-    key("arg");
-    num(f.arg);
-    s += ',';
-    key("end_s");
-    num(f.end_s);
-    s += ',';
-    key("expect_warning");
-    append_json_string(s, f.expect_warning);
-    s += '}';
+  j.close(']');
+  j.key("restarts").open('[');
+  for (const auto& k : o.kills)
+    j.open('{')
+        .field("process", k.process)
+        .field("killed_at_s", k.at_s)
+        .field("ready_again_s", k.ready_again_s)
+        .close('}');
+  j.close(']');
+  j.key("warnings").open('[');
+  for (const auto& w : o.warnings) {
+    j.open('{').field("name", w.name).field("raised_s", w.raised_s);
+    j.field("cleared_s", w.cleared_s < 0 ? NAN : w.cleared_s).field("detail", w.detail).close('}');
   }
-  s += "],";
-  key("restarts");
-  s += '[';
-  for (size_t i = 0; i < o.kills.size(); ++i) {
-    if (i) s += ',';
-    s += '{';
-    key("process");
-    append_json_string(s, o.kills[i].process);
-    s += ',';
-    key("killed_at_s");
-    num(o.kills[i].at_s);
-    s += ',';
-    key("ready_again_s");
-    num(o.kills[i].ready_again_s);
-    s += '}';
+  j.close(']');
+  j.key("lola").open('{').field("frames", o.lola_frames).field("missed_replies", o.missed_total);
+  j.field("decode_errors", o.decode_errors).field("reconnects", o.reconnects).close('}');
+  j.key("logger").open('{').field("records_written", o.records_written).field("records_dropped", o.records_dropped);
+  j.field("records_in_files", o.records_in_files).key("files").open('[');
+  for (const auto& f : o.log_files) {
+    j.open('{').field("file", f.file).field("records", f.records).field("truncated_bytes", f.truncated_bytes);
+    j.field("skipped_blocks", f.skipped_blocks).field("killed_run", f.killed_run).field("error", f.error).close('}');
   }
-  s += "],";
-  key("warnings");
-  s += '[';
-  for (size_t i = 0; i < o.warnings.size(); ++i) {
-    if (i) s += ',';
-    s += '{';
-    key("name");
-    append_json_string(s, o.warnings[i].name);
-    s += ',';
-    key("raised_s");
-    num(o.warnings[i].raised_s);
-    s += ',';
-    key("cleared_s");
-    if (o.warnings[i].cleared_s < 0)
-      s += "null";
-    else
-      num(o.warnings[i].cleared_s);
-    s += ',';
-    key("detail");
-    append_json_string(s, o.warnings[i].detail);
-    s += '}';
+  j.close(']').close('}');
+  // Every 10th sample: the series over time without a megabyte of JSON for a long run.
+  j.key("processes").open('[');
+  for (const auto& p : o.processes) {
+    j.open('{').field("name", p.name).field("pid", uint64_t{p.pid}).field("started_s", p.started_s);
+    j.series("rss_mb", p.rss_mb, 10).series("open_fds", p.open_fds, 10).close('}');
   }
-  s += "],";
-  key("lola");
-  s += '{';
-  key("frames");
-  s += std::to_string(o.lola_frames) + ",";
-  key("missed_replies");
-  s += std::to_string(o.missed_total) + ",";
-  key("decode_errors");
-  s += std::to_string(o.decode_errors) + ",";
-  key("reconnects");
-  s += std::to_string(o.reconnects) + "},";
-  key("logger");
-  s += '{';
-  key("records_written");
-  s += std::to_string(o.records_written) + ",";
-  key("records_dropped");
-  s += std::to_string(o.records_dropped) + ",";
-  key("records_in_files");
-  s += std::to_string(o.records_in_files) + ",";
-  key("files");
-  s += '[';
-  for (size_t i = 0; i < o.log_files.size(); ++i) {
-    const auto& f = o.log_files[i];
-    if (i) s += ',';
-    s += '{';
-    key("file");
-    append_json_string(s, f.file);
-    s += ',';
-    key("records");
-    s += std::to_string(f.records) + ",";
-    key("truncated_bytes");
-    s += std::to_string(f.truncated_bytes) + ",";
-    key("skipped_blocks");
-    s += std::to_string(f.skipped_blocks) + ",";
-    key("killed_run");
-    s += f.killed_run ? "true" : "false";
-    s += ',';
-    key("error");
-    append_json_string(s, f.error);
-    s += '}';
-  }
-  s += "]},";
-  key("processes");
-  s += '[';
-  for (size_t i = 0; i < o.processes.size(); ++i) {
-    const auto& p = o.processes[i];
-    if (i) s += ',';
-    s += '{';
-    key("name");
-    append_json_string(s, p.name);
-    s += ',';
-    key("pid");
-    s += std::to_string(p.pid) + ",";
-    key("started_s");
-    num(p.started_s);
-    s += ',';
-    // Every 10th sample: the series over time without a megabyte of JSON for a long run.
-    key("rss_mb");
-    s += '[';
-    for (size_t k = 0; k < p.rss_mb.size(); k += 10) {
-      if (k) s += ',';
-      s += '[';
-      num(p.rss_mb[k].first);
-      s += ',';
-      num(p.rss_mb[k].second);
-      s += ']';
-    }
-    s += "],";
-    key("open_fds");
-    s += '[';
-    for (size_t k = 0; k < p.open_fds.size(); k += 10) {
-      if (k) s += ',';
-      s += '[';
-      num(p.open_fds[k].first);
-      s += ',' + std::to_string(p.open_fds[k].second) + ']';
-    }
-    s += "]}";
-  }
-  s += "],";
-  key("monitor_staleness");
-  s += '{';
-  bool first = true;
+  j.close(']');
+  j.key("monitor_staleness").open('{');
   for (const auto& [robot, series] : o.monitor_age_s) {
-    if (!first) s += ',';
-    first = false;
     std::vector<double> ages;
     for (const auto& [t, a] : series) ages.push_back(a);
     std::sort(ages.begin(), ages.end());
-    append_json_string(s, robot);
-    s += ":{";
-    key("samples");
-    s += std::to_string(ages.size()) + ",";
-    key("p50_age_s");
-    num(ages.empty() ? NAN : ages[ages.size() / 2]);
-    s += ',';
-    key("max_age_s");
-    num(ages.empty() ? NAN : ages.back());
-    s += '}';
+    j.key(robot).open('{').field("samples", uint64_t{ages.size()});
+    j.field("p50_age_s", ages.empty() ? NAN : ages[ages.size() / 2])
+        .field("max_age_s", ages.empty() ? NAN : ages.back());
+    j.close('}');
   }
-  s += "},";
-  key("drops");
-  s += '{';
-  first = true;
-  for (const auto& [topic, n] : o.drops) {
-    if (!first) s += ',';
-    first = false;
-    append_json_string(s, topic);
-    s += ':' + std::to_string(n);
-  }
-  s += "},";
-  key("notes");
-  s += '[';
-  for (size_t i = 0; i < o.notes.size(); ++i) {
-    if (i) s += ',';
-    append_json_string(s, o.notes[i]);
-  }
-  s += "]}";
-  return s;
+  j.close('}');
+  j.key("drops").open('{');
+  for (const auto& [topic, n] : o.drops) j.field(topic, n);
+  j.close('}');
+  j.key("notes").open('[');
+  for (const auto& n : o.notes) j.value(n);
+  j.close(']').close('}');
+  return j.str();
 }
 
 }  // namespace naostack::chaos

@@ -25,19 +25,25 @@ const Check& named(const std::vector<Check>& cs, const std::string& n)
   throw std::runtime_error("no check " + n);
 }
 
+Fault fault(double at, const std::string& kind, const std::string& target, double arg, double end,
+            const std::string& warning = "")
+{
+  Fault f;
+  f.at_s = at;
+  f.kind = kind;
+  f.target = target;
+  f.arg = arg;
+  f.end_s = end;
+  f.expect_warning = warning;
+  return f;
+}
+
 // A run where nothing went wrong: one fault of a kind that must warn, and its warning.
 Observations clean()
 {
   Observations o;
   o.duration_s = 100;
-  Fault f;
-  f.at_s = 20;
-  f.kind = "camera_stall";
-  f.target = "both";
-  f.arg = 3000;
-  f.end_s = 23;
-  f.expect_warning = "camera";
-  o.faults.push_back(f);
+  o.faults.push_back(fault(20, "camera_stall", "both", 3000, 23, "camera"));
   o.warnings.push_back({"camera", 21.0, 24.0, ""});
   o.log_files.push_back({"a.nlog", 100, 0, 0, false, ""});
   o.records_in_files = 100;
@@ -112,12 +118,7 @@ TEST(ChaosChecks, ACleanRunPasses)
 TEST(ChaosChecks, AMissedLolaReplyCountsOnlyOutsideLolaFaults)
 {
   auto o = clean();
-  Fault stall;
-  stall.at_s = 40;
-  stall.kind = "lola_stall";
-  stall.arg = 3000;
-  stall.end_s = 43;
-  o.faults.push_back(stall);
+  o.faults.push_back(fault(40, "lola_stall", "", 3000, 43, "no_sensors"));
   o.warnings.push_back({"no_sensors", 41, 44, ""});
   o.missed_replies = {{42.0, 3}, {44.5, 1}};  // during the stall, and within its grace
   o.missed_total = 4;
@@ -193,13 +194,7 @@ TEST(ChaosChecks, AFaultThatMustWarnAndDidNotFails)
 TEST(ChaosChecks, AJoiningRobotMustShowOnTheMonitorAndGoOffline)
 {
   auto o = clean();
-  Fault j;
-  j.at_s = 40;
-  j.kind = "robot_join";
-  j.target = "chaos2";
-  j.arg = 20;
-  j.end_s = 60;
-  o.faults.push_back(j);
+  o.faults.push_back(fault(40, "robot_join", "chaos2", 20, 60));
   EXPECT_FALSE(named(evaluate(o), "robot_join_and_leave_on_the_monitor").ok) << "never seen";
   for (int t = 40; t <= 90; ++t) o.monitor_online["chaos2"].push_back({t, t >= 45 && t <= 62});
   EXPECT_TRUE(named(evaluate(o), "robot_join_and_leave_on_the_monitor").ok);
