@@ -20,8 +20,9 @@ TEST(ChaosRun, ThreeMinutesOfFaultsWhileTheStackRuns)
   TempDir tmp("naostack-chaos-test");
   const std::string report = (tmp / "report.json").string();
   Process chaos({naostack::test::bin("naostack-chaos"), "--seconds", "180", "--seed", "7", "--domain",
-                 std::to_string(naostack::test::domain()), "--monitor-port", std::to_string(naostack::test::free_port()),
-                 "--work-dir", (tmp / "work").string(), "--report", report},
+                 std::to_string(naostack::test::domain()), "--monitor-port",
+                 std::to_string(naostack::test::free_port()), "--work-dir", (tmp / "work").string(), "--report",
+                 report},
                 {}, naostack::test::Stdio{true});
   const int rc = chaos.wait(std::chrono::seconds(420));
   ASSERT_EQ(rc, 0) << chaos.out();
@@ -36,8 +37,8 @@ TEST(ChaosRun, ThreeMinutesOfFaultsWhileTheStackRuns)
   // The faults really came: every kind of the schedule, and what each must cause was seen.
   std::set<std::string> kinds;
   for (const auto& f : r["faults"].arr) kinds.insert(f["kind"].str);
-  for (const char* k : {"kill", "lola_drop", "lola_stall", "lola_malformed", "lola_truncated", "camera_stall", "disk_full",
-                        "robot_join"})
+  for (const char* k : {"kill", "lola_drop", "lola_stall", "lola_malformed", "lola_truncated", "camera_stall",
+                        "disk_full", "robot_join"})
     EXPECT_TRUE(kinds.count(k)) << "no " << k << " in the schedule of seed 7";
   std::set<std::string> warned;
   for (const auto& w : r["warnings"].arr) warned.insert(w["name"].str);
