@@ -8,7 +8,9 @@ namespace naostack::sim {
 
 namespace {
 constexpr float kFar = std::numeric_limits<float>::max();
-constexpr int kJitter = 4093;  // prime: carpet texture repeats nowhere visible
+constexpr int kJitter = 4093;         // prime: carpet texture repeats nowhere visible
+constexpr double kShadowCell = 0.01;  // floor shadow map cells, metres
+constexpr double kPi = 3.14159265358979323846;
 
 inline uint8_t clamp8(int v)
 {
@@ -36,6 +38,58 @@ const std::array<Eigen::Vector3d, 12>& patch_dirs()
     return d;
   }();
   return dirs;
+}
+
+// Smooth seeded noise in [0, 1): bilinear between hashed grid corners, cell size `cell` metres.
+double value_noise(uint64_t seed, double x, double y, double cell)
+{
+  const double gx = x / cell, gy = y / cell;
+  const double fx = std::floor(gx), fy = std::floor(gy);
+  const auto ix = static_cast<int64_t>(fx), iy = static_cast<int64_t>(fy);
+  auto h = [&](int64_t a, int64_t b) {
+    return hash_uniform(seed, static_cast<uint64_t>(a) * 0x9E3779B1ULL ^ static_cast<uint64_t>(b) * 0x85EBCA77ULL);
+  };
+  const double tx = gx - fx, ty = gy - fy;
+  const double sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
+  const double top = h(ix, iy) + sx * (h(ix + 1, iy) - h(ix, iy));
+  const double bottom = h(ix, iy + 1) + sx * (h(ix + 1, iy + 1) - h(ix, iy + 1));
+  return top + sy * (bottom - top);
+}
+
+// World to unit-sphere coordinates of an ellipsoid (boxes: the ellipsoid through their face
+// centres, scaled by `grow`).
+Eigen::Matrix3d to_unit(const Solid& sd, double grow = 1.0)
+{
+  const Eigen::Vector3d h = sd.kind == Solid::Sphere ? Eigen::Vector3d::Constant(sd.half.x()) : sd.half;
+  return (h * grow).cwiseInverse().asDiagonal() * sd.rot.transpose();
+}
+
+// Ray o + t d against a solid: the nearest t > 0, or infinity.
+double ray_hit(const Solid& sd, const Eigen::Vector3d& o, const Eigen::Vector3d& d)
+{
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  if (sd.kind == Solid::Box) {
+    const Eigen::Vector3d ol = sd.rot.transpose() * (o - sd.centre), dl = sd.rot.transpose() * d;
+    double t0 = 0, t1 = inf;
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(dl(k)) < 1e-15) {
+        if (std::abs(ol(k)) > sd.half(k)) return inf;
+        continue;
+      }
+      double a = (-sd.half(k) - ol(k)) / dl(k), b = (sd.half(k) - ol(k)) / dl(k);
+      if (a > b) std::swap(a, b);
+      t0 = std::max(t0, a), t1 = std::min(t1, b);
+      if (t0 > t1) return inf;
+    }
+    return t0 > 0 ? t0 : inf;
+  }
+  const Eigen::Matrix3d m = to_unit(sd);
+  const Eigen::Vector3d q = m * (o - sd.centre), w = m * d;
+  const double a = w.squaredNorm(), b = q.dot(w), c = q.squaredNorm() - 1;
+  const double disc = b * b - a * c;
+  if (disc < 0) return inf;
+  const double t = (-b - std::sqrt(disc)) / a;
+  return t > 0 ? t : inf;
 }
 
 std::vector<int8_t> make_jitter(uint64_t seed)
@@ -76,7 +130,157 @@ Renderer::Renderer(const World& world, int width, int height)
                                                        {250, 130, 30},
                                                        {50, 50, 70}}};
   for (size_t i = 0; i < rgb.size(); ++i) palette_[i] = yuv_from_rgb(rgb[i][0], rgb[i][1], rgb[i][2]);
-  solids_.reserve(256);
+  solids_.reserve(512);
+  rects_.reserve(512);
+  const Look& k = sc.look;
+  if (k.enabled) {
+    if (k.walls_set) palette_[0] = k.walls;
+    light_ = {std::cos(k.light_elevation_rad) * std::cos(k.light_azimuth_rad),
+              std::cos(k.light_elevation_rad) * std::sin(k.light_azimuth_rad), std::sin(k.light_elevation_rad)};
+    build_ground();
+    if (k.shadow_strength > 0) {
+      const Eigen::Vector2d size = world.room_max() - world.room_min();
+      sh_cols_ = static_cast<int>(std::ceil(size.x() / kShadowCell));
+      sh_rows_ = static_cast<int>(std::ceil(size.y() / kShadowCell));
+      shadow_.assign(static_cast<size_t>(sh_cols_) * static_cast<size_t>(sh_rows_), 0);
+    }
+  }
+}
+
+void Renderer::build_ground()
+{
+  // The look's ground, baked once per cell of the label map: carpet texture (fine grain and 15 cm
+  // mottling), mowing stripes across each field's length, worn lines (patches where the line shows
+  // the carpet through), the floor's texture, and sun patches (brighter, warmer, paler).
+  const Look& k = world_.scenario().look;
+  const uint64_t seed = world_.scenario().seed ^ 0x6a0d1dULL;
+  const int cols = world_.label_cols(), rows = world_.label_rows();
+  const double res = world_.label_res();
+  const Eigen::Vector2d lo = world_.room_min();
+  const auto& labels = world_.labels();
+  ground_.resize(labels.size());
+  const Yuv carpet = label_colour_[World::Carpet], line = label_colour_[World::Line],
+            floor = label_colour_[World::Floor];
+  for (int r = 0; r < rows; ++r) {
+    const double y = lo.y() + (r + 0.5) * res;
+    for (int c = 0; c < cols; ++c) {
+      const double x = lo.x() + (c + 0.5) * res;
+      const size_t idx = static_cast<size_t>(r) * static_cast<size_t>(cols) + static_cast<size_t>(c);
+      const uint8_t lab = labels[idx];
+      const double grain = 0.3 * (hash_uniform(seed, idx) - 0.5), mottle = value_noise(seed ^ 1, x, y, 0.15) - 0.5;
+      double yy, u, v;
+      if (lab == World::Floor) {
+        yy = floor.y * (1 + 0.5 * k.texture * grain + 0.6 * k.texture * mottle);
+        u = floor.u, v = floor.v;
+      } else {
+        // Field-local x of the carpet this cell is on (stripes run across the length).
+        const FieldPlacement& f = world_.fields()[lab == World::Carpet || lab == World::Line ? 0 : 1];
+        const double fx = f.pose.to_robot({x, y}).x();
+        double stripe = 0;
+        if (k.stripe_m > 0) stripe = std::clamp(3.0 * std::sin(kPi * fx / k.stripe_m), -1.0, 1.0);
+        const double g = 1 + k.stripe_contrast * stripe + k.texture * (grain + 1.2 * mottle);
+        yy = carpet.y * g;
+        u = carpet.u + 40 * k.texture * mottle, v = carpet.v - 30 * k.texture * mottle;
+        if (lab == World::Line || lab == World::NeighbourLine) {
+          const double wear = value_noise(seed ^ 2, x, y, 0.06) * 0.7 + 0.3 * (grain + 0.5);
+          const double keep = wear < k.line_wear ? 0.35 + 0.4 * (grain + 0.5) : 1.0;  // worn: the carpet shows
+          yy = yy + keep * (line.y * (1 + 0.4 * k.texture * grain) - yy);
+          u = u + keep * (line.u - u), v = v + keep * (line.v - v);
+        }
+      }
+      for (const SunPatch& p : k.sun) {
+        const Eigen::Vector2d q = p.pose.to_robot({x, y});
+        const double ex = std::clamp((p.length / 2 - std::abs(q.x())) / 0.05, 0.0, 1.0);
+        const double ey = std::clamp((p.width / 2 - std::abs(q.y())) / 0.05, 0.0, 1.0);
+        const double w = ex * ey * p.gain;
+        if (w <= 0) continue;
+        yy *= 1 + w;
+        const double pale = 1 / (1 + 0.6 * w);
+        u = 128 + (u - 128) * pale - 2 * w, v = 128 + (v - 128) * pale + 4 * w;
+      }
+      ground_[idx] = {clamp8(static_cast<int>(std::lround(yy))), clamp8(static_cast<int>(std::lround(u))),
+                      clamp8(static_cast<int>(std::lround(v)))};
+    }
+  }
+}
+
+void Renderer::cast_shadows()
+{
+  // Floor shadows of the solids that cast one, along the key light: a floor point g is in shadow
+  // when the ray g + s L meets the solid's ellipsoid, i.e. when the part of its unit-sphere
+  // coordinates orthogonal to the light's is shorter than 1: a quadratic form in (gx, gy). Soft
+  // edge between 0.85 and 1.15 of that radius (lamps are not points).
+  for (int r = sh_r0_; r <= sh_r1_; ++r)
+    std::fill_n(shadow_.begin() + static_cast<std::ptrdiff_t>(r) * sh_cols_ + sh_c0_, sh_c1_ - sh_c0_ + 1, uint8_t{0});
+  sh_c0_ = sh_cols_, sh_c1_ = -1, sh_r0_ = sh_rows_, sh_r1_ = -1;
+  const Eigen::Vector2d lo = world_.room_min();
+  const double elev_sin = light_.z();
+  for (const Solid& sd : solids_) {
+    if (!sd.casts_shadow) continue;
+    const Eigen::Matrix3d m = to_unit(sd, sd.kind == Solid::Box ? 1.2 : 1.0);
+    const Eigen::Vector3d w = (m * light_).normalized();
+    const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - w * w.transpose();
+    const Eigen::Vector3d a = proj * m.col(0), b = proj * m.col(1), k0 = proj * (m * sd.centre);
+    const double radius =
+        sd.kind == Solid::Sphere ? sd.half.x() : sd.half.maxCoeff() * (sd.kind == Solid::Box ? 1.2 : 1.0);
+    const Eigen::Vector2d cs = sd.centre.head<2>() - light_.head<2>() * (sd.centre.z() / elev_sin);
+    const double ext = radius / elev_sin + kShadowCell;
+    const int c0 = std::max(0, static_cast<int>((cs.x() - ext - lo.x()) / kShadowCell));
+    const int c1 = std::min(sh_cols_ - 1, static_cast<int>((cs.x() + ext - lo.x()) / kShadowCell));
+    const int r0 = std::max(0, static_cast<int>((cs.y() - ext - lo.y()) / kShadowCell));
+    const int r1 = std::min(sh_rows_ - 1, static_cast<int>((cs.y() + ext - lo.y()) / kShadowCell));
+    if (c0 > c1 || r0 > r1) continue;
+    sh_c0_ = std::min(sh_c0_, c0), sh_c1_ = std::max(sh_c1_, c1), sh_r0_ = std::min(sh_r0_, r0),
+    sh_r1_ = std::max(sh_r1_, r1);
+    const float ax = static_cast<float>(a.x()), ay = static_cast<float>(a.y()), az = static_cast<float>(a.z());
+    for (int r = r0; r <= r1; ++r) {
+      const double gy = lo.y() + (r + 0.5) * kShadowCell;
+      const double gx0 = lo.x() + (c0 + 0.5) * kShadowCell;
+      float px = static_cast<float>(gx0 * a.x() + gy * b.x() - k0.x());
+      float py = static_cast<float>(gx0 * a.y() + gy * b.y() - k0.y());
+      float pz = static_cast<float>(gx0 * a.z() + gy * b.z() - k0.z());
+      uint8_t* row = shadow_.data() + static_cast<size_t>(r) * static_cast<size_t>(sh_cols_);
+      const float sx = ax * static_cast<float>(kShadowCell), sy = ay * static_cast<float>(kShadowCell),
+                  sz = az * static_cast<float>(kShadowCell);
+      for (int c = c0; c <= c1; ++c, px += sx, py += sy, pz += sz) {
+        const float q = px * px + py * py + pz * pz;
+        if (q >= 1.15f) continue;
+        const int v = q <= 0.85f ? 255 : static_cast<int>((1.15f - q) * (255.0f / 0.3f));
+        if (v > row[c]) row[c] = static_cast<uint8_t>(v);
+      }
+    }
+  }
+}
+
+void Renderer::jpeg_blocks(int step)
+{
+  // JPEG-like artefacts of a compressed camera stream: each 8x8 block's mean luma rounded to the
+  // step (blocking), chroma pulled half-way to its 16x8 block's mean (chroma subsampling).
+  for (int br = 0; br + 8 <= height_; br += 8) {
+    for (int bc = 0; bc + 16 <= width_; bc += 16) {
+      int sum[2] = {0, 0}, su = 0, sv = 0;
+      for (int r = br; r < br + 8; ++r) {
+        const uint8_t* px =
+            yuv_.data() + (static_cast<size_t>(r) * static_cast<size_t>(width_) + static_cast<size_t>(bc)) * 3;
+        for (int c = 0; c < 16; ++c) sum[c >> 3] += px[c * 3], su += px[c * 3 + 1], sv += px[c * 3 + 2];
+      }
+      int delta[2];
+      for (int h = 0; h < 2; ++h) {
+        const int mean = sum[h] / 64;
+        delta[h] = (mean + step / 2) / step * step - mean;
+      }
+      const int mu = su / 128, mv = sv / 128;
+      for (int r = br; r < br + 8; ++r) {
+        uint8_t* px =
+            yuv_.data() + (static_cast<size_t>(r) * static_cast<size_t>(width_) + static_cast<size_t>(bc)) * 3;
+        for (int c = 0; c < 16; ++c) {
+          px[c * 3] = clamp8(px[c * 3] + delta[c >> 3]);
+          px[c * 3 + 1] = static_cast<uint8_t>((px[c * 3 + 1] + mu + 1) >> 1);
+          px[c * 3 + 2] = static_cast<uint8_t>((px[c * 3 + 2] + mv + 1) >> 1);
+        }
+      }
+    }
+  }
 }
 
 void Renderer::wall_colour(const Eigen::Vector3d& p, bool x_wall, uint8_t* out) const
@@ -120,6 +324,14 @@ void Renderer::background(const Eigen::Vector3d& o, const Eigen::Vector3d& a, co
   const float ox = static_cast<float>(o.x()), oy = static_cast<float>(o.y()), oz = static_cast<float>(o.z());
   const float fres = static_cast<float>(inv_res);
   const float bux = static_cast<float>(bu.x()), buy = static_cast<float>(bu.y()), buz = static_cast<float>(bu.z());
+  const Yuv* ground = ground_.empty() ? nullptr : ground_.data();
+  const uint8_t* shadow = shadow_.empty() ? nullptr : shadow_.data();
+  const int sh_cols = sh_cols_, sh_rows = sh_rows_;
+  const float fsh = static_cast<float>(1.0 / kShadowCell);
+  const double strength = world_.scenario().look.shadow_strength;
+  const int grain_k = static_cast<int>(std::lround(80 * world_.scenario().look.texture));
+  const int shade_k = static_cast<int>(std::lround(256 * strength)),
+            shade_c = static_cast<int>(std::lround(128 * strength));
   for (int r = 0; r < height_; ++r) {
     const Eigen::Vector3d row = a + bv * r;
     uint8_t* px = yuv_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_) * 3;
@@ -134,6 +346,30 @@ void Renderer::background(const Eigen::Vector3d& o, const Eigen::Vector3d& a, co
           const int ci = std::min(cols - 1, static_cast<int>((x - lox) * fres));
           const int ri = std::min(rows - 1, static_cast<int>((y - loy) * fres));
           const size_t idx = static_cast<size_t>(ri) * static_cast<size_t>(cols) + static_cast<size_t>(ci);
+          if (ground) {
+            const Yuv& col = ground[idx];
+            int yy = col.y, u = col.u, v = col.v;
+            if (shadow) {
+              const int sc = std::min(sh_cols - 1, static_cast<int>((x - lox) * fsh));
+              const int sr = std::min(sh_rows - 1, static_cast<int>((y - loy) * fsh));
+              const int m = shadow[static_cast<size_t>(sr) * static_cast<size_t>(sh_cols) + static_cast<size_t>(sc)];
+              if (m) {
+                // Shadowed: less light, and the chroma shrinks with it (the sky-lit shade is greyer).
+                const int f = 256 - ((m * shade_k) >> 8), fc = 256 - ((m * shade_c) >> 8);
+                yy = (yy * f) >> 8;
+                u = 128 + (((u - 128) * fc) >> 8);
+                v = 128 + (((v - 128) * fc) >> 8);
+              }
+            }
+            // Carpet grain finer than the 1 cm cells (3 mm), from the jitter table.
+            const uint32_t gi = static_cast<uint32_t>(static_cast<int>(x * 333.0f)) * 73856093u ^
+                                static_cast<uint32_t>(static_cast<int>(y * 333.0f)) * 19349663u;
+            px[0] = clamp8(yy + ((jitter[gi % kJitter] * grain_k) >> 2));
+            px[1] = static_cast<uint8_t>(u);
+            px[2] = static_cast<uint8_t>(v);
+            dp[c] = t;
+            continue;
+          }
           const Yuv& col = label_colour_[labels[idx]];
           px[0] = clamp8(col.y + jitter[idx % kJitter]);
           px[1] = col.u;
@@ -161,20 +397,39 @@ void Renderer::background(const Eigen::Vector3d& o, const Eigen::Vector3d& a, co
   }
 }
 
-void Renderer::draw_solid(const Solid& sd, const Eigen::Isometry3d& cam_to_world, const geometry::CameraMatrix& cm,
-                          const Eigen::Vector3d& o, const Eigen::Vector3d& a, const Eigen::Vector3d& bu,
-                          const Eigen::Vector3d& bv)
+bool Renderer::screen_rect(const Solid& sd, const Eigen::Isometry3d& world_to_cam, const geometry::Intrinsics& in,
+                           int& c0, int& c1, int& r0, int& r1) const
 {
-  // Screen rectangle from the projected corners of the solid's bounding box.
-  const Eigen::Matrix3d rz = geometry::rot_z(sd.yaw);
-  const Eigen::Isometry3d world_to_cam = cam_to_world.inverse();
-  const auto& in = cm.intrinsics;
+  c0 = 0, c1 = width_ - 1, r0 = 0, r1 = height_ - 1;
+  if (sd.kind == Solid::Ellipsoid) {
+    // Exact: planes through the camera centre tangent to the ellipsoid {c + A s, |s| <= 1} satisfy
+    // n^T (A A^T - c c^T) n = 0; the image columns u and rows v are such planes.
+    const Eigen::Vector3d c = world_to_cam * sd.centre;
+    const Eigen::Matrix3d a = world_to_cam.linear() * sd.rot * sd.half.asDiagonal();
+    if (c.x() - a.row(0).norm() > 1e-3) {
+      const Eigen::Matrix3d m = a * a.transpose() - c * c.transpose();
+      const double du = m(0, 1) * m(0, 1) - m(0, 0) * m(1, 1), dv = m(0, 2) * m(0, 2) - m(0, 0) * m(2, 2);
+      if (du < 0 || dv < 0 || m(0, 0) >= 0) return false;
+      const double ua = in.focal_px_x * (m(0, 1) + std::sqrt(du)) / m(0, 0),
+                   ub = in.focal_px_x * (m(0, 1) - std::sqrt(du)) / m(0, 0);
+      const double va = in.focal_px_y * (m(0, 2) + std::sqrt(dv)) / m(0, 0),
+                   vb = in.focal_px_y * (m(0, 2) - std::sqrt(dv)) / m(0, 0);
+      const double u0 = in.center_px_x - std::max(ua, ub), u1 = in.center_px_x - std::min(ua, ub);
+      const double v0 = in.center_px_y - std::max(va, vb), v1 = in.center_px_y - std::min(va, vb);
+      c0 = std::max(0, static_cast<int>(std::floor(u0)) - 1);
+      c1 = std::min(width_ - 1, static_cast<int>(std::ceil(u1)) + 1);
+      r0 = std::max(0, static_cast<int>(std::floor(v0)) - 1);
+      r1 = std::min(height_ - 1, static_cast<int>(std::ceil(v1)) + 1);
+      return c0 <= c1 && r0 <= r1;
+    }
+  }
+  // From the projected corners of the solid's bounding box (all of the image when some are behind).
   double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
   int behind = 0;
   for (int i = 0; i < 8; ++i) {
     const Eigen::Vector3d corner(i & 1 ? sd.half.x() : -sd.half.x(), i & 2 ? sd.half.y() : -sd.half.y(),
                                  i & 4 ? sd.half.z() : -sd.half.z());
-    const Eigen::Vector3d pc = world_to_cam * (sd.centre + rz * corner);
+    const Eigen::Vector3d pc = world_to_cam * (sd.centre + sd.rot * corner);
     if (pc.x() <= 1e-3) {
       ++behind;
       continue;
@@ -183,17 +438,94 @@ void Renderer::draw_solid(const Solid& sd, const Eigen::Isometry3d& cam_to_world
     const double v = in.center_px_y - in.focal_px_y * pc.z() / pc.x();
     u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
   }
-  if (behind == 8) return;
-  int c0 = 0, c1 = width_ - 1, r0 = 0, r1 = height_ - 1;
+  if (behind == 8) return false;
   if (behind == 0) {
     c0 = std::max(0, static_cast<int>(std::floor(u0)) - 1);
     c1 = std::min(width_ - 1, static_cast<int>(std::ceil(u1)) + 1);
     r0 = std::max(0, static_cast<int>(std::floor(v0)) - 1);
     r1 = std::min(height_ - 1, static_cast<int>(std::ceil(v1)) + 1);
   }
-  if (c0 > c1 || r0 > r1) return;
+  return c0 <= c1 && r0 <= r1;
+}
 
-  const Eigen::Matrix3d inv = rz.transpose();
+void Renderer::draw_ellipsoid(const Solid& sd, const Eigen::Vector3d& o, const Eigen::Vector3d& a,
+                              const Eigen::Vector3d& bu, const Eigen::Vector3d& bv, int c0, int c1, int r0, int r1)
+{
+  // In the ellipsoid's unit-sphere coordinates the ray q0 + t w hits where |q0 + t w| = 1; w is
+  // linear in the column. Shading: ambient plus Lambert on the key light, and the self-shadow of
+  // the body's casters (torso, head, pelvis) on the ray towards the light.
+  const Look& look = world_.scenario().look;
+  const Eigen::Matrix3d m = to_unit(sd);
+  const Eigen::Vector3d q0 = m * (o - sd.centre);
+  const Eigen::Vector3d wu = m * bu, wv = m * bv, wa = m * a;
+  const float qx = static_cast<float>(q0.x()), qy = static_cast<float>(q0.y()), qz = static_cast<float>(q0.z());
+  const float cc = qx * qx + qy * qy + qz * qz - 1.0f;
+  const float sux = static_cast<float>(wu.x()), suy = static_cast<float>(wu.y()), suz = static_cast<float>(wu.z());
+  // Normal in world coordinates of a unit-sphere point q: rot * (q / half), normalised.
+  const Eigen::Matrix3d nm = sd.rot * sd.half.cwiseInverse().asDiagonal();
+  const Eigen::Vector3d ln = nm.transpose() * light_;  // n . L = q . (nm^T L) / |nm q|
+  const double self = look.self_shadow;
+  std::array<Eigen::Matrix3d, 4> cm;
+  std::array<Eigen::Vector3d, 4> cc0, cw;
+  int ncast = 0;
+  if (self > 0 && sd.casters >= 0) {
+    for (int k = 0; k < sd.n_casters && k < 4; ++k) {
+      const Solid& cs = solids_[static_cast<size_t>(sd.casters + k)];
+      cm[static_cast<size_t>(k)] = to_unit(cs);
+      cc0[static_cast<size_t>(k)] = cm[static_cast<size_t>(k)] * cs.centre;
+      cw[static_cast<size_t>(k)] = cm[static_cast<size_t>(k)] * light_;
+    }
+    ncast = std::min<int>(sd.n_casters, 4);
+  }
+  for (int r = r0; r <= r1; ++r) {
+    uint8_t* row_px = yuv_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_) * 3;
+    float* row_d = depth_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_);
+    const Eigen::Vector3d w0 = wa + wv * r + wu * c0;
+    float wx = static_cast<float>(w0.x()), wy = static_cast<float>(w0.y()), wz = static_cast<float>(w0.z());
+    for (int c = c0; c <= c1; ++c, wx += sux, wy += suy, wz += suz) {
+      const float aa = wx * wx + wy * wy + wz * wz, b = qx * wx + qy * wy + qz * wz;
+      const float disc = b * b - aa * cc;
+      if (disc < 0) continue;
+      const float t = (-b - std::sqrt(disc)) / aa;
+      if (!(t > 0) || t >= row_d[c]) continue;
+      row_d[c] = t;
+      const Eigen::Vector3d q(qx + t * wx, qy + t * wy, qz + t * wz);
+      const double nl = q.dot(ln) / (nm * q).norm();
+      double shade = 0.62 + 0.45 * std::max(0.0, nl);
+      if (ncast > 0 && nl > 0) {
+        const Eigen::Vector3d p = o + static_cast<double>(t) * (a + bv * r + bu * c);
+        for (int k = 0; k < ncast; ++k) {
+          const Eigen::Vector3d qq = cm[static_cast<size_t>(k)] * p - cc0[static_cast<size_t>(k)];
+          const Eigen::Vector3d& ww = cw[static_cast<size_t>(k)];
+          const double bb = qq.dot(ww), c2 = qq.squaredNorm() - 1, a2 = ww.squaredNorm();
+          if (bb < 0 && bb * bb - a2 * c2 >= 0) {
+            shade -= self * 0.45 * nl + 0.1 * self;
+            break;
+          }
+        }
+      }
+      uint8_t* px = row_px + static_cast<size_t>(c) * 3;
+      px[0] = clamp8(static_cast<int>(sd.colour.y * shade));
+      px[1] = sd.colour.u;
+      px[2] = sd.colour.v;
+    }
+  }
+}
+
+void Renderer::draw_solid(const Solid& sd, const Eigen::Isometry3d& cam_to_world, const geometry::CameraMatrix& cm,
+                          const Eigen::Vector3d& o, const Eigen::Vector3d& a, const Eigen::Vector3d& bu,
+                          const Eigen::Vector3d& bv)
+{
+  (void)cm;
+  const Eigen::Isometry3d world_to_cam = cam_to_world.inverse();
+  int c0 = 0, c1 = 0, r0 = 0, r1 = 0;
+  if (!screen_rect(sd, world_to_cam, cm.intrinsics, c0, c1, r0, r1)) return;
+
+  if (sd.kind == Solid::Ellipsoid) {
+    draw_ellipsoid(sd, o, a, bu, bv, c0, c1, r0, r1);
+    return;
+  }
+  const Eigen::Matrix3d inv = sd.rot.transpose();
   const Eigen::Vector3d ol = inv * (o - sd.centre);
   const Eigen::Vector3d al = inv * a, bul = inv * bu, bvl = inv * bv;
   const double radius = sd.half.x();
@@ -290,8 +622,9 @@ void Renderer::render(const WorldState& s, const geometry::CameraMatrix& cm, uin
   const Eigen::Vector3d a = r.col(0) + r.col(1) * ((in.center_px_x - 0.5) / in.focal_px_x) +
                             r.col(2) * ((in.center_px_y - 0.5) / in.focal_px_y);
   const Eigen::Vector3d o = cam.translation();
-  background(o, a, bu, bv);
   world_.solids(s, solids_);
+  if (!shadow_.empty()) cast_shadows();
+  background(o, a, bu, bv);
   for (const Solid& sd : solids_) draw_solid(sd, cam, cm, o, a, bu, bv);
 
   const Scenario& sc = world_.scenario();
@@ -300,17 +633,39 @@ void Renderer::render(const WorldState& s, const geometry::CameraMatrix& cm, uin
     const int len = static_cast<int>(std::lround(rate * sc.exposure_s * in.focal_px_x));
     if (len >= 2) blur_rows(len);
   }
+  if (sc.look.jpeg_step >= 1) jpeg_blocks(static_cast<int>(std::lround(sc.look.jpeg_step)));
   // Lighting gain and white balance as lookup tables, then seeded noise, packed to YUYV.
   std::array<uint8_t, 256> gain{};
   for (int i = 0; i < 256; ++i) gain[static_cast<size_t>(i)] = clamp8(static_cast<int>(std::lround(i * s.brightness)));
-  const int wu = static_cast<int>(std::lround(sc.lighting.white_balance_u));
-  const int wv = static_cast<int>(std::lround(sc.lighting.white_balance_v));
+  const int wu = static_cast<int>(std::lround(s.white_balance_u));
+  const int wv = static_cast<int>(std::lround(s.white_balance_v));
   const uint64_t h = hash64(sc.seed ^ hash64(frame_index));
   uint32_t ni = static_cast<uint32_t>(h);
   const uint32_t step = static_cast<uint32_t>(h >> 32) | 1u;  // odd: visits the whole table
   const int16_t* nz = noise_.data();
   const uint8_t* src = yuv_.data();
   const size_t pairs = static_cast<size_t>(width_) * static_cast<size_t>(height_) / 2;
+  if (sc.look.enabled) {
+    // Over-exposure: where the gain drives luma towards white the sensor saturates in all three
+    // channels, so the chroma fades (linearly from 215 to 255 of the brighter pixel's luma).
+    std::array<int, 256> pale{};
+    for (int i = 0; i < 256; ++i) pale[static_cast<size_t>(i)] = i <= 215 ? 256 : (255 - i) * 256 / 40;
+    for (size_t i = 0; i < pairs; ++i, src += 6, out += 4) {
+      const int n1 = nz[ni & 0xFFFF];
+      ni += step;
+      const int n2 = nz[ni & 0xFFFF];
+      ni += step;
+      const int n3 = nz[ni & 0xFFFF];
+      ni += step;
+      const int y1 = gain[src[0]], y2 = gain[src[3]];
+      const int f = pale[static_cast<size_t>(std::max(y1, y2))];
+      out[0] = clamp8(y1 + n1 / 4);
+      out[1] = clamp8(128 + ((((src[1] + src[4]) >> 1) - 128 + wu) * f >> 8) + n3 / 8);
+      out[2] = clamp8(y2 + n2 / 4);
+      out[3] = clamp8(128 + ((((src[2] + src[5]) >> 1) - 128 + wv) * f >> 8) - n3 / 8);
+    }
+    return;
+  }
   for (size_t i = 0; i < pairs; ++i, src += 6, out += 4) {
     const int n1 = nz[ni & 0xFFFF];
     ni += step;
@@ -381,26 +736,67 @@ void Renderer::ground_truth(const WorldState& s, const geometry::CameraMatrix& c
     gt.boundary_row[static_cast<size_t>(c)] = static_cast<int16_t>(row < 0 ? -1 : std::min(row, height_));
   }
 
-  // Obstacles: ground position, its projection, and the clipped box of all its solids' corners.
+  // Occlusion of the edge: the boundary pixel's ray against the solids whose screen rectangle
+  // holds it, nearer than the carpet.
   world_.solids(s, solids_);
+  rects_.resize(solids_.size());
+  for (size_t k = 0; k < solids_.size(); ++k) {
+    auto& rc = rects_[k];
+    if (!screen_rect(solids_[k], world_to_cam, in, rc[0], rc[1], rc[2], rc[3])) rc = {1, 0, 1, 0};
+  }
+  gt.boundary_hidden.assign(static_cast<size_t>(width_), 0);
+  for (int c = 0; c < width_; ++c) {
+    const int row = gt.boundary_row[static_cast<size_t>(c)];
+    if (row < 0 || row >= height_) continue;
+    const Eigen::Vector3d d = a0 + bu * (c + 0.5) + bv * (row + 0.5);
+    if (d.z() >= 0) continue;
+    const double t_ground = -o.z() / d.z();
+    for (size_t k = 0; k < solids_.size(); ++k) {
+      const auto& rc = rects_[k];
+      if (c < rc[0] || c > rc[1] || row < rc[2] || row > rc[3]) continue;
+      if (ray_hit(solids_[k], o, d) < t_ground) {
+        gt.boundary_hidden[static_cast<size_t>(c)] = 1;
+        break;
+      }
+    }
+  }
+
+  // Obstacles: ground position, its projection, and the clipped box of all its solids (boxes by
+  // their corners, ellipsoids by their exact outline).
   gt.obstacles.resize(s.obstacles.size());
   for (size_t i = 0; i < s.obstacles.size(); ++i) {
     ObstacleTruth& t = gt.obstacles[i];
     const ObstacleState& ob = s.obstacles[i];
     t.id = ob.id;
+    t.posture = ob.posture;
     t.position_field = {ob.pose.x, ob.pose.y};
     t.position_robot = s.robot.to_robot(t.position_field);
     Eigen::Vector2d foot;
     t.foot_image = project({ob.pose.x, ob.pose.y, 0.0}, foot) ? foot : Eigen::Vector2d(-1, -1);
     double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
-    for (const Solid& sd : solids_) {
+    for (size_t k = 0; k < solids_.size(); ++k) {
+      const Solid& sd = solids_[k];
       if (sd.obstacle != static_cast<int32_t>(i)) continue;
-      const Eigen::Matrix3d rz = geometry::rot_z(sd.yaw);
-      for (int k = 0; k < 8; ++k) {
-        const Eigen::Vector3d corner(k & 1 ? sd.half.x() : -sd.half.x(), k & 2 ? sd.half.y() : -sd.half.y(),
-                                     k & 4 ? sd.half.z() : -sd.half.z());
+      if (sd.kind == Solid::Ellipsoid) {
+        const Eigen::Vector3d c = world_to_cam * sd.centre;
+        const Eigen::Matrix3d am = world_to_cam.linear() * sd.rot * sd.half.asDiagonal();
+        if (c.x() - am.row(0).norm() > 1e-3) {
+          // The outline's exact extent (screen_rect's tangent planes, unrounded, unclipped).
+          const Eigen::Matrix3d m = am * am.transpose() - c * c.transpose();
+          const double du = std::sqrt(std::max(0.0, m(0, 1) * m(0, 1) - m(0, 0) * m(1, 1)));
+          const double dv = std::sqrt(std::max(0.0, m(0, 2) * m(0, 2) - m(0, 0) * m(2, 2)));
+          const double ua = in.focal_px_x * (m(0, 1) + du) / m(0, 0), ub = in.focal_px_x * (m(0, 1) - du) / m(0, 0);
+          const double va = in.focal_px_y * (m(0, 2) + dv) / m(0, 0), vb = in.focal_px_y * (m(0, 2) - dv) / m(0, 0);
+          u0 = std::min(u0, in.center_px_x - std::max(ua, ub)), u1 = std::max(u1, in.center_px_x - std::min(ua, ub));
+          v0 = std::min(v0, in.center_px_y - std::max(va, vb)), v1 = std::max(v1, in.center_px_y - std::min(va, vb));
+          continue;
+        }
+      }
+      for (int k2 = 0; k2 < 8; ++k2) {
+        const Eigen::Vector3d corner(k2 & 1 ? sd.half.x() : -sd.half.x(), k2 & 2 ? sd.half.y() : -sd.half.y(),
+                                     k2 & 4 ? sd.half.z() : -sd.half.z());
         Eigen::Vector2d px;
-        if (!project(sd.centre + rz * corner, px)) continue;
+        if (!project(sd.centre + sd.rot * corner, px)) continue;
         u0 = std::min(u0, px.x()), u1 = std::max(u1, px.x()), v0 = std::min(v0, px.y()), v1 = std::max(v1, px.y());
       }
     }

@@ -24,6 +24,7 @@ struct ObstacleTruth {
   Eigen::Vector2d foot_image{0, 0};      // projection of its ground position (may be outside)
   std::array<float, 4> bbox_px{};        // left, top, right, bottom, clipped to the image
   float visible_height_px = 0;           // bottom - top of the clipped box
+  RobotPose posture = RobotPose::Standing;
 };
 
 struct GroundTruthFrame {
@@ -34,6 +35,9 @@ struct GroundTruthFrame {
   // just below the field's edge; -1 if the carpet reaches above the image, height if the column
   // shows no own carpet. Occlusion by robots or goals is ignored (the edge's projection).
   std::vector<int16_t> boundary_row;
+  // Per column: 1 if a solid (robot, goal, person, furniture, board) nearer than the carpet hides
+  // the pixel at boundary_row (0 <= row < height), else 0. Shadows and light hide nothing.
+  std::vector<uint8_t> boundary_hidden;
 };
 
 class Renderer {
@@ -51,12 +55,21 @@ public:
   // Ground truth of that view.
   void ground_truth(const WorldState& s, const geometry::CameraMatrix& cm, GroundTruthFrame& gt);
 
+  // Screen rectangle (columns c0..c1, rows r0..r1, clipped) a solid may cover; false if none.
+  bool screen_rect(const Solid& sd, const Eigen::Isometry3d& world_to_cam, const geometry::Intrinsics& in, int& c0,
+                   int& c1, int& r0, int& r1) const;
+
 private:
+  void build_ground();
+  void cast_shadows();
+  void jpeg_blocks(int step);
   void background(const Eigen::Vector3d& o, const Eigen::Vector3d& a, const Eigen::Vector3d& bu,
                   const Eigen::Vector3d& bv);
   void draw_solid(const Solid& sd, const Eigen::Isometry3d& cam_to_world, const geometry::CameraMatrix& cm,
                   const Eigen::Vector3d& o, const Eigen::Vector3d& a, const Eigen::Vector3d& bu,
                   const Eigen::Vector3d& bv);
+  void draw_ellipsoid(const Solid& sd, const Eigen::Vector3d& o, const Eigen::Vector3d& a, const Eigen::Vector3d& bu,
+                      const Eigen::Vector3d& bv, int c0, int c1, int r0, int r1);
   void blur_rows(int length);
   void wall_colour(const Eigen::Vector3d& p, bool x_wall, uint8_t* yuv) const;
 
@@ -71,6 +84,14 @@ private:
   std::array<Yuv, 5> label_colour_{};
   std::array<Yuv, 13> palette_{};
   Yuv ceiling_ = yuv_from_rgb(200, 200, 190);
+  // look (Scenario::look): the baked ground (1 cm cells like the label map: carpet texture, mowing
+  // stripes, worn lines, sun patches), the floor shadows of this frame (2 cm cells over the room,
+  // 0 lit .. 255 full shadow; rows sh_r0_..sh_r1_ and columns sh_c0_..sh_c1_ dirty), the light.
+  std::vector<Yuv> ground_;
+  std::vector<uint8_t> shadow_;
+  int sh_cols_ = 0, sh_rows_ = 0, sh_c0_ = 0, sh_c1_ = -1, sh_r0_ = 0, sh_r1_ = -1;
+  Eigen::Vector3d light_{0, 0, 1};         // towards the key light
+  std::vector<std::array<int, 4>> rects_;  // per solid: screen rectangle (ground truth)
 };
 
 }  // namespace naostack::sim

@@ -147,6 +147,85 @@ double positive(const Node& n, const char* key, double fallback)
   return v;
 }
 
+double within(const Node& n, const char* key, double fallback, double lo, double hi)
+{
+  const double v = n.get<double>(key, fallback);
+  if (!(v >= lo && v <= hi)) n.child(key).fail("must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return v;
+}
+
+RobotPose parse_pose(const Node& r)
+{
+  const std::string a = r.get<std::string>("pose");
+  if (a == "standing") return RobotPose::Standing;
+  if (a == "walking") return RobotPose::Walking;
+  if (a == "fallen_front") return RobotPose::FallenFront;
+  if (a == "fallen_back") return RobotPose::FallenBack;
+  if (a == "fallen_side") return RobotPose::FallenSide;
+  r.child("pose").fail("unknown pose '" + a + "' (standing, walking, fallen_front, fallen_back, fallen_side)");
+}
+
+Look parse_look(const Node& l)
+{
+  l.allow({"robots", "carpet", "line_wear", "light", "sun", "exposure_drift", "white_balance_drift", "jpeg", "walls",
+           "people", "furniture"});
+  Look k;
+  k.enabled = true;
+  const std::string robots = l.get<std::string>("robots", std::string("nao"));
+  if (robots != "nao" && robots != "boxes") l.child("robots").fail("expected nao or boxes");
+  k.nao_robots = robots == "nao";
+  if (l.has("carpet")) {
+    const Node c = l.child("carpet");
+    c.allow({"stripe_m", "stripe_contrast", "texture"});
+    k.stripe_m = within(c, "stripe_m", 0.0, 0.0, 10.0);
+    k.stripe_contrast = within(c, "stripe_contrast", 0.0, 0.0, 0.5);
+    k.texture = within(c, "texture", 0.0, 0.0, 0.5);
+  }
+  k.line_wear = within(l, "line_wear", 0.0, 0.0, 1.0);
+  if (l.has("light")) {
+    const Node c = l.child("light");
+    c.allow({"azimuth_deg", "elevation_deg", "shadows", "self_shadow"});
+    k.light_azimuth_rad = within(c, "azimuth_deg", 45.0, -360.0, 360.0) * kPi / 180;
+    k.light_elevation_rad = within(c, "elevation_deg", 60.0, 10.0, 90.0) * kPi / 180;
+    k.shadow_strength = within(c, "shadows", 0.0, 0.0, 0.9);
+    k.self_shadow = within(c, "self_shadow", 0.0, 0.0, 0.9);
+  }
+  if (l.has("sun")) {
+    const Node list = l.child("sun");
+    for (size_t i = 0; i < list.size(); ++i) {
+      const Node b = list.at(i);
+      b.allow({"x", "y", "theta", "length", "width", "gain"});
+      SunPatch p;
+      p.pose = {b.get<double>("x"), b.get<double>("y"), b.get<double>("theta", 0.0)};
+      p.length = positive(b, "length", 2.0);
+      p.width = positive(b, "width", 1.0);
+      p.gain = within(b, "gain", 0.6, 0.0, 3.0);
+      k.sun.push_back(p);
+    }
+  }
+  auto drift = [&](const char* key, double& amp, double& period, double max) {
+    if (!l.has(key)) return;
+    const Node c = l.child(key);
+    c.allow({"amplitude", "period_s"});
+    amp = within(c, "amplitude", 0.0, 0.0, max);
+    period = positive(c, "period_s", period);
+  };
+  drift("exposure_drift", k.exposure_drift, k.exposure_period_s, 0.9);
+  drift("white_balance_drift", k.white_balance_drift, k.white_balance_period_s, 40.0);
+  if (l.has("jpeg")) {
+    const Node c = l.child("jpeg");
+    c.allow({"step"});
+    k.jpeg_step = within(c, "step", 4.0, 0.0, 32.0);
+  }
+  if (l.has("walls")) {
+    k.walls_set = true;
+    k.walls = parse_colour(l, "walls", {});
+  }
+  k.people = static_cast<int>(within(l, "people", 0.0, 0.0, 60.0));
+  k.furniture = l.get<bool>("furniture", false);
+  return k;
+}
+
 Eigen::Vector2d field_local(const FieldPlacement& f, const Eigen::Vector2d& world)
 {
   return f.pose.to_robot(world);
@@ -182,7 +261,7 @@ void add_box(std::vector<Solid>& out, const Pose2& base, double lx, double ly, d
   const Eigen::Vector2d c = base.to_field({lx, ly});
   s.centre = {c.x(), c.y(), lz};
   s.half = {hx, hy, hz};
-  s.yaw = base.theta;
+  s.rot = geometry::rot_z(base.theta);
   s.colour = colour;
   s.obstacle = obstacle;
   out.push_back(s);
@@ -208,23 +287,25 @@ double cone_distance(const Eigen::Vector2d& c, double r, double half)
   return best;
 }
 // Our robot's arm joints for a posture (LoLA joint order; the left arm's roll is positive outwards).
+// Shoulder pitch and roll (left arm) of a posture.
+std::array<float, 2> arm_angles(ArmPosture a)
+{
+  switch (a) {
+    case ArmPosture::Down:  // standing_joint_angles()
+      break;
+    case ArmPosture::Forward:  // held in front of the chest (goalkeeper, carrying, arm in front)
+      return {0.35f, 0.05f};
+    case ArmPosture::Back:
+      return {2.0f, 0.10f};
+    case ArmPosture::Wide:
+      return {1.40f, 1.20f};
+  }
+  return {1.50f, 0.15f};
+}
 void set_arms(ArmPosture a, geometry::JointAngles& j)
 {
   using namespace geometry;
-  float pitch = 1.50f, roll = 0.15f;  // down: standing_joint_angles()
-  switch (a) {
-    case ArmPosture::Down:
-      break;
-    case ArmPosture::Forward:  // held in front of the chest (goalkeeper, carrying, arm in front)
-      pitch = 0.35f, roll = 0.05f;
-      break;
-    case ArmPosture::Back:
-      pitch = 2.0f, roll = 0.10f;
-      break;
-    case ArmPosture::Wide:
-      pitch = 1.40f, roll = 1.20f;
-      break;
-  }
+  const auto [pitch, roll] = arm_angles(a);
   j[LShoulderPitch] = j[RShoulderPitch] = pitch;
   j[LShoulderRoll] = roll;
   j[RShoulderRoll] = -roll;
@@ -243,6 +324,49 @@ void arm_points(const geometry::JointAngles& j, bool left, std::array<Eigen::Vec
   for (int k = 0; k < kArmPoints; ++k) out[static_cast<size_t>(k)] = shoulder + (0.07 + 0.03 * k) * dir;
 }
 
+// Places body parts given in a body frame (x forward, y left, z up, origin on the ground) into the
+// world: the NAO model and the people beyond the border.
+struct BodyPlacer {
+  Eigen::Matrix3d rot;
+  Eigen::Vector3d origin;
+  int32_t obstacle;
+  std::vector<Solid>& out;
+  void part(Solid::Kind kind, const Eigen::Vector3d& c, const Eigen::Vector3d& half, const Eigen::Matrix3d& local,
+            Yuv colour) const
+  {
+    Solid s;
+    s.kind = kind;
+    s.centre = rot * c + origin;
+    s.half = half;
+    s.rot = rot * local;
+    s.colour = colour;
+    s.obstacle = obstacle;
+    s.casts_shadow = true;
+    out.push_back(s);
+  }
+  void blob(const Eigen::Vector3d& c, const Eigen::Vector3d& half, Yuv colour) const
+  {
+    part(Solid::Ellipsoid, c, half, Eigen::Matrix3d::Identity(), colour);
+  }
+  // A limb from a to b, radius r: an ellipsoid along the segment, its ends rounded past a and b.
+  void limb(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r, Yuv colour) const
+  {
+    const Eigen::Vector3d d = b - a;
+    const Eigen::Matrix3d local = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d).toRotationMatrix();
+    part(Solid::Ellipsoid, (a + b) / 2, {r, r, d.norm() / 2 + 0.3 * r}, local, colour);
+  }
+};
+
+// Lowest point of a solid (z of its axis-aligned bounding box's bottom).
+double solid_bottom(const Solid& s)
+{
+  double ext = 0;
+  for (int j = 0; j < 3; ++j) {
+    const double v = s.rot(2, j) * s.half(j);
+    ext += s.kind == Solid::Box ? std::abs(v) : v * v;
+  }
+  return s.centre.z() - (s.kind == Solid::Box ? ext : std::sqrt(ext));
+}
 }  // namespace
 
 Yuv yuv_from_rgb(int r, int g, int b)
@@ -292,7 +416,7 @@ Scenario parse_scenario(const std::string& yaml, const std::string& origin)
   }
   const Node top(root, origin, "");
   top.allow({"name", "description", "seed", "duration_s", "field", "neighbour", "venue", "lighting", "motion_blur",
-             "exposure_s", "robot", "robots", "ball", "boards"});
+             "exposure_s", "robot", "robots", "ball", "boards", "look"});
   Scenario s;
   s.file = origin;
   s.name = top.get<std::string>("name");
@@ -404,7 +528,7 @@ Scenario parse_scenario(const std::string& yaml, const std::string& origin)
     std::set<uint32_t> ids;
     for (size_t i = 0; i < list.size(); ++i) {
       const Node o = list.at(i);
-      o.allow({"id", "jersey", "arms", "path", "loop"});
+      o.allow({"id", "jersey", "arms", "path", "loop", "pose"});
       RobotSpec spec;
       spec.id = o.get<uint32_t>("id");
       if (!ids.insert(spec.id).second) o.child("id").fail("duplicate robot id " + std::to_string(spec.id));
@@ -412,6 +536,10 @@ Scenario parse_scenario(const std::string& yaml, const std::string& origin)
       spec.arms = parse_arms(o);
       spec.path = parse_path(o, "path", true);
       spec.path.loop = o.get<bool>("loop", false);
+      if (o.has("pose")) {
+        spec.posture_given = true;
+        spec.posture = parse_pose(o);
+      }
       s.robots.push_back(std::move(spec));
     }
     if (s.robots.size() > 32) list.fail("at most 32 robots (nao::GroundTruth bound)");
@@ -438,6 +566,7 @@ Scenario parse_scenario(const std::string& yaml, const std::string& origin)
       s.boards.push_back(bd);
     }
   }
+  if (top.has("look")) s.look = parse_look(top.child("look"));
   return s;
 }
 
@@ -484,6 +613,56 @@ World::World(Scenario scenario) : scenario_(std::move(scenario))
   room_min_ = lo.array() - scenario_.venue_margin_m;
   room_max_ = hi.array() + scenario_.venue_margin_m;
   build_labels();
+  place_people();
+}
+
+void World::place_people()
+{
+  // Seeded places along the own carpet's edge, 0.3-1.5 m beyond it (not on the carpet: they are no
+  // obstacles of the ground truth), facing the field; heights 1.6-1.9 m.
+  const Look& k = scenario_.look;
+  const double hl = own_.dims.carpet_half_length(), hw = own_.dims.carpet_half_width();
+  static const std::array<std::array<int, 3>, 8> shirts{{{200, 40, 40},
+                                                         {40, 40, 160},
+                                                         {230, 230, 230},
+                                                         {30, 30, 30},
+                                                         {240, 200, 40},
+                                                         {60, 140, 60},
+                                                         {120, 60, 140},
+                                                         {250, 130, 30}}};
+  static const std::array<std::array<int, 3>, 3> skins{{{225, 180, 150}, {160, 110, 80}, {95, 65, 45}}};
+  const uint64_t seed = scenario_.seed ^ 0x9e0b1eULL;
+  for (int i = 0; i < k.people; ++i) {
+    const auto u = [&](uint64_t salt) { return hash_uniform(seed ^ salt, static_cast<uint64_t>(i)); };
+    const double perimeter = 4 * (hl + hw);
+    double s = u(1) * perimeter;
+    const double off = 0.3 + 1.2 * u(2);
+    Pose2 p;
+    if (s < 2 * hl)
+      p = {-hl + s, -hw - off, kPi / 2};
+    else if ((s -= 2 * hl) < 2 * hw)
+      p = {hl + off, -hw + s, kPi};
+    else if ((s -= 2 * hw) < 2 * hl)
+      p = {hl - s, hw + off, -kPi / 2};
+    else
+      p = {-hl - off, hw - (s - 2 * hl), 0};
+    if (p.x < room_min_.x() + 0.3 || p.x > room_max_.x() - 0.3 || p.y < room_min_.y() + 0.3 ||
+        p.y > room_max_.y() - 0.3)
+      continue;
+    bool on_a_carpet = false;
+    for (const FieldPlacement& f : fields_) on_a_carpet = on_a_carpet || f.inside_carpet({p.x, p.y});
+    if (on_a_carpet) continue;  // a neighbouring field's carpet: no people there
+    p.theta += (u(3) - 0.5) * 1.2;
+    Person q;
+    q.pose = p;
+    q.height_m = 1.6 + 0.3 * u(4);
+    const auto& sh = shirts[static_cast<size_t>(u(5) * 8) % 8];
+    const auto& sk = skins[static_cast<size_t>(u(6) * 3) % 3];
+    q.shirt = yuv_from_rgb(sh[0], sh[1], sh[2]);
+    q.skin = yuv_from_rgb(sk[0], sk[1], sk[2]);
+    q.trousers = u(7) < 0.5 ? yuv_from_rgb(50, 50, 70) : yuv_from_rgb(110, 100, 85);
+    people_.push_back(q);
+  }
 }
 
 World::Label World::label_at(const Eigen::Vector2d& w) const
@@ -542,11 +721,34 @@ void World::at(double t, WorldState& out) const
   out.obstacles.resize(s.robots.size());
   for (size_t i = 0; i < s.robots.size(); ++i) {
     const RobotSpec& r = s.robots[i];
-    out.obstacles[i] = {r.id, r.path.at(t), r.arms, r.jersey};
+    ObstacleState& o = out.obstacles[i];
+    o = {r.id, r.path.at(t), r.arms, r.jersey};
+    if (r.posture_given) {
+      o.posture = r.posture;
+    } else {
+      const Pose2 v = r.path.velocity(t);
+      o.posture = std::hypot(v.x, v.y) > 0.02 || std::abs(v.theta) > 0.1 ? RobotPose::Walking : RobotPose::Standing;
+    }
+    o.step_phase = 2 * kPi * 2.0 * t + static_cast<double>(r.id);  // 2 Hz steps like ours
   }
   const Pose2 b = s.ball_path.at(t);
   out.ball = {b.x, b.y};
   out.brightness = s.lighting.brightness * (1.0 + s.lighting.variation * std::sin(2 * kPi * t / s.lighting.period_s));
+  out.white_balance_u = s.lighting.white_balance_u;
+  out.white_balance_v = s.lighting.white_balance_v;
+  const Look& k = s.look;
+  if (k.exposure_drift > 0) {
+    // Auto exposure hunting: two incommensurate sines with seeded phases.
+    const double p1 = 2 * kPi * hash_uniform(s.seed ^ 0xe1ULL, 0), p2 = 2 * kPi * hash_uniform(s.seed ^ 0xe1ULL, 1);
+    const double w = 2 * kPi / k.exposure_period_s;
+    out.brightness *= 1.0 + k.exposure_drift * (0.65 * std::sin(w * t + p1) + 0.35 * std::sin(2.7 * w * t + p2));
+  }
+  if (k.white_balance_drift > 0) {
+    const double p1 = 2 * kPi * hash_uniform(s.seed ^ 0xb1ULL, 0), p2 = 2 * kPi * hash_uniform(s.seed ^ 0xb1ULL, 1);
+    const double w = 2 * kPi / k.white_balance_period_s;
+    out.white_balance_u += k.white_balance_drift * std::sin(w * t + p1);
+    out.white_balance_v += k.white_balance_drift * std::sin(1.3 * w * t + p2);
+  }
 }
 
 void World::solids(const WorldState& s, std::vector<Solid>& out) const
@@ -578,10 +780,20 @@ void World::solids(const WorldState& s, std::vector<Solid>& out) const
   }
   for (const Board& b : scenario_.boards)
     add_box(out, b.pose, 0, 0, b.elevation + b.height / 2, 0.01, b.width / 2, b.height / 2, b.colour);
+  const Look& look = scenario_.look;
+  if (look.enabled) {
+    for (Solid& sd : out) sd.casts_shadow = sd.half.x() > 0.008;  // goals and boards, not the net
+    for (const Person& p : people_) add_person(p, s.t, out);
+    if (look.furniture) add_furniture(out);
+  }
   // Robots as simple solids (NAO: 0.574 m tall, white and grey shell, jersey over the torso).
   for (size_t i = 0; i < s.obstacles.size(); ++i) {
     const ObstacleState& o = s.obstacles[i];
     const auto k = static_cast<int32_t>(i);
+    if (look.nao_robots) {
+      add_nao(o, k, out);
+      continue;
+    }
     const Pose2& p = o.pose;
     for (double sy : {-1.0, 1.0}) {
       add_box(out, p, 0.02, sy * 0.055, 0.025, 0.08, 0.045, 0.025, white, k);                // foot
@@ -613,7 +825,111 @@ void World::solids(const WorldState& s, std::vector<Solid>& out) const
   ball.half = {0.05, 0.05, 0.05};
   ball.colour = white;
   ball.pattern = 1;
+  ball.casts_shadow = look.enabled;
   out.push_back(ball);
+}
+
+void World::add_nao(const ObstacleState& o, int32_t index, std::vector<Solid>& out) const
+{
+  // A NAO V6 of ellipsoids (feet boxes), body frame on the ground under its torso: legs 0.26 m to
+  // the hip (thigh 100 mm, tibia 103 mm, foot 45 mm), torso to 0.455 m, head to 0.574 m, shoulders
+  // 98 mm to the side at 0.43 m, upper arm 105 mm, lower arm and hand 114 mm. White shell, grey
+  // joints and pelvis, the jersey over the torso.
+  const Yuv white = yuv_from_rgb(228, 228, 226), grey = yuv_from_rgb(125, 127, 132), face = yuv_from_rgb(62, 62, 70);
+  const size_t first = out.size();
+  const bool fallen =
+      o.posture == RobotPose::FallenFront || o.posture == RobotPose::FallenBack || o.posture == RobotPose::FallenSide;
+  Eigen::Matrix3d body = Eigen::Matrix3d::Identity();
+  if (o.posture == RobotPose::FallenFront) body = geometry::rot_y(kPi / 2);  // head forward, face down
+  if (o.posture == RobotPose::FallenBack) body = geometry::rot_y(-kPi / 2);  // head back, face up
+  if (o.posture == RobotPose::FallenSide) body = geometry::rot_x(kPi / 2);   // head to its right
+  const Eigen::Matrix3d yaw = geometry::rot_z(o.pose.theta);
+  const Eigen::Vector3d mid(0, 0, fallen ? 0.287 : 0.0);  // a fallen body turns about its middle
+  const BodyPlacer b{yaw * body, Eigen::Vector3d(o.pose.x, o.pose.y, 0) - yaw * body * mid, index, out};
+  // Casters of the self-shadow first: torso, head, pelvis.
+  b.blob({0, 0, 0.36}, {0.065, 0.095, 0.095}, o.jersey);
+  b.blob({0, 0, 0.515}, {0.068, 0.066, 0.06}, white);
+  b.blob({0, 0, 0.265}, {0.05, 0.085, 0.04}, grey);
+  const size_t casters = out.size();
+  b.blob({0.047, 0, 0.51}, {0.028, 0.05, 0.03}, face);
+  b.blob({0, 0, 0.46}, {0.025, 0.025, 0.02}, grey);
+  const double swing = o.posture == RobotPose::Walking ? 0.22 * std::sin(o.step_phase) : 0.0;
+  const auto [arm_pitch, arm_roll] = arm_angles(o.arms);
+  for (double sy : {1.0, -1.0}) {
+    b.blob({0, sy * 0.064, 0.515}, {0.024, 0.012, 0.032}, grey);  // ear
+    // Leg: swung about the hip (walking: left and right opposite).
+    const double a = sy * swing;
+    const Eigen::Matrix3d lr = geometry::rot_y(a);
+    const Eigen::Vector3d hip(0, sy * 0.05, 0.26);
+    const Eigen::Vector3d knee = hip + lr * Eigen::Vector3d(0, 0, -0.10);
+    const Eigen::Vector3d ankle = knee + lr * Eigen::Vector3d(0, 0, -0.103);
+    b.limb(hip, knee, 0.045, white);
+    b.part(Solid::Ellipsoid, knee, {0.046, 0.045, 0.03}, lr, grey);
+    b.limb(knee, ankle, 0.041, white);
+    b.part(Solid::Box, ankle + lr * Eigen::Vector3d(0.02, 0, -0.035), {0.08, 0.045, 0.022}, lr, white);
+    // Arm: the posture's shoulder angles, swung against the leg of its side while walking.
+    const double pitch = arm_pitch - 0.6 * a, roll = arm_roll;
+    const Eigen::Vector3d dir(std::cos(pitch) * std::cos(roll), sy * std::sin(roll), -std::sin(pitch) * std::cos(roll));
+    const Eigen::Vector3d shoulder(0, sy * 0.1, 0.43), elbow = shoulder + 0.105 * dir, hand = elbow + 0.09 * dir;
+    b.blob(shoulder, {0.045, 0.04, 0.04}, white);
+    b.limb(shoulder, elbow, 0.034, white);
+    b.limb(elbow, hand, 0.03, white);
+    b.limb(hand, hand + 0.04 * dir, 0.022, grey);
+  }
+  double lowest = 0;
+  if (fallen) {
+    lowest = 1e9;
+    for (size_t i = first; i < out.size(); ++i) lowest = std::min(lowest, solid_bottom(out[i]));
+  }
+  for (size_t i = first; i < out.size(); ++i) {
+    out[i].centre.z() -= lowest;  // a fallen body lies on the floor
+    if (i >= casters) {
+      out[i].casters = static_cast<int32_t>(first);
+      out[i].n_casters = static_cast<uint8_t>(casters - first);
+    }
+  }
+}
+
+void World::add_person(const Person& p, double t, std::vector<Solid>& out) const
+{
+  // A standing person of ellipsoids, scaled by height: legs, body, arms, head, hair; a slow sway.
+  const double h = p.height_m;
+  const double sway = 0.03 * std::sin(0.7 * t + p.pose.x * 3.1 + p.pose.y);
+  const Eigen::Matrix3d yaw = geometry::rot_z(p.pose.theta);
+  const BodyPlacer b{yaw * geometry::rot_x(sway * 0.3), Eigen::Vector3d(p.pose.x, p.pose.y, 0), -1, out};
+  for (double sy : {1.0, -1.0}) {
+    b.limb({0, sy * 0.09, 0.52 * h}, {0.02, sy * 0.1, 0.04}, 0.075, p.trousers);
+    b.limb({0, sy * 0.22, 0.8 * h}, {0.05, sy * 0.25, 0.47 * h}, 0.05, p.shirt);
+    b.blob({0.05, sy * 0.25, 0.44 * h}, {0.04, 0.035, 0.05}, p.skin);
+  }
+  b.blob({0, 0, 0.68 * h}, {0.13, 0.2, 0.17 * h}, p.shirt);
+  b.blob({0, 0, 0.925 * h}, {0.09, 0.08, 0.065 * h}, p.skin);
+  b.blob({-0.015, 0, 0.955 * h}, {0.085, 0.082, 0.045 * h}, yuv_from_rgb(45, 35, 30));
+}
+
+void World::add_furniture(std::vector<Solid>& out) const
+{
+  // Team benches along the -y side line and the GameController desk: tables with a laptop, chairs.
+  const double hw = own_.dims.carpet_half_width();
+  const Yuv top = yuv_from_rgb(175, 165, 150), leg = yuv_from_rgb(70, 70, 75), laptop = yuv_from_rgb(40, 40, 45),
+            chair = yuv_from_rgb(60, 70, 110);
+  const size_t first = out.size();
+  auto table = [&](double x, double y) {
+    const Pose2 p{x, y, 0};
+    add_box(out, p, 0, 0, 0.73, 0.8, 0.3, 0.02, top);
+    for (double sx : {-0.75, 0.75})
+      for (double sy : {-0.25, 0.25}) add_box(out, p, sx, sy, 0.355, 0.02, 0.02, 0.355, leg);
+    add_box(out, p, 0.2, 0.05, 0.76, 0.17, 0.12, 0.01, laptop);
+    add_box(out, p, 0.2, -0.06, 0.87, 0.17, 0.01, 0.11, laptop);
+    for (double sx : {-0.4, 0.4}) {
+      add_box(out, p, sx, -0.6, 0.45, 0.22, 0.22, 0.03, chair);
+      add_box(out, p, sx, -0.8, 0.7, 0.22, 0.02, 0.22, chair);
+      add_box(out, p, sx, -0.6, 0.21, 0.02, 0.02, 0.21, leg);
+    }
+  };
+  for (double x : {-2.8, 0.0, 2.8})
+    if (-hw - 1.1 > room_min_.y() + 1.0) table(x, -hw - 1.1);
+  for (size_t i = first; i < out.size(); ++i) out[i].casts_shadow = true;
 }
 
 geometry::CameraMatrix World::camera_matrix(const WorldState& s, geometry::CameraId cam,

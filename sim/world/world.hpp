@@ -74,12 +74,17 @@ struct Path {
 };
 
 enum class ArmPosture : uint8_t { Down, Forward, Back, Wide };
+// How another robot stands: walking swings its legs and arms (look.robots: nao); fallen robots lie
+// on their front, back or side, centred on their position.
+enum class RobotPose : uint8_t { Standing, Walking, FallenFront, FallenBack, FallenSide };
 
 struct RobotSpec {
   uint32_t id = 0;
   Path path;
   Yuv jersey;
   ArmPosture arms = ArmPosture::Down;
+  bool posture_given = false;  // otherwise walking while its path moves, else standing
+  RobotPose posture = RobotPose::Standing;
 };
 
 // A fall of our robot: from t on, the torso tips over in duration_s to lie on its front (forward),
@@ -109,6 +114,32 @@ struct Lighting {
   double period_s = 10.0;
   double noise_sigma = 2.0;                         // sensor noise, luma DN
   double white_balance_u = 0, white_balance_v = 0;  // chroma offset (colour temperature)
+};
+
+// A patch of sunlight on the floor (through a window): a rectangle, brighter by gain.
+struct SunPatch {
+  Pose2 pose;  // centre, theta = direction of its length
+  double length = 2.0, width = 1.0, gain = 0.6;
+};
+
+// The scenario's `look:` (sim/README.md): what the renderer draws beyond the classic look (box
+// robots in flat colours, a flat carpet under even light). Absent: the classic look, byte for byte.
+struct Look {
+  bool enabled = false;
+  bool nao_robots = false;                                    // NAO silhouettes (else boxes)
+  double stripe_m = 0, stripe_contrast = 0, texture = 0;      // mowing stripes, carpet texture
+  double line_wear = 0;                                       // 0..1: share of worn line
+  double light_azimuth_rad = 0.8, light_elevation_rad = 1.0;  // key light (hall lamps or sun)
+  double shadow_strength = 0;                                 // 0..1: luma lost in a shadow
+  double self_shadow = 0;                                     // 0..1: robots' own shading
+  std::vector<SunPatch> sun;
+  double exposure_drift = 0, exposure_period_s = 7;             // relative gain amplitude
+  double white_balance_drift = 0, white_balance_period_s = 11;  // chroma amplitude, DN
+  double jpeg_step = 0;                                         // 8x8 block DC step, DN
+  bool walls_set = false;
+  Yuv walls;
+  int people = 0;          // standing beyond the carpet's border
+  bool furniture = false;  // tables, chairs, a laptop desk beyond the border
 };
 
 struct NeighbourField {
@@ -142,6 +173,7 @@ struct Scenario {
   std::vector<RobotSpec> robots;
   Path ball_path;
   std::vector<Board> boards;
+  Look look;
 };
 
 // Reads a scenario file; throws ScenarioError naming the file and key on any problem (missing
@@ -155,6 +187,8 @@ struct ObstacleState {
   Pose2 pose;  // world
   ArmPosture arms = ArmPosture::Down;
   Yuv jersey;
+  RobotPose posture = RobotPose::Standing;
+  double step_phase = 0;  // walking: rad, legs and arms swing with its sine
 };
 
 // The world at time t. Fill one with World::at(t, state): no allocation after the first call.
@@ -168,17 +202,22 @@ struct WorldState {
   std::vector<ObstacleState> obstacles;
   Eigen::Vector2d ball{0, 0};
   double brightness = 1.0;
+  double white_balance_u = 0, white_balance_v = 0;  // chroma offsets, DN (lighting + drift)
 };
 
-// An oriented box (yaw only) or sphere: what the renderer draws and the sonar hears.
+// An oriented box, a sphere or an oriented ellipsoid: what the renderer draws.
 struct Solid {
-  enum Kind : uint8_t { Box, Sphere } kind = Box;
-  Eigen::Vector3d centre{0, 0, 0};  // world
-  Eigen::Vector3d half{0, 0, 0};    // half extents in the solid's frame (sphere: half.x = radius)
-  double yaw = 0;
+  enum Kind : uint8_t { Box, Sphere, Ellipsoid } kind = Box;
+  Eigen::Vector3d centre{0, 0, 0};                    // world
+  Eigen::Vector3d half{0, 0, 0};                      // half extents / semi-axes (sphere: half.x = radius)
+  Eigen::Matrix3d rot = Eigen::Matrix3d::Identity();  // solid frame to world
   Yuv colour;
-  int32_t obstacle = -1;  // index into WorldState::obstacles, or -1
-  uint8_t pattern = 0;    // 1: ball patches
+  int32_t obstacle = -1;      // index into WorldState::obstacles, or -1
+  uint8_t pattern = 0;        // 1: ball patches
+  bool casts_shadow = false;  // onto the floor (look.light.shadows)
+  // Self-shadow: solids [casters, casters + n_casters) of the same body may shade this one.
+  int32_t casters = -1;
+  uint8_t n_casters = 0;
 };
 
 // Sonar cone (DESIGN.md §6, B-Human 2013): position on the torso, heading, opening angle.
@@ -257,8 +296,21 @@ public:
   static Eigen::Vector3d robot_size() { return {0.16, 0.31, 0.574}; }  // NAO footprint and height
   static constexpr double kRobotRadius = 0.15;                         // sonar / GT footprint
 
+  // People beyond the border (look.people), seeded: where they stand and how they look.
+  struct Person {
+    Pose2 pose;  // facing the field
+    double height_m = 1.75;
+    Yuv shirt, trousers, skin;
+  };
+  const std::vector<Person>& people() const { return people_; }
+
 private:
   void build_labels();
+  void place_people();
+  void add_nao(const ObstacleState& o, int32_t index, std::vector<Solid>& out) const;
+  void add_person(const Person& p, double t, std::vector<Solid>& out) const;
+  void add_furniture(std::vector<Solid>& out) const;
+  std::vector<Person> people_;
   Scenario scenario_;
   FieldPlacement own_;
   std::vector<FieldPlacement> fields_;  // own first
