@@ -178,7 +178,7 @@ void Renderer::build_ground()
         const double fx = f.pose.to_robot({x, y}).x();
         double stripe = 0;
         if (k.stripe_m > 0) stripe = std::clamp(3.0 * std::sin(kPi * fx / k.stripe_m), -1.0, 1.0);
-        const double g = 1 + k.stripe_contrast * stripe + k.texture * (grain + 1.2 * mottle);
+        const double g = 1 + k.stripe_contrast * stripe + k.texture * (grain + 0.6 * mottle);
         yy = carpet.y * g;
         u = carpet.u + 40 * k.texture * mottle, v = carpet.v - 30 * k.texture * mottle;
         if (lab == World::Line || lab == World::NeighbourLine) {
@@ -647,9 +647,9 @@ void Renderer::render(const WorldState& s, const geometry::CameraMatrix& cm, uin
   const size_t pairs = static_cast<size_t>(width_) * static_cast<size_t>(height_) / 2;
   if (sc.look.enabled) {
     // Over-exposure: where the gain drives luma towards white the sensor saturates in all three
-    // channels, so the chroma fades (linearly from 215 to 255 of the brighter pixel's luma).
+    // channels, so the chroma fades (linearly from 240 to 255 of the brighter pixel's luma).
     std::array<int, 256> pale{};
-    for (int i = 0; i < 256; ++i) pale[static_cast<size_t>(i)] = i <= 215 ? 256 : (255 - i) * 256 / 40;
+    for (int i = 0; i < 256; ++i) pale[static_cast<size_t>(i)] = i <= 240 ? 256 : (255 - i) * 256 / 15;
     for (size_t i = 0; i < pairs; ++i, src += 6, out += 4) {
       const int n1 = nz[ni & 0xFFFF];
       ni += step;

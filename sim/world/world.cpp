@@ -854,7 +854,11 @@ void World::add_nao(const ObstacleState& o, int32_t index, std::vector<Solid>& o
   b.blob({0.047, 0, 0.51}, {0.028, 0.05, 0.03}, face);
   b.blob({0, 0, 0.46}, {0.025, 0.025, 0.02}, grey);
   const double swing = o.posture == RobotPose::Walking ? 0.22 * std::sin(o.step_phase) : 0.0;
-  const auto [arm_pitch, arm_roll] = arm_angles(o.arms);
+  // A fallen robot's arms lie along its body unless spread wide (then flat on the floor, front or
+  // back), its feet stretched along the legs: it lies on its torso, head and arms.
+  const bool side = o.posture == RobotPose::FallenSide;
+  const auto [arm_pitch, arm_roll] =
+      arm_angles(fallen && (side || o.arms != ArmPosture::Wide) ? ArmPosture::Down : o.arms);
   for (double sy : {1.0, -1.0}) {
     b.blob({0, sy * 0.064, 0.515}, {0.024, 0.012, 0.032}, grey);  // ear
     // Leg: swung about the hip (walking: left and right opposite).
@@ -866,7 +870,10 @@ void World::add_nao(const ObstacleState& o, int32_t index, std::vector<Solid>& o
     b.limb(hip, knee, 0.045, white);
     b.part(Solid::Ellipsoid, knee, {0.046, 0.045, 0.03}, lr, grey);
     b.limb(knee, ankle, 0.041, white);
-    b.part(Solid::Box, ankle + lr * Eigen::Vector3d(0.02, 0, -0.035), {0.08, 0.045, 0.022}, lr, white);
+    if (fallen)
+      b.part(Solid::Box, ankle + Eigen::Vector3d(0, 0, -0.03), {0.035, 0.045, 0.05}, lr, white);
+    else
+      b.part(Solid::Box, ankle + lr * Eigen::Vector3d(0.02, 0, -0.035), {0.08, 0.045, 0.022}, lr, white);
     // Arm: the posture's shoulder angles, swung against the leg of its side while walking.
     const double pitch = arm_pitch - 0.6 * a, roll = arm_roll;
     const Eigen::Vector3d dir(std::cos(pitch) * std::cos(roll), sy * std::sin(roll), -std::sin(pitch) * std::cos(roll));

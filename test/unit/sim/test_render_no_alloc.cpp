@@ -49,7 +49,8 @@ TEST(SimRenderHotPath, RenderAndGroundTruthAllocateNothingAfterTheFirstFrame)
 {
   const char* c = std::getenv("NAOSTACK_CONFIG_DIR");
   const std::filesystem::path dir = std::filesystem::path(c ? c : "config") / "scenarios";
-  for (const char* name : {"crowded_field", "walk_past_obstacles", "neighbour_field"}) {
+  for (const char* name : {"crowded_field", "walk_past_obstacles", "neighbour_field", "nao_crowded", "nao_sun_shadows",
+                           "nao_drift_jpeg"}) {
     sim::World world(sim::load_scenario(dir / (std::string(name) + ".yaml")));
     sim::Renderer r(world);
     std::vector<uint8_t> img(r.frame_bytes());

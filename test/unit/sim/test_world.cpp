@@ -1,6 +1,7 @@
 // Scenario files, paths, world state and sonar of the sim world.
 #include <cmath>
 #include <filesystem>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -113,6 +114,91 @@ TEST(SimScenario, ErrorsNameFileAndKey)
   expect_error(with("robots: [{id: 1, arms: sideways, path: [{x: 1, y: 0}]}]\n"), "unknown arm posture");
   expect_error("name: [unclosed\n", "YAML error");
   EXPECT_THROW(load_scenario("/nonexistent/x.yaml"), ScenarioError);
+}
+
+TEST(SimScenario, LookErrorsNameTheKey)
+{
+  expect_error(with("look: {glitter: 1}\n"), "look: unknown key 'glitter'");
+  expect_error(with("look: {robots: cubes}\n"), "look.robots: expected nao or boxes");
+  expect_error(with("look: {light: {shadows: 1.5}}\n"), "look.light.shadows: must be in");
+  expect_error(with("look: {light: {elevation_deg: 5}}\n"), "look.light.elevation_deg: must be in");
+  expect_error(with("look: {sun: [{x: 0}]}\n"), "look.sun[0]: missing key 'y'");
+  expect_error(with("look: {jpeg: {step: 64}}\n"), "look.jpeg.step: must be in");
+  expect_error(with("look: {walls: pink}\n"), "look.walls: unknown colour 'pink'");
+  expect_error(with("robots: [{id: 1, pose: sitting, path: [{x: 1, y: 0}]}]\n"), "robots[0].pose: unknown pose");
+  // Without a look: the classic one.
+  EXPECT_FALSE(parse_scenario(with(""), "t.yaml").look.enabled);
+}
+
+TEST(SimScenario, ShippedLookScenariosNameTheirConditions)
+{
+  auto look = [](const char* name) { return load_scenario(scenarios_dir() / (std::string(name) + ".yaml")); };
+  for (const char* n :
+       {"nao_crowded", "nao_overexposed", "nao_dim", "nao_sun_shadows", "nao_fallen_walking", "nao_drift_jpeg"}) {
+    const Scenario s = look(n);
+    EXPECT_TRUE(s.look.enabled && s.look.nao_robots) << n;
+    EXPECT_GT(s.look.stripe_contrast, 0) << n;
+    EXPECT_GT(s.look.line_wear, 0) << n;
+  }
+  EXPECT_GE(look("nao_overexposed").lighting.brightness, 1.5);
+  EXPECT_FALSE(look("nao_overexposed").look.sun.empty());
+  EXPECT_LE(look("nao_dim").lighting.brightness, 0.5);
+  EXPECT_GT(look("nao_dim").look.jpeg_step, 0);
+  const Scenario sun = look("nao_sun_shadows");
+  EXPECT_LE(sun.look.light_elevation_rad, 0.5);
+  EXPECT_GE(sun.look.shadow_strength, 0.5);
+  EXPECT_GE(sun.look.people, 10);
+  std::set<RobotPose> poses;
+  for (const RobotSpec& r : look("nao_fallen_walking").robots)
+    poses.insert(r.posture_given ? r.posture : RobotPose::Walking);
+  EXPECT_EQ(poses.size(), 4u);  // fallen front, back, side; walking
+  const Scenario drift = look("nao_drift_jpeg");
+  EXPECT_GT(drift.look.exposure_drift, 0);
+  EXPECT_GT(drift.look.white_balance_drift, 0);
+  EXPECT_GT(drift.look.jpeg_step, 0);
+  EXPECT_TRUE(look("nao_crowded").look.furniture);
+}
+
+TEST(SimWorld, PeopleStandBeyondTheCarpetSeeded)
+{
+  const Scenario s = parse_scenario(with("look: {people: 30}\n"), "t.yaml");
+  World a(s), b(s);
+  ASSERT_EQ(a.people().size(), 30u);
+  for (size_t i = 0; i < a.people().size(); ++i) {
+    const auto& p = a.people()[i];
+    EXPECT_FALSE(a.own_field().inside_carpet({p.pose.x, p.pose.y})) << i;
+    EXPECT_GT(p.pose.x, a.room_min().x());
+    EXPECT_LT(p.pose.y, a.room_max().y());
+    EXPECT_EQ(p.pose.x, b.people()[i].pose.x);
+    EXPECT_EQ(p.height_m, b.people()[i].height_m);
+  }
+  Scenario other = s;
+  other.seed += 1;
+  EXPECT_NE(World(other).people()[0].pose.x, a.people()[0].pose.x);
+  // They are solids (casting shadows), not obstacles of the ground truth.
+  WorldState st;
+  a.at(0, st);
+  std::vector<Solid> solids;
+  a.solids(st, solids);
+  size_t person_parts = 0;
+  for (const Solid& sd : solids) person_parts += sd.kind == Solid::Ellipsoid && sd.obstacle < 0 && sd.casts_shadow;
+  EXPECT_EQ(person_parts, 30u * 9u);  // legs, arms, hands, body, head, hair
+}
+
+TEST(SimWorld, RobotsWalkWhileTheirPathMovesUnlessAPoseIsGiven)
+{
+  World w(parse_scenario(with("robots:\n"
+                              "  - {id: 1, path: [{t: 0, x: 0, y: 0}, {t: 10, x: 2, y: 0}]}\n"
+                              "  - {id: 2, path: [{t: 0, x: 1, y: 1}]}\n"
+                              "  - {id: 3, pose: fallen_back, path: [{t: 0, x: 0, y: 1}, {t: 10, x: 2, y: 1}]}\n"),
+                         "t.yaml"));
+  WorldState st;
+  w.at(5, st);
+  EXPECT_EQ(st.obstacles[0].posture, RobotPose::Walking);
+  EXPECT_EQ(st.obstacles[1].posture, RobotPose::Standing);
+  EXPECT_EQ(st.obstacles[2].posture, RobotPose::FallenBack);
+  w.at(11, st);  // the path has ended
+  EXPECT_EQ(st.obstacles[0].posture, RobotPose::Standing);
 }
 
 TEST(SimScenario, PathInterpolatesAndHolds)
