@@ -10,6 +10,7 @@ namespace {
 constexpr float kFar = std::numeric_limits<float>::max();
 constexpr int kJitter = 4093;         // prime: carpet texture repeats nowhere visible
 constexpr double kShadowCell = 0.01;  // floor shadow map cells, metres
+constexpr double kShadowEdge = 1.15;  // soft shadow edge: from 0.85 to 1.15 of the unit radius
 constexpr double kPi = 3.14159265358979323846;
 
 inline uint8_t clamp8(int v)
@@ -214,38 +215,41 @@ void Renderer::cast_shadows()
     std::fill_n(shadow_.begin() + static_cast<std::ptrdiff_t>(r) * sh_cols_ + sh_c0_, sh_c1_ - sh_c0_ + 1, uint8_t{0});
   sh_c0_ = sh_cols_, sh_c1_ = -1, sh_r0_ = sh_rows_, sh_r1_ = -1;
   const Eigen::Vector2d lo = world_.room_min();
-  const double elev_sin = light_.z();
   for (const Solid& sd : solids_) {
     if (!sd.casts_shadow) continue;
     const Eigen::Matrix3d m = to_unit(sd, sd.kind == Solid::Box ? 1.2 : 1.0);
     const Eigen::Vector3d w = (m * light_).normalized();
     const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - w * w.transpose();
     const Eigen::Vector3d a = proj * m.col(0), b = proj * m.col(1), k0 = proj * (m * sd.centre);
-    const double radius =
-        sd.kind == Solid::Sphere ? sd.half.x() : sd.half.maxCoeff() * (sd.kind == Solid::Box ? 1.2 : 1.0);
-    const Eigen::Vector2d cs = sd.centre.head<2>() - light_.head<2>() * (sd.centre.z() / elev_sin);
-    const double ext = radius / elev_sin + kShadowCell;
-    const int c0 = std::max(0, static_cast<int>((cs.x() - ext - lo.x()) / kShadowCell));
-    const int c1 = std::min(sh_cols_ - 1, static_cast<int>((cs.x() + ext - lo.x()) / kShadowCell));
-    const int r0 = std::max(0, static_cast<int>((cs.y() - ext - lo.y()) / kShadowCell));
-    const int r1 = std::min(sh_rows_ - 1, static_cast<int>((cs.y() + ext - lo.y()) / kShadowCell));
-    if (c0 > c1 || r0 > r1) continue;
-    sh_c0_ = std::min(sh_c0_, c0), sh_c1_ = std::max(sh_c1_, c1), sh_r0_ = std::min(sh_r0_, r0),
-    sh_r1_ = std::max(sh_r1_, r1);
-    const float ax = static_cast<float>(a.x()), ay = static_cast<float>(a.y()), az = static_cast<float>(a.z());
+    // Q(g) = |gx a + gy b - k0|^2 = g^T G g - 2 h.g + kk: an ellipse around g0 = G^-1 h.
+    const double aa = a.dot(a), ab = a.dot(b), bb = b.dot(b), hx = a.dot(k0), hy = b.dot(k0), kk = k0.dot(k0);
+    const double det = aa * bb - ab * ab;
+    if (det <= 1e-12) continue;
+    const double gx0 = (bb * hx - ab * hy) / det, gy0 = (aa * hy - ab * hx) / det;
+    const double room = kShadowEdge - (kk - (hx * gx0 + hy * gy0));
+    if (room <= 0) continue;
+    const double ey = std::sqrt(room * aa / det);
+    const int r0 = std::max(0, static_cast<int>((gy0 - ey - lo.y()) / kShadowCell));
+    const int r1 = std::min(sh_rows_ - 1, static_cast<int>((gy0 + ey - lo.y()) / kShadowCell));
     for (int r = r0; r <= r1; ++r) {
+      // This row's span: aa gx^2 + 2 gx (ab gy - hx) + (bb gy^2 - 2 hy gy + kk) <= edge.
       const double gy = lo.y() + (r + 0.5) * kShadowCell;
-      const double gx0 = lo.x() + (c0 + 0.5) * kShadowCell;
-      float px = static_cast<float>(gx0 * a.x() + gy * b.x() - k0.x());
-      float py = static_cast<float>(gx0 * a.y() + gy * b.y() - k0.y());
-      float pz = static_cast<float>(gx0 * a.z() + gy * b.z() - k0.z());
+      const double bh = ab * gy - hx, cq = bb * gy * gy - 2 * hy * gy + kk;
+      const double disc = bh * bh - aa * (cq - kShadowEdge);
+      if (disc <= 0) continue;
+      const double sq = std::sqrt(disc);
+      const int c0 = std::max(0, static_cast<int>((((-bh - sq) / aa) - lo.x()) / kShadowCell));
+      const int c1 = std::min(sh_cols_ - 1, static_cast<int>((((-bh + sq) / aa) - lo.x()) / kShadowCell));
+      if (c0 > c1) continue;
+      sh_c0_ = std::min(sh_c0_, c0), sh_c1_ = std::max(sh_c1_, c1), sh_r0_ = std::min(sh_r0_, r),
+      sh_r1_ = std::max(sh_r1_, r);
       uint8_t* row = shadow_.data() + static_cast<size_t>(r) * static_cast<size_t>(sh_cols_);
-      const float sx = ax * static_cast<float>(kShadowCell), sy = ay * static_cast<float>(kShadowCell),
-                  sz = az * static_cast<float>(kShadowCell);
-      for (int c = c0; c <= c1; ++c, px += sx, py += sy, pz += sz) {
-        const float q = px * px + py * py + pz * pz;
-        if (q >= 1.15f) continue;
-        const int v = q <= 0.85f ? 255 : static_cast<int>((1.15f - q) * (255.0f / 0.3f));
+      const float faa = static_cast<float>(aa), fb2 = static_cast<float>(2 * bh), fc = static_cast<float>(cq);
+      float gx = static_cast<float>(lo.x() + (c0 + 0.5) * kShadowCell);
+      for (int c = c0; c <= c1; ++c, gx += static_cast<float>(kShadowCell)) {
+        const float q = (faa * gx + fb2) * gx + fc;
+        if (q >= static_cast<float>(kShadowEdge)) continue;
+        const int v = q <= 0.85f ? 255 : static_cast<int>((static_cast<float>(kShadowEdge) - q) * (255.0f / 0.3f));
         if (v > row[c]) row[c] = static_cast<uint8_t>(v);
       }
     }
@@ -423,28 +427,43 @@ bool Renderer::screen_rect(const Solid& sd, const Eigen::Isometry3d& world_to_ca
       return c0 <= c1 && r0 <= r1;
     }
   }
-  // From the projected corners of the solid's bounding box (all of the image when some are behind).
-  double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
+  // From the projected corners of the solid's bounding box; a box crossing the plane just in
+  // front of the camera is clipped there (its edges' crossings project far out but stay finite).
+  constexpr double kNear = 1e-3;
+  std::array<Eigen::Vector3d, 8> pc;
   int behind = 0;
   for (int i = 0; i < 8; ++i) {
     const Eigen::Vector3d corner(i & 1 ? sd.half.x() : -sd.half.x(), i & 2 ? sd.half.y() : -sd.half.y(),
                                  i & 4 ? sd.half.z() : -sd.half.z());
-    const Eigen::Vector3d pc = world_to_cam * (sd.centre + sd.rot * corner);
-    if (pc.x() <= 1e-3) {
-      ++behind;
-      continue;
-    }
-    const double u = in.center_px_x - in.focal_px_x * pc.y() / pc.x();
-    const double v = in.center_px_y - in.focal_px_y * pc.z() / pc.x();
-    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+    pc[static_cast<size_t>(i)] = world_to_cam * (sd.centre + sd.rot * corner);
+    behind += pc[static_cast<size_t>(i)].x() <= kNear;
   }
   if (behind == 8) return false;
-  if (behind == 0) {
-    c0 = std::max(0, static_cast<int>(std::floor(u0)) - 1);
-    c1 = std::min(width_ - 1, static_cast<int>(std::ceil(u1)) + 1);
-    r0 = std::max(0, static_cast<int>(std::floor(v0)) - 1);
-    r1 = std::min(height_ - 1, static_cast<int>(std::ceil(v1)) + 1);
+  double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
+  auto add = [&](const Eigen::Vector3d& p) {
+    const double u = in.center_px_x - in.focal_px_x * p.y() / p.x();
+    const double v = in.center_px_y - in.focal_px_y * p.z() / p.x();
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  };
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d& p = pc[static_cast<size_t>(i)];
+    if (p.x() > kNear) add(p);
+    if (behind == 0) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int j = i | (1 << k);
+      if (j == i) continue;
+      const Eigen::Vector3d& q = pc[static_cast<size_t>(j)];
+      if ((p.x() > kNear) == (q.x() > kNear)) continue;
+      add(p + (q - p) * ((2 * kNear - p.x()) / (q.x() - p.x())));  // the crossing, just in front
+    }
   }
+  const double lim = 1e7;  // far outside the image: clip before converting to int
+  u0 = std::clamp(u0, -lim, lim), u1 = std::clamp(u1, -lim, lim), v0 = std::clamp(v0, -lim, lim),
+  v1 = std::clamp(v1, -lim, lim);
+  c0 = std::max(0, static_cast<int>(std::floor(u0)) - 1);
+  c1 = std::min(width_ - 1, static_cast<int>(std::ceil(u1)) + 1);
+  r0 = std::max(0, static_cast<int>(std::floor(v0)) - 1);
+  r1 = std::min(height_ - 1, static_cast<int>(std::ceil(v1)) + 1);
   return c0 <= c1 && r0 <= r1;
 }
 
@@ -461,22 +480,34 @@ void Renderer::draw_ellipsoid(const Solid& sd, const Eigen::Vector3d& o, const E
   const float qx = static_cast<float>(q0.x()), qy = static_cast<float>(q0.y()), qz = static_cast<float>(q0.z());
   const float cc = qx * qx + qy * qy + qz * qz - 1.0f;
   const float sux = static_cast<float>(wu.x()), suy = static_cast<float>(wu.y()), suz = static_cast<float>(wu.z());
-  // Normal in world coordinates of a unit-sphere point q: rot * (q / half), normalised.
-  const Eigen::Matrix3d nm = sd.rot * sd.half.cwiseInverse().asDiagonal();
-  const Eigen::Vector3d ln = nm.transpose() * light_;  // n . L = q . (nm^T L) / |nm q|
-  const double self = look.self_shadow;
-  std::array<Eigen::Matrix3d, 4> cm;
-  std::array<Eigen::Vector3d, 4> cc0, cw;
+  // Normal in world coordinates of a unit-sphere point q: rot * (q / half), normalised; n . L =
+  // q . (nm^T L) / |nm q|.
+  const Eigen::Matrix3f nm = (sd.rot * sd.half.cwiseInverse().asDiagonal()).cast<float>();
+  const Eigen::Vector3f ln = nm.transpose() * light_.cast<float>();
+  const float self = static_cast<float>(look.self_shadow);
+  // Casters in their unit-sphere coordinates: the hit o + t d is co + t (ca + c cbu + r cbv) there,
+  // the ray towards the light ww.
+  struct Caster {
+    Eigen::Vector3f co, ca, cbu, cbv, ww;
+    float a2;
+  };
+  std::array<Caster, 4> casters;
   int ncast = 0;
   if (self > 0 && sd.casters >= 0) {
-    for (int k = 0; k < sd.n_casters && k < 4; ++k) {
-      const Solid& cs = solids_[static_cast<size_t>(sd.casters + k)];
-      cm[static_cast<size_t>(k)] = to_unit(cs);
-      cc0[static_cast<size_t>(k)] = cm[static_cast<size_t>(k)] * cs.centre;
-      cw[static_cast<size_t>(k)] = cm[static_cast<size_t>(k)] * light_;
-    }
     ncast = std::min<int>(sd.n_casters, 4);
+    for (int k = 0; k < ncast; ++k) {
+      const Solid& cs = solids_[static_cast<size_t>(sd.casters + k)];
+      const Eigen::Matrix3d cm = to_unit(cs);
+      Caster& cc2 = casters[static_cast<size_t>(k)];
+      cc2.co = (cm * (o - cs.centre)).cast<float>();
+      cc2.ca = (cm * a).cast<float>();
+      cc2.cbu = (cm * bu).cast<float>();
+      cc2.cbv = (cm * bv).cast<float>();
+      cc2.ww = (cm * light_).cast<float>();
+      cc2.a2 = cc2.ww.squaredNorm();
+    }
   }
+  const float y = sd.colour.y;
   for (int r = r0; r <= r1; ++r) {
     uint8_t* row_px = yuv_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_) * 3;
     float* row_d = depth_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_);
@@ -489,23 +520,23 @@ void Renderer::draw_ellipsoid(const Solid& sd, const Eigen::Vector3d& o, const E
       const float t = (-b - std::sqrt(disc)) / aa;
       if (!(t > 0) || t >= row_d[c]) continue;
       row_d[c] = t;
-      const Eigen::Vector3d q(qx + t * wx, qy + t * wy, qz + t * wz);
-      const double nl = q.dot(ln) / (nm * q).norm();
-      double shade = 0.62 + 0.45 * std::max(0.0, nl);
+      const Eigen::Vector3f q(qx + t * wx, qy + t * wy, qz + t * wz);
+      const float nl = q.dot(ln) / (nm * q).norm();
+      float shade = 0.62f + 0.45f * std::max(0.0f, nl);
       if (ncast > 0 && nl > 0) {
-        const Eigen::Vector3d p = o + static_cast<double>(t) * (a + bv * r + bu * c);
+        const float fc = static_cast<float>(c), fr = static_cast<float>(r);
         for (int k = 0; k < ncast; ++k) {
-          const Eigen::Vector3d qq = cm[static_cast<size_t>(k)] * p - cc0[static_cast<size_t>(k)];
-          const Eigen::Vector3d& ww = cw[static_cast<size_t>(k)];
-          const double bb = qq.dot(ww), c2 = qq.squaredNorm() - 1, a2 = ww.squaredNorm();
-          if (bb < 0 && bb * bb - a2 * c2 >= 0) {
-            shade -= self * 0.45 * nl + 0.1 * self;
+          const Caster& cs = casters[static_cast<size_t>(k)];
+          const Eigen::Vector3f qq = cs.co + t * (cs.ca + fc * cs.cbu + fr * cs.cbv);
+          const float bb = qq.dot(cs.ww), c2 = qq.squaredNorm() - 1;
+          if (bb < 0 && bb * bb - cs.a2 * c2 >= 0) {
+            shade -= self * (0.45f * nl + 0.1f);
             break;
           }
         }
       }
       uint8_t* px = row_px + static_cast<size_t>(c) * 3;
-      px[0] = clamp8(static_cast<int>(sd.colour.y * shade));
+      px[0] = clamp8(static_cast<int>(y * shade));
       px[1] = sd.colour.u;
       px[2] = sd.colour.v;
     }

@@ -1,7 +1,7 @@
-// bench_sim: render time per 640x480 YUYV frame for both cameras (target <= 10 ms per frame,
-// two cameras at 30 Hz on one core), and the ground truth per frame. Frames sweep the scenario's
-// time so head motion, walking and obstacles vary. Counters: p50_us, p99_us per frame, and
-// fps_one_core (frames per second one core renders at that median).
+// bench_sim: time per 640x480 YUYV frame with its ground truth, every scenario and both cameras
+// (target <= 10 ms per frame: two cameras at 30 Hz on one core). Frames sweep the scenario's time
+// so head motion, walking and obstacles vary. Counters: p50_us, p99_us per frame (wall), cpu_p50_us,
+// cpu_p99_us (this thread's CPU time), its render and truth parts, and fps_one_core.
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -16,13 +16,6 @@
 using namespace naostack;
 
 namespace {
-std::filesystem::path scenario_path(const char* name)
-{
-  const char* c = std::getenv("NAOSTACK_CONFIG_DIR");
-  std::filesystem::path dir = c ? c : NAOSTACK_SOURCE_CONFIG;
-  return dir / "scenarios" / (std::string(name) + ".yaml");
-}
-
 double thread_cpu_us()
 {
   timespec ts{};
@@ -48,13 +41,17 @@ void report(benchmark::State& state, std::vector<double>& us, std::vector<double
   state.counters["fps_one_core"] = 1e6 / c50;
 }
 
-void BM_Render(benchmark::State& state, const char* scenario, geometry::CameraId cam)
+// Every scenario of config/scenarios, both cameras: a frame is render() plus ground_truth(), as
+// naostack-sim publishes them (cpu_p50_us is the target's figure; render_cpu_p50_us and
+// truth_cpu_p50_us its two parts).
+void BM_Frame(benchmark::State& state, std::filesystem::path file, geometry::CameraId cam)
 {
-  sim::World world(sim::load_scenario(scenario_path(scenario)));
+  sim::World world(sim::load_scenario(file));
   sim::Renderer r(world);
   std::vector<uint8_t> img(r.frame_bytes());
+  sim::GroundTruthFrame gt;
   sim::WorldState s;
-  std::vector<double> us, cpu;
+  std::vector<double> us, cpu, render_cpu, truth_cpu;
   uint64_t frame = 0;
   for (auto _ : state) {
     const double t = std::fmod(static_cast<double>(frame) / 30.0, world.scenario().duration_s);
@@ -63,48 +60,38 @@ void BM_Render(benchmark::State& state, const char* scenario, geometry::CameraId
     const auto t0 = std::chrono::steady_clock::now();
     const double c0 = thread_cpu_us();
     r.render(s, cm, frame, img.data());
-    cpu.push_back(thread_cpu_us() - c0);
+    const double c1 = thread_cpu_us();
+    r.ground_truth(s, cm, gt);
+    const double c2 = thread_cpu_us();
+    cpu.push_back(c2 - c0);
+    render_cpu.push_back(c1 - c0);
+    truth_cpu.push_back(c2 - c1);
     us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
     benchmark::DoNotOptimize(img.data());
-    ++frame;
-  }
-  report(state, us, cpu);
-}
-
-void BM_GroundTruth(benchmark::State& state, const char* scenario, geometry::CameraId cam)
-{
-  sim::World world(sim::load_scenario(scenario_path(scenario)));
-  sim::Renderer r(world);
-  sim::GroundTruthFrame gt;
-  sim::WorldState s;
-  std::vector<double> us, cpu;
-  uint64_t frame = 0;
-  for (auto _ : state) {
-    world.at(static_cast<double>(frame) / 30.0, s);
-    const auto cm = world.camera_matrix(s, cam);
-    const auto t0 = std::chrono::steady_clock::now();
-    const double c0 = thread_cpu_us();
-    r.ground_truth(s, cm, gt);
-    cpu.push_back(thread_cpu_us() - c0);
-    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
     benchmark::DoNotOptimize(gt.boundary_row.data());
     ++frame;
   }
   report(state, us, cpu);
+  state.counters["render_cpu_p50_us"] = pct(render_cpu, 0.5);
+  state.counters["truth_cpu_p50_us"] = pct(truth_cpu, 0.5);
 }
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_Render, empty_upper, "empty_field", geometry::CameraId::Upper)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Render, empty_lower, "empty_field", geometry::CameraId::Lower)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Render, crowded_upper, "crowded_field", geometry::CameraId::Upper)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Render, crowded_lower, "crowded_field", geometry::CameraId::Lower)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Render, close_upper, "close_obstacles", geometry::CameraId::Upper)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Render, close_lower, "close_obstacles", geometry::CameraId::Lower)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Render, walk_blur_upper, "walk_past_obstacles", geometry::CameraId::Upper)
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Render, neighbour_upper, "neighbour_field", geometry::CameraId::Upper)
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_GroundTruth, crowded_upper, "crowded_field", geometry::CameraId::Upper)
-    ->Unit(benchmark::kMicrosecond);
-
-BENCHMARK_MAIN();
+int main(int argc, char** argv)
+{
+  const char* c = std::getenv("NAOSTACK_CONFIG_DIR");
+  const std::filesystem::path dir = std::filesystem::path(c ? c : NAOSTACK_SOURCE_CONFIG) / "scenarios";
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".yaml") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files)
+    for (auto [cam, name] : {std::pair{geometry::CameraId::Upper, "upper"}, std::pair{geometry::CameraId::Lower, "lower"}})
+      benchmark::RegisterBenchmark(("frame/" + f.stem().string() + "/" + name).c_str(), BM_Frame, f, cam)
+          ->Unit(benchmark::kMillisecond);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
