@@ -16,8 +16,7 @@ look:
   white_balance_drift: {amplitude: 12, period_s: 7}
   jpeg: {step: 5}
   walls: [225, 225, 220]
-  people: 12
-  furniture: true
+  people: 8
 robot:
   path:
     - {t: 0, x: -3.5, y: 0.0, theta: 0.0}

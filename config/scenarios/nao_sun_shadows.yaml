@@ -13,7 +13,7 @@ look:
   sun:
     - {x: -2.0, y: -1.5, theta: 1.2, length: 4.0, width: 1.2, gain: 0.6}
   walls: [210, 205, 195]
-  people: 24
+  people: 14
 robot:
   path: [{t: 0, x: -2.0, y: 1.0, theta: 1.3}, {t: 20, x: 0.5, y: 1.0, theta: 1.6}]
   head: {yaw_amplitude_rad: 1.0, yaw_period_s: 6, pitch_rad: 0.1}

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace naostack::sim {
 
@@ -12,6 +13,18 @@ constexpr int kJitter = 4093;         // prime: carpet texture repeats nowhere v
 constexpr double kShadowCell = 0.01;  // floor shadow map cells, metres
 constexpr double kShadowEdge = 1.15;  // soft shadow edge: from 0.85 to 1.15 of the unit radius
 constexpr double kPi = 3.14159265358979323846;
+
+// 8x8 tiles: neighbouring pixels look up neighbouring cells in both directions, so the baked
+// ground and the shadow map (megabytes each) are read a cache line per tile, not per cell.
+inline size_t tiled(int c, int r, int tiles_x)
+{
+  return ((static_cast<size_t>(r >> 3) * static_cast<size_t>(tiles_x) + static_cast<size_t>(c >> 3)) << 6) +
+         static_cast<size_t>(((r & 7) << 3) | (c & 7));
+}
+inline int tiles(int n)
+{
+  return (n + 7) / 8;
+}
 
 inline uint8_t clamp8(int v)
 {
@@ -139,12 +152,11 @@ Renderer::Renderer(const World& world, int width, int height)
     light_ = {std::cos(k.light_elevation_rad) * std::cos(k.light_azimuth_rad),
               std::cos(k.light_elevation_rad) * std::sin(k.light_azimuth_rad), std::sin(k.light_elevation_rad)};
     build_ground();
-    if (k.shadow_strength > 0) {
-      const Eigen::Vector2d size = world.room_max() - world.room_min();
-      sh_cols_ = static_cast<int>(std::ceil(size.x() / kShadowCell));
-      sh_rows_ = static_cast<int>(std::ceil(size.y() / kShadowCell));
-      shadow_.assign(static_cast<size_t>(sh_cols_) * static_cast<size_t>(sh_rows_), 0);
-    }
+    // Shadows go into the ground's cells (the label map's 1 cm grid).
+    if (std::abs(world.label_res() - kShadowCell) > 1e-12) throw std::logic_error("shadow cells must be label cells");
+    shadows_ = k.shadow_strength > 0;
+    sh_cols_ = world.label_cols();
+    sh_rows_ = world.label_rows();
   }
 }
 
@@ -159,7 +171,8 @@ void Renderer::build_ground()
   const double res = world_.label_res();
   const Eigen::Vector2d lo = world_.room_min();
   const auto& labels = world_.labels();
-  ground_.resize(labels.size());
+  ground_.resize(static_cast<size_t>(tiles(cols)) * static_cast<size_t>(tiles(rows)) * 64);
+  const int tx = tiles(cols);
   const Yuv carpet = label_colour_[World::Carpet], line = label_colour_[World::Line],
             floor = label_colour_[World::Floor];
   for (int r = 0; r < rows; ++r) {
@@ -199,8 +212,8 @@ void Renderer::build_ground()
         const double pale = 1 / (1 + 0.6 * w);
         u = 128 + (u - 128) * pale - 2 * w, v = 128 + (v - 128) * pale + 4 * w;
       }
-      ground_[idx] = {clamp8(static_cast<int>(std::lround(yy))), clamp8(static_cast<int>(std::lround(u))),
-                      clamp8(static_cast<int>(std::lround(v)))};
+      ground_[tiled(c, r, tx)] = {clamp8(static_cast<int>(std::lround(yy))), clamp8(static_cast<int>(std::lround(u))),
+                                  clamp8(static_cast<int>(std::lround(v))), 0};
     }
   }
 }
@@ -212,7 +225,8 @@ void Renderer::cast_shadows()
   // coordinates orthogonal to the light's is shorter than 1: a quadratic form in (gx, gy). Soft
   // edge between 0.85 and 1.15 of that radius (lamps are not points).
   for (int r = sh_r0_; r <= sh_r1_; ++r)
-    std::fill_n(shadow_.begin() + static_cast<std::ptrdiff_t>(r) * sh_cols_ + sh_c0_, sh_c1_ - sh_c0_ + 1, uint8_t{0});
+    for (int c = sh_c0_ & ~7; c <= sh_c1_; c += 8)
+      for (size_t i = tiled(c, r, tiles(sh_cols_)), e = i + 8; i < e; ++i) ground_[i].shade = 0;
   sh_c0_ = sh_cols_, sh_c1_ = -1, sh_r0_ = sh_rows_, sh_r1_ = -1;
   const Eigen::Vector2d lo = world_.room_min();
   for (const Solid& sd : solids_) {
@@ -243,14 +257,15 @@ void Renderer::cast_shadows()
       if (c0 > c1) continue;
       sh_c0_ = std::min(sh_c0_, c0), sh_c1_ = std::max(sh_c1_, c1), sh_r0_ = std::min(sh_r0_, r),
       sh_r1_ = std::max(sh_r1_, r);
-      uint8_t* row = shadow_.data() + static_cast<size_t>(r) * static_cast<size_t>(sh_cols_);
+      const int stx = tiles(sh_cols_);
       const float faa = static_cast<float>(aa), fb2 = static_cast<float>(2 * bh), fc = static_cast<float>(cq);
       float gx = static_cast<float>(lo.x() + (c0 + 0.5) * kShadowCell);
       for (int c = c0; c <= c1; ++c, gx += static_cast<float>(kShadowCell)) {
         const float q = (faa * gx + fb2) * gx + fc;
         if (q >= static_cast<float>(kShadowEdge)) continue;
         const int v = q <= 0.85f ? 255 : static_cast<int>((static_cast<float>(kShadowEdge) - q) * (255.0f / 0.3f));
-        if (v > row[c]) row[c] = static_cast<uint8_t>(v);
+        uint8_t& cell = ground_[tiled(c, r, stx)].shade;
+        if (v > cell) cell = static_cast<uint8_t>(v);
       }
     }
   }
@@ -287,7 +302,7 @@ void Renderer::jpeg_blocks(int step)
   }
 }
 
-void Renderer::wall_colour(const Eigen::Vector3d& p, bool x_wall, uint8_t* out) const
+void Renderer::wall_colour(const Eigen::Vector3d& p, bool x_wall, uint8_t* out, WallCache& cache) const
 {
   // The venue: walls with people standing in front of them (a crowd band up to 1.85 m).
   const Scenario& sc = world_.scenario();
@@ -297,7 +312,9 @@ void Renderer::wall_colour(const Eigen::Vector3d& p, bool x_wall, uint8_t* out) 
     const double cell = 0.55;
     const double k = std::floor(s / cell);
     const double local = s - k * cell - cell / 2;
-    const uint64_t h = hash64(sc.seed ^ (static_cast<uint64_t>(static_cast<int64_t>(k)) * 2 + (x_wall ? 1 : 0)));
+    const uint64_t key = static_cast<uint64_t>(static_cast<int64_t>(k)) * 2 + (x_wall ? 1 : 0);
+    if (key != cache.key || !cache.valid) cache = {key, hash64(sc.seed ^ key), true};  // same person: same hash
+    const uint64_t h = cache.hash;
     if ((h & 3) != 0) {
       const double z = p.z() - 0.1 * static_cast<double>((h >> 8) & 3) / 3.0;  // people of different heights
       if (z > 1.55 && z < 1.8 && std::abs(local) < 0.1)
@@ -328,14 +345,13 @@ void Renderer::background(const Eigen::Vector3d& o, const Eigen::Vector3d& a, co
   const float ox = static_cast<float>(o.x()), oy = static_cast<float>(o.y()), oz = static_cast<float>(o.z());
   const float fres = static_cast<float>(inv_res);
   const float bux = static_cast<float>(bu.x()), buy = static_cast<float>(bu.y()), buz = static_cast<float>(bu.z());
-  const Yuv* ground = ground_.empty() ? nullptr : ground_.data();
-  const uint8_t* shadow = shadow_.empty() ? nullptr : shadow_.data();
-  const int sh_cols = sh_cols_, sh_rows = sh_rows_;
-  const float fsh = static_cast<float>(1.0 / kShadowCell);
+  const GroundCell* ground = ground_.empty() ? nullptr : ground_.data();
+  const int gtx = tiles(cols);
   const double strength = world_.scenario().look.shadow_strength;
   const int grain_k = static_cast<int>(std::lround(80 * world_.scenario().look.texture));
   const int shade_k = static_cast<int>(std::lround(256 * strength)),
             shade_c = static_cast<int>(std::lround(128 * strength));
+  WallCache wall_cache;
   for (int r = 0; r < height_; ++r) {
     const Eigen::Vector3d row = a + bv * r;
     uint8_t* px = yuv_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_) * 3;
@@ -351,19 +367,14 @@ void Renderer::background(const Eigen::Vector3d& o, const Eigen::Vector3d& a, co
           const int ri = std::min(rows - 1, static_cast<int>((y - loy) * fres));
           const size_t idx = static_cast<size_t>(ri) * static_cast<size_t>(cols) + static_cast<size_t>(ci);
           if (ground) {
-            const Yuv& col = ground[idx];
+            const GroundCell& col = ground[tiled(ci, ri, gtx)];
             int yy = col.y, u = col.u, v = col.v;
-            if (shadow) {
-              const int sc = std::min(sh_cols - 1, static_cast<int>((x - lox) * fsh));
-              const int sr = std::min(sh_rows - 1, static_cast<int>((y - loy) * fsh));
-              const int m = shadow[static_cast<size_t>(sr) * static_cast<size_t>(sh_cols) + static_cast<size_t>(sc)];
-              if (m) {
-                // Shadowed: less light, and the chroma shrinks with it (the sky-lit shade is greyer).
-                const int f = 256 - ((m * shade_k) >> 8), fc = 256 - ((m * shade_c) >> 8);
-                yy = (yy * f) >> 8;
-                u = 128 + (((u - 128) * fc) >> 8);
-                v = 128 + (((v - 128) * fc) >> 8);
-              }
+            if (const int m = col.shade) {
+              // Shadowed: less light, and the chroma shrinks with it (the sky-lit shade is greyer).
+              const int f = 256 - ((m * shade_k) >> 8), fc = 256 - ((m * shade_c) >> 8);
+              yy = (yy * f) >> 8;
+              u = 128 + (((u - 128) * fc) >> 8);
+              v = 128 + (((v - 128) * fc) >> 8);
             }
             // Carpet grain finer than the 1 cm cells (3 mm), from the jitter table.
             const uint32_t gi = static_cast<uint32_t>(static_cast<int>(x * 333.0f)) * 73856093u ^
@@ -394,7 +405,7 @@ void Renderer::background(const Eigen::Vector3d& o, const Eigen::Vector3d& a, co
         px[2] = ceiling.v;
         dp[c] = static_cast<float>((height - o.z()) / d.z());
       } else {
-        wall_colour(p, tx < ty, px);
+        wall_colour(p, tx < ty, px, wall_cache);
         dp[c] = static_cast<float>(tw);
       }
     }
@@ -627,6 +638,9 @@ void Renderer::blur_rows(int length)
 {
   // Horizontal box filter: a head turning during the exposure smears the image along the rows.
   const int half = length / 2;
+  std::array<uint64_t, 1024> magic{};
+  for (size_t n = 1; n < magic.size(); ++n) magic[n] = ((uint64_t{1} << 40) + n - 1) / n;
+  if (width_ >= static_cast<int>(magic.size())) throw std::logic_error("blur_rows: image wider than 1023 px");
   for (int r = 0; r < height_; ++r) {
     uint8_t* px = yuv_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_) * 3;
     for (int k = 0; k < 3; ++k) row_sum_[static_cast<size_t>(k)] = 0;
@@ -635,9 +649,14 @@ void Renderer::blur_rows(int length)
         row_sum_[static_cast<size_t>((c + 1) * 3 + k)] = row_sum_[static_cast<size_t>(c * 3 + k)] + px[c * 3 + k];
     for (int c = 0; c < width_; ++c) {
       const int a = std::max(0, c - half), b = std::min(width_, c + half + 1);
+      // Division by the window length as a multiplication: floor(x * ceil(2^40 / n) / 2^40) is
+      // x / n exactly while x * n < 2^40 (x <= 255 * 640 here).
+      const uint64_t m = magic[static_cast<size_t>(b - a)];
       for (int k = 0; k < 3; ++k)
-        px[c * 3 + k] = static_cast<uint8_t>(
-            (row_sum_[static_cast<size_t>(b * 3 + k)] - row_sum_[static_cast<size_t>(a * 3 + k)]) / (b - a));
+        px[c * 3 + k] = static_cast<uint8_t>((static_cast<uint64_t>(row_sum_[static_cast<size_t>(b * 3 + k)] -
+                                                                    row_sum_[static_cast<size_t>(a * 3 + k)]) *
+                                              m) >>
+                                             40);
     }
   }
 }
@@ -654,7 +673,7 @@ void Renderer::render(const WorldState& s, const geometry::CameraMatrix& cm, uin
                             r.col(2) * ((in.center_px_y - 0.5) / in.focal_px_y);
   const Eigen::Vector3d o = cam.translation();
   world_.solids(s, solids_);
-  if (!shadow_.empty()) cast_shadows();
+  if (shadows_) cast_shadows();
   background(o, a, bu, bv);
   for (const Solid& sd : solids_) draw_solid(sd, cam, cm, o, a, bu, bv);
 

@@ -71,7 +71,11 @@ private:
   void draw_ellipsoid(const Solid& sd, const Eigen::Vector3d& o, const Eigen::Vector3d& a, const Eigen::Vector3d& bu,
                       const Eigen::Vector3d& bv, int c0, int c1, int r0, int r1);
   void blur_rows(int length);
-  void wall_colour(const Eigen::Vector3d& p, bool x_wall, uint8_t* yuv) const;
+  struct WallCache {
+    uint64_t key = 0, hash = 0;
+    bool valid = false;
+  };
+  void wall_colour(const Eigen::Vector3d& p, bool x_wall, uint8_t* yuv, WallCache& cache) const;
 
   const World& world_;
   int width_, height_;
@@ -84,11 +88,14 @@ private:
   std::array<Yuv, 5> label_colour_{};
   std::array<Yuv, 13> palette_{};
   Yuv ceiling_ = yuv_from_rgb(200, 200, 190);
-  // look (Scenario::look): the baked ground (1 cm cells like the label map: carpet texture, mowing
-  // stripes, worn lines, sun patches), the floor shadows of this frame (2 cm cells over the room,
-  // 0 lit .. 255 full shadow; rows sh_r0_..sh_r1_ and columns sh_c0_..sh_c1_ dirty), the light.
-  std::vector<Yuv> ground_;
-  std::vector<uint8_t> shadow_;
+  // look (Scenario::look): the baked ground (1 cm cells like the label map, in 8x8 tiles: carpet
+  // texture, mowing stripes, worn lines, sun patches) with the floor shadows of this frame (rows
+  // sh_r0_..sh_r1_ and columns sh_c0_..sh_c1_ dirty), the light.
+  struct GroundCell {
+    uint8_t y, u, v, shade;  // shade: this frame's floor shadow, 0 lit .. 255 full shadow
+  };
+  std::vector<GroundCell> ground_;  // one cache line holds colour and shadow of 16 cells
+  bool shadows_ = false;
   int sh_cols_ = 0, sh_rows_ = 0, sh_c0_ = 0, sh_c1_ = -1, sh_r0_ = 0, sh_r1_ = -1;
   Eigen::Vector3d light_{0, 0, 1};         // towards the key light
   std::vector<std::array<int, 4>> rects_;  // per solid: screen rectangle (ground truth)

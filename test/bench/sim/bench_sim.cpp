@@ -86,7 +86,8 @@ int main(int argc, char** argv)
     if (e.path().extension() == ".yaml") files.push_back(e.path());
   std::sort(files.begin(), files.end());
   for (const auto& f : files)
-    for (auto [cam, name] : {std::pair{geometry::CameraId::Upper, "upper"}, std::pair{geometry::CameraId::Lower, "lower"}})
+    for (auto [cam, name] :
+         {std::pair{geometry::CameraId::Upper, "upper"}, std::pair{geometry::CameraId::Lower, "lower"}})
       benchmark::RegisterBenchmark(("frame/" + f.stem().string() + "/" + name).c_str(), BM_Frame, f, cam)
           ->Unit(benchmark::kMillisecond);
   benchmark::Initialize(&argc, argv);
