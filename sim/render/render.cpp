@@ -146,6 +146,7 @@ Renderer::Renderer(const World& world, int width, int height)
   for (size_t i = 0; i < rgb.size(); ++i) palette_[i] = yuv_from_rgb(rgb[i][0], rgb[i][1], rgb[i][2]);
   solids_.reserve(512);
   rects_.reserve(512);
+  shadow_spans_.reserve(1 << 16);
   const Look& k = sc.look;
   if (k.enabled) {
     if (k.walls_set) palette_[0] = k.walls;
@@ -224,10 +225,11 @@ void Renderer::cast_shadows()
   // when the ray g + s L meets the solid's ellipsoid, i.e. when the part of its unit-sphere
   // coordinates orthogonal to the light's is shorter than 1: a quadratic form in (gx, gy). Soft
   // edge between 0.85 and 1.15 of that radius (lamps are not points).
-  for (int r = sh_r0_; r <= sh_r1_; ++r)
-    for (int c = sh_c0_ & ~7; c <= sh_c1_; c += 8)
-      for (size_t i = tiled(c, r, tiles(sh_cols_)), e = i + 8; i < e; ++i) ground_[i].shade = 0;
-  sh_c0_ = sh_cols_, sh_c1_ = -1, sh_r0_ = sh_rows_, sh_r1_ = -1;
+  // Last frame's spans back to lit.
+  const int stx = tiles(sh_cols_);
+  for (const auto& sp : shadow_spans_)
+    for (int c = sp[1]; c <= sp[2]; ++c) ground_[tiled(c, sp[0], stx)].shade = 0;
+  shadow_spans_.clear();
   const Eigen::Vector2d lo = world_.room_min();
   for (const Solid& sd : solids_) {
     if (!sd.casts_shadow) continue;
@@ -255,9 +257,7 @@ void Renderer::cast_shadows()
       const int c0 = std::max(0, static_cast<int>((((-bh - sq) / aa) - lo.x()) / kShadowCell));
       const int c1 = std::min(sh_cols_ - 1, static_cast<int>((((-bh + sq) / aa) - lo.x()) / kShadowCell));
       if (c0 > c1) continue;
-      sh_c0_ = std::min(sh_c0_, c0), sh_c1_ = std::max(sh_c1_, c1), sh_r0_ = std::min(sh_r0_, r),
-      sh_r1_ = std::max(sh_r1_, r);
-      const int stx = tiles(sh_cols_);
+      shadow_spans_.push_back({r, c0, c1});
       const float faa = static_cast<float>(aa), fb2 = static_cast<float>(2 * bh), fc = static_cast<float>(cq);
       float gx = static_cast<float>(lo.x() + (c0 + 0.5) * kShadowCell);
       for (int c = c0; c <= c1; ++c, gx += static_cast<float>(kShadowCell)) {

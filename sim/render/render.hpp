@@ -89,14 +89,15 @@ private:
   std::array<Yuv, 13> palette_{};
   Yuv ceiling_ = yuv_from_rgb(200, 200, 190);
   // look (Scenario::look): the baked ground (1 cm cells like the label map, in 8x8 tiles: carpet
-  // texture, mowing stripes, worn lines, sun patches) with the floor shadows of this frame (rows
-  // sh_r0_..sh_r1_ and columns sh_c0_..sh_c1_ dirty), the light.
+  // texture, mowing stripes, worn lines, sun patches) with the floor shadows of this frame, the
+  // light.
   struct GroundCell {
     uint8_t y, u, v, shade;  // shade: this frame's floor shadow, 0 lit .. 255 full shadow
   };
   std::vector<GroundCell> ground_;  // one cache line holds colour and shadow of 16 cells
   bool shadows_ = false;
-  int sh_cols_ = 0, sh_rows_ = 0, sh_c0_ = 0, sh_c1_ = -1, sh_r0_ = 0, sh_r1_ = -1;
+  int sh_cols_ = 0, sh_rows_ = 0;
+  std::vector<std::array<int, 3>> shadow_spans_;  // row, first and last column written this frame
   Eigen::Vector3d light_{0, 0, 1};         // towards the key light
   std::vector<std::array<int, 4>> rects_;  // per solid: screen rectangle (ground truth)
 };
