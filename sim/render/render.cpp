@@ -641,22 +641,24 @@ void Renderer::blur_rows(int length)
   std::array<uint64_t, 1024> magic{};
   for (size_t n = 1; n < magic.size(); ++n) magic[n] = ((uint64_t{1} << 40) + n - 1) / n;
   if (width_ >= static_cast<int>(magic.size())) throw std::logic_error("blur_rows: image wider than 1023 px");
+  // A sliding window over a copy of each row (row_sum_ holds the copy): the sum of columns a..b-1
+  // around c, clipped at the borders.
   for (int r = 0; r < height_; ++r) {
     uint8_t* px = yuv_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_) * 3;
-    for (int k = 0; k < 3; ++k) row_sum_[static_cast<size_t>(k)] = 0;
-    for (int c = 0; c < width_; ++c)
-      for (int k = 0; k < 3; ++k)
-        row_sum_[static_cast<size_t>((c + 1) * 3 + k)] = row_sum_[static_cast<size_t>(c * 3 + k)] + px[c * 3 + k];
-    for (int c = 0; c < width_; ++c) {
-      const int a = std::max(0, c - half), b = std::min(width_, c + half + 1);
-      // Division by the window length as a multiplication: floor(x * ceil(2^40 / n) / 2^40) is
-      // x / n exactly while x * n < 2^40 (x <= 255 * 640 here).
-      const uint64_t m = magic[static_cast<size_t>(b - a)];
-      for (int k = 0; k < 3; ++k)
-        px[c * 3 + k] = static_cast<uint8_t>((static_cast<uint64_t>(row_sum_[static_cast<size_t>(b * 3 + k)] -
-                                                                    row_sum_[static_cast<size_t>(a * 3 + k)]) *
-                                              m) >>
-                                             40);
+    int32_t* src = row_sum_.data();
+    for (int i = 0; i < width_ * 3; ++i) src[i] = px[i];
+    for (int k = 0; k < 3; ++k) {
+      int a = 0, b = std::min(width_, half + 1);
+      int32_t sum = 0;
+      for (int j = 0; j < b; ++j) sum += src[j * 3 + k];
+      for (int c = 0; c < width_; ++c) {
+        const int na = std::max(0, c - half), nb = std::min(width_, c + half + 1);
+        while (b < nb) sum += src[(b++) * 3 + k];
+        while (a < na) sum -= src[(a++) * 3 + k];
+        // Division by the window length as a multiplication: floor(x * ceil(2^40 / n) / 2^40) is
+        // x / n exactly while x * n < 2^40 (x <= 255 * 1023 here).
+        px[c * 3 + k] = static_cast<uint8_t>((static_cast<uint64_t>(sum) * magic[static_cast<size_t>(b - a)]) >> 40);
+      }
     }
   }
 }
