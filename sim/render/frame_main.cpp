@@ -1,5 +1,6 @@
 // naostack-sim-frame: renders one camera frame of a scenario offline (no DDS) and writes it as
 // PNG and/or raw YUYV, with the ground truth as JSON. For docs, debugging and perception tools.
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -17,15 +18,17 @@ namespace {
 int usage()
 {
   std::cerr << "usage: naostack-sim-frame --scenario FILE [--t SECONDS] [--camera upper|lower]\n"
-               "                          [--png OUT.png] [--raw OUT.yuyv] [--truth OUT.json] [--frame N]\n"
-               "                          [--both-png OUT.png [--scale S]]  (upper above lower)\n";
+               "                          [--png OUT.png [--scale S]] [--raw OUT.yuyv] [--truth OUT.json] [--frame N]\n"
+               "                          [--both-png OUT.png [--scale S]]  (upper above lower)\n"
+               "                          [--beside REAL.png|jpg --side-png OUT.png [--scale S]]\n"
+               "                          (the rendered frame left of a real image, both at 640x480 x S)\n";
   return 2;
 }
 }  // namespace
 
 int main(int argc, char** argv)
 {
-  std::string scenario, png, raw, truth, both, camera = "upper";
+  std::string scenario, png, raw, truth, both, beside, side, camera = "upper";
   double t = 0, scale = 1.0;
   uint64_t frame = 0;
   for (int i = 1; i < argc; ++i) {
@@ -51,6 +54,10 @@ int main(int argc, char** argv)
         frame = std::stoull(next());
       else if (a == "--both-png")
         both = next();
+      else if (a == "--beside")
+        beside = next();
+      else if (a == "--side-png")
+        side = next();
       else if (a == "--scale")
         scale = std::stod(next());
       else
@@ -60,7 +67,7 @@ int main(int argc, char** argv)
       return usage();
     }
   }
-  if (scenario.empty() || (camera != "upper" && camera != "lower")) return usage();
+  if (scenario.empty() || (camera != "upper" && camera != "lower") || beside.empty() != side.empty()) return usage();
   try {
     sim::World world(sim::load_scenario(scenario));
     sim::Renderer renderer(world);
@@ -76,8 +83,10 @@ int main(int argc, char** argv)
       if (!out) throw std::runtime_error(raw + ": cannot write");
     }
     if (!png.empty()) {
+      if (!(scale > 0 && scale <= 1)) throw std::runtime_error("--scale must be in (0, 1]");
       cv::Mat yuyv(renderer.height(), renderer.width(), CV_8UC2, img.data()), bgr;
       cv::cvtColor(yuyv, bgr, cv::COLOR_YUV2BGR_YUYV);
+      if (scale < 1) cv::resize(bgr, bgr, cv::Size(), scale, scale, cv::INTER_AREA);
       if (!cv::imwrite(png, bgr, {cv::IMWRITE_PNG_COMPRESSION, 9})) throw std::runtime_error(png + ": cannot write");
     }
     if (!both.empty()) {
@@ -95,6 +104,19 @@ int main(int argc, char** argv)
       cv::vconcat(parts, out);
       if (!cv::imwrite(both, out, {cv::IMWRITE_PNG_COMPRESSION, 9})) throw std::runtime_error(both + ": cannot write");
     }
+    if (!side.empty()) {
+      // For docs: composed at doc-build time, the real image is read where it lies, never copied.
+      if (!(scale > 0 && scale <= 1)) throw std::runtime_error("--scale must be in (0, 1]");
+      const cv::Mat real = cv::imread(beside, cv::IMREAD_COLOR);
+      if (real.empty()) throw std::runtime_error(beside + ": cannot read the image");
+      cv::Mat yuyv(renderer.height(), renderer.width(), CV_8UC2, img.data()), bgr, a, b, out;
+      cv::cvtColor(yuyv, bgr, cv::COLOR_YUV2BGR_YUYV);
+      const cv::Size size(static_cast<int>(std::lround(640 * scale)), static_cast<int>(std::lround(480 * scale)));
+      cv::resize(bgr, a, size, 0, 0, cv::INTER_AREA);
+      cv::resize(real, b, size, 0, 0, cv::INTER_AREA);
+      cv::hconcat(a, b, out);
+      if (!cv::imwrite(side, out, {cv::IMWRITE_PNG_COMPRESSION, 9})) throw std::runtime_error(side + ": cannot write");
+    }
     if (!truth.empty()) {
       sim::GroundTruthFrame gt;
       renderer.ground_truth(s, cm, gt);
@@ -108,10 +130,13 @@ int main(int argc, char** argv)
             << o.position_field.y() << "],\"robot\":[" << o.position_robot.x() << "," << o.position_robot.y()
             << "],\"in_image\":" << (o.in_image ? "true" : "false") << ",\"foot_image\":[" << o.foot_image.x() << ","
             << o.foot_image.y() << "],\"bbox\":[" << o.bbox_px[0] << "," << o.bbox_px[1] << "," << o.bbox_px[2] << ","
-            << o.bbox_px[3] << "],\"visible_height_px\":" << o.visible_height_px << "}";
+            << o.bbox_px[3] << "],\"visible_height_px\":" << o.visible_height_px
+            << ",\"posture\":" << static_cast<int>(o.posture) << "}";
       }
       out << "],\"boundary_row\":[";
       for (size_t i = 0; i < gt.boundary_row.size(); ++i) out << (i ? "," : "") << gt.boundary_row[i];
+      out << "],\"boundary_hidden\":[";
+      for (size_t i = 0; i < gt.boundary_hidden.size(); ++i) out << (i ? "," : "") << int{gt.boundary_hidden[i]};
       out << "]}\n";
     }
   } catch (const std::exception& e) {

@@ -98,8 +98,8 @@ private:
   bool shadows_ = false;
   int sh_cols_ = 0, sh_rows_ = 0;
   std::vector<std::array<int, 3>> shadow_spans_;  // row, first and last column written this frame
-  Eigen::Vector3d light_{0, 0, 1};         // towards the key light
-  std::vector<std::array<int, 4>> rects_;  // per solid: screen rectangle (ground truth)
+  Eigen::Vector3d light_{0, 0, 1};                // towards the key light
+  std::vector<std::array<int, 4>> rects_;         // per solid: screen rectangle (ground truth)
 };
 
 }  // namespace naostack::sim
