@@ -26,6 +26,12 @@ inline int tiles(int n)
   return (n + 7) / 8;
 }
 
+// Solids whose floor shadow never changes (baked once): all but the robots and the ball.
+inline bool is_static(const Solid& sd)
+{
+  return sd.obstacle < 0 && sd.pattern != 1;
+}
+
 inline uint8_t clamp8(int v)
 {
   return static_cast<uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
@@ -158,6 +164,9 @@ Renderer::Renderer(const World& world, int width, int height)
     shadows_ = k.shadow_strength > 0;
     sh_cols_ = world.label_cols();
     sh_rows_ = world.label_rows();
+    shade_k_ = static_cast<int>(std::lround(256 * k.shadow_strength));
+    shade_c_ = static_cast<int>(std::lround(128 * k.shadow_strength));
+    if (shadows_) bake_static_shadows();
   }
 }
 
@@ -219,56 +228,105 @@ void Renderer::build_ground()
   }
 }
 
+template <class Span, class Cell> void Renderer::shadow_of(const Solid& sd, Span&& span, Cell&& cell) const
+{
+  // The floor shadow of one solid along the key light: a floor point g is in shadow when the ray
+  // g + s L meets the solid's ellipsoid (boxes: the ellipsoid through their faces, 1.2x), i.e. when
+  // the part of its unit-sphere coordinates orthogonal to the light's is shorter than 1: a
+  // quadratic form in (gx, gy), rasterised by row spans. Soft edge between 0.85 and 1.15 of that
+  // radius (lamps are not points).
+  const Eigen::Vector2d lo = world_.room_min();
+  const Eigen::Matrix3d m = to_unit(sd, sd.kind == Solid::Box ? 1.2 : 1.0);
+  const Eigen::Vector3d w = (m * light_).normalized();
+  const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - w * w.transpose();
+  const Eigen::Vector3d a = proj * m.col(0), b = proj * m.col(1), k0 = proj * (m * sd.centre);
+  // Q(g) = |gx a + gy b - k0|^2 = g^T G g - 2 h.g + kk: an ellipse around g0 = G^-1 h.
+  const double aa = a.dot(a), ab = a.dot(b), bb = b.dot(b), hx = a.dot(k0), hy = b.dot(k0), kk = k0.dot(k0);
+  const double det = aa * bb - ab * ab;
+  if (det <= 1e-12) return;
+  const double gx0 = (bb * hx - ab * hy) / det, gy0 = (aa * hy - ab * hx) / det;
+  const double room = kShadowEdge - (kk - (hx * gx0 + hy * gy0));
+  if (room <= 0) return;
+  const double ey = std::sqrt(room * aa / det);
+  const int r0 = std::max(0, static_cast<int>((gy0 - ey - lo.y()) / kShadowCell));
+  const int r1 = std::min(sh_rows_ - 1, static_cast<int>((gy0 + ey - lo.y()) / kShadowCell));
+  for (int r = r0; r <= r1; ++r) {
+    // This row's span: aa gx^2 + 2 gx (ab gy - hx) + (bb gy^2 - 2 hy gy + kk) <= edge.
+    const double gy = lo.y() + (r + 0.5) * kShadowCell;
+    const double bh = ab * gy - hx, cq = bb * gy * gy - 2 * hy * gy + kk;
+    const double disc = bh * bh - aa * (cq - kShadowEdge);
+    if (disc <= 0) continue;
+    const double sq = std::sqrt(disc);
+    const int c0 = std::max(0, static_cast<int>((((-bh - sq) / aa) - lo.x()) / kShadowCell));
+    const int c1 = std::min(sh_cols_ - 1, static_cast<int>((((-bh + sq) / aa) - lo.x()) / kShadowCell));
+    if (c0 > c1) continue;
+    span(r, c0, c1);
+    const float faa = static_cast<float>(aa), fb2 = static_cast<float>(2 * bh), fc = static_cast<float>(cq);
+    float gx = static_cast<float>(lo.x() + (c0 + 0.5) * kShadowCell);
+    for (int c = c0; c <= c1; ++c, gx += static_cast<float>(kShadowCell)) {
+      const float q = (faa * gx + fb2) * gx + fc;
+      if (q >= static_cast<float>(kShadowEdge)) continue;
+      cell(c, r, q <= 0.85f ? 255 : static_cast<int>((static_cast<float>(kShadowEdge) - q) * (255.0f / 0.3f)));
+    }
+  }
+}
+
+void Renderer::bake_static_shadows()
+{
+  // Goals, boards, people and furniture do not move: their shadows are darkened into the baked
+  // ground once (where a robot's shadow falls on one of them, the two darken each other).
+  WorldState s;
+  world_.at(0, s);
+  world_.solids(s, solids_);
+  const int stx = tiles(sh_cols_);
+  std::vector<uint8_t> shade(ground_.size(), 0);
+  for (const Solid& sd : solids_)
+    if (sd.casts_shadow && is_static(sd))
+      shadow_of(
+          sd, [](int, int, int) {},
+          [&](int c, int r, int v) {
+            uint8_t& m = shade[tiled(c, r, stx)];
+            m = static_cast<uint8_t>(std::max<int>(m, v));
+          });
+  for (size_t i = 0; i < ground_.size(); ++i) {
+    if (!shade[i]) continue;
+    GroundCell& g = ground_[i];
+    int yy = g.y, u = g.u, v = g.v;
+    shade_ground(shade[i], yy, u, v);
+    g.y = static_cast<uint8_t>(yy), g.u = static_cast<uint8_t>(u), g.v = static_cast<uint8_t>(v);
+  }
+}
+
 void Renderer::cast_shadows()
 {
-  // Floor shadows of the solids that cast one, along the key light: a floor point g is in shadow
-  // when the ray g + s L meets the solid's ellipsoid, i.e. when the part of its unit-sphere
-  // coordinates orthogonal to the light's is shorter than 1: a quadratic form in (gx, gy). Soft
-  // edge between 0.85 and 1.15 of that radius (lamps are not points).
-  // Last frame's spans back to lit.
+  // This frame's shadows of the robots and the ball into the ground's shade bytes; last frame's
+  // spans back to lit first.
   const int stx = tiles(sh_cols_);
   for (const auto& sp : shadow_spans_)
     for (int c = sp[1]; c <= sp[2]; ++c) ground_[tiled(c, sp[0], stx)].shade = 0;
   shadow_spans_.clear();
-  const Eigen::Vector2d lo = world_.room_min();
   for (const Solid& sd : solids_) {
-    if (!sd.casts_shadow) continue;
-    const Eigen::Matrix3d m = to_unit(sd, sd.kind == Solid::Box ? 1.2 : 1.0);
-    const Eigen::Vector3d w = (m * light_).normalized();
-    const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - w * w.transpose();
-    const Eigen::Vector3d a = proj * m.col(0), b = proj * m.col(1), k0 = proj * (m * sd.centre);
-    // Q(g) = |gx a + gy b - k0|^2 = g^T G g - 2 h.g + kk: an ellipse around g0 = G^-1 h.
-    const double aa = a.dot(a), ab = a.dot(b), bb = b.dot(b), hx = a.dot(k0), hy = b.dot(k0), kk = k0.dot(k0);
-    const double det = aa * bb - ab * ab;
-    if (det <= 1e-12) continue;
-    const double gx0 = (bb * hx - ab * hy) / det, gy0 = (aa * hy - ab * hx) / det;
-    const double room = kShadowEdge - (kk - (hx * gx0 + hy * gy0));
-    if (room <= 0) continue;
-    const double ey = std::sqrt(room * aa / det);
-    const int r0 = std::max(0, static_cast<int>((gy0 - ey - lo.y()) / kShadowCell));
-    const int r1 = std::min(sh_rows_ - 1, static_cast<int>((gy0 + ey - lo.y()) / kShadowCell));
-    for (int r = r0; r <= r1; ++r) {
-      // This row's span: aa gx^2 + 2 gx (ab gy - hx) + (bb gy^2 - 2 hy gy + kk) <= edge.
-      const double gy = lo.y() + (r + 0.5) * kShadowCell;
-      const double bh = ab * gy - hx, cq = bb * gy * gy - 2 * hy * gy + kk;
-      const double disc = bh * bh - aa * (cq - kShadowEdge);
-      if (disc <= 0) continue;
-      const double sq = std::sqrt(disc);
-      const int c0 = std::max(0, static_cast<int>((((-bh - sq) / aa) - lo.x()) / kShadowCell));
-      const int c1 = std::min(sh_cols_ - 1, static_cast<int>((((-bh + sq) / aa) - lo.x()) / kShadowCell));
-      if (c0 > c1) continue;
-      shadow_spans_.push_back({r, c0, c1});
-      const float faa = static_cast<float>(aa), fb2 = static_cast<float>(2 * bh), fc = static_cast<float>(cq);
-      float gx = static_cast<float>(lo.x() + (c0 + 0.5) * kShadowCell);
-      for (int c = c0; c <= c1; ++c, gx += static_cast<float>(kShadowCell)) {
-        const float q = (faa * gx + fb2) * gx + fc;
-        if (q >= static_cast<float>(kShadowEdge)) continue;
-        const int v = q <= 0.85f ? 255 : static_cast<int>((static_cast<float>(kShadowEdge) - q) * (255.0f / 0.3f));
-        uint8_t& cell = ground_[tiled(c, r, stx)].shade;
-        if (v > cell) cell = static_cast<uint8_t>(v);
-      }
-    }
+    if (!sd.casts_shadow || is_static(sd)) continue;
+    shadow_of(
+        sd,
+        [&](int r, int c0, int c1) {
+          shadow_spans_.push_back({r, c0, c1});
+        },
+        [&](int c, int r, int v) {
+          uint8_t& m = ground_[tiled(c, r, stx)].shade;
+          if (v > m) m = static_cast<uint8_t>(v);
+        });
   }
+}
+
+void Renderer::shade_ground(int m, int& yy, int& u, int& v) const
+{
+  // Shadowed (m: 0 lit .. 255 full shadow): less light, and the chroma shrinks with it (the
+  // sky-lit shade is greyer).
+  const int f = 256 - ((m * shade_k_) >> 8), fc = 256 - ((m * shade_c_) >> 8);
+  yy = (yy * f) >> 8;
+  u = 128 + (((u - 128) * fc) >> 8);
+  v = 128 + (((v - 128) * fc) >> 8);
 }
 
 void Renderer::jpeg_blocks(int step)
@@ -347,10 +405,7 @@ void Renderer::background(const Eigen::Vector3d& o, const Eigen::Vector3d& a, co
   const float bux = static_cast<float>(bu.x()), buy = static_cast<float>(bu.y()), buz = static_cast<float>(bu.z());
   const GroundCell* ground = ground_.empty() ? nullptr : ground_.data();
   const int gtx = tiles(cols);
-  const double strength = world_.scenario().look.shadow_strength;
   const int grain_k = static_cast<int>(std::lround(80 * world_.scenario().look.texture));
-  const int shade_k = static_cast<int>(std::lround(256 * strength)),
-            shade_c = static_cast<int>(std::lround(128 * strength));
   WallCache wall_cache;
   for (int r = 0; r < height_; ++r) {
     const Eigen::Vector3d row = a + bv * r;
@@ -369,13 +424,7 @@ void Renderer::background(const Eigen::Vector3d& o, const Eigen::Vector3d& a, co
           if (ground) {
             const GroundCell& col = ground[tiled(ci, ri, gtx)];
             int yy = col.y, u = col.u, v = col.v;
-            if (const int m = col.shade) {
-              // Shadowed: less light, and the chroma shrinks with it (the sky-lit shade is greyer).
-              const int f = 256 - ((m * shade_k) >> 8), fc = 256 - ((m * shade_c) >> 8);
-              yy = (yy * f) >> 8;
-              u = 128 + (((u - 128) * fc) >> 8);
-              v = 128 + (((v - 128) * fc) >> 8);
-            }
+            if (const int m = col.shade) shade_ground(m, yy, u, v);
             // Carpet grain finer than the 1 cm cells (3 mm), from the jitter table.
             const uint32_t gi = static_cast<uint32_t>(static_cast<int>(x * 333.0f)) * 73856093u ^
                                 static_cast<uint32_t>(static_cast<int>(y * 333.0f)) * 19349663u;

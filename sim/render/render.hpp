@@ -62,6 +62,9 @@ public:
 private:
   void build_ground();
   void cast_shadows();
+  void bake_static_shadows();
+  template <class Span, class Cell> void shadow_of(const Solid& sd, Span&& span, Cell&& cell) const;
+  void shade_ground(int m, int& yy, int& u, int& v) const;
   void jpeg_blocks(int step);
   void background(const Eigen::Vector3d& o, const Eigen::Vector3d& a, const Eigen::Vector3d& bu,
                   const Eigen::Vector3d& bv);
@@ -96,6 +99,7 @@ private:
   };
   std::vector<GroundCell> ground_;  // one cache line holds colour and shadow of 16 cells
   bool shadows_ = false;
+  int shade_k_ = 0, shade_c_ = 0;  // shadow strength in 1/256: luma, chroma
   int sh_cols_ = 0, sh_rows_ = 0;
   std::vector<std::array<int, 3>> shadow_spans_;  // row, first and last column written this frame
   Eigen::Vector3d light_{0, 0, 1};                // towards the key light

@@ -783,7 +783,7 @@ void World::solids(const WorldState& s, std::vector<Solid>& out) const
   const Look& look = scenario_.look;
   if (look.enabled) {
     for (Solid& sd : out) sd.casts_shadow = sd.half.x() > 0.008;  // goals and boards, not the net
-    for (const Person& p : people_) add_person(p, s.t, out);
+    for (const Person& p : people_) add_person(p, out);
     if (look.furniture) add_furniture(out);
   }
   // Robots as simple solids (NAO: 0.574 m tall, white and grey shell, jersey over the torso).
@@ -897,13 +897,12 @@ void World::add_nao(const ObstacleState& o, int32_t index, std::vector<Solid>& o
   }
 }
 
-void World::add_person(const Person& p, double t, std::vector<Solid>& out) const
+void World::add_person(const Person& p, std::vector<Solid>& out) const
 {
-  // A standing person of ellipsoids, scaled by height: legs, body, arms, head, hair; a slow sway.
+  // A standing person of ellipsoids, scaled by height: legs, body, arms, head, hair. People stand
+  // still (their shadows are baked into the renderer's ground once).
   const double h = p.height_m;
-  const double sway = 0.03 * std::sin(0.7 * t + p.pose.x * 3.1 + p.pose.y);
-  const Eigen::Matrix3d yaw = geometry::rot_z(p.pose.theta);
-  const BodyPlacer b{yaw * geometry::rot_x(sway * 0.3), Eigen::Vector3d(p.pose.x, p.pose.y, 0), -1, out};
+  const BodyPlacer b{geometry::rot_z(p.pose.theta), Eigen::Vector3d(p.pose.x, p.pose.y, 0), -1, out};
   for (double sy : {1.0, -1.0}) {
     b.limb({0, sy * 0.09, 0.52 * h}, {0.02, sy * 0.1, 0.04}, 0.075, p.trousers);
     b.limb({0, sy * 0.22, 0.8 * h}, {0.05, sy * 0.25, 0.47 * h}, 0.05, p.shirt);

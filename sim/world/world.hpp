@@ -214,7 +214,7 @@ struct Solid {
   Yuv colour;
   int32_t obstacle = -1;      // index into WorldState::obstacles, or -1
   uint8_t pattern = 0;        // 1: ball patches
-  bool casts_shadow = false;  // onto the floor (look.light.shadows)
+  bool casts_shadow = false;  // onto the floor (look.light.shadows); static unless a robot's or the ball
   // Self-shadow: solids [casters, casters + n_casters) of the same body may shade this one.
   int32_t casters = -1;
   uint8_t n_casters = 0;
@@ -308,7 +308,7 @@ private:
   void build_labels();
   void place_people();
   void add_nao(const ObstacleState& o, int32_t index, std::vector<Solid>& out) const;
-  void add_person(const Person& p, double t, std::vector<Solid>& out) const;
+  void add_person(const Person& p, std::vector<Solid>& out) const;
   void add_furniture(std::vector<Solid>& out) const;
   std::vector<Person> people_;
   Scenario scenario_;
