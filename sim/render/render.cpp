@@ -696,17 +696,30 @@ void Renderer::blur_rows(int length)
     uint8_t* px = yuv_.data() + static_cast<size_t>(r) * static_cast<size_t>(width_) * 3;
     int32_t* src = row_sum_.data();
     for (int i = 0; i < width_ * 3; ++i) src[i] = px[i];
+    const uint64_t full = magic[static_cast<size_t>(std::min(width_, 2 * half + 1))];
     for (int k = 0; k < 3; ++k) {
-      int a = 0, b = std::min(width_, half + 1);
+      // Division by the window length as a multiplication: floor(x * ceil(2^40 / n) / 2^40) is
+      // x / n exactly while x * n < 2^40 (x <= 255 * 1023 here).
+      auto put = [&](int c, int32_t sum, uint64_t m) {
+        px[c * 3 + k] = static_cast<uint8_t>((static_cast<uint64_t>(sum) * m) >> 40);
+      };
+      int a = 0, b = std::min(width_, half + 1), c = 0;
       int32_t sum = 0;
       for (int j = 0; j < b; ++j) sum += src[j * 3 + k];
-      for (int c = 0; c < width_; ++c) {
-        const int na = std::max(0, c - half), nb = std::min(width_, c + half + 1);
-        while (b < nb) sum += src[(b++) * 3 + k];
-        while (a < na) sum -= src[(a++) * 3 + k];
-        // Division by the window length as a multiplication: floor(x * ceil(2^40 / n) / 2^40) is
-        // x / n exactly while x * n < 2^40 (x <= 255 * 1023 here).
-        px[c * 3 + k] = static_cast<uint8_t>((static_cast<uint64_t>(sum) * magic[static_cast<size_t>(b - a)]) >> 40);
+      for (; c < width_ && c <= half; ++c) {  // the window grows from the left border
+        for (const int nb = std::min(width_, c + half + 1); b < nb;) sum += src[(b++) * 3 + k];
+        put(c, sum, magic[static_cast<size_t>(b - a)]);
+      }
+      if (c + half + 1 <= width_) {  // inside: the window slides, its length is 2 half + 1
+        for (; c + half + 1 <= width_; ++c) {
+          sum += src[(c + half) * 3 + k] - src[(c - half - 1) * 3 + k];
+          put(c, sum, full);
+        }
+        a = c - half - 1, b = c + half;
+      }
+      for (; c < width_; ++c) {  // it shrinks at the right border
+        for (const int na = c - half; a < na;) sum -= src[(a++) * 3 + k];
+        put(c, sum, magic[static_cast<size_t>(b - a)]);
       }
     }
   }
