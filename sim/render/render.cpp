@@ -136,20 +136,12 @@ Renderer::Renderer(const World& world, int width, int height)
   label_colour_[World::NeighbourCarpet] = yuv_from_rgb(45, 140, 50);
   label_colour_[World::NeighbourLine] = yuv_from_rgb(225, 225, 225);
   // Venue colours: wall, three skin tones, eight shirts, trousers.
-  static const std::array<std::array<int, 3>, 13> rgb{{{70, 75, 90},
-                                                       {225, 180, 150},
-                                                       {160, 110, 80},
-                                                       {95, 65, 45},
-                                                       {200, 40, 40},
-                                                       {40, 40, 160},
-                                                       {230, 230, 230},
-                                                       {30, 30, 30},
-                                                       {240, 200, 40},
-                                                       {60, 140, 60},
-                                                       {120, 60, 140},
-                                                       {250, 130, 30},
-                                                       {50, 50, 70}}};
-  for (size_t i = 0; i < rgb.size(); ++i) palette_[i] = yuv_from_rgb(rgb[i][0], rgb[i][1], rgb[i][2]);
+  palette_[0] = yuv_from_rgb(70, 75, 90);
+  for (size_t i = 0; i < 3; ++i)
+    palette_[1 + i] = yuv_from_rgb(skin_colours()[i][0], skin_colours()[i][1], skin_colours()[i][2]);
+  for (size_t i = 0; i < 8; ++i)
+    palette_[4 + i] = yuv_from_rgb(shirt_colours()[i][0], shirt_colours()[i][1], shirt_colours()[i][2]);
+  palette_[12] = yuv_from_rgb(50, 50, 70);
   solids_.reserve(512);
   rects_.reserve(512);
   shadow_spans_.reserve(1 << 16);
@@ -757,6 +749,11 @@ void Renderer::render(const WorldState& s, const geometry::CameraMatrix& cm, uin
   uint32_t ni = static_cast<uint32_t>(h);
   const uint32_t step = static_cast<uint32_t>(h >> 32) | 1u;  // odd: visits the whole table
   const int16_t* nz = noise_.data();
+  auto noise = [&] {  // the next value of the seeded table (in order: n1, n2, n3 per pixel pair)
+    const int n = nz[ni & 0xFFFF];
+    ni += step;
+    return n;
+  };
   const uint8_t* src = yuv_.data();
   const size_t pairs = static_cast<size_t>(width_) * static_cast<size_t>(height_) / 2;
   if (sc.look.enabled) {
@@ -765,12 +762,7 @@ void Renderer::render(const WorldState& s, const geometry::CameraMatrix& cm, uin
     std::array<int, 256> pale{};
     for (int i = 0; i < 256; ++i) pale[static_cast<size_t>(i)] = i <= 240 ? 256 : (255 - i) * 256 / 15;
     for (size_t i = 0; i < pairs; ++i, src += 6, out += 4) {
-      const int n1 = nz[ni & 0xFFFF];
-      ni += step;
-      const int n2 = nz[ni & 0xFFFF];
-      ni += step;
-      const int n3 = nz[ni & 0xFFFF];
-      ni += step;
+      const int n1 = noise(), n2 = noise(), n3 = noise();
       const int y1 = gain[src[0]], y2 = gain[src[3]];
       const int f = pale[static_cast<size_t>(std::max(y1, y2))];
       out[0] = clamp8(y1 + n1 / 4);
@@ -781,12 +773,7 @@ void Renderer::render(const WorldState& s, const geometry::CameraMatrix& cm, uin
     return;
   }
   for (size_t i = 0; i < pairs; ++i, src += 6, out += 4) {
-    const int n1 = nz[ni & 0xFFFF];
-    ni += step;
-    const int n2 = nz[ni & 0xFFFF];
-    ni += step;
-    const int n3 = nz[ni & 0xFFFF];
-    ni += step;
+    const int n1 = noise(), n2 = noise(), n3 = noise();
     out[0] = clamp8(gain[src[0]] + n1 / 4);
     out[1] = clamp8(((src[1] + src[4]) >> 1) + wu + n3 / 8);
     out[2] = clamp8(gain[src[3]] + n2 / 4);

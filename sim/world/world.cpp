@@ -376,6 +376,25 @@ Yuv yuv_from_rgb(int r, int g, int b)
           c(128 + 0.5 * r - 0.418688 * g - 0.081312 * b)};
 }
 
+const std::array<std::array<int, 3>, 8>& shirt_colours()
+{
+  static const std::array<std::array<int, 3>, 8> c{{{200, 40, 40},
+                                                    {40, 40, 160},
+                                                    {230, 230, 230},
+                                                    {30, 30, 30},
+                                                    {240, 200, 40},
+                                                    {60, 140, 60},
+                                                    {120, 60, 140},
+                                                    {250, 130, 30}}};
+  return c;
+}
+
+const std::array<std::array<int, 3>, 3>& skin_colours()
+{
+  static const std::array<std::array<int, 3>, 3> c{{{225, 180, 150}, {160, 110, 80}, {95, 65, 45}}};
+  return c;
+}
+
 bool FieldPlacement::inside_carpet(const Eigen::Vector2d& world) const
 {
   const Eigen::Vector2d p = pose.to_robot(world);
@@ -622,15 +641,8 @@ void World::place_people()
   // obstacles of the ground truth), facing the field; heights 1.6-1.9 m.
   const Look& k = scenario_.look;
   const double hl = own_.dims.carpet_half_length(), hw = own_.dims.carpet_half_width();
-  static const std::array<std::array<int, 3>, 8> shirts{{{200, 40, 40},
-                                                         {40, 40, 160},
-                                                         {230, 230, 230},
-                                                         {30, 30, 30},
-                                                         {240, 200, 40},
-                                                         {60, 140, 60},
-                                                         {120, 60, 140},
-                                                         {250, 130, 30}}};
-  static const std::array<std::array<int, 3>, 3> skins{{{225, 180, 150}, {160, 110, 80}, {95, 65, 45}}};
+  const auto& shirts = shirt_colours();
+  const auto& skins = skin_colours();
   const uint64_t seed = scenario_.seed ^ 0x9e0b1eULL;
   for (int i = 0; i < k.people; ++i) {
     const auto u = [&](uint64_t salt) { return hash_uniform(seed ^ salt, static_cast<uint64_t>(i)); };

@@ -31,6 +31,10 @@ struct Yuv {
   uint8_t y = 0, u = 128, v = 128;
 };
 Yuv yuv_from_rgb(int r, int g, int b);
+// The venue's people (RGB): shirts and skin tones, for the crowd on the walls and the people
+// standing beyond the border.
+const std::array<std::array<int, 3>, 8>& shirt_colours();
+const std::array<std::array<int, 3>, 3>& skin_colours();
 
 // SPL field dimensions (DESIGN.md §6), metres.
 struct FieldDims {
