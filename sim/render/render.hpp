@@ -24,6 +24,7 @@ struct ObstacleTruth {
   Eigen::Vector2d foot_image{0, 0};      // projection of its ground position (may be outside)
   std::array<float, 4> bbox_px{};        // left, top, right, bottom, clipped to the image
   float visible_height_px = 0;           // bottom - top of the clipped box
+  RobotPose posture = RobotPose::Standing;
 };
 
 struct GroundTruthFrame {
@@ -34,6 +35,9 @@ struct GroundTruthFrame {
   // just below the field's edge; -1 if the carpet reaches above the image, height if the column
   // shows no own carpet. Occlusion by robots or goals is ignored (the edge's projection).
   std::vector<int16_t> boundary_row;
+  // Per column: 1 if a solid (robot, goal, person, furniture, board) nearer than the carpet hides
+  // the pixel at boundary_row (0 <= row < height), else 0. Shadows and light hide nothing.
+  std::vector<uint8_t> boundary_hidden;
 };
 
 class Renderer {
@@ -51,14 +55,30 @@ public:
   // Ground truth of that view.
   void ground_truth(const WorldState& s, const geometry::CameraMatrix& cm, GroundTruthFrame& gt);
 
+  // Screen rectangle (columns c0..c1, rows r0..r1, clipped) a solid may cover; false if none.
+  bool screen_rect(const Solid& sd, const Eigen::Isometry3d& world_to_cam, const geometry::Intrinsics& in, int& c0,
+                   int& c1, int& r0, int& r1) const;
+
 private:
+  void build_ground();
+  void cast_shadows();
+  void bake_static_shadows();
+  template <class Span, class Cell> void shadow_of(const Solid& sd, Span&& span, Cell&& cell) const;
+  void shade_ground(int m, int& yy, int& u, int& v) const;
+  void jpeg_blocks(int step);
   void background(const Eigen::Vector3d& o, const Eigen::Vector3d& a, const Eigen::Vector3d& bu,
                   const Eigen::Vector3d& bv);
   void draw_solid(const Solid& sd, const Eigen::Isometry3d& cam_to_world, const geometry::CameraMatrix& cm,
                   const Eigen::Vector3d& o, const Eigen::Vector3d& a, const Eigen::Vector3d& bu,
                   const Eigen::Vector3d& bv);
+  void draw_ellipsoid(const Solid& sd, const Eigen::Vector3d& o, const Eigen::Vector3d& a, const Eigen::Vector3d& bu,
+                      const Eigen::Vector3d& bv, int c0, int c1, int r0, int r1);
   void blur_rows(int length);
-  void wall_colour(const Eigen::Vector3d& p, bool x_wall, uint8_t* yuv) const;
+  struct WallCache {
+    uint64_t key = 0, hash = 0;
+    bool valid = false;
+  };
+  void wall_colour(const Eigen::Vector3d& p, bool x_wall, uint8_t* yuv, WallCache& cache) const;
 
   const World& world_;
   int width_, height_;
@@ -71,6 +91,19 @@ private:
   std::array<Yuv, 5> label_colour_{};
   std::array<Yuv, 13> palette_{};
   Yuv ceiling_ = yuv_from_rgb(200, 200, 190);
+  // look (Scenario::look): the baked ground (1 cm cells like the label map, in 8x8 tiles: carpet
+  // texture, mowing stripes, worn lines, sun patches) with the floor shadows of this frame, the
+  // light.
+  struct GroundCell {
+    uint8_t y, u, v, shade;  // shade: this frame's floor shadow, 0 lit .. 255 full shadow
+  };
+  std::vector<GroundCell> ground_;  // one cache line holds colour and shadow of 16 cells
+  bool shadows_ = false;
+  int shade_k_ = 0, shade_c_ = 0;  // shadow strength in 1/256: luma, chroma
+  int sh_cols_ = 0, sh_rows_ = 0;
+  std::vector<std::array<int, 3>> shadow_spans_;  // row, first and last column written this frame
+  Eigen::Vector3d light_{0, 0, 1};                // towards the key light
+  std::vector<std::array<int, 4>> rects_;         // per solid: screen rectangle (ground truth)
 };
 
 }  // namespace naostack::sim
