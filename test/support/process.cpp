@@ -357,4 +357,19 @@ std::string read_file(const std::filesystem::path& p)
   return ss.str();
 }
 
+double cpu_seconds(pid_t pid)
+{
+  const std::string stat = read_file("/proc/" + std::to_string(pid) + "/stat");
+  // The command name (field 2) may hold spaces and parentheses: fields are counted after its ')'.
+  const size_t close = stat.rfind(')');
+  if (close == std::string::npos) return -1;
+  std::istringstream in(stat.substr(close + 1));
+  std::string field;
+  unsigned long long ticks = 0;
+  for (int i = 3; i <= 15 && in >> field; ++i) {
+    if (i >= 14) ticks += std::stoull(field);  // 14 utime, 15 stime
+  }
+  return static_cast<double>(ticks) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
 }  // namespace naostack::test

@@ -121,4 +121,8 @@ bool wait_until(const std::function<bool()>& cond, std::chrono::milliseconds tim
 
 std::string read_file(const std::filesystem::path& p);
 
+// CPU time a process has used so far, user + system (utime + stime of /proc/<pid>/stat), in
+// seconds; -1 when the process is gone.
+double cpu_seconds(pid_t pid);
+
 }  // namespace naostack::test
