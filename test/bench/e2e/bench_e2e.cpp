@@ -25,7 +25,8 @@
 //                core; cpu_pct_robot: all but the simulator (launcher included), cpu_pct_issue_set:
 //                hal_nao, perception, obstacles, logger, health, gamecontroller (the processes of
 //                issue 20's hand measurement, 17.5 %); field_boundary_per_s (both cameras),
-//                loadavg_1m at the start.
+//                cpu_pct_bench_reader (this binary, its readers: on the same cores), loadavg_1m at
+//                the start.
 //   Baseline     the transport alone: a 614,400-byte nao::CameraImage on the image profile, as
 //                the simulator writes it, from this process to a child process at 60 Hz for
 //                --e2e_baseline_seconds: write stamp -> taken by the reader (p50_us, p99_us, n).
@@ -242,6 +243,14 @@ struct Observed {
   std::unordered_set<uint64_t> image_stamps, sensor_stamps, counted;
   std::unordered_map<uint32_t, uint64_t> last_seen;  // track id -> last_seen_ns in the previous model
   uint64_t om_unpaired = 0;                          // a new last_seen_ns that is neither
+  // An output that names its image (image_stamp_ns), arrived now.
+  void output_of_image(Latencies& from_stamp, Latencies& from_arrival, uint64_t image_stamp_ns)
+  {
+    if (!recording) return;
+    const uint64_t now = runtime::now_ns();
+    from_stamp.add(image_stamp_ns, now);
+    after_image(from_arrival, image_stamp_ns, now);
+  }
   void after_image(Latencies& l, uint64_t image_stamp_ns, uint64_t now)
   {
     const auto it = image_arrival.find(image_stamp_ns);
@@ -300,19 +309,13 @@ void BM_Stack(benchmark::State& state)
     runtime::Subscription<nao::FieldBoundary> s_fb(
         part, topics::field_boundary, "", c[3], mu,
         [&](const nao::FieldBoundary& b, const Info&) {
-          if (!o.recording) return;
-          const uint64_t now = runtime::now_ns();
-          o.fb.add(b.image_stamp_ns(), now);
-          o.after_image(o.fb_after_image, b.image_stamp_ns(), now);
+          o.output_of_image(o.fb, o.fb_after_image, b.image_stamp_ns());
         },
         "");
     runtime::Subscription<nao::VisualObstacles> s_vo(
         part, topics::visual_obstacles, "", c[4], mu,
         [&](const nao::VisualObstacles& v, const Info&) {
-          if (!o.recording) return;
-          const uint64_t now = runtime::now_ns();
-          o.vo.add(v.image_stamp_ns(), now);
-          o.after_image(o.vo_after_image, v.image_stamp_ns(), now);
+          o.output_of_image(o.vo, o.vo_after_image, v.image_stamp_ns());
         },
         "");
     runtime::Subscription<nao::UsObstacles> s_us(
@@ -368,6 +371,7 @@ void BM_Stack(benchmark::State& state)
     std::map<std::string, double> cpu0;
     for (const auto& [name, pid] : before) cpu0[name] = test::cpu_seconds(pid);
     cpu0["launcher"] = test::cpu_seconds(launcher.pid());
+    const double self0 = test::cpu_seconds(getpid());
     const uint64_t t0 = runtime::now_ns();
     {
       std::lock_guard l(mu);
@@ -377,6 +381,7 @@ void BM_Stack(benchmark::State& state)
     std::map<std::string, double> cpu1;
     for (const auto& [name, pid] : before) cpu1[name] = test::cpu_seconds(pid);
     cpu1["launcher"] = test::cpu_seconds(launcher.pid());
+    const double self1 = test::cpu_seconds(getpid());
     const double wall_s = static_cast<double>(runtime::now_ns() - t0) / 1e9;
     {
       std::lock_guard l(mu);
@@ -423,6 +428,8 @@ void BM_Stack(benchmark::State& state)
       if (issue_set.count(name)) issue += pct;
     }
     state.counters["cpu_pct_robot"] = robot;
+    // This binary's readers (both camera images copied out at 60 Hz): on the same two cores.
+    state.counters["cpu_pct_bench_reader"] = 100.0 * (self1 - self0) / wall_s;
     state.counters["cpu_pct_issue_set"] = issue;
   }
 }
