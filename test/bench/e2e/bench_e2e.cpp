@@ -246,6 +246,7 @@ struct Observed {
   // An output that names its image (image_stamp_ns), arrived now.
   void output_of_image(Latencies& from_stamp, Latencies& from_arrival, uint64_t image_stamp_ns)
   {
+    image_stamps.insert(image_stamp_ns);  // also an image this binary's camera readers missed
     if (!recording) return;
     const uint64_t now = runtime::now_ns();
     from_stamp.add(image_stamp_ns, now);
@@ -321,6 +322,7 @@ void BM_Stack(benchmark::State& state)
     runtime::Subscription<nao::UsObstacles> s_us(
         part, topics::us_obstacles, "", c[5], mu,
         [&](const nao::UsObstacles& u, const Info&) {
+          o.sensor_stamps.insert(u.header().stamp_ns());  // also a frame the nao/sensors reader missed
           if (o.recording) o.us.add(u.header().stamp_ns(), runtime::now_ns());
         },
         "");
