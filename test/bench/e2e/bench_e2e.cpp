@@ -35,7 +35,8 @@
 // (its header stamp is its clock at publication). A track's last_seen_ns is the stamp of the
 // newest measurement it took (a max): a sonar stamp newer than an image's hides that image, so
 // image_to_obstacle_model measures only the images that were a track's newest input (the _n
-// says how many). With empty_field there are no tracks, hence the default scenario.
+// says how many). empty_field (sim.yaml's scenario) has no robot near enough for the sonar: no
+// LoLA pairs there, hence close_obstacles by default.
 //   bench_e2e [--e2e_seconds=S (25)] [--e2e_warmup_seconds=W (5)] [--e2e_scenario=NAME
 //             (close_obstacles)] [--e2e_baseline_seconds=B (5)] [google benchmark flags]
 // Environment: NAOSTACK_DOMAIN (default 47), NAOSTACK_CONFIG_DIR, FASTRTPS_DEFAULT_PROFILES_FILE
@@ -394,7 +395,8 @@ void BM_Stack(benchmark::State& state)
     const auto after = pids(*launcher_status());
     std::string restarted;
     for (const auto& [name, pid] : before) {
-      if (after.at(name) != pid || cpu1[name] < 0) restarted += " " + name;
+      const auto now = after.find(name);
+      if (now == after.end() || now->second != pid || cpu1[name] < 0) restarted += " " + name;
     }
     const int stop_code = launcher.stop(std::chrono::seconds(20));
     state.counters["stack_stop_exit"] = stop_code;
