@@ -165,6 +165,8 @@ std::vector<Check> evaluate(const Observations& o, const Limits& lim)
     if (o.records_dropped) {
       c.ok = false;
       c.detail = std::to_string(o.records_dropped) + " records dropped by the logger";
+      for (const auto& f : o.log_files)
+        if (!f.dropped.empty()) c.detail += " (" + f.file + ": " + f.dropped + ")";
     }
     for (const auto& f : o.log_files) {
       std::string bad;
@@ -373,7 +375,8 @@ std::string report_json(const Observations& o, const std::vector<Check>& checks,
   j.field("records_in_files", o.records_in_files).key("files").open('[');
   for (const auto& f : o.log_files) {
     j.open('{').field("file", f.file).field("records", f.records).field("truncated_bytes", f.truncated_bytes);
-    j.field("skipped_blocks", f.skipped_blocks).field("killed_run", f.killed_run).field("error", f.error).close('}');
+    j.field("skipped_blocks", f.skipped_blocks).field("killed_run", f.killed_run).field("error", f.error);
+    j.field("dropped", f.dropped).close('}');
   }
   j.close(']').close('}');
   // Every 10th sample: the series over time without a megabyte of JSON for a long run.

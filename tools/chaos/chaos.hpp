@@ -81,6 +81,7 @@ struct Observations {
     uint64_t skipped_blocks = 0;
     bool killed_run = false;  // the logger was killed while writing it
     std::string error;
+    std::string dropped;  // per topic, from the file's last stats record ("" none)
   };
   std::vector<LogFile> log_files;
   // The monitor's age per robot (its /api/state), sampled once a second.

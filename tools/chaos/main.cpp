@@ -632,7 +632,7 @@ int main(int argc, char** argv)
         if (pid && ::kill(static_cast<pid_t>(pid), SIGKILL) == 0) {
           std::lock_guard l(mu);
           if (f.target == "logger" && !logger_file_now.empty()) {
-            obs.log_files.push_back({logger_file_now, 0, 0, 0, true, ""});
+            obs.log_files.push_back({logger_file_now, 0, 0, 0, true, "", ""});
           }
           obs.kills.push_back({t, f.target, -1});
           pending_kills.push_back({next_fault, pid, obs.kills.size() - 1});
@@ -764,16 +764,32 @@ int main(int argc, char** argv)
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(a.work / "logs", ec))
     if (e.path().extension() == ".nlog") files.insert(e.path().string());
+  int renamed = 0;
   for (const auto& file : files) {
+    // The logger renames its file when the robot's number arrives (<robot>_p<N>_...): a name
+    // from its status that is gone was renamed, and the file is listed under its new name.
+    if (!fs::exists(file) && logger_files.count(file)) {
+      ++renamed;
+      continue;
+    }
     Observations::LogFile lf;
     lf.file = file;
     lf.killed_run = killed.count(lf.file) > 0;
     try {
       naostack::logger::LogReader r(lf.file);
       const size_t ntopics = r.header().topics.size();
+      std::vector<naostack::logger::TopicCounts> counts;
       r.for_each([&](const naostack::logger::Record& rec) {
         if (rec.header.topic < ntopics) lf.records++;
+        uint64_t stamp = 0;
+        if (rec.header.topic == naostack::logger::kStatsTopic)
+          naostack::logger::decode_stats(rec.cdr, rec.header.length, stamp, counts);
       });
+      // What the logger's own counters (its last stats record) say it dropped, per topic.
+      for (size_t i = 0; i < counts.size() && i < ntopics; ++i)
+        if (counts[i].dropped)
+          lf.dropped +=
+              (lf.dropped.empty() ? "" : ", ") + r.header().topics[i].name + " " + std::to_string(counts[i].dropped);
       lf.truncated_bytes = r.truncated_bytes();
       lf.skipped_blocks = r.skipped_blocks();
     } catch (const std::exception& ex) {
@@ -782,6 +798,8 @@ int main(int argc, char** argv)
     obs.records_in_files += lf.records;
     obs.log_files.push_back(lf);
   }
+  if (renamed)
+    obs.notes.push_back(std::to_string(renamed) + " log files were renamed by the logger (the player number came)");
 
   const auto checks = evaluate(obs);
   const std::string json = report_json(obs, checks, a.seed);

@@ -45,7 +45,7 @@ Observations clean()
   o.duration_s = 100;
   o.faults.push_back(fault(20, "camera_stall", "both", 3000, 23, "camera"));
   o.warnings.push_back({"camera", 21.0, 24.0, ""});
-  o.log_files.push_back({"a.nlog", 100, 0, 0, false, ""});
+  o.log_files.push_back({"a.nlog", 100, 0, 0, false, "", ""});
   o.records_in_files = 100;
   return o;
 }
@@ -155,9 +155,9 @@ TEST(ChaosChecks, RssGrowthCountsOnlyAfterTheFirstMinuteOfAProcess)
 TEST(ChaosChecks, LostLogRecordsAndCutFilesFailUnlessTheLoggerWasKilled)
 {
   auto o = clean();
-  o.log_files.push_back({"b.nlog", 10, 300, 0, true, ""});  // cut at a kill: allowed
+  o.log_files.push_back({"b.nlog", 10, 300, 0, true, "", ""});  // cut at a kill: allowed
   EXPECT_TRUE(named(evaluate(o), "log_records_lost").ok);
-  o.log_files.push_back({"c.nlog", 10, 300, 0, false, ""});
+  o.log_files.push_back({"c.nlog", 10, 300, 0, false, "", ""});
   EXPECT_FALSE(named(evaluate(o), "log_records_lost").ok);
   o.log_files.pop_back();
   o.records_dropped = 5;
