@@ -80,13 +80,6 @@ void usage(std::ostream& o)
        "                    carries it, preflight says no-go\n";
 }
 
-fs::path self_dir()
-{
-  std::error_code ec;
-  const auto exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? fs::path() : exe.parent_path();
-}
-
 struct Args {
   std::vector<std::string> positional;
   std::map<std::string, std::string> values;
@@ -130,7 +123,7 @@ int cmd_run(const fs::path& stack_file, const Args& a)
 {
   Stack stack = load_stack(stack_file);
   LaunchOptions lo;
-  lo.bin_dir = a.values.count("--bin-dir") ? fs::path(a.values.at("--bin-dir")) : self_dir();
+  lo.bin_dir = a.values.count("--bin-dir") ? fs::path(a.values.at("--bin-dir")) : rt::executable_dir();
   lo.config_dir = a.values.count("--config-dir") ? fs::path(a.values.at("--config-dir")) : rt::config_dir();
   lo.config_dir = fs::absolute(lo.config_dir);
   lo.profile = a.values.count("--profile") ? a.values.at("--profile") : stack.profile;
@@ -537,7 +530,8 @@ int cmd_deploy(const Args& a)
   DeployOptions o;
   o.source_dir = NAOSTACK_SOURCE_DIR;
   o.config_dir = a.values.count("--config-dir") ? fs::path(a.values.at("--config-dir")) : rt::config_dir();
-  o.build_dir = a.values.count("--build-dir") ? fs::path(a.values.at("--build-dir")) : self_dir().parent_path();
+  o.build_dir =
+      a.values.count("--build-dir") ? fs::path(a.values.at("--build-dir")) : rt::executable_dir().parent_path();
   if (a.values.count("--target-dir")) o.target_dir = a.values.at("--target-dir");
   o.robots = a.positional;
   o.build = !a.flags.count("--no-build");

@@ -14,15 +14,20 @@
 
 namespace naostack::runtime {
 
+std::filesystem::path executable_dir()
+{
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::path() : exe.parent_path();
+}
+
 std::filesystem::path config_dir()
 {
   if (const char* env = std::getenv("NAOSTACK_CONFIG_DIR"); env && *env) {
     return env;
   }
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const auto installed = exe.parent_path().parent_path() / "share" / "naostack" / "config";
+  if (const auto bin = executable_dir(); !bin.empty()) {
+    const auto installed = bin.parent_path() / "share" / "naostack" / "config";
     if (std::filesystem::exists(installed / "qos" / "naostack.xml")) {
       return installed;
     }

@@ -19,6 +19,8 @@ namespace naostack::runtime {
 // The config folder: NAOSTACK_CONFIG_DIR, else ../share/naostack/config next to the binary
 // (installed), else the source tree's config/ the build was made from.
 std::filesystem::path config_dir();
+// The folder of the running executable (/proc/self/exe); empty if it cannot be read.
+std::filesystem::path executable_dir();
 
 // Names the file and the key: "config/us_obstacles.yaml: key 'grid.cells': expected an integer".
 class ParamError : public std::runtime_error {

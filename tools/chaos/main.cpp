@@ -52,13 +52,6 @@ double now_s()
   return static_cast<double>(rt::now_ns()) * 1e-9;
 }
 
-fs::path self_dir()
-{
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? fs::path(".") : p.parent_path();
-}
-
 void usage(std::ostream& o)
 {
   o << "usage: naostack-chaos [options]\n"
@@ -364,7 +357,8 @@ int main(int argc, char** argv)
     const char* d = std::getenv("NAOSTACK_DOMAIN");
     a.domain = d ? std::atoi(d) : 77;
   }
-  if (a.bin.empty()) a.bin = self_dir();
+  if (a.bin.empty()) a.bin = rt::executable_dir();
+  if (a.bin.empty()) a.bin = ".";
   if (a.config.empty()) a.config = rt::config_dir();
   a.config = fs::absolute(a.config);
   if (a.work.empty()) {
@@ -453,8 +447,7 @@ int main(int argc, char** argv)
   std::mutex mu, node_mu;
   std::optional<nao::LauncherStatus> launcher;
   double launcher_t = 0;
-  std::set<std::string> raised;  // robot 1's warnings now
-  double t0 = 0;                 // all ready: the schedule's zero
+  double t0 = 0;  // all ready: the schedule's zero
   bool tracking = false;
   std::map<std::string, size_t> open_span;  // warning -> index in obs.warnings
   struct HalRun {
@@ -481,7 +474,6 @@ int main(int argc, char** argv)
         std::set<std::string> now;
         for (const auto& w : h.warning_names()) now.insert(w.to_string());
         health_camera_dropped = std::max<uint64_t>(health_camera_dropped, h.camera_dropped());
-        raised = now;
         if (!tracking) return;
         const double t = now_s() - t0;
         std::string rates;
@@ -590,7 +582,6 @@ int main(int argc, char** argv)
   Child l2;
   size_t next_fault = 0;
   struct Pending {
-    size_t fault;
     uint32_t old_pid;
     size_t kill_index;
   };
@@ -635,7 +626,7 @@ int main(int argc, char** argv)
             obs.log_files.push_back({logger_file_now, 0, 0, 0, true, "", ""});
           }
           obs.kills.push_back({t, f.target, -1});
-          pending_kills.push_back({next_fault, pid, obs.kills.size() - 1});
+          pending_kills.push_back({pid, obs.kills.size() - 1});
         } else {
           obs.notes.push_back("kill of " + f.target + " at " + std::to_string(t) + " s skipped: not ready then");
         }

@@ -40,6 +40,7 @@
 #include "services/runtime/clock.hpp"
 #include "services/runtime/participant.hpp"
 #include "services/runtime/topics.hpp"
+#include "test/support/process.hpp"
 
 extern char** environ;
 
@@ -203,18 +204,7 @@ public:
   }
   int port() const { return port_; }
   // user + system CPU seconds so far.
-  double cpu_s() const
-  {
-    std::ifstream f("/proc/" + std::to_string(pid_) + "/stat");
-    std::string s((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-    std::istringstream in(s.substr(s.rfind(')') + 2));
-    std::string field;
-    double ticks = 0;
-    for (int i = 3; i <= 15 && in >> field; ++i) {
-      if (i == 14 || i == 15) ticks += std::stod(field);  // utime, stime
-    }
-    return ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
-  }
+  double cpu_s() const { return naostack::test::cpu_seconds(pid_); }
 
 private:
   pid_t pid_ = -1;
