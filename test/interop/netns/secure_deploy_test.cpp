@@ -381,10 +381,13 @@ protected:
     };
     auto cmd = std::make_unique<Process>(in(robot_, shoulder_command(rest[2] + 0.8)), env);
     bool moved = moves(30s);
-    if (!moved && cmd->err().find("Failed to convert octet sequence to ASN1 integer") != std::string::npos) {
+    for (int again = 0; again < 3 && !moved &&
+                        cmd->err().find("Failed to convert octet sequence to ASN1 integer") != std::string::npos;
+         ++again) {
       // Cyclone 0.10.2 and Fast DDS 2.9 sometimes fail the DH handshake for a participant's key
       // ("Begin handshake reply failed ... ASN1 integer", seen in CI before and after issue 18,
-      // both libraries' own bug): a new participant has a new key. Said, and tried once more.
+      // both libraries' own bug; once a new peer failed too): a new participant has a new key.
+      // Said, and tried up to three more times.
       std::cout << "secure_deploy: the Cyclone peer's handshake failed (ASN1), a new peer\n";
       cmd = std::make_unique<Process>(in(robot_, shoulder_command(rest[2] + 0.8)), env);
       moved = moves(30s);
