@@ -42,6 +42,12 @@ done
 
 cleanup_shm
 if [ "$status" -ne 0 ]; then
+  # The fuzzers' output follows ctest's: name the failed tests again last, where a reader of the
+  # log's tail sees them.
+  if [ -s build/Testing/Temporary/LastTestsFailed.log ]; then
+    echo "failed tests:"
+    sed 's/^/  /' build/Testing/Temporary/LastTestsFailed.log
+  fi
   echo "naostack tests: FAILED"
 else
   echo "naostack tests: all passed"
