@@ -3,7 +3,8 @@ socket_path: /tmp/robocup              # LoLA's Unix socket on the NAO V6
 battery_order: charge,status,current,temperature  # Battery wire order: B-Human/HULKs/HTWK (default) or
                                        # charge,current,status,temperature (nao_lola, the documentation)
 cycle_ms: 12.0                         # LoLA's cycle (83 Hz)
-lost_frame_gap_cycles: 1.5             # a gap over 1.5 cycles between frames is a lost frame
+lost_frame_gap_cycles: 1.5             # a gap over 1.5 cycles between frames starts a count of lost frames:
+                                       # LoLA's cycles until its cadence is back, minus the frames that came
 body_disconnect_ms: 100.0              # no frame for over 100 ms: the body is disconnected
 silence_reconnect_ms: 1000.0           # no frame this long: close the socket and reconnect
 partial_frame_timeout_ms: 3.0          # rest of a started frame missing this long: truncated frame

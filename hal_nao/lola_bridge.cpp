@@ -109,7 +109,8 @@ const runtime::ParamTable<BridgeConfig>& bridge_table()
                   "wire order of LoLA's Battery array: B-Human/HULKs/HTWK, or nao_lola's (DESIGN §6)")
           .number("cycle_ms", &BridgeConfig::cycle_ms, above(0), "ms", "LoLA's cycle (DESIGN §6: 12 ms, 83 Hz)")
           .number("lost_frame_gap_cycles", &BridgeConfig::lost_frame_gap_cycles, above(1), "cycles",
-                  "a gap over this many cycles between frames counts as lost frames (DESIGN §6)")
+                  "a gap over this many cycles between frames starts a count of lost frames: LoLA's cycles "
+                  "until its cadence is back, minus the frames that came (late ones are not lost)")
           .number("body_disconnect_ms", &BridgeConfig::body_disconnect_ms, above(0), "ms",
                   "no frame for longer than this: the body is disconnected (DESIGN §6)")
           .number("silence_reconnect_ms", &BridgeConfig::silence_reconnect_ms, above(0), "ms",
@@ -297,6 +298,7 @@ void LolaBridge::on_connected()
   rx_len_ = 0;
   last_frame_ns_ = runtime::now_ns();
   first_frame_ = true;
+  in_gap_ = false;
   body_disconnected_ = false;
   // Start from the safe state: hold what is measured; a command from before is stale.
   safety_.reset();
@@ -340,9 +342,27 @@ void LolaBridge::handle_frame(const SensorFrame& frame, uint64_t receive_ns)
 {
   if (!first_frame_) {
     const int64_t gap = static_cast<int64_t>(receive_ns - last_frame_ns_);
-    if (static_cast<double>(gap) > config_.lost_frame_gap_cycles * static_cast<double>(cycle_ns_)) {
-      const int64_t missing = std::llround(static_cast<double>(gap) / static_cast<double>(cycle_ns_)) - 1;
-      lost_frames_.fetch_add(static_cast<uint64_t>(missing > 1 ? missing : 1), std::memory_order_relaxed);
+    const double cycle = static_cast<double>(cycle_ns_);
+    const double max_gap = config_.lost_frame_gap_cycles * cycle;
+    // Lost frames are the ones LoLA never delivered. A gap starts a count; it ends at the first
+    // frame back on LoLA's cadence (not queued right behind the one before): LoLA's cycles from
+    // the frame before the gap to there, minus the frames that came. A frame that only came late
+    // (this thread woke late, or the sender sent late) and the frames queued behind it came and
+    // were answered: they are not lost, and a late reply counts as missed where it is one.
+    if (in_gap_ && static_cast<double>(gap) >= 0.5 * cycle) {
+      const bool gap_again = static_cast<double>(gap) > max_gap;  // this frame is late too
+      const uint64_t end_ns = gap_again ? last_frame_ns_ : receive_ns;
+      const int64_t came = static_cast<int64_t>(gap_frames_) + (gap_again ? 0 : 1);
+      const int64_t cycles = std::llround(static_cast<double>(end_ns - gap_anchor_ns_) / cycle);
+      if (cycles > came) lost_frames_.fetch_add(static_cast<uint64_t>(cycles - came), std::memory_order_relaxed);
+      in_gap_ = false;
+    } else if (in_gap_) {
+      ++gap_frames_;  // queued behind the late one
+    }
+    if (!in_gap_ && static_cast<double>(gap) > max_gap) {
+      in_gap_ = true;
+      gap_anchor_ns_ = last_frame_ns_;
+      gap_frames_ = 1;
     }
     if (gap > body_disconnect_ns_ && !body_disconnected_) {
       body_disconnects_.fetch_add(1, std::memory_order_relaxed);

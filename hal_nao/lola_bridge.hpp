@@ -151,6 +151,9 @@ private:
   uint64_t last_frame_ns_ = 0;
   bool body_disconnected_ = false;
   bool first_frame_ = true;
+  bool in_gap_ = false;         // counting lost frames since a gap (handle_frame)
+  uint64_t gap_anchor_ns_ = 0;  // the frame before the gap
+  uint64_t gap_frames_ = 0;     // frames come since then
   uint64_t seq_ = 0;
   SensorFrame frame_{};
   ActuatorCommand leds_{};  // the LEDs as last commanded

@@ -10,8 +10,8 @@ namespace naostack::chaos {
 
 std::vector<std::string> all_kinds()
 {
-  return {"kill",           "lola_drop",    "lola_stall", "lola_malformed",
-          "lola_truncated", "camera_stall", "disk_full",  "robot_join"};
+  return {"kill",         "lola_drop", "lola_stall", "lola_malformed", "lola_truncated",
+          "camera_stall", "disk_full", "robot_join", "link_drop"};
 }
 
 std::vector<Fault> make_schedule(const ScheduleOptions& o)
@@ -63,6 +63,12 @@ std::vector<Fault> make_schedule(const ScheduleOptions& o)
       f.arg = std::round(uniform(20, 30));
       f.end_s = f.at_s + f.arg;
       f.target = o.join_robot;
+    } else if (f.kind == "link_drop") {
+      // Longer than the monitor's offline_after_s (2.5 s) and its sampling; shorter and longer
+      // than nothing in particular: the robot side must not notice either way.
+      f.arg = std::round(uniform(6, 15));
+      f.end_s = f.at_s + f.arg;
+      f.target = "robot-laptop";
     }
     if (f.end_s > o.duration_s - o.quiet_end_s) break;
     rotation.pop_back();
@@ -260,6 +266,39 @@ std::vector<Check> evaluate(const Observations& o, const Limits& lim)
       }
     }
     if (c.ok) c.detail = std::to_string(n) + " robots joined and left, the monitor showed both";
+    out.push_back(c);
+  }
+  {
+    Check c{"link_drop_on_the_monitor", true, ""};
+    int n = 0;
+    double slowest = 0;
+    for (const auto& f : o.faults) {
+      if (f.kind != "link_drop") continue;
+      ++n;
+      const auto it = o.monitor_online.find(o.robot);
+      bool off = false;
+      double back = -1;
+      if (it != o.monitor_online.end()) {
+        for (const auto& [t, online] : it->second) {
+          if (t >= f.at_s && t <= f.end_s && !online) off = true;
+          if (t >= f.end_s && online && back < 0) back = t - f.end_s;
+        }
+      }
+      if (!off) {
+        c.ok = false;
+        c.detail += (c.detail.empty() ? "" : "; ") + std::string("link down at ") + fmt(f.at_s) + " s for " +
+                    fmt(f.arg) + " s: the monitor never showed " + o.robot + " offline";
+      } else if (back < 0 || back > lim.link_back_s) {
+        c.ok = false;
+        c.detail += (c.detail.empty() ? "" : "; ") + std::string("link up again at ") + fmt(f.end_s) +
+                    " s: " + o.robot + " " +
+                    (back < 0 ? std::string("never online again") : "online only after " + fmt(back) + " s");
+      }
+      slowest = std::max(slowest, back);
+    }
+    if (c.ok)
+      c.detail = std::to_string(n) + " link drops, each shown offline, online again at most " + fmt(slowest) +
+                 " s after the link was back";
     out.push_back(c);
   }
   out.push_back({"launcher_exit", o.launcher_exit == 0, "exit " + std::to_string(o.launcher_exit)});

@@ -15,9 +15,9 @@ namespace naostack::chaos {
 struct Fault {
   double at_s = 0;
   std::string kind;    // kill, lola_drop, lola_stall, lola_malformed, lola_truncated, camera_stall,
-                       // disk_full, robot_join
+                       // disk_full, robot_join, link_drop
   std::string target;  // kill: the process; camera_stall: "upper", "lower", "both"
-  double arg = 0;      // stalls: ms; malformed/truncated: frames; disk_full, robot_join: hold s
+  double arg = 0;      // stalls: ms; malformed/truncated: frames; disk_full, robot_join, link_drop: s
   double end_s = 0;    // when the fault is over (the stall ends, the disk is freed, ...)
   // The warning health must raise while it lasts ("" none required).
   std::string expect_warning;
@@ -64,6 +64,7 @@ struct ProcessSeries {
   std::vector<std::pair<double, uint32_t>> open_fds;  // (t, count)
 };
 struct Observations {
+  std::string robot;  // the robot the run watches (the joining one is Fault::target)
   double duration_s = 0;
   std::vector<Fault> faults;
   std::vector<WarningSpan> warnings;
@@ -102,6 +103,8 @@ struct Limits {
   double rss_growth_mb = 5.0;  // after the first minute of a process's life
   double rss_after_s = 60.0;
   double fault_grace_s = 2.0;  // LoLA misses this long after a LoLA fault or a kill of hal/sim
+  double link_back_s = 10.0;   // the robot online on the monitor again this long after its link is
+                               // back (DDS resumes; rediscovery when the lease ran out)
 };
 std::vector<Check> evaluate(const Observations& o, const Limits& limits = {});
 

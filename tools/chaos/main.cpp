@@ -2,12 +2,15 @@
 // injects faults on a seeded schedule while it runs (issue 20); prints one JSON report.
 //
 //   naostack-chaos [--seconds S | --minutes M] [--seed N] [--report FILE] [--check]
-//                  [--domain N] [--kinds k1,k2] [--monitor-port P] [--work-dir DIR]
+//                  [--domain N] [--kinds k1,k2] [--monitor-port P] [--work-dir DIR] [--no-netns]
 //
 // Faults: SIGKILL of a random service, LoLA drop / stall / malformed / truncated frames (the
 // simulator's sim/fault), a camera stall, the log disk full and free again (a tmpfs of its own),
-// a second robot joining and leaving. Exit 0 when the run ended, 1 with --check when a check
-// failed, 2 on bad arguments or when the stack did not come up.
+// a second robot joining and leaving, the link between the robot and the laptop dropped and
+// restored. Where network namespaces can be made (root), the robot side runs in a "robot"
+// namespace and the monitor in a "laptop" one, joined by a veth LAN, with the team-facing
+// processes on the robot profile as on a NAO (config/stacks/robot.yaml). Exit 0 when the run
+// ended, 1 with --check when a check failed, 2 on bad arguments or when the stack did not come up.
 #include <arpa/inet.h>
 #include <dirent.h>
 #include <fcntl.h>
@@ -38,6 +41,7 @@
 #include "services/runtime/participant.hpp"
 #include "services/runtime/topics.hpp"
 #include "tools/chaos/chaos.hpp"
+#include "tools/chaos/lan.hpp"
 
 namespace fs = std::filesystem;
 namespace rt = naostack::runtime;
@@ -65,7 +69,9 @@ void usage(std::ostream& o)
        "                         of the sim stack with the run's own sockets and log disk; with --steady\n"
        "  --browser              the monitor's page open in headless Chromium for the whole run\n"
        "  --kinds a,b            only these faults (kill, lola_drop, lola_stall, lola_malformed,\n"
-       "                         lola_truncated, camera_stall, disk_full, robot_join)\n"
+       "                         lola_truncated, camera_stall, disk_full, robot_join, link_drop)\n"
+       "  --no-netns             robot and monitor on one host's loopback (no link_drop); by default they\n"
+       "                         are two network namespaces when this can make them (root)\n"
        "  --kill-targets a,b     processes a kill may hit (default every one but the simulator)\n"
        "  --domain N             DDS domain (default $NAOSTACK_DOMAIN or 77)\n"
        "  --monitor-port P       the monitor's HTTP port (default 18088)\n"
@@ -88,7 +94,8 @@ struct Child {
   bool exited = false;
 };
 
-Child spawn(const std::vector<std::string>& argv, const fs::path& out)
+Child spawn(const std::vector<std::string>& argv, const fs::path& out,
+            const std::map<std::string, std::string>& env = {})
 {
   Child c;
   c.pid = ::fork();
@@ -106,6 +113,7 @@ Child spawn(const std::vector<std::string>& argv, const fs::path& out)
     sigset_t none;
     sigemptyset(&none);
     ::sigprocmask(SIG_SETMASK, &none, nullptr);
+    for (const auto& [k, v] : env) ::setenv(k.c_str(), v.c_str(), 1);
     ::execv(a[0], a.data());
     std::fprintf(stderr, "naostack-chaos: cannot execute %s: %s\n", a[0], std::strerror(errno));
     ::_exit(127);
@@ -227,33 +235,60 @@ private:
   std::string why_;
 };
 
-std::string stack_yaml(const std::string& name, const fs::path& overlay, int monitor_port, bool full)
+std::string monitor_entry(int port, const std::vector<std::string>& more)
+{
+  std::string args = "\"--port\", \"" + std::to_string(port) + "\"";
+  for (const auto& m : more) args += ", \"" + m + "\"";
+  return "{name: monitor, exec: naostack-monitor, args: [" + args + "], ready: started, hold_stop_signals: true}";
+}
+
+// How a run lays out its hosts.
+struct Layout {
+  bool monitor = true;       // the monitor is a process of this stack (one host)
+  bool team_facing = false;  // what the laptop shows on the robot profile, as on a NAO
+};
+
+std::string restart_yaml()
+{
+  return "restart: {initial_backoff_s: 0.1, backoff_factor: 2.0, max_backoff_s: 5.0, max_restarts: 10, window_s: 60.0, "
+         "reset_after_s: 30.0}\n";
+}
+
+std::string stack_yaml(const std::string& name, const fs::path& overlay, int monitor_port, bool full, Layout layout)
 {
   // The processes of config/stacks/sim.yaml (the main job), each with the run's overlay folder
   // (its own LoLA socket, log folder, identity); a joining robot runs the robot's spine only.
+  // On two hosts the processes whose output the laptop shows are on the robot profile, as in
+  // config/stacks/robot.yaml; the rest stay robot-local.
   std::ostringstream y;
   const std::string ov = overlay.string();
+  const std::string team = layout.team_facing ? "profile: robot, " : "";
   y << "stack: " << name << "\nprofile: loopback\nready_timeout_s: 20.0\n"
-    << "restart: {initial_backoff_s: 0.1, backoff_factor: 2.0, max_backoff_s: 5.0, max_restarts: 10, window_s: 60.0, "
-       "reset_after_s: 30.0}\n"
-    << "processes:\n"
+    << restart_yaml() << "processes:\n"
     << "  - {name: sim, exec: naostack-sim, args: [\"--overlay\", \"" << ov << "\"], services: [sim], "
     << "hold_stop_signals: true}\n"
     << "  - {name: hal_nao, nodes: [hal_nao], overlays: [\"" << ov << "\"]}\n";
   if (full) {
     y << "  - {name: field_color, nodes: [field_color], overlays: [\"" << ov << "\"]}\n"
-      << "  - {name: perception, nodes: [field_boundary, visual_obstacles], overlays: [\"" << ov << "\"]}\n"
+      << "  - {name: perception, nodes: [field_boundary, visual_obstacles], " << team << "overlays: [\"" << ov
+      << "\"]}\n"
       << "  - {name: obstacles, nodes: [us_obstacles, obstacle_model], overlays: [\"" << ov << "\"]}\n"
-      << "  - {name: logger, nodes: [logger], nice: 10, stop_timeout_s: 10.0, overlays: [\"" << ov << "\"]}\n";
+      << "  - {name: logger, nodes: [logger], nice: 10, stop_timeout_s: 10.0, " << team << "overlays: [\"" << ov
+      << "\"]}\n";
   }
-  y << "  - {name: health, nodes: [health], overlays: [\"" << ov << "\"]}\n"
-    << "  - {name: gamecontroller, nodes: [identity, gamecontroller, team_comm], overlays: [\"stacks/sim-identity\", \""
-    << ov << "\"]}\n";
-  if (full) {
-    y << "  - {name: monitor, exec: naostack-monitor, args: [\"--port\", \"" << monitor_port
-      << "\"], ready: started, hold_stop_signals: true}\n";
-  }
+  y << "  - {name: health, nodes: [health], " << team << "overlays: [\"" << ov << "\"]}\n"
+    << "  - {name: gamecontroller, nodes: [identity, gamecontroller, team_comm], " << team
+    << "overlays: [\"stacks/sim-identity\", \"" << ov << "\"]}\n";
+  if (full && layout.monitor) y << "  - " << monitor_entry(monitor_port, {}) << "\n";
   return y.str();
+}
+
+// The laptop's stack on a host of its own: the monitor, on the robot profile, finding the robot
+// at its address.
+std::string laptop_stack_yaml(int monitor_port, const std::string& robot_ip)
+{
+  return "stack: chaos-laptop\nprofile: loopback\nready_timeout_s: 20.0\n" + restart_yaml() + "processes:\n  - " +
+         monitor_entry(monitor_port, {"--profile", "robot", "--peer", robot_ip}) + "\n";
 }
 
 struct Args {
@@ -264,6 +299,7 @@ struct Args {
   bool plan = false;
   bool steady = false;
   bool browser = false;
+  bool netns = true;
   fs::path stack;
   std::vector<std::string> kinds;
   std::vector<std::string> kill_targets;
@@ -318,6 +354,8 @@ int main(int argc, char** argv)
         a.steady = true;
       else if (k == "--browser")
         a.browser = true;
+      else if (k == "--no-netns")
+        a.netns = false;
       else if (k == "--stack")
         a.stack = value();
       else if (k == "--domain")
@@ -373,6 +411,7 @@ int main(int argc, char** argv)
   const std::string r1 = "chaos1", r2 = "chaos2";
 
   Observations obs;
+  obs.robot = r1;
   LogDisk disk(a.work / "logs");
   ScheduleOptions so;
   so.seed = a.seed;
@@ -388,10 +427,38 @@ int main(int argc, char** argv)
     }
   }
   if (!a.kill_targets.empty()) so.kill_targets = a.kill_targets;
-  if (!disk.unavailable().empty()) {
-    obs.notes.push_back("disk_full not run: " + disk.unavailable());
+  auto without_kind = [&](const std::string& kind, const std::string& why) {
+    obs.notes.push_back(kind + " not run: " + why);
     if (so.kinds.empty()) so.kinds = all_kinds();
-    so.kinds.erase(std::remove(so.kinds.begin(), so.kinds.end(), "disk_full"), so.kinds.end());
+    so.kinds.erase(std::remove(so.kinds.begin(), so.kinds.end(), kind), so.kinds.end());
+  };
+  if (!disk.unavailable().empty()) without_kind("disk_full", disk.unavailable());
+  // Two hosts, the robot and the laptop, where namespaces can be made: this thread (and every
+  // process and DDS participant it starts) is on the robot's.
+  std::unique_ptr<naostack::netns::Lan> lan;
+  const naostack::netns::Lan::Host* robot_host = nullptr;
+  const naostack::netns::Lan::Host* laptop_host = nullptr;
+  if (!a.netns) {
+    without_kind("link_drop", "--no-netns: the robot and the monitor on one host");
+  } else if (!a.stack.empty()) {
+    without_kind("link_drop", "--stack runs its stack file as it is, on one host");
+  } else if (!a.plan) {
+    lan = std::make_unique<naostack::netns::Lan>();
+    std::string why = lan->unavailable();
+    if (why.empty()) {
+      robot_host = &lan->add_host("r");
+      laptop_host = &lan->add_host("l");
+      if (robot_host->ns.empty() || laptop_host->ns.empty()) why = lan->error();
+    }
+    if (why.empty()) naostack::netns::Lan::enter(*robot_host, why);
+    if (!why.empty()) {
+      lan.reset();
+      robot_host = laptop_host = nullptr;
+      without_kind("link_drop", "no network namespaces here (" + why + "): the robot and the monitor on one host");
+    } else {
+      obs.notes.push_back("two hosts: the robot side in network namespace " + robot_host->ns + " (" + robot_host->ip +
+                          "), the monitor in " + laptop_host->ns + " (" + laptop_host->ip + "), on a veth LAN");
+    }
   }
   obs.faults = make_schedule(so);
   if (!a.stack.empty() && !a.steady) {
@@ -404,7 +471,6 @@ int main(int argc, char** argv)
     std::cout << report_json(obs, {}, a.seed) << "\n";
     return 0;
   }
-  obs.notes.push_back("not run here: the robot-laptop link drop (needs the stack in network namespaces)");
 
   // Overlays: each robot its own LoLA socket; the first robot's logs on the log disk; the
   // joining robot renders no camera (it is there for the monitor and the team, not perception)
@@ -419,8 +485,23 @@ int main(int argc, char** argv)
   write_file(ov2 / "sim.yaml", "lola:\n  socket: " + sock2 + "\ncamera:\n  upper: false\n  lower: false\n");
   write_file(ov2 / "hal_nao.yaml", "socket_path: " + sock2 + "\n");
   write_file(ov2 / "identity.yaml", "player_number: 2\ngoalkeeper: false\n");
-  write_file(a.work / "stack-1.yaml", stack_yaml("chaos", ov1, a.monitor_port, true));
-  write_file(a.work / "stack-2.yaml", stack_yaml("chaos-join", ov2, a.monitor_port, false));
+  const Layout layout{!lan, lan != nullptr};
+  write_file(a.work / "stack-1.yaml", stack_yaml("chaos", ov1, a.monitor_port, true, layout));
+  write_file(a.work / "stack-2.yaml", stack_yaml("chaos-join", ov2, a.monitor_port, false, layout));
+  if (lan) write_file(a.work / "stack-laptop.yaml", laptop_stack_yaml(a.monitor_port, robot_host->ip));
+  // The robots' team-facing participants find the laptop at its address (as `naostack deploy`
+  // configures a NAO); the robot-local ones never leave the robot's host.
+  std::map<std::string, std::string> robot_env;
+  if (lan) robot_env["NAOSTACK_PEERS"] = laptop_host->ip;
+  auto on_laptop = [&](const std::vector<std::string>& argv) { return lan ? lan->in(*laptop_host, argv) : argv; };
+  // Runs `fn` on a thread of its own in the laptop's namespace (sockets it opens are there).
+  auto at_laptop = [&](const std::function<void()>& fn) {
+    if (!lan) return fn();
+    std::thread([&] {
+      std::string err;
+      if (naostack::netns::Lan::enter(*laptop_host, err)) fn();
+    }).join();
+  };
   auto launcher_argv = [&](const std::string& robot, const std::string& stack) {
     return std::vector<std::string>{(a.bin / "naostack").string(),
                                     "run",
@@ -445,8 +526,13 @@ int main(int argc, char** argv)
   setenv("FASTRTPS_DEFAULT_PROFILES_FILE", (a.config / "qos" / "naostack.xml").c_str(), 0);
   rt::Participant part(po);
   std::mutex mu, node_mu;
-  std::optional<nao::LauncherStatus> launcher;
-  double launcher_t = 0;
+  // The launchers' statuses (the robot's, the joining robot's is not read, the laptop's) and
+  // when each came.
+  struct LauncherSeen {
+    nao::LauncherStatus status;
+    double t = 0;
+  };
+  std::map<std::string, LauncherSeen> launchers;
   double t0 = 0;  // all ready: the schedule's zero
   bool tracking = false;
   std::map<std::string, size_t> open_span;  // warning -> index in obs.warnings
@@ -458,14 +544,37 @@ int main(int argc, char** argv)
   std::map<int, std::pair<uint64_t, uint64_t>> camera_drops;  // camera -> dropped, not_rendered
   rt::TopicCounter c1, c2, c3, c4, c5;
   uint64_t health_camera_dropped = 0;
-  rt::Subscription<nao::LauncherStatus> s_launcher(
-      part, naostack::topics::launcher_status, "", c1, node_mu,
-      [&](const nao::LauncherStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
-        std::lock_guard l(mu);
-        launcher = s;
-        launcher_t = now_s();
-      },
-      "");
+  auto on_launcher = [&](const nao::LauncherStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
+    std::lock_guard l(mu);
+    launchers[s.robot().to_string()] = {s, now_s()};
+  };
+  rt::Subscription<nao::LauncherStatus> s_launcher(part, naostack::topics::launcher_status, "", c1, node_mu,
+                                                   on_launcher, "");
+  // On two hosts the monitor's launcher is the laptop's: a participant of the laptop's host reads it.
+  const std::string laptop = "laptop";
+  std::unique_ptr<rt::Participant> part_laptop;
+  std::unique_ptr<rt::Subscription<nao::LauncherStatus>> s_launcher_laptop;
+  rt::TopicCounter c7;
+  if (lan) {
+    std::string err;
+    at_laptop([&] {
+      try {
+        auto pl = po;
+        pl.robot = laptop;
+        pl.name = "naostack-chaos-laptop";
+        part_laptop = std::make_unique<rt::Participant>(pl);
+      } catch (const std::exception& e) {
+        err = e.what();
+      }
+    });
+    if (!part_laptop) {
+      std::cerr << "naostack-chaos: no DDS participant on the laptop's host: " << err << "\n";
+      return 2;
+    }
+    s_launcher_laptop =
+        std::make_unique<rt::Subscription<nao::LauncherStatus>>(*part_laptop, naostack::topics::launcher_status, "", c7,
+                                                                node_mu, on_launcher, "");
+  }
   rt::Subscription<nao::RobotHealth> s_health(
       part, naostack::topics::health, "", c2, node_mu,
       [&](const nao::RobotHealth& h, const eprosima::fastdds::dds::SampleInfo&) {
@@ -542,18 +651,27 @@ int main(int argc, char** argv)
 
   std::vector<std::string> argv1 = launcher_argv(r1, "stack-1.yaml");
   if (!a.stack.empty()) argv1[2] = fs::absolute(a.stack).string();
-  Child l1 = spawn(argv1, a.work / "launcher-1.log");
+  Child l1 = spawn(argv1, a.work / "launcher-1.log", robot_env);
+  Child l_laptop;
+  if (lan) l_laptop = spawn(on_laptop(launcher_argv(laptop, "stack-laptop.yaml")), a.work / "launcher-laptop.log");
   std::cerr << "naostack-chaos: stack started (pid " << l1.pid << "), work dir " << a.work.string() << "\n";
-  // Up: all ready, as the launcher says.
+  // Up: all ready, as the launchers say.
   const double up_deadline = now_s() + 90;
+  auto all_ready = [&](const std::string& robot) {
+    const auto it = launchers.find(robot);
+    return it != launchers.end() && it->second.status.all_ready();
+  };
   for (;;) {
     {
       std::lock_guard l(mu);
-      if (launcher && launcher->robot().to_string() == r1 && launcher->all_ready()) break;
+      if (all_ready(r1) && (!lan || all_ready(laptop))) break;
     }
-    if (now_s() > up_deadline || g_stop || ::waitpid(l1.pid, nullptr, WNOHANG) == l1.pid) {
-      std::cerr << "naostack-chaos: the stack did not come up (see " << (a.work / "launcher-1.log").string() << ")\n";
+    const bool gone = ::waitpid(l1.pid, nullptr, WNOHANG) == l1.pid ||
+                      (l_laptop.pid > 0 && ::waitpid(l_laptop.pid, nullptr, WNOHANG) == l_laptop.pid);
+    if (now_s() > up_deadline || g_stop || gone) {
+      std::cerr << "naostack-chaos: the stack did not come up (see the launcher logs in " << a.work.string() << ")\n";
       stop_child(l1, 20);
+      stop_child(l_laptop, 20);
       return 2;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -569,10 +687,10 @@ int main(int argc, char** argv)
   Child chromium;
   if (a.browser) {
     fs::create_directories(a.work / "chromium");
-    chromium = spawn({"/usr/bin/chromium", "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-                      "--no-first-run", "--disable-background-networking", "--disable-component-update",
-                      "--disable-sync", "--user-data-dir=" + (a.work / "chromium").string(),
-                      "http://127.0.0.1:" + std::to_string(a.monitor_port) + "/"},
+    chromium = spawn(on_laptop({"/usr/bin/chromium", "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                                "--no-first-run", "--disable-background-networking", "--disable-component-update",
+                                "--disable-sync", "--user-data-dir=" + (a.work / "chromium").string(),
+                                "http://127.0.0.1:" + std::to_string(a.monitor_port) + "/"}),
                      a.work / "chromium.log");
   }
   std::cerr << "naostack-chaos: all ready; " << obs.faults.size() << " faults over " << a.seconds << " s (seed "
@@ -590,9 +708,10 @@ int main(int argc, char** argv)
   double next_sample = 0;
   auto process_pid = [&](const std::string& name) -> uint32_t {
     std::lock_guard l(mu);
-    if (!launcher) return 0;
-    for (const auto& p : launcher->processes())
-      if (p.name().to_string() == name && p.state() == nao::PROCESS_READY) return p.pid();
+    for (const auto& [robot, seen] : launchers)
+      if (robot == r1 || robot == laptop)
+        for (const auto& p : seen.status.processes())
+          if (p.name().to_string() == name && p.state() == nao::PROCESS_READY) return p.pid();
     return 0;
   };
   auto send_fault = [&](const std::string& kind, double arg, uint8_t camera) {
@@ -638,8 +757,14 @@ int main(int argc, char** argv)
         std::string err;
         if (!disk.fill(err)) obs.notes.push_back("disk_full at " + std::to_string(t) + " s failed: " + err);
         undo.push_back({f.end_s, [&disk] { disk.free_again(); }});
+      } else if (f.kind == "link_drop") {
+        if (!lan->set_link(*robot_host, false))
+          obs.notes.push_back("link_drop at " + std::to_string(t) + " s failed: the link did not go down");
+        undo.push_back({f.end_s, [&] {
+                          if (!lan->set_link(*robot_host, true)) obs.notes.push_back("the link did not come up again");
+                        }});
       } else if (f.kind == "robot_join") {
-        l2 = spawn(launcher_argv(r2, "stack-2.yaml"), a.work / "launcher-2.log");
+        l2 = spawn(launcher_argv(r2, "stack-2.yaml"), a.work / "launcher-2.log", robot_env);
         undo.push_back({f.end_s, [&] {
                           const int rc = stop_child(l2, 20);
                           if (rc != 0) {
@@ -663,11 +788,12 @@ int main(int argc, char** argv)
       std::lock_guard l(mu);
       for (auto it = pending_kills.begin(); it != pending_kills.end();) {
         bool done = false;
-        if (launcher) {
-          for (const auto& p : launcher->processes()) {
+        for (const auto& [robot, seen] : launchers) {
+          if (robot != r1 && robot != laptop) continue;
+          for (const auto& p : seen.status.processes()) {
             if (p.name().to_string() != obs.kills[it->kill_index].process || p.pid() == it->old_pid) continue;
             if (p.state() == nao::PROCESS_READY && p.ready_s() > 0) {
-              const double ready_at = (launcher_t - t0) - p.uptime_s() + p.ready_s();
+              const double ready_at = (seen.t - t0) - p.uptime_s() + p.ready_s();
               obs.kills[it->kill_index].ready_again_s = ready_at - obs.kills[it->kill_index].at_s;
               done = true;
             }
@@ -683,11 +809,13 @@ int main(int argc, char** argv)
     if (t >= next_sample) {
       next_sample = t + 1.0;
       std::vector<std::pair<std::string, uint32_t>> procs = {{"launcher", static_cast<uint32_t>(l1.pid)}};
+      if (l_laptop.pid > 0) procs.push_back({"launcher-laptop", static_cast<uint32_t>(l_laptop.pid)});
       {
         std::lock_guard l(mu);
-        if (launcher)
-          for (const auto& p : launcher->processes())
-            if (p.pid()) procs.push_back({p.name().to_string(), p.pid()});
+        for (const auto& [robot, seen] : launchers)
+          if (robot == r1 || robot == laptop)
+            for (const auto& p : seen.status.processes())
+              if (p.pid()) procs.push_back({p.name().to_string(), p.pid()});
       }
       for (const auto& [name, pid] : procs) {
         const double mb = rss_mb(pid);
@@ -701,7 +829,8 @@ int main(int argc, char** argv)
         obs.processes[it->second].rss_mb.push_back({t, mb});
         if (fds >= 0) obs.processes[it->second].open_fds.push_back({t, static_cast<uint32_t>(fds)});
       }
-      const std::string state = http_get(a.monitor_port, "/api/state");
+      std::string state;
+      at_laptop([&] { state = http_get(a.monitor_port, "/api/state"); });
       static const std::regex robot_re(R"re(\{"name":"([^"]*)","online":(true|false),"age_s":([-0-9.eE+]+|null))re");
       for (auto m = std::sregex_iterator(state.begin(), state.end(), robot_re); m != std::sregex_iterator(); ++m) {
         const std::string robot = (*m)[1];
@@ -730,6 +859,13 @@ int main(int argc, char** argv)
   if (rc1 != 0) {
     obs.notes.push_back("the launcher exited " + std::to_string(rc1) + " (see launcher-1.log)");
     obs.launcher_exit = rc1;
+  }
+  if (l_laptop.pid > 0) {
+    const int rc = stop_child(l_laptop, 20);
+    if (rc != 0) {
+      obs.notes.push_back("the laptop's launcher exited " + std::to_string(rc) + " (see launcher-laptop.log)");
+      if (obs.launcher_exit == 0) obs.launcher_exit = rc;
+    }
   }
 
   // The log files as a reader sees them.

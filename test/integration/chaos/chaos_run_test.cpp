@@ -2,13 +2,17 @@
 // arrive on a seeded schedule (naostack-chaos). Fails on a missed LoLA reply outside LoLA's own
 // faults, a killed service not ready again within 2 s, RSS growth over 5 MB after a process's
 // first minute, a lost log record (but the last block of a killed logger), a warning that stays
-// after its fault or one without a fault, and a fault that must warn and did not.
+// after its fault or one without a fault, and a fault that must warn and did not. As root (CI) the
+// robot and the monitor are two network namespaces, and the link between them is dropped too:
+// the monitor must show the robot offline, and online again soon after.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <iostream>
 #include <set>
 
 #include "test/integration/monitor/mini_json.hpp"
+#include "test/support/netns.hpp"
 #include "test/support/process.hpp"
 
 using naostack::test::Process;
@@ -32,7 +36,15 @@ TEST(ChaosRun, ThreeMinutesOfFaultsWhileTheStackRuns)
     EXPECT_TRUE(c["ok"].b) << c["name"].str << ": " << c["detail"].str;
   }
   EXPECT_TRUE(r["ok"].b);
-  EXPECT_EQ(r["checks"].arr.size(), 8u);
+  EXPECT_EQ(r["checks"].arr.size(), 9u);
+  std::string notes;
+  for (const auto& n : r["notes"].arr) notes += n.str + "\n";
+  std::cout << "chaos notes:\n" << notes;
+  // Two hosts wherever namespaces can be made: as root with iproute2 (CI) they must be.
+  const bool two_hosts_here = ::geteuid() == 0 && !naostack::test::ip_tool().empty();
+  if (two_hosts_here) {
+    EXPECT_NE(notes.find("two hosts:"), std::string::npos) << notes;
+  }
 
   // The faults really came: every kind of the schedule, and what each must cause was seen.
   std::set<std::string> kinds;
@@ -40,6 +52,9 @@ TEST(ChaosRun, ThreeMinutesOfFaultsWhileTheStackRuns)
   for (const char* k : {"kill", "lola_drop", "lola_stall", "lola_malformed", "lola_truncated", "camera_stall",
                         "disk_full", "robot_join"})
     EXPECT_TRUE(kinds.count(k)) << "no " << k << " in the schedule of seed 7";
+  if (two_hosts_here) {
+    EXPECT_TRUE(kinds.count("link_drop")) << "no link_drop in the schedule of seed 7";
+  }
   std::set<std::string> warned;
   for (const auto& w : r["warnings"].arr) warned.insert(w["name"].str);
   for (const char* w : {"no_sensors", "camera", "logger"}) EXPECT_TRUE(warned.count(w)) << "no " << w << " warning";

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <stdexcept>
 
 #include "services/gamecontroller/node.hpp"
 #include "services/identity/node.hpp"
@@ -45,15 +46,49 @@ std::vector<uint8_t> packet(uint8_t version, uint8_t packet_number, uint8_t push
   return b;
 }
 
+// True for a port that a DDS participant of some domain may send to (RTPS: 7400 + 250 x domain +
+// 0/1 multicast, + 10 + 2 x participant id unicast): the kernel's ephemeral ports (32768-60999)
+// are among them for domains 101-214, and the tests' own participants (and a stale one of an
+// earlier test) send their announcements to those ports on 127.0.0.1. A fake GameController or
+// a node bound there gets RTPS datagrams (CI once saw a 256-byte one instead of a return packet).
+bool rtps_port(uint16_t port)
+{
+  return port >= 7400 && (port - 7400) % 250 < 200;
+}
+
+// A UDP socket on 127.0.0.1, on a kernel-chosen port that no DDS participant sends to.
+int bind_outside_rtps_ports()
+{
+  for (int tries = 0; tries < 1000; ++tries) {
+    const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t l = sizeof a;
+    if (::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+        ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &l) == 0 && !rtps_port(ntohs(a.sin_port)))
+      return fd;
+    ::close(fd);
+  }
+  throw std::runtime_error("no UDP port outside the RTPS ports on 127.0.0.1");
+}
+
+// A port for the node to bind itself: free a moment ago, not an RTPS port.
+uint16_t free_port_outside_rtps_ports()
+{
+  const int fd = bind_outside_rtps_ports();
+  sockaddr_in a{};
+  socklen_t l = sizeof a;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &l);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
 class Udp {
 public:
   Udp()
   {
-    fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    fd_ = bind_outside_rtps_ports();
     timeval tv{0, 100000};
     ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
   }
@@ -107,8 +142,9 @@ struct Fixture {
   {
     char t[] = "/tmp/naostack-gc-XXXXXX";
     dir = ::mkdtemp(t);
-    std::ofstream(dir / "gamecontroller.yaml") << "version: " << version << "\nport: 0\nlisten_address: \"127.0.0.1\"\n"
-                                               << "return_port: " << gc.port() << "\nreturn_period_s: 0.5\n";
+    std::ofstream(dir / "gamecontroller.yaml")
+        << "version: " << version << "\nport: " << free_port_outside_rtps_ports() << "\nlisten_address: \"127.0.0.1\"\n"
+        << "return_port: " << gc.port() << "\nreturn_period_s: 0.5\n";
     // The numbers are the robot's identity (nao/identity from the identity node), not the bridge's.
     std::ofstream(dir / "identity.yaml") << "team_number: 5\nplayer_number: 3\n";
     rt::NodeRegistry reg;

@@ -68,11 +68,16 @@ struct CameraRun {
 TEST(HealthCamera, SimulatorRenderLagIsItsOwnFigureAndRaisesNoCameraWarningButFrozenImagesDo)
 {
   CameraRun r;
-  // Both cameras at the highest rate the simulator takes, with ground truth, on one CPU: it
-  // cannot render every period, on any machine (checked below, or the test would prove nothing).
+  // Both cameras at the highest rate the simulator takes, with ground truth, in the scenario that
+  // costs most to render (nao_crowded: NAO-shaped robots, shadows, textures), on one CPU that two
+  // busy loops share with it: the busy machine this is about, made on purpose. A quiet machine
+  // alone kept up with the default scenario (CI saw 1 frame not rendered in 12 s) and nearly
+  // with this one (4 ms a frame), so the test would prove nothing there (checked below).
   r.dir.write("ov/sim.yaml", "camera:\n  rate_hz: 120.0\n");
-  Process sim({"/usr/bin/taskset", "-c", "0", naostack::test::bin("naostack-sim"), "--no-lola", "--overlay",
-               (r.dir / "ov").string(), "--robot", r.robot});
+  Process busy1({"/usr/bin/taskset", "-c", "0", "/bin/sh", "-c", "while :; do :; done"});
+  Process busy2({"/usr/bin/taskset", "-c", "0", "/bin/sh", "-c", "while :; do :; done"});
+  Process sim({"/usr/bin/taskset", "-c", "0", naostack::test::bin("naostack-sim"), "--no-lola", "--scenario",
+               "nao_crowded", "--overlay", (r.dir / "ov").string(), "--robot", r.robot});
   Process health({naostack::test::bin("naostack-node"), "health", "--robot", r.robot});
 
   // Health's drop window is 10 s (config/health.yaml lost_frames_window_s) and it allows 3

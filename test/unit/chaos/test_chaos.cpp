@@ -202,6 +202,29 @@ TEST(ChaosChecks, AJoiningRobotMustShowOnTheMonitorAndGoOffline)
   EXPECT_FALSE(named(evaluate(o), "robot_join_and_leave_on_the_monitor").ok) << "never offline";
 }
 
+TEST(ChaosChecks, ALinkDropMustShowTheRobotOfflineAndOnlineSoonAfter)
+{
+  auto o = clean();
+  o.robot = "chaos1";
+  o.faults.push_back(fault(40, "link_drop", "robot-laptop", 10, 50));
+  EXPECT_FALSE(named(evaluate(o), "link_drop_on_the_monitor").ok) << "nothing seen on the monitor";
+  // Online but for 43..52 s: offline 3 s after the drop, back 2 s after the link.
+  for (int t = 30; t <= 90; ++t) o.monitor_online["chaos1"].push_back({t, t < 43 || t > 52});
+  const auto& ok = named(evaluate(o), "link_drop_on_the_monitor");
+  EXPECT_TRUE(ok.ok) << ok.detail;
+  EXPECT_NE(ok.detail.find("3.000 s"), std::string::npos) << ok.detail;
+  // The monitor never noticed the drop (its data came another way than over the link).
+  for (auto& s : o.monitor_online["chaos1"]) s.second = true;
+  const auto& unseen = named(evaluate(o), "link_drop_on_the_monitor");
+  EXPECT_FALSE(unseen.ok);
+  EXPECT_NE(unseen.detail.find("never showed chaos1 offline"), std::string::npos) << unseen.detail;
+  // Back only 20 s after the link: over the limit.
+  for (auto& s : o.monitor_online["chaos1"]) s.second = s.first < 43 || s.first >= 70;
+  const auto& late = named(evaluate(o), "link_drop_on_the_monitor");
+  EXPECT_FALSE(late.ok);
+  EXPECT_NE(late.detail.find("online only after 20.000 s"), std::string::npos) << late.detail;
+}
+
 TEST(ChaosReport, IsOneJsonObjectWithTheChecks)
 {
   const auto o = clean();

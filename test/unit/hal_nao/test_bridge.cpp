@@ -1,13 +1,20 @@
 // LolaBridge against the LoLA simulator over a real Unix socket (same process, no DDS).
 #include <gtest/gtest.h>
 
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <map>
+#include <set>
 #include <thread>
 
 #include "hal_nao/lola_bridge.hpp"
 #include "services/runtime/params.hpp"
+#include "sim/lola/lola_frames.hpp"
 #include "sim/lola/lola_simulator.hpp"
 #include "test/support/process.hpp"
 
@@ -163,6 +170,76 @@ TEST(LolaBridge, StallCountsLostFramesAndBodyDisconnect)
   EXPECT_GE(s.lost_frames, 14u);  // about 200 / 12 - 1
   EXPECT_LE(s.lost_frames, 20u);
   EXPECT_EQ(s.reconnects, 0u);
+}
+
+// A LoLA of the test's own on a Unix socket: sends sensor frames on its own schedule (slot k at
+// k x 12 ms; a late slot at its time plus a delay; a skipped slot never).
+class HandLola {
+public:
+  explicit HandLola(const std::string& path)
+  {
+    fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path.c_str());
+    ::unlink(path.c_str());
+    if (::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || ::listen(fd_, 1) != 0)
+      throw std::runtime_error("HandLola: cannot listen on " + path);
+    lola_sim::SensorValues sv;
+    sv.position_rad = lola_sim::standing_pose();
+    sv.battery_charge = 1.0f;
+    sv.accelerometer_mps2 = {0.0f, 0.0f, -9.81f};
+    lola_sim::encode_sensor_frame(frame_, sv, lola::battery_index(lola::BatteryOrder::ChargeStatusCurrentTemp), false);
+  }
+  ~HandLola()
+  {
+    if (client_ >= 0) ::close(client_);
+    ::close(fd_);
+  }
+  bool accept()
+  {
+    client_ = ::accept(fd_, nullptr, nullptr);
+    return client_ >= 0;
+  }
+  // Slots 0..n-1 every 12 ms from now: those in `late` that much later (the next one on time, so
+  // it is queued right behind, or sent at once if its time is past), `skipped` ones not at all.
+  // A sender that falls behind sends at once and never skips: only `skipped` slots are lost.
+  void send(int n, const std::map<int, std::chrono::milliseconds>& late, const std::set<int>& skipped)
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < n; ++k) {
+      if (skipped.count(k)) continue;
+      const auto it = late.find(k);
+      std::this_thread::sleep_until(t0 + k * 12ms + (it == late.end() ? 0ms : it->second));
+      ::send(client_, frame_.data(), frame_.size(), MSG_NOSIGNAL);
+      char drain[4096];
+      while (::recv(client_, drain, sizeof drain, MSG_DONTWAIT) > 0) {
+      }
+    }
+  }
+
+private:
+  int fd_ = -1, client_ = -1;
+  msgpack::sbuffer frame_;
+};
+
+TEST(LolaBridge, LateFramesAreNotLostFramesButSkippedOnesAre)
+{
+  TempDir dir;
+  const std::string path = (dir.path() / "robocup").string();
+  HandLola lola(path);
+  CountingSink sink;
+  lola::LolaBridge bridge(bridge_config(path), &sink);
+  bridge.start();
+  ASSERT_TRUE(lola.accept());
+  // One schedule: slots 10 and 30 come 8 ms late (a gap of 20 ms, then 4 ms: the sender, or this
+  // machine, was slow), slots 60 and 61 together 14 ms late (the second queued behind the first),
+  // slot 100 never comes. Counting every gap over 1.5 cycles as a lost frame made that 4.
+  lola.send(130, {{10, 8ms}, {30, 8ms}, {60, 14ms}, {61, 2ms}}, {100});
+  ASSERT_TRUE(wait_for([&] { return sink.frames >= 129; }));
+  EXPECT_EQ(bridge.stats().lost_frames, 1u) << "only the slot LoLA skipped is lost; late frames came";
+  EXPECT_EQ(bridge.stats().body_disconnects, 0u);
+  bridge.stop();
 }
 
 TEST(LolaBridge, ReconnectsAfterTheSimulatorRestartsAndStartsInTheSafeState)

@@ -1,14 +1,18 @@
-#include "test/support/netns.hpp"
+#include "tools/chaos/lan.hpp"
 
+#include <fcntl.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <array>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <sstream>
+#include <cstring>
 
-namespace naostack::test {
+namespace naostack::netns {
 
 std::string ip_tool()
 {
@@ -60,7 +64,8 @@ Lan::Lan()
 Lan::~Lan()
 {
   for (auto it = made_.rbegin(); it != made_.rend(); ++it) {
-    sh(ip_ + " netns pids " + *it + " | xargs -r kill -9");
+    // Not this process: a caller that moved into one of the namespaces (Lan::enter) is listed too.
+    sh(ip_ + " netns pids " + *it + " | grep -vx " + std::to_string(getpid()) + " | xargs -r kill -9");
     sh(ip_ + " netns del " + *it);
   }
 }
@@ -119,7 +124,21 @@ int64_t Lan::tx_packets(const Host& h) const
 
 bool Lan::set_link(const Host& h, bool up) const
 {
-  return sh(ip_ + " -n " + h.ns + " link set " + h.dev + (up ? " up" : " down")) == 0;
+  if (sh(ip_ + " -n " + h.ns + " link set " + h.dev + (up ? " up" : " down")) != 0) return false;
+  // The kernel drops the routes of a link that goes down: the default route comes back with it.
+  if (up) sh(ip_ + " -n " + h.ns + " route replace default dev " + h.dev);
+  return true;
 }
 
-}  // namespace naostack::test
+bool Lan::enter(const Host& h, std::string& error)
+{
+  const std::string path = "/run/netns/" + h.ns;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return error = path + ": " + std::strerror(errno), false;
+  const bool ok = ::setns(fd, CLONE_NEWNET) == 0;
+  if (!ok) error = "setns " + path + ": " + std::strerror(errno);
+  ::close(fd);
+  return ok;
+}
+
+}  // namespace naostack::netns
