@@ -41,6 +41,8 @@ void sleep_until(uint64_t t_ns)
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kGravity = 9.81;
 constexpr double kRobotMassKg = 5.3;
+// Frames the serving thread sends at once when it woke late; further behind, it starts over.
+constexpr uint64_t kMaxBacklogFrames = 8;
 
 }  // namespace
 
@@ -519,8 +521,11 @@ void LolaSimulator::run()
       if (m.sent_ns > next + period / 2) ++m.stats.late_frames;
     }
     next += period;
-    // Fell far behind (machine stalled): restart the schedule instead of sending a burst.
-    if (const uint64_t t = runtime::now_ns(); t > next + period) next = t + period;
+    // Behind (this thread woke late: the machine, not LoLA): the frames that are due go out at
+    // once, as LoLA's hardware clock would have made them and its socket queued them; skipping
+    // them would be frames LoLA lost, which it does not. Fell far behind (the machine stalled for
+    // longer than a body disconnect): restart the schedule instead of a burst of stale frames.
+    if (const uint64_t t = runtime::now_ns(); t > next + kMaxBacklogFrames * period) next = t + period;
   }
 }
 

@@ -196,7 +196,12 @@ std::vector<Check> evaluate(const Observations& o, const Limits& lim)
   }
   {
     Check c{"warnings_clear_after_their_fault", true, ""};
+    int standing = 0;
     for (const auto& w : o.warnings) {
+      if (o.standing_warnings.count(w.name)) {
+        ++standing;
+        continue;
+      }
       const double until = w.cleared_s < 0 ? o.duration_s : w.cleared_s;
       // The fault that raised it began at most a health period (and transport) before it.
       bool caused = false;
@@ -217,7 +222,10 @@ std::vector<Check> evaluate(const Observations& o, const Limits& lim)
             ", its faults were over by " + fmt(deadline - clear_allowance_s(w.name)) + " s";
       }
     }
-    if (c.ok) c.detail = std::to_string(o.warnings.size()) + " warnings, each raised by a fault and cleared after it";
+    if (c.ok)
+      c.detail = std::to_string(o.warnings.size() - static_cast<size_t>(standing)) +
+                 " warnings, each raised by a fault and cleared after it" +
+                 (standing ? " (" + std::to_string(standing) + " of the layout left out)" : "");
     out.push_back(c);
   }
   {
@@ -438,6 +446,9 @@ std::string report_json(const Observations& o, const std::vector<Check>& checks,
   j.close('}');
   j.key("drops").open('{');
   for (const auto& [topic, n] : o.drops) j.field(topic, n);
+  j.close('}');
+  j.key("standing_warnings").open('{');
+  for (const auto& [name, why] : o.standing_warnings) j.field(name, why);
   j.close('}');
   j.key("notes").open('[');
   for (const auto& n : o.notes) j.value(n);

@@ -90,6 +90,9 @@ struct Observations {
   std::map<std::string, std::vector<std::pair<double, bool>>> monitor_online;
   std::map<std::string, uint64_t> drops;  // per topic, as its producer or consumer counts them
   std::vector<std::string> notes;         // e.g. a fault kind that could not run here, and why
+  // Warnings the run's layout raises for its whole length, with why (not a fault, not a false
+  // alarm: two hosts without DDS Security are `insecure`); the checks leave them out.
+  std::map<std::string, std::string> standing_warnings;
   int launcher_exit = 0;
 };
 

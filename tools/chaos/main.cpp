@@ -458,6 +458,9 @@ int main(int argc, char** argv)
     } else {
       obs.notes.push_back("two hosts: the robot side in network namespace " + robot_host->ns + " (" + robot_host->ip +
                           "), the monitor in " + laptop_host->ns + " (" + laptop_host->ip + "), on a veth LAN");
+      obs.standing_warnings["insecure"] =
+          "the team-facing processes reach the laptop without DDS Security (a lab, not a game): health says so "
+          "for the whole run";
     }
   }
   obs.faults = make_schedule(so);

@@ -182,6 +182,20 @@ TEST(ChaosChecks, WarningsMustComeFromAFaultAndClearAfterIt)
   EXPECT_TRUE(named(evaluate(o), "warnings_clear_after_their_fault").ok);
 }
 
+TEST(ChaosChecks, AStandingWarningOfTheLayoutIsLeftOutAndNoOther)
+{
+  auto o = clean();
+  o.warnings.push_back({"insecure", 0.5, -1, ""});
+  EXPECT_FALSE(named(evaluate(o), "warnings_clear_after_their_fault").ok) << "a warning with no fault";
+  o.standing_warnings["insecure"] = "two hosts without DDS Security";
+  const auto& c = named(evaluate(o), "warnings_clear_after_their_fault");
+  EXPECT_TRUE(c.ok) << c.detail;
+  EXPECT_NE(c.detail.find("1 of the layout left out"), std::string::npos) << c.detail;
+  o.warnings.push_back({"lost_frames", 50.0, 52.0, ""});
+  EXPECT_FALSE(named(evaluate(o), "warnings_clear_after_their_fault").ok) << "only the standing one is left out";
+  EXPECT_NE(report_json(o, evaluate(o), 1).find("\"standing_warnings\":{\"insecure\""), std::string::npos);
+}
+
 TEST(ChaosChecks, AFaultThatMustWarnAndDidNotFails)
 {
   auto o = clean();
