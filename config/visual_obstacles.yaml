@@ -56,6 +56,31 @@ boundary:
   in_lower: false            # lower camera (ground 0.3-1.5 m): the field's edge is rarely in view, and a
                              # close robot at the image's side pulls the boundary hull down to its feet
 
+image_space:                 # (issue 17) images without a trusted camera pose (a still image): no metric rule,
+                             # the scale is dist, the rows between a foot and the field boundary above it
+                             # (visual_obstacles.hpp, Params::image_*). The camera h above the ground sees the
+                             # boundary below the horizon; a robot (taller than h) reaches the horizon, its legs
+                             # about 0.6 dist; lines and a ball lying on the field are a small share of dist
+  column_spacing_px: 4       # columns scanned this far apart (160 at 640 px: far robots are 15-40 px wide)
+  foot_green_px: 3           # a foot stands on green: at least this many green rows below it
+  bridge_min_px: 2           # the scan up from a foot bridges green gaps up to this long (blurred edges)...
+  bridge_share: 0.05         # ...or this share of dist (a green cast on a close robot's leg); a foot stands
+                             # on more green than that
+  min_height_share: 0.5      # non-green from the foot up at least half of dist (a robot's legs are about 0.6)
+  min_width_share: 0.12      # an obstacle spans at least this share of dist (a leg side-on is about 0.16; a line
+                             # pointing at the camera is about 0.1 of its rows below the horizon)...
+  min_width_px: 8            # ...and at least 8 px (two columns)
+  border_width_share: 0.3    # cut by the image's side: both legs in view (an arm beyond the side is less)
+  max_width_share: 6.0       # at most 6 dist wide (robots side by side): a field line or a strip along the far edge,
+                             # merged with the background, is wider
+  edge_green_px: 4           # the edge's depth: from the boundary down to where 4 green rows in a row start (a
+                             # blurred edge, a shadow or a dark strip along the carpet's edge is between)
+  edge_window_px: 48         # a column's depth: the low quantile of the columns within 48 px either side (a robot
+  edge_quantile: 0.25        # in front of the edge hides it in its own columns); feet lie foot_margin_px below it
+  join_share: 0.25           # neighbouring columns with feet this close (one foot ahead of the other) are one obstacle
+  notch_share: 0.5           # higher feet between them up to half of dist wide: the gap between the legs
+  foot_tolerance_share: 0.1  # foot point: mean column of the feet within a tenth of dist of the lowest
+
 green:                       # the shared YCbCr green classifier (services/common/color)
   y_min: 40
   y_max: 220

@@ -1,6 +1,6 @@
 # visual_obstacles (paper §2.2): the DDS-free detector library, its node and the sim evaluation.
 naostack_library(naostack_visual_obstacles
-  SOURCES visual_obstacles.cpp clustering.cpp stitching.cpp params.cpp
+  SOURCES visual_obstacles.cpp clustering.cpp stitching.cpp image_space.cpp params.cpp
   LIBS naostack_geometry naostack_color naostack_params Eigen3::Eigen)
 naostack_library(naostack_visual_obstacles_node
   SOURCES node.cpp

@@ -67,7 +67,37 @@ const runtime::ParamTable<Params>& params_table()
                 "without a valid field boundary: skip the image (true) or scan up to the horizon (false)")
           .number("boundary.foot_margin_px", &Params::boundary_foot_margin_px, at_least(0), "px",
                   "foot points must lie this many rows below the field boundary")
-          .flag("boundary.in_lower", &Params::boundary_in_lower, "use the field boundary in lower images too");
+          .flag("boundary.in_lower", &Params::boundary_in_lower, "use the field boundary in lower images too")
+          .number("image_space.column_spacing_px", &Params::image_column_spacing_px, at_least(1), "px",
+                  "no camera pose (image-space path): columns scanned this far apart")
+          .number("image_space.foot_green_px", &Params::image_foot_green_px, at_least(1), "px",
+                  "a foot has at least this many green rows below it")
+          .number("image_space.bridge_min_px", &Params::image_bridge_min_px, at_least(0), "px",
+                  "the scan up from a foot bridges green gaps up to this long...")
+          .number("image_space.bridge_share", &Params::image_bridge_share, at_least(0), "dist",
+                  "...or this share of the foot's rows below the field boundary (dist), if longer")
+          .number("image_space.min_height_share", &Params::image_min_height_share, above(0), "dist",
+                  "non-green from the foot up at least this share of dist (a robot's legs: about 0.6)")
+          .number("image_space.min_width_share", &Params::image_min_width_share, at_least(0), "dist",
+                  "an obstacle's columns span at least this share of dist...")
+          .number("image_space.min_width_px", &Params::image_min_width_px, at_least(1), "px",
+                  "...and at least this many pixels")
+          .number("image_space.border_width_share", &Params::image_border_width_share, at_least(0), "dist",
+                  "an obstacle cut by the image's left or right side spans at least this share of dist")
+          .number("image_space.max_width_share", &Params::image_max_width_share, above(0), "dist",
+                  "an obstacle spans at most this share of dist (a line at the far edge is wider)")
+          .number("image_space.edge_green_px", &Params::image_edge_green_px, at_least(1), "px",
+                  "solid green below the boundary starts with this many green rows (the edge's depth)")
+          .number("image_space.edge_window_px", &Params::image_edge_window_px, at_least(0), "px",
+                  "a column's edge depth is a quantile of the depths of the columns this far either side...")
+          .number("image_space.edge_quantile", &Params::image_edge_quantile, between(0, 1), "",
+                  "...this quantile; feet lie boundary.foot_margin_px below it")
+          .number("image_space.join_share", &Params::image_join_share, at_least(0), "dist",
+                  "neighbouring columns whose feet lie within this share of dist of the lowest are one obstacle")
+          .number("image_space.notch_share", &Params::image_notch_share, at_least(0), "dist",
+                  "columns with higher feet between them (the gap between the legs) join up to this share of dist wide")
+          .number("image_space.foot_tolerance_share", &Params::image_foot_tolerance_share, at_least(0), "dist",
+                  "foot point: mean column of the feet at most this share of dist above the lowest");
   return t;
 }
 

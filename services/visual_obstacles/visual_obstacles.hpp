@@ -89,6 +89,29 @@ struct Params {
   // where the field's edge rarely is, and a close robot at the image's side pulls the boundary's
   // hull down to its feet there (no field beside it to pass over it).
   bool boundary_in_lower;
+  // Image-space path (process_image_space): for images whose camera pose is unknown or doubtful
+  // (a still image without a pose), where every metric rule above would be wrong by the pose's
+  // error. Its scale comes from the image itself: the rows between an obstacle's foot and the field
+  // boundary above it. A camera h above the ground sees the boundary below the horizon, and a
+  // robot taller than h reaches up to the horizon, so a robot's image is at least as tall as
+  // its foot lies below the boundary (its legs alone about 0.6 of it); things lying on the field
+  // (lines, a ball) are a small share of it unless they lie at the field's far edge.
+  int image_column_spacing_px;     // columns scanned this far apart
+  int image_foot_green_px;         // a foot has at least this many green rows below it
+  int image_bridge_min_px;         // the scan up bridges green gaps up to max(this, share x dist)
+  double image_bridge_share;       // ...of the foot's rows below the boundary (dist)
+  double image_min_height_share;   // non-green from the foot up: at least this x dist rows
+  double image_min_width_share;    // the obstacle's columns at least this x dist wide...
+  int image_min_width_px;          // ...and at least this many pixels
+  double image_border_width_share; // cut by the image's side: at least this x dist wide
+  double image_max_width_share;    // at most this x dist wide (a line at the far edge is not)
+  int image_edge_green_px;      // solid green below the boundary starts with this many green rows
+  int image_edge_window_px;     // the edge's depth at a column: a quantile of the columns this far either side
+  double image_edge_quantile;   // ...this one; feet lie boundary.foot_margin_px below that depth
+  double image_join_share;   // neighbouring columns' feet within this x dist: one obstacle
+  double image_notch_share;  // higher feet between them (the gap between the legs) up to this x dist wide
+  double image_foot_tolerance_share;  // columns whose foot lies this x dist above the lowest
+                                      // one are the near outline of its feet (foot point)
 };
 
 // Keys, limits, units and meaning of Params (config/visual_obstacles.yaml, naostack-node --describe).
@@ -143,6 +166,9 @@ struct Obstacle {
   int camera = 0;         // 0 upper, 1 lower: the image the foot point is in
   bool stitched = false;  // height check completed in the upper image (§2.2 stitching)
   int spots = 0;
+  // Found by process_image_space: foot_field, width_m and height_m are unknown (NaN), the
+  // obstacle is known only in the image.
+  bool image_only = false;
 };
 
 struct Stats {
@@ -155,6 +181,7 @@ struct Stats {
   int hands = 0;
   int off_field = 0;     // clusters without field green beside their foot
   int narrow = 0;        // upper image: clusters narrower than min_width_m (border_min_width_m when cut by the side)
+  int wide = 0;          // image-space path: clusters wider than image_max_width_share allows
   int buffered = 0;      // lower image: stitch candidates buffered
   int stitch_tried = 0;  // upper image: buffered candidates projected into it
   int stitched = 0;      // upper image: stitched obstacles reported
@@ -207,6 +234,16 @@ public:
   const Result& process(const color::YuyvView& img, const geometry::CameraMatrix& cm, int camera,
                         std::span<const float> boundary_rows, const geometry::Pose2& odometry, uint64_t stamp_ns);
 
+  // The image-space path for an image without a trusted camera pose (Params::image_*): columns
+  // image_column_spacing_px apart, from the bottom up, the lowest non-green run standing on
+  // green (image_foot_green_px green rows below it, its foot boundary.foot_margin_px below the
+  // boundary) that is tall for its place (image_min_height_share of its rows below the
+  // boundary); neighbouring such columns overlapping in rows are one obstacle, kept when its
+  // width fits that scale and, as in process(), field green lies beside its foot. Needs the
+  // field boundary (boundary_rows, one per column): without it, no obstacles. Nothing is
+  // stitched or buffered. Obstacles are image_only, nearest (lowest foot) first.
+  const Result& process_image_space(const color::YuyvView& img, int camera, std::span<const float> boundary_rows);
+
   const Params& params() const { return p_; }
   const color::GreenClassifier& classifier() const { return green_; }
   void set_classifier(const color::GreenClassifier& g) { green_ = g; }
@@ -240,6 +277,11 @@ private:
   int scan_down(const color::YuyvView& img, int x, int y, int patch, bool& at_border) const;
   int green_patch(int n) const;
   bool add_obstacle(const Obstacle& o);
+  // The steps of process_image_space() (image_space.cpp).
+  void image_space_columns(const color::YuyvView& img, std::span<const float> boundary);
+  void image_space_clusters(const color::YuyvView& img, std::span<const float> boundary);
+  std::vector<int> img_foot_, img_top_;  // per scanned column: standing run (foot -1: none)
+  std::vector<int> img_edge_, img_margin_, edge_buf_;  // per scanned column: the edge's depth, the feet's margin
 
   Params p_;
   color::GreenClassifier green_;

@@ -155,9 +155,13 @@ struct Detection {
   std::vector<std::array<double, 2>> feet;
   naostack::color::FieldColor field_color;  // the model the boundary was detected with
   vo::Stats obstacle_stats;                 // where the obstacle detector's spots went
+  std::string obstacle_path = "none";       // "metric" (process) or "image_space" (process_image_space)
 };
 
-Detection detect(const Config& c, const pc::YuyvImage& img, const geo::CameraMatrix& cm, geo::CameraId cam)
+// pose_known: the camera matrix is the image's own (uva's record); without it (the hulks images,
+// the fallback pose) visual obstacles take the image-space path, as naostack-perceive does.
+Detection detect(const Config& c, const pc::YuyvImage& img, const geo::CameraMatrix& cm, geo::CameraId cam,
+                 bool pose_known)
 {
   const naostack::color::YuyvView view(img.data.data(), img.width, img.height);
   // The baseline with the configured box, as before the field-colour model.
@@ -174,7 +178,9 @@ Detection detect(const Config& c, const pc::YuyvImage& img, const geo::CameraMat
   vo::Detector od(c.vo, det.classifier());
   std::vector<float> rows;
   vo::boundary_rows_from_hull(d.boundary.hull, img.width, rows);
-  const auto& r = od.process(view, cm, cam == geo::CameraId::Upper ? 0 : 1, rows, {}, 1);
+  const int camera = cam == geo::CameraId::Upper ? 0 : 1;
+  const auto& r = pose_known ? od.process(view, cm, camera, rows, {}, 1) : od.process_image_space(view, camera, rows);
+  d.obstacle_path = pose_known ? "metric" : "image_space";
   for (const auto& o : r.obstacles) d.feet.push_back({o.foot_image.x(), o.foot_image.y()});
   d.obstacle_stats = r.stats;
   return d;
@@ -248,7 +254,8 @@ std::string image_json(const std::string& set, const std::string& image, const B
       ",\"feet\":[" + feet + "],\"obstacle_spots\":{\"spots\":" + std::to_string(st.spots) +
       ",\"too_low\":" + std::to_string(st.too_low) + ",\"no_foot\":" + std::to_string(st.no_foot) +
       ",\"hands\":" + std::to_string(st.hands) + ",\"clusters_off_field\":" + std::to_string(st.off_field) +
-      ",\"clusters_narrow\":" + std::to_string(st.narrow) + "}}";
+      ",\"clusters_narrow\":" + std::to_string(st.narrow) + ",\"clusters_wide\":" + std::to_string(st.wide) +
+      "},\"obstacle_path\":" + str(d.obstacle_path) + "}";
   return "{\"set\":" + str(set) + ",\"image\":" + str(image) +
          ",\"boundary\":" + boundary_json(b, true, d.boundary.valid, expected) +
          ",\"naive\":" + boundary_json(n, true, d.naive.valid, expected) + ",\"obstacles\":" + obstacles_json(o) +
@@ -296,7 +303,7 @@ SetResult run_hulks_labelled(const Config& c, const fs::path& dir, const std::op
     const er::BoundaryTruth t = er::boundary_from_mask(m);
     const pc::CameraPose pose = pc::fallback_pose(geo::CameraId::Upper, img.width, img.height);
     const auto cm = pc::camera_matrix(pose, geo::CameraId::Upper, img.width, img.height);
-    const Detection d = detect(c, img, cm, geo::CameraId::Upper);
+    const Detection d = detect(c, img, cm, geo::CameraId::Upper, false);
     const BoundaryFigures b = score_boundary(d.boundary, d.columns, t), n = score_boundary(d.naive, d.columns, t);
     // These masks show no robots: an obstacle is false unless something labelled as standing on
     // the field (a column the truth bridges) is at its foot.
@@ -339,7 +346,7 @@ SetResult run_hulks_unlabelled(const Config& c, const fs::path& dir, const fs::p
                      : er::BoundaryTruth{img.width, img.height, false, std::vector<float>(img.width, -1.f), {}, {}, {}};
     const pc::CameraPose pose = pc::fallback_pose(geo::CameraId::Upper, img.width, img.height);
     const auto cm = pc::camera_matrix(pose, geo::CameraId::Upper, img.width, img.height);
-    const Detection d = detect(c, img, cm, geo::CameraId::Upper);
+    const Detection d = detect(c, img, cm, geo::CameraId::Upper, false);
     const BoundaryFigures b = score_boundary(d.boundary, d.columns, t), n = score_boundary(d.naive, d.columns, t);
     const er::ObstacleScore os = er::score_obstacles(li, d.feet);
     ObstacleFigures o;
@@ -453,7 +460,7 @@ SetResult run_uva(const Config& c, const fs::path& dir, const std::optional<fs::
                    ",\"samples_bottom\":" + std::to_string(bottom_samples) +
                    ",\"camera_height_top_m\":" + num(cams[0].cm.height_m()) + ",\"trusted\":" + boolean(trusted) + "}";
     for (const auto& k : cams) {
-      const Detection d = detect(c, k.img, k.cm, k.id);
+      const Detection d = detect(c, k.img, k.cm, k.id, true);
       er::BoundaryTruth t;
       t.width = k.img.width;
       t.height = k.img.height;

@@ -1,0 +1,247 @@
+// The image-space path (issue 17): obstacles in an image whose camera pose is unknown or doubtful.
+// Every rule of process() is metric (100 mm grid rows, the cross's size from the line width, the
+// 0.2 m height check, the hand area, widths in metres) and so only as right as the pose: with a
+// guessed pose they are wrong by a factor 2-5 for far robots. Here the scale comes from the image:
+// dist, the rows between an obstacle's foot and the field boundary above it in its column.
+//
+// Why dist is a scale: a camera h above flat ground sees a point d away (d_far for the field's far
+// edge) f * h * (1/d - 1/d_far) rows below the boundary, and an object H tall at d is f * H / d
+// rows tall. So an object's height in rows over its dist is H / h / (1 - d / d_far) >= H / h: a
+// robot (H 0.57 m, h about 0.5 m) is at least as tall as dist, its legs alone about 0.6 dist,
+// while a field line's thickness or a ball is a small share of it (except at the far edge).
+// Widths scale the same way: W / h / (1 - d / d_far) >= W / h.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+#include "services/visual_obstacles/visual_obstacles.hpp"
+
+namespace naostack::visual_obstacles {
+
+namespace {
+
+// The boundary row of column x (row 0 where it is above the image or unknown).
+inline int boundary_row(std::span<const float> boundary, int x)
+{
+  const float b = boundary[static_cast<size_t>(x)];
+  return b > 0 ? static_cast<int>(std::ceil(b)) : 0;
+}
+
+}  // namespace
+
+const Result& Detector::process_image_space(const color::YuyvView& img, int camera, std::span<const float> boundary)
+{
+  if (!img.valid()) throw std::invalid_argument("visual_obstacles: invalid image view");
+  if (!boundary.empty() && boundary.size() != static_cast<size_t>(img.width))
+    throw std::invalid_argument("visual_obstacles: boundary has " + std::to_string(boundary.size()) +
+                                " columns, image has " + std::to_string(img.width));
+  ensure_capacity(img.width, img.height);
+  r_.rows.clear();
+  r_.points.clear();
+  r_.spots.clear();
+  r_.obstacles.clear();
+  r_.stats = {};
+  r_.camera = camera;
+  // Nothing to stitch with: an image without a pose has no odometry either.
+  stitch_.clear();
+  lower_seen_.clear();
+  if (boundary.empty()) return r_;  // no field known: nothing stands on it
+  image_space_columns(img, boundary);
+  image_space_clusters(img, boundary);
+  std::sort(r_.obstacles.begin(), r_.obstacles.end(),
+            [](const Obstacle& a, const Obstacle& b) { return a.foot_image.y() > b.foot_image.y(); });
+  return r_;
+}
+
+// Per column, from the bottom up: skip what the bottom border cuts (non-green up to the first
+// green stretch), then take each non-green run standing on green in turn, its foot the run's
+// lowest row, and scan up from it bridging short green gaps. The first run tall for its dist
+// is the column's obstacle; a run that is not (a line, a ball) is passed and the next one above
+// tried, up to the boundary.
+void Detector::image_space_columns(const color::YuyvView& img, std::span<const float> boundary)
+{
+  const int w = img.width, h = img.height;
+  const int step = p_.image_column_spacing_px;
+  const int cols = (w - step / 2 + step - 1) / step;
+  img_foot_.assign(static_cast<size_t>(std::max(0, cols)), -1);
+  img_top_.assign(static_cast<size_t>(std::max(0, cols)), -1);
+  img_edge_.assign(static_cast<size_t>(std::max(0, cols)), 0);
+  img_margin_.assign(static_cast<size_t>(std::max(0, cols)), 0);
+  // The edge's own depth: per column, the rows from the boundary down to where solid green
+  // starts (image_edge_green_px green rows in a row). A blurred edge, a shadow or a dark strip
+  // along the carpet's edge lies between the two and is not green; a robot standing in front of
+  // the edge hides it in its own columns, so a column's margin is a low quantile of the depths
+  // of the columns around it (image_edge_window_px either side).
+  const int eg = p_.image_edge_green_px;
+  for (int c = 0; c < cols; ++c) {
+    const int x = step / 2 + c * step;
+    int r = boundary_row(boundary, x), run = 0;
+    const int yb = r;
+    for (; r < h && run < eg; ++r) run = green_.is_green(img, x, r) ? run + 1 : 0;
+    img_edge_[static_cast<size_t>(c)] = run >= eg ? r - eg - yb : h - yb;
+  }
+  const int half = std::max(0, p_.image_edge_window_px / step);
+  for (int c = 0; c < cols; ++c) {
+    const int a = std::max(0, c - half), b = std::min(cols - 1, c + half);
+    edge_buf_.assign(img_edge_.begin() + a, img_edge_.begin() + b + 1);
+    const size_t q = static_cast<size_t>(std::floor(p_.image_edge_quantile * (edge_buf_.size() - 1)));
+    std::nth_element(edge_buf_.begin(), edge_buf_.begin() + static_cast<long>(q), edge_buf_.end());
+    img_margin_[static_cast<size_t>(c)] = edge_buf_[q] + p_.boundary_foot_margin_px;
+  }
+  const int g = p_.image_foot_green_px;
+  for (int c = 0; c < cols; ++c) {
+    const int x = step / 2 + c * step;
+    const int yb = boundary_row(boundary, x);
+    const int margin = img_margin_[static_cast<size_t>(c)];
+    int y = h - 1;
+    while (y >= 0) {
+      // Through green up to the next non-green row: a foot if it stands on green, i.e. the green
+      // below it is longer than a gap the scan up would bridge (or reaches the bottom border).
+      int green_below = 0;
+      while (y >= 0 && green_.is_green(img, x, y)) {
+        --y;
+        ++green_below;
+      }
+      if (y < 0) break;
+      const int foot = y;
+      const int dist = foot + 1 - yb;
+      if (dist < margin || dist < 1) break;  // robots do not stand on the edge
+      const int bridge = std::max(p_.image_bridge_min_px, static_cast<int>(std::lround(p_.image_bridge_share * dist)));
+      const bool stands = green_below >= g && (green_below > bridge || foot + green_below >= h - 1);
+      // A gap is bridged only when it is no longer than the non-green seen below it: a small
+      // blob (a dark image corner, a line) and a robot above it beyond the green are not one.
+      int top = foot, run = 0;
+      for (int r = foot - 1; r >= 0; --r) {
+        if (green_.is_green(img, x, r)) {
+          if (++run > std::min(bridge, std::max(p_.image_bridge_min_px, foot - top + 1))) break;
+        } else {
+          run = 0;
+          top = r;
+        }
+      }
+      y = top - 1;
+      if (!stands) continue;  // cut by the bottom border, or a gap in something taller
+      ++r_.stats.spots;
+      if (foot - top + 1 >= p_.image_min_height_share * dist) {
+        img_foot_[static_cast<size_t>(c)] = foot;
+        img_top_[static_cast<size_t>(c)] = top;
+        break;
+      }
+      ++r_.stats.too_low;
+    }
+  }
+}
+
+// Neighbouring columns (at most one column between them) whose feet lie within
+// image_join_share of dist of the obstacle's lowest foot are one obstacle. Columns whose foot lies
+// higher (the gap between a robot's legs scanned from the crotch, an arm) join when the
+// obstacle's feet go on beyond them within image_notch_share of dist; a foot lower than the
+// obstacle's is something nearer in front of it and starts the next one. The obstacle's foot is
+// the lowest foot, its column the mean of the columns whose feet lie within
+// image_foot_tolerance_share of dist of it (the near outline of its feet).
+void Detector::image_space_clusters(const color::YuyvView& img, std::span<const float> boundary)
+{
+  const int step = p_.image_column_spacing_px;
+  const int cols = static_cast<int>(img_foot_.size());
+  auto col_x = [&](int k) { return step / 2 + k * step; };
+  auto dist_at = [&](int k, int foot) { return std::max(1, foot + 1 - boundary_row(boundary, col_x(k))); };
+  for (int c = 0; c < cols;) {
+    if (img_foot_[static_cast<size_t>(c)] < 0) {
+      ++c;
+      continue;
+    }
+    const int first = c;
+    int last = c;
+    int top = img_top_[static_cast<size_t>(c)], foot = img_foot_[static_cast<size_t>(c)];
+    int count = 1;
+    for (int k = c + 1; k < cols && k <= last + 2; ++k) {
+      const int f = img_foot_[static_cast<size_t>(k)];
+      if (f < 0) continue;
+      const double join = std::max(2.0, p_.image_join_share * dist_at(k, foot));
+      if (f > foot + join) break;  // nearer: the next obstacle
+      if (f < foot - join) {
+        // Higher: a notch if the feet go on beyond it.
+        const int notch_end =
+            k + std::max(2, static_cast<int>(std::lround(p_.image_notch_share * dist_at(k, foot) / step)));
+        int back = -1;
+        for (int j = k + 1; j < cols && j <= notch_end; ++j) {
+          const int fj = img_foot_[static_cast<size_t>(j)];
+          if (fj >= 0 && std::abs(fj - foot) <= join) {
+            back = j;
+            break;
+          }
+        }
+        if (back < 0) break;
+        for (int j = k; j <= back; ++j)
+          if (img_foot_[static_cast<size_t>(j)] >= 0) {
+            top = std::min(top, img_top_[static_cast<size_t>(j)]);
+            ++count;
+          }
+        foot = std::max(foot, img_foot_[static_cast<size_t>(back)]);
+        last = back;
+        k = back;
+        continue;
+      }
+      last = k;
+      top = std::min(top, img_top_[static_cast<size_t>(k)]);
+      foot = std::max(foot, f);
+      ++count;
+    }
+    c = last + 1;
+    const int x_first = col_x(first), x_last = col_x(last);
+    const int dist = std::max(1, foot + 1 - boundary_row(boundary, (x_first + x_last) / 2));
+    const double tol = std::max(1.0, p_.image_foot_tolerance_share * dist);
+    double sum_x = 0;
+    int n = 0;
+    for (int k = first; k <= last; ++k) {
+      const int f = img_foot_[static_cast<size_t>(k)];
+      if (f >= 0 && f >= foot - tol) {
+        sum_x += step / 2 + k * step + 0.5;
+        ++n;
+      }
+    }
+    const int width = x_last - x_first + step;
+    const bool cut_by_side = x_first - step < 0 || x_last + step >= img.width;
+    if (std::getenv("VO_DEBUG"))
+      std::fprintf(stderr, "cl x %d-%d foot %d top %d dist %d w %d n %d\n", x_first, x_last, foot, top, dist, width,
+                   count);
+    if (width < p_.image_min_width_px || width < p_.image_min_width_share * dist ||
+        (cut_by_side && width < p_.image_border_width_share * dist)) {
+      ++r_.stats.narrow;
+      continue;
+    }
+    if (width > p_.image_max_width_share * dist) {
+      ++r_.stats.wide;
+      continue;
+    }
+    // Field green beside the foot on one side at least (process()'s rule, in pixels): a window
+    // as wide as half the obstacle, over the rows just above its foot.
+    FootEnd ends[2];
+    ends[0] = {x_first - step / 2, static_cast<double>(foot), 0.0};
+    ends[1] = {x_last + step / 2, static_cast<double>(foot), 0.0};
+    // The window covers the rows from the foot up to the boundary's margin: beside a robot the
+    // carpet is seen up to its far edge; a dark strip along the edge continues beside itself.
+    const int window = std::max(4, width / 2);
+    const int band = std::max(3, dist - p_.boundary_foot_margin_px);
+    if (!green_beside_foot(img, ends, window, band)) {
+      ++r_.stats.off_field;
+      continue;
+    }
+    Obstacle o;
+    o.foot_image = {sum_x / std::max(1, n), foot + 1.0};
+    o.center_image = {(x_first + x_last) / 2.0 + 0.5, (top + foot) / 2.0 + 0.5};
+    o.foot_field = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+    o.width_m = std::numeric_limits<double>::quiet_NaN();
+    o.height_m = std::numeric_limits<double>::quiet_NaN();
+    o.camera = r_.camera;
+    o.spots = count;
+    o.image_only = true;
+    if (r_.obstacles.size() < static_cast<size_t>(max_obstacles)) r_.obstacles.push_back(o);
+  }
+}
+
+}  // namespace naostack::visual_obstacles
