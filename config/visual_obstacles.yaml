@@ -64,9 +64,10 @@ image_space:                 # (issue 17) images without a trusted camera pose (
   column_spacing_px: 4       # columns scanned this far apart (160 at 640 px: far robots are 15-40 px wide)
   foot_green_px: 3           # a foot stands on green: at least this many green rows below it
   bridge_min_px: 2           # the scan up from a foot bridges green gaps up to this long (blurred edges)...
-  bridge_share: 0.05         # ...or this share of dist (a green cast on a close robot's leg); a foot stands
+  bridge_share: 0.1         # ...or this share of dist (a green cast on a close robot's leg); a foot stands
                              # on more green than that
-  min_height_share: 0.5      # non-green from the foot up at least half of dist (a robot's legs are about 0.6)
+  min_height_share: 1.0      # non-green from the foot up at least dist rows (a robot is at least dist tall)...
+  fill_share: 0.8            # ...or 80 % of those rows not green (a green cast, a jersey, the gap between the legs)
   min_width_share: 0.12      # an obstacle spans at least this share of dist (a leg side-on is about 0.16; a line
                              # pointing at the camera is about 0.1 of its rows below the horizon)...
   min_width_px: 8            # ...and at least 8 px (two columns)

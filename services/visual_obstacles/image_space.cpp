@@ -50,6 +50,7 @@ const Result& Detector::process_image_space(const color::YuyvView& img, int came
   stitch_.clear();
   lower_seen_.clear();
   if (boundary.empty()) return r_;  // no field known: nothing stands on it
+  if (std::getenv("VO_DEBUG")) std::fprintf(stderr, "=== image\n");
   image_space_columns(img, boundary);
   image_space_clusters(img, boundary);
   std::sort(r_.obstacles.begin(), r_.obstacles.end(),
@@ -92,6 +93,20 @@ void Detector::image_space_columns(const color::YuyvView& img, std::span<const f
     std::nth_element(edge_buf_.begin(), edge_buf_.begin() + static_cast<long>(q), edge_buf_.end());
     img_margin_[static_cast<size_t>(c)] = edge_buf_[q] + p_.boundary_foot_margin_px;
   }
+  if (std::getenv("VO_DEBUG")) {
+    std::fprintf(stderr, "margins");
+    for (int c = 0; c < cols; c += 4) std::fprintf(stderr, " %d:%d/%d", step / 2 + c * step, img_edge_[c], img_margin_[c]);
+    std::fprintf(stderr, "\n");
+  }
+  if (const char* m = std::getenv("VO_MASK")) {
+    int x0, y0, x1, y1;
+    if (std::sscanf(m, "%d,%d,%d,%d", &x0, &y0, &x1, &y1) == 4)
+      for (int r = y0; r <= y1; ++r) {
+        std::fprintf(stderr, "%3d ", r);
+        for (int x = x0; x <= x1; x += 2) std::fputc(green_.is_green(img, x, r) ? '.' : '#', stderr);
+        std::fputc('\n', stderr);
+      }
+  }
   const int g = p_.image_foot_green_px;
   for (int c = 0; c < cols; ++c) {
     const int x = step / 2 + c * step;
@@ -101,10 +116,20 @@ void Detector::image_space_columns(const color::YuyvView& img, std::span<const f
     while (y >= 0) {
       // Through green up to the next non-green row: a foot if it stands on green, i.e. the green
       // below it is longer than a gap the scan up would bridge (or reaches the bottom border).
+      // Non-green specks of at most image_bridge_min_px rows in it are colour noise (a dark
+      // carpet), not feet.
       int green_below = 0;
-      while (y >= 0 && green_.is_green(img, x, y)) {
-        --y;
-        ++green_below;
+      while (y >= 0) {
+        if (green_.is_green(img, x, y)) {
+          --y;
+          ++green_below;
+          continue;
+        }
+        int k = 1;
+        while (k <= p_.image_bridge_min_px && y - k >= 0 && !green_.is_green(img, x, y - k)) ++k;
+        if (green_below == 0 || k > p_.image_bridge_min_px || y - k < 0) break;
+        y -= k;
+        green_below += k;
       }
       if (y < 0) break;
       const int foot = y;
@@ -124,9 +149,23 @@ void Detector::image_space_columns(const color::YuyvView& img, std::span<const f
         }
       }
       y = top - 1;
+      if (std::getenv("VO_DEBUG") && std::getenv("VO_X") && std::abs(x - std::atoi(std::getenv("VO_X"))) <= 8)
+        std::fprintf(stderr, "cand %d foot %d top %d dist %d below %d stands %d\n", x, foot, top, dist, green_below, stands);
       if (!stands) continue;  // cut by the bottom border, or a gap in something taller
       ++r_.stats.spots;
-      if (foot - top + 1 >= p_.image_min_height_share * dist) {
+      // Reaching the image's top row, it may be taller than the image shows (the field goes on
+      // above the image: its boundary is the top row).
+      bool tall = top == 0 || foot - top + 1 >= p_.image_min_height_share * dist;
+      if (!tall) {
+        // Or mostly not green over the rows it must cover: a robot's legs and body with gaps
+        // between them (a green cast, a jersey the carpet's colour, the gap between its legs).
+        const int need = static_cast<int>(std::ceil(p_.image_min_height_share * dist));
+        const int r0 = std::max(0, foot - need + 1);
+        int non_green = 0;
+        for (int r = r0; r <= foot; ++r) non_green += green_.is_green(img, x, r) ? 0 : 1;
+        tall = non_green >= p_.image_fill_share * (foot - r0 + 1);
+      }
+      if (tall) {
         img_foot_[static_cast<size_t>(c)] = foot;
         img_top_[static_cast<size_t>(c)] = top;
         break;
@@ -223,10 +262,12 @@ void Detector::image_space_clusters(const color::YuyvView& img, std::span<const 
     FootEnd ends[2];
     ends[0] = {x_first - step / 2, static_cast<double>(foot), 0.0};
     ends[1] = {x_last + step / 2, static_cast<double>(foot), 0.0};
-    // The window covers the rows from the foot up to the boundary's margin: beside a robot the
-    // carpet is seen up to its far edge; a dark strip along the edge continues beside itself.
+    // Field green beside the foot on one side at least (process()'s rule, in pixels): a square
+    // half as wide as the obstacle, from its foot up, at most up to the edge's margin. Beside a
+    // robot near the far edge the carpet is seen up to the edge; a dark or blurred strip along
+    // the edge goes on beside itself.
     const int window = std::max(4, width / 2);
-    const int band = std::max(3, dist - p_.boundary_foot_margin_px);
+    const int band = std::max(3, std::min(window, dist - p_.boundary_foot_margin_px));
     if (!green_beside_foot(img, ends, window, band)) {
       ++r_.stats.off_field;
       continue;

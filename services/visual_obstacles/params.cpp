@@ -78,6 +78,8 @@ const runtime::ParamTable<Params>& params_table()
                   "...or this share of the foot's rows below the field boundary (dist), if longer")
           .number("image_space.min_height_share", &Params::image_min_height_share, above(0), "dist",
                   "non-green from the foot up at least this share of dist (a robot's legs: about 0.6)")
+          .number("image_space.fill_share", &Params::image_fill_share, between(0, 1), "",
+                  "...or this share of those rows above the foot not green (gaps in a robot)")
           .number("image_space.min_width_share", &Params::image_min_width_share, at_least(0), "dist",
                   "an obstacle's columns span at least this share of dist...")
           .number("image_space.min_width_px", &Params::image_min_width_px, at_least(1), "px",

@@ -100,7 +100,8 @@ struct Params {
   int image_foot_green_px;         // a foot has at least this many green rows below it
   int image_bridge_min_px;         // the scan up bridges green gaps up to max(this, share x dist)
   double image_bridge_share;       // ...of the foot's rows below the boundary (dist)
-  double image_min_height_share;   // non-green from the foot up: at least this x dist rows
+  double image_min_height_share;   // non-green from the foot up: at least this x dist rows...
+  double image_fill_share;         // ...or this share of those rows not green
   double image_min_width_share;    // the obstacle's columns at least this x dist wide...
   int image_min_width_px;          // ...and at least this many pixels
   double image_border_width_share; // cut by the image's side: at least this x dist wide
