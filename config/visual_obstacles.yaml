@@ -79,7 +79,11 @@ image_space:                 # (issue 17) images without a trusted camera pose (
   edge_window_px: 48         # a column's depth: the low quantile of the columns within 48 px either side (a robot
   edge_quantile: 0.25        # in front of the edge hides it in its own columns); feet lie foot_margin_px below it
   join_share: 0.25           # neighbouring columns with feet this close (one foot ahead of the other) are one obstacle
-  notch_share: 0.5           # higher feet between them up to half of dist wide: the gap between the legs
+  notch_share: 0.5           # higher feet between them, or no feet, up to half of dist wide: the gap between the legs...
+  leg_gap_share: 1.25        # ...or up to 1.25 the obstacle's width so far (one leg; the gap is about as wide as a leg;
+                             # where the boundary is above the image, dist is only a lower bound)
+  hand_reach_share: 0.6      # hand removal (§2.2, in the image): a higher obstacle joined to a nearer one along its foot rows
+                             # within 0.6 of the nearer one's dist beside it is its arm (hand_reach_m 0.3 m / 0.5 m camera height)
   foot_tolerance_share: 0.1  # foot point: mean column of the feet within a tenth of dist of the lowest
 
 green:                       # the shared YCbCr green classifier (services/common/color)

@@ -151,6 +151,9 @@ struct Options {
   int png_every = 30;
   bool verbose = false;
   int trace_pair = -1;  // --trace K: every spot, candidate and obstacle of pair K to stderr
+  // --image-space: the detector's image-space path (process_image_space, no pose given to it); its
+  // image-only foot points are put on the field with the true camera matrix to be scored.
+  bool image_space = false;
   std::vector<std::string> scenarios;
 };
 
@@ -158,7 +161,7 @@ int usage()
 {
   std::cerr << "usage: naostack-eval-obstacles [--step-s S] [--max-frames N] [--config-dir DIR]\n"
                "                               [--boundary detected|truth] [--png-dir DIR] [--png-every N] "
-               "SCENARIO.yaml...\n";
+               "[--image-space] SCENARIO.yaml...\n";
   return 2;
 }
 
@@ -299,11 +302,21 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp,
         trackers[cam].on_boundary(b.hull, b.valid, static_cast<uint64_t>(time * 1e9));
       }
       const uint64_t stamp = 1'000'000'000ull + static_cast<uint64_t>(time * 1e9);
-      const vo::Result& r = det.process(view, cm, cam, rows, s.robot, stamp);
+      const vo::Result& r =
+          opt.image_space ? det.process_image_space(view, cam, rows) : det.process(view, cm, cam, rows, s.robot, stamp);
       trackers[cam].on_image(view, cm, static_cast<uint64_t>(time * 1e9));
       classifiers.update(cam, trackers[cam].model().state(), trackers[cam].model().confident());
       ++t.images;
       per_image[cam] = r.obstacles;
+      if (opt.image_space)
+        for (vo::Obstacle& o : per_image[cam]) {
+          // On the ground with the true pose, pushed back from the toes as process() does.
+          const auto f = geo::image_to_field(cm, o.foot_image);
+          o.foot_field = f ? *f : Eigen::Vector2d(1e6, 1e6);  // above the horizon: matches nothing
+          const Eigen::Vector2d c(cm.position().x(), cm.position().y());
+          if (f && (*f - c).norm() > 1e-9) o.foot_field += (*f - c).normalized() * vp.foot_depth_offset_m;
+        }
+      const std::vector<vo::Obstacle>& obs = per_image[cam];
       if (k == opt.trace_pair) {
         trace(file, k, r, det, gt[cam]);
         std::cerr << "  boundary (x: used/truth):";
@@ -333,22 +346,22 @@ Totals run(const std::string& file, const Options& opt, const vo::Params& vp,
       // Per image: one-to-one matching with that image's robots, nearest pairs first.
       const auto& truth = gt[cam].obstacles;
       std::vector<std::tuple<double, size_t, size_t>> pairs;
-      for (size_t a = 0; a < r.obstacles.size(); ++a)
+      for (size_t a = 0; a < obs.size(); ++a)
         for (size_t g = 0; g < truth.size(); ++g) {
-          if (!truth[g].in_image && !r.obstacles[a].stitched) continue;
-          const double d = (r.obstacles[a].foot_field - truth[g].position_robot).norm();
+          if (!truth[g].in_image && !obs[a].stitched) continue;
+          const double d = (obs[a].foot_field - truth[g].position_robot).norm();
           if (d <= gate(truth[g].position_robot.norm())) pairs.emplace_back(d, a, g);
         }
       std::sort(pairs.begin(), pairs.end());
-      std::vector<int> det_match(r.obstacles.size(), -1), gt_match(truth.size(), -1);
+      std::vector<int> det_match(obs.size(), -1), gt_match(truth.size(), -1);
       for (auto [d, a, g] : pairs) {
         if (det_match[a] >= 0 || gt_match[g] >= 0) continue;
         det_match[a] = static_cast<int>(g);
         gt_match[g] = static_cast<int>(a);
       }
       std::vector<bool> goal_used(goals.size(), false);
-      for (size_t a = 0; a < r.obstacles.size(); ++a) {
-        const auto& o = r.obstacles[a];
+      for (size_t a = 0; a < obs.size(); ++a) {
+        const auto& o = obs[a];
         Band& b = t.bands[static_cast<size_t>(band_of(o.foot_field.norm()))];
         ++b.detections;
         ++t.detections;
@@ -484,6 +497,8 @@ int main(int argc, char** argv)
         opt.png_dir = next();
       else if (a == "--png-every")
         opt.png_every = std::max(1, std::stoi(next()));
+      else if (a == "--image-space")
+        opt.image_space = true;
       else if (a == "--verbose")
         opt.verbose = true;
       else if (a == "--trace")
@@ -514,7 +529,8 @@ int main(int argc, char** argv)
       all.add(t);
       per << (i ? "," : "") << "\"" << std::filesystem::path(opt.scenarios[i]).stem().string() << "\":" << json(t);
     }
-    std::cout << "{\"boundary\":\"" << opt.boundary << "\",\"step_s\":" << opt.step_s << ",\"scenarios\":{" << per.str()
+    std::cout << "{\"boundary\":\"" << opt.boundary << "\",\"path\":\"" << (opt.image_space ? "image_space" : "metric")
+              << "\",\"step_s\":" << opt.step_s << ",\"scenarios\":{" << per.str()
               << "},\"total\":" << json(all) << "}\n";
   } catch (const std::exception& e) {
     std::cerr << "naostack-eval-obstacles: " << e.what() << "\n";

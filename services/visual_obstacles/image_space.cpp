@@ -52,7 +52,9 @@ const Result& Detector::process_image_space(const color::YuyvView& img, int came
   if (boundary.empty()) return r_;  // no field known: nothing stands on it
   if (std::getenv("VO_DEBUG")) std::fprintf(stderr, "=== image\n");
   image_space_columns(img, boundary);
+  img_clusters_.clear();
   image_space_clusters(img, boundary);
+  image_space_hands(img, boundary);
   std::sort(r_.obstacles.begin(), r_.obstacles.end(),
             [](const Obstacle& a, const Obstacle& b) { return a.foot_image.y() > b.foot_image.y(); });
   return r_;
@@ -71,6 +73,7 @@ void Detector::image_space_columns(const color::YuyvView& img, std::span<const f
   img_foot_.assign(static_cast<size_t>(std::max(0, cols)), -1);
   img_top_.assign(static_cast<size_t>(std::max(0, cols)), -1);
   img_edge_.assign(static_cast<size_t>(std::max(0, cols)), 0);
+  img_cut_top_.assign(static_cast<size_t>(std::max(0, cols)), -1);
   img_margin_.assign(static_cast<size_t>(std::max(0, cols)), 0);
   // The edge's own depth: per column, the rows from the boundary down to where solid green
   // starts (image_edge_green_px green rows in a row). A blurred edge, a shadow or a dark strip
@@ -151,11 +154,10 @@ void Detector::image_space_columns(const color::YuyvView& img, std::span<const f
       y = top - 1;
       if (std::getenv("VO_DEBUG") && std::getenv("VO_X") && std::abs(x - std::atoi(std::getenv("VO_X"))) <= 8)
         std::fprintf(stderr, "cand %d foot %d top %d dist %d below %d stands %d\n", x, foot, top, dist, green_below, stands);
-      if (!stands) continue;  // cut by the bottom border, or a gap in something taller
-      ++r_.stats.spots;
-      // Reaching the image's top row, it may be taller than the image shows (the field goes on
-      // above the image: its boundary is the top row).
-      bool tall = top == 0 || foot - top + 1 >= p_.image_min_height_share * dist;
+      // Something cut by the bottom border (foot in the bottom row) is only kept as nearer than
+      // the image shows when it is tall (a close robot's legs), for hand removal.
+      if (!stands && foot != h - 1) continue;  // a gap in something taller
+      bool tall = foot - top + 1 >= p_.image_min_height_share * dist;
       if (!tall) {
         // Or mostly not green over the rows it must cover: a robot's legs and body with gaps
         // between them (a green cast, a jersey the carpet's colour, the gap between its legs).
@@ -165,6 +167,11 @@ void Detector::image_space_columns(const color::YuyvView& img, std::span<const f
         for (int r = r0; r <= foot; ++r) non_green += green_.is_green(img, x, r) ? 0 : 1;
         tall = non_green >= p_.image_fill_share * (foot - r0 + 1);
       }
+      if (!stands) {
+        if (tall) img_cut_top_[static_cast<size_t>(c)] = top;
+        continue;
+      }
+      ++r_.stats.spots;
       if (tall) {
         img_foot_[static_cast<size_t>(c)] = foot;
         img_top_[static_cast<size_t>(c)] = top;
@@ -175,8 +182,9 @@ void Detector::image_space_columns(const color::YuyvView& img, std::span<const f
   }
 }
 
-// Neighbouring columns (at most one column between them) whose feet lie within
-// image_join_share of dist of the obstacle's lowest foot are one obstacle. Columns whose foot lies
+// Neighbouring columns (at most one column between them, or up to image_notch_share of dist of
+// columns without a foot when the feet go on beyond them: the gap between the legs) whose feet
+// lie within image_join_share of dist of the obstacle's lowest foot are one obstacle. Columns whose foot lies
 // higher (the gap between a robot's legs scanned from the crotch, an arm) join when the
 // obstacle's feet go on beyond them within image_notch_share of dist; a foot lower than the
 // obstacle's is something nearer in front of it and starts the next one. The obstacle's foot is
@@ -197,9 +205,19 @@ void Detector::image_space_clusters(const color::YuyvView& img, std::span<const 
     int last = c;
     int top = img_top_[static_cast<size_t>(c)], foot = img_foot_[static_cast<size_t>(c)];
     int count = 1;
-    for (int k = c + 1; k < cols && k <= last + 2; ++k) {
+    for (int k = c + 1; k < cols; ++k) {
       const int f = img_foot_[static_cast<size_t>(k)];
+      // Columns without a foot between the legs (green up to the crotch, or beyond the image's
+      // top) are bridged up to image_notch_share of dist when the feet go on beyond them
+      // (or image_leg_gap_share of the obstacle's width so far, one leg: the gap between a robot's
+      // legs is about as wide as a leg, and dist is only a lower bound where the boundary is above
+      // the image).
+      const double gap_px =
+          std::max(p_.image_notch_share * dist_at(last, foot), p_.image_leg_gap_share * (last - first + 1) * step);
+      const int gap = std::max(1, static_cast<int>(gap_px / step));
+      if (k > last + 1 + gap) break;
       if (f < 0) continue;
+      if (k > last + 2 && std::abs(f - foot) > std::max(2.0, p_.image_join_share * dist_at(k, foot))) break;
       const double join = std::max(2.0, p_.image_join_share * dist_at(k, foot));
       if (f > foot + join) break;  // nearer: the next obstacle
       if (f < foot - join) {
@@ -281,8 +299,90 @@ void Detector::image_space_clusters(const color::YuyvView& img, std::span<const 
     o.camera = r_.camera;
     o.spots = count;
     o.image_only = true;
-    if (r_.obstacles.size() < static_cast<size_t>(max_obstacles)) r_.obstacles.push_back(o);
+    if (r_.obstacles.size() < static_cast<size_t>(max_obstacles)) {
+      r_.obstacles.push_back(o);
+      img_clusters_.push_back({x_first - step / 2, x_last + step / 2, top, foot, dist});
+    }
   }
+}
+
+// §2.2 hand removal in the image: from the lowest foot up, an obstacle whose foot lies higher than
+// a nearer one's, inside that one's rows and within image_hand_reach_share of its dist beside it,
+// and joined to it along its foot rows (non-green between them, gaps up to its own bridge), is
+// that robot's arm, hand or the underside of its torso: removed.
+void Detector::image_space_hands(const color::YuyvView& img, std::span<const float> boundary)
+{
+  // Columns cut by the bottom border belong to something nearer than the image shows (a close
+  // robot's legs): runs of them ban like obstacles with their foot at the bottom border (§2.2:
+  // spots cut by the bottom border ban too), and are not reported.
+  const size_t n = r_.obstacles.size();
+  const int step = p_.image_column_spacing_px;
+  const int cols = static_cast<int>(img_cut_top_.size());
+  for (int c = 0; c < cols;) {
+    if (img_cut_top_[static_cast<size_t>(c)] < 0) {
+      ++c;
+      continue;
+    }
+    int last = c, top = img_cut_top_[static_cast<size_t>(c)];
+    for (int k = c + 1; k < cols && k <= last + 2; ++k)
+      if (img_cut_top_[static_cast<size_t>(k)] >= 0) {
+        last = k;
+        top = std::min(top, img_cut_top_[static_cast<size_t>(k)]);
+      }
+    const int x_first = step / 2 + c * step - step / 2, x_last = step / 2 + last * step + step / 2;
+    const int yb = boundary_row(boundary, std::clamp((x_first + x_last) / 2, 0, img.width - 1));
+    img_clusters_.push_back({x_first, x_last, top, img.height, std::max(1, img.height - yb)});
+    c = last + 1;
+  }
+  const size_t all = img_clusters_.size();
+  order_.clear();
+  for (size_t i = 0; i < all; ++i) order_.push_back(static_cast<int>(i));
+  std::sort(order_.begin(), order_.end(),
+            [&](int a, int b) { return img_clusters_[static_cast<size_t>(a)].foot > img_clusters_[static_cast<size_t>(b)].foot; });
+  parent_.assign(all, 0);  // 1: removed
+  for (size_t ia = 0; ia < all; ++ia) {
+    const size_t a = static_cast<size_t>(order_[ia]);
+    if (parent_[a]) continue;
+    const ImageCluster& A = img_clusters_[a];
+    const double join = std::max(2.0, p_.image_join_share * A.dist);
+    const int reach = static_cast<int>(std::lround(p_.image_hand_reach_share * A.dist));
+    for (size_t ib = ia + 1; ib < all; ++ib) {
+      const size_t b = static_cast<size_t>(order_[ib]);
+      const ImageCluster& B = img_clusters_[b];
+      if (b >= n || parent_[b] || B.foot > A.foot - join || B.foot < A.top) continue;
+      if (B.x_last < A.x_first - reach || B.x_first > A.x_last + reach) continue;
+      bool joined = B.x_last >= A.x_first && B.x_first <= A.x_last;
+      // Gaps as the scan up bridges them at B's own dist (process(): hand_bridge_m at the spot's
+      // own foot distance).
+      const int bridge = std::max(p_.image_bridge_min_px, static_cast<int>(std::lround(p_.image_bridge_share * B.dist)));
+      // Along rows just above B's foot, from B's side facing A to A.
+      const int from = B.x_last < A.x_first ? B.x_last : B.x_first;
+      const int to = B.x_last < A.x_first ? A.x_first : A.x_last;
+      const int dir = to >= from ? 1 : -1;
+      for (int r = std::max(0, B.foot - 3); !joined && r <= B.foot; ++r) {
+        int run = 0;
+        bool ok = true;
+        for (int x = from; x != to && x >= 0 && x < img.width; x += dir) {
+          if (green_.is_green(img, x, r)) {
+            if (++run > bridge) {
+              ok = false;
+              break;
+            }
+          } else {
+            run = 0;
+          }
+        }
+        joined = ok;
+      }
+      if (!joined) continue;
+      parent_[b] = 1;
+      ++r_.stats.hands;
+    }
+  }
+  size_t k = 0;
+  for (size_t i = 0; i < n; ++i)
+    if (!parent_[i]) r_.obstacles[k++] = r_.obstacles[i];
+  r_.obstacles.resize(k);
 }
 
 }  // namespace naostack::visual_obstacles

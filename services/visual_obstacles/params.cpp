@@ -98,6 +98,10 @@ const runtime::ParamTable<Params>& params_table()
                   "neighbouring columns whose feet lie within this share of dist of the lowest are one obstacle")
           .number("image_space.notch_share", &Params::image_notch_share, at_least(0), "dist",
                   "columns with higher feet between them (the gap between the legs) join up to this share of dist wide")
+          .number("image_space.leg_gap_share", &Params::image_leg_gap_share, at_least(0), "",
+                  "...or up to this share of the obstacle's width so far (the gap between the legs)")
+          .number("image_space.hand_reach_share", &Params::image_hand_reach_share, at_least(0), "dist",
+                  "hand removal: a higher obstacle joined to a nearer one within this share of its dist beside it")
           .number("image_space.foot_tolerance_share", &Params::image_foot_tolerance_share, at_least(0), "dist",
                   "foot point: mean column of the feet at most this share of dist above the lowest");
   return t;

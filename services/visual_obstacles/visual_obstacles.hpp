@@ -111,6 +111,8 @@ struct Params {
   double image_edge_quantile;   // ...this one; feet lie boundary.foot_margin_px below that depth
   double image_join_share;   // neighbouring columns' feet within this x dist: one obstacle
   double image_notch_share;  // higher feet between them (the gap between the legs) up to this x dist wide
+  double image_leg_gap_share;     // ...or up to this x the width of the obstacle's columns so far
+  double image_hand_reach_share;  // hand removal: a higher obstacle this x dist beside a nearer one
   double image_foot_tolerance_share;  // columns whose foot lies this x dist above the lowest
                                       // one are the near outline of its feet (foot point)
 };
@@ -281,7 +283,13 @@ private:
   // The steps of process_image_space() (image_space.cpp).
   void image_space_columns(const color::YuyvView& img, std::span<const float> boundary);
   void image_space_clusters(const color::YuyvView& img, std::span<const float> boundary);
+  void image_space_hands(const color::YuyvView& img, std::span<const float> boundary);
   std::vector<int> img_foot_, img_top_;  // per scanned column: standing run (foot -1: none)
+  struct ImageCluster {
+    int x_first, x_last, top, foot, dist;
+  };
+  std::vector<ImageCluster> img_clusters_;  // beside r_.obstacles while process_image_space runs
+  std::vector<int> img_cut_top_;  // per scanned column: top of the run cut by the bottom border (-1: none)
   std::vector<int> img_edge_, img_margin_, edge_buf_;  // per scanned column: the edge's depth, the feet's margin
 
   Params p_;
