@@ -530,8 +530,8 @@ int main(int argc, char** argv)
       per << (i ? "," : "") << "\"" << std::filesystem::path(opt.scenarios[i]).stem().string() << "\":" << json(t);
     }
     std::cout << "{\"boundary\":\"" << opt.boundary << "\",\"path\":\"" << (opt.image_space ? "image_space" : "metric")
-              << "\",\"step_s\":" << opt.step_s << ",\"scenarios\":{" << per.str()
-              << "},\"total\":" << json(all) << "}\n";
+              << "\",\"step_s\":" << opt.step_s << ",\"scenarios\":{" << per.str() << "},\"total\":" << json(all)
+              << "}\n";
   } catch (const std::exception& e) {
     std::cerr << "naostack-eval-obstacles: " << e.what() << "\n";
     return 1;

@@ -13,8 +13,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
@@ -50,7 +48,6 @@ const Result& Detector::process_image_space(const color::YuyvView& img, int came
   stitch_.clear();
   lower_seen_.clear();
   if (boundary.empty()) return r_;  // no field known: nothing stands on it
-  if (std::getenv("VO_DEBUG")) std::fprintf(stderr, "=== image\n");
   image_space_columns(img, boundary);
   img_clusters_.clear();
   image_space_clusters(img, boundary);
@@ -88,33 +85,11 @@ void Detector::image_space_columns(const color::YuyvView& img, std::span<const f
     for (; r < h && run < eg; ++r) run = green_.is_green(img, x, r) ? run + 1 : 0;
     img_edge_[static_cast<size_t>(c)] = run >= eg ? r - eg - yb : h - yb;
   }
-  const int half = std::max(0, p_.image_edge_window_px / step);
-  for (int c = 0; c < cols; ++c) {
-    const int a = std::max(0, c - half), b = std::min(cols - 1, c + half);
-    edge_buf_.assign(img_edge_.begin() + a, img_edge_.begin() + b + 1);
-    const size_t q = static_cast<size_t>(std::floor(p_.image_edge_quantile * (edge_buf_.size() - 1)));
-    std::nth_element(edge_buf_.begin(), edge_buf_.begin() + static_cast<long>(q), edge_buf_.end());
-    img_margin_[static_cast<size_t>(c)] = edge_buf_[q] + p_.boundary_foot_margin_px;
-  }
-  if (std::getenv("VO_DEBUG")) {
-    std::fprintf(stderr, "margins");
-    for (int c = 0; c < cols; c += 4) std::fprintf(stderr, " %d:%d/%d", step / 2 + c * step, img_edge_[c], img_margin_[c]);
-    std::fprintf(stderr, "\n");
-  }
-  if (const char* m = std::getenv("VO_MASK")) {
-    int x0, y0, x1, y1;
-    if (std::sscanf(m, "%d,%d,%d,%d", &x0, &y0, &x1, &y1) == 4)
-      for (int r = y0; r <= y1; ++r) {
-        std::fprintf(stderr, "%3d ", r);
-        for (int x = x0; x <= x1; x += 2) std::fputc(green_.is_green(img, x, r) ? '.' : '#', stderr);
-        std::fputc('\n', stderr);
-      }
-  }
   const int g = p_.image_foot_green_px;
   for (int c = 0; c < cols; ++c) {
     const int x = step / 2 + c * step;
     const int yb = boundary_row(boundary, x);
-    const int margin = img_margin_[static_cast<size_t>(c)];
+    const int margin = p_.boundary_foot_margin_px;
     int y = h - 1;
     while (y >= 0) {
       // Through green up to the next non-green row: a foot if it stands on green, i.e. the green
@@ -152,11 +127,10 @@ void Detector::image_space_columns(const color::YuyvView& img, std::span<const f
         }
       }
       y = top - 1;
-      if (std::getenv("VO_DEBUG") && std::getenv("VO_X") && std::abs(x - std::atoi(std::getenv("VO_X"))) <= 8)
-        std::fprintf(stderr, "cand %d foot %d top %d dist %d below %d stands %d\n", x, foot, top, dist, green_below, stands);
-      // Something cut by the bottom border (foot in the bottom row) is only kept as nearer than
+      // Something cut by the bottom border (its foot in the last rows) is only kept as nearer than
       // the image shows when it is tall (a close robot's legs), for hand removal.
-      if (!stands && foot != h - 1) continue;  // a gap in something taller
+      const bool cut = !stands && foot + green_below >= h - 1;  // too few green rows below it to stand on
+      if (!stands && !cut) continue;                            // a gap in something taller
       bool tall = foot - top + 1 >= p_.image_min_height_share * dist;
       if (!tall) {
         // Or mostly not green over the rows it must cover: a robot's legs and body with gaps
@@ -178,6 +152,28 @@ void Detector::image_space_columns(const color::YuyvView& img, std::span<const f
         break;
       }
       ++r_.stats.too_low;
+    }
+  }
+  // The edge's margin per standing column: a low quantile of the depths of the columns around it,
+  // image_edge_window_px either side, or twice its dist where that is wider (a robot hides the
+  // edge in its own columns; a close robot is about half its dist wide). A foot not that far below
+  // the boundary is on the edge's blur or strip.
+  for (int c = 0; c < cols; ++c) {
+    const int foot = img_foot_[static_cast<size_t>(c)];
+    if (foot < 0) continue;
+    const int dist = foot + 1 - boundary_row(boundary, step / 2 + c * step);
+    const int half = std::max(p_.image_edge_window_px, 2 * dist) / step;
+    edge_buf_.assign(img_edge_.begin() + std::max(0, c - half), img_edge_.begin() + std::min(cols - 1, c + half) + 1);
+    int margin = p_.boundary_foot_margin_px;
+    if (!edge_buf_.empty()) {
+      const size_t q = static_cast<size_t>(std::floor(p_.image_edge_quantile * (edge_buf_.size() - 1)));
+      std::nth_element(edge_buf_.begin(), edge_buf_.begin() + static_cast<long>(q), edge_buf_.end());
+      margin += edge_buf_[q];
+    }
+    img_margin_[static_cast<size_t>(c)] = margin;
+    if (dist < margin) {
+      img_foot_[static_cast<size_t>(c)] = -1;
+      ++r_.stats.no_foot;
     }
   }
 }
@@ -263,9 +259,6 @@ void Detector::image_space_clusters(const color::YuyvView& img, std::span<const 
     }
     const int width = x_last - x_first + step;
     const bool cut_by_side = x_first - step < 0 || x_last + step >= img.width;
-    if (std::getenv("VO_DEBUG"))
-      std::fprintf(stderr, "cl x %d-%d foot %d top %d dist %d w %d n %d\n", x_first, x_last, foot, top, dist, width,
-                   count);
     if (width < p_.image_min_width_px || width < p_.image_min_width_share * dist ||
         (cut_by_side && width < p_.image_border_width_share * dist)) {
       ++r_.stats.narrow;
@@ -337,8 +330,9 @@ void Detector::image_space_hands(const color::YuyvView& img, std::span<const flo
   const size_t all = img_clusters_.size();
   order_.clear();
   for (size_t i = 0; i < all; ++i) order_.push_back(static_cast<int>(i));
-  std::sort(order_.begin(), order_.end(),
-            [&](int a, int b) { return img_clusters_[static_cast<size_t>(a)].foot > img_clusters_[static_cast<size_t>(b)].foot; });
+  std::sort(order_.begin(), order_.end(), [&](int a, int b) {
+    return img_clusters_[static_cast<size_t>(a)].foot > img_clusters_[static_cast<size_t>(b)].foot;
+  });
   parent_.assign(all, 0);  // 1: removed
   for (size_t ia = 0; ia < all; ++ia) {
     const size_t a = static_cast<size_t>(order_[ia]);
@@ -354,7 +348,8 @@ void Detector::image_space_hands(const color::YuyvView& img, std::span<const flo
       bool joined = B.x_last >= A.x_first && B.x_first <= A.x_last;
       // Gaps as the scan up bridges them at B's own dist (process(): hand_bridge_m at the spot's
       // own foot distance).
-      const int bridge = std::max(p_.image_bridge_min_px, static_cast<int>(std::lround(p_.image_bridge_share * B.dist)));
+      const int bridge =
+          std::max(p_.image_bridge_min_px, static_cast<int>(std::lround(p_.image_bridge_share * B.dist)));
       // Along rows just above B's foot, from B's side facing A to A.
       const int from = B.x_last < A.x_first ? B.x_last : B.x_first;
       const int to = B.x_last < A.x_first ? A.x_first : A.x_last;

@@ -96,23 +96,23 @@ struct Params {
   // robot taller than h reaches up to the horizon, so a robot's image is at least as tall as
   // its foot lies below the boundary (its legs alone about 0.6 of it); things lying on the field
   // (lines, a ball) are a small share of it unless they lie at the field's far edge.
-  int image_column_spacing_px;     // columns scanned this far apart
-  int image_foot_green_px;         // a foot has at least this many green rows below it
-  int image_bridge_min_px;         // the scan up bridges green gaps up to max(this, share x dist)
-  double image_bridge_share;       // ...of the foot's rows below the boundary (dist)
-  double image_min_height_share;   // non-green from the foot up: at least this x dist rows...
-  double image_fill_share;         // ...or this share of those rows not green
-  double image_min_width_share;    // the obstacle's columns at least this x dist wide...
-  int image_min_width_px;          // ...and at least this many pixels
-  double image_border_width_share; // cut by the image's side: at least this x dist wide
-  double image_max_width_share;    // at most this x dist wide (a line at the far edge is not)
-  int image_edge_green_px;      // solid green below the boundary starts with this many green rows
-  int image_edge_window_px;     // the edge's depth at a column: a quantile of the columns this far either side
-  double image_edge_quantile;   // ...this one; feet lie boundary.foot_margin_px below that depth
-  double image_join_share;   // neighbouring columns' feet within this x dist: one obstacle
-  double image_notch_share;  // higher feet between them (the gap between the legs) up to this x dist wide
-  double image_leg_gap_share;     // ...or up to this x the width of the obstacle's columns so far
-  double image_hand_reach_share;  // hand removal: a higher obstacle this x dist beside a nearer one
+  int image_column_spacing_px;        // columns scanned this far apart
+  int image_foot_green_px;            // a foot has at least this many green rows below it
+  int image_bridge_min_px;            // the scan up bridges green gaps up to max(this, share x dist)
+  double image_bridge_share;          // ...of the foot's rows below the boundary (dist)
+  double image_min_height_share;      // non-green from the foot up: at least this x dist rows...
+  double image_fill_share;            // ...or this share of those rows not green
+  double image_min_width_share;       // the obstacle's columns at least this x dist wide...
+  int image_min_width_px;             // ...and at least this many pixels
+  double image_border_width_share;    // cut by the image's side: at least this x dist wide
+  double image_max_width_share;       // at most this x dist wide (a line at the far edge is not)
+  int image_edge_green_px;            // solid green below the boundary starts with this many green rows
+  int image_edge_window_px;           // the edge's depth at a column: a quantile of the columns this far either side
+  double image_edge_quantile;         // ...this one; feet lie boundary.foot_margin_px below that depth
+  double image_join_share;            // neighbouring columns' feet within this x dist: one obstacle
+  double image_notch_share;           // higher feet between them (the gap between the legs) up to this x dist wide
+  double image_leg_gap_share;         // ...or up to this x the width of the obstacle's columns so far
+  double image_hand_reach_share;      // hand removal: a higher obstacle this x dist beside a nearer one
   double image_foot_tolerance_share;  // columns whose foot lies this x dist above the lowest
                                       // one are the near outline of its feet (foot point)
 };
@@ -289,7 +289,7 @@ private:
     int x_first, x_last, top, foot, dist;
   };
   std::vector<ImageCluster> img_clusters_;  // beside r_.obstacles while process_image_space runs
-  std::vector<int> img_cut_top_;  // per scanned column: top of the run cut by the bottom border (-1: none)
+  std::vector<int> img_cut_top_;            // per scanned column: top of the run cut by the bottom border (-1: none)
   std::vector<int> img_edge_, img_margin_, edge_buf_;  // per scanned column: the edge's depth, the feet's margin
 
   Params p_;

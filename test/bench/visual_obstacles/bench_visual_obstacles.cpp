@@ -120,6 +120,38 @@ void BM_Detector(benchmark::State& state, const std::string& name, int camera)
   state.counters["classified_px_per_frame"] = benchmark::Counter(classified, benchmark::Counter::kAvgIterations);
 }
 
+// The image-space path (process_image_space, for images without a trusted pose) on the same
+// frames, the field boundary at the horizon (clipped to the image): every row below it scanned.
+void BM_ImageSpace(benchmark::State& state, const std::string& name, int camera)
+{
+  const Frames& fs = frames(name);
+  vo::Detector det(params(), green());
+  std::vector<double> us;
+  us.reserve(100000);
+  std::vector<std::vector<float>> boundaries;
+  for (const auto& f : fs.frames) {
+    const auto hz = geo::horizon_row(f.cm);
+    boundaries.emplace_back(640, std::max(0.0f, hz ? static_cast<float>(*hz) : 0.0f));
+  }
+  size_t i = 0;
+  int obstacles = 0;
+  for (auto _ : state) {
+    size_t k;
+    do {
+      k = i++ % fs.frames.size();
+    } while (camera >= 0 && fs.frames[k].camera != camera);
+    const Frames::F& f = fs.frames[k];
+    const auto t0 = std::chrono::steady_clock::now();
+    const vo::Result& r = det.process_image_space(YuyvView(f.img.data(), 640, 480), f.camera, boundaries[k]);
+    const auto t1 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(r.obstacles.data());
+    obstacles += static_cast<int>(r.obstacles.size());
+    us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  report(state, us);
+  state.counters["obstacles_per_frame"] = benchmark::Counter(obstacles, benchmark::Counter::kAvgIterations);
+}
+
 // Baseline: the same grid and crosses, each pixel of each cross classified on its own.
 void BM_NaiveCrossCounts(benchmark::State& state, const std::string& name, int camera)
 {
@@ -164,6 +196,12 @@ BENCHMARK_CAPTURE(BM_Detector, empty_field_lower, std::string("empty_field"), 1)
 BENCHMARK_CAPTURE(BM_Detector, crowded_field_upper, std::string("crowded_field"), 0)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Detector, crowded_field_lower, std::string("crowded_field"), 1)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Detector, close_obstacles_both, std::string("close_obstacles"), -1)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ImageSpace, image_space_empty_field_upper, std::string("empty_field"), 0)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ImageSpace, image_space_crowded_field_upper, std::string("crowded_field"), 0)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ImageSpace, image_space_close_obstacles_both, std::string("close_obstacles"), -1)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_NaiveCrossCounts, crowded_field_upper_baseline, std::string("crowded_field"), 0)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_NaiveCrossCounts, close_obstacles_both_baseline, std::string("close_obstacles"), -1)
