@@ -8,6 +8,7 @@
 // Output: one JSON object, one member per perception section. Each section is a function
 // below taking the same Input; to add one (e.g. visual obstacles), write a function like
 // field_boundary_section() and call it in main() where marked.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -64,6 +65,7 @@ void usage(std::ostream& o)
 
 std::string num(double v)
 {
+  if (!std::isfinite(v)) return "null";  // unknown (an image-space obstacle's metres)
   std::ostringstream s;
   s.precision(6);
   s << v;
@@ -94,6 +96,7 @@ struct Input {
   naostack::color::YuyvView view;
   geo::CameraId camera = geo::CameraId::Upper;
   geo::CameraMatrix cm;
+  bool pose_known = true;  // false: the fallback pose (visual obstacles take the image-space path)
   std::filesystem::path config_dir;
   bool calibrate = false;
   bool naive = false;
@@ -155,7 +158,8 @@ std::string field_boundary_section(Input& in, std::vector<fb::Point>* hull_out, 
 
 // Section "visual_obstacles" (paper §2.2; visual_obstacles engineer): obstacles below the
 // boundary found above. One image: nothing to stitch with; a lower image's cut obstacles are
-// listed as stitch candidates.
+// listed as stitch candidates. Without a pose (the fallback) the metric rules would be guesses:
+// the image-space path (Detector::process_image_space), foot points in the image only.
 std::string visual_obstacles_section(const Input& in, const std::vector<fb::Point>& hull)
 {
   namespace vo = naostack::visual_obstacles;
@@ -165,8 +169,10 @@ std::string visual_obstacles_section(const Input& in, const std::vector<fb::Poin
   std::vector<float> rows;
   if (!hull.empty()) vo::boundary_rows_from_hull(hull, in.image.width, rows);
   const int cam = in.camera == geo::CameraId::Upper ? 0 : 1;
-  const vo::Result& r = det.process(in.view, in.cm, cam, rows, {}, 1);
-  std::string s = "\"visual_obstacles\":{\"obstacles\":[";
+  const vo::Result& r =
+      in.pose_known ? det.process(in.view, in.cm, cam, rows, {}, 1) : det.process_image_space(in.view, cam, rows);
+  std::string s = std::string("\"visual_obstacles\":{\"path\":\"") + (in.pose_known ? "metric" : "image_space") +
+                  "\",\"obstacles\":[";
   for (size_t i = 0; i < r.obstacles.size(); ++i) {
     const auto& o = r.obstacles[i];
     s += std::string(i ? "," : "") + "{\"foot_image\":[" + num(o.foot_image.x()) + "," + num(o.foot_image.y()) +
@@ -281,6 +287,7 @@ int main(int argc, char** argv)
     } else if (!head_yaw && !head_pitch && !torso_roll && !torso_pitch) {
       pose = pc::fallback_pose(in.camera, in.image.width, in.image.height);
       source = pc::PoseSource::Fallback;
+      in.pose_known = false;
       std::cerr << "naostack-perceive: warning: no camera pose given (--pose FILE or --head-pitch etc.): using the "
                    "fallback pose (head pitch "
                 << num(pose.head_pitch_rad)
