@@ -84,6 +84,9 @@ image_space:                 # (issue 17) images without a trusted camera pose (
                              # where the boundary is above the image, dist is only a lower bound)
   hand_reach_share: 0.6      # hand removal (§2.2, in the image): a higher obstacle joined to a nearer one along its foot rows
                              # within 0.6 of the nearer one's dist beside it is its arm (hand_reach_m 0.3 m / 0.5 m camera height)
+  green_both_sides: true     # field green beside the foot on both sides (in the image): a robot stands on the carpet;
+                             # a dark or blurred strip along the far edge goes on beside itself (one side: 3 false
+                             # obstacles more on the real images, ten times the false ones on the sim)
   foot_tolerance_share: 0.1  # foot point: mean column of the feet within a tenth of dist of the lowest
 
 green:                       # the shared YCbCr green classifier (services/common/color)

@@ -46,10 +46,11 @@ double ground_width(const CameraMatrix& cm, double u0, double u1, double v)
 
 }  // namespace
 
-bool Detector::green_beside_foot(const color::YuyvView& img, const FootEnd ends[2], int window, int band) const
+bool Detector::green_beside_foot(const color::YuyvView& img, const FootEnd ends[2], int window, int band,
+                                 bool both) const
 {
   // The obstacle's last rows, just left and right of it, following its foot outline on from
-  // either end: green on at least one side. A strip of venue floor above a straight carpet edge
+  // either end: green on at least one side (both: on each side inside the image). A strip of venue floor above a straight carpet edge
   // continues along the edge; a robot's feet end beside green carpet.
   bool any_side = false;
   for (int side = 0; side < 2; ++side) {
@@ -69,9 +70,11 @@ bool Detector::green_beside_foot(const color::YuyvView& img, const FootEnd ends[
         ++total;
       }
     }
-    if (total > 0 && green >= p_.foot_green_share * total) return true;
+    const bool green_side = total > 0 && green >= p_.foot_green_share * total;
+    if (both && !green_side) return false;
+    if (!both && green_side) return true;
   }
-  return !any_side;  // both sides outside the image: nothing to say
+  return both || !any_side;  // both sides outside the image: nothing to say
 }
 
 void Detector::cluster(const color::YuyvView& img, const CameraMatrix& cm, int camera)

@@ -273,13 +273,15 @@ void Detector::image_space_clusters(const color::YuyvView& img, std::span<const 
     FootEnd ends[2];
     ends[0] = {x_first - step / 2, static_cast<double>(foot), 0.0};
     ends[1] = {x_last + step / 2, static_cast<double>(foot), 0.0};
-    // Field green beside the foot on one side at least (process()'s rule, in pixels): a square
+    // Field green beside the foot (process()'s rule, in pixels; on both sides with
+    // image_green_both_sides: without a metric scale, a dark or blurred strip along the far
+    // edge is told from a robot standing on the carpet by the carpet on either side): a square
     // half as wide as the obstacle, from its foot up, at most up to the edge's margin. Beside a
     // robot near the far edge the carpet is seen up to the edge; a dark or blurred strip along
     // the edge goes on beside itself.
     const int window = std::max(4, width / 2);
     const int band = std::max(3, std::min(window, dist - p_.boundary_foot_margin_px));
-    if (!green_beside_foot(img, ends, window, band)) {
+    if (!green_beside_foot(img, ends, window, band, p_.image_green_both_sides)) {
       ++r_.stats.off_field;
       continue;
     }

@@ -102,6 +102,8 @@ const runtime::ParamTable<Params>& params_table()
                   "...or up to this share of the obstacle's width so far (the gap between the legs)")
           .number("image_space.hand_reach_share", &Params::image_hand_reach_share, at_least(0), "dist",
                   "hand removal: a higher obstacle joined to a nearer one within this share of its dist beside it")
+          .flag("image_space.green_both_sides", &Params::image_green_both_sides,
+                "field green beside an obstacle's foot on both sides inside the image (false: on one side)")
           .number("image_space.foot_tolerance_share", &Params::image_foot_tolerance_share, at_least(0), "dist",
                   "foot point: mean column of the feet at most this share of dist above the lowest");
   return t;

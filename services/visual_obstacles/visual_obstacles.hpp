@@ -113,6 +113,7 @@ struct Params {
   double image_notch_share;           // higher feet between them (the gap between the legs) up to this x dist wide
   double image_leg_gap_share;         // ...or up to this x the width of the obstacle's columns so far
   double image_hand_reach_share;      // hand removal: a higher obstacle this x dist beside a nearer one
+  bool image_green_both_sides;        // field green beside the foot on both sides (inside the image), not one
   double image_foot_tolerance_share;  // columns whose foot lies this x dist above the lowest
                                       // one are the near outline of its feet (foot point)
 };
@@ -271,7 +272,8 @@ private:
     double row = 0;    // the outline's row there
     double slope = 0;  // rows per column of the outline's end segment
   };
-  bool green_beside_foot(const color::YuyvView& img, const FootEnd ends[2], int window, int band) const;
+  bool green_beside_foot(const color::YuyvView& img, const FootEnd ends[2], int window, int band,
+                         bool both = false) const;
   void buffer_stitch_candidates(const geometry::Pose2& odometry, uint64_t stamp_ns);
   void stitch(const color::YuyvView& img, const geometry::CameraMatrix& cm, double horizon,
               const geometry::Pose2& odometry, uint64_t stamp_ns);

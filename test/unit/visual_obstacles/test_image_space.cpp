@@ -102,11 +102,17 @@ TEST(ImageSpace, ArmBesideARobotIsItsOwnObstacleOnlyWithoutHandRemoval)
   add_robot(s, 2.5, 0.0);
   s.boxes.push_back({{2.46, 0.14, 0.2}, {2.54, 0.26, 0.62}, kWhite});  // the arm, joined to the torso
   std::vector<uint8_t> img;
-  vo::Params no_hands = params();
+  // Hand removal alone: the arm has the robot's body on one side, so the both-sides green rule
+  // would drop it as well.
+  vo::Params one_side = params();
+  one_side.image_green_both_sides = false;
+  vo::Params no_hands = one_side;
   no_hands.image_hand_reach_share = 0;  // bans only what lies within the robot's own columns
   vo::Detector without = detector(no_hands);
   EXPECT_EQ(run_image_space(without, s, img).obstacles.size(), 2u);
-  vo::Detector with = detector();
+  vo::Detector by_default = detector();
+  EXPECT_EQ(run_image_space(by_default, s, img).obstacles.size(), 1u);
+  vo::Detector with = detector(one_side);
   const auto& r = run_image_space(with, s, img);
   ASSERT_EQ(r.obstacles.size(), 1u);
   EXPECT_NEAR(r.obstacles[0].foot_image.y(), foot_row(2.5, 0.0), 2.0);

@@ -48,20 +48,26 @@ const er::LabelledImage& labels(const std::string& image)
 
 // One image as naostack-eval-real detects it; image_space false: the metric path with the
 // fallback pose (what the tool did before the image-space path).
-er::ObstacleScore detect(const std::string& image, bool image_space)
+vo::Params obstacle_params()
+{
+  return naostack::test::service_params(vo::params_table(), "visual_obstacles");
+}
+
+er::ObstacleScore detect(const std::string& image, bool image_space, const vo::Params& params = obstacle_params())
 {
   const auto img = pc::load_image(kData / "hulks" / "unlabelled" / image);
   const color::YuyvView view(img.data.data(), img.width, img.height);
   const auto cm = pc::camera_matrix(pc::fallback_pose(geo::CameraId::Upper, img.width, img.height),
                                     geo::CameraId::Upper, img.width, img.height);
   const auto fbp = naostack::runtime::Params::load(naostack::runtime::config_dir() / "field_boundary.yaml");
-  fb::FieldBoundaryDetector det(fb::params_table().read(fbp), color::GreenClassifier(color::read_green_box(fbp, "green")));
+  fb::FieldBoundaryDetector det(fb::params_table().read(fbp),
+                                color::GreenClassifier(color::read_green_box(fbp, "green")));
   color::FieldColorEstimator est(naostack::test::service_params(color::field_color_table(), "field_color"));
   const auto b = fb::detect_with_field_color(det, est, view, cm, geo::CameraId::Upper).boundary;
   EXPECT_TRUE(b.valid) << image;
   std::vector<float> rows;
   vo::boundary_rows_from_hull(b.hull, img.width, rows);
-  vo::Detector od(naostack::test::service_params(vo::params_table(), "visual_obstacles"), det.classifier());
+  vo::Detector od(params, det.classifier());
   const auto& r = image_space ? od.process_image_space(view, 0, rows) : od.process(view, cm, 0, rows, {}, 1);
   std::vector<std::array<double, 2>> feet;
   for (const auto& o : r.obstacles) {
@@ -102,4 +108,16 @@ TEST(ImageSpaceReal, RobotsFoundLinesAndBallNot)
     EXPECT_EQ(s.false_obstacles, 0);
   }
   EXPECT_EQ(detect("00341_RGB.png", true).false_obstacles, 0);
+}
+
+// 00558: no robots; people's shoes, a bag and a shadowed strip along the carpet's far edge,
+// 5-12 rows below the boundary, each with carpet below it and on one side: obstacles with one
+// green side, none when the carpet must be seen on both sides (image_space.green_both_sides).
+TEST(ImageSpaceReal, StripAlongTheFarEdgeNeedsCarpetOnBothSides)
+{
+  NEED_DATA();
+  auto one_side = obstacle_params();
+  one_side.image_green_both_sides = false;
+  EXPECT_GE(detect("00558_RGB.png", true, one_side).false_obstacles, 2);
+  EXPECT_EQ(detect("00558_RGB.png", true).false_obstacles, 0);
 }
