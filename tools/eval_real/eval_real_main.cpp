@@ -40,13 +40,16 @@ namespace {
 void usage(std::ostream& o)
 {
   o << "usage: naostack-eval-real [--data DIR] [--labels FILE] [--config-dir DIR] [--overlay DIR] [--set NAME]\n"
+       "                          [--metric-obstacles]\n"
        "Runs the field boundary and visual obstacle detectors on the real images of DIR (default: the\n"
        "shared/realimages folder beside the project) and prints one JSON object (tools/eval_real/README.md).\n\n"
        "  --data DIR        realimages folder (hulks/labelled, hulks/unlabelled, uva)\n"
        "  --labels FILE     labels of hulks/unlabelled (default tools/eval_real/labels/hulks_unlabelled.yaml)\n"
        "  --config-dir DIR  config folder (field_boundary.yaml, visual_obstacles.yaml)\n"
        "  --overlay DIR     write each image with detected (orange), naive (blue) and true (green) boundary\n"
-       "  --set NAME        only this set: hulks_labelled, hulks_unlabelled or uva (repeatable)\n";
+       "  --set NAME        only this set: hulks_labelled, hulks_unlabelled or uva (repeatable)\n"
+       "  --metric-obstacles  visual obstacles by the metric path also where the pose is the fallback\n"
+       "                    (the image-space path's comparison)\n";
 }
 
 std::string num(double v)
@@ -145,6 +148,7 @@ struct Config {
   naostack::color::GreenBox fb_green;  // start values only: the naive baseline's classifier
   vo::Params vo;
   naostack::color::FieldColorParams field_color;
+  bool metric_obstacles = false;  // --metric-obstacles: the metric path with the fallback pose too
 };
 
 // One image through both detectors, as naostack-perceive runs them.
@@ -179,8 +183,9 @@ Detection detect(const Config& c, const pc::YuyvImage& img, const geo::CameraMat
   std::vector<float> rows;
   vo::boundary_rows_from_hull(d.boundary.hull, img.width, rows);
   const int camera = cam == geo::CameraId::Upper ? 0 : 1;
-  const auto& r = pose_known ? od.process(view, cm, camera, rows, {}, 1) : od.process_image_space(view, camera, rows);
-  d.obstacle_path = pose_known ? "metric" : "image_space";
+  const bool metric = pose_known || c.metric_obstacles;
+  const auto& r = metric ? od.process(view, cm, camera, rows, {}, 1) : od.process_image_space(view, camera, rows);
+  d.obstacle_path = metric ? "metric" : "image_space";
   for (const auto& o : r.obstacles) d.feet.push_back({o.foot_image.x(), o.foot_image.y()});
   d.obstacle_stats = r.stats;
   return d;
@@ -552,6 +557,7 @@ int main(int argc, char** argv)
   fs::path data = default_data(), labels = default_labels(), config_dir = naostack::runtime::config_dir();
   std::optional<fs::path> overlay;
   std::vector<std::string> only;
+  bool metric_obstacles = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -572,6 +578,8 @@ int main(int argc, char** argv)
       config_dir = value();
     } else if (a == "--overlay") {
       overlay = fs::path(value());
+    } else if (a == "--metric-obstacles") {
+      metric_obstacles = true;
     } else if (a == "--set") {
       const std::string v = value();
       if (v != "hulks_labelled" && v != "hulks_unlabelled" && v != "uva") {
@@ -591,6 +599,7 @@ int main(int argc, char** argv)
   try {
     if (!fs::is_directory(data)) throw std::runtime_error(data.string() + ": no such folder (give --data DIR)");
     Config c;
+    c.metric_obstacles = metric_obstacles;
     const auto fbp = naostack::runtime::Params::load(config_dir / "field_boundary.yaml");
     c.fb = fb::params_table().read(fbp);
     c.fb_green = naostack::color::read_green_box(fbp, "green");
