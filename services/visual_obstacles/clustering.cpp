@@ -50,8 +50,9 @@ bool Detector::green_beside_foot(const color::YuyvView& img, const FootEnd ends[
                                  bool both) const
 {
   // The obstacle's last rows, just left and right of it, following its foot outline on from
-  // either end: green on at least one side (both: on each side inside the image). A strip of venue floor above a straight carpet edge
-  // continues along the edge; a robot's feet end beside green carpet.
+  // either end: green on at least one side (both: on each side inside the image). A strip of
+  // venue floor above a straight carpet edge continues along the edge; a robot's feet end beside
+  // green carpet.
   bool any_side = false;
   for (int side = 0; side < 2; ++side) {
     const FootEnd& e = ends[side];
