@@ -57,11 +57,11 @@ const Result& Detector::process_image_space(const color::YuyvView& img, int came
   return r_;
 }
 
-// Per column, from the bottom up: skip what the bottom border cuts (non-green up to the first
-// green stretch), then take each non-green run standing on green in turn, its foot the run's
-// lowest row, and scan up from it bridging short green gaps. The first run tall for its dist
-// is the column's obstacle; a run that is not (a line, a ball) is passed and the next one above
-// tried, up to the boundary.
+// Per column, from the bottom up: each non-green run in turn, its foot the run's lowest row,
+// scanned up bridging short green gaps. A run cut by the bottom border (too little green below
+// it) is no obstacle but, when tall, something nearer than the image shows (hand removal); of
+// the runs standing on green the first tall for its dist is the column's obstacle, one that is
+// not (a line, a ball) is passed and the next one above tried, up to the boundary's margin.
 void Detector::image_space_columns(const color::YuyvView& img, std::span<const float> boundary)
 {
   const int w = img.width, h = img.height;
@@ -180,8 +180,9 @@ void Detector::image_space_columns(const color::YuyvView& img, std::span<const f
 
 // Neighbouring columns (at most one column between them, or up to image_notch_share of dist of
 // columns without a foot when the feet go on beyond them: the gap between the legs) whose feet
-// lie within image_join_share of dist of the obstacle's lowest foot are one obstacle. Columns whose foot lies
-// higher (the gap between a robot's legs scanned from the crotch, an arm) join when the
+// lie within image_join_share of dist of the obstacle's lowest foot are one obstacle. Columns
+// whose foot lies higher (the gap between a robot's legs scanned from the crotch, an arm) join
+// when the
 // obstacle's feet go on beyond them within image_notch_share of dist; a foot lower than the
 // obstacle's is something nearer in front of it and starts the next one. The obstacle's foot is
 // the lowest foot, its column the mean of the columns whose feet lie within
