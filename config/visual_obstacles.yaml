@@ -56,6 +56,39 @@ boundary:
   in_lower: false            # lower camera (ground 0.3-1.5 m): the field's edge is rarely in view, and a
                              # close robot at the image's side pulls the boundary hull down to its feet
 
+image_space:                 # (issue 17) images without a trusted camera pose (a still image): no metric rule,
+                             # the scale is dist, the rows between a foot and the field boundary above it
+                             # (visual_obstacles.hpp, Params::image_*). The camera h above the ground sees the
+                             # boundary below the horizon; a robot (taller than h) reaches the horizon, its legs
+                             # about 0.6 dist; lines and a ball lying on the field are a small share of dist
+  column_spacing_px: 4       # columns scanned this far apart (160 at 640 px: far robots are 15-40 px wide)
+  foot_green_px: 3           # a foot stands on green: at least this many green rows below it
+  bridge_min_px: 2           # the scan up from a foot bridges green gaps up to this long (blurred edges)...
+  bridge_share: 0.1         # ...or this share of dist (a green cast on a close robot's leg); a foot stands
+                             # on more green than that
+  min_height_share: 1.0      # non-green from the foot up at least dist rows (a robot is at least dist tall)...
+  fill_share: 0.8            # ...or 80 % of those rows not green (a green cast, a jersey, the gap between the legs)
+  min_width_share: 0.12      # an obstacle spans at least this share of dist (a leg side-on is about 0.16; a line
+                             # pointing at the camera is about 0.1 of its rows below the horizon)...
+  min_width_px: 8            # ...and at least 8 px (two columns)
+  border_width_share: 0.3    # cut by the image's side: both legs in view (an arm beyond the side is less)
+  max_width_share: 6.0       # at most 6 dist wide (robots side by side): a field line or a strip along the far edge,
+                             # merged with the background, is wider
+  edge_green_px: 4           # the edge's depth: from the boundary down to where 4 green rows in a row start (a
+                             # blurred edge, a shadow or a dark strip along the carpet's edge is between)
+  edge_window_px: 48         # a column's depth: the low quantile of the columns within 48 px either side (a robot
+  edge_quantile: 0.25        # in front of the edge hides it in its own columns); feet lie foot_margin_px below it
+  join_share: 0.25           # neighbouring columns with feet this close (one foot ahead of the other) are one obstacle
+  notch_share: 0.5           # higher feet between them, or no feet, up to half of dist wide: the gap between the legs...
+  leg_gap_share: 1.25        # ...or up to 1.25 the obstacle's width so far (one leg; the gap is about as wide as a leg;
+                             # where the boundary is above the image, dist is only a lower bound)
+  hand_reach_share: 0.6      # hand removal (§2.2, in the image): a higher obstacle joined to a nearer one along its foot rows
+                             # within 0.6 of the nearer one's dist beside it is its arm (hand_reach_m 0.3 m / 0.5 m camera height)
+  green_both_sides: true     # field green beside the foot on both sides (in the image): a robot stands on the carpet;
+                             # a dark or blurred strip along the far edge goes on beside itself (one side: 3 false
+                             # obstacles more on the real images, ten times the false ones on the sim)
+  foot_tolerance_share: 0.1  # foot point: mean column of the feet within a tenth of dist of the lowest
+
 green:                       # the shared YCbCr green classifier (services/common/color)
   y_min: 40
   y_max: 220

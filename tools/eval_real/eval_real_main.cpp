@@ -40,13 +40,16 @@ namespace {
 void usage(std::ostream& o)
 {
   o << "usage: naostack-eval-real [--data DIR] [--labels FILE] [--config-dir DIR] [--overlay DIR] [--set NAME]\n"
+       "                          [--metric-obstacles]\n"
        "Runs the field boundary and visual obstacle detectors on the real images of DIR (default: the\n"
        "shared/realimages folder beside the project) and prints one JSON object (tools/eval_real/README.md).\n\n"
        "  --data DIR        realimages folder (hulks/labelled, hulks/unlabelled, uva)\n"
        "  --labels FILE     labels of hulks/unlabelled (default tools/eval_real/labels/hulks_unlabelled.yaml)\n"
        "  --config-dir DIR  config folder (field_boundary.yaml, visual_obstacles.yaml)\n"
        "  --overlay DIR     write each image with detected (orange), naive (blue) and true (green) boundary\n"
-       "  --set NAME        only this set: hulks_labelled, hulks_unlabelled or uva (repeatable)\n";
+       "  --set NAME        only this set: hulks_labelled, hulks_unlabelled or uva (repeatable)\n"
+       "  --metric-obstacles  visual obstacles by the metric path also where the pose is the fallback\n"
+       "                    (the image-space path's comparison)\n";
 }
 
 std::string num(double v)
@@ -145,6 +148,7 @@ struct Config {
   naostack::color::GreenBox fb_green;  // start values only: the naive baseline's classifier
   vo::Params vo;
   naostack::color::FieldColorParams field_color;
+  bool metric_obstacles = false;  // --metric-obstacles: the metric path with the fallback pose too
 };
 
 // One image through both detectors, as naostack-perceive runs them.
@@ -155,9 +159,13 @@ struct Detection {
   std::vector<std::array<double, 2>> feet;
   naostack::color::FieldColor field_color;  // the model the boundary was detected with
   vo::Stats obstacle_stats;                 // where the obstacle detector's spots went
+  std::string obstacle_path = "none";       // "metric" (process) or "image_space" (process_image_space)
 };
 
-Detection detect(const Config& c, const pc::YuyvImage& img, const geo::CameraMatrix& cm, geo::CameraId cam)
+// pose_known: the camera matrix is the image's own (uva's record); without it (the hulks images,
+// the fallback pose) visual obstacles take the image-space path, as naostack-perceive does.
+Detection detect(const Config& c, const pc::YuyvImage& img, const geo::CameraMatrix& cm, geo::CameraId cam,
+                 bool pose_known)
 {
   const naostack::color::YuyvView view(img.data.data(), img.width, img.height);
   // The baseline with the configured box, as before the field-colour model.
@@ -174,7 +182,10 @@ Detection detect(const Config& c, const pc::YuyvImage& img, const geo::CameraMat
   vo::Detector od(c.vo, det.classifier());
   std::vector<float> rows;
   vo::boundary_rows_from_hull(d.boundary.hull, img.width, rows);
-  const auto& r = od.process(view, cm, cam == geo::CameraId::Upper ? 0 : 1, rows, {}, 1);
+  const int camera = cam == geo::CameraId::Upper ? 0 : 1;
+  const bool metric = pose_known || c.metric_obstacles;
+  const auto& r = metric ? od.process(view, cm, camera, rows, {}, 1) : od.process_image_space(view, camera, rows);
+  d.obstacle_path = metric ? "metric" : "image_space";
   for (const auto& o : r.obstacles) d.feet.push_back({o.foot_image.x(), o.foot_image.y()});
   d.obstacle_stats = r.stats;
   return d;
@@ -248,7 +259,8 @@ std::string image_json(const std::string& set, const std::string& image, const B
       ",\"feet\":[" + feet + "],\"obstacle_spots\":{\"spots\":" + std::to_string(st.spots) +
       ",\"too_low\":" + std::to_string(st.too_low) + ",\"no_foot\":" + std::to_string(st.no_foot) +
       ",\"hands\":" + std::to_string(st.hands) + ",\"clusters_off_field\":" + std::to_string(st.off_field) +
-      ",\"clusters_narrow\":" + std::to_string(st.narrow) + "}}";
+      ",\"clusters_narrow\":" + std::to_string(st.narrow) + ",\"clusters_wide\":" + std::to_string(st.wide) +
+      "},\"obstacle_path\":" + str(d.obstacle_path) + "}";
   return "{\"set\":" + str(set) + ",\"image\":" + str(image) +
          ",\"boundary\":" + boundary_json(b, true, d.boundary.valid, expected) +
          ",\"naive\":" + boundary_json(n, true, d.naive.valid, expected) + ",\"obstacles\":" + obstacles_json(o) +
@@ -296,7 +308,7 @@ SetResult run_hulks_labelled(const Config& c, const fs::path& dir, const std::op
     const er::BoundaryTruth t = er::boundary_from_mask(m);
     const pc::CameraPose pose = pc::fallback_pose(geo::CameraId::Upper, img.width, img.height);
     const auto cm = pc::camera_matrix(pose, geo::CameraId::Upper, img.width, img.height);
-    const Detection d = detect(c, img, cm, geo::CameraId::Upper);
+    const Detection d = detect(c, img, cm, geo::CameraId::Upper, false);
     const BoundaryFigures b = score_boundary(d.boundary, d.columns, t), n = score_boundary(d.naive, d.columns, t);
     // These masks show no robots: an obstacle is false unless something labelled as standing on
     // the field (a column the truth bridges) is at its foot.
@@ -339,7 +351,7 @@ SetResult run_hulks_unlabelled(const Config& c, const fs::path& dir, const fs::p
                      : er::BoundaryTruth{img.width, img.height, false, std::vector<float>(img.width, -1.f), {}, {}, {}};
     const pc::CameraPose pose = pc::fallback_pose(geo::CameraId::Upper, img.width, img.height);
     const auto cm = pc::camera_matrix(pose, geo::CameraId::Upper, img.width, img.height);
-    const Detection d = detect(c, img, cm, geo::CameraId::Upper);
+    const Detection d = detect(c, img, cm, geo::CameraId::Upper, false);
     const BoundaryFigures b = score_boundary(d.boundary, d.columns, t), n = score_boundary(d.naive, d.columns, t);
     const er::ObstacleScore os = er::score_obstacles(li, d.feet);
     ObstacleFigures o;
@@ -453,7 +465,7 @@ SetResult run_uva(const Config& c, const fs::path& dir, const std::optional<fs::
                    ",\"samples_bottom\":" + std::to_string(bottom_samples) +
                    ",\"camera_height_top_m\":" + num(cams[0].cm.height_m()) + ",\"trusted\":" + boolean(trusted) + "}";
     for (const auto& k : cams) {
-      const Detection d = detect(c, k.img, k.cm, k.id);
+      const Detection d = detect(c, k.img, k.cm, k.id, true);
       er::BoundaryTruth t;
       t.width = k.img.width;
       t.height = k.img.height;
@@ -545,6 +557,7 @@ int main(int argc, char** argv)
   fs::path data = default_data(), labels = default_labels(), config_dir = naostack::runtime::config_dir();
   std::optional<fs::path> overlay;
   std::vector<std::string> only;
+  bool metric_obstacles = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -565,6 +578,8 @@ int main(int argc, char** argv)
       config_dir = value();
     } else if (a == "--overlay") {
       overlay = fs::path(value());
+    } else if (a == "--metric-obstacles") {
+      metric_obstacles = true;
     } else if (a == "--set") {
       const std::string v = value();
       if (v != "hulks_labelled" && v != "hulks_unlabelled" && v != "uva") {
@@ -584,6 +599,7 @@ int main(int argc, char** argv)
   try {
     if (!fs::is_directory(data)) throw std::runtime_error(data.string() + ": no such folder (give --data DIR)");
     Config c;
+    c.metric_obstacles = metric_obstacles;
     const auto fbp = naostack::runtime::Params::load(config_dir / "field_boundary.yaml");
     c.fb = fb::params_table().read(fbp);
     c.fb_green = naostack::color::read_green_box(fbp, "green");
