@@ -33,17 +33,7 @@ inline int boundary_row(std::span<const float> boundary, int x)
 
 const Result& Detector::process_image_space(const color::YuyvView& img, int camera, std::span<const float> boundary)
 {
-  if (!img.valid()) throw std::invalid_argument("visual_obstacles: invalid image view");
-  if (!boundary.empty() && boundary.size() != static_cast<size_t>(img.width))
-    throw std::invalid_argument("visual_obstacles: boundary has " + std::to_string(boundary.size()) +
-                                " columns, image has " + std::to_string(img.width));
-  ensure_capacity(img.width, img.height);
-  r_.rows.clear();
-  r_.points.clear();
-  r_.spots.clear();
-  r_.obstacles.clear();
-  r_.stats = {};
-  r_.camera = camera;
+  begin_frame(img, camera, boundary);
   // Nothing to stitch with: an image without a pose has no odometry either.
   stitch_.clear();
   lower_seen_.clear();

@@ -138,14 +138,9 @@ int Detector::green_patch(int n) const
   return std::max(p_.green_patch_min_px, static_cast<int>(std::lround(p_.green_patch_n_factor * n)));
 }
 
-const Result& Detector::process(const color::YuyvView& img, const CameraMatrix& cm, int camera,
-                                std::span<const float> boundary, const geometry::Pose2& odometry, uint64_t stamp_ns)
+void Detector::begin_frame(const color::YuyvView& img, int camera, std::span<const float> boundary)
 {
   if (!img.valid()) throw std::invalid_argument("visual_obstacles: invalid image view");
-  if (cm.intrinsics.width != img.width || cm.intrinsics.height != img.height)
-    throw std::invalid_argument("visual_obstacles: camera matrix is for " + std::to_string(cm.intrinsics.width) + "x" +
-                                std::to_string(cm.intrinsics.height) + ", image is " + std::to_string(img.width) + "x" +
-                                std::to_string(img.height));
   if (!boundary.empty() && boundary.size() != static_cast<size_t>(img.width))
     throw std::invalid_argument("visual_obstacles: boundary has " + std::to_string(boundary.size()) +
                                 " columns, image has " + std::to_string(img.width));
@@ -156,6 +151,17 @@ const Result& Detector::process(const color::YuyvView& img, const CameraMatrix& 
   r_.obstacles.clear();
   r_.stats = {};
   r_.camera = camera;
+}
+
+const Result& Detector::process(const color::YuyvView& img, const CameraMatrix& cm, int camera,
+                                std::span<const float> boundary, const geometry::Pose2& odometry, uint64_t stamp_ns)
+{
+  if (!img.valid()) throw std::invalid_argument("visual_obstacles: invalid image view");
+  if (cm.intrinsics.width != img.width || cm.intrinsics.height != img.height)
+    throw std::invalid_argument("visual_obstacles: camera matrix is for " + std::to_string(cm.intrinsics.width) + "x" +
+                                std::to_string(cm.intrinsics.height) + ", image is " + std::to_string(img.width) + "x" +
+                                std::to_string(img.height));
+  begin_frame(img, camera, boundary);
   const bool upper = camera == 0;
   if (!cm.valid) {
     if (!upper) {

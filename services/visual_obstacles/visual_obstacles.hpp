@@ -260,6 +260,8 @@ public:
 
 private:
   void ensure_capacity(int width, int height);
+  // Both paths' start of a frame: the image and boundary checked, the result emptied.
+  void begin_frame(const color::YuyvView& img, int camera, std::span<const float> boundary);
   void initial_detection(const color::YuyvView& img, std::span<const float> boundary);
   void height_check(const color::YuyvView& img, const geometry::CameraMatrix& cm, int camera,
                     std::span<const float> boundary);
