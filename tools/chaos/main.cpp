@@ -539,6 +539,7 @@ int main(int argc, char** argv)
   double t0 = 0;  // all ready: the schedule's zero
   bool tracking = false;
   std::map<std::string, size_t> open_span;  // warning -> index in obs.warnings
+  std::set<std::string> raised_now;         // the robot's warnings in its newest team/health
   struct HalRun {
     uint64_t frames = 0, missed = 0, decode = 0, reconnects = 0, lost = 0;
   } hal_last;
@@ -586,6 +587,7 @@ int main(int argc, char** argv)
         std::set<std::string> now;
         for (const auto& w : h.warning_names()) now.insert(w.to_string());
         health_camera_dropped = std::max<uint64_t>(health_camera_dropped, h.camera_dropped());
+        raised_now = now;
         if (!tracking) return;
         const double t = now_s() - t0;
         std::string rates;
@@ -679,14 +681,35 @@ int main(int argc, char** argv)
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  // Ten seconds to settle (the colour model learns the field, rates reach their figures);
-  // from then on every warning counts.
+  // Settling: at least ten seconds (the colour model learns the field, rates reach their
+  // figures), then until the robot's health has no warning but the layout's standing ones: a
+  // warning of the start-up (LoLA frames lost while every process starts at once on two cores
+  // stay in lost_frames' 10 s window) is not one of the run. From then on every warning counts.
+  const double settle_from = now_s();
   std::this_thread::sleep_for(std::chrono::seconds(10));
+  std::string at_start;
+  for (;;) {
+    std::set<std::string> left;
+    {
+      std::lock_guard l(mu);
+      for (const auto& w : raised_now)
+        if (!obs.standing_warnings.count(w)) left.insert(w);
+    }
+    if (left.empty() || now_s() - settle_from > 60 || g_stop) {
+      for (const auto& w : left) at_start += (at_start.empty() ? "" : ", ") + w;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
   {
     std::lock_guard l(mu);
     t0 = now_s();
     tracking = true;
   }
+  obs.notes.push_back("settled " + std::to_string(static_cast<int>(std::lround(t0 - settle_from))) +
+                      " s after all ready" +
+                      (at_start.empty() ? std::string(" with no warning")
+                                        : ", still warning " + at_start + " after 60 s (counted from here on)"));
   Child chromium;
   if (a.browser) {
     fs::create_directories(a.work / "chromium");
