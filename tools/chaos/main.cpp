@@ -529,8 +529,8 @@ int main(int argc, char** argv)
   setenv("FASTRTPS_DEFAULT_PROFILES_FILE", (a.config / "qos" / "naostack.xml").c_str(), 0);
   rt::Participant part(po);
   std::mutex mu, node_mu;
-  // The launchers' statuses (the robot's, the joining robot's is not read, the laptop's) and
-  // when each came.
+  // The launchers' statuses and when each came: the robot's and (on two hosts) the laptop's, the
+  // only ones on_launcher keeps (the joining robot's is not the run's to restart-check).
   struct LauncherSeen {
     nao::LauncherStatus status;
     double t = 0;
@@ -548,14 +548,16 @@ int main(int argc, char** argv)
   std::map<int, std::pair<uint64_t, uint64_t>> camera_drops;  // camera -> dropped, not_rendered
   rt::TopicCounter c1, c2, c3, c4, c5;
   uint64_t health_camera_dropped = 0;
+  const std::string laptop = "laptop";  // the laptop launcher's robot name (two hosts)
   auto on_launcher = [&](const nao::LauncherStatus& s, const eprosima::fastdds::dds::SampleInfo&) {
+    const std::string robot = s.robot().to_string();
+    if (robot != r1 && robot != laptop) return;
     std::lock_guard l(mu);
-    launchers[s.robot().to_string()] = {s, now_s()};
+    launchers[robot] = {s, now_s()};
   };
   rt::Subscription<nao::LauncherStatus> s_launcher(part, naostack::topics::launcher_status, "", c1, node_mu,
                                                    on_launcher, "");
   // On two hosts the monitor's launcher is the laptop's: a participant of the laptop's host reads it.
-  const std::string laptop = "laptop";
   std::unique_ptr<rt::Participant> part_laptop;
   std::unique_ptr<rt::Subscription<nao::LauncherStatus>> s_launcher_laptop;
   rt::TopicCounter c7;
@@ -735,9 +737,8 @@ int main(int argc, char** argv)
   auto process_pid = [&](const std::string& name) -> uint32_t {
     std::lock_guard l(mu);
     for (const auto& [robot, seen] : launchers)
-      if (robot == r1 || robot == laptop)
-        for (const auto& p : seen.status.processes())
-          if (p.name().to_string() == name && p.state() == nao::PROCESS_READY) return p.pid();
+      for (const auto& p : seen.status.processes())
+        if (p.name().to_string() == name && p.state() == nao::PROCESS_READY) return p.pid();
     return 0;
   };
   auto send_fault = [&](const std::string& kind, double arg, uint8_t camera) {
@@ -815,7 +816,6 @@ int main(int argc, char** argv)
       for (auto it = pending_kills.begin(); it != pending_kills.end();) {
         bool done = false;
         for (const auto& [robot, seen] : launchers) {
-          if (robot != r1 && robot != laptop) continue;
           for (const auto& p : seen.status.processes()) {
             if (p.name().to_string() != obs.kills[it->kill_index].process || p.pid() == it->old_pid) continue;
             if (p.state() == nao::PROCESS_READY && p.ready_s() > 0) {
@@ -839,9 +839,8 @@ int main(int argc, char** argv)
       {
         std::lock_guard l(mu);
         for (const auto& [robot, seen] : launchers)
-          if (robot == r1 || robot == laptop)
-            for (const auto& p : seen.status.processes())
-              if (p.pid()) procs.push_back({p.name().to_string(), p.pid()});
+          for (const auto& p : seen.status.processes())
+            if (p.pid()) procs.push_back({p.name().to_string(), p.pid()});
       }
       for (const auto& [name, pid] : procs) {
         const double mb = rss_mb(pid);

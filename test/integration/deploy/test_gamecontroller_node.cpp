@@ -56,8 +56,9 @@ bool rtps_port(uint16_t port)
   return port >= 7400 && (port - 7400) % 250 < 200;
 }
 
-// A UDP socket on 127.0.0.1, on a kernel-chosen port that no DDS participant sends to.
-int bind_outside_rtps_ports()
+// A UDP socket on 127.0.0.1, on a kernel-chosen port that no DDS participant sends to; `port`
+// is that port.
+int bind_outside_rtps_ports(uint16_t& port)
 {
   for (int tries = 0; tries < 1000; ++tries) {
     const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
@@ -66,8 +67,10 @@ int bind_outside_rtps_ports()
     a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
     socklen_t l = sizeof a;
     if (::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
-        ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &l) == 0 && !rtps_port(ntohs(a.sin_port)))
+        ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &l) == 0 && !rtps_port(ntohs(a.sin_port))) {
+      port = ntohs(a.sin_port);
       return fd;
+    }
     ::close(fd);
   }
   throw std::runtime_error("no UDP port outside the RTPS ports on 127.0.0.1");
@@ -76,30 +79,21 @@ int bind_outside_rtps_ports()
 // A port for the node to bind itself: free a moment ago, not an RTPS port.
 uint16_t free_port_outside_rtps_ports()
 {
-  const int fd = bind_outside_rtps_ports();
-  sockaddr_in a{};
-  socklen_t l = sizeof a;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &l);
-  ::close(fd);
-  return ntohs(a.sin_port);
+  uint16_t port = 0;
+  ::close(bind_outside_rtps_ports(port));
+  return port;
 }
 
 class Udp {
 public:
   Udp()
   {
-    fd_ = bind_outside_rtps_ports();
+    fd_ = bind_outside_rtps_ports(port_);
     timeval tv{0, 100000};
     ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
   }
   ~Udp() { ::close(fd_); }
-  uint16_t port() const
-  {
-    sockaddr_in a{};
-    socklen_t l = sizeof a;
-    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &l);
-    return ntohs(a.sin_port);
-  }
+  uint16_t port() const { return port_; }
   void send(uint16_t port, const std::vector<uint8_t>& b)
   {
     sockaddr_in a{};
@@ -121,6 +115,7 @@ public:
 
 private:
   int fd_ = -1;
+  uint16_t port_ = 0;
 };
 
 struct States {
